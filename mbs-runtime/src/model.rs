@@ -1,0 +1,197 @@
+//! The trait every multibody model implements: the generated code (one `impl` per spec, from
+//! `mbs-codegen`) and the generic solver ([`crate::generic`]) alike, so that simulation,
+//! statics and linearization run on either.
+//!
+//! A model describes the *open loop*: `f^b` coordinates `y^b` with
+//! `M^b(y^b) ÿ^b + k^b(y^b, ẏ^b) = q^b(y^b, ẏ^b, u, t)` and `q` closing conditions
+//! `c(y^b) = 0`, with `C = ∂c/∂y^b` and `γ` such that `C ÿ^b + γ = 0` on the constraint
+//! manifold. Reducing it to the minimal coordinates is the runtime's job (`crate::closed_loop`).
+//!
+//! # Layout
+//! Matrices are written column-major into [`nalgebra::DMatrix`] buffers that the caller allocates
+//! once with [`Evaluation::new`] and friends; no method allocates.
+
+use nalgebra::{DMatrix, DVector};
+
+/// The sizes of a model.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Dimensions {
+    /// `f^b`: open-loop generalized coordinates `y^b`.
+    pub open_coordinates: usize,
+    /// `f`: minimal coordinates after loop closure (`f = f^b − q`).
+    pub minimal_coordinates: usize,
+    /// `q`: scalar closing conditions.
+    pub constraints: usize,
+    /// Inputs `u`.
+    pub inputs: usize,
+    /// Scalar output components (2 per output in the plane, 3 in space).
+    pub outputs: usize,
+}
+
+/// An error from evaluating a model.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum ModelError {
+    /// A slice or buffer had the wrong length.
+    #[error("`{argument}` has length {actual}, the model needs {expected}")]
+    Dimension {
+        /// Which argument.
+        argument: &'static str,
+        /// What the model needs.
+        expected: usize,
+        /// What it got.
+        actual: usize,
+    },
+    /// No parameter of that name exists (or it is derived and cannot be set directly).
+    #[error("unknown parameter `{name}`")]
+    UnknownParameter {
+        /// The name asked for.
+        name: String,
+    },
+    /// A parameter is derived from others; set those instead.
+    #[error("parameter `{name}` is derived from other parameters; set those instead")]
+    DerivedParameter {
+        /// The name asked for.
+        name: String,
+    },
+}
+
+/// The combined open-loop evaluation at one state: everything the dynamics need.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Evaluation {
+    /// `M^b` (f^b × f^b), symmetric, kg / kg m / kg m².
+    pub mass_matrix: DMatrix<f64>,
+    /// `k^b` (f^b): Coriolis, centrifugal and gyroscopic forces plus coupling (spring and damper)
+    /// forces, N or N m per coordinate.
+    pub k: DVector<f64>,
+    /// `q^b` (f^b): gravity and applied forces and torques, N or N m per coordinate.
+    pub q: DVector<f64>,
+    /// `c(y^b)` (q): closing-condition residuals (m or rad).
+    pub c: DVector<f64>,
+    /// `C = ∂c/∂y^b` (q × f^b).
+    pub closing_jacobian: DMatrix<f64>,
+    /// `γ` (q): `C ÿ^b + γ = 0`, i.e. `γ = (∂(C ẏ^b)/∂y^b) ẏ^b`.
+    pub gamma: DVector<f64>,
+}
+
+impl Evaluation {
+    /// Buffers sized for `dims`, filled with zeros.
+    pub fn new(dims: Dimensions) -> Self {
+        let (n, m) = (dims.open_coordinates, dims.constraints);
+        Evaluation {
+            mass_matrix: DMatrix::zeros(n, n),
+            k: DVector::zeros(n),
+            q: DVector::zeros(n),
+            c: DVector::zeros(m),
+            closing_jacobian: DMatrix::zeros(m, n),
+            gamma: DVector::zeros(m),
+        }
+    }
+}
+
+/// Exact Jacobians of the open-loop residual `r = M^b ÿ^b + k^b − q^b` at a state and a given
+/// `ÿ^b`, for linearization.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ResidualJacobians {
+    /// `∂r/∂y^b` (f^b × f^b).
+    pub d_coordinates: DMatrix<f64>,
+    /// `∂r/∂ẏ^b` (f^b × f^b).
+    pub d_velocities: DMatrix<f64>,
+    /// `∂r/∂u` (f^b × inputs).
+    pub d_inputs: DMatrix<f64>,
+}
+
+impl ResidualJacobians {
+    /// Buffers sized for `dims`, filled with zeros.
+    pub fn new(dims: Dimensions) -> Self {
+        let n = dims.open_coordinates;
+        ResidualJacobians {
+            d_coordinates: DMatrix::zeros(n, n),
+            d_velocities: DMatrix::zeros(n, n),
+            d_inputs: DMatrix::zeros(n, dims.inputs),
+        }
+    }
+}
+
+/// Names of a model's coordinates, inputs, outputs and parameters.
+pub trait ModelNames {
+    /// Name of open-loop coordinate `i` (`0 ≤ i < f^b`).
+    fn coordinate_name(&self, i: usize) -> &str;
+    /// Name of input `i`.
+    fn input_name(&self, i: usize) -> &str;
+    /// Name of scalar output component `i`, e.g. `a_cabin_x`.
+    fn output_name(&self, i: usize) -> &str;
+    /// Number of parameters.
+    fn parameter_count(&self) -> usize;
+    /// Name of parameter `i`.
+    fn parameter_name(&self, i: usize) -> &str;
+}
+
+/// An open-loop multibody model with closing conditions.
+///
+/// All slices are checked against [`Dimensions`]; a wrong length is a
+/// [`ModelError::Dimension`], never a panic.
+pub trait Multibody: ModelNames {
+    /// The model's sizes.
+    fn dimensions(&self) -> Dimensions;
+
+    /// For each open-loop coordinate, whether it is minimal (independent).
+    fn is_minimal(&self, i: usize) -> bool;
+
+    /// The reference configuration `y^b` (m, rad), the starting guess for loop closure.
+    fn reference_coordinates(&self, y: &mut [f64]) -> Result<(), ModelError>;
+
+    /// Current value of a parameter (literal or derived).
+    fn parameter(&self, name: &str) -> Option<f64>;
+
+    /// Set a literal parameter; derived parameters follow.
+    fn set_parameter(&mut self, name: &str, value: f64) -> Result<(), ModelError>;
+
+    /// Evaluate `M^b`, `k^b`, `q^b`, `c`, `C` and `γ` at `(y^b, ẏ^b, u, t)` in one pass.
+    fn evaluate(
+        &self,
+        y: &[f64],
+        yd: &[f64],
+        u: &[f64],
+        t: f64,
+        out: &mut Evaluation,
+    ) -> Result<(), ModelError>;
+
+    /// Closing conditions `c(y^b)` alone (for Newton iterations on the dependent coordinates).
+    fn closing_conditions(&self, y: &[f64], c: &mut [f64]) -> Result<(), ModelError>;
+
+    /// Closing Jacobian `C(y^b)` alone, column-major into `cj` (q × f^b).
+    fn closing_jacobian(&self, y: &[f64], cj: &mut DMatrix<f64>) -> Result<(), ModelError>;
+
+    /// Outputs (world components of point positions, velocities, accelerations), given `ÿ^b`.
+    fn outputs(
+        &self,
+        y: &[f64],
+        yd: &[f64],
+        ydd: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), ModelError>;
+
+    /// Jacobians of `M^b ÿ^b + k^b − q^b` with respect to `y^b`, `ẏ^b` and `u`.
+    fn residual_jacobians(
+        &self,
+        y: &[f64],
+        yd: &[f64],
+        ydd: &[f64],
+        u: &[f64],
+        t: f64,
+        out: &mut ResidualJacobians,
+    ) -> Result<(), ModelError>;
+}
+
+/// Check a slice's length: the helper every implementation uses.
+pub fn check_len(argument: &'static str, slice: &[f64], expected: usize) -> Result<(), ModelError> {
+    if slice.len() == expected {
+        Ok(())
+    } else {
+        Err(ModelError::Dimension {
+            argument,
+            expected,
+            actual: slice.len(),
+        })
+    }
+}
