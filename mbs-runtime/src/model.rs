@@ -171,6 +171,11 @@ pub trait Multibody: ModelNames {
         out: &mut [f64],
     ) -> Result<(), ModelError>;
 
+    /// Potential energy (J) of gravity and of the springs of the couplings at `y^b`:
+    /// `V = −Σ m_i gᵀ r_Ci + Σ ½ k_j δ_j²`. With dampers and loads off, `½ ẏᵀ M ẏ + V` is
+    /// conserved, which the energy tests use.
+    fn potential_energy(&self, y: &[f64]) -> Result<f64, ModelError>;
+
     /// Jacobians of `M^b ÿ^b + k^b − q^b` with respect to `y^b`, `ẏ^b` and `u`.
     fn residual_jacobians(
         &self,
