@@ -25,7 +25,7 @@
 //!   contributes `J_T,Pᵀ F`, a torque `T` (world components) on frame `K` contributes `J_R,Kᵀ T`;
 //!   a reaction contributes the same with the opposite sign at its own point or frame.
 
-use crate::expr::{CoordinateId, Expr, InputId, ParameterId};
+use crate::expr::{CoordinateId, Expr, ParameterId};
 
 /// Planar (x–z plane, rotations about +y) or spatial.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
