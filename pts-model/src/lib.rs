@@ -1,0 +1,5 @@
+//! The rope-free lift (PTS) cabin model of Missler et al., simplified to the plane as
+//! `../shared/MODEL.md` makes explicit: spec, scenario, figures, and the `pts` CLI.
+#![warn(missing_docs)]
+
+pub mod plot;
