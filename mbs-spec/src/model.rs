@@ -202,6 +202,8 @@ pub struct Point {
 /// A massless spring-damper element. Stiffness in N/m (translational) or N m/rad (rotational),
 /// damping in N s/m or N m s/rad; expressions in parameters.
 #[derive(Clone, Debug, PartialEq)]
+// A build-time description with a handful of instances per model: boxing would only add noise.
+#[allow(clippy::large_enum_variant)]
 pub enum Coupling {
     /// Point-to-point spring-damper: one deflection `δ = |r_b − r_a| − free_length` (m).
     PointToPoint {
