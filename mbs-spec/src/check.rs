@@ -1,0 +1,400 @@
+//! The validation context: collects diagnostics, resolves names in namespaces, and turns raw
+//! values into checked expressions and vectors, reporting every problem it finds.
+
+use std::collections::BTreeMap;
+use std::ops::Range;
+
+use crate::diagnostic::Diagnostic;
+use crate::expr::{CoordinateId, Expr, Function, InputId, ParameterId, Symbol};
+use crate::expr_parse::{self, Ast, AstKind};
+use crate::model::Dimension;
+use crate::names;
+use crate::raw::{Name, RawValue, Value};
+
+/// Which symbols an expression field may mention; parameters are always allowed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Allowed {
+    /// Parameters only: geometry, inertia, spring constants, gravity.
+    Parameters,
+    /// Parameters and coordinates: frame placements.
+    Kinematic,
+    /// Parameters, inputs and time `t`: load components.
+    Load,
+}
+
+impl Allowed {
+    fn describe(self) -> &'static str {
+        match self {
+            Allowed::Parameters => "parameters",
+            Allowed::Kinematic => "parameters and coordinates",
+            Allowed::Load => "parameters, inputs and `t`",
+        }
+    }
+}
+
+/// A name in the expression namespace, before parameters are put in dependency order.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum SymbolRef {
+    /// Index of the parameter in spec order.
+    Parameter(usize),
+    /// Index of the coordinate.
+    Coordinate(usize),
+    /// Index of the input.
+    Input(usize),
+    /// An element that could not be read: references are silently unresolved.
+    Broken,
+}
+
+/// One namespace: name → (value, span of its definition).
+#[derive(Debug)]
+pub(crate) struct Namespace<T> {
+    kind: &'static str,
+    entries: BTreeMap<String, (T, Range<usize>)>,
+}
+
+impl<T: Copy> Namespace<T> {
+    /// An empty namespace whose entries are called `kind` in messages.
+    pub fn new(kind: &'static str) -> Self {
+        Namespace { kind, entries: BTreeMap::new() }
+    }
+
+    /// Look a name up.
+    pub fn get(&self, name: &str) -> Option<T> {
+        self.entries.get(name).map(|(t, _)| *t)
+    }
+
+    /// Add a name the spec does not declare itself (the world frame).
+    pub fn insert_builtin(&mut self, name: &str, value: T) {
+        self.entries.insert(name.to_owned(), (value, 0..0));
+    }
+
+    /// All names, sorted.
+    pub fn names(&self) -> impl Iterator<Item = &str> {
+        self.entries.keys().map(String::as_str)
+    }
+}
+
+/// The validation context for one spec.
+#[derive(Debug)]
+pub(crate) struct Checker<'a> {
+    /// The spec text.
+    pub source: &'a str,
+    /// Its file name.
+    pub file: &'a str,
+    /// Everything found so far.
+    pub diagnostics: Vec<Diagnostic>,
+    /// The model's dimension, once known.
+    pub dimension: Option<Dimension>,
+    /// Parameters, coordinates and inputs.
+    pub symbols: Namespace<SymbolRef>,
+    /// Spec index of a parameter → its index in dependency order (identity until ordered).
+    pub parameter_order: Vec<usize>,
+    /// Parameter values by final index; `None` where a parameter could not be evaluated.
+    pub parameter_values: Vec<Option<f64>>,
+}
+
+impl<'a> Checker<'a> {
+    /// A fresh context.
+    pub fn new(source: &'a str, file: &'a str) -> Self {
+        Checker {
+            source,
+            file,
+            diagnostics: Vec::new(),
+            dimension: None,
+            symbols: Namespace::new("symbol"),
+            parameter_order: Vec::new(),
+            parameter_values: Vec::new(),
+        }
+    }
+
+    /// Report an error at `span`.
+    pub fn error(&mut self, span: Range<usize>, message: impl Into<String>, hint: Option<String>) {
+        let diagnostic = Diagnostic::new(self.source, self.file, span, message, hint);
+        self.diagnostics.push(diagnostic);
+    }
+
+    /// The 1-based line of a byte offset.
+    pub fn line_of(&self, offset: usize) -> usize {
+        self.source[..offset.min(self.source.len())].matches('\n').count() + 1
+    }
+
+    /// Check a name and add it to `namespace`; reports invalid and duplicate names. Returns
+    /// whether it was added.
+    pub fn declare<T: Copy>(&mut self, namespace: &mut Namespace<T>, name: &Name, value: T) -> bool {
+        if let Some((message, hint)) = names::name_problem(name.get_ref()) {
+            self.error(name.span(), message, Some(hint));
+            return false;
+        }
+        if let Some((_, first)) = namespace.entries.get(name.get_ref()) {
+            let line = self.line_of(first.start);
+            self.error(
+                name.span(),
+                format!("duplicate {} name `{}`", namespace.kind, name.get_ref()),
+                Some(format!("`{}` is already defined on line {line}", name.get_ref())),
+            );
+            return false;
+        }
+        namespace.entries.insert(name.get_ref().clone(), (value, name.span()));
+        true
+    }
+
+    /// Resolve a reference to an element of `namespace`; `broken` lists names of unreadable
+    /// elements, which resolve to `None` without a further error.
+    pub fn reference<T: Copy>(
+        &mut self,
+        namespace: &Namespace<T>,
+        broken: &[String],
+        name: &Name,
+    ) -> Option<T> {
+        if let Some(t) = namespace.get(name.get_ref()) {
+            return Some(t);
+        }
+        if !broken.contains(name.get_ref()) {
+            let hint = names::closest(name.get_ref(), namespace.names())
+                .map(|c| format!("did you mean `{c}`?"));
+            self.error(name.span(), format!("unknown {} `{}`", namespace.kind, name.get_ref()), hint);
+        }
+        None
+    }
+
+    /// Where the text of a TOML string value starts in the source, if the string is written
+    /// without escapes (then spans inside the expression map exactly onto the file).
+    fn text_origin(&self, span: &Range<usize>, text: &str) -> Option<usize> {
+        let written = self.source.get(span.clone())?;
+        for quote in ["\"\"\"", "'''", "\"", "'"] {
+            if written.len() >= 2 * quote.len() && written.starts_with(quote) && written.ends_with(quote) {
+                let inner = &written[quote.len()..written.len() - quote.len()];
+                return (inner == text).then_some(span.start + quote.len());
+            }
+        }
+        None
+    }
+
+    /// A single expression from a raw value.
+    pub fn scalar(&mut self, value: &Value, field: &str, allowed: Allowed) -> Option<Expr> {
+        let span = value.span();
+        match value.get_ref() {
+            RawValue::Number(v) if v.is_finite() => Some(Expr::Number(*v)),
+            RawValue::Number(v) => {
+                self.error(span, format!("`{field}` must be finite, found `{v}`"), None);
+                None
+            }
+            RawValue::Text(text) => {
+                let origin = self.text_origin(&span, text);
+                let at = |inner: Range<usize>| match origin {
+                    Some(o) => o + inner.start..o + inner.end,
+                    None => span.clone(),
+                };
+                match expr_parse::parse(text) {
+                    Ok(ast) => self.resolve(&ast, field, allowed, &at),
+                    Err(error) => {
+                        self.error(at(error.span), format!("in `{field}`: {}", error.message), error.hint);
+                        None
+                    }
+                }
+            }
+            RawValue::List(_) => {
+                self.error(
+                    span,
+                    format!("`{field}` must be a single expression, found an array"),
+                    None,
+                );
+                None
+            }
+        }
+    }
+
+    /// A scalar that defaults to zero when absent.
+    pub fn scalar_or_zero(&mut self, value: Option<&Value>, field: &str, allowed: Allowed) -> Option<Expr> {
+        match value {
+            Some(value) => self.scalar(value, field, allowed),
+            None => Some(Expr::ZERO),
+        }
+    }
+
+    /// A position-like vector with the components of the dimension (`[x, z]` or `[x, y, z]`),
+    /// stored spatially; zero when absent.
+    pub fn vector(&mut self, value: Option<&Value>, field: &str, allowed: Allowed) -> Option<[Expr; 3]> {
+        let Some(value) = value else {
+            return Some([Expr::ZERO, Expr::ZERO, Expr::ZERO]);
+        };
+        let components = self.dimension.map(Dimension::components);
+        self.list(value, field, allowed, components, &["x", "y", "z"])
+    }
+
+    /// A rotation-like vector: the scalar `y` component in the plane, `[x, y, z]` in space;
+    /// zero when absent.
+    pub fn rotational(&mut self, value: Option<&Value>, field: &str, allowed: Allowed) -> Option<[Expr; 3]> {
+        let Some(value) = value else {
+            return Some([Expr::ZERO, Expr::ZERO, Expr::ZERO]);
+        };
+        match self.dimension {
+            Some(Dimension::Planar) => {
+                if let RawValue::List(_) = value.get_ref() {
+                    self.error(
+                        value.span(),
+                        format!("`{field}` is a single value (about y) in a planar model, found an array"),
+                        None,
+                    );
+                    return None;
+                }
+                let y = self.scalar(value, field, allowed)?;
+                Some([Expr::ZERO, y, Expr::ZERO])
+            }
+            Some(Dimension::Spatial) => self.list(value, field, allowed, Some(&[0, 1, 2]), &["x", "y", "z"]),
+            None => None,
+        }
+    }
+
+    /// A list of expressions placed at `components` of a spatial 3-vector. With an unknown
+    /// dimension (`components == None`) it only checks the entries.
+    fn list(
+        &mut self,
+        value: &Value,
+        field: &str,
+        allowed: Allowed,
+        components: Option<&[usize]>,
+        axis_names: &[&str],
+    ) -> Option<[Expr; 3]> {
+        let RawValue::List(items) = value.get_ref() else {
+            let expected = components.map_or(String::new(), |c| describe_components(c, axis_names));
+            self.error(value.span(), format!("`{field}` must be an array {expected}, found a single value"), None);
+            return None;
+        };
+        let entries: Vec<Option<Expr>> = items.iter().map(|item| self.scalar(item, field, allowed)).collect();
+        let components = components?;
+        if items.len() != components.len() {
+            let dimension = if components.len() == 2 { "planar" } else { "spatial" };
+            self.error(
+                value.span(),
+                format!(
+                    "`{field}` must have {} in a {dimension} model, found {}",
+                    describe_components(components, axis_names).trim_start_matches("of "),
+                    items.len()
+                ),
+                None,
+            );
+            return None;
+        }
+        let mut out = [Expr::ZERO, Expr::ZERO, Expr::ZERO];
+        for (&component, entry) in components.iter().zip(entries) {
+            out[component] = entry?;
+        }
+        Some(out)
+    }
+
+    /// Resolve the names of a parsed expression; reports every unknown or disallowed name.
+    fn resolve(
+        &mut self,
+        ast: &Ast,
+        field: &str,
+        allowed: Allowed,
+        at: &dyn Fn(Range<usize>) -> Range<usize>,
+    ) -> Option<Expr> {
+        match &ast.kind {
+            AstKind::Number(v) => Some(Expr::Number(*v)),
+            AstKind::Neg(a) => Some(Expr::Neg(Box::new(self.resolve(a, field, allowed, at)?))),
+            AstKind::Binary(op, a, b) => {
+                let a = self.resolve(a, field, allowed, at);
+                let b = self.resolve(b, field, allowed, at);
+                Some(Expr::Binary(*op, Box::new(a?), Box::new(b?)))
+            }
+            AstKind::Call(name, name_span, args) => {
+                let resolved: Vec<Option<Expr>> =
+                    args.iter().map(|a| self.resolve(a, field, allowed, at)).collect();
+                let Some(function) = Function::from_name(name) else {
+                    let hint = names::closest(name, FUNCTIONS.iter().copied())
+                        .map(|c| format!("did you mean `{c}`?"))
+                        .unwrap_or_else(|| format!("the functions are {}", crate::document::list(FUNCTIONS)));
+                    self.error(at(name_span.clone()), format!("unknown function `{name}`"), Some(hint));
+                    return None;
+                };
+                if args.len() != function.arity() {
+                    let plural = if function.arity() == 1 { "" } else { "s" };
+                    self.error(
+                        at(ast.span.clone()),
+                        format!("`{name}` takes {} argument{plural}, found {}", function.arity(), args.len()),
+                        None,
+                    );
+                    return None;
+                }
+                let args: Option<Vec<Expr>> = resolved.into_iter().collect();
+                Some(Expr::Call(function, args?))
+            }
+            AstKind::Name(name) => self.resolve_name(name, at(ast.span.clone()), field, allowed),
+        }
+    }
+
+    fn resolve_name(&mut self, name: &str, span: Range<usize>, field: &str, allowed: Allowed) -> Option<Expr> {
+        let disallowed = |what: &str| {
+            (
+                format!("`{name}` is {what}, but `{field}` may only depend on {}", allowed.describe()),
+                None,
+            )
+        };
+        let problem: (String, Option<String>) = match (name, self.symbols.get(name)) {
+            ("pi", _) => return Some(Expr::Number(std::f64::consts::PI)),
+            ("t", _) if allowed == Allowed::Load => return Some(Expr::Symbol(Symbol::Time)),
+            ("t", _) => disallowed("time"),
+            (_, Some(SymbolRef::Broken)) => return None,
+            (_, Some(SymbolRef::Parameter(i))) => {
+                return Some(Expr::Symbol(Symbol::Parameter(ParameterId(self.parameter_order[i]))));
+            }
+            (_, Some(SymbolRef::Coordinate(i))) if allowed == Allowed::Kinematic => {
+                return Some(Expr::Symbol(Symbol::Coordinate(CoordinateId(i))));
+            }
+            (_, Some(SymbolRef::Input(i))) if allowed == Allowed::Load => {
+                return Some(Expr::Symbol(Symbol::Input(InputId(i))));
+            }
+            (_, Some(SymbolRef::Coordinate(_))) => disallowed("a coordinate"),
+            (_, Some(SymbolRef::Input(_))) => disallowed("an input"),
+            (_, None) if Function::from_name(name).is_some() => (
+                format!("`{name}` is a function and needs arguments"),
+                Some(format!("call it as `{name}(...)`")),
+            ),
+            (_, None) => {
+                let hint = names::closest(name, self.symbols.names()).map(|c| format!("did you mean `{c}`?"));
+                (format!("unknown symbol `{name}`"), hint)
+            }
+        };
+        self.error(span, problem.0, problem.1);
+        None
+    }
+
+    /// Evaluate a parameters-only expression at the parameters' spec values; `None` if some
+    /// parameter has no value (its error is already reported).
+    pub fn evaluate(&self, expr: &Expr) -> Option<f64> {
+        let mut known = true;
+        expr.for_each_symbol(&mut |s| {
+            if let Symbol::Parameter(ParameterId(i)) = s {
+                known &= self.parameter_values.get(i).copied().flatten().is_some();
+            } else {
+                known = false;
+            }
+        });
+        known.then(|| {
+            expr.eval(&|s| match s {
+                Symbol::Parameter(ParameterId(i)) => self.parameter_values[i].unwrap_or(f64::NAN),
+                _ => f64::NAN,
+            })
+        })
+    }
+
+    /// Report a parameters-only value that is negative (`allow_zero`) or not positive.
+    pub fn require_sign(&mut self, expr: &Expr, span: Range<usize>, what: &str, allow_zero: bool) {
+        let Some(v) = self.evaluate(expr) else { return };
+        let bad = if allow_zero { !(v >= 0.0) } else { !(v > 0.0) };
+        if bad {
+            let rule = if allow_zero { "must not be negative" } else { "must be positive" };
+            self.error(span, format!("{what} {rule}, found {v}"), None);
+        }
+    }
+}
+
+/// The function names, for hints.
+const FUNCTIONS: &[&str] = &["sqrt", "sin", "cos", "tan", "atan2", "exp", "ln", "abs"];
+
+fn describe_components(components: &[usize], axis_names: &[&str]) -> String {
+    let names: Vec<&str> = components.iter().map(|&c| axis_names[c]).collect();
+    format!("of {} components [{}]", components.len(), names.join(", "))
+}
