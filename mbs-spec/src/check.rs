@@ -55,7 +55,10 @@ pub(crate) struct Namespace<T> {
 impl<T: Copy> Namespace<T> {
     /// An empty namespace whose entries are called `kind` in messages.
     pub fn new(kind: &'static str) -> Self {
-        Namespace { kind, entries: BTreeMap::new() }
+        Namespace {
+            kind,
+            entries: BTreeMap::new(),
+        }
     }
 
     /// Look a name up.
@@ -115,12 +118,20 @@ impl<'a> Checker<'a> {
 
     /// The 1-based line of a byte offset.
     pub fn line_of(&self, offset: usize) -> usize {
-        self.source[..offset.min(self.source.len())].matches('\n').count() + 1
+        self.source[..offset.min(self.source.len())]
+            .matches('\n')
+            .count()
+            + 1
     }
 
     /// Check a name and add it to `namespace`; reports invalid and duplicate names. Returns
     /// whether it was added.
-    pub fn declare<T: Copy>(&mut self, namespace: &mut Namespace<T>, name: &Name, value: T) -> bool {
+    pub fn declare<T: Copy>(
+        &mut self,
+        namespace: &mut Namespace<T>,
+        name: &Name,
+        value: T,
+    ) -> bool {
         if let Some((message, hint)) = names::name_problem(name.get_ref()) {
             self.error(name.span(), message, Some(hint));
             return false;
@@ -130,11 +141,16 @@ impl<'a> Checker<'a> {
             self.error(
                 name.span(),
                 format!("duplicate {} name `{}`", namespace.kind, name.get_ref()),
-                Some(format!("`{}` is already defined on line {line}", name.get_ref())),
+                Some(format!(
+                    "`{}` is already defined on line {line}",
+                    name.get_ref()
+                )),
             );
             return false;
         }
-        namespace.entries.insert(name.get_ref().clone(), (value, name.span()));
+        namespace
+            .entries
+            .insert(name.get_ref().clone(), (value, name.span()));
         true
     }
 
@@ -152,7 +168,11 @@ impl<'a> Checker<'a> {
         if !broken.contains(name.get_ref()) {
             let hint = names::closest(name.get_ref(), namespace.names())
                 .map(|c| format!("did you mean `{c}`?"));
-            self.error(name.span(), format!("unknown {} `{}`", namespace.kind, name.get_ref()), hint);
+            self.error(
+                name.span(),
+                format!("unknown {} `{}`", namespace.kind, name.get_ref()),
+                hint,
+            );
         }
         None
     }
@@ -162,7 +182,10 @@ impl<'a> Checker<'a> {
     fn text_origin(&self, span: &Range<usize>, text: &str) -> Option<usize> {
         let written = self.source.get(span.clone())?;
         for quote in ["\"\"\"", "'''", "\"", "'"] {
-            if written.len() >= 2 * quote.len() && written.starts_with(quote) && written.ends_with(quote) {
+            if written.len() >= 2 * quote.len()
+                && written.starts_with(quote)
+                && written.ends_with(quote)
+            {
                 let inner = &written[quote.len()..written.len() - quote.len()];
                 return (inner == text).then_some(span.start + quote.len());
             }
@@ -176,7 +199,7 @@ impl<'a> Checker<'a> {
         match value.get_ref() {
             RawValue::Number(v) if v.is_finite() => Some(Expr::Number(*v)),
             RawValue::Number(v) => {
-                self.error(span, format!("`{field}` must be finite, found `{v}`"), None);
+                self.error(span, format!("{field} must be finite, found `{v}`"), None);
                 None
             }
             RawValue::Text(text) => {
@@ -188,7 +211,11 @@ impl<'a> Checker<'a> {
                 match expr_parse::parse(text) {
                     Ok(ast) => self.resolve(&ast, field, allowed, &at),
                     Err(error) => {
-                        self.error(at(error.span), format!("in `{field}`: {}", error.message), error.hint);
+                        self.error(
+                            at(error.span),
+                            format!("in {field}: {}", error.message),
+                            error.hint,
+                        );
                         None
                     }
                 }
@@ -196,7 +223,7 @@ impl<'a> Checker<'a> {
             RawValue::List(_) => {
                 self.error(
                     span,
-                    format!("`{field}` must be a single expression, found an array"),
+                    format!("{field} must be a single expression, found an array"),
                     None,
                 );
                 None
@@ -205,7 +232,12 @@ impl<'a> Checker<'a> {
     }
 
     /// A scalar that defaults to zero when absent.
-    pub fn scalar_or_zero(&mut self, value: Option<&Value>, field: &str, allowed: Allowed) -> Option<Expr> {
+    pub fn scalar_or_zero(
+        &mut self,
+        value: Option<&Value>,
+        field: &str,
+        allowed: Allowed,
+    ) -> Option<Expr> {
         match value {
             Some(value) => self.scalar(value, field, allowed),
             None => Some(Expr::ZERO),
@@ -214,7 +246,12 @@ impl<'a> Checker<'a> {
 
     /// A position-like vector with the components of the dimension (`[x, z]` or `[x, y, z]`),
     /// stored spatially; zero when absent.
-    pub fn vector(&mut self, value: Option<&Value>, field: &str, allowed: Allowed) -> Option<[Expr; 3]> {
+    pub fn vector(
+        &mut self,
+        value: Option<&Value>,
+        field: &str,
+        allowed: Allowed,
+    ) -> Option<[Expr; 3]> {
         let Some(value) = value else {
             return Some([Expr::ZERO, Expr::ZERO, Expr::ZERO]);
         };
@@ -224,7 +261,12 @@ impl<'a> Checker<'a> {
 
     /// A rotation-like vector: the scalar `y` component in the plane, `[x, y, z]` in space;
     /// zero when absent.
-    pub fn rotational(&mut self, value: Option<&Value>, field: &str, allowed: Allowed) -> Option<[Expr; 3]> {
+    pub fn rotational(
+        &mut self,
+        value: Option<&Value>,
+        field: &str,
+        allowed: Allowed,
+    ) -> Option<[Expr; 3]> {
         let Some(value) = value else {
             return Some([Expr::ZERO, Expr::ZERO, Expr::ZERO]);
         };
@@ -233,7 +275,9 @@ impl<'a> Checker<'a> {
                 if let RawValue::List(_) = value.get_ref() {
                     self.error(
                         value.span(),
-                        format!("`{field}` is a single value (about y) in a planar model, found an array"),
+                        format!(
+                            "{field} is a single value (about y) in a planar model, found an array"
+                        ),
                         None,
                     );
                     return None;
@@ -241,7 +285,9 @@ impl<'a> Checker<'a> {
                 let y = self.scalar(value, field, allowed)?;
                 Some([Expr::ZERO, y, Expr::ZERO])
             }
-            Some(Dimension::Spatial) => self.list(value, field, allowed, Some(&[0, 1, 2]), &["x", "y", "z"]),
+            Some(Dimension::Spatial) => {
+                self.list(value, field, allowed, Some(&[0, 1, 2]), &["x", "y", "z"])
+            }
             None => None,
         }
     }
@@ -258,17 +304,28 @@ impl<'a> Checker<'a> {
     ) -> Option<[Expr; 3]> {
         let RawValue::List(items) = value.get_ref() else {
             let expected = components.map_or(String::new(), |c| describe_components(c, axis_names));
-            self.error(value.span(), format!("`{field}` must be an array {expected}, found a single value"), None);
+            self.error(
+                value.span(),
+                format!("{field} must be an array {expected}, found a single value"),
+                None,
+            );
             return None;
         };
-        let entries: Vec<Option<Expr>> = items.iter().map(|item| self.scalar(item, field, allowed)).collect();
+        let entries: Vec<Option<Expr>> = items
+            .iter()
+            .map(|item| self.scalar(item, field, allowed))
+            .collect();
         let components = components?;
         if items.len() != components.len() {
-            let dimension = if components.len() == 2 { "planar" } else { "spatial" };
+            let dimension = if components.len() == 2 {
+                "planar"
+            } else {
+                "spatial"
+            };
             self.error(
                 value.span(),
                 format!(
-                    "`{field}` must have {} in a {dimension} model, found {}",
+                    "{field} must have {} in a {dimension} model, found {}",
                     describe_components(components, axis_names).trim_start_matches("of "),
                     items.len()
                 ),
@@ -300,20 +357,32 @@ impl<'a> Checker<'a> {
                 Some(Expr::Binary(*op, Box::new(a?), Box::new(b?)))
             }
             AstKind::Call(name, name_span, args) => {
-                let resolved: Vec<Option<Expr>> =
-                    args.iter().map(|a| self.resolve(a, field, allowed, at)).collect();
+                let resolved: Vec<Option<Expr>> = args
+                    .iter()
+                    .map(|a| self.resolve(a, field, allowed, at))
+                    .collect();
                 let Some(function) = Function::from_name(name) else {
                     let hint = names::closest(name, FUNCTIONS.iter().copied())
                         .map(|c| format!("did you mean `{c}`?"))
-                        .unwrap_or_else(|| format!("the functions are {}", crate::document::list(FUNCTIONS)));
-                    self.error(at(name_span.clone()), format!("unknown function `{name}`"), Some(hint));
+                        .unwrap_or_else(|| {
+                            format!("the functions are {}", crate::document::list(FUNCTIONS))
+                        });
+                    self.error(
+                        at(name_span.clone()),
+                        format!("unknown function `{name}`"),
+                        Some(hint),
+                    );
                     return None;
                 };
                 if args.len() != function.arity() {
                     let plural = if function.arity() == 1 { "" } else { "s" };
                     self.error(
                         at(ast.span.clone()),
-                        format!("`{name}` takes {} argument{plural}, found {}", function.arity(), args.len()),
+                        format!(
+                            "`{name}` takes {} argument{plural}, found {}",
+                            function.arity(),
+                            args.len()
+                        ),
                         None,
                     );
                     return None;
@@ -325,10 +394,19 @@ impl<'a> Checker<'a> {
         }
     }
 
-    fn resolve_name(&mut self, name: &str, span: Range<usize>, field: &str, allowed: Allowed) -> Option<Expr> {
+    fn resolve_name(
+        &mut self,
+        name: &str,
+        span: Range<usize>,
+        field: &str,
+        allowed: Allowed,
+    ) -> Option<Expr> {
         let disallowed = |what: &str| {
             (
-                format!("`{name}` is {what}, but `{field}` may only depend on {}", allowed.describe()),
+                format!(
+                    "`{name}` is {what}, but {field} may only depend on {}",
+                    allowed.describe()
+                ),
                 None,
             )
         };
@@ -338,7 +416,9 @@ impl<'a> Checker<'a> {
             ("t", _) => disallowed("time"),
             (_, Some(SymbolRef::Broken)) => return None,
             (_, Some(SymbolRef::Parameter(i))) => {
-                return Some(Expr::Symbol(Symbol::Parameter(ParameterId(self.parameter_order[i]))));
+                return Some(Expr::Symbol(Symbol::Parameter(ParameterId(
+                    self.parameter_order[i],
+                ))));
             }
             (_, Some(SymbolRef::Coordinate(i))) if allowed == Allowed::Kinematic => {
                 return Some(Expr::Symbol(Symbol::Coordinate(CoordinateId(i))));
@@ -353,7 +433,8 @@ impl<'a> Checker<'a> {
                 Some(format!("call it as `{name}(...)`")),
             ),
             (_, None) => {
-                let hint = names::closest(name, self.symbols.names()).map(|c| format!("did you mean `{c}`?"));
+                let hint = names::closest(name, self.symbols.names())
+                    .map(|c| format!("did you mean `{c}`?"));
                 (format!("unknown symbol `{name}`"), hint)
             }
         };
@@ -385,7 +466,11 @@ impl<'a> Checker<'a> {
         let Some(v) = self.evaluate(expr) else { return };
         let bad = if allow_zero { !(v >= 0.0) } else { !(v > 0.0) };
         if bad {
-            let rule = if allow_zero { "must not be negative" } else { "must be positive" };
+            let rule = if allow_zero {
+                "must not be negative"
+            } else {
+                "must be positive"
+            };
             self.error(span, format!("{what} {rule}, found {v}"), None);
         }
     }

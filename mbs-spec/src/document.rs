@@ -34,7 +34,11 @@ pub(crate) fn read(checker: &mut Checker<'_>) -> Option<RawSpec> {
     if !errors.is_empty() {
         for error in errors {
             let span = error.span().unwrap_or(0..0);
-            checker.error(span, format!("TOML syntax: {}", error.message().trim_end()), None);
+            checker.error(
+                span,
+                format!("TOML syntax: {}", error.message().trim_end()),
+                None,
+            );
         }
         return None;
     }
@@ -60,7 +64,11 @@ pub(crate) fn read(checker: &mut Checker<'_>) -> Option<RawSpec> {
                     let hint = crate::names::closest(section, SECTIONS.iter().copied())
                         .map(|s| format!("did you mean `{s}`?"))
                         .unwrap_or_else(|| format!("the sections are {}", list(SECTIONS)));
-                    checker.error(key.span(), format!("unknown section `{section}`"), Some(hint));
+                    checker.error(
+                        key.span(),
+                        format!("unknown section `{section}`"),
+                        Some(hint),
+                    );
                 }
             },
         }
@@ -77,7 +85,11 @@ pub(crate) fn read(checker: &mut Checker<'_>) -> Option<RawSpec> {
 
 /// `a`, `b`, `c` as a readable list.
 pub(crate) fn list(items: &[&str]) -> String {
-    items.iter().map(|s| format!("`{s}`")).collect::<Vec<_>>().join(", ")
+    items
+        .iter()
+        .map(|s| format!("`{s}`"))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// Deserialize one value into `T`, reporting a failure at its location.
@@ -112,7 +124,10 @@ fn read_parameters(checker: &mut Checker<'_>, value: &Spanned<DeValue<'_>>, spec
         let name = Spanned::new(key.span(), key.get_ref().to_string());
         let what = format!("parameter `{}`", name.get_ref());
         if let Some(raw) = element::<RawValue>(checker, value, &what) {
-            spec.parameters.push(RawParameter { name, value: Spanned::new(value.span(), raw) });
+            spec.parameters.push(RawParameter {
+                name,
+                value: Spanned::new(value.span(), raw),
+            });
         } else {
             spec.broken.push(("symbol", key.get_ref().to_string()));
         }
@@ -140,7 +155,10 @@ fn read_inputs(checker: &mut Checker<'_>, value: &Spanned<DeValue<'_>>, spec: &m
         } else {
             checker.error(
                 item.span(),
-                format!("an input must be a name string or a table, found a {}", item.get_ref().type_str()),
+                format!(
+                    "an input must be a name string or a table, found a {}",
+                    item.get_ref().type_str()
+                ),
                 None,
             );
         }
@@ -149,12 +167,22 @@ fn read_inputs(checker: &mut Checker<'_>, value: &Spanned<DeValue<'_>>, spec: &m
 
 /// Remember the name of an element that could not be read.
 fn mark_broken(spec: &mut RawSpec, namespace: &'static str, item: &Spanned<DeValue<'_>>) {
-    if let Some(name) = item.get_ref().as_table().and_then(|t| t.get("name")).and_then(|n| n.get_ref().as_str()) {
+    if let Some(name) = item
+        .get_ref()
+        .as_table()
+        .and_then(|t| t.get("name"))
+        .and_then(|n| n.get_ref().as_str())
+    {
         spec.broken.push((namespace, name.to_owned()));
     }
 }
 
-fn read_array(checker: &mut Checker<'_>, section: &str, value: &Spanned<DeValue<'_>>, spec: &mut RawSpec) {
+fn read_array(
+    checker: &mut Checker<'_>,
+    section: &str,
+    value: &Spanned<DeValue<'_>>,
+    spec: &mut RawSpec,
+) {
     let Some(array) = value.get_ref().as_array() else {
         checker.error(
             value.span(),
@@ -167,7 +195,10 @@ fn read_array(checker: &mut Checker<'_>, section: &str, value: &Spanned<DeValue<
         if !item.get_ref().is_table() {
             checker.error(
                 item.span(),
-                format!("each element of `{section}` must be a table, found a {}", item.get_ref().type_str()),
+                format!(
+                    "each element of `{section}` must be a table, found a {}",
+                    item.get_ref().type_str()
+                ),
                 Some(format!("write each element as a `[[{section}]]` table")),
             );
             continue;
@@ -177,27 +208,58 @@ fn read_array(checker: &mut Checker<'_>, section: &str, value: &Spanned<DeValue<
                 if spec.coordinates_span.is_none() {
                     spec.coordinates_span = Some(item.span());
                 }
-                element(checker, item, "coordinate").map(|c| spec.coordinates.push(c)).is_some()
+                element(checker, item, "coordinate")
+                    .map(|c| spec.coordinates.push(c))
+                    .is_some()
             }
-            "frames" => element(checker, item, "frame").map(|f| spec.frames.push(f)).is_some(),
-            "bodies" => element(checker, item, "body").map(|b| spec.bodies.push(b)).is_some(),
-            "points" => element(checker, item, "point").map(|p| spec.points.push(p)).is_some(),
-            "outputs" => element(checker, item, "output").map(|o| spec.outputs.push(o)).is_some(),
-            "couplings" => match typed(checker, item, "coupling", &["point_to_point", "bushing", "rotational", "coordinate"]) {
-                Some("point_to_point") => element(checker, item, "coupling").map(|c| spec.couplings.push(RawCoupling::PointToPoint(c))).is_some(),
-                Some("bushing") => element(checker, item, "coupling").map(|c| spec.couplings.push(RawCoupling::Bushing(c))).is_some(),
-                Some("rotational") => element(checker, item, "coupling").map(|c| spec.couplings.push(RawCoupling::Rotational(c))).is_some(),
-                Some(_) => element(checker, item, "coupling").map(|c| spec.couplings.push(RawCoupling::OnCoordinate(c))).is_some(),
+            "frames" => element(checker, item, "frame")
+                .map(|f| spec.frames.push(f))
+                .is_some(),
+            "bodies" => element(checker, item, "body")
+                .map(|b| spec.bodies.push(b))
+                .is_some(),
+            "points" => element(checker, item, "point")
+                .map(|p| spec.points.push(p))
+                .is_some(),
+            "outputs" => element(checker, item, "output")
+                .map(|o| spec.outputs.push(o))
+                .is_some(),
+            "couplings" => match typed(
+                checker,
+                item,
+                "coupling",
+                &["point_to_point", "bushing", "rotational", "coordinate"],
+            ) {
+                Some("point_to_point") => element(checker, item, "coupling")
+                    .map(|c| spec.couplings.push(RawCoupling::PointToPoint(c)))
+                    .is_some(),
+                Some("bushing") => element(checker, item, "coupling")
+                    .map(|c| spec.couplings.push(RawCoupling::Bushing(c)))
+                    .is_some(),
+                Some("rotational") => element(checker, item, "coupling")
+                    .map(|c| spec.couplings.push(RawCoupling::Rotational(c)))
+                    .is_some(),
+                Some(_) => element(checker, item, "coupling")
+                    .map(|c| spec.couplings.push(RawCoupling::OnCoordinate(c)))
+                    .is_some(),
                 None => false,
             },
             "loads" => match typed(checker, item, "load", &["force", "torque"]) {
-                Some("force") => element(checker, item, "load").map(|l| spec.loads.push(RawLoad::Force(l))).is_some(),
-                Some(_) => element(checker, item, "load").map(|l| spec.loads.push(RawLoad::Torque(l))).is_some(),
+                Some("force") => element(checker, item, "load")
+                    .map(|l| spec.loads.push(RawLoad::Force(l)))
+                    .is_some(),
+                Some(_) => element(checker, item, "load")
+                    .map(|l| spec.loads.push(RawLoad::Torque(l)))
+                    .is_some(),
                 None => false,
             },
             _ => match typed(checker, item, "closure", &["point", "rotation"]) {
-                Some("point") => element(checker, item, "closure").map(|c| spec.closures.push(RawClosure::Point(c))).is_some(),
-                Some(_) => element(checker, item, "closure").map(|c| spec.closures.push(RawClosure::Rotation(c))).is_some(),
+                Some("point") => element(checker, item, "closure")
+                    .map(|c| spec.closures.push(RawClosure::Point(c)))
+                    .is_some(),
+                Some(_) => element(checker, item, "closure")
+                    .map(|c| spec.closures.push(RawClosure::Rotation(c)))
+                    .is_some(),
                 None => false,
             },
         };
@@ -230,7 +292,11 @@ fn typed(
         return None;
     };
     let Some(text) = kind.get_ref().as_str() else {
-        checker.error(kind.span(), format!("in {what}: `type` must be a string"), Some(format!("the {what} types are {}", list(types))));
+        checker.error(
+            kind.span(),
+            format!("in {what}: `type` must be a string"),
+            Some(format!("the {what} types are {}", list(types))),
+        );
         return None;
     };
     match types.iter().find(|t| **t == text) {
@@ -239,7 +305,11 @@ fn typed(
             let hint = crate::names::closest(text, types.iter().copied())
                 .map(|s| format!("did you mean `{s}`?"))
                 .unwrap_or_else(|| format!("the {what} types are {}", list(types)));
-            checker.error(kind.span(), format!("unknown {what} type `{text}`"), Some(hint));
+            checker.error(
+                kind.span(),
+                format!("unknown {what} type `{text}`"),
+                Some(hint),
+            );
             None
         }
     }

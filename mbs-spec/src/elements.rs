@@ -33,7 +33,12 @@ impl Lookup<'_> {
         c.reference(self.frames, self.broken_frames, name).flatten()
     }
 
-    fn optional_frame(&self, c: &mut Checker<'_>, name: Option<&Name>, default: Option<FrameId>) -> Option<FrameId> {
+    fn optional_frame(
+        &self,
+        c: &mut Checker<'_>,
+        name: Option<&Name>,
+        default: Option<FrameId>,
+    ) -> Option<FrameId> {
         match name {
             Some(name) => self.frame(c, name),
             None => default,
@@ -53,20 +58,36 @@ pub(crate) fn elements(
     broken_frames: &[String],
     broken_points: &[String],
 ) -> Option<Elements> {
-    let mut lookup = Lookup { frames, broken_frames, points: Namespace::new("point"), broken_points };
+    let mut lookup = Lookup {
+        frames,
+        broken_frames,
+        points: Namespace::new("point"),
+        broken_points,
+    };
     let mut points = Vec::new();
     let mut points_ok = true;
     for (i, p) in raw.points.iter().enumerate() {
         c.declare(&mut lookup.points, &p.name, PointId(i));
         let frame = lookup.frame(c, &p.frame);
-        let position = c.vector(p.position.as_ref(), "position", Allowed::Parameters);
+        let position = c.vector(p.position.as_ref(), "`position`", Allowed::Parameters);
         match (frame, position) {
-            (Some(frame), Some(position)) => points.push(Point { name: p.name.get_ref().clone(), frame, position }),
+            (Some(frame), Some(position)) => points.push(Point {
+                name: p.name.get_ref().clone(),
+                frame,
+                position,
+            }),
             _ => points_ok = false,
         }
     }
     let bodies = collect(c, &lookup, &raw.bodies, body, |b| &b.name, "body");
-    let couplings = collect(c, &lookup, &raw.couplings, coupling, coupling_name, "coupling");
+    let couplings = collect(
+        c,
+        &lookup,
+        &raw.couplings,
+        coupling,
+        coupling_name,
+        "coupling",
+    );
     let loads = collect(c, &lookup, &raw.loads, load, load_name, "load");
     let closures = collect(c, &lookup, &raw.closures, closure, closure_name, "closure");
     let outputs = collect(c, &lookup, &raw.outputs, output, |o| &o.name, "output");
@@ -123,13 +144,24 @@ fn closure_name(k: &RawClosure) -> &Name {
 fn body(c: &mut Checker<'_>, lookup: &Lookup<'_>, b: &RawBody) -> Option<Body> {
     let name = b.name.get_ref();
     let frame = lookup.frame(c, &b.frame);
-    let mass = c.scalar(&b.mass, "mass", Allowed::Parameters);
+    let mass = c.scalar(&b.mass, "`mass`", Allowed::Parameters);
     if let Some(mass) = &mass {
-        c.require_sign(mass, b.mass.span(), &format!("the mass of body `{name}`"), false);
+        c.require_sign(
+            mass,
+            b.mass.span(),
+            &format!("the mass of body `{name}`"),
+            false,
+        );
     }
     let inertia = inertia(c, &b.inertia, name);
-    let cog = c.vector(b.cog.as_ref(), "cog", Allowed::Parameters);
-    Some(Body { name: name.clone(), frame: frame?, mass: mass?, cog: cog?, inertia: inertia? })
+    let cog = c.vector(b.cog.as_ref(), "`cog`", Allowed::Parameters);
+    Some(Body {
+        name: name.clone(),
+        frame: frame?,
+        mass: mass?,
+        cog: cog?,
+        inertia: inertia?,
+    })
 }
 
 /// The inertia tensor: a scalar `I_yy` in the plane (zero allowed: a point mass), in space
@@ -146,8 +178,13 @@ fn inertia(c: &mut Checker<'_>, value: &Value, body: &str) -> Option<[Expr; 6]> 
                 );
                 return None;
             }
-            let i_yy = c.scalar(value, "inertia", Allowed::Parameters)?;
-            c.require_sign(&i_yy, value.span(), &format!("the inertia of body `{body}`"), true);
+            let i_yy = c.scalar(value, "`inertia`", Allowed::Parameters)?;
+            c.require_sign(
+                &i_yy,
+                value.span(),
+                &format!("the inertia of body `{body}`"),
+                true,
+            );
             Some([zero(), i_yy, zero(), zero(), zero(), zero()])
         }
         Dimension::Spatial => {
@@ -157,7 +194,8 @@ fn inertia(c: &mut Checker<'_>, value: &Value, body: &str) -> Option<[Expr; 6]> 
                 let (xx, yy, zz, xy, xz, yz) = (v[0], v[1], v[2], v[3], v[4], v[5]);
                 // Sylvester's criterion: all leading principal minors positive.
                 let minor2 = xx * yy - xy * xy;
-                let det = xx * (yy * zz - yz * yz) - xy * (xy * zz - yz * xz) + xz * (xy * yz - yy * xz);
+                let det =
+                    xx * (yy * zz - yz * yz) - xy * (xy * zz - yz * xz) + xz * (xy * yz - yy * xz);
                 if !(xx > 0.0 && minor2 > 0.0 && det > 0.0) {
                     c.error(
                         value.span(),
@@ -180,45 +218,100 @@ fn spatial_inertia(c: &mut Checker<'_>, value: &Value) -> Option<[Expr; 6]> {
         );
         None
     };
-    let RawValue::List(items) = value.get_ref() else { return shape_error(c, value.span()) };
-    let is_matrix = items.len() == 3 && items.iter().all(|r| matches!(r.get_ref(), RawValue::List(row) if row.len() == 3));
+    let RawValue::List(items) = value.get_ref() else {
+        return shape_error(c, value.span());
+    };
+    let is_matrix = items.len() == 3
+        && items
+            .iter()
+            .all(|r| matches!(r.get_ref(), RawValue::List(row) if row.len() == 3));
     if is_matrix {
         let mut m: Vec<Vec<Option<Expr>>> = Vec::new();
         for row in items {
-            let RawValue::List(row) = row.get_ref() else { return None };
-            m.push(row.iter().map(|e| c.scalar(e, "inertia", Allowed::Parameters)).collect());
+            let RawValue::List(row) = row.get_ref() else {
+                return None;
+            };
+            m.push(
+                row.iter()
+                    .map(|e| c.scalar(e, "`inertia`", Allowed::Parameters))
+                    .collect(),
+            );
         }
         for (i, j) in [(0, 1), (0, 2), (1, 2)] {
-            let (Some(a), Some(b)) = (&m[i][j], &m[j][i]) else { continue };
+            let (Some(a), Some(b)) = (&m[i][j], &m[j][i]) else {
+                continue;
+            };
             let (va, vb) = (c.evaluate(a), c.evaluate(b));
             if a != b && va != vb {
-                let RawValue::List(row) = items[j].get_ref() else { return None };
-                c.error(row[i].span(), "the inertia matrix is not symmetric", Some(format!("entry ({}, {}) must equal entry ({}, {})", j + 1, i + 1, i + 1, j + 1)));
+                let RawValue::List(row) = items[j].get_ref() else {
+                    return None;
+                };
+                c.error(
+                    row[i].span(),
+                    "the inertia matrix is not symmetric",
+                    Some(format!(
+                        "entry ({}, {}) must equal entry ({}, {})",
+                        j + 1,
+                        i + 1,
+                        i + 1,
+                        j + 1
+                    )),
+                );
                 return None;
             }
         }
         let take = |i: usize, j: usize| m[i][j].clone();
-        return Some([take(0, 0)?, take(1, 1)?, take(2, 2)?, take(0, 1)?, take(0, 2)?, take(1, 2)?]);
+        return Some([
+            take(0, 0)?,
+            take(1, 1)?,
+            take(2, 2)?,
+            take(0, 1)?,
+            take(0, 2)?,
+            take(1, 2)?,
+        ]);
     }
-    if items.len() != 6 || items.iter().any(|e| matches!(e.get_ref(), RawValue::List(_))) {
+    if items.len() != 6
+        || items
+            .iter()
+            .any(|e| matches!(e.get_ref(), RawValue::List(_)))
+    {
         return shape_error(c, value.span());
     }
-    let entries: Vec<Option<Expr>> = items.iter().map(|e| c.scalar(e, "inertia", Allowed::Parameters)).collect();
+    let entries: Vec<Option<Expr>> = items
+        .iter()
+        .map(|e| c.scalar(e, "`inertia`", Allowed::Parameters))
+        .collect();
     let entries: Vec<Expr> = entries.into_iter().collect::<Option<_>>()?;
     entries.try_into().ok()
 }
 
 /// A stiffness or damping expression that must not be negative.
-fn constant(c: &mut Checker<'_>, value: Option<&Value>, field: &str, element: &str) -> Option<Expr> {
+fn constant(
+    c: &mut Checker<'_>,
+    value: Option<&Value>,
+    field: &str,
+    element: &str,
+) -> Option<Expr> {
     let expr = c.scalar_or_zero(value, field, Allowed::Parameters)?;
     if let Some(value) = value {
-        c.require_sign(&expr, value.span(), &format!("`{field}` of `{element}`"), true);
+        c.require_sign(
+            &expr,
+            value.span(),
+            &format!("{field} of `{element}`"),
+            true,
+        );
     }
     Some(expr)
 }
 
 /// Per-axis constants (vector or rotational), each non-negative.
-fn constants(c: &mut Checker<'_>, value: Option<&Value>, field: &str, element: &str, rotational: bool) -> Option<[Expr; 3]> {
+fn constants(
+    c: &mut Checker<'_>,
+    value: Option<&Value>,
+    field: &str,
+    element: &str,
+    rotational: bool,
+) -> Option<[Expr; 3]> {
     let exprs = if rotational {
         c.rotational(value, field, Allowed::Parameters)?
     } else {
@@ -226,15 +319,25 @@ fn constants(c: &mut Checker<'_>, value: Option<&Value>, field: &str, element: &
     };
     if let Some(value) = value {
         for e in &exprs {
-            c.require_sign(e, value.span(), &format!("`{field}` of `{element}`"), true);
+            c.require_sign(e, value.span(), &format!("{field} of `{element}`"), true);
         }
     }
     Some(exprs)
 }
 
-fn distinct<T: PartialEq>(c: &mut Checker<'_>, a: Option<T>, b: Option<T>, span: Range<usize>, what: &str) {
+fn distinct<T: PartialEq>(
+    c: &mut Checker<'_>,
+    a: Option<T>,
+    b: Option<T>,
+    span: Range<usize>,
+    what: &str,
+) {
     if a.is_some() && a == b {
-        c.error(span, format!("{what} joins an element to itself"), Some("`a` and `b` must differ".into()));
+        c.error(
+            span,
+            format!("{what} joins an element to itself"),
+            Some("`a` and `b` must differ".into()),
+        );
     }
 }
 
@@ -244,20 +347,51 @@ fn coupling(c: &mut Checker<'_>, lookup: &Lookup<'_>, k: &RawCoupling) -> Option
             let name = k.name.get_ref();
             let (a, b) = (lookup.point(c, &k.a), lookup.point(c, &k.b));
             distinct(c, a, b, k.b.span(), &format!("coupling `{name}`"));
-            let stiffness = constant(c, Some(&k.stiffness), "stiffness", name);
-            let damping = constant(c, k.damping.as_ref(), "damping", name);
-            let free_length = constant(c, k.free_length.as_ref(), "free_length", name);
-            Some(Coupling::PointToPoint { name: name.clone(), a: a?, b: b?, stiffness: stiffness?, damping: damping?, free_length: free_length? })
+            let stiffness = constant(c, Some(&k.stiffness), "`stiffness`", name);
+            let damping = constant(c, k.damping.as_ref(), "`damping`", name);
+            let free_length = constant(c, k.free_length.as_ref(), "`free_length`", name);
+            Some(Coupling::PointToPoint {
+                name: name.clone(),
+                a: a?,
+                b: b?,
+                stiffness: stiffness?,
+                damping: damping?,
+                free_length: free_length?,
+            })
         }
         RawCoupling::Bushing(k) => {
             let name = k.name.get_ref();
             let (a, b) = (lookup.frame(c, &k.a), lookup.frame(c, &k.b));
             distinct(c, a, b, k.b.span(), &format!("coupling `{name}`"));
             let axes = lookup.optional_frame(c, k.axes.as_ref(), a);
-            let ts = constants(c, k.translational_stiffness.as_ref(), "translational_stiffness", name, false);
-            let td = constants(c, k.translational_damping.as_ref(), "translational_damping", name, false);
-            let rs = constants(c, k.rotational_stiffness.as_ref(), "rotational_stiffness", name, true);
-            let rd = constants(c, k.rotational_damping.as_ref(), "rotational_damping", name, true);
+            let ts = constants(
+                c,
+                k.translational_stiffness.as_ref(),
+                "`translational_stiffness`",
+                name,
+                false,
+            );
+            let td = constants(
+                c,
+                k.translational_damping.as_ref(),
+                "`translational_damping`",
+                name,
+                false,
+            );
+            let rs = constants(
+                c,
+                k.rotational_stiffness.as_ref(),
+                "`rotational_stiffness`",
+                name,
+                true,
+            );
+            let rd = constants(
+                c,
+                k.rotational_damping.as_ref(),
+                "`rotational_damping`",
+                name,
+                true,
+            );
             Some(Coupling::Bushing {
                 name: name.clone(),
                 a: a?,
@@ -274,8 +408,8 @@ fn coupling(c: &mut Checker<'_>, lookup: &Lookup<'_>, k: &RawCoupling) -> Option
             let (a, b) = (lookup.frame(c, &k.a), lookup.frame(c, &k.b));
             distinct(c, a, b, k.b.span(), &format!("coupling `{name}`"));
             let axes = lookup.optional_frame(c, k.axes.as_ref(), a);
-            let rs = constants(c, Some(&k.stiffness), "stiffness", name, true);
-            let rd = constants(c, k.damping.as_ref(), "damping", name, true);
+            let rs = constants(c, Some(&k.stiffness), "`stiffness`", name, true);
+            let rd = constants(c, k.damping.as_ref(), "`damping`", name, true);
             let zeros = || [Expr::ZERO, Expr::ZERO, Expr::ZERO];
             Some(Coupling::Bushing {
                 name: name.clone(),
@@ -294,19 +428,35 @@ fn coupling(c: &mut Checker<'_>, lookup: &Lookup<'_>, k: &RawCoupling) -> Option
                 Some(SymbolRef::Coordinate(i)) => Some(CoordinateId(i)),
                 Some(SymbolRef::Broken) => None,
                 Some(_) => {
-                    c.error(k.coordinate.span(), format!("`{}` is not a coordinate", k.coordinate.get_ref()), Some("a coordinate coupling acts on a `[[coordinates]]` entry".into()));
+                    c.error(
+                        k.coordinate.span(),
+                        format!("`{}` is not a coordinate", k.coordinate.get_ref()),
+                        Some("a coordinate coupling acts on a `[[coordinates]]` entry".into()),
+                    );
                     None
                 }
                 None => {
-                    let hint = crate::names::closest(k.coordinate.get_ref(), c.symbols.names()).map(|n| format!("did you mean `{n}`?"));
-                    c.error(k.coordinate.span(), format!("unknown coordinate `{}`", k.coordinate.get_ref()), hint);
+                    let hint = crate::names::closest(k.coordinate.get_ref(), c.symbols.names())
+                        .map(|n| format!("did you mean `{n}`?"));
+                    c.error(
+                        k.coordinate.span(),
+                        format!("unknown coordinate `{}`", k.coordinate.get_ref()),
+                        hint,
+                    );
                     None
                 }
             };
-            let stiffness = constant(c, Some(&k.stiffness), "stiffness", name);
-            let damping = constant(c, k.damping.as_ref(), "damping", name);
-            let free_value = c.scalar_or_zero(k.free_value.as_ref(), "free_value", Allowed::Parameters);
-            Some(Coupling::OnCoordinate { name: name.clone(), coordinate: coordinate?, stiffness: stiffness?, damping: damping?, free_value: free_value? })
+            let stiffness = constant(c, Some(&k.stiffness), "`stiffness`", name);
+            let damping = constant(c, k.damping.as_ref(), "`damping`", name);
+            let free_value =
+                c.scalar_or_zero(k.free_value.as_ref(), "`free_value`", Allowed::Parameters);
+            Some(Coupling::OnCoordinate {
+                name: name.clone(),
+                coordinate: coordinate?,
+                stiffness: stiffness?,
+                damping: damping?,
+                free_value: free_value?,
+            })
         }
     }
 }
@@ -315,23 +465,47 @@ fn load(c: &mut Checker<'_>, lookup: &Lookup<'_>, l: &RawLoad) -> Option<Load> {
     match l {
         RawLoad::Force(l) => {
             let point = lookup.point(c, &l.at);
-            let components = c.vector(Some(&l.components), "components", Allowed::Load);
+            let components = c.vector(Some(&l.components), "`components`", Allowed::Load);
             let axes = lookup.optional_frame(c, l.axes.as_ref(), Some(FrameId::WORLD));
             let reaction = l.reaction.as_ref().map(|r| lookup.point(c, r));
             if let Some(r) = &l.reaction {
-                distinct(c, point, reaction.flatten(), r.span(), &format!("the reaction of load `{}`", l.name.get_ref()));
+                distinct(
+                    c,
+                    point,
+                    reaction.flatten(),
+                    r.span(),
+                    &format!("the reaction of load `{}`", l.name.get_ref()),
+                );
             }
-            Some(Load::Force { name: l.name.get_ref().clone(), point: point?, components: components?, axes: axes?, reaction: reaction.map_or(Some(None), |r| r.map(Some))? })
+            Some(Load::Force {
+                name: l.name.get_ref().clone(),
+                point: point?,
+                components: components?,
+                axes: axes?,
+                reaction: reaction.map_or(Some(None), |r| r.map(Some))?,
+            })
         }
         RawLoad::Torque(l) => {
             let frame = lookup.frame(c, &l.frame);
-            let components = c.rotational(Some(&l.components), "components", Allowed::Load);
+            let components = c.rotational(Some(&l.components), "`components`", Allowed::Load);
             let axes = lookup.optional_frame(c, l.axes.as_ref(), Some(FrameId::WORLD));
             let reaction = l.reaction.as_ref().map(|r| lookup.frame(c, r));
             if let Some(r) = &l.reaction {
-                distinct(c, frame, reaction.flatten(), r.span(), &format!("the reaction of load `{}`", l.name.get_ref()));
+                distinct(
+                    c,
+                    frame,
+                    reaction.flatten(),
+                    r.span(),
+                    &format!("the reaction of load `{}`", l.name.get_ref()),
+                );
             }
-            Some(Load::Torque { name: l.name.get_ref().clone(), frame: frame?, components: components?, axes: axes?, reaction: reaction.map_or(Some(None), |r| r.map(Some))? })
+            Some(Load::Torque {
+                name: l.name.get_ref().clone(),
+                frame: frame?,
+                components: components?,
+                axes: axes?,
+                reaction: reaction.map_or(Some(None), |r| r.map(Some))?,
+            })
         }
     }
 }
@@ -340,14 +514,35 @@ fn closure(c: &mut Checker<'_>, lookup: &Lookup<'_>, k: &RawClosure) -> Option<C
     match k {
         RawClosure::Point(k) => {
             let (a, b) = (lookup.point(c, &k.a), lookup.point(c, &k.b));
-            distinct(c, a, b, k.b.span(), &format!("closure `{}`", k.name.get_ref()));
-            Some(Closure::Point { name: k.name.get_ref().clone(), a: a?, b: b? })
+            distinct(
+                c,
+                a,
+                b,
+                k.b.span(),
+                &format!("closure `{}`", k.name.get_ref()),
+            );
+            Some(Closure::Point {
+                name: k.name.get_ref().clone(),
+                a: a?,
+                b: b?,
+            })
         }
         RawClosure::Rotation(k) => {
             let (a, b) = (lookup.frame(c, &k.a), lookup.frame(c, &k.b));
-            distinct(c, a, b, k.b.span(), &format!("closure `{}`", k.name.get_ref()));
+            distinct(
+                c,
+                a,
+                b,
+                k.b.span(),
+                &format!("closure `{}`", k.name.get_ref()),
+            );
             let axes = closure_axes(c, k);
-            Some(Closure::Rotation { name: k.name.get_ref().clone(), a: a?, b: b?, axes: axes? })
+            Some(Closure::Rotation {
+                name: k.name.get_ref().clone(),
+                a: a?,
+                b: b?,
+                axes: axes?,
+            })
         }
     }
 }
@@ -358,7 +553,14 @@ fn closure_axes(c: &mut Checker<'_>, k: &RawRotationClosure) -> Option<Vec<Axis>
         if dimension == Dimension::Planar {
             return Some(vec![Axis::Y]);
         }
-        c.error(k.name.span(), format!("closure `{}` needs `axes` in a spatial model", k.name.get_ref()), Some("e.g. `axes = [\"x\", \"y\", \"z\"]`".into()));
+        c.error(
+            k.name.span(),
+            format!(
+                "closure `{}` needs `axes` in a spatial model",
+                k.name.get_ref()
+            ),
+            Some("e.g. `axes = [\"x\", \"y\", \"z\"]`".into()),
+        );
         return None;
     };
     if list.get_ref().is_empty() {
@@ -370,18 +572,33 @@ fn closure_axes(c: &mut Checker<'_>, k: &RawRotationClosure) -> Option<Vec<Axis>
         let parsed = match (axis.get_ref().as_str(), dimension) {
             ("y", _) => Axis::Y,
             ("x" | "z", Dimension::Planar) => {
-                c.error(axis.span(), format!("a planar model rotates only about `y`, found `{}`", axis.get_ref()), None);
+                c.error(
+                    axis.span(),
+                    format!(
+                        "a planar model rotates only about `y`, found `{}`",
+                        axis.get_ref()
+                    ),
+                    None,
+                );
                 return None;
             }
             ("x", _) => Axis::X,
             ("z", _) => Axis::Z,
             (other, _) => {
-                c.error(axis.span(), format!("unknown axis `{other}`"), Some("`x`, `y` or `z`".into()));
+                c.error(
+                    axis.span(),
+                    format!("unknown axis `{other}`"),
+                    Some("`x`, `y` or `z`".into()),
+                );
                 return None;
             }
         };
         if axes.contains(&parsed) {
-            c.error(axis.span(), format!("axis `{}` is listed twice", axis.get_ref()), None);
+            c.error(
+                axis.span(),
+                format!("axis `{}` is listed twice", axis.get_ref()),
+                None,
+            );
             return None;
         }
         axes.push(parsed);
@@ -396,9 +613,17 @@ fn output(c: &mut Checker<'_>, lookup: &Lookup<'_>, o: &RawOutput) -> Option<Out
         "velocity" => Some(Quantity::Velocity),
         "acceleration" => Some(Quantity::Acceleration),
         other => {
-            c.error(o.quantity.span(), format!("unknown quantity `{other}`"), Some("`position`, `velocity` or `acceleration`".into()));
+            c.error(
+                o.quantity.span(),
+                format!("unknown quantity `{other}`"),
+                Some("`position`, `velocity` or `acceleration`".into()),
+            );
             None
         }
     };
-    Some(Output { name: o.name.get_ref().clone(), point: point?, quantity: quantity? })
+    Some(Output {
+        name: o.name.get_ref().clone(),
+        point: point?,
+        quantity: quantity?,
+    })
 }

@@ -71,7 +71,9 @@ fn lex(text: &str) -> Result<Vec<Lexed>, SyntaxError> {
         let start = i;
         if c.is_ascii_whitespace() {
             i += 1;
-        } else if c.is_ascii_digit() || (c == b'.' && bytes.get(i + 1).is_some_and(u8::is_ascii_digit)) {
+        } else if c.is_ascii_digit()
+            || (c == b'.' && bytes.get(i + 1).is_some_and(u8::is_ascii_digit))
+        {
             let digits = |i: &mut usize| {
                 while *i < bytes.len() && bytes[*i].is_ascii_digit() {
                     *i += 1;
@@ -98,9 +100,13 @@ fn lex(text: &str) -> Result<Vec<Lexed>, SyntaxError> {
                     });
                 }
             }
-            if i < bytes.len() && (bytes[i].is_ascii_alphanumeric() || bytes[i] == b'_' || bytes[i] == b'.') {
+            if i < bytes.len()
+                && (bytes[i].is_ascii_alphanumeric() || bytes[i] == b'_' || bytes[i] == b'.')
+            {
                 let mut j = i;
-                while j < bytes.len() && (bytes[j].is_ascii_alphanumeric() || bytes[j] == b'_' || bytes[j] == b'.') {
+                while j < bytes.len()
+                    && (bytes[j].is_ascii_alphanumeric() || bytes[j] == b'_' || bytes[j] == b'.')
+                {
                     j += 1;
                 }
                 return Err(SyntaxError {
@@ -115,27 +121,46 @@ fn lex(text: &str) -> Result<Vec<Lexed>, SyntaxError> {
                 span: start..i,
                 hint: None,
             })?;
-            tokens.push(Lexed { token: Token::Number(value), span: start..i });
+            tokens.push(Lexed {
+                token: Token::Number(value),
+                span: start..i,
+            });
         } else if c.is_ascii_alphabetic() || c == b'_' {
             while i < bytes.len() && (bytes[i].is_ascii_alphanumeric() || bytes[i] == b'_') {
                 i += 1;
             }
-            tokens.push(Lexed { token: Token::Name(text[start..i].to_owned()), span: start..i });
+            tokens.push(Lexed {
+                token: Token::Name(text[start..i].to_owned()),
+                span: start..i,
+            });
         } else if b"+-*/^(),".contains(&c) {
             i += 1;
-            tokens.push(Lexed { token: Token::Op(char::from(c)), span: start..i });
+            tokens.push(Lexed {
+                token: Token::Op(char::from(c)),
+                span: start..i,
+            });
         } else {
             let ch = text[start..].chars().next().unwrap_or('?');
             let end = start + ch.len_utf8();
             let hint = match ch {
                 '*' | '+' => None,
                 '[' | '{' => Some("only `(` and `)` group expressions".to_owned()),
-                _ => Some("expressions use numbers, names, `+ - * / ^`, parentheses and function calls".to_owned()),
+                _ => Some(
+                    "expressions use numbers, names, `+ - * / ^`, parentheses and function calls"
+                        .to_owned(),
+                ),
             };
-            return Err(SyntaxError { message: format!("unexpected character `{ch}`"), span: start..end, hint });
+            return Err(SyntaxError {
+                message: format!("unexpected character `{ch}`"),
+                span: start..end,
+                hint,
+            });
         }
     }
-    tokens.push(Lexed { token: Token::End, span: text.len()..text.len() });
+    tokens.push(Lexed {
+        token: Token::End,
+        span: text.len()..text.len(),
+    });
     Ok(tokens)
 }
 
@@ -156,7 +181,12 @@ pub(crate) fn parse(text: &str) -> Result<Ast, SyntaxError> {
             hint: Some("write a number or an expression such as `2*m_b`".into()),
         });
     }
-    let mut parser = Parser { text, tokens: &tokens, position: 0, depth: 0 };
+    let mut parser = Parser {
+        text,
+        tokens: &tokens,
+        position: 0,
+        depth: 0,
+    };
     let ast = parser.expr()?;
     match parser.peek() {
         Token::End => Ok(ast),
@@ -185,7 +215,11 @@ impl Parser<'_> {
     }
 
     fn error_here(&self, message: &str, hint: Option<&str>) -> SyntaxError {
-        SyntaxError { message: message.to_owned(), span: self.span(), hint: hint.map(str::to_owned) }
+        SyntaxError {
+            message: message.to_owned(),
+            span: self.span(),
+            hint: hint.map(str::to_owned),
+        }
     }
 
     fn advance(&mut self) -> Range<usize> {
@@ -213,7 +247,11 @@ impl Parser<'_> {
         while let Token::Op(c @ ('+' | '-')) = *self.peek() {
             self.advance();
             let right = self.term()?;
-            let op = if c == '+' { BinaryOp::Add } else { BinaryOp::Sub };
+            let op = if c == '+' {
+                BinaryOp::Add
+            } else {
+                BinaryOp::Sub
+            };
             left = binary(op, left, right);
         }
         self.depth -= 1;
@@ -225,7 +263,11 @@ impl Parser<'_> {
         while let Token::Op(c @ ('*' | '/')) = *self.peek() {
             self.advance();
             let right = self.unary()?;
-            let op = if c == '*' { BinaryOp::Mul } else { BinaryOp::Div };
+            let op = if c == '*' {
+                BinaryOp::Mul
+            } else {
+                BinaryOp::Div
+            };
             left = binary(op, left, right);
         }
         Ok(left)
@@ -239,9 +281,15 @@ impl Parser<'_> {
             self.depth -= 1;
             let span = start..operand.span.end;
             return Ok(if c == '-' {
-                Ast { kind: AstKind::Neg(Box::new(operand)), span }
+                Ast {
+                    kind: AstKind::Neg(Box::new(operand)),
+                    span,
+                }
             } else {
-                Ast { kind: operand.kind, span }
+                Ast {
+                    kind: operand.kind,
+                    span,
+                }
             });
         }
         self.power()
@@ -263,12 +311,18 @@ impl Parser<'_> {
         match self.peek().clone() {
             Token::Number(v) => {
                 let span = self.advance();
-                Ok(Ast { kind: AstKind::Number(v), span })
+                Ok(Ast {
+                    kind: AstKind::Number(v),
+                    span,
+                })
             }
             Token::Name(name) => {
                 let name_span = self.advance();
                 if *self.peek() != Token::Op('(') {
-                    return Ok(Ast { kind: AstKind::Name(name), span: name_span });
+                    return Ok(Ast {
+                        kind: AstKind::Name(name),
+                        span: name_span,
+                    });
                 }
                 self.advance();
                 let mut args = vec![self.expr()?];
@@ -278,13 +332,19 @@ impl Parser<'_> {
                 }
                 if *self.peek() != Token::Op(')') {
                     return Err(self.error_here(
-                        &format!("expected `,` or `)` in the call of `{name}`, found {}", self.describe()),
+                        &format!(
+                            "expected `,` or `)` in the call of `{name}`, found {}",
+                            self.describe()
+                        ),
                         None,
                     ));
                 }
                 let end = self.advance().end;
                 let span = name_span.start..end;
-                Ok(Ast { kind: AstKind::Call(name, name_span, args), span })
+                Ok(Ast {
+                    kind: AstKind::Call(name, name_span, args),
+                    span,
+                })
             }
             Token::Op('(') => {
                 let start = self.advance().start;
@@ -296,16 +356,28 @@ impl Parser<'_> {
                     ));
                 }
                 let end = self.advance().end;
-                Ok(Ast { kind: inner.kind, span: start..end })
+                Ok(Ast {
+                    kind: inner.kind,
+                    span: start..end,
+                })
             }
-            _ => Err(self.error_here(&format!("expected a number, a name or `(`, found {}", self.describe()), None)),
+            _ => Err(self.error_here(
+                &format!(
+                    "expected a number, a name or `(`, found {}",
+                    self.describe()
+                ),
+                None,
+            )),
         }
     }
 }
 
 fn binary(op: BinaryOp, left: Ast, right: Ast) -> Ast {
     let span = left.span.start..right.span.end;
-    Ast { kind: AstKind::Binary(op, Box::new(left), Box::new(right)), span }
+    Ast {
+        kind: AstKind::Binary(op, Box::new(left), Box::new(right)),
+        span,
+    }
 }
 
 #[cfg(test)]
@@ -320,7 +392,10 @@ mod tests {
             AstKind::Neg(a) => format!("(neg {})", show(a)),
             AstKind::Binary(op, a, b) => format!("({op} {} {})", show(a), show(b)),
             AstKind::Call(f, _, args) => {
-                format!("({f} {})", args.iter().map(show).collect::<Vec<_>>().join(" "))
+                format!(
+                    "({f} {})",
+                    args.iter().map(show).collect::<Vec<_>>().join(" ")
+                )
             }
         }
     }
@@ -352,8 +427,12 @@ mod tests {
         let text = " 2 * sin(beta_b) ";
         let ast = parse(text).unwrap();
         assert_eq!(&text[ast.span.clone()], "2 * sin(beta_b)");
-        let AstKind::Binary(_, _, call) = &ast.kind else { panic!("expected a product") };
-        let AstKind::Call(_, name_span, args) = &call.kind else { panic!("expected a call") };
+        let AstKind::Binary(_, _, call) = &ast.kind else {
+            panic!("expected a product")
+        };
+        let AstKind::Call(_, name_span, args) = &call.kind else {
+            panic!("expected a call")
+        };
         assert_eq!(&text[name_span.clone()], "sin");
         assert_eq!(&text[args[0].span.clone()], "beta_b");
     }
@@ -362,20 +441,36 @@ mod tests {
     fn syntax_errors_point_at_the_problem() {
         let cases = [
             ("", "empty expression", 0..0),
-            ("1 +", "expected a number, a name or `(`, found the end of the expression", 3..3),
-            ("(1 + 2", "expected `)`, found the end of the expression", 6..6),
+            (
+                "1 +",
+                "expected a number, a name or `(`, found the end of the expression",
+                3..3,
+            ),
+            (
+                "(1 + 2",
+                "expected `)`, found the end of the expression",
+                6..6,
+            ),
             ("1 + 2)", "unmatched `)`", 5..6),
             ("2 x", "expected an operator, found `x`", 2..3),
             ("2x", "malformed number `2x`", 0..2),
             ("1.2.3", "malformed number `1.2.3`", 0..5),
             ("1e", "malformed number `1e`", 0..2),
             ("a $ b", "unexpected character `$`", 2..3),
-            ("sin(1 2)", "expected `,` or `)` in the call of `sin`, found `2`", 6..7),
+            (
+                "sin(1 2)",
+                "expected `,` or `)` in the call of `sin`, found `2`",
+                6..7,
+            ),
             ("* 3", "expected a number, a name or `(`, found `*`", 0..1),
         ];
         for (text, message, span) in cases {
             let error = parse(text).unwrap_err();
-            assert_eq!((error.message.as_str(), error.span), (message, span), "{text}");
+            assert_eq!(
+                (error.message.as_str(), error.span),
+                (message, span),
+                "{text}"
+            );
         }
     }
 

@@ -86,7 +86,8 @@ pub fn parse_str(source: &str, file_name: &str) -> Result<Model, Diagnostics> {
 /// Read, parse and validate a spec file.
 pub fn load(path: &Path) -> Result<Model, Diagnostics> {
     let file_name = path.display().to_string();
-    let source = std::fs::read_to_string(path)
-        .map_err(|e| Diagnostics::without_source(&file_name, format!("cannot read `{file_name}`: {e}")))?;
+    let source = std::fs::read_to_string(path).map_err(|e| {
+        Diagnostics::without_source(&file_name, format!("cannot read `{file_name}`: {e}"))
+    })?;
     parse_str(&source, &file_name)
 }

@@ -184,7 +184,8 @@ pub struct Body {
     pub cog: [Expr; 3],
     /// Inertia tensor about the CoG in the frame's axes (kg m²), as
     /// `[I_xx, I_yy, I_zz, I_xy, I_xz, I_yz]`; expressions in parameters. A planar body has only
-    /// `I_yy`, the rest are zero.
+    /// `I_yy` (≥ 0; zero for a point mass), the rest are zero. A spatial tensor is positive
+    /// definite.
     pub inertia: [Expr; 6],
 }
 
@@ -385,7 +386,8 @@ pub struct Output {
 /// A checked multibody model. Every id inside is valid, every name is a Rust identifier that is
 /// not a keyword and unique in its namespace, every expression only mentions what its field
 /// allows, the frame tree is acyclic and ordered parents-first, masses are positive and inertia
-/// tensors positive definite (planar: `I_yy > 0`), and `f = f^b − q` holds.
+/// tensors positive definite (planar: `I_yy ≥ 0`, zero allowed for a point mass), and
+/// `f = f^b − q` holds.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Model {
     /// The model's name (a validated Rust identifier).

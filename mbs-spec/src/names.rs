@@ -9,10 +9,9 @@ pub const RUST_KEYWORDS: &[&str] = &[
     "as", "async", "await", "break", "const", "continue", "crate", "dyn", "else", "enum", "extern",
     "false", "fn", "for", "if", "impl", "in", "let", "loop", "match", "mod", "move", "mut", "pub",
     "ref", "return", "self", "Self", "static", "struct", "super", "trait", "true", "type",
-    "unsafe", "use", "where", "while",
-    // reserved
-    "abstract", "become", "box", "do", "final", "gen", "macro", "override", "priv", "try",
-    "typeof", "unsized", "virtual", "yield",
+    "unsafe", "use", "where", "while", // reserved
+    "abstract", "become", "box", "do", "final", "gen", "macro", "override", "priv", "try", "typeof",
+    "unsized", "virtual", "yield",
 ];
 
 /// Names the expression language or the generated code gives a meaning of its own: time `t`,
@@ -79,8 +78,11 @@ pub(crate) fn edit_distance(a: &str, b: &str) -> usize {
 }
 
 /// The candidate closest to `name`, if it is close enough to be a plausible typo.
-pub(crate) fn closest<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
-    let limit = (name.chars().count() / 3).max(1);
+pub(crate) fn closest<'a>(
+    name: &str,
+    candidates: impl IntoIterator<Item = &'a str>,
+) -> Option<&'a str> {
+    let limit = (name.chars().count().div_ceil(3)).max(1);
     candidates
         .into_iter()
         .map(|c| (edit_distance(name, c), c))
@@ -98,7 +100,9 @@ mod tests {
         for ok in ["m_b", "x", "_x", "F_A1", "beta2", "union", "x_"] {
             assert_eq!(name_problem(ok), None, "{ok}");
         }
-        for bad in ["", "_", "1x", "a-b", "a b", "é", "fn", "gen", "Self", "t", "pi", "sin", "__x"] {
+        for bad in [
+            "", "_", "1x", "a-b", "a b", "é", "fn", "gen", "Self", "t", "pi", "sin", "__x",
+        ] {
             assert!(name_problem(bad).is_some(), "{bad}");
         }
     }

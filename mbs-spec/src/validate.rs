@@ -15,17 +15,35 @@ use crate::raw::{RawFrame, RawSpec};
 pub(crate) fn validate(c: &mut Checker<'_>, raw: &RawSpec) -> Option<Model> {
     let header = model_header(c, raw);
     let broken = |namespace: &str| -> Vec<String> {
-        raw.broken.iter().filter(|(n, _)| *n == namespace).map(|(_, name)| name.clone()).collect()
+        raw.broken
+            .iter()
+            .filter(|(n, _)| *n == namespace)
+            .map(|(_, name)| name.clone())
+            .collect()
     };
     declare_symbols(c, raw, &broken("symbol"));
     let parameters = parameters(c, raw);
-    let gravity = raw.model.as_ref().and_then(|m| c.vector(Some(&m.gravity), "gravity", Allowed::Parameters));
+    let gravity = raw
+        .model
+        .as_ref()
+        .and_then(|m| c.vector(Some(&m.gravity), "`gravity`", Allowed::Parameters));
     let coordinates = coordinates(c, raw);
-    let inputs: Vec<Input> = raw.inputs.iter().map(|n| Input { name: n.get_ref().clone() }).collect();
+    let inputs: Vec<Input> = raw
+        .inputs
+        .iter()
+        .map(|n| Input {
+            name: n.get_ref().clone(),
+        })
+        .collect();
     let (frames, frame_names) = frames(c, raw, &broken("frame"));
     check_coordinates_used(c, raw, &frames);
     let elements = elements::elements(c, raw, &frame_names, &broken("frame"), &broken("point"));
-    let closures_q = elements.as_ref().map(|e| e.closures.iter().map(|cl| cl.equations(c.dimension.unwrap_or(Dimension::Planar))).sum::<usize>());
+    let closures_q = elements.as_ref().map(|e| {
+        e.closures
+            .iter()
+            .map(|cl| cl.equations(c.dimension.unwrap_or(Dimension::Planar)))
+            .sum::<usize>()
+    });
     if let (Some(q), Some(coordinates)) = (closures_q, coordinates.as_ref()) {
         check_loop_count(c, raw, coordinates, q);
     }
@@ -74,7 +92,11 @@ fn model_header(c: &mut Checker<'_>, raw: &RawSpec) -> Option<(String, Dimension
     };
     c.dimension = dimension;
     if raw.bodies.is_empty() && !raw.broken.iter().any(|(n, _)| *n == "element") {
-        c.error(model.name.span(), "the model has no bodies", Some("add a `[[bodies]]` table".into()));
+        c.error(
+            model.name.span(),
+            "the model has no bodies",
+            Some("add a `[[bodies]]` table".into()),
+        );
     }
     (name_ok).then_some(())?;
     Some((model.name.get_ref().clone(), dimension?))
@@ -106,7 +128,13 @@ fn parameters(c: &mut Checker<'_>, raw: &RawSpec) -> Option<Vec<Parameter>> {
     let definitions: Vec<Option<Expr>> = raw
         .parameters
         .iter()
-        .map(|p| c.scalar(&p.value, p.name.get_ref(), Allowed::Parameters))
+        .map(|p| {
+            c.scalar(
+                &p.value,
+                &format!("parameter `{}`", p.name.get_ref()),
+                Allowed::Parameters,
+            )
+        })
         .collect();
     let mut dependencies: Vec<BTreeSet<usize>> = vec![BTreeSet::new(); n];
     for (i, definition) in definitions.iter().enumerate() {
@@ -122,7 +150,10 @@ fn parameters(c: &mut Checker<'_>, raw: &RawSpec) -> Option<Vec<Parameter>> {
         if dependencies[i].contains(&i) {
             c.error(
                 p.value.span(),
-                format!("parameter `{}` is defined in terms of itself", p.name.get_ref()),
+                format!(
+                    "parameter `{}` is defined in terms of itself",
+                    p.name.get_ref()
+                ),
                 Some("give it a number, or define it from other parameters".into()),
             );
         }
@@ -130,7 +161,9 @@ fn parameters(c: &mut Checker<'_>, raw: &RawSpec) -> Option<Vec<Parameter>> {
     // Kahn's algorithm, always taking the earliest ready parameter in spec order.
     let mut order = Vec::with_capacity(n);
     let mut placed = vec![false; n];
-    while let Some(next) = (0..n).find(|&i| !placed[i] && dependencies[i].iter().all(|&j| placed[j])) {
+    while let Some(next) =
+        (0..n).find(|&i| !placed[i] && dependencies[i].iter().all(|&j| placed[j]))
+    {
         placed[next] = true;
         order.push(next);
     }
@@ -143,7 +176,9 @@ fn parameters(c: &mut Checker<'_>, raw: &RawSpec) -> Option<Vec<Parameter>> {
     c.parameter_values = vec![None; n];
     let mut result = Vec::with_capacity(n);
     for &i in &order[..ordered] {
-        let Some(definition) = &definitions[i] else { continue };
+        let Some(definition) = &definitions[i] else {
+            continue;
+        };
         let definition = remap_parameters(definition, &c.parameter_order);
         let value = c.evaluate(&definition);
         let p = &raw.parameters[i];
@@ -151,20 +186,33 @@ fn parameters(c: &mut Checker<'_>, raw: &RawSpec) -> Option<Vec<Parameter>> {
             if v.is_finite() {
                 c.parameter_values[c.parameter_order[i]] = Some(v);
             } else {
-                c.error(p.value.span(), format!("parameter `{}` evaluates to {v}", p.name.get_ref()), None);
+                c.error(
+                    p.value.span(),
+                    format!("parameter `{}` evaluates to {v}", p.name.get_ref()),
+                    None,
+                );
             }
         }
         let definition = match definition {
             Expr::Number(v) => ParameterDefinition::Literal(v),
             other => ParameterDefinition::Derived(other),
         };
-        result.push(Parameter { name: p.name.get_ref().clone(), definition, value: value.unwrap_or(f64::NAN) });
+        result.push(Parameter {
+            name: p.name.get_ref().clone(),
+            definition,
+            value: value.unwrap_or(f64::NAN),
+        });
     }
     (result.len() == n).then_some(result)
 }
 
 /// Report each definition cycle among the parameters that could not be ordered, once.
-fn report_parameter_cycles(c: &mut Checker<'_>, raw: &RawSpec, dependencies: &[BTreeSet<usize>], placed: &[bool]) {
+fn report_parameter_cycles(
+    c: &mut Checker<'_>,
+    raw: &RawSpec,
+    dependencies: &[BTreeSet<usize>],
+    placed: &[bool],
+) {
     let mut reported = vec![false; placed.len()];
     for start in 0..placed.len() {
         if placed[start] || reported[start] {
@@ -174,7 +222,12 @@ fn report_parameter_cycles(c: &mut Checker<'_>, raw: &RawSpec, dependencies: &[B
         let mut path = vec![start];
         let mut current = start;
         loop {
-            let Some(&next) = dependencies[current].iter().find(|&&j| !placed[j] && j != current) else { break };
+            let Some(&next) = dependencies[current]
+                .iter()
+                .find(|&&j| !placed[j] && j != current)
+            else {
+                break;
+            };
             if let Some(position) = path.iter().position(|&p| p == next) {
                 let cycle = &path[position..];
                 if cycle.iter().all(|&p| !reported[p]) {
@@ -206,11 +259,20 @@ fn report_parameter_cycles(c: &mut Checker<'_>, raw: &RawSpec, dependencies: &[B
 /// Replace spec-order parameter ids by dependency-order ids.
 fn remap_parameters(expr: &Expr, order: &[usize]) -> Expr {
     match expr {
-        Expr::Symbol(Symbol::Parameter(ParameterId(i))) => Expr::Symbol(Symbol::Parameter(ParameterId(order[*i]))),
+        Expr::Symbol(Symbol::Parameter(ParameterId(i))) => {
+            Expr::Symbol(Symbol::Parameter(ParameterId(order[*i])))
+        }
         Expr::Number(_) | Expr::Symbol(_) => expr.clone(),
         Expr::Neg(a) => Expr::Neg(Box::new(remap_parameters(a, order))),
-        Expr::Binary(op, a, b) => Expr::Binary(*op, Box::new(remap_parameters(a, order)), Box::new(remap_parameters(b, order))),
-        Expr::Call(f, args) => Expr::Call(*f, args.iter().map(|a| remap_parameters(a, order)).collect()),
+        Expr::Binary(op, a, b) => Expr::Binary(
+            *op,
+            Box::new(remap_parameters(a, order)),
+            Box::new(remap_parameters(b, order)),
+        ),
+        Expr::Call(f, args) => Expr::Call(
+            *f,
+            args.iter().map(|a| remap_parameters(a, order)).collect(),
+        ),
     }
 }
 
@@ -230,7 +292,7 @@ fn coordinates(c: &mut Checker<'_>, raw: &RawSpec) -> Option<Vec<Coordinate>> {
                 None
             }
         };
-        let reference = c.scalar_or_zero(q.reference.as_ref(), "reference", Allowed::Parameters);
+        let reference = c.scalar_or_zero(q.reference.as_ref(), "`reference`", Allowed::Parameters);
         let reference_value = reference.as_ref().and_then(|r| c.evaluate(r));
         match (kind, reference_value) {
             (Some(kind), Some(reference)) => result.push(Coordinate {
@@ -242,9 +304,16 @@ fn coordinates(c: &mut Checker<'_>, raw: &RawSpec) -> Option<Vec<Coordinate>> {
             _ => ok = false,
         }
     }
-    if raw.coordinates.is_empty() && raw.model.is_some() && !raw.broken.iter().any(|(n, _)| *n == "symbol") {
+    if raw.coordinates.is_empty()
+        && raw.model.is_some()
+        && !raw.broken.iter().any(|(n, _)| *n == "symbol")
+    {
         let span = raw.model.as_ref().map_or(0..0, |m| m.name.span());
-        c.error(span, "the model has no coordinates", Some("add `[[coordinates]]` tables".into()));
+        c.error(
+            span,
+            "the model has no coordinates",
+            Some("add `[[coordinates]]` tables".into()),
+        );
     }
     ok.then_some(result)
 }
@@ -259,7 +328,12 @@ fn frames(c: &mut Checker<'_>, raw: &RawSpec, broken: &[String]) -> (Vec<Frame>,
     // Spec index + 1, 0 being the world.
     let mut names: Namespace<usize> = Namespace::new("frame");
     names.insert_builtin("world", 0);
-    let declared: Vec<bool> = raw.frames.iter().enumerate().map(|(i, f)| c.declare(&mut names, &f.name, i + 1)).collect();
+    let declared: Vec<bool> = raw
+        .frames
+        .iter()
+        .enumerate()
+        .map(|(i, f)| c.declare(&mut names, &f.name, i + 1))
+        .collect();
     let parents: Vec<Option<usize>> = raw
         .frames
         .iter()
@@ -267,7 +341,11 @@ fn frames(c: &mut Checker<'_>, raw: &RawSpec, broken: &[String]) -> (Vec<Frame>,
         .map(|(i, f)| match &f.parent {
             None => Some(0),
             Some(parent) if parent.get_ref() == f.name.get_ref() => {
-                c.error(parent.span(), format!("frame `{}` is its own parent", parent.get_ref()), Some("frames form a tree rooted at `world`".into()));
+                c.error(
+                    parent.span(),
+                    format!("frame `{}` is its own parent", parent.get_ref()),
+                    Some("frames form a tree rooted at `world`".into()),
+                );
                 None
             }
             Some(parent) => c.reference(&names, broken, parent).filter(|_| declared[i]),
@@ -276,7 +354,9 @@ fn frames(c: &mut Checker<'_>, raw: &RawSpec, broken: &[String]) -> (Vec<Frame>,
     let mut final_id: Vec<Option<FrameId>> = vec![None; n + 1];
     final_id[0] = Some(FrameId::WORLD);
     let mut order = Vec::new();
-    while let Some(next) = (0..n).find(|&i| final_id[i + 1].is_none() && parents[i].is_some_and(|p| final_id[p].is_some())) {
+    while let Some(next) = (0..n)
+        .find(|&i| final_id[i + 1].is_none() && parents[i].is_some_and(|p| final_id[p].is_some()))
+    {
         final_id[next + 1] = Some(FrameId(order.len() + 1));
         order.push(next);
     }
@@ -292,7 +372,12 @@ fn frames(c: &mut Checker<'_>, raw: &RawSpec, broken: &[String]) -> (Vec<Frame>,
     for &i in &order {
         if let Some((Some(translation), Some(rotations))) = placements[i].clone() {
             let parent = parents[i].and_then(|p| final_id[p]);
-            frames.push(Frame { name: raw.frames[i].name.get_ref().clone(), parent, translation, rotations });
+            frames.push(Frame {
+                name: raw.frames[i].name.get_ref().clone(),
+                parent,
+                translation,
+                rotations,
+            });
         }
     }
     let mut frame_names: FrameNames = Namespace::new("frame");
@@ -305,7 +390,12 @@ fn frames(c: &mut Checker<'_>, raw: &RawSpec, broken: &[String]) -> (Vec<Frame>,
     (frames, frame_names)
 }
 
-fn report_frame_cycles(c: &mut Checker<'_>, raw: &RawSpec, parents: &[Option<usize>], final_id: &[Option<FrameId>]) {
+fn report_frame_cycles(
+    c: &mut Checker<'_>,
+    raw: &RawSpec,
+    parents: &[Option<usize>],
+    final_id: &[Option<FrameId>],
+) {
     let mut reported = vec![false; parents.len()];
     for start in 0..parents.len() {
         if final_id[start + 1].is_some() || reported[start] {
@@ -327,10 +417,16 @@ fn report_frame_cycles(c: &mut Checker<'_>, raw: &RawSpec, parents: &[Option<usi
                     .map(|&p| format!("`{}`", raw.frames[p].name.get_ref()))
                     .collect();
                 names.push(names[0].clone());
-                let span = raw.frames[first].parent.as_ref().map_or(raw.frames[first].name.span(), |p| p.span());
+                let span = raw.frames[first]
+                    .parent
+                    .as_ref()
+                    .map_or(raw.frames[first].name.span(), |p| p.span());
                 c.error(
                     span,
-                    format!("frames form a cycle: {} (each arrow points to the parent)", names.join(" → ")),
+                    format!(
+                        "frames form a cycle: {} (each arrow points to the parent)",
+                        names.join(" → ")
+                    ),
                     Some("frames form a tree rooted at `world`".into()),
                 );
                 for &p in cycle {
@@ -346,7 +442,7 @@ fn report_frame_cycles(c: &mut Checker<'_>, raw: &RawSpec, parents: &[Option<usi
 
 /// A frame's translation and rotations.
 fn placement(c: &mut Checker<'_>, f: &RawFrame) -> (Option<[Expr; 3]>, Option<Vec<Rotation>>) {
-    let translation = c.vector(f.translation.as_ref(), "translation", Allowed::Kinematic);
+    let translation = c.vector(f.translation.as_ref(), "`translation`", Allowed::Kinematic);
     let mut rotations = Some(Vec::new());
     for r in &f.rotations {
         let r = r.get_ref();
@@ -355,7 +451,10 @@ fn placement(c: &mut Checker<'_>, f: &RawFrame) -> (Option<[Expr; 3]>, Option<Ve
             ("x" | "z", Some(Dimension::Planar)) => {
                 c.error(
                     r.axis.span(),
-                    format!("a planar model rotates only about `y`, found `{}`", r.axis.get_ref()),
+                    format!(
+                        "a planar model rotates only about `y`, found `{}`",
+                        r.axis.get_ref()
+                    ),
                     Some("use `dimension = \"spatial\"` for rotations about x or z".into()),
                 );
                 None
@@ -363,11 +462,15 @@ fn placement(c: &mut Checker<'_>, f: &RawFrame) -> (Option<[Expr; 3]>, Option<Ve
             ("x", _) => Some(Axis::X),
             ("z", _) => Some(Axis::Z),
             (other, _) => {
-                c.error(r.axis.span(), format!("unknown axis `{other}`"), Some("`x`, `y` or `z`".into()));
+                c.error(
+                    r.axis.span(),
+                    format!("unknown axis `{other}`"),
+                    Some("`x`, `y` or `z`".into()),
+                );
                 None
             }
         };
-        let angle = c.scalar(&r.angle, "angle", Allowed::Kinematic);
+        let angle = c.scalar(&r.angle, "`angle`", Allowed::Kinematic);
         match (axis, angle, rotations.as_mut()) {
             (Some(axis), Some(angle), Some(list)) => list.push(Rotation { axis, angle }),
             _ => rotations = None,
@@ -385,14 +488,23 @@ fn check_coordinates_used(c: &mut Checker<'_>, raw: &RawSpec, frames: &[Frame]) 
         }
     };
     for f in frames {
-        f.translation.iter().for_each(|e| e.for_each_symbol(&mut note));
-        f.rotations.iter().for_each(|r| r.angle.for_each_symbol(&mut note));
+        f.translation
+            .iter()
+            .for_each(|e| e.for_each_symbol(&mut note));
+        f.rotations
+            .iter()
+            .for_each(|r| r.angle.for_each_symbol(&mut note));
     }
     if frames.len() != raw.frames.len() + 1 {
         return; // some frame is broken; its coordinates may be fine
     }
     for (i, q) in raw.coordinates.iter().enumerate() {
-        if !used.contains(&i) && matches!(c.symbols.get(q.name.get_ref()), Some(SymbolRef::Coordinate(_))) {
+        if !used.contains(&i)
+            && matches!(
+                c.symbols.get(q.name.get_ref()),
+                Some(SymbolRef::Coordinate(_))
+            )
+        {
             c.error(
                 q.name.span(),
                 format!("coordinate `{}` does not move any frame", q.name.get_ref()),

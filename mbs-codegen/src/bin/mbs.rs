@@ -1,6 +1,140 @@
 //! `mbs`: check a spec, print the generated code, or its statistics.
+//!
+//! Exit codes: 0 success, 1 the spec has errors, 2 usage errors (clap's convention).
 
-fn main() {
-    eprintln!("usage: mbs <check|emit|stats> SPEC");
-    std::process::exit(2);
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+use mbs_spec::{Dimension, Model};
+
+/// Command-line interface of the multibody code generator.
+#[derive(Debug, Parser)]
+#[command(
+    name = "mbs",
+    version,
+    about = "Multibody-system spec checker and code generator"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+/// The subcommands; each is implemented by its own function.
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Validate a spec and print a summary of the model, or every error found.
+    Check {
+        /// The spec file (TOML).
+        spec: PathBuf,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Check { spec } => check(&spec),
+    }
+}
+
+/// `mbs check SPEC`: the summary on stdout, or the rendered diagnostics on stderr (exit 1).
+fn check(path: &Path) -> ExitCode {
+    match mbs_spec::load(path) {
+        Ok(model) => {
+            print!("{}", summary(&model));
+            ExitCode::SUCCESS
+        }
+        Err(diagnostics) => {
+            eprint!("{}", diagnostics.render(std::io::stderr().is_terminal()));
+            let count = diagnostics.len();
+            eprintln!(
+                "error: {} has {count} error{}",
+                diagnostics.file(),
+                if count == 1 { "" } else { "s" }
+            );
+            ExitCode::from(1)
+        }
+    }
+}
+
+/// The model summary printed by `mbs check`.
+fn summary(model: &Model) -> String {
+    let names = |items: Vec<&str>| {
+        if items.is_empty() {
+            "-".to_owned()
+        } else {
+            items.join(", ")
+        }
+    };
+    let dimension = match model.dimension {
+        Dimension::Planar => "planar (x-z, rotations about y)",
+        Dimension::Spatial => "spatial",
+    };
+    let coordinates = model
+        .coordinates
+        .iter()
+        .map(|c| {
+            if c.minimal {
+                c.name.clone()
+            } else {
+                format!("({})", c.name)
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(", ");
+    let lines = [
+        format!("model        {}", model.name),
+        format!("dimension    {dimension}"),
+        format!(
+            "bodies       {}: {}",
+            model.bodies.len(),
+            names(model.bodies.iter().map(|b| b.name.as_str()).collect())
+        ),
+        format!(
+            "frames       {} besides world: {}",
+            model.frames.len() - 1,
+            names(model.frames[1..].iter().map(|f| f.name.as_str()).collect())
+        ),
+        format!("coordinates  f^b = {}: {coordinates}", model.open_dofs()),
+        format!(
+            "constraints  q = {} from {} closure{}",
+            model.constraint_count(),
+            model.closures.len(),
+            if model.closures.len() == 1 { "" } else { "s" }
+        ),
+        format!(
+            "minimal      f = {}: {}",
+            model.minimal_dofs(),
+            names(
+                model
+                    .minimal_coordinates()
+                    .iter()
+                    .map(|&q| model.coordinates[q.0].name.as_str())
+                    .collect()
+            )
+        ),
+        format!(
+            "inputs       {}: {}",
+            model.inputs.len(),
+            names(model.inputs.iter().map(|u| u.name.as_str()).collect())
+        ),
+        format!(
+            "outputs      {}: {}",
+            model.outputs.len(),
+            names(model.outputs.iter().map(|o| o.name.as_str()).collect())
+        ),
+        format!(
+            "parameters   {}: {}",
+            model.parameters.len(),
+            names(model.parameters.iter().map(|p| p.name.as_str()).collect())
+        ),
+        format!(
+            "elements     {} points, {} couplings, {} loads",
+            model.points.len(),
+            model.couplings.len(),
+            model.loads.len()
+        ),
+    ];
+    lines.map(|l| l + "\n").concat()
 }
