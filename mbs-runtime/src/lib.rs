@@ -5,8 +5,23 @@
 //! Units are SI throughout.
 #![warn(missing_docs)]
 
+pub mod closed_loop;
+mod dense;
+pub mod error;
+pub mod excitation;
+pub mod integrate;
 pub mod model;
+pub mod multipliers;
+pub mod system;
 
+pub use closed_loop::{ClosureOptions, Partitioning};
+pub use error::RuntimeError;
+pub use excitation::{ConstantInputs, Excitation, Feedback, LinearFilter, Scenario, Signal};
+pub use integrate::{
+    DormandPrince, DormandPrinceOptions, Observer, Rk4, Sdirk3, SdirkOptions, Statistics,
+};
 pub use model::{
     Dimensions, Evaluation, ModelError, ModelNames, Multibody, ResidualJacobians, check_len,
 };
+pub use multipliers::MultiplierSystem;
+pub use system::{OdeSystem, PartitionedSystem};

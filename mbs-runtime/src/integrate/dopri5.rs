@@ -1,0 +1,436 @@
+//! Dormand–Prince 5(4) with step-size control and Hairer's fourth-order dense output.
+//!
+//! Coefficients and the dense-output polynomial follow Hairer, Nørsett & Wanner, *Solving
+//! Ordinary Differential Equations I*, Table II.5.2 and Section II.6 (code DOPRI5).
+
+use super::{Observer, check_state};
+use crate::error::RuntimeError;
+use crate::system::OdeSystem;
+
+const C2: f64 = 1.0 / 5.0;
+const C3: f64 = 3.0 / 10.0;
+const C4: f64 = 4.0 / 5.0;
+const C5: f64 = 8.0 / 9.0;
+const A21: f64 = 1.0 / 5.0;
+const A31: f64 = 3.0 / 40.0;
+const A32: f64 = 9.0 / 40.0;
+const A41: f64 = 44.0 / 45.0;
+const A42: f64 = -56.0 / 15.0;
+const A43: f64 = 32.0 / 9.0;
+const A51: f64 = 19372.0 / 6561.0;
+const A52: f64 = -25360.0 / 2187.0;
+const A53: f64 = 64448.0 / 6561.0;
+const A54: f64 = -212.0 / 729.0;
+const A61: f64 = 9017.0 / 3168.0;
+const A62: f64 = -355.0 / 33.0;
+const A63: f64 = 46732.0 / 5247.0;
+const A64: f64 = 49.0 / 176.0;
+const A65: f64 = -5103.0 / 18656.0;
+const A71: f64 = 35.0 / 384.0;
+const A73: f64 = 500.0 / 1113.0;
+const A74: f64 = 125.0 / 192.0;
+const A75: f64 = -2187.0 / 6784.0;
+const A76: f64 = 11.0 / 84.0;
+const E1: f64 = 71.0 / 57600.0;
+const E3: f64 = -71.0 / 16695.0;
+const E4: f64 = 71.0 / 1920.0;
+const E5: f64 = -17253.0 / 339200.0;
+const E6: f64 = 22.0 / 525.0;
+const E7: f64 = -1.0 / 40.0;
+const D1: f64 = -12715105075.0 / 11282082432.0;
+const D3: f64 = 87487479700.0 / 32700410799.0;
+const D4: f64 = -10690763975.0 / 1880347072.0;
+const D5: f64 = 701980252875.0 / 199316789632.0;
+const D6: f64 = -1453857185.0 / 822651844.0;
+const D7: f64 = 69997945.0 / 29380423.0;
+
+/// Settings of [`DormandPrince`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DormandPrinceOptions {
+    /// Relative tolerance per component. Default `1e-8`.
+    pub relative_tolerance: f64,
+    /// Absolute tolerance per component (state units). Default `1e-10`.
+    pub absolute_tolerance: f64,
+    /// First step (s); `None` picks one (Hairer's starting-step heuristic).
+    pub initial_step: Option<f64>,
+    /// Largest step (s). Default: unlimited.
+    pub max_step: f64,
+    /// Step budget per `integrate` call. Default 1 000 000.
+    pub max_steps: usize,
+}
+
+impl Default for DormandPrinceOptions {
+    fn default() -> Self {
+        DormandPrinceOptions {
+            relative_tolerance: 1e-8,
+            absolute_tolerance: 1e-10,
+            initial_step: None,
+            max_step: f64::INFINITY,
+            max_steps: 1_000_000,
+        }
+    }
+}
+
+impl DormandPrinceOptions {
+    /// Options with both tolerances set.
+    pub fn with_tolerances(relative: f64, absolute: f64) -> Self {
+        DormandPrinceOptions {
+            relative_tolerance: relative,
+            absolute_tolerance: absolute,
+            ..Self::default()
+        }
+    }
+}
+
+/// Work counters of an adaptive integration.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Statistics {
+    /// Accepted steps.
+    pub accepted: usize,
+    /// Rejected steps.
+    pub rejected: usize,
+    /// Right-hand-side evaluations.
+    pub evaluations: usize,
+}
+
+/// Adaptive Dormand–Prince 5(4) integrator with dense output; all buffers owned, so
+/// [`DormandPrince::step`] allocates nothing.
+#[derive(Clone, Debug)]
+pub struct DormandPrince {
+    options: DormandPrinceOptions,
+    t: f64,
+    h: f64,
+    y: Vec<f64>,
+    k: [Vec<f64>; 7],
+    y_new: Vec<f64>,
+    stage: Vec<f64>,
+    sample: Vec<f64>,
+    dense: [Vec<f64>; 5],
+    t_old: f64,
+    h_old: f64,
+    last_rejected: bool,
+    stats: Statistics,
+}
+
+impl DormandPrince {
+    /// Buffers for a state of length `n`.
+    pub fn new(n: usize, options: DormandPrinceOptions) -> Self {
+        let v = || vec![0.0; n];
+        DormandPrince {
+            options,
+            t: 0.0,
+            h: 0.0,
+            y: v(),
+            k: [v(), v(), v(), v(), v(), v(), v()],
+            y_new: v(),
+            stage: v(),
+            sample: v(),
+            dense: [v(), v(), v(), v(), v()],
+            t_old: 0.0,
+            h_old: 0.0,
+            last_rejected: false,
+            stats: Statistics::default(),
+        }
+    }
+
+    /// Current time (s).
+    pub fn time(&self) -> f64 {
+        self.t
+    }
+
+    /// Current state.
+    pub fn state(&self) -> &[f64] {
+        &self.y
+    }
+
+    /// Step size proposed for the next step (s).
+    pub fn next_step(&self) -> f64 {
+        self.h
+    }
+
+    /// Work counters since the last [`DormandPrince::start`].
+    pub fn statistics(&self) -> Statistics {
+        self.stats
+    }
+
+    fn error_weight(&self, a: f64, b: f64) -> f64 {
+        self.options.absolute_tolerance + self.options.relative_tolerance * a.abs().max(b.abs())
+    }
+
+    /// Begin at `(t0, x0)`: project, evaluate the first slope, choose the first step.
+    pub fn start<S: OdeSystem + ?Sized>(
+        &mut self,
+        system: &mut S,
+        t0: f64,
+        x0: &[f64],
+    ) -> Result<(), RuntimeError> {
+        let n = self.y.len();
+        check_state(x0, n)?;
+        let o = self.options;
+        if !(o.relative_tolerance > 0.0) || !(o.absolute_tolerance >= 0.0) || !(o.max_step > 0.0)
+        {
+            return Err(RuntimeError::InvalidArgument {
+                message: "Dormand–Prince needs relative_tolerance > 0, absolute_tolerance ≥ 0 and max_step > 0".into(),
+            });
+        }
+        self.t = t0;
+        self.y.copy_from_slice(x0);
+        system.project(t0, &mut self.y)?;
+        self.stats = Statistics::default();
+        system.derivative(t0, &self.y, &mut self.k[0])?;
+        self.stats.evaluations += 1;
+        self.last_rejected = false;
+        self.h = match o.initial_step {
+            Some(h) if h > 0.0 => h.min(o.max_step),
+            _ => self.initial_step(system)?,
+        };
+        self.t_old = t0;
+        self.h_old = 0.0;
+        Ok(())
+    }
+
+    /// Hairer's starting-step heuristic (HNW I, II.4).
+    fn initial_step<S: OdeSystem + ?Sized>(&mut self, system: &mut S) -> Result<f64, RuntimeError> {
+        let n = self.y.len().max(1) as f64;
+        let (mut d0, mut d1) = (0.0, 0.0);
+        for i in 0..self.y.len() {
+            let sk = self.error_weight(self.y[i], self.y[i]);
+            d0 += (self.y[i] / sk).powi(2);
+            d1 += (self.k[0][i] / sk).powi(2);
+        }
+        let (d0, d1) = ((d0 / n).sqrt(), (d1 / n).sqrt());
+        let h0 = if d0 < 1e-10 || d1 < 1e-10 {
+            1e-6
+        } else {
+            0.01 * d0 / d1
+        }
+        .min(self.options.max_step);
+        for i in 0..self.y.len() {
+            self.stage[i] = self.y[i] + h0 * self.k[0][i];
+        }
+        system.derivative(self.t + h0, &self.stage, &mut self.k[1])?;
+        self.stats.evaluations += 1;
+        let mut d2 = 0.0;
+        for i in 0..self.y.len() {
+            let sk = self.error_weight(self.y[i], self.y[i]);
+            d2 += ((self.k[1][i] - self.k[0][i]) / sk).powi(2);
+        }
+        let d2 = (d2 / n).sqrt() / h0;
+        let dm = d1.max(d2);
+        let h1 = if dm <= 1e-15 {
+            (h0 * 1e-3).max(1e-6)
+        } else {
+            (0.01 / dm).powf(0.2)
+        };
+        Ok((100.0 * h0).min(h1).min(self.options.max_step))
+    }
+
+    fn stage<S: OdeSystem + ?Sized>(
+        &mut self,
+        system: &mut S,
+        t: f64,
+        h: f64,
+        coefficients: &[(usize, f64)],
+        into: usize,
+    ) -> Result<(), RuntimeError> {
+        for i in 0..self.y.len() {
+            let mut s = 0.0;
+            for &(j, a) in coefficients {
+                s += a * self.k[j][i];
+            }
+            self.stage[i] = self.y[i] + h * s;
+        }
+        system.derivative(t, &self.stage, &mut self.k[into])?;
+        self.stats.evaluations += 1;
+        Ok(())
+    }
+
+    /// Take one accepted step, not beyond `t_limit` (rejected trials are retried with smaller
+    /// steps). Returns the new time.
+    pub fn step<S: OdeSystem + ?Sized>(
+        &mut self,
+        system: &mut S,
+        t_limit: f64,
+    ) -> Result<f64, RuntimeError> {
+        let n = self.y.len();
+        loop {
+            let remaining = t_limit - self.t;
+            let h = self.h.min(remaining);
+            let h_min = 1e-14 * self.t.abs().max(1.0);
+            if !(h > h_min) {
+                return Err(RuntimeError::StepSizeTooSmall {
+                    time: self.t,
+                    step: h,
+                });
+            }
+            let t = self.t;
+            self.stage(system, t + C2 * h, h, &[(0, A21)], 1)?;
+            self.stage(system, t + C3 * h, h, &[(0, A31), (1, A32)], 2)?;
+            self.stage(system, t + C4 * h, h, &[(0, A41), (1, A42), (2, A43)], 3)?;
+            self.stage(
+                system,
+                t + C5 * h,
+                h,
+                &[(0, A51), (1, A52), (2, A53), (3, A54)],
+                4,
+            )?;
+            self.stage(
+                system,
+                t + h,
+                h,
+                &[(0, A61), (1, A62), (2, A63), (3, A64), (4, A65)],
+                5,
+            )?;
+            for i in 0..n {
+                let k = &self.k;
+                self.y_new[i] = self.y[i]
+                    + h * (A71 * k[0][i]
+                        + A73 * k[2][i]
+                        + A74 * k[3][i]
+                        + A75 * k[4][i]
+                        + A76 * k[5][i]);
+            }
+            system.derivative(t + h, &self.y_new, &mut self.k[6])?;
+            self.stats.evaluations += 1;
+            let mut err = 0.0;
+            for i in 0..n {
+                let k = &self.k;
+                let e = h
+                    * (E1 * k[0][i]
+                        + E3 * k[2][i]
+                        + E4 * k[3][i]
+                        + E5 * k[4][i]
+                        + E6 * k[5][i]
+                        + E7 * k[6][i]);
+                let sk = self.error_weight(self.y[i], self.y_new[i]);
+                err += (e / sk).powi(2);
+            }
+            let err = (err / n.max(1) as f64).sqrt();
+            if err <= 1.0 {
+                for i in 0..n {
+                    let k = &self.k;
+                    let diff = self.y_new[i] - self.y[i];
+                    let bspl = h * k[0][i] - diff;
+                    self.dense[0][i] = self.y[i];
+                    self.dense[1][i] = diff;
+                    self.dense[2][i] = bspl;
+                    self.dense[3][i] = diff - h * k[6][i] - bspl;
+                    self.dense[4][i] = h
+                        * (D1 * k[0][i]
+                            + D3 * k[2][i]
+                            + D4 * k[3][i]
+                            + D5 * k[4][i]
+                            + D6 * k[5][i]
+                            + D7 * k[6][i]);
+                }
+                self.t_old = t;
+                self.h_old = h;
+                self.t = if h == remaining { t_limit } else { t + h };
+                std::mem::swap(&mut self.y, &mut self.y_new);
+                if system.project(self.t, &mut self.y)? {
+                    system.derivative(self.t, &self.y, &mut self.k[0])?;
+                    self.stats.evaluations += 1;
+                } else {
+                    self.k.swap(0, 6);
+                }
+                self.stats.accepted += 1;
+                let mut fac = if err == 0.0 {
+                    10.0
+                } else {
+                    (0.9 * err.powf(-0.2)).clamp(0.2, 10.0)
+                };
+                if self.last_rejected {
+                    fac = fac.min(1.0);
+                }
+                self.last_rejected = false;
+                self.h = (h * fac).min(self.options.max_step);
+                return Ok(self.t);
+            }
+            self.stats.rejected += 1;
+            self.last_rejected = true;
+            self.h = h * (0.9 * err.powf(-0.2)).clamp(0.2, 1.0);
+        }
+    }
+
+    /// The dense-output state at `t` within the last accepted step (`t_old ≤ t ≤ t_new`).
+    pub fn dense_output(&self, t: f64, out: &mut [f64]) {
+        if self.h_old == 0.0 {
+            out.copy_from_slice(&self.y);
+            return;
+        }
+        let theta = (t - self.t_old) / self.h_old;
+        let theta1 = 1.0 - theta;
+        let d = &self.dense;
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = d[0][i]
+                + theta * (d[1][i] + theta1 * (d[2][i] + theta * (d[3][i] + theta1 * d[4][i])));
+        }
+    }
+
+    /// Integrate from `t0` to `t_end`, calling `observer` at `t0 + i·sample_interval` (dense
+    /// output, projected) for every such time up to `t_end`. `x` starts at `t0` and ends at
+    /// `t_end`.
+    pub fn integrate<S: OdeSystem + ?Sized>(
+        &mut self,
+        system: &mut S,
+        t0: f64,
+        x: &mut [f64],
+        t_end: f64,
+        sample_interval: f64,
+        mut observer: impl Observer,
+    ) -> Result<Statistics, RuntimeError> {
+        if !(sample_interval > 0.0) || !(t_end >= t0) || !t_end.is_finite() {
+            return Err(RuntimeError::InvalidArgument {
+                message: format!(
+                    "need t_end ≥ t0 and sample_interval > 0 (got t0 = {t0}, t_end = {t_end}, interval = {sample_interval})"
+                ),
+            });
+        }
+        self.start(system, t0, x)?;
+        let samples = ((t_end - t0) / sample_interval + 1e-9).floor() as usize;
+        observer(t0, &self.y)?;
+        let mut next = 1;
+        let mut sample = std::mem::take(&mut self.sample);
+        let mut result = Ok(());
+        while self.t < t_end {
+            if self.stats.accepted >= self.options.max_steps {
+                result = Err(RuntimeError::TooManySteps {
+                    time: self.t,
+                    steps: self.options.max_steps,
+                });
+                break;
+            }
+            if let Err(e) = self.step(system, t_end) {
+                result = Err(e);
+                break;
+            }
+            while next <= samples {
+                let ts = t0 + next as f64 * sample_interval;
+                if ts > self.t + 1e-12 * self.t.abs().max(1.0) {
+                    break;
+                }
+                if (ts - self.t).abs() <= 1e-12 * self.t.abs().max(1.0) {
+                    sample.copy_from_slice(&self.y);
+                } else {
+                    self.dense_output(ts, &mut sample);
+                    if let Err(e) = system.project(ts, &mut sample) {
+                        result = Err(e);
+                        break;
+                    }
+                }
+                if let Err(e) = observer(ts, &sample) {
+                    result = Err(e);
+                    break;
+                }
+                next += 1;
+            }
+            if result.is_err() {
+                break;
+            }
+        }
+        self.sample = sample;
+        result?;
+        x.copy_from_slice(&self.y);
+        Ok(self.stats)
+    }
+}

@@ -1,0 +1,57 @@
+//! Time integrators over preallocated buffers: adaptive Dormand–Prince 5(4) with dense output
+//! ([`DormandPrince`]), fixed-step classical Runge–Kutta ([`Rk4`]) for real-time loops, and an
+//! L-stable implicit SDIRK method ([`Sdirk3`]) for stiff couplings.
+//!
+//! # Why not a crate
+//! `differential-equations` (DoPri5, DOP853, Radau5) bounds its state type by `State<T>: Copy`
+//! (see its `traits.rs`), so it takes `f64`, `SVector` and derived structs but no heap-backed
+//! `DVector`; our models have run-time dimensions (the generic solver reads a spec at run time)
+//! and one step must allocate nothing, including the closure and the reduced solve that the
+//! crate's `ODE::diff` would call. `ode_solvers` pins nalgebra 0.34. The methods here are the
+//! textbook ones (Hairer, Nørsett & Wanner, *Solving ODEs I*, II.4–II.6 for DOPRI5 and its
+//! dense output; Alexander 1977 for SDIRK3) over buffers the integrator owns.
+//!
+//! # Observers
+//! `integrate` calls `observer(t, x)` at the start and at every sample (adaptive) or step
+//! (fixed-step); the sample state is projected by [`crate::OdeSystem::project`] first. The
+//! observer returns `Err` to stop the run with that error.
+
+mod dopri5;
+mod rk4;
+mod sdirk;
+
+pub use dopri5::{DormandPrince, DormandPrinceOptions, Statistics};
+pub use rk4::Rk4;
+pub use sdirk::{Sdirk3, SdirkOptions};
+
+use crate::error::RuntimeError;
+
+/// Called with `(t, x)` at output times; return `Err` to abort the integration.
+pub trait Observer: FnMut(f64, &[f64]) -> Result<(), RuntimeError> {}
+impl<F: FnMut(f64, &[f64]) -> Result<(), RuntimeError>> Observer for F {}
+
+/// Number of equal fixed steps of about `h` covering `[t0, t_end]`, and their exact size.
+pub(crate) fn fixed_steps(t0: f64, t_end: f64, h: f64) -> Result<(usize, f64), RuntimeError> {
+    let span = t_end - t0;
+    if !(h > 0.0) || !span.is_finite() || span < 0.0 || !h.is_finite() {
+        return Err(RuntimeError::InvalidArgument {
+            message: format!("fixed-step integration needs t_end ≥ t0 and h > 0 (got t0 = {t0}, t_end = {t_end}, h = {h})"),
+        });
+    }
+    let steps = ((span / h) - 1e-9).ceil().max(0.0) as usize;
+    if steps == 0 {
+        return Ok((0, 0.0));
+    }
+    Ok((steps, span / steps as f64))
+}
+
+/// Check a state slice's length.
+pub(crate) fn check_state(x: &[f64], n: usize) -> Result<(), RuntimeError> {
+    if x.len() == n {
+        Ok(())
+    } else {
+        Err(RuntimeError::InvalidArgument {
+            message: format!("state has length {}, the system needs {n}", x.len()),
+        })
+    }
+}

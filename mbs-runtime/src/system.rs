@@ -1,0 +1,184 @@
+//! First-order systems `ẋ = f(t, x)` for the integrators, and the closed-loop mechanics in
+//! minimal coordinates as one ([`PartitionedSystem`]).
+//!
+//! The state of a [`PartitionedSystem`] is `x = [y, ẏ, extra]`: the `f` minimal coordinates,
+//! their velocities, and the extra states of its [`Excitation`].
+
+use nalgebra::DMatrix;
+
+use crate::closed_loop::Partitioning;
+use crate::error::{RuntimeError, check_finite};
+use crate::excitation::Excitation;
+use crate::model::{Multibody, check_len};
+
+/// A first-order ODE system with preallocated internals.
+pub trait OdeSystem {
+    /// Length of the state `x`.
+    fn dimension(&self) -> usize;
+
+    /// Write `ẋ = f(t, x)`.
+    fn derivative(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), RuntimeError>;
+
+    /// Project `x` back onto the system's invariant manifold (constraints), returning whether
+    /// it changed. Integrators call it after every accepted step and on every output sample.
+    /// Default: nothing to project.
+    fn project(&mut self, _t: f64, _x: &mut [f64]) -> Result<bool, RuntimeError> {
+        Ok(false)
+    }
+
+    /// Write `∂f/∂x` into `jac` and return `true`, or return `false` (the default) to let the
+    /// implicit integrator use finite differences.
+    fn jacobian(
+        &mut self,
+        _t: f64,
+        _x: &[f64],
+        _jac: &mut DMatrix<f64>,
+    ) -> Result<bool, RuntimeError> {
+        Ok(false)
+    }
+}
+
+/// Kinetic energy `½ ẏᵀ M ẏ` (J).
+pub(crate) fn kinetic_energy(mass_matrix: &DMatrix<f64>, yd: &[f64]) -> f64 {
+    let n = yd.len();
+    let mut e = 0.0;
+    for j in 0..n {
+        for i in 0..n {
+            e += yd[i] * mass_matrix[(i, j)] * yd[j];
+        }
+    }
+    0.5 * e
+}
+
+/// The closed-loop model in minimal coordinates by coordinate partitioning, with its
+/// excitation: `x = [y, ẏ, extra]`.
+#[derive(Debug)]
+pub struct PartitionedSystem<'a, M: Multibody + ?Sized, E: Excitation> {
+    model: &'a M,
+    excitation: E,
+    closure: Partitioning,
+    u: Vec<f64>,
+    scratch: Vec<f64>,
+}
+
+impl<'a, M: Multibody + ?Sized, E: Excitation> PartitionedSystem<'a, M, E> {
+    /// Wrap `model` with `excitation`; checks that the excitation's inputs fit.
+    pub fn new(model: &'a M, excitation: E) -> Result<Self, RuntimeError> {
+        let closure = Partitioning::new(model)?;
+        let dims = model.dimensions();
+        let n = 2 * dims.minimal_coordinates + excitation.extra_states();
+        Ok(PartitionedSystem {
+            model,
+            excitation,
+            closure,
+            u: vec![0.0; dims.inputs],
+            scratch: vec![0.0; n],
+        })
+    }
+
+    /// The model.
+    pub fn model(&self) -> &'a M {
+        self.model
+    }
+
+    /// The excitation.
+    pub fn excitation(&self) -> &E {
+        &self.excitation
+    }
+
+    /// The closure workspace (open-loop state, `J`, reduced matrices of the last evaluation).
+    pub fn closure(&self) -> &Partitioning {
+        &self.closure
+    }
+
+    /// Mutable closure workspace (e.g. to set the warm start).
+    pub fn closure_mut(&mut self) -> &mut Partitioning {
+        &mut self.closure
+    }
+
+    /// The inputs `u` of the last evaluation.
+    pub fn inputs(&self) -> &[f64] {
+        &self.u
+    }
+
+    /// Initial state `[y, ẏ, extra]` with the excitation's initial extra states.
+    pub fn initial_state(&self, y: &[f64], yd: &[f64]) -> Result<Vec<f64>, RuntimeError> {
+        let f = self.closure.dimensions().minimal_coordinates;
+        check_len("y", y, f)?;
+        check_len("yd", yd, f)?;
+        let mut x = vec![0.0; self.dimension()];
+        x[..f].copy_from_slice(y);
+        x[f..2 * f].copy_from_slice(yd);
+        self.excitation.initial_extra_states(&mut x[2 * f..]);
+        Ok(x)
+    }
+
+    fn minimal(&self) -> usize {
+        self.closure.dimensions().minimal_coordinates
+    }
+
+    /// Close the loops at state `x` and evaluate the inputs and the reduced equations.
+    fn close_and_evaluate(&mut self, t: f64, x: &[f64]) -> Result<(), RuntimeError> {
+        check_len("x", x, self.dimension())?;
+        let f = self.minimal();
+        self.closure.close_positions(self.model, t, &x[..f])?;
+        self.closure.close_velocities(&x[f..2 * f])?;
+        self.excitation.inputs(
+            t,
+            self.closure.open_coordinates(),
+            self.closure.open_velocities(),
+            &x[2 * f..],
+            &mut self.u,
+        );
+        check_finite("inputs", &self.u, t)?;
+        self.closure.evaluate_reduced(self.model, t, &self.u)
+    }
+
+    /// Total energy `½ ẏ^bᵀ M^b ẏ^b + V(y^b)` (J) at state `x`.
+    pub fn energy(&mut self, t: f64, x: &[f64]) -> Result<f64, RuntimeError> {
+        self.close_and_evaluate(t, x)?;
+        let kinetic = kinetic_energy(
+            &self.closure.evaluation().mass_matrix,
+            self.closure.open_velocities(),
+        );
+        Ok(kinetic + self.model.potential_energy(self.closure.open_coordinates())?)
+    }
+
+    /// The model outputs at state `x` (writes `out`, one value per output component).
+    pub fn outputs(&mut self, t: f64, x: &[f64], out: &mut [f64]) -> Result<(), RuntimeError> {
+        let mut dx = std::mem::take(&mut self.scratch);
+        let result = self.derivative(t, x, &mut dx);
+        self.scratch = dx;
+        result?;
+        self.model.outputs(
+            self.closure.open_coordinates(),
+            self.closure.open_velocities(),
+            self.closure.open_accelerations(),
+            out,
+        )?;
+        Ok(())
+    }
+}
+
+impl<M: Multibody + ?Sized, E: Excitation> OdeSystem for PartitionedSystem<'_, M, E> {
+    fn dimension(&self) -> usize {
+        2 * self.minimal() + self.excitation.extra_states()
+    }
+
+    fn derivative(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), RuntimeError> {
+        check_len("dx", dx, self.dimension())?;
+        self.close_and_evaluate(t, x)?;
+        let f = self.minimal();
+        dx[..f].copy_from_slice(&x[f..2 * f]);
+        self.closure.solve_accelerations(t, &mut dx[f..2 * f])?;
+        self.excitation.extra_derivatives(
+            t,
+            self.closure.open_coordinates(),
+            self.closure.open_velocities(),
+            &x[2 * f..],
+            &self.u,
+            &mut dx[2 * f..],
+        );
+        check_finite("state derivative", dx, t)
+    }
+}
