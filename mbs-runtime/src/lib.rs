@@ -10,8 +10,12 @@ mod dense;
 pub mod error;
 pub mod excitation;
 pub mod integrate;
+pub mod linearize;
+pub mod modal;
 pub mod model;
 pub mod multipliers;
+mod reduced;
+pub mod statics;
 pub mod system;
 
 pub use closed_loop::{ClosureOptions, Partitioning};
@@ -23,5 +27,8 @@ pub use integrate::{
 pub use model::{
     Dimensions, Evaluation, ModelError, ModelNames, Multibody, ResidualJacobians, check_len,
 };
+pub use linearize::{LinearModel, linearize};
+pub use modal::{Mode, NormalMode, modes, undamped_modes};
 pub use multipliers::MultiplierSystem;
+pub use statics::{Equilibrium, HoldingInputs, StaticsOptions, equilibrium, holding_inputs};
 pub use system::{OdeSystem, PartitionedSystem};
