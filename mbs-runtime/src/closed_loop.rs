@@ -302,14 +302,12 @@ impl Partitioning {
     pub fn solve_accelerations(&mut self, t: f64, ydd: &mut [f64]) -> Result<(), RuntimeError> {
         check_len("ydd", ydd, self.dims.minimal_coordinates)?;
         self.mr.matrix_mut().copy_from(&self.m_red);
-        self.mr
-            .factor()
-            .map_err(|s| RuntimeError::SingularMatrix {
-                what: "reduced mass matrix",
-                time: t,
-                row: s.row,
-                pivot: s.pivot,
-            })?;
+        self.mr.factor().map_err(|s| RuntimeError::SingularMatrix {
+            what: "reduced mass matrix",
+            time: t,
+            row: s.row,
+            pivot: s.pivot,
+        })?;
         ydd.copy_from_slice(self.rhs.as_slice());
         self.mr.solve_in_place(ydd);
         check_finite("minimal accelerations", ydd, t)?;
@@ -337,8 +335,9 @@ impl Partitioning {
     }
 
     /// Multipliers `λ` with `C_dᵀ λ = r_d` for an open-loop force vector `r` (`f^b`), written
-    /// to `lambda` (`q`). With `r = M^b ÿ^b + k^b − q^b` these are the constraint forces
-    /// (`r = −Cᵀ λ` ... up to sign: `r + Cᵀ(−λ) = 0` on the dependent rows).
+    /// to `lambda` (`q`), so that `r − Cᵀ λ` vanishes on the dependent rows and
+    /// `Jᵀ r = (r − Cᵀ λ)_minimal`. With `r` the open-loop residual, `Cᵀ λ` is the force the
+    /// closures exert.
     pub(crate) fn dependent_multipliers(&self, r: &[f64], lambda: &mut [f64]) {
         for (k, &d) in self.dependent.iter().enumerate() {
             lambda[k] = r[d];

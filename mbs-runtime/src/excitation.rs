@@ -177,12 +177,7 @@ impl LinearFilter {
             .ok_or_else(|| RuntimeError::InvalidArgument {
                 message: format!("the filter has a pole at j·{omega} rad/s"),
             })?;
-        let cv: Complex<f64> = self
-            .c
-            .iter()
-            .zip(v.iter())
-            .map(|(c, v)| v * *c)
-            .sum();
+        let cv: Complex<f64> = self.c.iter().zip(v.iter()).map(|(c, v)| v * *c).sum();
         Ok(cv + Complex::new(self.d, 0.0))
     }
 }

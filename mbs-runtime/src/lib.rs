@@ -4,6 +4,10 @@
 //!
 //! Units are SI throughout.
 #![warn(missing_docs)]
+// Numerical kernels index several buffers with one loop variable, as the formulas do.
+#![allow(clippy::needless_range_loop)]
+// `!(x > 0.0)` is deliberate: it also rejects NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod closed_loop;
 mod dense;
@@ -24,11 +28,11 @@ pub use excitation::{ConstantInputs, Excitation, Feedback, LinearFilter, Scenari
 pub use integrate::{
     DormandPrince, DormandPrinceOptions, Observer, Rk4, Sdirk3, SdirkOptions, Statistics,
 };
+pub use linearize::{LinearModel, linearize};
+pub use modal::{Mode, NormalMode, modes, undamped_modes};
 pub use model::{
     Dimensions, Evaluation, ModelError, ModelNames, Multibody, ResidualJacobians, check_len,
 };
-pub use linearize::{LinearModel, linearize};
-pub use modal::{Mode, NormalMode, modes, undamped_modes};
 pub use multipliers::MultiplierSystem;
 pub use statics::{Equilibrium, HoldingInputs, StaticsOptions, equilibrium, holding_inputs};
 pub use system::{OdeSystem, PartitionedSystem};

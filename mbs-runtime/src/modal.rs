@@ -45,7 +45,10 @@ fn eigen_error(message: impl Into<String>) -> RuntimeError {
 }
 
 /// Eigenvector of `a` for eigenvalue `lambda` by inverse iteration.
-fn eigenvector(a: &DMatrix<f64>, lambda: Complex<f64>) -> Result<DVector<Complex<f64>>, RuntimeError> {
+fn eigenvector(
+    a: &DMatrix<f64>,
+    lambda: Complex<f64>,
+) -> Result<DVector<Complex<f64>>, RuntimeError> {
     let n = a.nrows();
     let shift = lambda + Complex::new(1e-10 * (1.0 + lambda.norm()), 0.0);
     let m = DMatrix::from_fn(n, n, |i, j| {
@@ -53,7 +56,9 @@ fn eigenvector(a: &DMatrix<f64>, lambda: Complex<f64>) -> Result<DVector<Complex
         if i == j { v - shift } else { v }
     });
     let lu = m.lu();
-    let mut v = DVector::from_fn(n, |i, _| Complex::new(1.0 + 0.1 * i as f64, 0.05 * i as f64));
+    let mut v = DVector::from_fn(n, |i, _| {
+        Complex::new(1.0 + 0.1 * i as f64, 0.05 * i as f64)
+    });
     for _ in 0..4 {
         v = lu
             .solve(&v)
@@ -70,7 +75,7 @@ fn eigenvector(a: &DMatrix<f64>, lambda: Complex<f64>) -> Result<DVector<Complex
 /// Modes of the state matrix `a` (2f × 2f, state `[δy, δẏ]`), sorted by natural frequency.
 pub fn modes(a: &DMatrix<f64>) -> Result<Vec<Mode>, RuntimeError> {
     let n = a.nrows();
-    if n != a.ncols() || n % 2 != 0 {
+    if n != a.ncols() || !n.is_multiple_of(2) {
         return Err(eigen_error(format!(
             "the state matrix must be square with even size, got {}×{}",
             a.nrows(),
@@ -126,7 +131,9 @@ pub fn undamped_modes(
 ) -> Result<Vec<NormalMode>, RuntimeError> {
     let n = mass.nrows();
     if mass.shape() != (n, n) || stiffness.shape() != (n, n) {
-        return Err(eigen_error("mass and stiffness must be square and of equal size"));
+        return Err(eigen_error(
+            "mass and stiffness must be square and of equal size",
+        ));
     }
     let asym = (stiffness - stiffness.transpose()).amax();
     if asym > 1e-8 * stiffness.amax().max(f64::MIN_POSITIVE) {
@@ -151,7 +158,9 @@ pub fn undamped_modes(
         .map(|i| {
             let w2 = eig.eigenvalues[i];
             let mut shape = l_inv.transpose() * eig.eigenvectors.column(i);
-            let pivot = shape.iter().fold(0.0_f64, |b, v| if v.abs() > b.abs() { *v } else { b });
+            let pivot = shape
+                .iter()
+                .fold(0.0_f64, |b, v| if v.abs() > b.abs() { *v } else { b });
             if pivot != 0.0 {
                 shape /= pivot;
             }

@@ -131,12 +131,8 @@ impl<'a, M: Multibody + ?Sized, E: Excitation> MultiplierSystem<'a, M, E> {
     pub fn outputs(&mut self, t: f64, x: &[f64], out: &mut [f64]) -> Result<(), RuntimeError> {
         self.solve(t, x)?;
         let n = self.n;
-        self.model.outputs(
-            &x[..n],
-            &x[n..2 * n],
-            &self.rhs.as_slice()[..n],
-            out,
-        )?;
+        self.model
+            .outputs(&x[..n], &x[n..2 * n], &self.rhs.as_slice()[..n], out)?;
         Ok(())
     }
 
@@ -160,8 +156,7 @@ impl<'a, M: Multibody + ?Sized, E: Excitation> MultiplierSystem<'a, M, E> {
         let (n, m) = (self.n, self.m);
         let a = self.augmented.matrix_mut();
         a.fill(0.0);
-        a.view_mut((0, 0), (n, n))
-            .copy_from(&self.eval.mass_matrix);
+        a.view_mut((0, 0), (n, n)).copy_from(&self.eval.mass_matrix);
         for i in 0..m {
             for j in 0..n {
                 let cij = self.eval.closing_jacobian[(i, j)];

@@ -120,13 +120,13 @@ pub fn equilibrium<M: Multibody + ?Sized>(
         let mut accepted = false;
         for _ in 0..20 {
             let trial = &y + &step * scale;
-            if let Ok(next) = reduced_at_rest(model, &mut closure, trial.as_slice(), u, 0.0) {
-                if next.residual.amax() < residual || scale < 1e-5 {
-                    y = trial;
-                    at = next;
-                    accepted = true;
-                    break;
-                }
+            if let Ok(next) = reduced_at_rest(model, &mut closure, trial.as_slice(), u, 0.0)
+                && (next.residual.amax() < residual || scale < 1e-5)
+            {
+                y = trial;
+                at = next;
+                accepted = true;
+                break;
             }
             scale *= 0.5;
         }
@@ -168,11 +168,9 @@ pub fn holding_inputs<M: Multibody + ?Sized>(
             at.input[(i, free[j])]
         });
         let delta = min_norm_solve(&b, &(-&at.residual))?;
-        let small = delta.amax() <= 1e-14 * (1.0 + inputs.iter().fold(0.0_f64, |m, v| m.max(v.abs())));
-        if residual <= options.relative_tolerance * at.force_scale
-            || small
-            || residual >= last
-        {
+        let small =
+            delta.amax() <= 1e-14 * (1.0 + inputs.iter().fold(0.0_f64, |m, v| m.max(v.abs())));
+        if residual <= options.relative_tolerance * at.force_scale || small || residual >= last {
             return Ok(HoldingInputs { inputs, residual });
         }
         last = residual;

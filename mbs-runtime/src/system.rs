@@ -141,7 +141,10 @@ impl<'a, M: Multibody + ?Sized, E: Excitation> PartitionedSystem<'a, M, E> {
             &self.closure.evaluation().mass_matrix,
             self.closure.open_velocities(),
         );
-        Ok(kinetic + self.model.potential_energy(self.closure.open_coordinates())?)
+        Ok(kinetic
+            + self
+                .model
+                .potential_energy(self.closure.open_coordinates())?)
     }
 
     /// The model outputs at state `x` (writes `out`, one value per output component).

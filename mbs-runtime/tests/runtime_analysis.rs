@@ -1,5 +1,6 @@
 //! Statics, linearization and modes against analytic values and against finite differences of
 //! the full nonlinear reduced dynamics.
+#![allow(clippy::needless_range_loop)]
 
 mod common;
 
@@ -63,7 +64,10 @@ fn assert_close(exact: &DMatrix<f64>, fd: &DMatrix<f64>, tol: f64, what: &str) {
     assert_eq!(exact.shape(), fd.shape(), "{what} shape");
     let scale = fd.amax().max(1.0);
     let err = (exact - fd).amax();
-    assert!(err <= tol * scale, "{what}: exact\n{exact}\nvs finite differences\n{fd}\nerror {err:e}");
+    assert!(
+        err <= tol * scale,
+        "{what}: exact\n{exact}\nvs finite differences\n{fd}\nerror {err:e}"
+    );
 }
 
 /// Linearize at `y_eq` and compare A, B, C, D to finite differences of the nonlinear system.
@@ -83,7 +87,12 @@ fn check_linearization(model: &dyn Multibody, y_eq: &[f64], u_eq: &[f64]) {
 
 #[test]
 fn point_pendulum_small_amplitude_frequency() {
-    let model = Pendulum { mass: 1.5, length: 0.7, inertia: 0.0, damping: 0.0 };
+    let model = Pendulum {
+        mass: 1.5,
+        length: 0.7,
+        inertia: 0.0,
+        damping: 0.0,
+    };
     let lin = linearize(&model, &[0.0], &[0.0], &[0], &[0, 1]).unwrap();
     let m = modes(&lin.a).unwrap();
     assert_eq!(m.len(), 1);
@@ -103,7 +112,11 @@ fn double_pendulum_linear_modes() {
     let s2 = 2.0_f64.sqrt();
     let expect = [(G * (2.0 - s2)).sqrt(), (G * (2.0 + s2)).sqrt()];
     for (mode, w) in m.iter().zip(expect) {
-        assert!((mode.frequency_hz * 2.0 * PI - w).abs() < 1e-10 * w, "{} vs {w}", mode.frequency_hz * 2.0 * PI);
+        assert!(
+            (mode.frequency_hz * 2.0 * PI - w).abs() < 1e-10 * w,
+            "{} vs {w}",
+            mode.frequency_hz * 2.0 * PI
+        );
         assert!(mode.damping_ratio.abs() < 1e-10);
     }
     // Shapes: θ2/θ1 = +√2 (in phase, low) and −√2 (anti-phase, high); normalized to max = 1.
@@ -116,21 +129,34 @@ fn double_pendulum_linear_modes() {
     }
     // Away from rest the double pendulum is nonlinear: A against finite differences at an
     // equilibrium held by a torque.
-    let hold = holding_inputs(&model, &[0.4, 0.2], &[0.0], &[0], StaticsOptions::default()).unwrap();
+    let hold =
+        holding_inputs(&model, &[0.4, 0.2], &[0.0], &[0], StaticsOptions::default()).unwrap();
     // One torque on θ1 cannot hold θ = (0.4, 0.2): the θ2 row has gravity m2 g l2 sin θ2 only,
     // so least squares leaves exactly that residual and balances the θ1 row.
-    assert!((hold.residual - G * 0.2_f64.sin()).abs() < 1e-10, "{}", hold.residual);
+    assert!(
+        (hold.residual - G * 0.2_f64.sin()).abs() < 1e-10,
+        "{}",
+        hold.residual
+    );
     assert!((hold.inputs[0] - 2.0 * G * 0.4_f64.sin()).abs() < 1e-10);
     let t = 2.0 * G * 0.3_f64.sin();
     let eq = equilibrium(&model, &[t], &[0.0, 0.0], StaticsOptions::default()).unwrap();
-    assert!((eq.minimal[0] - 0.3).abs() < 1e-12 && eq.minimal[1].abs() < 1e-12, "{:?}", eq.minimal);
+    assert!(
+        (eq.minimal[0] - 0.3).abs() < 1e-12 && eq.minimal[1].abs() < 1e-12,
+        "{:?}",
+        eq.minimal
+    );
     check_linearization(&model, &eq.minimal, &[t]);
 }
 
 #[test]
 fn spring_mass_frequency_damping_and_statics() {
     let (m, k, d) = (3.0, 1200.0, 6.0);
-    let model = SpringMass { mass: m, stiffness: k, damping: d };
+    let model = SpringMass {
+        mass: m,
+        stiffness: k,
+        damping: d,
+    };
     let eq = equilibrium(&model, &[0.0], &[0.0], StaticsOptions::default()).unwrap();
     assert!((eq.minimal[0] + m * G / k).abs() < 1e-14);
     let lin = linearize(&model, &eq.minimal, &[0.0], &[0], &[0]).unwrap();
@@ -139,7 +165,9 @@ fn spring_mass_frequency_damping_and_statics() {
     assert!((mode.frequency_hz * 2.0 * PI - wn).abs() < 1e-10 * wn);
     let zeta = d / (2.0 * (k * m).sqrt());
     assert!((mode.damping_ratio - zeta).abs() < 1e-12);
-    assert!((mode.damped_frequency_hz * 2.0 * PI - wn * (1.0 - zeta * zeta).sqrt()).abs() < 1e-10 * wn);
+    assert!(
+        (mode.damped_frequency_hz * 2.0 * PI - wn * (1.0 - zeta * zeta).sqrt()).abs() < 1e-10 * wn
+    );
     let hold = holding_inputs(&model, &[0.0], &[0.0], &[0], StaticsOptions::default()).unwrap();
     assert!((hold.inputs[0] - m * G).abs() < 1e-10 && hold.residual < 1e-9);
     check_linearization(&model, &eq.minimal, &[0.0]);
@@ -155,15 +183,23 @@ fn closed_loop_pendulum_modes_match_open_chain() {
     let torque = m * G * l * phi0.sin();
     let eq = equilibrium(&closed, &[torque, 0.0], &[0.0], StaticsOptions::default()).unwrap();
     assert!((eq.minimal[0] - phi0).abs() < 1e-12);
-    assert!((eq.open[0] - l * phi0.sin()).abs() < 1e-12 && (eq.open[1] + l * phi0.cos()).abs() < 1e-12);
+    assert!(
+        (eq.open[0] - l * phi0.sin()).abs() < 1e-12 && (eq.open[1] + l * phi0.cos()).abs() < 1e-12
+    );
     let lc = linearize(&closed, &[phi0], &[torque, 0.0], &[0], &[0, 1]).unwrap();
     let lo = linearize(&open, &[phi0], &[torque], &[0], &[0, 1]).unwrap();
     let expect = (m * G * l * phi0.cos() / (i + m * l * l)).sqrt() / (2.0 * PI);
-    let (fc, fo) = (modes(&lc.a).unwrap()[0].frequency_hz, modes(&lo.a).unwrap()[0].frequency_hz);
+    let (fc, fo) = (
+        modes(&lc.a).unwrap()[0].frequency_hz,
+        modes(&lo.a).unwrap()[0].frequency_hz,
+    );
     assert!((fc - expect).abs() < 1e-12 * expect, "{fc} vs {expect}");
     assert!((fo - expect).abs() < 1e-12 * expect);
     assert!((&lc.c - &lo.c).amax() < 1e-8 && (&lc.b - &lo.b).amax() < 1e-12);
-    let damped = AbsolutePendulum { damping: 0.7, ..closed };
+    let damped = AbsolutePendulum {
+        damping: 0.7,
+        ..closed
+    };
     check_linearization(&damped, &[phi0], &[torque, 0.0]);
 }
 
@@ -175,12 +211,26 @@ fn redundant_inputs_share_the_load_with_minimum_norm() {
     let needed = m * G * l * phi0.sin();
     // Generalized force on φ: T + l cos φ · F_x. Minimum norm: (T, F) ∝ (1, l cos φ).
     let k = needed / (1.0 + (l * phi0.cos()).powi(2));
-    let hold = holding_inputs(&model, &[phi0], &[0.0, 0.0], &[0, 1], StaticsOptions::default()).unwrap();
+    let hold = holding_inputs(
+        &model,
+        &[phi0],
+        &[0.0, 0.0],
+        &[0, 1],
+        StaticsOptions::default(),
+    )
+    .unwrap();
     assert!((hold.inputs[0] - k).abs() < 1e-10, "{:?}", hold.inputs);
     assert!((hold.inputs[1] - k * l * phi0.cos()).abs() < 1e-10);
     assert!(hold.residual < 1e-9);
     // With the force held at 1 N only the torque is free.
-    let hold = holding_inputs(&model, &[phi0], &[0.0, 1.0], &[0], StaticsOptions::default()).unwrap();
+    let hold = holding_inputs(
+        &model,
+        &[phi0],
+        &[0.0, 1.0],
+        &[0],
+        StaticsOptions::default(),
+    )
+    .unwrap();
     assert!((hold.inputs[0] - (needed - l * phi0.cos())).abs() < 1e-10);
     assert_eq!(hold.inputs[1], 1.0);
 }
@@ -196,7 +246,11 @@ fn slider_crank_statics_and_linearization() {
     let ds = -r * theta0.sin() - r * r * theta0.sin() * theta0.cos() / root;
     let torque = k * (s - s0) * ds;
     let hold = holding_inputs(&model, &[theta0], &[0.0], &[0], StaticsOptions::default()).unwrap();
-    assert!((hold.inputs[0] - torque).abs() < 1e-10 * torque.abs().max(1.0), "{} vs {torque}", hold.inputs[0]);
+    assert!(
+        (hold.inputs[0] - torque).abs() < 1e-10 * torque.abs().max(1.0),
+        "{} vs {torque}",
+        hold.inputs[0]
+    );
     let eq = equilibrium(&model, &[torque], &[0.6], StaticsOptions::default()).unwrap();
     assert!((eq.minimal[0] - theta0).abs() < 1e-10, "{:?}", eq.minimal);
     check_linearization(&model, &[theta0], &[torque]);
@@ -206,6 +260,9 @@ fn slider_crank_statics_and_linearization() {
 fn linearization_away_from_equilibrium_is_refused() {
     let model = rod_pendulum();
     let err = linearize(&model, &[0.5], &[0.0], &[0], &[0]).unwrap_err();
-    assert!(matches!(err, RuntimeError::NotAnEquilibrium { .. }), "{err}");
+    assert!(
+        matches!(err, RuntimeError::NotAnEquilibrium { .. }),
+        "{err}"
+    );
     assert!(linearize(&model, &[0.0], &[0.0], &[3], &[0]).is_err());
 }

@@ -1,13 +1,14 @@
 //! Simulation: energy conservation, both closed-loop formulations against each other and
 //! against the open-chain pendulum, integrator accuracy against analytic solutions, the
 //! disturbance filter, and error reporting.
+#![allow(clippy::needless_range_loop)]
 
 mod common;
 
 use common::*;
 use mbs_runtime::{
-    ConstantInputs, DormandPrince, DormandPrinceOptions, LinearFilter, MultiplierSystem,
-    OdeSystem, PartitionedSystem, Rk4, RuntimeError, Scenario, Sdirk3, SdirkOptions,
+    ConstantInputs, DormandPrince, DormandPrinceOptions, LinearFilter, MultiplierSystem, OdeSystem,
+    PartitionedSystem, Rk4, RuntimeError, Scenario, Sdirk3, SdirkOptions,
 };
 use nalgebra::Complex;
 
@@ -23,10 +24,17 @@ fn double_pendulum_conserves_energy_over_ten_seconds() {
     let e0 = sys.energy(0.0, &x).unwrap();
     let mut energies = Vec::new();
     let mut dp = DormandPrince::new(4, tight());
-    dp.integrate(&mut integrated_system(&model), 0.0, &mut x, 10.0, 0.1, |t, x| {
-        energies.push((t, x.to_vec()));
-        Ok(())
-    })
+    dp.integrate(
+        &mut integrated_system(&model),
+        0.0,
+        &mut x,
+        10.0,
+        0.1,
+        |t, x| {
+            energies.push((t, x.to_vec()));
+            Ok(())
+        },
+    )
     .unwrap();
     assert_eq!(energies.len(), 101);
     let mut worst: f64 = 0.0;
@@ -36,7 +44,9 @@ fn double_pendulum_conserves_energy_over_ten_seconds() {
     assert!(worst < 1e-9, "relative energy drift {worst:e}");
 }
 
-fn integrated_system(model: &DoublePendulum) -> PartitionedSystem<'_, DoublePendulum, ConstantInputs> {
+fn integrated_system(
+    model: &DoublePendulum,
+) -> PartitionedSystem<'_, DoublePendulum, ConstantInputs> {
     PartitionedSystem::new(model, ConstantInputs(vec![0.0])).unwrap()
 }
 
@@ -46,7 +56,11 @@ fn closed_loop_pendulum_formulations_agree() {
     let (open, closed) = (rod_pendulum(), absolute_rod_pendulum());
     let (phi0, w0) = (1.2, -0.7);
     let torque = |t: f64| 0.3 * (3.0 * t).sin();
-    let scenario = || Scenario::new(vec![0.0, 0.0]).with_signal(0, torque).unwrap();
+    let scenario = || {
+        Scenario::new(vec![0.0, 0.0])
+            .with_signal(0, torque)
+            .unwrap()
+    };
     let sample = 0.05;
     let t_end = 4.0;
 
@@ -73,7 +87,11 @@ fn closed_loop_pendulum_formulations_agree() {
         })
         .unwrap();
 
-    let mut chain = PartitionedSystem::new(&open, Scenario::new(vec![0.0]).with_signal(0, torque).unwrap()).unwrap();
+    let mut chain = PartitionedSystem::new(
+        &open,
+        Scenario::new(vec![0.0]).with_signal(0, torque).unwrap(),
+    )
+    .unwrap();
     let mut xo = chain.initial_state(&[phi0], &[w0]).unwrap();
     let mut traj_o = Vec::new();
     DormandPrince::new(2, tight())
@@ -92,9 +110,19 @@ fn closed_loop_pendulum_formulations_agree() {
         let (c, cv) = mult.constraint_violation(&m.1).unwrap();
         assert!(c <= 1e-10, "|c| = {c:e} at t = {}", p.0);
         assert!(cv <= 1e-9, "|C yd| = {cv:e} at t = {}", p.0);
-        assert!((p.1[0] - m.1[2]).abs() < 1e-8, "phi at t = {}: {} vs {}", p.0, p.1[0], m.1[2]);
+        assert!(
+            (p.1[0] - m.1[2]).abs() < 1e-8,
+            "phi at t = {}: {} vs {}",
+            p.0,
+            p.1[0],
+            m.1[2]
+        );
         assert!((p.1[1] - m.1[5]).abs() < 1e-8, "phi' at t = {}", p.0);
-        assert!((p.1[0] - o.1[0]).abs() < 1e-8, "closed vs open chain at t = {}", p.0);
+        assert!(
+            (p.1[0] - o.1[0]).abs() < 1e-8,
+            "closed vs open chain at t = {}",
+            p.0
+        );
         // Dependent coordinates and outputs agree too.
         part.outputs(p.0, &p.1, &mut out_p).unwrap();
         mult.outputs(m.0, &m.1, &mut out_m).unwrap();
@@ -143,14 +171,30 @@ fn slider_crank_formulations_agree_and_conserve_energy() {
     for (p, m) in traj_p.iter().zip(&traj_m) {
         let (c, cv) = mult.constraint_violation(&m.1).unwrap();
         assert!(c <= 1e-10 && cv <= 1e-9, "violation {c:e} {cv:e}");
-        assert!((p.1[0] - m.1[0]).abs() < 1e-8, "theta at {}: {} vs {}", p.0, p.1[0], m.1[0]);
+        assert!(
+            (p.1[0] - m.1[0]).abs() < 1e-8,
+            "theta at {}: {} vs {}",
+            p.0,
+            p.1[0],
+            m.1[0]
+        );
         let ep = part.energy(p.0, &p.1).unwrap();
         let em = mult.energy(m.0, &m.1).unwrap();
-        assert!(((ep - e0) / e0).abs() < 1e-9, "partitioned energy drift at {}", p.0);
-        assert!(((em - e0) / e0).abs() < 1e-8, "multiplier energy drift at {}", p.0);
+        assert!(
+            ((ep - e0) / e0).abs() < 1e-9,
+            "partitioned energy drift at {}",
+            p.0
+        );
+        assert!(
+            ((em - e0) / e0).abs() < 1e-8,
+            "multiplier energy drift at {}",
+            p.0
+        );
     }
     // The crank swung through a large, nonlinear range.
-    let (lo, hi) = traj_p.iter().fold((f64::MAX, f64::MIN), |(lo, hi), p| (lo.min(p.1[0]), hi.max(p.1[0])));
+    let (lo, hi) = traj_p.iter().fold((f64::MAX, f64::MIN), |(lo, hi), p| {
+        (lo.min(p.1[0]), hi.max(p.1[0]))
+    });
     assert!(hi - lo > 1.0, "crank range {lo}..{hi}");
 }
 
@@ -166,13 +210,19 @@ fn spring_mass_exact(t: f64, a: f64, m: f64, k: f64, d: f64) -> f64 {
 #[test]
 fn rk4_and_dopri5_match_the_damped_oscillator() {
     let (m, k, d) = (2.0, 800.0, 4.0);
-    let model = SpringMass { mass: m, stiffness: k, damping: d };
+    let model = SpringMass {
+        mass: m,
+        stiffness: k,
+        damping: d,
+    };
     let z_eq = -m * G / k;
     let a = 0.01;
     let run_rk4 = |h: f64| {
         let mut sys = PartitionedSystem::new(&model, ConstantInputs(vec![0.0])).unwrap();
         let mut x = sys.initial_state(&[z_eq + a], &[0.0]).unwrap();
-        Rk4::new(2).integrate(&mut sys, 0.0, &mut x, 1.0, h, |_, _| Ok(())).unwrap();
+        Rk4::new(2)
+            .integrate(&mut sys, 0.0, &mut x, 1.0, h, |_, _| Ok(()))
+            .unwrap();
         (x[0] - spring_mass_exact(1.0, a, m, k, d)).abs()
     };
     let (e1, e2) = (run_rk4(2e-3), run_rk4(1e-3));
@@ -214,20 +264,34 @@ fn sdirk3_handles_stiffness_and_has_order_three() {
     Sdirk3::new(1, SdirkOptions::default())
         .integrate(&mut Stiff(1e5), 0.0, &mut x, 2.0, 0.01, |_, _| Ok(()))
         .unwrap();
-    assert!((x[0] - 2.0_f64.cos()).abs() < 1e-6, "stiff error {}", x[0] - 2.0_f64.cos());
+    assert!(
+        (x[0] - 2.0_f64.cos()).abs() < 1e-6,
+        "stiff error {}",
+        x[0] - 2.0_f64.cos()
+    );
     let mut y = [1.0];
     let exploded = Rk4::new(1).integrate(&mut Stiff(1e5), 0.0, &mut y, 2.0, 0.01, |_, _| Ok(()));
     assert!(exploded.is_err() || !y[0].is_finite() || (y[0] - 2.0_f64.cos()).abs() > 1.0);
 
     // Order on the spring–mass (not stiff): error ratio for halved h ≈ 2³.
-    let model = SpringMass { mass: 1.0, stiffness: 100.0, damping: 0.5 };
+    let model = SpringMass {
+        mass: 1.0,
+        stiffness: 100.0,
+        damping: 0.5,
+    };
     let run = |h: f64| {
         let mut sys = PartitionedSystem::new(&model, ConstantInputs(vec![0.0])).unwrap();
         let z_eq = -G / 100.0;
         let mut x = sys.initial_state(&[z_eq + 0.01], &[0.0]).unwrap();
-        Sdirk3::new(2, SdirkOptions { newton_tolerance: 1e-13, ..SdirkOptions::default() })
-            .integrate(&mut sys, 0.0, &mut x, 1.0, h, |_, _| Ok(()))
-            .unwrap();
+        Sdirk3::new(
+            2,
+            SdirkOptions {
+                newton_tolerance: 1e-13,
+                ..SdirkOptions::default()
+            },
+        )
+        .integrate(&mut sys, 0.0, &mut x, 1.0, h, |_, _| Ok(()))
+        .unwrap();
         (x[0] - spring_mass_exact(1.0, 0.01, 1.0, 100.0, 0.5)).abs()
     };
     let order = (run(4e-3) / run(2e-3)).log2();
@@ -260,8 +324,14 @@ fn disturbance_filter_has_unit_gain_at_one_hertz() {
 /// `517.8/125 · (1 − e^{−5t} (1 + 5t + 12.5 t²))`, with the mechanics running alongside.
 #[test]
 fn filter_step_response_as_extra_states() {
-    let model = SpringMass { mass: 1.0, stiffness: 100.0, damping: 2.0 };
-    let scenario = Scenario::new(vec![0.0]).with_filtered_signal(0, pts_filter(), |_| 1.0).unwrap();
+    let model = SpringMass {
+        mass: 1.0,
+        stiffness: 100.0,
+        damping: 2.0,
+    };
+    let scenario = Scenario::new(vec![0.0])
+        .with_filtered_signal(0, pts_filter(), |_| 1.0)
+        .unwrap();
     let mut sys = PartitionedSystem::new(&model, scenario).unwrap();
     let mut x = sys.initial_state(&[0.0], &[0.0]).unwrap();
     assert_eq!(x.len(), 5);
@@ -285,7 +355,10 @@ fn filter_step_response_as_extra_states() {
 #[test]
 fn impossible_loop_closure_is_an_error_naming_the_time() {
     // Crank longer than the coupler: at θ = π/2, r sin θ = L sin ψ has no solution.
-    let model = SliderCrank { crank: 0.5, ..SliderCrank::standard() };
+    let model = SliderCrank {
+        crank: 0.5,
+        ..SliderCrank::standard()
+    };
     let mut sys = PartitionedSystem::new(&model, ConstantInputs(vec![0.0])).unwrap();
     let x = [std::f64::consts::FRAC_PI_2, 0.0];
     let mut dx = [0.0; 2];

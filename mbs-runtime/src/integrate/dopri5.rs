@@ -167,8 +167,7 @@ impl DormandPrince {
         let n = self.y.len();
         check_state(x0, n)?;
         let o = self.options;
-        if !(o.relative_tolerance > 0.0) || !(o.absolute_tolerance >= 0.0) || !(o.max_step > 0.0)
-        {
+        if !(o.relative_tolerance > 0.0) || !(o.absolute_tolerance >= 0.0) || !(o.max_step > 0.0) {
             return Err(RuntimeError::InvalidArgument {
                 message: "Dormand–Prince needs relative_tolerance > 0, absolute_tolerance ≥ 0 and max_step > 0".into(),
             });

@@ -35,7 +35,9 @@ pub(crate) fn fixed_steps(t0: f64, t_end: f64, h: f64) -> Result<(usize, f64), R
     let span = t_end - t0;
     if !(h > 0.0) || !span.is_finite() || span < 0.0 || !h.is_finite() {
         return Err(RuntimeError::InvalidArgument {
-            message: format!("fixed-step integration needs t_end ≥ t0 and h > 0 (got t0 = {t0}, t_end = {t_end}, h = {h})"),
+            message: format!(
+                "fixed-step integration needs t_end ≥ t0 and h > 0 (got t0 = {t0}, t_end = {t_end}, h = {h})"
+            ),
         });
     }
     let steps = ((span / h) - 1e-9).ceil().max(0.0) as usize;

@@ -14,7 +14,7 @@ use crate::dense::Lu;
 use crate::error::RuntimeError;
 use crate::system::OdeSystem;
 
-const GAMMA: f64 = 0.435_866_521_508_458_999_6;
+const GAMMA: f64 = 0.435_866_521_508_459;
 
 /// Settings of [`Sdirk3`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -138,7 +138,11 @@ impl Sdirk3 {
                 }
                 self.base[i] = x[i] + h * s;
                 // Start from the explicit prediction with the previous slope.
-                let slope = if stage == 0 { 0.0 } else { self.k[stage - 1][i] };
+                let slope = if stage == 0 {
+                    0.0
+                } else {
+                    self.k[stage - 1][i]
+                };
                 self.z[i] = self.base[i] + hg * slope;
             }
             let ts = t + c[stage] * h;
@@ -152,7 +156,8 @@ impl Sdirk3 {
                 let mut small = true;
                 for i in 0..n {
                     self.z[i] += self.dz[i];
-                    small &= self.dz[i].abs() <= self.options.newton_tolerance * (1.0 + self.z[i].abs());
+                    small &=
+                        self.dz[i].abs() <= self.options.newton_tolerance * (1.0 + self.z[i].abs());
                 }
                 if self.dz.iter().any(|v| !v.is_finite()) {
                     break;

@@ -48,7 +48,13 @@ names!(Pendulum, coords: ["phi"], inputs: ["torque"], outputs: ["a_x", "a_z"],
 
 impl Multibody for Pendulum {
     fn dimensions(&self) -> Dimensions {
-        Dimensions { open_coordinates: 1, minimal_coordinates: 1, constraints: 0, inputs: 1, outputs: 2 }
+        Dimensions {
+            open_coordinates: 1,
+            minimal_coordinates: 1,
+            constraints: 0,
+            inputs: 1,
+            outputs: 2,
+        }
     }
     fn is_minimal(&self, _i: usize) -> bool {
         true
@@ -77,7 +83,14 @@ impl Multibody for Pendulum {
         }
         Ok(())
     }
-    fn evaluate(&self, y: &[f64], yd: &[f64], u: &[f64], _t: f64, out: &mut Evaluation) -> Result<(), ModelError> {
+    fn evaluate(
+        &self,
+        y: &[f64],
+        yd: &[f64],
+        u: &[f64],
+        _t: f64,
+        out: &mut Evaluation,
+    ) -> Result<(), ModelError> {
         check_eval(self.dimensions(), y, yd, u)?;
         let (m, l) = (self.mass, self.length);
         out.mass_matrix[(0, 0)] = self.inertia + m * l * l;
@@ -92,7 +105,13 @@ impl Multibody for Pendulum {
     fn closing_jacobian(&self, y: &[f64], _cj: &mut DMatrix<f64>) -> Result<(), ModelError> {
         check_len("y", y, 1)
     }
-    fn outputs(&self, y: &[f64], yd: &[f64], ydd: &[f64], out: &mut [f64]) -> Result<(), ModelError> {
+    fn outputs(
+        &self,
+        y: &[f64],
+        yd: &[f64],
+        ydd: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), ModelError> {
         check_len("out", out, 2)?;
         let (s, c, l) = (y[0].sin(), y[0].cos(), self.length);
         out[0] = l * (ydd[0] * c - yd[0] * yd[0] * s);
@@ -103,7 +122,15 @@ impl Multibody for Pendulum {
         check_len("y", y, 1)?;
         Ok(-self.mass * G * self.length * y[0].cos())
     }
-    fn residual_jacobians(&self, y: &[f64], yd: &[f64], _ydd: &[f64], u: &[f64], _t: f64, out: &mut ResidualJacobians) -> Result<(), ModelError> {
+    fn residual_jacobians(
+        &self,
+        y: &[f64],
+        yd: &[f64],
+        _ydd: &[f64],
+        u: &[f64],
+        _t: f64,
+        out: &mut ResidualJacobians,
+    ) -> Result<(), ModelError> {
         check_eval(self.dimensions(), y, yd, u)?;
         out.d_coordinates[(0, 0)] = self.mass * G * self.length * y[0].cos();
         out.d_velocities[(0, 0)] = self.damping;
@@ -127,7 +154,13 @@ names!(DoublePendulum, coords: ["theta1", "theta2"], inputs: ["torque1"], output
 
 impl Multibody for DoublePendulum {
     fn dimensions(&self) -> Dimensions {
-        Dimensions { open_coordinates: 2, minimal_coordinates: 2, constraints: 0, inputs: 1, outputs: 2 }
+        Dimensions {
+            open_coordinates: 2,
+            minimal_coordinates: 2,
+            constraints: 0,
+            inputs: 1,
+            outputs: 2,
+        }
     }
     fn is_minimal(&self, _i: usize) -> bool {
         true
@@ -156,7 +189,14 @@ impl Multibody for DoublePendulum {
         }
         Ok(())
     }
-    fn evaluate(&self, y: &[f64], yd: &[f64], u: &[f64], _t: f64, out: &mut Evaluation) -> Result<(), ModelError> {
+    fn evaluate(
+        &self,
+        y: &[f64],
+        yd: &[f64],
+        u: &[f64],
+        _t: f64,
+        out: &mut Evaluation,
+    ) -> Result<(), ModelError> {
         check_eval(self.dimensions(), y, yd, u)?;
         let (m1, m2, l1, l2) = (self.m1, self.m2, self.l1, self.l2);
         let (s, c) = (y[0] - y[1]).sin_cos();
@@ -177,7 +217,13 @@ impl Multibody for DoublePendulum {
     fn closing_jacobian(&self, y: &[f64], _cj: &mut DMatrix<f64>) -> Result<(), ModelError> {
         check_len("y", y, 2)
     }
-    fn outputs(&self, y: &[f64], _yd: &[f64], _ydd: &[f64], out: &mut [f64]) -> Result<(), ModelError> {
+    fn outputs(
+        &self,
+        y: &[f64],
+        _yd: &[f64],
+        _ydd: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), ModelError> {
         check_len("out", out, 2)?;
         out[0] = self.l1 * y[0].sin() + self.l2 * y[1].sin();
         out[1] = -self.l1 * y[0].cos() - self.l2 * y[1].cos();
@@ -187,7 +233,15 @@ impl Multibody for DoublePendulum {
         check_len("y", y, 2)?;
         Ok(-(self.m1 + self.m2) * G * self.l1 * y[0].cos() - self.m2 * G * self.l2 * y[1].cos())
     }
-    fn residual_jacobians(&self, y: &[f64], yd: &[f64], ydd: &[f64], u: &[f64], _t: f64, out: &mut ResidualJacobians) -> Result<(), ModelError> {
+    fn residual_jacobians(
+        &self,
+        y: &[f64],
+        yd: &[f64],
+        ydd: &[f64],
+        u: &[f64],
+        _t: f64,
+        out: &mut ResidualJacobians,
+    ) -> Result<(), ModelError> {
         check_eval(self.dimensions(), y, yd, u)?;
         let (m1, m2, l1, l2) = (self.m1, self.m2, self.l1, self.l2);
         let (s, c) = (y[0] - y[1]).sin_cos();
@@ -221,7 +275,13 @@ names!(SpringMass, coords: ["z"], inputs: ["force"], outputs: ["a_z"],
 
 impl Multibody for SpringMass {
     fn dimensions(&self) -> Dimensions {
-        Dimensions { open_coordinates: 1, minimal_coordinates: 1, constraints: 0, inputs: 1, outputs: 1 }
+        Dimensions {
+            open_coordinates: 1,
+            minimal_coordinates: 1,
+            constraints: 0,
+            inputs: 1,
+            outputs: 1,
+        }
     }
     fn is_minimal(&self, _i: usize) -> bool {
         true
@@ -248,7 +308,14 @@ impl Multibody for SpringMass {
         }
         Ok(())
     }
-    fn evaluate(&self, y: &[f64], yd: &[f64], u: &[f64], _t: f64, out: &mut Evaluation) -> Result<(), ModelError> {
+    fn evaluate(
+        &self,
+        y: &[f64],
+        yd: &[f64],
+        u: &[f64],
+        _t: f64,
+        out: &mut Evaluation,
+    ) -> Result<(), ModelError> {
         check_eval(self.dimensions(), y, yd, u)?;
         out.mass_matrix[(0, 0)] = self.mass;
         out.k[0] = self.stiffness * y[0] + self.damping * yd[0];
@@ -262,7 +329,13 @@ impl Multibody for SpringMass {
     fn closing_jacobian(&self, y: &[f64], _cj: &mut DMatrix<f64>) -> Result<(), ModelError> {
         check_len("y", y, 1)
     }
-    fn outputs(&self, _y: &[f64], _yd: &[f64], ydd: &[f64], out: &mut [f64]) -> Result<(), ModelError> {
+    fn outputs(
+        &self,
+        _y: &[f64],
+        _yd: &[f64],
+        ydd: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), ModelError> {
         check_len("out", out, 1)?;
         out[0] = ydd[0];
         Ok(())
@@ -271,7 +344,15 @@ impl Multibody for SpringMass {
         check_len("y", y, 1)?;
         Ok(self.mass * G * y[0] + 0.5 * self.stiffness * y[0] * y[0])
     }
-    fn residual_jacobians(&self, y: &[f64], yd: &[f64], _ydd: &[f64], u: &[f64], _t: f64, out: &mut ResidualJacobians) -> Result<(), ModelError> {
+    fn residual_jacobians(
+        &self,
+        y: &[f64],
+        yd: &[f64],
+        _ydd: &[f64],
+        u: &[f64],
+        _t: f64,
+        out: &mut ResidualJacobians,
+    ) -> Result<(), ModelError> {
         check_eval(self.dimensions(), y, yd, u)?;
         out.d_coordinates[(0, 0)] = self.stiffness;
         out.d_velocities[(0, 0)] = self.damping;
@@ -297,7 +378,13 @@ names!(AbsolutePendulum, coords: ["x", "z", "phi"], inputs: ["torque", "force_x"
 
 impl Multibody for AbsolutePendulum {
     fn dimensions(&self) -> Dimensions {
-        Dimensions { open_coordinates: 3, minimal_coordinates: 1, constraints: 2, inputs: 2, outputs: 2 }
+        Dimensions {
+            open_coordinates: 3,
+            minimal_coordinates: 1,
+            constraints: 2,
+            inputs: 2,
+            outputs: 2,
+        }
     }
     fn is_minimal(&self, i: usize) -> bool {
         i == 2
@@ -326,7 +413,14 @@ impl Multibody for AbsolutePendulum {
         }
         Ok(())
     }
-    fn evaluate(&self, y: &[f64], yd: &[f64], u: &[f64], _t: f64, out: &mut Evaluation) -> Result<(), ModelError> {
+    fn evaluate(
+        &self,
+        y: &[f64],
+        yd: &[f64],
+        u: &[f64],
+        _t: f64,
+        out: &mut Evaluation,
+    ) -> Result<(), ModelError> {
         check_eval(self.dimensions(), y, yd, u)?;
         out.mass_matrix.fill(0.0);
         out.mass_matrix[(0, 0)] = self.mass;
@@ -354,7 +448,13 @@ impl Multibody for AbsolutePendulum {
         cj.copy_from_slice(&[1.0, 0.0, 0.0, 1.0, -l * c, -l * s]);
         Ok(())
     }
-    fn outputs(&self, _y: &[f64], _yd: &[f64], ydd: &[f64], out: &mut [f64]) -> Result<(), ModelError> {
+    fn outputs(
+        &self,
+        _y: &[f64],
+        _yd: &[f64],
+        ydd: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), ModelError> {
         check_len("out", out, 2)?;
         out[0] = ydd[0];
         out[1] = ydd[1];
@@ -364,7 +464,15 @@ impl Multibody for AbsolutePendulum {
         check_len("y", y, 3)?;
         Ok(self.mass * G * y[1])
     }
-    fn residual_jacobians(&self, y: &[f64], yd: &[f64], _ydd: &[f64], u: &[f64], _t: f64, out: &mut ResidualJacobians) -> Result<(), ModelError> {
+    fn residual_jacobians(
+        &self,
+        y: &[f64],
+        yd: &[f64],
+        _ydd: &[f64],
+        u: &[f64],
+        _t: f64,
+        out: &mut ResidualJacobians,
+    ) -> Result<(), ModelError> {
         check_eval(self.dimensions(), y, yd, u)?;
         out.d_coordinates.fill(0.0);
         out.d_velocities.fill(0.0);
@@ -410,7 +518,13 @@ names!(SliderCrank, coords: ["theta", "psi", "s"], inputs: ["torque"], outputs: 
 
 impl Multibody for SliderCrank {
     fn dimensions(&self) -> Dimensions {
-        Dimensions { open_coordinates: 3, minimal_coordinates: 1, constraints: 2, inputs: 1, outputs: 1 }
+        Dimensions {
+            open_coordinates: 3,
+            minimal_coordinates: 1,
+            constraints: 2,
+            inputs: 1,
+            outputs: 1,
+        }
     }
     fn is_minimal(&self, i: usize) -> bool {
         i == 0
@@ -437,13 +551,21 @@ impl Multibody for SliderCrank {
         }
         Ok(())
     }
-    fn evaluate(&self, y: &[f64], yd: &[f64], u: &[f64], _t: f64, out: &mut Evaluation) -> Result<(), ModelError> {
+    fn evaluate(
+        &self,
+        y: &[f64],
+        yd: &[f64],
+        u: &[f64],
+        _t: f64,
+        out: &mut Evaluation,
+    ) -> Result<(), ModelError> {
         check_eval(self.dimensions(), y, yd, u)?;
         out.mass_matrix.fill(0.0);
         out.mass_matrix[(0, 0)] = self.crank_inertia;
         out.mass_matrix[(1, 1)] = self.rod_inertia;
         out.mass_matrix[(2, 2)] = self.slider_mass;
-        out.k.copy_from_slice(&[0.0, 0.0, self.stiffness * (y[2] - self.spring_origin)]);
+        out.k
+            .copy_from_slice(&[0.0, 0.0, self.stiffness * (y[2] - self.spring_origin)]);
         out.q.copy_from_slice(&[u[0], 0.0, 0.0]);
         self.closing_conditions(y, out.c.as_mut_slice())?;
         self.closing_jacobian(y, &mut out.closing_jacobian)?;
@@ -471,7 +593,13 @@ impl Multibody for SliderCrank {
         cj[(1, 2)] = 0.0;
         Ok(())
     }
-    fn outputs(&self, _y: &[f64], _yd: &[f64], ydd: &[f64], out: &mut [f64]) -> Result<(), ModelError> {
+    fn outputs(
+        &self,
+        _y: &[f64],
+        _yd: &[f64],
+        ydd: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), ModelError> {
         check_len("out", out, 1)?;
         out[0] = ydd[2];
         Ok(())
@@ -480,7 +608,15 @@ impl Multibody for SliderCrank {
         check_len("y", y, 3)?;
         Ok(0.5 * self.stiffness * (y[2] - self.spring_origin).powi(2))
     }
-    fn residual_jacobians(&self, y: &[f64], yd: &[f64], _ydd: &[f64], u: &[f64], _t: f64, out: &mut ResidualJacobians) -> Result<(), ModelError> {
+    fn residual_jacobians(
+        &self,
+        y: &[f64],
+        yd: &[f64],
+        _ydd: &[f64],
+        u: &[f64],
+        _t: f64,
+        out: &mut ResidualJacobians,
+    ) -> Result<(), ModelError> {
         check_eval(self.dimensions(), y, yd, u)?;
         out.d_coordinates.fill(0.0);
         out.d_coordinates[(2, 2)] = self.stiffness;
@@ -492,7 +628,13 @@ impl Multibody for SliderCrank {
 }
 
 /// The open-loop residual `r = M ÿ + k − q` of a model.
-pub fn residual(model: &dyn Multibody, y: &[f64], yd: &[f64], ydd: &[f64], u: &[f64]) -> DVector<f64> {
+pub fn residual(
+    model: &dyn Multibody,
+    y: &[f64],
+    yd: &[f64],
+    ydd: &[f64],
+    u: &[f64],
+) -> DVector<f64> {
     let mut e = Evaluation::new(model.dimensions());
     model.evaluate(y, yd, u, 0.0, &mut e).unwrap();
     &e.mass_matrix * DVector::from_column_slice(ydd) + &e.k - &e.q
@@ -500,14 +642,26 @@ pub fn residual(model: &dyn Multibody, y: &[f64], yd: &[f64], ydd: &[f64], u: &[
 
 /// Check a model's `residual_jacobians`, `closing_jacobian` and `γ` against central
 /// differences at one state (relative tolerance `tol`).
-pub fn check_model_derivatives(model: &dyn Multibody, y: &[f64], yd: &[f64], ydd: &[f64], u: &[f64], tol: f64) {
+pub fn check_model_derivatives(
+    model: &dyn Multibody,
+    y: &[f64],
+    yd: &[f64],
+    ydd: &[f64],
+    u: &[f64],
+    tol: f64,
+) {
     let dims = model.dimensions();
     let n = dims.open_coordinates;
     let mut jac = ResidualJacobians::new(dims);
-    model.residual_jacobians(y, yd, ydd, u, 0.0, &mut jac).unwrap();
+    model
+        .residual_jacobians(y, yd, ydd, u, 0.0, &mut jac)
+        .unwrap();
     let h = 1e-6;
     let close = |a: f64, b: f64, what: &str| {
-        assert!((a - b).abs() <= tol * (1.0 + b.abs()), "{what}: exact {a} vs finite difference {b}");
+        assert!(
+            (a - b).abs() <= tol * (1.0 + b.abs()),
+            "{what}: exact {a} vs finite difference {b}"
+        );
     };
     for j in 0..n {
         let (mut yp, mut ym) = (y.to_vec(), y.to_vec());
@@ -568,13 +722,28 @@ pub fn check_model_derivatives(model: &dyn Multibody, y: &[f64], yd: &[f64], ydd
 }
 
 pub fn unit_double_pendulum() -> DoublePendulum {
-    DoublePendulum { m1: 1.0, m2: 1.0, l1: 1.0, l2: 1.0 }
+    DoublePendulum {
+        m1: 1.0,
+        m2: 1.0,
+        l1: 1.0,
+        l2: 1.0,
+    }
 }
 
 pub fn rod_pendulum() -> Pendulum {
-    Pendulum { mass: 2.0, length: 0.8, inertia: 0.1, damping: 0.0 }
+    Pendulum {
+        mass: 2.0,
+        length: 0.8,
+        inertia: 0.1,
+        damping: 0.0,
+    }
 }
 
 pub fn absolute_rod_pendulum() -> AbsolutePendulum {
-    AbsolutePendulum { mass: 2.0, length: 0.8, inertia: 0.1, damping: 0.0 }
+    AbsolutePendulum {
+        mass: 2.0,
+        length: 0.8,
+        inertia: 0.1,
+        damping: 0.0,
+    }
 }
