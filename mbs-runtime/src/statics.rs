@@ -2,7 +2,7 @@
 //! configuration.
 //!
 //! Both work on the reduced residual at rest `R(y, u) = Jᵀ (k^b − q^b)` (see
-//! [`crate::linearize`] for its exact Jacobians): Newton in `y` with `∂R/∂y` for the
+//! [`module@crate::linearize`] for its exact Jacobians): Newton in `y` with `∂R/∂y` for the
 //! equilibrium, Gauss–Newton in the free inputs with `∂R/∂u` for the holding inputs, each
 //! linear step solved in the least-squares, minimum-norm sense by SVD (so redundant inputs
 //! share the load in the smallest-norm way).
