@@ -4,9 +4,35 @@
 //!
 //! Units are SI throughout.
 #![warn(missing_docs)]
+// Numerical kernels index several buffers with one loop variable, as the formulas do.
+#![allow(clippy::needless_range_loop)]
+// `!(x > 0.0)` is deliberate: it also rejects NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod closed_loop;
+mod dense;
+pub mod error;
+pub mod excitation;
+pub mod integrate;
+pub mod linearize;
+pub mod modal;
 pub mod model;
+pub mod multipliers;
+mod reduced;
+pub mod statics;
+pub mod system;
 
+pub use closed_loop::{ClosureOptions, Partitioning};
+pub use error::RuntimeError;
+pub use excitation::{ConstantInputs, Excitation, Feedback, LinearFilter, Scenario, Signal};
+pub use integrate::{
+    DormandPrince, DormandPrinceOptions, Observer, Rk4, Sdirk3, SdirkOptions, Statistics,
+};
+pub use linearize::{LinearModel, linearize};
+pub use modal::{Mode, NormalMode, modes, undamped_modes};
 pub use model::{
     Dimensions, Evaluation, ModelError, ModelNames, Multibody, ResidualJacobians, check_len,
 };
+pub use multipliers::MultiplierSystem;
+pub use statics::{Equilibrium, HoldingInputs, StaticsOptions, equilibrium, holding_inputs};
+pub use system::{OdeSystem, PartitionedSystem};
