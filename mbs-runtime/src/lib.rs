@@ -5,6 +5,7 @@
 //! Units are SI throughout.
 #![warn(missing_docs)]
 
+pub mod generic;
 pub mod model;
 
 pub use model::{

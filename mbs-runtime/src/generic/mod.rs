@@ -1,0 +1,411 @@
+//! The generic solver: any checked [`Model`] evaluated numerically at run time, without code
+//! generation. It is the baseline the generated code is benchmarked against, and the
+//! independent oracle it is tested against: it shares no derivation code with `mbs-codegen`
+//! (only the `mbs-spec` types), so agreement between the two means something.
+//!
+//! # How it works
+//! [`GenericModel::new`] compiles the model once into an evaluation plan ([`plan`]): every
+//! expression is lowered into flat tapes ([`tape`]), with everything that depends only on
+//! parameters folded into constants (re-folded on [`Multibody::set_parameter`], derived
+//! parameters following their literals). Each call then
+//! 1. evaluates the kinematic tape with second-order forward jets along `ẏ` ([`jet`]): values,
+//!    gradients over `y^b`, and `ẏᵀ ∂²(·) ẏ`;
+//! 2. runs the frame-tree recursion ([`kinematics`]): positions, rotation matrices, Jacobian
+//!    columns `J_T`, `J_R` and velocity-product terms `J̇ ẏ` of every frame and point;
+//! 3. assembles `M^b`, `k^b`, `q^b`, `c`, `C`, `γ`, outputs and the potential energy
+//!    ([`assemble`]).
+//!
+//! # Fairness
+//! It is a baseline, not a strawman: nothing is parsed, looked up by name or allocated per
+//! call. All buffers live in a workspace allocated in [`GenericModel::new`] (behind a mutex, so
+//! the model is `Sync`; the lock is uncontended in single-threaded use). The
+//! `generic_allocations` test proves that [`Multibody::evaluate`] allocates nothing. What it
+//! does pay for is generality: dense `f^b`-long gradients on every tape slot and dense Jacobian
+//! columns on every frame, where generated code exploits the model's sparsity symbolically.
+//!
+//! # Residual Jacobians
+//! [`Multibody::residual_jacobians`] is exact (no finite differences): it reruns the same
+//! evaluation with forward-mode dual numbers ([`real::Dual`]), one pass per column of
+//! `∂r/∂y^b`, `∂r/∂ẏ^b` and `∂r/∂u` (2 f^b + inputs passes), in a second preallocated
+//! workspace.
+
+mod assemble;
+mod jet;
+mod kinematics;
+mod plan;
+mod real;
+mod spatial;
+mod tape;
+
+use std::sync::{Mutex, MutexGuard, PoisonError};
+
+use mbs_spec::{Dimension, Model, ParameterDefinition};
+use nalgebra::DMatrix;
+
+use crate::model::{
+    Dimensions, Evaluation, ModelError, ModelNames, Multibody, ResidualJacobians, check_len,
+};
+use assemble::Workspace;
+use plan::Plan;
+use real::Dual;
+
+/// Why a [`Model`] cannot be compiled into a [`GenericModel`].
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum GenericError {
+    /// An expression mentions a symbol its field does not allow (or an id out of range).
+    #[error("`{element}`: {symbol} is not allowed (or does not exist) here")]
+    UnexpectedSymbol {
+        /// The spec element.
+        element: String,
+        /// The offending symbol.
+        symbol: String,
+    },
+    /// A function call with the wrong number of arguments.
+    #[error("`{element}`: `{function}` called with the wrong number of arguments")]
+    Arity {
+        /// The spec element.
+        element: String,
+        /// The function.
+        function: &'static str,
+    },
+    /// A reference to a frame, point or coordinate that does not exist.
+    #[error("`{element}` refers to {what} #{index}, which does not exist")]
+    Reference {
+        /// The spec element.
+        element: String,
+        /// What kind of object.
+        what: &'static str,
+        /// The index.
+        index: usize,
+    },
+    /// The frame tree is not rooted at the world with parents first.
+    #[error("frame `{frame}`: {reason}")]
+    FrameTree {
+        /// The frame.
+        frame: String,
+        /// What is wrong.
+        reason: &'static str,
+    },
+    /// A rotation about x or z in a planar model.
+    #[error("`{element}`: a planar model rotates about y only")]
+    PlanarRotation {
+        /// The spec element.
+        element: String,
+    },
+}
+
+impl GenericError {
+    fn frame(frame: &str, reason: &'static str) -> Self {
+        GenericError::FrameTree {
+            frame: frame.to_string(),
+            reason,
+        }
+    }
+}
+
+/// A multibody model evaluated numerically from its compiled plan (see the module docs).
+#[derive(Debug)]
+pub struct GenericModel {
+    name: String,
+    plan: Plan,
+    dims: Dimensions,
+    minimal: Vec<bool>,
+    reference: Vec<f64>,
+    coordinate_names: Vec<String>,
+    input_names: Vec<String>,
+    output_names: Vec<String>,
+    parameter_names: Vec<String>,
+    /// Whether each parameter is derived (not settable).
+    derived: Vec<bool>,
+    /// Literal parameter values by parameter index (unused entries for derived ones).
+    literals: Vec<f64>,
+    /// The parameter tape's values: the folded constants.
+    folded: Vec<f64>,
+    workspace: Mutex<Workspace<f64>>,
+    dual_workspace: Mutex<Workspace<Dual>>,
+}
+
+fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
+    // A panic while holding the lock cannot leave the buffers inconsistent in a way that
+    // matters: every call overwrites what it reads.
+    m.lock().unwrap_or_else(PoisonError::into_inner)
+}
+
+fn check_matrix(
+    argument: &'static str,
+    m: &DMatrix<f64>,
+    rows: usize,
+    cols: usize,
+) -> Result<(), ModelError> {
+    if m.nrows() == rows && m.ncols() == cols {
+        Ok(())
+    } else {
+        Err(ModelError::Dimension {
+            argument,
+            expected: rows * cols,
+            actual: m.nrows() * m.ncols(),
+        })
+    }
+}
+
+impl GenericModel {
+    /// Compile `model` into an evaluation plan and allocate its buffers.
+    pub fn new(model: &Model) -> Result<GenericModel, GenericError> {
+        let plan = Plan::compile(model)?;
+        let dims = Dimensions {
+            open_coordinates: model.open_dofs(),
+            minimal_coordinates: model.minimal_dofs(),
+            constraints: model.constraint_count(),
+            inputs: model.inputs.len(),
+            outputs: model.output_components(),
+        };
+        let suffixes: &[&str] = match model.dimension {
+            Dimension::Planar => &["x", "z"],
+            Dimension::Spatial => &["x", "y", "z"],
+        };
+        let output_names = model
+            .outputs
+            .iter()
+            .flat_map(|o| suffixes.iter().map(move |s| format!("{}_{s}", o.name)))
+            .collect();
+        let literals = model
+            .parameters
+            .iter()
+            .map(|p| match p.definition {
+                ParameterDefinition::Literal(v) => v,
+                ParameterDefinition::Derived(_) => p.value,
+            })
+            .collect();
+        let (n, m, inputs) = (dims.open_coordinates, dims.constraints, dims.inputs);
+        let workspace = Mutex::new(Workspace::new(&plan, n, m, inputs));
+        let dual_workspace = Mutex::new(Workspace::new(&plan, n, m, inputs));
+        let mut generic = GenericModel {
+            name: model.name.clone(),
+            folded: vec![0.0; plan.tapes.parameters.len()],
+            plan,
+            dims,
+            minimal: model.coordinates.iter().map(|c| c.minimal).collect(),
+            reference: model.coordinates.iter().map(|c| c.reference).collect(),
+            coordinate_names: model.coordinates.iter().map(|c| c.name.clone()).collect(),
+            input_names: model.inputs.iter().map(|i| i.name.clone()).collect(),
+            output_names,
+            parameter_names: model.parameters.iter().map(|p| p.name.clone()).collect(),
+            derived: model
+                .parameters
+                .iter()
+                .map(|p| matches!(p.definition, ParameterDefinition::Derived(_)))
+                .collect(),
+            literals,
+            workspace,
+            dual_workspace,
+        };
+        generic.refold();
+        Ok(generic)
+    }
+
+    /// The model's name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Recompute the folded constants from the literal parameters.
+    fn refold(&mut self) {
+        self.plan
+            .tapes
+            .parameters
+            .fold_parameters(&self.literals, &mut self.folded);
+    }
+
+    fn check_state(&self, y: &[f64], yd: &[f64]) -> Result<(), ModelError> {
+        check_len("y", y, self.dims.open_coordinates)?;
+        check_len("yd", yd, self.dims.open_coordinates)
+    }
+
+    /// Lock the `f64` workspace, load `(y, ẏ)` and compute the kinematics.
+    fn kinematics_at(&self, y: &[f64], yd: Option<&[f64]>) -> MutexGuard<'_, Workspace<f64>> {
+        let mut ws = lock(&self.workspace);
+        ws.y.copy_from_slice(y);
+        match yd {
+            Some(yd) => ws.yd.copy_from_slice(yd),
+            None => ws.yd.fill(0.0),
+        }
+        ws.kinematics(&self.plan, &self.folded);
+        ws
+    }
+}
+
+impl ModelNames for GenericModel {
+    fn coordinate_name(&self, i: usize) -> &str {
+        self.coordinate_names.get(i).map_or("", String::as_str)
+    }
+
+    fn input_name(&self, i: usize) -> &str {
+        self.input_names.get(i).map_or("", String::as_str)
+    }
+
+    fn output_name(&self, i: usize) -> &str {
+        self.output_names.get(i).map_or("", String::as_str)
+    }
+
+    fn parameter_count(&self) -> usize {
+        self.parameter_names.len()
+    }
+
+    fn parameter_name(&self, i: usize) -> &str {
+        self.parameter_names.get(i).map_or("", String::as_str)
+    }
+}
+
+impl Multibody for GenericModel {
+    fn dimensions(&self) -> Dimensions {
+        self.dims
+    }
+
+    fn is_minimal(&self, i: usize) -> bool {
+        self.minimal.get(i).copied().unwrap_or(false)
+    }
+
+    fn reference_coordinates(&self, y: &mut [f64]) -> Result<(), ModelError> {
+        check_len("y", y, self.dims.open_coordinates)?;
+        y.copy_from_slice(&self.reference);
+        Ok(())
+    }
+
+    fn parameter(&self, name: &str) -> Option<f64> {
+        let i = self.parameter_names.iter().position(|p| p == name)?;
+        Some(self.folded[self.plan.tapes.parameter_slots[i]])
+    }
+
+    fn set_parameter(&mut self, name: &str, value: f64) -> Result<(), ModelError> {
+        let Some(i) = self.parameter_names.iter().position(|p| p == name) else {
+            return Err(ModelError::UnknownParameter {
+                name: name.to_string(),
+            });
+        };
+        if self.derived[i] {
+            return Err(ModelError::DerivedParameter {
+                name: name.to_string(),
+            });
+        }
+        self.literals[i] = value;
+        self.refold();
+        Ok(())
+    }
+
+    fn evaluate(
+        &self,
+        y: &[f64],
+        yd: &[f64],
+        u: &[f64],
+        t: f64,
+        out: &mut Evaluation,
+    ) -> Result<(), ModelError> {
+        self.check_state(y, yd)?;
+        check_len("u", u, self.dims.inputs)?;
+        let (n, m) = (self.dims.open_coordinates, self.dims.constraints);
+        check_matrix("out.mass_matrix", &out.mass_matrix, n, n)?;
+        check_len("out.k", out.k.as_slice(), n)?;
+        check_len("out.q", out.q.as_slice(), n)?;
+        check_len("out.c", out.c.as_slice(), m)?;
+        check_matrix("out.closing_jacobian", &out.closing_jacobian, m, n)?;
+        check_len("out.gamma", out.gamma.as_slice(), m)?;
+        let mut ws = self.kinematics_at(y, Some(yd));
+        ws.u.copy_from_slice(u);
+        ws.dynamics(&self.plan, &self.folded, t);
+        ws.constraints(&self.plan);
+        out.mass_matrix.as_mut_slice().copy_from_slice(&ws.mass);
+        out.k.as_mut_slice().copy_from_slice(&ws.k);
+        out.q.as_mut_slice().copy_from_slice(&ws.q);
+        out.c.as_mut_slice().copy_from_slice(&ws.c);
+        out.closing_jacobian.as_mut_slice().copy_from_slice(&ws.cj);
+        out.gamma.as_mut_slice().copy_from_slice(&ws.gamma);
+        Ok(())
+    }
+
+    fn closing_conditions(&self, y: &[f64], c: &mut [f64]) -> Result<(), ModelError> {
+        check_len("y", y, self.dims.open_coordinates)?;
+        check_len("c", c, self.dims.constraints)?;
+        let mut ws = self.kinematics_at(y, None);
+        ws.constraints(&self.plan);
+        c.copy_from_slice(&ws.c);
+        Ok(())
+    }
+
+    fn closing_jacobian(&self, y: &[f64], cj: &mut DMatrix<f64>) -> Result<(), ModelError> {
+        check_len("y", y, self.dims.open_coordinates)?;
+        let (n, m) = (self.dims.open_coordinates, self.dims.constraints);
+        check_matrix("cj", cj, m, n)?;
+        let mut ws = self.kinematics_at(y, None);
+        ws.constraints(&self.plan);
+        cj.as_mut_slice().copy_from_slice(&ws.cj);
+        Ok(())
+    }
+
+    fn outputs(
+        &self,
+        y: &[f64],
+        yd: &[f64],
+        ydd: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), ModelError> {
+        self.check_state(y, yd)?;
+        check_len("ydd", ydd, self.dims.open_coordinates)?;
+        check_len("out", out, self.dims.outputs)?;
+        let ws = self.kinematics_at(y, Some(yd));
+        ws.outputs(&self.plan, ydd, out);
+        Ok(())
+    }
+
+    fn potential_energy(&self, y: &[f64]) -> Result<f64, ModelError> {
+        check_len("y", y, self.dims.open_coordinates)?;
+        let mut ws = self.kinematics_at(y, None);
+        Ok(ws.potential_energy(&self.plan, &self.folded))
+    }
+
+    fn residual_jacobians(
+        &self,
+        y: &[f64],
+        yd: &[f64],
+        ydd: &[f64],
+        u: &[f64],
+        t: f64,
+        out: &mut ResidualJacobians,
+    ) -> Result<(), ModelError> {
+        self.check_state(y, yd)?;
+        check_len("ydd", ydd, self.dims.open_coordinates)?;
+        check_len("u", u, self.dims.inputs)?;
+        let (n, inputs) = (self.dims.open_coordinates, self.dims.inputs);
+        check_matrix("out.d_coordinates", &out.d_coordinates, n, n)?;
+        check_matrix("out.d_velocities", &out.d_velocities, n, n)?;
+        check_matrix("out.d_inputs", &out.d_inputs, n, inputs)?;
+        let mut ws = lock(&self.dual_workspace);
+        let constant = |x: &f64| Dual::new(*x, 0.0);
+        // Direction `d`: 0..n seeds y_d, n..2n seeds ẏ_(d−n), 2n.. seeds u_(d−2n).
+        for d in 0..(2 * n + inputs) {
+            for (i, (w, x)) in ws.y.iter_mut().zip(y).enumerate() {
+                *w = Dual::new(*x, if i == d { 1.0 } else { 0.0 });
+            }
+            for (i, (w, x)) in ws.yd.iter_mut().zip(yd).enumerate() {
+                *w = Dual::new(*x, if i + n == d { 1.0 } else { 0.0 });
+            }
+            for (i, (w, x)) in ws.u.iter_mut().zip(u).enumerate() {
+                *w = Dual::new(*x, if i + 2 * n == d { 1.0 } else { 0.0 });
+            }
+            ws.kinematics(&self.plan, &self.folded);
+            ws.dynamics(&self.plan, &self.folded, constant(&t));
+            let column = match d {
+                d if d < n => out.d_coordinates.column_mut(d),
+                d if d < 2 * n => out.d_velocities.column_mut(d - n),
+                d => out.d_inputs.column_mut(d - 2 * n),
+            };
+            for (i, r) in column.into_iter().enumerate() {
+                let mut tangent = ws.k[i].e - ws.q[i].e;
+                for (j, &a) in ydd.iter().enumerate() {
+                    tangent += ws.mass[j * n + i].e * a;
+                }
+                *r = tangent;
+            }
+        }
+        Ok(())
+    }
+}
