@@ -131,7 +131,7 @@ fn gamma_is_the_directional_derivative_of_c_ydot() {
                 model.closing_jacobian(q, &mut cj).unwrap();
                 (cj * nalgebra::DVector::from_column_slice(&yd)).as_slice().to_vec()
             };
-            // Central differences, h = 1e-5: truncation O(h²) ~ 1e-10, rounding ~1e-11.
+            // Five-point differences, h = 1e-5: truncation O(h⁴) negligible, rounding ~1e-11.
             let fd = central(c_ydot, &yv, &yd, 1e-5);
             let e = evaluate(&model, &yv, &yd, &[], 0.0);
             assert_close("gamma vs FD", e.gamma.as_slice(), &fd, 1e-8);

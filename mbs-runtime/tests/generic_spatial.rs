@@ -95,7 +95,7 @@ fn chain_mass_matrix_reproduces_kinetic_energy() {
             model.outputs(p, &[0.0; 5], &[0.0; 5], &mut out).unwrap();
             out
         };
-        // CoG velocities by central differences of positions (h = 1e-5: error ~1e-10).
+        // CoG velocities by central differences of positions (five-point, h = 1e-5: rounding ~1e-11).
         let v = central(positions, &q, &w, 1e-5);
         let (rz, rx, ry) = (rot(ez, q[0]), rot(ex, q[1]), rot(ey, q[2]));
         let ra = rz * rx * ry;
