@@ -18,7 +18,12 @@ fn absolute_pendulum() -> Builder {
     b.coordinate("x", CoordinateKind::Translational, false);
     b.coordinate("z", CoordinateKind::Translational, false);
     b.coordinate("beta", CoordinateKind::Rotational, true);
-    let rod = b.frame("rod", FrameId::WORLD, [y(0), num(0.0), y(1)], vec![(Axis::Y, y(2))]);
+    let rod = b.frame(
+        "rod",
+        FrameId::WORLD,
+        [y(0), num(0.0), y(1)],
+        vec![(Axis::Y, y(2))],
+    );
     b.body("rod", rod, M, [0.0; 3], [0.0, I, 0.0, 0.0, 0.0, 0.0]);
     let origin = b.point("origin", FrameId::WORLD, zero3());
     let pin = b.point("pin", rod, v3([-H, 0.0, 0.0]));
@@ -49,7 +54,12 @@ fn absolute_pendulum_matches_hand_formulas() {
         let cj = DMatrix::from_row_slice(2, 3, &[1.0, 0.0, H * s, 0.0, 1.0, H * c]);
         assert_close("C", e.closing_jacobian.as_slice(), cj.as_slice(), 1e-15);
         let w2 = yd[2] * yd[2];
-        assert_close("gamma", e.gamma.as_slice(), &[H * c * w2, -H * s * w2], 1e-15);
+        assert_close(
+            "gamma",
+            e.gamma.as_slice(),
+            &[H * c * w2, -H * s * w2],
+            1e-15,
+        );
     }
 }
 
@@ -66,9 +76,27 @@ fn slider_crank() -> Builder {
     let crank = b.frame("crank", FrameId::WORLD, zero3(), vec![(Axis::Y, y(0))]);
     let rod = b.frame("rod", crank, v3([R, 0.0, 0.0]), vec![(Axis::Y, y(1))]);
     let slider = b.frame("slider", FrameId::WORLD, [y(2), num(0.0), num(0.0)], vec![]);
-    b.body("crank", crank, 1.0, [R / 2.0, 0.0, 0.0], [0.0, 0.01, 0.0, 0.0, 0.0, 0.0]);
-    b.body("rod", rod, 2.0, [L / 2.0, 0.0, 0.0], [0.0, 0.1, 0.0, 0.0, 0.0, 0.0]);
-    b.body("slider", slider, 5.0, [0.0; 3], [0.0, 0.1, 0.0, 0.0, 0.0, 0.0]);
+    b.body(
+        "crank",
+        crank,
+        1.0,
+        [R / 2.0, 0.0, 0.0],
+        [0.0, 0.01, 0.0, 0.0, 0.0, 0.0],
+    );
+    b.body(
+        "rod",
+        rod,
+        2.0,
+        [L / 2.0, 0.0, 0.0],
+        [0.0, 0.1, 0.0, 0.0, 0.0, 0.0],
+    );
+    b.body(
+        "slider",
+        slider,
+        5.0,
+        [0.0; 3],
+        [0.0, 0.1, 0.0, 0.0, 0.0, 0.0],
+    );
     let end = b.point("end", rod, v3([L, 0.0, 0.0]));
     let guide = b.point("guide", slider, zero3());
     b.model.closures.push(Closure::Point {
@@ -129,7 +157,9 @@ fn gamma_is_the_directional_derivative_of_c_ydot() {
             let c_ydot = |q: &[f64]| {
                 let mut cj = DMatrix::zeros(dims.constraints, dims.open_coordinates);
                 model.closing_jacobian(q, &mut cj).unwrap();
-                (cj * nalgebra::DVector::from_column_slice(&yd)).as_slice().to_vec()
+                (cj * nalgebra::DVector::from_column_slice(&yd))
+                    .as_slice()
+                    .to_vec()
             };
             // Five-point differences, h = 1e-5: truncation O(h⁴) negligible, rounding ~1e-11.
             let fd = central(c_ydot, &yv, &yd, 1e-5);

@@ -47,7 +47,14 @@ fn states(model: &GenericModel, seed: u64, count: usize) -> Vec<State> {
         .collect()
 }
 
-fn residual(model: &GenericModel, y: &[f64], yd: &[f64], ydd: &[f64], u: &[f64], t: f64) -> Vec<f64> {
+fn residual(
+    model: &GenericModel,
+    y: &[f64],
+    yd: &[f64],
+    ydd: &[f64],
+    u: &[f64],
+    t: f64,
+) -> Vec<f64> {
     let e = evaluate(model, y, yd, u, t);
     let r = &e.mass_matrix * DVector::from_column_slice(ydd) + &e.k - &e.q;
     r.as_slice().to_vec()
@@ -59,7 +66,10 @@ fn mass_matrix_is_symmetric_positive_definite() {
         for s in states(&model, 31, 20) {
             let e = evaluate(&model, &s.y, &s.yd, &s.u, s.t);
             assert_eq!(e.mass_matrix, e.mass_matrix.transpose(), "{name}");
-            assert!(e.mass_matrix.clone().cholesky().is_some(), "{name}: M not positive definite");
+            assert!(
+                e.mass_matrix.clone().cholesky().is_some(),
+                "{name}: M not positive definite"
+            );
         }
     }
 }
@@ -78,7 +88,12 @@ fn closing_jacobian_and_gamma_match_finite_differences() {
             };
             for i in 0..n {
                 let fd = central(c_of, &s.y, &unit(n, i), H);
-                assert_close(&format!("{name} C[:, {i}]"), e.closing_jacobian.column(i).as_slice(), &fd, TOL);
+                assert_close(
+                    &format!("{name} C[:, {i}]"),
+                    e.closing_jacobian.column(i).as_slice(),
+                    &fd,
+                    TOL,
+                );
             }
             let yd = DVector::from_column_slice(&s.yd);
             let c_ydot = |q: &[f64]| {
@@ -105,14 +120,44 @@ fn residual_jacobians_match_central_differences_of_evaluate() {
                 .unwrap();
             for i in 0..n {
                 let dir = unit(n, i);
-                let fd = central(|q| residual(&model, q, &s.yd, &s.ydd, &s.u, s.t), &s.y, &dir, H);
-                assert_close(&format!("{name} dr/dy[{i}]"), jac.d_coordinates.column(i).as_slice(), &fd, TOL);
-                let fd = central(|v| residual(&model, &s.y, v, &s.ydd, &s.u, s.t), &s.yd, &dir, H);
-                assert_close(&format!("{name} dr/dyd[{i}]"), jac.d_velocities.column(i).as_slice(), &fd, TOL);
+                let fd = central(
+                    |q| residual(&model, q, &s.yd, &s.ydd, &s.u, s.t),
+                    &s.y,
+                    &dir,
+                    H,
+                );
+                assert_close(
+                    &format!("{name} dr/dy[{i}]"),
+                    jac.d_coordinates.column(i).as_slice(),
+                    &fd,
+                    TOL,
+                );
+                let fd = central(
+                    |v| residual(&model, &s.y, v, &s.ydd, &s.u, s.t),
+                    &s.yd,
+                    &dir,
+                    H,
+                );
+                assert_close(
+                    &format!("{name} dr/dyd[{i}]"),
+                    jac.d_velocities.column(i).as_slice(),
+                    &fd,
+                    TOL,
+                );
             }
             for i in 0..d.inputs {
-                let fd = central(|u| residual(&model, &s.y, &s.yd, &s.ydd, u, s.t), &s.u, &unit(d.inputs, i), H);
-                assert_close(&format!("{name} dr/du[{i}]"), jac.d_inputs.column(i).as_slice(), &fd, TOL);
+                let fd = central(
+                    |u| residual(&model, &s.y, &s.yd, &s.ydd, u, s.t),
+                    &s.u,
+                    &unit(d.inputs, i),
+                    H,
+                );
+                assert_close(
+                    &format!("{name} dr/du[{i}]"),
+                    jac.d_inputs.column(i).as_slice(),
+                    &fd,
+                    TOL,
+                );
             }
         }
     }

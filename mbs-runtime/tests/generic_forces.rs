@@ -7,8 +7,7 @@ mod generic_support;
 use generic_support::*;
 use mbs_runtime::Multibody;
 use mbs_spec::{
-    Axis, CoordinateKind, Coupling, Dimension, Expr, FrameId, Function, Load, Output,
-    Quantity,
+    Axis, CoordinateKind, Coupling, Dimension, Expr, FrameId, Function, Load, Output, Quantity,
 };
 
 const KS: f64 = 350.0;
@@ -25,7 +24,12 @@ fn sprung_body() -> Builder {
     b.coordinate("x", CoordinateKind::Translational, true);
     b.coordinate("z", CoordinateKind::Translational, true);
     b.coordinate("beta", CoordinateKind::Rotational, true);
-    let body = b.frame("body", FrameId::WORLD, [y(0), num(0.0), y(1)], vec![(Axis::Y, y(2))]);
+    let body = b.frame(
+        "body",
+        FrameId::WORLD,
+        [y(0), num(0.0), y(1)],
+        vec![(Axis::Y, y(2))],
+    );
     b.body("body", body, 2.0, [0.0; 3], [0.0, 0.5, 0.0, 0.0, 0.0, 0.0]);
     let anchor = b.point("anchor", FrameId::WORLD, v3(ANCHOR));
     let end = b.point("end", body, v3([ARM, 0.0, 0.0]));
@@ -60,7 +64,10 @@ fn point_to_point_spring_damper_matches_hand_force() {
         assert_close("k", ev.k.as_slice(), &want, 1e-13);
         let v = model.potential_energy(&q).unwrap();
         let v_hand = 0.5 * KS * (len - FREE).powi(2);
-        assert!((v - v_hand).abs() <= 1e-13 * v_hand.max(1.0), "V {v} vs {v_hand}");
+        assert!(
+            (v - v_hand).abs() <= 1e-13 * v_hand.max(1.0),
+            "V {v} vs {v_hand}"
+        );
     }
 }
 
@@ -95,12 +102,19 @@ fn bushing_in_rotating_axes_matches_hand_force() {
         let fx = kx * dlx + dx * dot(&gx);
         let fz = kz * dlz + dz * dot(&gz);
         let fr = kr * beta + dr * w[2];
-        let want = [gx[0] * fx + gz[0] * fz, gx[1] * fx + gz[1] * fz, gx[2] * fx + gz[2] * fz + fr];
+        let want = [
+            gx[0] * fx + gz[0] * fz,
+            gx[1] * fx + gz[1] * fz,
+            gx[2] * fx + gz[2] * fz + fr,
+        ];
         let ev = evaluate(&model, &q, &w, &[], 0.0);
         assert_close("k", ev.k.as_slice(), &want, 1e-13);
         let v_hand = 0.5 * (kx * dlx * dlx + kz * dlz * dlz + kr * beta * beta);
         let v = model.potential_energy(&q).unwrap();
-        assert!((v - v_hand).abs() <= 1e-13 * v_hand.max(1.0), "V {v} vs {v_hand}");
+        assert!(
+            (v - v_hand).abs() <= 1e-13 * v_hand.max(1.0),
+            "V {v} vs {v_hand}"
+        );
     }
 }
 
@@ -119,10 +133,32 @@ fn loaded_pair() -> Builder {
     for name in ["fx", "fz", "torque"] {
         b.input(name);
     }
-    let one = b.frame("one", FrameId::WORLD, [y(0), num(0.0), y(1)], vec![(Axis::Y, y(2))]);
-    let two = b.frame("two", one, [y(3), num(0.0), num(0.0)], vec![(Axis::Y, y(4))]);
-    b.body("one", one, 3.0, [0.1, 0.0, 0.0], [0.0, 0.4, 0.0, 0.0, 0.0, 0.0]);
-    b.body("two", two, 1.0, [0.2, 0.0, 0.0], [0.0, 0.1, 0.0, 0.0, 0.0, 0.0]);
+    let one = b.frame(
+        "one",
+        FrameId::WORLD,
+        [y(0), num(0.0), y(1)],
+        vec![(Axis::Y, y(2))],
+    );
+    let two = b.frame(
+        "two",
+        one,
+        [y(3), num(0.0), num(0.0)],
+        vec![(Axis::Y, y(4))],
+    );
+    b.body(
+        "one",
+        one,
+        3.0,
+        [0.1, 0.0, 0.0],
+        [0.0, 0.4, 0.0, 0.0, 0.0, 0.0],
+    );
+    b.body(
+        "two",
+        two,
+        1.0,
+        [0.2, 0.0, 0.0],
+        [0.0, 0.1, 0.0, 0.0, 0.0, 0.0],
+    );
     let p = b.point("p", two, v3([0.3, 0.0, 0.1]));
     let q = b.point("q", one, v3([-0.2, 0.0, 0.05]));
     let sin_t = Expr::Call(Function::Sin, vec![time()]);
@@ -141,7 +177,11 @@ fn loaded_pair() -> Builder {
         reaction: Some(one),
     });
     for (name, point) in [("r_p", p), ("r_q", q)] {
-        b.model.outputs.push(Output { name: name.into(), point, quantity: Quantity::Position });
+        b.model.outputs.push(Output {
+            name: name.into(),
+            point,
+            quantity: Quantity::Position,
+        });
     }
     b
 }

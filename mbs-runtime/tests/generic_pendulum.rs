@@ -25,7 +25,12 @@ fn double_pendulum() -> Builder {
     b.coordinate("theta1", CoordinateKind::Rotational, true);
     b.coordinate("theta2", CoordinateKind::Rotational, true);
     let link1 = b.frame("link1", FrameId::WORLD, zero3(), vec![(Axis::Y, y(0))]);
-    let link2 = b.frame("link2", link1, [par(l1), num(0.0), num(0.0)], vec![(Axis::Y, y(1))]);
+    let link2 = b.frame(
+        "link2",
+        link1,
+        [par(l1), num(0.0), num(0.0)],
+        vec![(Axis::Y, y(1))],
+    );
     b.body_expr(
         "body1",
         link1,
@@ -33,7 +38,13 @@ fn double_pendulum() -> Builder {
         [par(c1), num(0.0), num(0.0)],
         [0.0, I1, 0.0, 0.0, 0.0, 0.0].map(num),
     );
-    b.body("body2", link2, M2, [C2, 0.0, 0.0], [0.0, I2, 0.0, 0.0, 0.0, 0.0]);
+    b.body(
+        "body2",
+        link2,
+        M2,
+        [C2, 0.0, 0.0],
+        [0.0, I2, 0.0, 0.0, 0.0, 0.0],
+    );
     let tip = b.point("tip", link2, v3([L2, 0.0, 0.0]));
     for (name, quantity) in [
         ("p_tip", Quantity::Position),
@@ -56,10 +67,7 @@ fn closed_form(l1: f64, c1: f64, th: [f64; 2], om: [f64; 2]) -> ([f64; 4], [f64;
     let m12 = I2 + M2 * (C2 * C2 + l1 * C2 * c2);
     let m22 = I2 + M2 * C2 * C2;
     let h = M2 * l1 * C2 * s2;
-    let k = [
-        -h * om[1] * (2.0 * om[0] + om[1]),
-        h * om[0] * om[0],
-    ];
+    let k = [-h * om[1] * (2.0 * om[0] + om[1]), h * om[0] * om[0]];
     let phi = th[0] + th[1];
     let q = [
         M1 * G * c1 * th[0].cos() + M2 * G * (l1 * th[0].cos() + C2 * phi.cos()),
@@ -104,7 +112,9 @@ fn derived_parameter_follows_its_literal() {
     );
     assert_eq!(
         model.set_parameter("nope", 3.0),
-        Err(ModelError::UnknownParameter { name: "nope".into() })
+        Err(ModelError::UnknownParameter {
+            name: "nope".into()
+        })
     );
     assert_eq!(model.parameter("nope"), None);
 }
@@ -133,11 +143,22 @@ fn names_dimensions_and_length_errors() {
     let model = double_pendulum().build();
     let d = model.dimensions();
     assert_eq!(
-        (d.open_coordinates, d.minimal_coordinates, d.constraints, d.inputs, d.outputs),
+        (
+            d.open_coordinates,
+            d.minimal_coordinates,
+            d.constraints,
+            d.inputs,
+            d.outputs
+        ),
         (2, 2, 0, 0, 6)
     );
     let names: Vec<&str> = (0..6).map(|i| model.output_name(i)).collect();
-    assert_eq!(names, ["p_tip_x", "p_tip_z", "v_tip_x", "v_tip_z", "a_tip_x", "a_tip_z"]);
+    assert_eq!(
+        names,
+        [
+            "p_tip_x", "p_tip_z", "v_tip_x", "v_tip_z", "a_tip_x", "a_tip_z"
+        ]
+    );
     assert_eq!(model.coordinate_name(1), "theta2");
     assert_eq!(model.parameter_count(), 2);
     assert_eq!(model.parameter_name(1), "c1");
@@ -145,7 +166,11 @@ fn names_dimensions_and_length_errors() {
     let mut e = mbs_runtime::Evaluation::new(d);
     assert_eq!(
         model.evaluate(&[0.0], &[0.0, 0.0], &[], 0.0, &mut e),
-        Err(ModelError::Dimension { argument: "y", expected: 2, actual: 1 })
+        Err(ModelError::Dimension {
+            argument: "y",
+            expected: 2,
+            actual: 1
+        })
     );
     let mut y = [9.0; 2];
     model.reference_coordinates(&mut y).unwrap();

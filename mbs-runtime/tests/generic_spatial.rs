@@ -33,14 +33,22 @@ fn spinning(cog: [f64; 3], translation: [f64; 3], chain: bool) -> Builder {
     );
     b.body("a", a, 4.0, cog, INERTIA_A);
     let pa = b.point("cog_a", a, v3(cog));
-    b.model.outputs.push(Output { name: "r_a".into(), point: pa, quantity: Quantity::Position });
+    b.model.outputs.push(Output {
+        name: "r_a".into(),
+        point: pa,
+        quantity: Quantity::Position,
+    });
     if chain {
         b.coordinate("s", CoordinateKind::Translational, true);
         b.coordinate("chi", CoordinateKind::Rotational, true);
         let f = b.frame("b", a, [y(3), num(0.1), num(0.0)], vec![(Axis::X, y(4))]);
         b.body("b", f, 1.5, [0.0, 0.3, 0.1], INERTIA_B);
         let pb = b.point("cog_b", f, v3([0.0, 0.3, 0.1]));
-        b.model.outputs.push(Output { name: "r_b".into(), point: pb, quantity: Quantity::Position });
+        b.model.outputs.push(Output {
+            name: "r_b".into(),
+            point: pb,
+            quantity: Quantity::Position,
+        });
     }
     b
 }
@@ -110,7 +118,10 @@ fn chain_mass_matrix_reproduces_kinetic_energy() {
             + 0.5 * (omega_a.dot(&(ia * omega_a)) + omega_b.dot(&(ib * omega_b)));
         let wv = DVector::from_column_slice(&w);
         let t = 0.5 * (wv.transpose() * mass_matrix(&model, &q) * &wv)[0];
-        assert!((t - t_hand).abs() <= 1e-8 * t_hand, "T = {t}, hand {t_hand}");
+        assert!(
+            (t - t_hand).abs() <= 1e-8 * t_hand,
+            "T = {t}, hand {t_hand}"
+        );
     }
 }
 

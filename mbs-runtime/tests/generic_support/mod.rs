@@ -160,7 +160,14 @@ impl Builder {
     }
 
     /// A body with constant mass properties; inertia `[I_xx, I_yy, I_zz, I_xy, I_xz, I_yz]`.
-    pub fn body(&mut self, name: &str, frame: FrameId, mass: f64, cog: [f64; 3], inertia: [f64; 6]) {
+    pub fn body(
+        &mut self,
+        name: &str,
+        frame: FrameId,
+        mass: f64,
+        cog: [f64; 3],
+        inertia: [f64; 6],
+    ) {
         self.body_expr(name, frame, num(mass), v3(cog), inertia.map(Expr::Number));
     }
 
@@ -252,14 +259,20 @@ pub fn unit(n: usize, i: usize) -> Vec<f64> {
 pub fn rel_err(a: &[f64], b: &[f64]) -> f64 {
     assert_eq!(a.len(), b.len());
     let scale = b.iter().fold(1.0f64, |s, x| s.max(x.abs()));
-    a.iter().zip(b).fold(0.0f64, |e, (x, z)| e.max((x - z).abs())) / scale
+    a.iter()
+        .zip(b)
+        .fold(0.0f64, |e, (x, z)| e.max((x - z).abs()))
+        / scale
 }
 
 /// Assert `a ≈ b` to `tol` relative (max-norm, scale at least 1).
 #[track_caller]
 pub fn assert_close(what: &str, a: &[f64], b: &[f64], tol: f64) {
     let e = rel_err(a, b);
-    assert!(e <= tol, "{what}: relative error {e:e} > {tol:e}\n got {a:?}\nwant {b:?}");
+    assert!(
+        e <= tol,
+        "{what}: relative error {e:e} > {tol:e}\n got {a:?}\nwant {b:?}"
+    );
 }
 
 /// A planar model exercising everything: nonlinear joint expressions with every function, all
@@ -278,14 +291,23 @@ pub fn planar_kitchen_sink() -> Builder {
     for name in ["fx", "fz", "torque"] {
         b.input(name);
     }
-    let beta1 = add(y(2), mul(num(0.1), call(Function::Exp, mul(num(0.2), y(0)))));
+    let beta1 = add(
+        y(2),
+        mul(num(0.1), call(Function::Exp, mul(num(0.2), y(0)))),
+    );
     let one = b.frame(
         "one",
         FrameId::WORLD,
         [
             add(y(0), mul(num(0.05), pow(y(1), num(2.0)))),
             num(0.0),
-            add(y(1), mul(num(0.02), call(Function::Ln, add(num(3.0), call(Function::Sin, y(0)))))),
+            add(
+                y(1),
+                mul(
+                    num(0.02),
+                    call(Function::Ln, add(num(3.0), call(Function::Sin, y(0)))),
+                ),
+            ),
         ],
         vec![(Axis::Y, beta1)],
     );
@@ -294,11 +316,17 @@ pub fn planar_kitchen_sink() -> Builder {
         "two",
         one,
         [
-            add(y(3), mul(num(0.1), call(Function::Tan, mul(num(0.3), y(4))))),
+            add(
+                y(3),
+                mul(num(0.1), call(Function::Tan, mul(num(0.3), y(4)))),
+            ),
             num(0.0),
             add(
                 mul(num(0.05), atan),
-                mul(num(0.01), call(Function::Sqrt, add(num(2.0), mul(y(1), y(1))))),
+                mul(
+                    num(0.01),
+                    call(Function::Sqrt, add(num(2.0), mul(y(1), y(1)))),
+                ),
             ),
         ],
         vec![
@@ -307,7 +335,10 @@ pub fn planar_kitchen_sink() -> Builder {
                 Axis::Y,
                 mul(
                     num(0.05),
-                    pow(add(num(2.0), call(Function::Cos, y(1))), add(num(1.0), mul(num(0.1), y(0)))),
+                    pow(
+                        add(num(2.0), call(Function::Cos, y(1))),
+                        add(num(1.0), mul(num(0.1), y(0))),
+                    ),
                 ),
             ),
         ],
@@ -315,12 +346,34 @@ pub fn planar_kitchen_sink() -> Builder {
     let three = b.frame(
         "three",
         two,
-        [num(0.2), num(0.0), mul(num(0.01), call(Function::Abs, y(0)))],
+        [
+            num(0.2),
+            num(0.0),
+            mul(num(0.01), call(Function::Abs, y(0))),
+        ],
         vec![(Axis::Y, neg(y(4)))],
     );
-    b.body("one", one, 3.0, [0.1, 0.0, 0.0], [0.0, 0.4, 0.0, 0.0, 0.0, 0.0]);
-    b.body("two", two, 1.0, [0.2, 0.0, -0.1], [0.0, 0.1, 0.0, 0.0, 0.0, 0.0]);
-    b.body("three", three, 0.5, [0.05, 0.0, 0.0], [0.0, 0.02, 0.0, 0.0, 0.0, 0.0]);
+    b.body(
+        "one",
+        one,
+        3.0,
+        [0.1, 0.0, 0.0],
+        [0.0, 0.4, 0.0, 0.0, 0.0, 0.0],
+    );
+    b.body(
+        "two",
+        two,
+        1.0,
+        [0.2, 0.0, -0.1],
+        [0.0, 0.1, 0.0, 0.0, 0.0, 0.0],
+    );
+    b.body(
+        "three",
+        three,
+        0.5,
+        [0.05, 0.0, 0.0],
+        [0.0, 0.02, 0.0, 0.0, 0.0, 0.0],
+    );
     let p = b.point("p", two, v3([0.3, 0.0, 0.1]));
     let q = b.point("q", one, v3([-0.2, 0.0, 0.05]));
     let anchor = b.point("anchor", FrameId::WORLD, v3([0.3, 0.0, 0.8]));
@@ -365,7 +418,11 @@ pub fn planar_kitchen_sink() -> Builder {
         damping: num(4.0),
         free_value: num(0.3),
     });
-    b.model.closures.push(Closure::Point { name: "pin".into(), a: anchor, b: pin });
+    b.model.closures.push(Closure::Point {
+        name: "pin".into(),
+        a: anchor,
+        b: pin,
+    });
     b.model.closures.push(Closure::Rotation {
         name: "level".into(),
         a: FrameId::WORLD,
@@ -377,7 +434,11 @@ pub fn planar_kitchen_sink() -> Builder {
         ("v_p", Quantity::Velocity),
         ("a_p", Quantity::Acceleration),
     ] {
-        b.model.outputs.push(Output { name: name.into(), point: p, quantity });
+        b.model.outputs.push(Output {
+            name: name.into(),
+            point: p,
+            quantity,
+        });
     }
     b
 }
@@ -423,9 +484,27 @@ pub fn spatial_kitchen_sink() -> Builder {
         [y(6), num(0.0), num(0.3)],
         vec![(Axis::Z, y(7)), (Axis::X, mul(num(0.2), y(5)))],
     );
-    b.body("a", a, 4.0, [0.2, 0.1, -0.05], [0.9, 1.3, 0.7, 0.12, -0.08, 0.05]);
-    b.body("b", bb, 1.5, [0.0, 0.3, 0.1], [0.2, 0.3, 0.25, -0.03, 0.02, 0.04]);
-    b.body("c", c, 2.5, [-0.1, 0.0, 0.2], [0.5, 0.4, 0.6, 0.05, 0.01, -0.02]);
+    b.body(
+        "a",
+        a,
+        4.0,
+        [0.2, 0.1, -0.05],
+        [0.9, 1.3, 0.7, 0.12, -0.08, 0.05],
+    );
+    b.body(
+        "b",
+        bb,
+        1.5,
+        [0.0, 0.3, 0.1],
+        [0.2, 0.3, 0.25, -0.03, 0.02, 0.04],
+    );
+    b.body(
+        "c",
+        c,
+        2.5,
+        [-0.1, 0.0, 0.2],
+        [0.5, 0.4, 0.6, 0.05, 0.01, -0.02],
+    );
     let pb = b.point("pb", bb, v3([0.1, 0.2, -0.1]));
     let pa = b.point("pa", a, v3([-0.1, 0.05, 0.2]));
     let pc = b.point("pc", c, v3([0.3, 0.1, 0.0]));
@@ -469,7 +548,11 @@ pub fn spatial_kitchen_sink() -> Builder {
         axes: a,
         reaction: Some(bb),
     });
-    b.model.closures.push(Closure::Point { name: "meet".into(), a: pc, b: pb });
+    b.model.closures.push(Closure::Point {
+        name: "meet".into(),
+        a: pc,
+        b: pb,
+    });
     b.model.closures.push(Closure::Rotation {
         name: "align".into(),
         a: bb,
@@ -481,7 +564,11 @@ pub fn spatial_kitchen_sink() -> Builder {
         ("v_b", Quantity::Velocity),
         ("a_b", Quantity::Acceleration),
     ] {
-        b.model.outputs.push(Output { name: name.into(), point: pb, quantity });
+        b.model.outputs.push(Output {
+            name: name.into(),
+            point: pb,
+            quantity,
+        });
     }
     b
 }
