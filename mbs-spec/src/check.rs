@@ -464,7 +464,7 @@ impl<'a> Checker<'a> {
     /// Report a parameters-only value that is negative (`allow_zero`) or not positive.
     pub fn require_sign(&mut self, expr: &Expr, span: Range<usize>, what: &str, allow_zero: bool) {
         let Some(v) = self.evaluate(expr) else { return };
-        let bad = if allow_zero { !(v >= 0.0) } else { !(v > 0.0) };
+        let bad = v.is_nan() || v < 0.0 || (!allow_zero && v == 0.0);
         if bad {
             let rule = if allow_zero {
                 "must not be negative"

@@ -200,7 +200,8 @@ mod tests {
 
     #[test]
     fn clamps_out_of_range_spans() {
-        let d = Diagnostic::new("ab", "f", 5..1, "m", None);
+        let reversed = std::ops::Range { start: 5, end: 1 };
+        let d = Diagnostic::new("ab", "f", reversed, "m", None);
         assert_eq!(d.span, 2..2);
         let d = Diagnostic::new("é", "f", 1..2, "m", None);
         assert_eq!(d.span, 0..2);

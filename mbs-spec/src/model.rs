@@ -202,6 +202,9 @@ pub struct Point {
 
 /// A massless spring-damper element. Stiffness in N/m (translational) or N m/rad (rotational),
 /// damping in N s/m or N m s/rad; expressions in parameters.
+// A bushing carries twelve expressions; boxing them would only complicate every consumer of
+// this build-time structure, which is never stored in bulk.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug, PartialEq)]
 pub enum Coupling {
     /// Point-to-point spring-damper: one deflection `δ = |r_b − r_a| − free_length` (m).

@@ -221,13 +221,10 @@ fn report_parameter_cycles(
         // Walk unplaced dependencies (never self-loops, reported already) until one repeats.
         let mut path = vec![start];
         let mut current = start;
-        loop {
-            let Some(&next) = dependencies[current]
-                .iter()
-                .find(|&&j| !placed[j] && j != current)
-            else {
-                break;
-            };
+        while let Some(&next) = dependencies[current]
+            .iter()
+            .find(|&&j| !placed[j] && j != current)
+        {
             if let Some(position) = path.iter().position(|&p| p == next) {
                 let cycle = &path[position..];
                 if cycle.iter().all(|&p| !reported[p]) {
@@ -361,8 +358,7 @@ fn frames(c: &mut Checker<'_>, raw: &RawSpec, broken: &[String]) -> (Vec<Frame>,
         order.push(next);
     }
     report_frame_cycles(c, raw, &parents, &final_id);
-    let placements: Vec<Option<(Option<[Expr; 3]>, Option<Vec<Rotation>>)>> =
-        raw.frames.iter().map(|f| Some(placement(c, f))).collect();
+    let placements: Vec<_> = raw.frames.iter().map(|f| placement(c, f)).collect();
     let mut frames = vec![Frame {
         name: "world".into(),
         parent: None,
@@ -370,7 +366,7 @@ fn frames(c: &mut Checker<'_>, raw: &RawSpec, broken: &[String]) -> (Vec<Frame>,
         rotations: Vec::new(),
     }];
     for &i in &order {
-        if let Some((Some(translation), Some(rotations))) = placements[i].clone() {
+        if let (Some(translation), Some(rotations)) = placements[i].clone() {
             let parent = parents[i].and_then(|p| final_id[p]);
             frames.push(Frame {
                 name: raw.frames[i].name.get_ref().clone(),

@@ -341,11 +341,12 @@ fn equilibrium_residual(eval: &Evaluator<'_>, y: &[f64]) -> f64 {
             .max_by(|&x, &y| a[x][col].abs().total_cmp(&a[y][col].abs()))
             .unwrap();
         a.swap(col, pivot);
-        for r in 0..m {
+        let pivot_row = a[col].clone();
+        for (r, row) in a.iter_mut().enumerate() {
             if r != col {
-                let f = a[r][col] / a[col][col];
-                for k in col..=m {
-                    a[r][k] -= f * a[col][k];
+                let f = row[col] / pivot_row[col];
+                for (entry, p) in row.iter_mut().zip(&pivot_row).skip(col) {
+                    *entry -= f * p;
                 }
             }
         }
