@@ -138,3 +138,42 @@ fn summary(model: &Model) -> String {
     ];
     lines.map(|l| l + "\n").concat()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pts2d() -> Model {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../pts-model/specs/pts2d.toml");
+        mbs_spec::load(&path).unwrap()
+    }
+
+    #[test]
+    fn summary_reports_the_loop_counts_of_pts2d() {
+        let text = summary(&pts2d());
+        for expected in [
+            "model        pts2d\n",
+            "bodies       4: frame_body, cabin_body, rod_body_1, rod_body_2\n",
+            "coordinates  f^b = 10: x_b, z_b, beta_b, x_c, z_c, beta_c, (l_1), (beta_1), (l_2), (beta_2)\n",
+            "constraints  q = 4 from 2 closures\n",
+            "minimal      f = 6: x_b, z_b, beta_b, x_c, z_c, beta_c\n",
+            "inputs       7: F_A1, F_A2, F_bx, F_bz, T_b, F_dx, T_d\n",
+        ] {
+            assert!(text.contains(expected), "missing {expected:?} in\n{text}");
+        }
+    }
+
+    #[test]
+    fn usage_errors_exit_with_2() {
+        for args in [
+            &["mbs"][..],
+            &["mbs", "check"],
+            &["mbs", "frobnicate", "x.toml"],
+        ] {
+            let error = Cli::try_parse_from(args).unwrap_err();
+            assert_eq!(error.exit_code(), 2, "{args:?}");
+        }
+        let cli = Cli::try_parse_from(["mbs", "check", "spec.toml"]).unwrap();
+        assert!(matches!(cli.command, Command::Check { spec } if spec == Path::new("spec.toml")));
+    }
+}
