@@ -13,6 +13,7 @@ pub mod closed_loop;
 mod dense;
 pub mod error;
 pub mod excitation;
+pub mod generic;
 pub mod integrate;
 pub mod linearize;
 pub mod modal;
@@ -24,6 +25,7 @@ pub mod system;
 
 pub use closed_loop::{ClosureOptions, Partitioning};
 pub use error::RuntimeError;
+pub use generic::{GenericError, GenericModel};
 pub use excitation::{ConstantInputs, Excitation, Feedback, LinearFilter, Scenario, Signal};
 pub use integrate::{
     DormandPrince, DormandPrinceOptions, Observer, Rk4, Sdirk3, SdirkOptions, Statistics,
