@@ -9,6 +9,7 @@ use toml::Spanned;
 use toml::de::{DeTable, DeValue};
 
 use crate::check::Checker;
+use crate::joints::RawJoint;
 use crate::raw::*;
 
 /// The top-level sections a spec may have.
@@ -24,6 +25,7 @@ const SECTIONS: &[&str] = &[
     "loads",
     "closures",
     "outputs",
+    "joints",
 ];
 
 /// Parse `source` as TOML and read every section. Returns `None` if the TOML itself is
@@ -253,6 +255,21 @@ fn read_array(
                     .is_some(),
                 None => false,
             },
+            "joints" => match typed(checker, item, "joint", crate::joints::JOINT_TYPES) {
+                Some("revolute") => element(checker, item, "joint")
+                    .map(|j| spec.joints.push(RawJoint::Revolute(j)))
+                    .is_some(),
+                Some("prismatic") => element(checker, item, "joint")
+                    .map(|j| spec.joints.push(RawJoint::Prismatic(j)))
+                    .is_some(),
+                Some(t @ ("planar_free" | "spatial_free")) => element(checker, item, "joint")
+                    .map(|j| spec.joints.push(RawJoint::Free(j, t == "spatial_free")))
+                    .is_some(),
+                Some(_) => element(checker, item, "joint")
+                    .map(|j| spec.joints.push(RawJoint::Clamp(j)))
+                    .is_some(),
+                None => false,
+            },
             _ => match typed(checker, item, "closure", &["point", "rotation"]) {
                 Some("point") => element(checker, item, "closure")
                     .map(|c| spec.closures.push(RawClosure::Point(c)))
@@ -268,6 +285,7 @@ fn read_array(
                 "coordinates" => "symbol",
                 "frames" => "frame",
                 "points" => "point",
+                "joints" => "frame",
                 _ => "element",
             };
             mark_broken(spec, namespace, item);

@@ -55,6 +55,7 @@ mod document;
 mod elements;
 pub mod expr;
 mod expr_parse;
+mod joints;
 pub mod model;
 pub mod names;
 mod raw;
@@ -69,7 +70,10 @@ pub use model::*;
 /// Parse and validate a spec given as text; `file_name` is used in the diagnostics.
 pub fn parse_str(source: &str, file_name: &str) -> Result<Model, Diagnostics> {
     let mut checker = check::Checker::new(source, file_name);
-    let model = document::read(&mut checker).and_then(|raw| validate::validate(&mut checker, &raw));
+    let model = document::read(&mut checker).and_then(|mut raw| {
+        joints::expand(&mut checker, &mut raw);
+        validate::validate(&mut checker, &raw)
+    });
     match model {
         Some(model) if checker.diagnostics.is_empty() => Ok(model),
         _ => {

@@ -101,7 +101,7 @@ pub(crate) struct RawInput {
 }
 
 /// An elementary rotation `{ axis = "y", angle = "beta_b" }`.
-#[derive(Debug, Deserialize)]
+#[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawRotation {
     pub axis: Name,
@@ -119,6 +119,13 @@ pub(crate) struct RawFrame {
     pub translation: Option<Value>,
     #[serde(default)]
     pub rotations: Vec<Spanned<RawRotation>>,
+    /// Coordinates added to the translation along a parent axis (`(axis, coordinate)`); only
+    /// joint shorthands produce these.
+    #[serde(skip)]
+    pub slides: Vec<(Name, Name)>,
+    /// Whether a joint shorthand produced this frame (its translation is called `at`).
+    #[serde(skip)]
+    pub from_joint: bool,
 }
 
 /// `[[bodies]]`
@@ -320,6 +327,7 @@ pub(crate) struct RawSpec {
     pub loads: Vec<RawLoad>,
     pub closures: Vec<RawClosure>,
     pub outputs: Vec<RawOutput>,
+    pub joints: Vec<crate::joints::RawJoint>,
     /// (section, name) of elements that could not be read.
     pub broken: Vec<(&'static str, String)>,
     /// Span of the first coordinate element, for the loop-count diagnostic.

@@ -7,7 +7,7 @@ use std::collections::BTreeSet;
 
 use crate::check::{Allowed, Checker, Namespace, SymbolRef};
 use crate::elements;
-use crate::expr::{Expr, ParameterId, Symbol};
+use crate::expr::{BinaryOp, CoordinateId, Expr, ParameterId, Symbol};
 use crate::model::*;
 use crate::raw::{RawFrame, RawSpec};
 
@@ -438,7 +438,60 @@ fn report_frame_cycles(
 
 /// A frame's translation and rotations.
 fn placement(c: &mut Checker<'_>, f: &RawFrame) -> (Option<[Expr; 3]>, Option<Vec<Rotation>>) {
-    let translation = c.vector(f.translation.as_ref(), "`translation`", Allowed::Kinematic);
+    let field = if f.from_joint {
+        "`at`"
+    } else {
+        "`translation`"
+    };
+    let mut translation = c.vector(f.translation.as_ref(), field, Allowed::Kinematic);
+    for (axis, coordinate) in &f.slides {
+        let component = match (axis.get_ref().as_str(), c.dimension) {
+            ("x", _) => Some(0),
+            ("z", _) => Some(2),
+            ("y", Some(Dimension::Spatial)) => Some(1),
+            ("y", _) => {
+                c.error(
+                    axis.span(),
+                    "a planar model has no motion along `y`",
+                    Some("slide along `x` or `z`".into()),
+                );
+                None
+            }
+            (other, _) => {
+                c.error(
+                    axis.span(),
+                    format!("unknown axis `{other}`"),
+                    Some("`x`, `y` or `z`".into()),
+                );
+                None
+            }
+        };
+        let symbol = match c.symbols.get(coordinate.get_ref()) {
+            Some(SymbolRef::Coordinate(i)) => {
+                Some(Expr::Symbol(Symbol::Coordinate(CoordinateId(i))))
+            }
+            Some(SymbolRef::Parameter(_) | SymbolRef::Input(_)) => {
+                c.error(
+                    coordinate.span(),
+                    format!("`{}` is not a coordinate", coordinate.get_ref()),
+                    None,
+                );
+                None
+            }
+            _ => None,
+        };
+        translation = match (translation, component, symbol) {
+            (Some(mut t), Some(i), Some(q)) => {
+                t[i] = if t[i].is_zero() {
+                    q
+                } else {
+                    Expr::Binary(BinaryOp::Add, Box::new(t[i].clone()), Box::new(q))
+                };
+                Some(t)
+            }
+            _ => None,
+        };
+    }
     let mut rotations = Some(Vec::new());
     for r in &f.rotations {
         let r = r.get_ref();
@@ -491,7 +544,7 @@ fn check_coordinates_used(c: &mut Checker<'_>, raw: &RawSpec, frames: &[Frame]) 
             .iter()
             .for_each(|r| r.angle.for_each_symbol(&mut note));
     }
-    if frames.len() != raw.frames.len() + 1 {
+    if frames.len() != raw.frames.len() + 1 || raw.broken.iter().any(|(n, _)| *n == "frame") {
         return; // some frame is broken; its coordinates may be fine
     }
     for (i, q) in raw.coordinates.iter().enumerate() {

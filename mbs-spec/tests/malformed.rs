@@ -361,6 +361,54 @@ const CASES: &[Case] = &[
             "18:7: `cog` must have 2 components [x, z] in a planar model, found 1",
         ],
     ),
+    case(
+        "free joint of the wrong dimension",
+        &[Replace(
+            "[[frames]]\nname = \"f\"\nrotations = [{ axis = \"y\", angle = \"q\" }]\n",
+            "[[joints]]\ntype = \"spatial_free\"\nname = \"f\"\ncoordinates = [\"q\"]\n",
+        )],
+        &["12:8: joint `f` is spatial_free, which does not exist in a planar model"],
+    ),
+    case(
+        "free joint with too few coordinates",
+        &[Replace(
+            "[[frames]]\nname = \"f\"\nrotations = [{ axis = \"y\", angle = \"q\" }]\n",
+            "[[joints]]\ntype = \"planar_free\"\nname = \"f\"\ncoordinates = [\"q\"]\n",
+        )],
+        &["13:15: a planar_free joint has 3 coordinates [x, z, β], found 1"],
+    ),
+    case(
+        "joint coordinate of the wrong kind",
+        &[Replace(
+            "[[frames]]\nname = \"f\"\nrotations = [{ axis = \"y\", angle = \"q\" }]\n",
+            "[[joints]]\ntype = \"prismatic\"\nname = \"f\"\naxis = \"x\"\ncoordinate = \"q\"\n",
+        )],
+        &["14:14: coordinate `q` is rotational, but this joint needs a translational one"],
+    ),
+    case(
+        "prismatic joint along y in the plane",
+        &[
+            Replace(
+                "[[frames]]\nname = \"f\"\nrotations = [{ axis = \"y\", angle = \"q\" }]\n",
+                "[[joints]]\ntype = \"prismatic\"\nname = \"f\"\naxis = \"y\"\ncoordinate = \"q\"\n",
+            ),
+            Replace("kind = \"rotational\"", "kind = \"translational\""),
+        ],
+        &["13:8: a planar model has no motion along `y`"],
+    ),
+    case(
+        "joint reference given twice",
+        &[Replace(
+            "[[frames]]\nname = \"f\"\nrotations = [{ axis = \"y\", angle = \"q\" }]\n",
+            "[[joints]]\ntype = \"revolute\"\nname = \"f\"\ncoordinate = \"q\"\nreference = 0.1\n",
+        )],
+        &["14:13: coordinate `q` is declared in [[coordinates]]"],
+    ),
+    case(
+        "unknown joint type",
+        &[Append("[[joints]]\ntype = \"ball\"\nname = \"j\"\n")],
+        &["20:8: unknown joint type `ball`"],
+    ),
     spatial(
         "spatial inertia not positive definite",
         &[Replace("[1, 1, 1, 0, 0, 0]", "[1, 1, 1, 2, 0, 0]")],
