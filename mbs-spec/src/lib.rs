@@ -2,11 +2,12 @@
 //! point at file:line:col.
 //!
 //! Units are SI throughout: metres, radians, kilograms, seconds, newtons. The format is
-//! documented field by field in `SPEC.md` next to this crate's `Cargo.toml`.
+//! documented field by field in [`spec_format`] (the crate's `SPEC.md`).
 //!
 //! The pipeline of this crate: `document` reads the TOML (syntax, sections, field types),
-//! `validate` and `elements` check names, expressions, the frame tree and the physics, and
-//! build the [`Model`]; `diagnostic` renders what went wrong.
+//! `joints` expands joint shorthands into frames and coordinates, `validate` and `elements`
+//! check names, expressions (parsed by `expr_parse`), the frame tree and the physics, and build
+//! the [`Model`]; [`diagnostic`] renders what went wrong.
 //!
 //! ```
 //! let spec = r#"
@@ -60,6 +61,10 @@ pub mod model;
 pub mod names;
 mod raw;
 mod validate;
+
+/// The spec format, every section and field with its unit (the crate's `SPEC.md`).
+#[doc = include_str!("../SPEC.md")]
+pub mod spec_format {}
 
 use std::path::Path;
 

@@ -577,3 +577,28 @@ fn spring_mass_validates() {
     );
     assert_eq!(anchor[2] - attachment[2], parameter(&model, "h"));
 }
+
+#[test]
+fn the_example_in_spec_md_validates() {
+    let doc = include_str!("../SPEC.md");
+    let start = doc.find("```toml\n").expect("SPEC.md has a TOML example") + "```toml\n".len();
+    let end = start + doc[start..].find("```").unwrap();
+    let model =
+        mbs_spec::parse_str(&doc[start..end], "SPEC.md example").unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(
+        (model.open_dofs(), model.minimal_dofs(), model.outputs.len()),
+        (1, 1, 1)
+    );
+    // The bob hangs l below the pivot; by the rotation convention R(β) [0, −l] = [−l sin β, −l cos β].
+    let eval = Evaluator {
+        model: &model,
+        inputs: vec![],
+    };
+    let l = parameter(&model, "l");
+    assert_close(
+        &xz(eval.point(&[0.3], "tip")),
+        &[-l * 0.3f64.sin(), -l * 0.3f64.cos()],
+        1e-15,
+        "tip",
+    );
+}
