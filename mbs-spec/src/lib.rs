@@ -56,6 +56,7 @@ mod document;
 mod elements;
 pub mod expr;
 mod expr_parse;
+mod inertia;
 mod joints;
 pub mod model;
 pub mod names;
