@@ -98,16 +98,15 @@ fn model_header(c: &mut Checker<'_>, raw: &RawSpec) -> Option<(String, Dimension
             Some("add a `[[bodies]]` table".into()),
         );
     }
-    (name_ok).then_some(())?;
+    if !name_ok {
+        return None;
+    }
     Some((model.name.get_ref().clone(), dimension?))
 }
 
 /// Put parameters, coordinates and inputs into the one expression namespace.
 fn declare_symbols(c: &mut Checker<'_>, raw: &RawSpec, broken: &[String]) {
     let mut symbols = std::mem::replace(&mut c.symbols, Namespace::new("symbol"));
-    for name in broken {
-        symbols.insert_builtin(name, SymbolRef::Broken);
-    }
     for (i, p) in raw.parameters.iter().enumerate() {
         c.declare(&mut symbols, &p.name, SymbolRef::Parameter(i));
     }
@@ -116,6 +115,12 @@ fn declare_symbols(c: &mut Checker<'_>, raw: &RawSpec, broken: &[String]) {
     }
     for (i, u) in raw.inputs.iter().enumerate() {
         c.declare(&mut symbols, u, SymbolRef::Input(i));
+    }
+    // Unreadable elements keep their names, so that references to them stay quiet.
+    for name in broken {
+        if symbols.get(name).is_none() {
+            symbols.insert_builtin(name, SymbolRef::Broken);
+        }
     }
     c.symbols = symbols;
     c.parameter_order = (0..raw.parameters.len()).collect();

@@ -409,6 +409,21 @@ const CASES: &[Case] = &[
         &[Append("[[joints]]\ntype = \"ball\"\nname = \"j\"\n")],
         &["20:8: unknown joint type `ball`"],
     ),
+    case(
+        "an unreadable frame causes no follow-up errors",
+        &[Replace(
+            "name = \"f\"\n",
+            "name = \"f\"\nparnt = \"world\"\n",
+        )],
+        &[
+            "12:1: in frame: unknown field `parnt`, expected one of `name`, `parent`, `translation`, `rotations`",
+        ],
+    ),
+    case(
+        "an unreadable coordinate causes no follow-up errors",
+        &[Replace("kind = \"rotational\"\n", "")],
+        &["7:1: in coordinate: missing field `kind`"],
+    ),
     spatial(
         "spatial inertia not positive definite",
         &[Replace("[1, 1, 1, 0, 0, 0]", "[1, 1, 1, 2, 0, 0]")],
