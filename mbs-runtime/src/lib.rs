@@ -25,8 +25,8 @@ pub mod system;
 
 pub use closed_loop::{ClosureOptions, Partitioning};
 pub use error::RuntimeError;
-pub use generic::{GenericError, GenericModel};
 pub use excitation::{ConstantInputs, Excitation, Feedback, LinearFilter, Scenario, Signal};
+pub use generic::{GenericError, GenericModel};
 pub use integrate::{
     DormandPrince, DormandPrinceOptions, Observer, Rk4, Sdirk3, SdirkOptions, Statistics,
 };
