@@ -1,0 +1,133 @@
+//! Closing conditions `c(y^b)`, their Jacobian `C = ∂c/∂y^b` and `γ = ∂(C ẏ^b)/∂y^b · ẏ^b`
+//! (so that `C ÿ^b + γ = 0`), and the outputs (point positions, velocities, accelerations).
+//!
+//! A point closure reuses the point kinematics: `C = J_T,b − J_T,a` and `γ` is the difference
+//! of the local accelerations. A rotation closure is differentiated symbolically.
+
+use mbs_spec::{Axis, Closure, Dimension, Quantity};
+
+use super::Derivation;
+use super::vector;
+use crate::CodegenError;
+use crate::symbolic::ExprId;
+
+const AXIS_NAMES: [&str; 3] = ["x", "y", "z"];
+
+impl Derivation<'_> {
+    /// Derive `c`, `C` and `γ` of every closure, in order.
+    pub(super) fn add_closures(&mut self) -> Result<(), CodegenError> {
+        let model = self.model;
+        let n = model.coordinates.len();
+        for closure in &model.closures {
+            let arena = &mut self.arena;
+            match closure {
+                Closure::Point { name, a, b } => {
+                    let (pa, pb) = (self.kinematics.point(*a), self.kinematics.point(*b));
+                    let relative = vector::vsub(arena, &pb.position, &pa.position);
+                    let local = vector::vsub(arena, &pb.acceleration, &pa.acceleration);
+                    for &c in model.dimension.components() {
+                        let row: Vec<ExprId> = (0..n)
+                            .map(|i| {
+                                let jb = pb.translational[i].map_or(arena.zero(), |j| j[c]);
+                                let ja = pa.translational[i].map_or(arena.zero(), |j| j[c]);
+                                vector::sub(arena, jb, ja)
+                            })
+                            .collect();
+                        self.c.push(relative[c]);
+                        self.closing_jacobian.push(row);
+                        self.gamma.push(local[c]);
+                        self.c_names.push(format!("closure `{name}` ({})", AXIS_NAMES[c]));
+                    }
+                }
+                Closure::Rotation { name, a, b, axes } => {
+                    let (fa, fb) = (self.kinematics.frame(*a), self.kinematics.frame(*b));
+                    let mut conditions = Vec::with_capacity(axes.len());
+                    match model.dimension {
+                        Dimension::Planar => {
+                            let (Some(phi_a), Some(phi_b)) = (fa.planar_angle, fb.planar_angle)
+                            else {
+                                return Err(CodegenError::Unsupported {
+                                    element: name.clone(),
+                                    reason: "a planar rotation closure needs frames that only \
+                                             rotate about y"
+                                        .to_owned(),
+                                });
+                            };
+                            for axis in axes {
+                                if *axis != Axis::Y {
+                                    return Err(CodegenError::Unsupported {
+                                        element: name.clone(),
+                                        reason: "a planar rotation closure constrains only y"
+                                            .to_owned(),
+                                    });
+                                }
+                                conditions.push((1, arena.sub(phi_b, phi_a)));
+                            }
+                        }
+                        Dimension::Spatial => {
+                            let rt = vector::transpose(&fa.rotation);
+                            let relative = vector::mat_mul(arena, &rt, &fb.rotation);
+                            let axial = vector::skew_axial(arena, &relative);
+                            for axis in axes {
+                                conditions.push((axis.index(), axial[axis.index()]));
+                            }
+                        }
+                    }
+                    let pairs = self.symbols.coordinate_velocity_pairs();
+                    for (axis, condition) in conditions {
+                        let row: Vec<ExprId> = (self.symbols.coordinates.iter())
+                            .map(|&y| {
+                                if arena.depends_on(condition, y) {
+                                    arena.diff(condition, y)
+                                } else {
+                                    arena.zero()
+                                }
+                            })
+                            .collect();
+                        let rate_terms: Vec<ExprId> = (row.iter().enumerate())
+                            .map(|(i, &g)| {
+                                let yd = arena.var(self.symbols.velocities[i]);
+                                vector::mul(arena, g, yd)
+                            })
+                            .collect();
+                        let rate = vector::sum(arena, &rate_terms);
+                        let gamma = arena.time_derivative(rate, &pairs);
+                        self.c.push(condition);
+                        self.closing_jacobian.push(row);
+                        self.gamma.push(gamma);
+                        self.c_names
+                            .push(format!("closure `{name}` (r{})", AXIS_NAMES[axis]));
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Derive every output component, in order.
+    pub(super) fn add_outputs(&mut self) {
+        let model = self.model;
+        for output in &model.outputs {
+            let arena = &mut self.arena;
+            let point = self.kinematics.point(output.point);
+            let value = match output.quantity {
+                Quantity::Position => point.position,
+                Quantity::Velocity => point.velocity,
+                Quantity::Acceleration => {
+                    let mut total = point.acceleration;
+                    for (i, column) in point.translational.iter().enumerate() {
+                        if let Some(column) = column {
+                            let ydd = arena.var(self.symbols.accelerations[i]);
+                            let term = vector::scale(arena, ydd, column);
+                            total = vector::vadd(arena, &total, &term);
+                        }
+                    }
+                    total
+                }
+            };
+            for &c in model.dimension.components() {
+                self.outputs.push(value[c]);
+            }
+        }
+    }
+}

@@ -1,0 +1,168 @@
+//! Tokens for numbers and for spec expressions (derived-parameter definitions). Only finite
+//! numbers and validated identifiers reach the output; parentheses are placed by precedence so
+//! the emitted code is warning-free and keeps the spec's evaluation order.
+
+use mbs_spec::{BinaryOp, Expr, Function, Model, ParameterDefinition, Symbol};
+use proc_macro2::{Ident, Literal, Span, TokenStream};
+use quote::quote;
+
+use crate::CodegenError;
+
+/// An `f64` literal (`200.0`, `-0.15` as `-0.15`), or an error for NaN and infinities.
+pub fn number(value: f64, what: &str) -> Result<TokenStream, CodegenError> {
+    if !value.is_finite() {
+        return Err(CodegenError::NonFinite {
+            what: what.to_owned(),
+            value,
+        });
+    }
+    let magnitude = Literal::f64_unsuffixed(value.abs());
+    Ok(if value.is_sign_negative() && value != 0.0 {
+        quote!(-#magnitude)
+    } else {
+        quote!(#magnitude)
+    })
+}
+
+/// A `usize` literal without suffix.
+pub fn index(i: usize) -> Literal {
+    Literal::usize_unsuffixed(i)
+}
+
+/// An identifier from a validated name.
+pub fn ident(name: &str) -> Ident {
+    Ident::new(name, Span::call_site())
+}
+
+/// The name of the method computing derived parameter `name`.
+pub fn derived_method(name: &str) -> Ident {
+    ident(&format!("derived_{name}"))
+}
+
+// Precedence levels: 1 additive, 2 multiplicative, 3 unary minus, 4 atoms and method calls.
+const ADDITIVE: u8 = 1;
+const MULTIPLICATIVE: u8 = 2;
+const UNARY: u8 = 3;
+const ATOM: u8 = 4;
+
+fn paren(tokens: TokenStream, level: u8, needed: u8) -> TokenStream {
+    if level >= needed {
+        tokens
+    } else {
+        quote!((#tokens))
+    }
+}
+
+/// Tokens for a spec expression over parameters only, inside a method of the parameter
+/// struct: a literal parameter is `self.name`, a derived one `self.derived_name()`.
+pub fn parameter_expr(model: &Model, expr: &Expr) -> Result<TokenStream, CodegenError> {
+    Ok(emit(model, expr)?.0)
+}
+
+fn emit(model: &Model, expr: &Expr) -> Result<(TokenStream, u8), CodegenError> {
+    Ok(match expr {
+        Expr::Number(v) => {
+            let level = if *v < 0.0 { UNARY } else { ATOM };
+            (number(*v, "a number in a parameter definition")?, level)
+        }
+        Expr::Symbol(Symbol::Parameter(p)) => {
+            let parameter = &model.parameters[p.0];
+            let tokens = match parameter.definition {
+                ParameterDefinition::Literal(_) => {
+                    let field = ident(&parameter.name);
+                    quote!(self.#field)
+                }
+                ParameterDefinition::Derived(_) => {
+                    let method = derived_method(&parameter.name);
+                    quote!(self.#method())
+                }
+            };
+            (tokens, ATOM)
+        }
+        Expr::Symbol(_) => {
+            return Err(CodegenError::Unsupported {
+                element: "parameter definition".to_owned(),
+                reason: "a derived parameter may only use other parameters".to_owned(),
+            });
+        }
+        Expr::Neg(a) => {
+            let (a, level) = emit(model, a)?;
+            let a = paren(a, level, ATOM);
+            (quote!(-#a), UNARY)
+        }
+        Expr::Binary(BinaryOp::Pow, base, exponent) => {
+            let base = receiver(model, base)?;
+            if let Expr::Number(n) = exponent.as_ref()
+                && n.fract() == 0.0
+                && n.abs() <= 64.0
+            {
+                // Exact: a small integer.
+                #[allow(clippy::cast_possible_truncation)]
+                let n = Literal::i32_unsuffixed(*n as i32);
+                (quote!(#base.powi(#n)), ATOM)
+            } else {
+                let (e, _) = emit(model, exponent)?;
+                (quote!(#base.powf(#e)), ATOM)
+            }
+        }
+        Expr::Binary(op, a, b) => {
+            let own = match op {
+                BinaryOp::Add | BinaryOp::Sub => ADDITIVE,
+                _ => MULTIPLICATIVE,
+            };
+            let (a, la) = emit(model, a)?;
+            let (b, lb) = emit(model, b)?;
+            let a = paren(a, la, own);
+            let b = paren(b, lb, own + 1);
+            let tokens = match op {
+                BinaryOp::Add => quote!(#a + #b),
+                BinaryOp::Sub => quote!(#a - #b),
+                BinaryOp::Mul => quote!(#a * #b),
+                _ => quote!(#a / #b),
+            };
+            (tokens, own)
+        }
+        Expr::Call(f, args) => {
+            let Some(first) = args.first() else {
+                return Err(CodegenError::Unsupported {
+                    element: "parameter definition".to_owned(),
+                    reason: format!("`{}` without arguments", f.name()),
+                });
+            };
+            let x = receiver(model, first)?;
+            let tokens = match f {
+                Function::Sqrt => quote!(#x.sqrt()),
+                Function::Sin => quote!(#x.sin()),
+                Function::Cos => quote!(#x.cos()),
+                Function::Tan => quote!(#x.tan()),
+                Function::Exp => quote!(#x.exp()),
+                Function::Ln => quote!(#x.ln()),
+                Function::Abs => quote!(#x.abs()),
+                Function::Atan2 => {
+                    let second = args.get(1).map(|e| emit(model, e)).transpose()?;
+                    let Some((second, _)) = second else {
+                        return Err(CodegenError::Unsupported {
+                            element: "parameter definition".to_owned(),
+                            reason: "`atan2` needs two arguments".to_owned(),
+                        });
+                    };
+                    quote!(#x.atan2(#second))
+                }
+            };
+            (tokens, ATOM)
+        }
+    })
+}
+
+/// A method-call receiver: parenthesized unless atomic; a bare number gets an `f64` suffix.
+fn receiver(model: &Model, expr: &Expr) -> Result<TokenStream, CodegenError> {
+    if let Expr::Number(v) = expr
+        && *v >= 0.0
+    {
+        number(*v, "a number in a parameter definition")?;
+        let lit = Literal::f64_suffixed(*v);
+        return Ok(quote!(#lit));
+    }
+    let (tokens, level) = emit(model, expr)?;
+    Ok(paren(tokens, level, ATOM))
+}

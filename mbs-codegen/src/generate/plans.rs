@@ -1,0 +1,264 @@
+//! What each emitted function computes: its arguments, its output buffer, and the assignments
+//! with the spec elements they come from.
+
+use proc_macro2::TokenStream;
+use quote::quote;
+
+use super::Context;
+use super::functions::{Arg, Assignment, Output, Plan};
+use super::literal::index;
+use crate::eom::Equations;
+use crate::symbolic::ExprId;
+
+fn sources(label: String, elements: &[String]) -> Option<String> {
+    if elements.is_empty() {
+        Some(label)
+    } else {
+        Some(format!("{label}: {}", elements.join(", ")))
+    }
+}
+
+/// Targets `prefix[i]` for a vector.
+fn vector(
+    prefix: &TokenStream,
+    exprs: &[ExprId],
+    comment: &dyn Fn(usize) -> Option<String>,
+) -> Vec<Assignment> {
+    (exprs.iter().enumerate())
+        .map(|(i, &expr)| {
+            let i_lit = index(i);
+            Assignment {
+                expr,
+                target: quote!(#prefix[#i_lit]),
+                comment: comment(i),
+            }
+        })
+        .collect()
+}
+
+/// Targets `prefix[i][j]` for a full matrix.
+fn matrix(prefix: &TokenStream, rows: &[Vec<ExprId>], label: &str) -> Vec<Assignment> {
+    let mut out = Vec::new();
+    for (i, row) in rows.iter().enumerate() {
+        for (j, &expr) in row.iter().enumerate() {
+            let (il, jl) = (index(i), index(j));
+            out.push(Assignment {
+                expr,
+                target: quote!(#prefix[#il][#jl]),
+                comment: (j == 0).then(|| format!("{label} row {i}")),
+            });
+        }
+    }
+    out
+}
+
+/// The upper triangle of `M^b` into `prefix[i][j]`, and the mirror statements.
+fn mass_matrix(
+    equations: &Equations,
+    names: &[String],
+    prefix: &TokenStream,
+) -> (Vec<Assignment>, Vec<TokenStream>) {
+    let mut assignments = Vec::new();
+    let mut mirror = Vec::new();
+    for (i, j) in equations.mass_matrix_upper() {
+        let expr = equations.mass_matrix[i][j];
+        let (il, jl) = (index(i), index(j));
+        assignments.push(Assignment {
+            expr,
+            target: quote!(#prefix[#il][#jl]),
+            comment: sources(
+                format!("M[{}, {}]", names[i], names[j]),
+                &equations.mass_matrix_sources[i][j],
+            ),
+        });
+        if i != j && !equations.arena.is_zero(expr) {
+            mirror.push(quote!(#prefix[#jl][#il] = #prefix[#il][#jl];));
+        }
+    }
+    (assignments, mirror)
+}
+
+/// Every function, in emission order.
+pub fn plans(equations: &Equations, context: &Context<'_>) -> Vec<Plan> {
+    use Arg::{Accelerations, Coordinates, Inputs, Parameters, Time, Velocities};
+    let model = context.model;
+    let names: Vec<String> = model.coordinates.iter().map(|c| c.name.clone()).collect();
+    let (n, nc, no) = (
+        model.open_dofs(),
+        model.constraint_count(),
+        model.output_components(),
+    );
+    let k_comment = |i: usize| sources(format!("k[{}]", names[i]), &equations.k_sources[i]);
+    let q_comment = |i: usize| sources(format!("q[{}]", names[i]), &equations.q_sources[i]);
+    let c_comment = |i: usize| Some(equations.c_sources[i].clone());
+    let out_comment = |i: usize| Some(format!("output {}", equations.output_names[i]));
+    let args_doc = |args: &[Arg], out: &str| {
+        let list: Vec<&str> = args.iter().map(|a| a.doc()).collect();
+        format!(" Arguments, in order: {}, {out}.", list.join(", "))
+    };
+
+    let m = quote!(m);
+    let (mass, mirror) = mass_matrix(equations, &names, &m);
+    let mut plans = vec![Plan {
+        name: "mass_matrix",
+        docs: vec![
+            " Mass matrix `M^b(y^b)` of the open loop (kg, kg m, kg m²), symmetric, written \
+             row-major into `m`."
+                .to_owned(),
+            args_doc(&[Parameters, Coordinates], "`m` (f^b × f^b)"),
+        ],
+        args: vec![Parameters, Coordinates],
+        output: Output::Matrix("m", n, n),
+        assignments: mass,
+        epilogue: mirror,
+    }];
+    plans.push(Plan {
+        name: "k",
+        docs: vec![
+            " `k^b(y^b, ẏ^b)`: Coriolis, centrifugal and gyroscopic forces plus the spring \
+             and damper forces of the couplings (N, N m), into `k`."
+                .to_owned(),
+            args_doc(&[Parameters, Coordinates, Velocities], "`k` (f^b)"),
+        ],
+        args: vec![Parameters, Coordinates, Velocities],
+        output: Output::Vector("k", n),
+        assignments: vector(&quote!(k), &equations.k, &k_comment),
+        epilogue: Vec::new(),
+    });
+    plans.push(Plan {
+        name: "q",
+        docs: vec![
+            " `q^b(y^b, ẏ^b, u, t)`: gravity and the applied forces and torques (N, N m), \
+             into `q`."
+                .to_owned(),
+            args_doc(&[Parameters, Coordinates, Velocities, Inputs, Time], "`q` (f^b)"),
+        ],
+        args: vec![Parameters, Coordinates, Velocities, Inputs, Time],
+        output: Output::Vector("q", n),
+        assignments: vector(&quote!(q), &equations.q, &q_comment),
+        epilogue: Vec::new(),
+    });
+    plans.push(Plan {
+        name: "closing_conditions",
+        docs: vec![
+            " Closing conditions `c(y^b)` (m, rad); zero on the constraint manifold.".to_owned(),
+            args_doc(&[Parameters, Coordinates], "`c` (q)"),
+        ],
+        args: vec![Parameters, Coordinates],
+        output: Output::Vector("c", nc),
+        assignments: vector(&quote!(c), &equations.c, &c_comment),
+        epilogue: Vec::new(),
+    });
+    plans.push(Plan {
+        name: "closing_jacobian",
+        docs: vec![
+            " Closing Jacobian `C = ∂c/∂y^b`, row-major into `cj`.".to_owned(),
+            args_doc(&[Parameters, Coordinates], "`cj` (q × f^b)"),
+        ],
+        args: vec![Parameters, Coordinates],
+        output: Output::Matrix("cj", nc, n),
+        assignments: matrix(&quote!(cj), &equations.closing_jacobian, "C"),
+        epilogue: Vec::new(),
+    });
+    plans.push(Plan {
+        name: "gamma",
+        docs: vec![
+            " `γ = ∂(C ẏ^b)/∂y^b · ẏ^b` (m/s², rad/s²), so that `C ÿ^b + γ = 0`.".to_owned(),
+            args_doc(&[Parameters, Coordinates, Velocities], "`gamma` (q)"),
+        ],
+        args: vec![Parameters, Coordinates, Velocities],
+        output: Output::Vector("gamma", nc),
+        assignments: vector(&quote!(gamma), &equations.gamma, &c_comment),
+        epilogue: Vec::new(),
+    });
+
+    // The combined evaluation: one program over everything the dynamics need.
+    let (mut all, all_mirror) = mass_matrix(equations, &names, &quote!(out.mass_matrix));
+    all.extend(vector(&quote!(out.k), &equations.k, &k_comment));
+    all.extend(vector(&quote!(out.q), &equations.q, &q_comment));
+    all.extend(vector(&quote!(out.c), &equations.c, &c_comment));
+    all.extend(matrix(
+        &quote!(out.closing_jacobian),
+        &equations.closing_jacobian,
+        "C",
+    ));
+    all.extend(vector(&quote!(out.gamma), &equations.gamma, &c_comment));
+    let evaluation = &context.evaluation_type;
+    plans.push(Plan {
+        name: "evaluate",
+        docs: vec![
+            format!(
+                " `M^b`, `k^b`, `q^b`, `c`, `C` and `γ` at one state, sharing their common \
+                 subexpressions, into `out` (see [`{evaluation}`] for units)."
+            ),
+            args_doc(
+                &[Parameters, Coordinates, Velocities, Inputs, Time],
+                "`out`",
+            ),
+        ],
+        args: vec![Parameters, Coordinates, Velocities, Inputs, Time],
+        output: Output::Struct(evaluation.clone()),
+        assignments: all,
+        epilogue: all_mirror,
+    });
+    plans.push(Plan {
+        name: "outputs",
+        docs: vec![
+            " Outputs: world components of point positions (m), velocities (m/s) and \
+             accelerations (m/s², given `ÿ^b`), in the order of `OUTPUT_NAMES`."
+                .to_owned(),
+            args_doc(
+                &[Parameters, Coordinates, Velocities, Accelerations],
+                "`out` (outputs)",
+            ),
+        ],
+        args: vec![Parameters, Coordinates, Velocities, Accelerations],
+        output: Output::Vector("out", no),
+        assignments: vector(&quote!(out), &equations.outputs, &out_comment),
+        epilogue: Vec::new(),
+    });
+    plans.push(Plan {
+        name: "potential_energy",
+        docs: vec![
+            " Potential energy (J) of gravity and of the coupling springs at `y^b`.".to_owned(),
+            format!(
+                "{} Returns the energy.",
+                args_doc(&[Parameters, Coordinates], "nothing else")
+            ),
+        ],
+        args: vec![Parameters, Coordinates],
+        output: Output::Scalar,
+        assignments: vec![Assignment {
+            expr: equations.potential_energy,
+            target: quote!(value[0]),
+            comment: Some("gravity of every body and every coupling spring".to_owned()),
+        }],
+        epilogue: Vec::new(),
+    });
+    let jacobians = &context.jacobians_type;
+    let mut residual = matrix(&quote!(out.d_coordinates), &equations.d_coordinates, "∂r/∂y");
+    residual.extend(matrix(
+        &quote!(out.d_velocities),
+        &equations.d_velocities,
+        "∂r/∂ẏ",
+    ));
+    residual.extend(matrix(&quote!(out.d_inputs), &equations.d_inputs, "∂r/∂u"));
+    plans.push(Plan {
+        name: "residual_jacobians",
+        docs: vec![
+            format!(
+                " Jacobians of the residual `r = M^b ÿ^b + k^b − q^b` with respect to `y^b`, \
+                 `ẏ^b` and `u`, into `out` (see [`{jacobians}`])."
+            ),
+            args_doc(
+                &[Parameters, Coordinates, Velocities, Accelerations, Inputs, Time],
+                "`out`",
+            ),
+        ],
+        args: vec![Parameters, Coordinates, Velocities, Accelerations, Inputs, Time],
+        output: Output::Struct(jacobians.clone()),
+        assignments: residual,
+        epilogue: Vec::new(),
+    });
+    plans
+}

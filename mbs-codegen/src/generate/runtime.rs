@@ -1,0 +1,317 @@
+//! The emitted result structs (`XEvaluation`, `XResidualJacobians`) and the run-time model
+//! `XModel`, which implements `mbs_runtime::Multibody` on top of the fixed-size functions:
+//! slices are checked with `mbs_runtime::check_len` and converted with `try_into`, matrices are
+//! shape-checked, and every mismatch is a `ModelError`, never a panic.
+
+use proc_macro2::TokenStream;
+use quote::quote;
+
+use super::Context;
+
+/// The result structs with their `ZERO` constants.
+pub fn result_structs(context: &Context<'_>) -> TokenStream {
+    let (n, nc, nu) = (context.n.clone(), context.nc.clone(), context.nu.clone());
+    let evaluation = &context.evaluation_type;
+    let jacobians = &context.jacobians_type;
+    let model = &context.model.name;
+    let evaluation_doc = format!(
+        "Everything the dynamics of model `{model}` need at one state, from one shared \
+         evaluation (see `{}::evaluate`).",
+        context.type_ident
+    );
+    let jacobians_doc = format!(
+        "Jacobians of the open-loop residual `M^b ÿ^b + k^b − q^b` of model `{model}` (see \
+         `{}::residual_jacobians`).",
+        context.type_ident
+    );
+    quote! {
+        #[doc = #evaluation_doc]
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        pub struct #evaluation {
+            /// `M^b` (kg, kg m, kg m²), symmetric, row-major.
+            pub mass_matrix: [[f64; #n]; #n],
+            /// `k^b`: Coriolis, centrifugal, gyroscopic and coupling forces (N, N m).
+            pub k: [f64; #n],
+            /// `q^b`: gravity and applied forces and torques (N, N m).
+            pub q: [f64; #n],
+            /// `c`: closing-condition residuals (m, rad).
+            pub c: [f64; #nc],
+            /// `C = ∂c/∂y^b`, row-major.
+            pub closing_jacobian: [[f64; #n]; #nc],
+            /// `γ` with `C ÿ^b + γ = 0` (m/s², rad/s²).
+            pub gamma: [f64; #nc],
+        }
+
+        impl #evaluation {
+            /// All zeros.
+            pub const ZERO: Self = #evaluation {
+                mass_matrix: [[0.0; #n]; #n],
+                k: [0.0; #n],
+                q: [0.0; #n],
+                c: [0.0; #nc],
+                closing_jacobian: [[0.0; #n]; #nc],
+                gamma: [0.0; #nc],
+            };
+        }
+
+        impl ::core::default::Default for #evaluation {
+            fn default() -> Self {
+                Self::ZERO
+            }
+        }
+
+        #[doc = #jacobians_doc]
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        pub struct #jacobians {
+            /// `∂r/∂y^b`, row-major.
+            pub d_coordinates: [[f64; #n]; #n],
+            /// `∂r/∂ẏ^b`, row-major.
+            pub d_velocities: [[f64; #n]; #n],
+            /// `∂r/∂u`, row-major.
+            pub d_inputs: [[f64; #nu]; #n],
+        }
+
+        impl #jacobians {
+            /// All zeros.
+            pub const ZERO: Self = #jacobians {
+                d_coordinates: [[0.0; #n]; #n],
+                d_velocities: [[0.0; #n]; #n],
+                d_inputs: [[0.0; #nu]; #n],
+            };
+        }
+
+        impl ::core::default::Default for #jacobians {
+            fn default() -> Self {
+                Self::ZERO
+            }
+        }
+    }
+}
+
+/// `XModel` and its `mbs_runtime` trait impls.
+pub fn model_impl(context: &Context<'_>) -> TokenStream {
+    let ty = &context.type_ident;
+    let model_ty = &context.model_type;
+    let params = &context.parameters_type;
+    let evaluation = &context.evaluation_type;
+    let jacobians = &context.jacobians_type;
+    let (n, nc, nu, no) = (
+        context.n.clone(),
+        context.nc.clone(),
+        context.nu.clone(),
+        context.no.clone(),
+    );
+    let doc = format!(
+        "Model `{}` as a run-time object: its parameters plus the `mbs_runtime::Multibody` \
+         implementation over the generated `{ty}` functions.",
+        context.model.name
+    );
+    let error = quote!(::mbs_runtime::ModelError);
+    let matrix = quote!(::mbs_runtime::nalgebra::DMatrix<f64>);
+    let vector = quote!(::mbs_runtime::nalgebra::DVector<f64>);
+    quote! {
+        #[doc = #doc]
+        #[derive(Clone, Copy, Debug, Default, PartialEq)]
+        pub struct #model_ty {
+            /// The parameters every evaluation uses.
+            pub parameters: #params,
+        }
+
+        impl #model_ty {
+            /// The model with the spec's parameter values.
+            #[must_use]
+            pub fn new() -> Self {
+                Self::default()
+            }
+
+            /// `slice` as a fixed-size array, or a dimension error naming `argument`.
+            fn array<'a, const L: usize>(argument: &'static str, slice: &'a [f64]) -> Result<&'a [f64; L], #error> {
+                ::mbs_runtime::check_len(argument, slice, L)?;
+                slice.try_into().map_err(|_| #error::Dimension {
+                    argument,
+                    expected: L,
+                    actual: slice.len(),
+                })
+            }
+
+            /// Check that `matrix` is `rows × cols`.
+            fn check_matrix(argument: &'static str, matrix: &#matrix, rows: usize, cols: usize) -> Result<(), #error> {
+                if matrix.nrows() == rows && matrix.ncols() == cols {
+                    Ok(())
+                } else {
+                    Err(#error::Dimension {
+                        argument,
+                        expected: rows * cols,
+                        actual: matrix.nrows() * matrix.ncols(),
+                    })
+                }
+            }
+
+            /// Copy a row-major array into a matrix of the same (checked) shape.
+            fn copy_matrix<const R: usize, const C: usize>(source: &[[f64; C]; R], target: &mut #matrix) {
+                for (mut target_row, source_row) in target.row_iter_mut().zip(source.iter()) {
+                    for (t, s) in target_row.iter_mut().zip(source_row.iter()) {
+                        *t = *s;
+                    }
+                }
+            }
+
+            /// Copy an array into a vector of the same (checked) length.
+            fn copy_vector<const L: usize>(source: &[f64; L], target: &mut #vector) {
+                for (t, s) in target.iter_mut().zip(source.iter()) {
+                    *t = *s;
+                }
+            }
+        }
+
+        impl ::mbs_runtime::ModelNames for #model_ty {
+            fn coordinate_name(&self, i: usize) -> &str {
+                #ty::COORDINATE_NAMES.get(i).copied().unwrap_or("")
+            }
+
+            fn input_name(&self, i: usize) -> &str {
+                #ty::INPUT_NAMES.get(i).copied().unwrap_or("")
+            }
+
+            fn output_name(&self, i: usize) -> &str {
+                #ty::OUTPUT_NAMES.get(i).copied().unwrap_or("")
+            }
+
+            fn parameter_count(&self) -> usize {
+                #params::NAMES.len()
+            }
+
+            fn parameter_name(&self, i: usize) -> &str {
+                #params::NAMES.get(i).copied().unwrap_or("")
+            }
+        }
+
+        impl ::mbs_runtime::Multibody for #model_ty {
+            fn dimensions(&self) -> ::mbs_runtime::Dimensions {
+                ::mbs_runtime::Dimensions {
+                    open_coordinates: #ty::OPEN_COORDINATES,
+                    minimal_coordinates: #ty::MINIMAL_COORDINATES,
+                    constraints: #ty::CONSTRAINTS,
+                    inputs: #ty::INPUTS,
+                    outputs: #ty::OUTPUTS,
+                }
+            }
+
+            fn is_minimal(&self, i: usize) -> bool {
+                #ty::MINIMAL.get(i).copied().unwrap_or(false)
+            }
+
+            fn reference_coordinates(&self, y: &mut [f64]) -> Result<(), #error> {
+                ::mbs_runtime::check_len("y", y, #n)?;
+                for (target, source) in y.iter_mut().zip(#ty::REFERENCE_COORDINATES.iter()) {
+                    *target = *source;
+                }
+                Ok(())
+            }
+
+            fn parameter(&self, name: &str) -> Option<f64> {
+                self.parameters.get(name)
+            }
+
+            fn set_parameter(&mut self, name: &str, value: f64) -> Result<(), #error> {
+                self.parameters.set(name, value)
+            }
+
+            fn evaluate(
+                &self,
+                y: &[f64],
+                yd: &[f64],
+                u: &[f64],
+                t: f64,
+                out: &mut ::mbs_runtime::Evaluation,
+            ) -> Result<(), #error> {
+                let y = Self::array::<#n>("y", y)?;
+                let yd = Self::array::<#n>("yd", yd)?;
+                let u = Self::array::<#nu>("u", u)?;
+                Self::check_matrix("out.mass_matrix", &out.mass_matrix, #n, #n)?;
+                ::mbs_runtime::check_len("out.k", out.k.as_slice(), #n)?;
+                ::mbs_runtime::check_len("out.q", out.q.as_slice(), #n)?;
+                ::mbs_runtime::check_len("out.c", out.c.as_slice(), #nc)?;
+                Self::check_matrix("out.closing_jacobian", &out.closing_jacobian, #nc, #n)?;
+                ::mbs_runtime::check_len("out.gamma", out.gamma.as_slice(), #nc)?;
+                let mut result = #evaluation::ZERO;
+                #ty::evaluate(&self.parameters, y, yd, u, t, &mut result);
+                Self::copy_matrix(&result.mass_matrix, &mut out.mass_matrix);
+                Self::copy_vector(&result.k, &mut out.k);
+                Self::copy_vector(&result.q, &mut out.q);
+                Self::copy_vector(&result.c, &mut out.c);
+                Self::copy_matrix(&result.closing_jacobian, &mut out.closing_jacobian);
+                Self::copy_vector(&result.gamma, &mut out.gamma);
+                Ok(())
+            }
+
+            fn closing_conditions(&self, y: &[f64], c: &mut [f64]) -> Result<(), #error> {
+                let y = Self::array::<#n>("y", y)?;
+                ::mbs_runtime::check_len("c", c, #nc)?;
+                let mut result = [0.0; #nc];
+                #ty::closing_conditions(&self.parameters, y, &mut result);
+                for (target, source) in c.iter_mut().zip(result.iter()) {
+                    *target = *source;
+                }
+                Ok(())
+            }
+
+            fn closing_jacobian(&self, y: &[f64], cj: &mut #matrix) -> Result<(), #error> {
+                let y = Self::array::<#n>("y", y)?;
+                Self::check_matrix("cj", cj, #nc, #n)?;
+                let mut result = [[0.0; #n]; #nc];
+                #ty::closing_jacobian(&self.parameters, y, &mut result);
+                Self::copy_matrix(&result, cj);
+                Ok(())
+            }
+
+            fn outputs(
+                &self,
+                y: &[f64],
+                yd: &[f64],
+                ydd: &[f64],
+                out: &mut [f64],
+            ) -> Result<(), #error> {
+                let y = Self::array::<#n>("y", y)?;
+                let yd = Self::array::<#n>("yd", yd)?;
+                let ydd = Self::array::<#n>("ydd", ydd)?;
+                ::mbs_runtime::check_len("out", out, #no)?;
+                let mut result = [0.0; #no];
+                #ty::outputs(&self.parameters, y, yd, ydd, &mut result);
+                for (target, source) in out.iter_mut().zip(result.iter()) {
+                    *target = *source;
+                }
+                Ok(())
+            }
+
+            fn potential_energy(&self, y: &[f64]) -> Result<f64, #error> {
+                let y = Self::array::<#n>("y", y)?;
+                Ok(#ty::potential_energy(&self.parameters, y))
+            }
+
+            fn residual_jacobians(
+                &self,
+                y: &[f64],
+                yd: &[f64],
+                ydd: &[f64],
+                u: &[f64],
+                t: f64,
+                out: &mut ::mbs_runtime::ResidualJacobians,
+            ) -> Result<(), #error> {
+                let y = Self::array::<#n>("y", y)?;
+                let yd = Self::array::<#n>("yd", yd)?;
+                let ydd = Self::array::<#n>("ydd", ydd)?;
+                let u = Self::array::<#nu>("u", u)?;
+                Self::check_matrix("out.d_coordinates", &out.d_coordinates, #n, #n)?;
+                Self::check_matrix("out.d_velocities", &out.d_velocities, #n, #n)?;
+                Self::check_matrix("out.d_inputs", &out.d_inputs, #n, #nu)?;
+                let mut result = #jacobians::ZERO;
+                #ty::residual_jacobians(&self.parameters, y, yd, ydd, u, t, &mut result);
+                Self::copy_matrix(&result.d_coordinates, &mut out.d_coordinates);
+                Self::copy_matrix(&result.d_velocities, &mut out.d_velocities);
+                Self::copy_matrix(&result.d_inputs, &mut out.d_inputs);
+                Ok(())
+            }
+        }
+    }
+}
