@@ -14,6 +14,6 @@ mod error;
 pub mod generate;
 pub mod symbolic;
 
-pub use builder::{BuildError, Builder};
+pub use builder::{BuildError, Builder, upper_camel_case};
 pub use error::CodegenError;
 pub use generate::{FunctionStats, GeneratedCode, generate};
