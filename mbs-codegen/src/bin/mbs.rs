@@ -1,21 +1,30 @@
 //! `mbs`: check a spec, print the generated code, or its statistics.
+//!
+//! Exit codes: 0 success, 1 the spec has errors, 2 usage errors (clap's convention).
 
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
+use mbs_spec::{Dimension, Model};
 
-/// Multibody spec tool.
+/// Command-line interface of the multibody code generator.
 #[derive(Debug, Parser)]
-#[command(name = "mbs", version, about)]
+#[command(
+    name = "mbs",
+    version,
+    about = "Multibody-system spec checker and code generator"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
 }
 
+/// The subcommands; each is implemented by its own function.
 #[derive(Debug, Subcommand)]
 enum Command {
-    /// Check a spec and report every problem with file:line:col.
+    /// Validate a spec and print a summary of the model, or every error found.
     Check {
         /// The spec file (TOML).
         spec: PathBuf,
@@ -38,64 +47,161 @@ enum Command {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let result = match cli.command {
+    match cli.command {
         Command::Check { spec } => check(&spec),
         Command::Emit { spec, type_name } => emit(&spec, type_name.as_deref()),
         Command::Stats { spec } => stats(&spec),
-    };
-    match result {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(message) => {
-            eprintln!("{message}");
-            ExitCode::FAILURE
+    }
+}
+
+/// `mbs check SPEC`: the summary on stdout, or the rendered diagnostics on stderr (exit 1).
+fn check(path: &Path) -> ExitCode {
+    match mbs_spec::load(path) {
+        Ok(model) => {
+            print!("{}", summary(&model));
+            ExitCode::SUCCESS
+        }
+        Err(diagnostics) => {
+            eprint!("{}", diagnostics.render(std::io::stderr().is_terminal()));
+            let count = diagnostics.len();
+            eprintln!(
+                "error: {} has {count} error{}",
+                diagnostics.file(),
+                if count == 1 { "" } else { "s" }
+            );
+            ExitCode::from(1)
         }
     }
 }
 
-/// `mbs check`: load and validate.
-fn check(spec: &Path) -> Result<(), String> {
-    let model = mbs_spec::load(spec).map_err(|d| d.render(false))?;
-    println!(
-        "{}: ok (f^b = {}, q = {}, f = {})",
-        spec.display(),
-        model.open_dofs(),
-        model.constraint_count(),
-        model.minimal_dofs()
-    );
-    Ok(())
+/// The model summary printed by `mbs check`.
+fn summary(model: &Model) -> String {
+    let names = |items: Vec<&str>| {
+        if items.is_empty() {
+            "-".to_owned()
+        } else {
+            items.join(", ")
+        }
+    };
+    let dimension = match model.dimension {
+        Dimension::Planar => "planar (x-z, rotations about y)",
+        Dimension::Spatial => "spatial",
+    };
+    let coordinates = model
+        .coordinates
+        .iter()
+        .map(|c| {
+            if c.minimal {
+                c.name.clone()
+            } else {
+                format!("({})", c.name)
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(", ");
+    let lines = [
+        format!("model        {}", model.name),
+        format!("dimension    {dimension}"),
+        format!(
+            "bodies       {}: {}",
+            model.bodies.len(),
+            names(model.bodies.iter().map(|b| b.name.as_str()).collect())
+        ),
+        format!(
+            "frames       {} besides world: {}",
+            model.frames.len() - 1,
+            names(model.frames[1..].iter().map(|f| f.name.as_str()).collect())
+        ),
+        format!("coordinates  f^b = {}: {coordinates}", model.open_dofs()),
+        format!(
+            "constraints  q = {} from {} closure{}",
+            model.constraint_count(),
+            model.closures.len(),
+            if model.closures.len() == 1 { "" } else { "s" }
+        ),
+        format!(
+            "minimal      f = {}: {}",
+            model.minimal_dofs(),
+            names(
+                model
+                    .minimal_coordinates()
+                    .iter()
+                    .map(|&q| model.coordinates[q.0].name.as_str())
+                    .collect()
+            )
+        ),
+        format!(
+            "inputs       {}: {}",
+            model.inputs.len(),
+            names(model.inputs.iter().map(|u| u.name.as_str()).collect())
+        ),
+        format!(
+            "outputs      {}: {}",
+            model.outputs.len(),
+            names(model.outputs.iter().map(|o| o.name.as_str()).collect())
+        ),
+        format!(
+            "parameters   {}: {}",
+            model.parameters.len(),
+            names(model.parameters.iter().map(|p| p.name.as_str()).collect())
+        ),
+        format!(
+            "elements     {} points, {} couplings, {} loads",
+            model.points.len(),
+            model.couplings.len(),
+            model.loads.len()
+        ),
+    ];
+    lines.map(|l| l + "\n").concat()
 }
 
-fn generate(spec: &Path, type_name: Option<&str>) -> Result<mbs_codegen::GeneratedCode, String> {
-    let model = mbs_spec::load(spec).map_err(|d| d.render(false))?;
-    let type_name = type_name.map_or_else(|| mbs_codegen::upper_camel_case(&model.name), str::to_owned);
-    mbs_codegen::generate(&model, &type_name).map_err(|e| format!("{}: {e}", spec.display()))
+/// Load and generate; errors are printed to stderr.
+fn generate(path: &Path, type_name: Option<&str>) -> Result<mbs_codegen::GeneratedCode, ExitCode> {
+    let model = mbs_spec::load(path).map_err(|diagnostics| {
+        eprint!("{}", diagnostics.render(std::io::stderr().is_terminal()));
+        ExitCode::from(1)
+    })?;
+    let type_name =
+        type_name.map_or_else(|| mbs_codegen::upper_camel_case(&model.name), str::to_owned);
+    mbs_codegen::generate(&model, &type_name).map_err(|e| {
+        eprintln!("error: {}: {e}", path.display());
+        ExitCode::from(1)
+    })
 }
 
-/// `mbs emit`: the formatted code on stdout.
-fn emit(spec: &Path, type_name: Option<&str>) -> Result<(), String> {
-    let code = generate(spec, type_name)?;
-    print!("{}", code.source);
-    Ok(())
+/// `mbs emit SPEC`: the formatted generated code on stdout.
+fn emit(path: &Path, type_name: Option<&str>) -> ExitCode {
+    match generate(path, type_name) {
+        Ok(code) => {
+            print!("{}", code.source);
+            ExitCode::SUCCESS
+        }
+        Err(code) => code,
+    }
 }
 
-/// `mbs stats`: a table of operation counts and line counts per function.
-fn stats(spec: &Path) -> Result<(), String> {
+/// `mbs stats SPEC`: per function, operation counts before and after CSE and line counts.
+fn stats(path: &Path) -> ExitCode {
     let started = std::time::Instant::now();
-    let code = generate(spec, None)?;
+    let code = match generate(path, None) {
+        Ok(code) => code,
+        Err(code) => return code,
+    };
     let elapsed = started.elapsed();
-    println!(
-        "{:<20} {:>28} {:>28} {:>7}",
-        "function", "before CSE (+ * / sqrt trig other)", "after CSE", "lines"
-    );
     let counts = |c: &mbs_codegen::symbolic::OpCounts| {
         format!(
             "{} {} {} {} {} {}",
             c.add, c.mul, c.div, c.sqrt, c.trig, c.other
         )
     };
+    println!("operation counts as `add mul div sqrt trig other`");
+    println!(
+        "{:<20} {:>32} {:>32} {:>7}",
+        "function", "before CSE", "after CSE", "lines"
+    );
     for f in &code.functions {
         println!(
-            "{:<20} {:>28} {:>28} {:>7}",
+            "{:<20} {:>32} {:>32} {:>7}",
             f.name,
             counts(&f.before),
             counts(&f.after),
@@ -103,9 +209,9 @@ fn stats(spec: &Path) -> Result<(), String> {
         );
     }
     println!(
-        "total emitted lines {}; generated in {:.3} s",
+        "total: {} lines emitted, generated in {:.3} s",
         code.source.lines().count(),
         elapsed.as_secs_f64()
     );
-    Ok(())
+    ExitCode::SUCCESS
 }
