@@ -129,8 +129,11 @@ impl Symbols {
                 }
             }
             Expr::Call(f, args) => {
-                let mut converted = args.iter().map(|a| self.convert(arena, a));
-                let x = converted.next().unwrap_or_else(|| arena.zero());
+                let converted: Vec<ExprId> = args.iter().map(|a| self.convert(arena, a)).collect();
+                let x = match converted.first() {
+                    Some(&x) => x,
+                    None => arena.zero(),
+                };
                 match f {
                     Function::Sqrt => arena.sqrt(x),
                     Function::Sin => arena.sin(x),
@@ -140,7 +143,10 @@ impl Symbols {
                     Function::Ln => arena.ln(x),
                     Function::Abs => arena.abs(x),
                     Function::Atan2 => {
-                        let second = converted.next().unwrap_or_else(|| arena.zero());
+                        let second = match converted.get(1) {
+                            Some(&x) => x,
+                            None => arena.zero(),
+                        };
                         arena.atan2(x, second)
                     }
                 }

@@ -25,7 +25,7 @@ pub fn parameters(context: &Context<'_>) -> Result<TokenStream, CodegenError> {
             ParameterDefinition::Literal(value) => {
                 let field = ident(name);
                 let value_tokens = number(*value, &format!("parameter `{name}`"))?;
-                let doc = format!("`{name}`, spec value {value:?} (SI units).");
+                let doc = format!(" `{name}`, spec value {value:?} (SI units).");
                 fields.push(quote!(#[doc = #doc] pub #field: f64,));
                 defaults.push(quote!(#field: #value_tokens,));
                 getters.push(quote!(#name => Some(self.#field),));
@@ -35,7 +35,7 @@ pub fn parameters(context: &Context<'_>) -> Result<TokenStream, CodegenError> {
                 let method = derived_method(name);
                 let body = parameter_expr(model, expr)?;
                 let doc = format!(
-                    "Derived parameter `{name}`, computed from the literal ones \
+                    " Derived parameter `{name}`, computed from the literal ones \
                      (spec value {:?}).",
                     parameter.value
                 );
@@ -75,7 +75,7 @@ pub fn parameters(context: &Context<'_>) -> Result<TokenStream, CodegenError> {
     let names: Vec<&str> = model.parameters.iter().map(|p| p.name.as_str()).collect();
     let count = index(names.len());
     let struct_doc = format!(
-        "Parameters of model `{}`: the literal spec parameters, settable at run time; \
+        " Parameters of model `{}`: the literal spec parameters, settable at run time; \
          `Default` holds the spec values.",
         model.name
     );

@@ -15,12 +15,12 @@ pub fn result_structs(context: &Context<'_>) -> TokenStream {
     let jacobians = &context.jacobians_type;
     let model = &context.model.name;
     let evaluation_doc = format!(
-        "Everything the dynamics of model `{model}` need at one state, from one shared \
+        " Everything the dynamics of model `{model}` need at one state, from one shared \
          evaluation (see `{}::evaluate`).",
         context.type_ident
     );
     let jacobians_doc = format!(
-        "Jacobians of the open-loop residual `M^b ÿ^b + k^b − q^b` of model `{model}` (see \
+        " Jacobians of the open-loop residual `M^b ÿ^b + k^b − q^b` of model `{model}` (see \
          `{}::residual_jacobians`).",
         context.type_ident
     );
@@ -102,7 +102,7 @@ pub fn model_impl(context: &Context<'_>) -> TokenStream {
         context.no.clone(),
     );
     let doc = format!(
-        "Model `{}` as a run-time object: its parameters plus the `mbs_runtime::Multibody` \
+        " Model `{}` as a run-time object: its parameters plus the `mbs_runtime::Multibody` \
          implementation over the generated `{ty}` functions.",
         context.model.name
     );
