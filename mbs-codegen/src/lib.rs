@@ -3,3 +3,4 @@
 //! elimination), the derivation of the equations of motion from a checked
 //! [`mbs_spec::Model`], and emission of flat, allocation-free Rust.
 #![warn(missing_docs)]
+pub mod symbolic;

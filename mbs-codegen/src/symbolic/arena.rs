@@ -1,0 +1,480 @@
+//! The hash-consed expression arena: node storage, interning, symbol table, free-symbol sets,
+//! traversal, numeric evaluation and substitution. The simplifying constructors live in
+//! `simplify.rs`, differentiation in `diff.rs`.
+
+use std::collections::BTreeMap;
+use std::fmt;
+
+use rustc_hash::{FxHashMap, FxHashSet};
+
+use super::node::{ExprId, Func, Node, SymbolId};
+
+/// Index of an interned, sorted set of symbols (the free symbols of a node).
+type SetId = u32;
+
+/// A hash-consed expression DAG.
+///
+/// Invariant: every child id of a node is smaller than the node's own id (children before
+/// parents), so a forward loop over ids is a topological traversal. Interning uses a
+/// `FxHashMap<Node, ExprId>` (rustc-hash: a multiply–rotate hash several times faster than
+/// SipHash on the small integer keys here; the keys are not attacker-controlled, so DoS
+/// resistance is not needed). Hash maps are only looked up, never iterated, so nothing
+/// downstream depends on their order.
+#[derive(Debug, Clone)]
+pub struct Arena {
+    nodes: Vec<Node>,
+    /// Free-symbol set of each node, parallel to `nodes`.
+    node_sets: Vec<SetId>,
+    memo: FxHashMap<Node, ExprId>,
+    symbols: Vec<String>,
+    symbol_ids: FxHashMap<String, SymbolId>,
+    sets: Vec<Box<[SymbolId]>>,
+    set_ids: FxHashMap<Box<[SymbolId]>, SetId>,
+    union_memo: FxHashMap<(SetId, SetId), SetId>,
+    pub(crate) diff_memo: FxHashMap<(ExprId, SymbolId), ExprId>,
+    pub(crate) zero: ExprId,
+    pub(crate) one: ExprId,
+}
+
+impl Default for Arena {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Arena {
+    /// An empty arena (holding only the constants 0 and 1).
+    #[must_use]
+    pub fn new() -> Self {
+        let empty: Box<[SymbolId]> = Box::new([]);
+        let mut set_ids = FxHashMap::default();
+        set_ids.insert(empty.clone(), 0);
+        let mut arena = Arena {
+            nodes: Vec::new(),
+            node_sets: Vec::new(),
+            memo: FxHashMap::default(),
+            symbols: Vec::new(),
+            symbol_ids: FxHashMap::default(),
+            sets: vec![empty],
+            set_ids,
+            union_memo: FxHashMap::default(),
+            diff_memo: FxHashMap::default(),
+            zero: ExprId(0),
+            one: ExprId(0),
+        };
+        arena.zero = arena.intern(Node::Num(0.0));
+        arena.one = arena.intern(Node::Num(1.0));
+        arena
+    }
+
+    /// Interns `name`: the same name always gives the same id. Names are free-form.
+    pub fn symbol(&mut self, name: &str) -> SymbolId {
+        if let Some(&s) = self.symbol_ids.get(name) {
+            return s;
+        }
+        let s = SymbolId(u32::try_from(self.symbols.len()).expect("more than 2^32 symbols"));
+        self.symbols.push(name.to_owned());
+        self.symbol_ids.insert(name.to_owned(), s);
+        s
+    }
+
+    /// The name a symbol was interned with.
+    #[must_use]
+    pub fn symbol_name(&self, s: SymbolId) -> &str {
+        &self.symbols[s.index()]
+    }
+
+    /// Number of interned symbols.
+    #[must_use]
+    pub fn symbol_count(&self) -> usize {
+        self.symbols.len()
+    }
+
+    /// The expression consisting of the symbol `s`.
+    pub fn var(&mut self, s: SymbolId) -> ExprId {
+        self.intern(Node::Var(s))
+    }
+
+    /// A numeric constant. `-0.0` is stored as `0.0`; `v` should be finite (non-finite
+    /// constants are stored, but the simplification rules assume finite values).
+    pub fn num(&mut self, v: f64) -> ExprId {
+        let v = if v == 0.0 { 0.0 } else { v };
+        self.intern(Node::Num(v))
+    }
+
+    /// The constant 0.
+    pub fn zero(&mut self) -> ExprId {
+        self.zero
+    }
+
+    /// The constant 1.
+    pub fn one(&mut self) -> ExprId {
+        self.one
+    }
+
+    /// The node behind an id.
+    #[must_use]
+    pub fn node(&self, e: ExprId) -> &Node {
+        &self.nodes[e.index()]
+    }
+
+    /// The value of `e` if it is a numeric constant.
+    #[must_use]
+    pub fn as_number(&self, e: ExprId) -> Option<f64> {
+        match self.node(e) {
+            Node::Num(v) => Some(*v),
+            _ => None,
+        }
+    }
+
+    /// Whether `e` is the constant 0.
+    #[must_use]
+    pub fn is_zero(&self, e: ExprId) -> bool {
+        e == self.zero
+    }
+
+    /// Whether `e` is the constant 1.
+    #[must_use]
+    pub fn is_one(&self, e: ExprId) -> bool {
+        e == self.one
+    }
+
+    /// The symbol if `e` is a bare symbol.
+    #[must_use]
+    pub fn as_symbol(&self, e: ExprId) -> Option<SymbolId> {
+        match self.node(e) {
+            Node::Var(s) => Some(*s),
+            _ => None,
+        }
+    }
+
+    /// Total number of nodes in the arena.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.nodes.len()
+    }
+
+    /// Always false: a new arena already holds the constants 0 and 1.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.nodes.is_empty()
+    }
+
+    /// Whether `e` contains the symbol `s` (O(log n): a binary search in the node's
+    /// precomputed free-symbol set).
+    #[must_use]
+    pub fn depends_on(&self, e: ExprId, s: SymbolId) -> bool {
+        self.sets[self.node_sets[e.index()] as usize]
+            .binary_search(&s)
+            .is_ok()
+    }
+
+    /// The free symbols of `e`, sorted by id.
+    #[must_use]
+    pub fn free_symbols(&self, e: ExprId) -> &[SymbolId] {
+        &self.sets[self.node_sets[e.index()] as usize]
+    }
+
+    /// Stores `node` (already in canonical form) unless an equal node exists; returns its id.
+    pub(crate) fn intern(&mut self, node: Node) -> ExprId {
+        if let Some(&id) = self.memo.get(&node) {
+            return id;
+        }
+        let id = ExprId(u32::try_from(self.nodes.len()).expect("more than 2^32 nodes"));
+        debug_assert!(
+            node.children().iter().all(|c| *c < id),
+            "children must precede their parent"
+        );
+        let set = match &node {
+            Node::Var(s) => self.intern_set(Box::new([*s])),
+            _ => {
+                let mut set = 0;
+                for c in node.children() {
+                    let cs = self.node_sets[c.index()];
+                    set = self.union(set, cs);
+                }
+                set
+            }
+        };
+        self.nodes.push(node.clone());
+        self.node_sets.push(set);
+        self.memo.insert(node, id);
+        id
+    }
+
+    fn intern_set(&mut self, set: Box<[SymbolId]>) -> SetId {
+        if let Some(&id) = self.set_ids.get(&set) {
+            return id;
+        }
+        let id = SetId::try_from(self.sets.len()).expect("more than 2^32 symbol sets");
+        self.sets.push(set.clone());
+        self.set_ids.insert(set, id);
+        id
+    }
+
+    fn union(&mut self, a: SetId, b: SetId) -> SetId {
+        if a == b || b == 0 {
+            return a;
+        }
+        if a == 0 {
+            return b;
+        }
+        let key = (a.min(b), a.max(b));
+        if let Some(&u) = self.union_memo.get(&key) {
+            return u;
+        }
+        let (x, y) = (&self.sets[a as usize], &self.sets[b as usize]);
+        let mut merged = Vec::with_capacity(x.len() + y.len());
+        let (mut i, mut j) = (0, 0);
+        while i < x.len() && j < y.len() {
+            match x[i].cmp(&y[j]) {
+                std::cmp::Ordering::Less => {
+                    merged.push(x[i]);
+                    i += 1;
+                }
+                std::cmp::Ordering::Greater => {
+                    merged.push(y[j]);
+                    j += 1;
+                }
+                std::cmp::Ordering::Equal => {
+                    merged.push(x[i]);
+                    i += 1;
+                    j += 1;
+                }
+            }
+        }
+        merged.extend_from_slice(&x[i..]);
+        merged.extend_from_slice(&y[j..]);
+        let u = if merged.len() == x.len() {
+            a
+        } else if merged.len() == y.len() {
+            b
+        } else {
+            self.intern_set(merged.into_boxed_slice())
+        };
+        self.union_memo.insert(key, u);
+        u
+    }
+
+    /// All nodes reachable from `roots` (including them), sorted by id, i.e. children first.
+    /// Iterative: safe on arbitrarily deep DAGs.
+    #[must_use]
+    pub fn reachable(&self, roots: &[ExprId]) -> Vec<ExprId> {
+        self.reachable_where(roots, |_| true)
+    }
+
+    /// Like [`Arena::reachable`], but does not descend into (nor return) nodes for which
+    /// `keep` is false.
+    pub(crate) fn reachable_where(
+        &self,
+        roots: &[ExprId],
+        keep: impl Fn(ExprId) -> bool,
+    ) -> Vec<ExprId> {
+        let mut seen = FxHashSet::default();
+        let mut stack: Vec<ExprId> = roots.to_vec();
+        let mut out = Vec::new();
+        while let Some(n) = stack.pop() {
+            if !keep(n) || !seen.insert(n) {
+                continue;
+            }
+            out.push(n);
+            stack.extend_from_slice(self.node(n).children());
+        }
+        out.sort_unstable();
+        out
+    }
+
+    /// Number of distinct nodes reachable from `roots` (the DAG size of these expressions).
+    #[must_use]
+    pub fn dag_size(&self, roots: &[ExprId]) -> usize {
+        self.reachable(roots).len()
+    }
+
+    /// Evaluates `e` numerically; `value` gives the value of each symbol. Each distinct
+    /// subexpression is evaluated once, with plain `f64` arithmetic (a product's factors
+    /// with negative powers are collected into one denominator and divided once).
+    #[must_use]
+    pub fn eval(&self, e: ExprId, value: &dyn Fn(SymbolId) -> f64) -> f64 {
+        let order = self.reachable(&[e]);
+        let mut slot: FxHashMap<ExprId, f64> = FxHashMap::default();
+        slot.reserve(order.len());
+        for &n in &order {
+            let v = self.eval_node(n, &|c| slot[&c], value);
+            slot.insert(n, v);
+        }
+        slot[&e]
+    }
+
+    /// Evaluates one node given the values of its children.
+    pub(crate) fn eval_node(
+        &self,
+        n: ExprId,
+        child: &dyn Fn(ExprId) -> f64,
+        value: &dyn Fn(SymbolId) -> f64,
+    ) -> f64 {
+        match self.node(n) {
+            Node::Num(v) => *v,
+            Node::Var(s) => value(*s),
+            Node::Add(terms) => terms.iter().map(|t| child(*t)).fold(0.0, |a, b| a + b),
+            Node::Mul(factors) => {
+                let mut num = 1.0;
+                let mut den: Option<f64> = None;
+                for &f in factors.iter() {
+                    match self.node(f) {
+                        Node::Powi(b, k) if *k < 0 => {
+                            let d = if *k == -1 {
+                                child(*b)
+                            } else {
+                                child(*b).powi(-*k)
+                            };
+                            den = Some(den.map_or(d, |x| x * d));
+                        }
+                        _ => num *= child(f),
+                    }
+                }
+                match den {
+                    Some(d) => num / d,
+                    None => num,
+                }
+            }
+            Node::Powi(b, k) => {
+                if *k < 0 {
+                    let d = if *k == -1 {
+                        child(*b)
+                    } else {
+                        child(*b).powi(-*k)
+                    };
+                    1.0 / d
+                } else {
+                    child(*b).powi(*k)
+                }
+            }
+            Node::Pow([a, b]) => child(*a).powf(child(*b)),
+            Node::Call(f, a) => f.apply(child(*a)),
+            Node::Atan2([y, x]) => child(*y).atan2(child(*x)),
+        }
+    }
+
+    /// Replaces symbols by expressions everywhere in `e` and re-simplifies the result.
+    /// Subexpressions free of the substituted symbols are reused unchanged.
+    pub fn substitute(&mut self, e: ExprId, map: &BTreeMap<SymbolId, ExprId>) -> ExprId {
+        if map.is_empty() {
+            return e;
+        }
+        let touched = |arena: &Arena, n: ExprId| {
+            let set = arena.free_symbols(n);
+            map.keys().any(|k| set.binary_search(k).is_ok())
+        };
+        let order = self.reachable_where(&[e], |n| touched(self, n));
+        let mut new: FxHashMap<ExprId, ExprId> = FxHashMap::default();
+        for n in order {
+            let get = |c: ExprId| *new.get(&c).unwrap_or(&c);
+            let node = self.node(n).clone();
+            let r = match node {
+                Node::Var(s) => *map.get(&s).unwrap_or(&n),
+                other => self.rebuild(&other, &get),
+            };
+            new.insert(n, r);
+        }
+        *new.get(&e).unwrap_or(&e)
+    }
+
+    /// Rebuilds `node` with each child mapped by `child`, through the simplifying constructors.
+    pub(crate) fn rebuild(&mut self, node: &Node, child: &dyn Fn(ExprId) -> ExprId) -> ExprId {
+        match node {
+            Node::Num(v) => self.num(*v),
+            Node::Var(s) => self.var(*s),
+            Node::Add(terms) => {
+                let t: Vec<ExprId> = terms.iter().map(|c| child(*c)).collect();
+                self.sum(&t)
+            }
+            Node::Mul(factors) => {
+                let f: Vec<ExprId> = factors.iter().map(|c| child(*c)).collect();
+                self.product(&f)
+            }
+            Node::Powi(b, k) => self.powi(child(*b), *k),
+            Node::Pow([a, b]) => self.pow(child(*a), child(*b)),
+            Node::Call(f, a) => self.call(*f, child(*a)),
+            Node::Atan2([y, x]) => self.atan2(child(*y), child(*x)),
+        }
+    }
+
+    /// A value that formats `e` as an infix expression (the tree, with shared subexpressions
+    /// repeated — meant for small expressions in tests and docs).
+    #[must_use]
+    pub fn display(&self, e: ExprId) -> Display<'_> {
+        Display { arena: self, e }
+    }
+}
+
+/// Infix formatting of one expression; see [`Arena::display`].
+#[derive(Debug)]
+pub struct Display<'a> {
+    arena: &'a Arena,
+    e: ExprId,
+}
+
+impl fmt::Display for Display<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        // Precedence: 1 sum, 2 product, 3 unary minus / power, 4 atom. Built bottom-up over
+        // the topological order, so no recursion.
+        let a = self.arena;
+        let order = a.reachable(&[self.e]);
+        let mut text: FxHashMap<ExprId, (String, u8)> = FxHashMap::default();
+        for &n in &order {
+            let wrap = |c: ExprId, min: u8| {
+                let (s, p) = &text[&c];
+                if *p < min {
+                    format!("({s})")
+                } else {
+                    s.clone()
+                }
+            };
+            let entry = match a.node(n) {
+                Node::Num(v) => (format!("{v:?}"), if *v < 0.0 { 3 } else { 4 }),
+                Node::Var(s) => (a.symbol_name(*s).to_owned(), 4),
+                Node::Add(terms) => {
+                    let mut s = String::new();
+                    for (i, t) in terms.iter().enumerate() {
+                        let body = wrap(*t, 2);
+                        match body.strip_prefix('-') {
+                            Some(rest) if i > 0 => {
+                                s.push_str(" - ");
+                                s.push_str(rest);
+                            }
+                            _ => {
+                                if i > 0 {
+                                    s.push_str(" + ");
+                                }
+                                s.push_str(&body);
+                            }
+                        }
+                    }
+                    (s, 1)
+                }
+                Node::Mul(factors) => {
+                    let parts: Vec<String> = factors.iter().map(|c| wrap(*c, 3)).collect();
+                    (parts.join("*"), 2)
+                }
+                Node::Powi(b, k) => (format!("{}^{k}", wrap(*b, 4)), 3),
+                Node::Pow([b, x]) => (format!("{}^{}", wrap(*b, 4), wrap(*x, 4)), 3),
+                Node::Call(func, x) => (format!("{}({})", func.method_name(), text[x].0), 4),
+                Node::Atan2([y, x]) => (format!("atan2({}, {})", text[y].0, text[x].0), 4),
+            };
+            text.insert(n, entry);
+        }
+        f.write_str(&text[&self.e].0)
+    }
+}
+
+/// Convenience: the `Func` of a call node, if `e` is one.
+impl Arena {
+    /// The function and argument if `e` is an elementary-function call.
+    #[must_use]
+    pub fn as_call(&self, e: ExprId) -> Option<(Func, ExprId)> {
+        match self.node(e) {
+            Node::Call(f, a) => Some((*f, *a)),
+            _ => None,
+        }
+    }
+}

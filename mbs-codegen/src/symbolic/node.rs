@@ -1,0 +1,151 @@
+//! The node types of the expression DAG: typed ids, the elementary functions and the flat
+//! [`Node`] that the arena stores once per distinct subexpression.
+
+use std::hash::{Hash, Hasher};
+
+/// Index of a node in an [`Arena`](super::Arena). A child id is always smaller than its parent's.
+#[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Debug)]
+pub struct ExprId(pub(crate) u32);
+
+/// Index of an interned symbol name in an [`Arena`](super::Arena).
+#[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Debug)]
+pub struct SymbolId(pub(crate) u32);
+
+impl ExprId {
+    /// The position of the node in the arena (0-based, in creation order).
+    #[must_use]
+    pub fn index(self) -> usize {
+        self.0 as usize
+    }
+}
+
+impl SymbolId {
+    /// The position of the symbol in the arena's symbol table (0-based, in interning order).
+    #[must_use]
+    pub fn index(self) -> usize {
+        self.0 as usize
+    }
+}
+
+/// An elementary function of one argument.
+#[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Debug)]
+pub enum Func {
+    /// Square root (principal branch, defined for arguments ≥ 0).
+    Sqrt,
+    /// Sine of an angle in radians.
+    Sin,
+    /// Cosine of an angle in radians.
+    Cos,
+    /// Tangent of an angle in radians.
+    Tan,
+    /// Natural exponential.
+    Exp,
+    /// Natural logarithm (defined for arguments > 0).
+    Ln,
+    /// Absolute value.
+    Abs,
+}
+
+impl Func {
+    /// The name of the inherent `f64` method that computes this function.
+    #[must_use]
+    pub fn method_name(self) -> &'static str {
+        match self {
+            Func::Sqrt => "sqrt",
+            Func::Sin => "sin",
+            Func::Cos => "cos",
+            Func::Tan => "tan",
+            Func::Exp => "exp",
+            Func::Ln => "ln",
+            Func::Abs => "abs",
+        }
+    }
+
+    /// Evaluates the function with the inherent `f64` method.
+    #[must_use]
+    pub fn apply(self, x: f64) -> f64 {
+        match self {
+            Func::Sqrt => x.sqrt(),
+            Func::Sin => x.sin(),
+            Func::Cos => x.cos(),
+            Func::Tan => x.tan(),
+            Func::Exp => x.exp(),
+            Func::Ln => x.ln(),
+            Func::Abs => x.abs(),
+        }
+    }
+}
+
+/// One node of the DAG, in canonical form (see the module docs for the invariants).
+///
+/// `Add` and `Mul` are n-ary. In both, a numeric constant (the constant term, resp. the
+/// coefficient) comes first if present and is never the neutral element; the remaining
+/// operands are sorted. A `Mul` factor `Powi(b, n)` with `n < 0` is a denominator.
+#[derive(Clone, Debug)]
+pub enum Node {
+    /// A finite numeric constant (`-0.0` is stored as `0.0`).
+    Num(f64),
+    /// A free symbol.
+    Var(SymbolId),
+    /// The sum of at least two terms.
+    Add(Box<[ExprId]>),
+    /// The product of at least two factors.
+    Mul(Box<[ExprId]>),
+    /// An integer power `base^n`, `n ∉ {0, 1}`.
+    Powi(ExprId, i32),
+    /// A real power `[base, exponent]`: `base^exponent` (`f64::powf`).
+    Pow([ExprId; 2]),
+    /// An elementary function applied to an argument.
+    Call(Func, ExprId),
+    /// The four-quadrant arctangent of `[y, x]`: `atan2(y, x)` (`f64::atan2`).
+    Atan2([ExprId; 2]),
+}
+
+impl Node {
+    /// The children of the node, in order.
+    #[must_use]
+    pub fn children(&self) -> &[ExprId] {
+        match self {
+            Node::Num(_) | Node::Var(_) => &[],
+            Node::Add(c) | Node::Mul(c) => c,
+            Node::Powi(b, _) | Node::Call(_, b) => std::slice::from_ref(b),
+            Node::Pow(ab) | Node::Atan2(ab) => ab,
+        }
+    }
+}
+
+impl PartialEq for Node {
+    fn eq(&self, other: &Self) -> bool {
+        match (self, other) {
+            (Node::Num(a), Node::Num(b)) => a.to_bits() == b.to_bits(),
+            (Node::Var(a), Node::Var(b)) => a == b,
+            (Node::Add(a), Node::Add(b)) | (Node::Mul(a), Node::Mul(b)) => a == b,
+            (Node::Powi(a, n), Node::Powi(b, m)) => a == b && n == m,
+            (Node::Pow(a), Node::Pow(b)) | (Node::Atan2(a), Node::Atan2(b)) => a == b,
+            (Node::Call(f, a), Node::Call(g, b)) => f == g && a == b,
+            _ => false,
+        }
+    }
+}
+
+impl Eq for Node {}
+
+impl Hash for Node {
+    fn hash<H: Hasher>(&self, state: &mut H) {
+        std::mem::discriminant(self).hash(state);
+        match self {
+            Node::Num(v) => v.to_bits().hash(state),
+            Node::Var(s) => s.hash(state),
+            Node::Add(c) | Node::Mul(c) => c.hash(state),
+            Node::Powi(b, n) => {
+                b.hash(state);
+                n.hash(state);
+            }
+            Node::Pow(ab) | Node::Atan2(ab) => ab.hash(state),
+            Node::Call(f, a) => {
+                f.hash(state);
+                a.hash(state);
+            }
+        }
+    }
+}

@@ -1,0 +1,479 @@
+//! Common-subexpression elimination: turns a set of output expressions into an ordered
+//! straight-line [`Program`] of temporaries, with operation counts before and after.
+//!
+//! The arena is hash-consed, so equal subexpressions already share one node; CSE here means
+//! deciding which shared nodes become named temporaries (every non-leaf node used more than
+//! once, or whose inline expression would nest deeper than [`MAX_INLINE_DEPTH`]), and
+//! inlining the rest into their single user. Temporaries appear in increasing node id, i.e.
+//! children first, so the program order is deterministic.
+
+use std::fmt;
+
+use rustc_hash::FxHashMap;
+
+use super::arena::Arena;
+use super::node::{ExprId, Func, Node, SymbolId};
+
+/// Inline expressions nest at most this deep; a deeper node becomes a temporary (keeps the
+/// emitted code readable and the evaluator's recursion bounded).
+pub const MAX_INLINE_DEPTH: u32 = 8;
+
+/// Numbers of floating-point operations, by kind.
+///
+/// Conventions: an n-ary sum costs `n − 1` adds (subtractions count as adds); a product of
+/// `n` factors costs `n − 1` muls; each division (also `1/x`) one div; negation is free;
+/// `powi`, `powf`, `exp`, `ln` and `abs` count as `other`; `sin`, `cos`, `tan`, `atan2` as
+/// `trig`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct OpCounts {
+    /// Additions and subtractions.
+    pub add: u64,
+    /// Multiplications.
+    pub mul: u64,
+    /// Divisions.
+    pub div: u64,
+    /// Square roots.
+    pub sqrt: u64,
+    /// `sin`, `cos`, `tan`, `atan2` calls.
+    pub trig: u64,
+    /// `powi`, `powf`, `exp`, `ln`, `abs` calls.
+    pub other: u64,
+}
+
+impl OpCounts {
+    /// Sum of all kinds (saturating).
+    #[must_use]
+    pub fn total(&self) -> u64 {
+        self.add
+            .saturating_add(self.mul)
+            .saturating_add(self.div)
+            .saturating_add(self.sqrt)
+            .saturating_add(self.trig)
+            .saturating_add(self.other)
+    }
+
+    fn plus_scaled(&mut self, o: &OpCounts, m: u64) {
+        self.add = self.add.saturating_add(o.add.saturating_mul(m));
+        self.mul = self.mul.saturating_add(o.mul.saturating_mul(m));
+        self.div = self.div.saturating_add(o.div.saturating_mul(m));
+        self.sqrt = self.sqrt.saturating_add(o.sqrt.saturating_mul(m));
+        self.trig = self.trig.saturating_add(o.trig.saturating_mul(m));
+        self.other = self.other.saturating_add(o.other.saturating_mul(m));
+    }
+
+    fn count_func(&mut self, f: Func) {
+        match f {
+            Func::Sqrt => self.sqrt += 1,
+            Func::Sin | Func::Cos | Func::Tan => self.trig += 1,
+            Func::Exp | Func::Ln | Func::Abs => self.other += 1,
+        }
+    }
+}
+
+impl fmt::Display for OpCounts {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{} ops (add {}, mul {}, div {}, sqrt {}, trig {}, other {})",
+            self.total(),
+            self.add,
+            self.mul,
+            self.div,
+            self.sqrt,
+            self.trig,
+            self.other
+        )
+    }
+}
+
+/// An expression of the straight-line program: leaves, temporaries, and operations in the
+/// form they are emitted.
+#[derive(Clone, Debug)]
+pub(crate) enum PExpr {
+    /// A numeric literal.
+    Num(f64),
+    /// A symbol, bound by the caller.
+    Sym(SymbolId),
+    /// A temporary `t{i}` defined earlier.
+    Temp(u32),
+    /// `±a ± b ± …`; `true` marks a subtracted item. The first item is subtracted only if
+    /// all are.
+    Sum(Vec<(bool, PExpr)>),
+    /// `±(n₀ · n₁ · …) / (d₀ · d₁ · …)`; an empty numerator is `1`.
+    Prod {
+        neg: bool,
+        num: Vec<PExpr>,
+        den: Vec<PExpr>,
+    },
+    /// `base.powi(k)`, `k ≥ 2`.
+    Powi(Box<PExpr>, i32),
+    /// `arg.f()`.
+    Call(Func, Box<PExpr>),
+    /// `base.powf(exponent)`.
+    Pow(Box<PExpr>, Box<PExpr>),
+    /// `y.atan2(x)`.
+    Atan2(Box<PExpr>, Box<PExpr>),
+}
+
+impl PExpr {
+    fn depth(&self) -> u32 {
+        match self {
+            PExpr::Num(_) | PExpr::Sym(_) | PExpr::Temp(_) => 0,
+            PExpr::Sum(items) => 1 + items.iter().map(|(_, e)| e.depth()).max().unwrap_or(0),
+            PExpr::Prod { num, den, .. } => {
+                1 + num.iter().chain(den).map(PExpr::depth).max().unwrap_or(0)
+            }
+            PExpr::Powi(a, _) | PExpr::Call(_, a) => 1 + a.depth(),
+            PExpr::Pow(a, b) | PExpr::Atan2(a, b) => 1 + a.depth().max(b.depth()),
+        }
+    }
+
+    pub(crate) fn eval(&self, temps: &[f64], value: &dyn Fn(SymbolId) -> f64) -> f64 {
+        match self {
+            PExpr::Num(v) => *v,
+            PExpr::Sym(s) => value(*s),
+            PExpr::Temp(t) => temps[*t as usize],
+            PExpr::Sum(items) => {
+                let mut acc = 0.0;
+                for (i, (negated, e)) in items.iter().enumerate() {
+                    let v = e.eval(temps, value);
+                    acc = match (i, negated) {
+                        (0, false) => v,
+                        (0, true) => -v,
+                        (_, false) => acc + v,
+                        (_, true) => acc - v,
+                    };
+                }
+                acc
+            }
+            PExpr::Prod { neg, num, den } => {
+                let mut n = match num.first() {
+                    Some(first) => first.eval(temps, value),
+                    None => 1.0,
+                };
+                for e in num.iter().skip(1) {
+                    n *= e.eval(temps, value);
+                }
+                if *neg {
+                    n = -n;
+                }
+                if let Some(first) = den.first() {
+                    let mut d = first.eval(temps, value);
+                    for e in den.iter().skip(1) {
+                        d *= e.eval(temps, value);
+                    }
+                    n / d
+                } else {
+                    n
+                }
+            }
+            PExpr::Powi(a, k) => a.eval(temps, value).powi(*k),
+            PExpr::Call(f, a) => f.apply(a.eval(temps, value)),
+            PExpr::Pow(a, b) => a.eval(temps, value).powf(b.eval(temps, value)),
+            PExpr::Atan2(y, x) => y.eval(temps, value).atan2(x.eval(temps, value)),
+        }
+    }
+
+    fn count(&self, c: &mut OpCounts) {
+        match self {
+            PExpr::Num(_) | PExpr::Sym(_) | PExpr::Temp(_) => {}
+            PExpr::Sum(items) => {
+                c.add += items.len().saturating_sub(1) as u64;
+                items.iter().for_each(|(_, e)| e.count(c));
+            }
+            PExpr::Prod { num, den, .. } => {
+                c.mul += num.len().saturating_sub(1) as u64 + den.len().saturating_sub(1) as u64;
+                if !den.is_empty() {
+                    c.div += 1;
+                }
+                num.iter().chain(den).for_each(|e| e.count(c));
+            }
+            PExpr::Powi(a, _) => {
+                c.other += 1;
+                a.count(c);
+            }
+            PExpr::Call(f, a) => {
+                c.count_func(*f);
+                a.count(c);
+            }
+            PExpr::Pow(a, b) => {
+                c.other += 1;
+                a.count(c);
+                b.count(c);
+            }
+            PExpr::Atan2(y, x) => {
+                c.trig += 1;
+                y.count(c);
+                x.count(c);
+            }
+        }
+    }
+}
+
+/// An ordered straight-line program: temporaries `t0, t1, …` (each defined once, before its
+/// first use) and one expression per output, computing all outputs together.
+#[derive(Clone, Debug)]
+pub struct Program {
+    /// `temps[i]` defines `t{i}`.
+    pub(crate) temps: Vec<PExpr>,
+    pub(crate) outputs: Vec<PExpr>,
+    before: OpCounts,
+}
+
+/// Operations of one arena node evaluated on its own (children as values).
+fn node_ops(arena: &Arena, n: ExprId) -> OpCounts {
+    let mut c = OpCounts::default();
+    match arena.node(n) {
+        Node::Num(_) | Node::Var(_) => {}
+        Node::Add(t) => c.add = t.len() as u64 - 1,
+        Node::Mul(f) => {
+            let sign_only = arena.as_number(f[0]) == Some(-1.0);
+            c.mul = f.len() as u64 - 1 - u64::from(sign_only);
+        }
+        Node::Powi(_, k) => {
+            if *k < 0 {
+                c.div = 1;
+            }
+            if k.unsigned_abs() >= 2 {
+                c.other = 1;
+            }
+        }
+        Node::Pow(_) => c.other = 1,
+        Node::Call(f, _) => c.count_func(*f),
+        Node::Atan2(_) => c.trig = 1,
+    }
+    c
+}
+
+impl Program {
+    /// Builds the program computing `outputs` (CSE over all of them together).
+    #[must_use]
+    pub fn new(arena: &Arena, outputs: &[ExprId]) -> Program {
+        let order = arena.reachable(outputs);
+        let pos: FxHashMap<ExprId, usize> =
+            order.iter().enumerate().map(|(i, n)| (*n, i)).collect();
+        let mut uses = vec![0u32; order.len()];
+        for &n in &order {
+            for c in arena.node(n).children() {
+                uses[pos[c]] += 1;
+            }
+        }
+        for o in outputs {
+            uses[pos[o]] += 1;
+        }
+
+        // Tree operation counts: multiplicity of each node = number of paths from outputs.
+        let mut mult = vec![0u64; order.len()];
+        for o in outputs {
+            mult[pos[o]] += 1;
+        }
+        let mut before = OpCounts::default();
+        for (i, &n) in order.iter().enumerate().rev() {
+            let m = mult[i];
+            before.plus_scaled(&node_ops(arena, n), m);
+            for c in arena.node(n).children() {
+                let j = pos[c];
+                mult[j] = mult[j].saturating_add(m);
+            }
+        }
+
+        let mut temp_of: Vec<Option<u32>> = vec![None; order.len()];
+        let mut inline: Vec<Option<PExpr>> = vec![None; order.len()];
+        let mut temps: Vec<PExpr> = Vec::new();
+        for (i, &n) in order.iter().enumerate() {
+            if matches!(arena.node(n), Node::Num(_) | Node::Var(_)) {
+                continue;
+            }
+            let e = build(arena, n, &mut |c| {
+                take(arena, c, &pos, &temp_of, &mut inline)
+            });
+            if uses[i] > 1 || e.depth() > MAX_INLINE_DEPTH {
+                temp_of[i] = Some(u32::try_from(temps.len()).expect("more than 2^32 temporaries"));
+                temps.push(e);
+            } else {
+                inline[i] = Some(e);
+            }
+        }
+        let outputs = outputs
+            .iter()
+            .map(|o| take(arena, *o, &pos, &temp_of, &mut inline))
+            .collect();
+        Program {
+            temps,
+            outputs,
+            before,
+        }
+    }
+
+    /// Operation counts of the outputs evaluated as trees, i.e. without any sharing (a
+    /// subexpression used k times counts k times). Computed with memoised path
+    /// multiplicities in linear time, saturating at `u64::MAX`.
+    #[must_use]
+    pub fn op_counts_before(&self) -> OpCounts {
+        self.before
+    }
+
+    /// Operation counts of the program as emitted (each temporary computed once).
+    #[must_use]
+    pub fn op_counts_after(&self) -> OpCounts {
+        let mut c = OpCounts::default();
+        self.temps
+            .iter()
+            .chain(&self.outputs)
+            .for_each(|e| e.count(&mut c));
+        c
+    }
+
+    /// Number of temporaries.
+    #[must_use]
+    pub fn temp_count(&self) -> usize {
+        self.temps.len()
+    }
+
+    /// Number of outputs.
+    #[must_use]
+    pub fn output_count(&self) -> usize {
+        self.outputs.len()
+    }
+
+    /// Runs the program with the same operations, in the same order, as the emitted code;
+    /// `out` receives one value per output (`out.len()` must equal the output count).
+    pub fn eval(&self, value: &dyn Fn(SymbolId) -> f64, out: &mut [f64]) {
+        assert_eq!(out.len(), self.outputs.len(), "one slot per output");
+        let mut t = Vec::with_capacity(self.temps.len());
+        for e in &self.temps {
+            let v = e.eval(&t, value);
+            t.push(v);
+        }
+        for (o, e) in out.iter_mut().zip(&self.outputs) {
+            *o = e.eval(&t, value);
+        }
+    }
+}
+
+/// The expression referring to node `c` from its parent: its temporary, its leaf value, or
+/// its inline expression (moved out: an inlined node has exactly one use).
+fn take(
+    arena: &Arena,
+    c: ExprId,
+    pos: &FxHashMap<ExprId, usize>,
+    temp_of: &[Option<u32>],
+    inline: &mut [Option<PExpr>],
+) -> PExpr {
+    match arena.node(c) {
+        Node::Num(v) => PExpr::Num(*v),
+        Node::Var(s) => PExpr::Sym(*s),
+        _ => {
+            let i = pos[&c];
+            match temp_of[i] {
+                Some(t) => PExpr::Temp(t),
+                None => inline[i]
+                    .take()
+                    .expect("an inlined node has exactly one use"),
+            }
+        }
+    }
+}
+
+/// Builds the emitted form of node `n` from its children's references.
+fn build(arena: &Arena, n: ExprId, child: &mut dyn FnMut(ExprId) -> PExpr) -> PExpr {
+    match arena.node(n) {
+        Node::Num(v) => PExpr::Num(*v),
+        Node::Var(s) => PExpr::Sym(*s),
+        Node::Add(terms) => {
+            let mut items: Vec<(bool, PExpr)> = Vec::with_capacity(terms.len());
+            let mut constant: Option<(bool, PExpr)> = None;
+            for &t in terms.iter() {
+                let item = match child(t) {
+                    PExpr::Num(v) if v < 0.0 => (true, PExpr::Num(-v)),
+                    PExpr::Prod {
+                        neg: true,
+                        num,
+                        den,
+                    } => (
+                        true,
+                        PExpr::Prod {
+                            neg: false,
+                            num,
+                            den,
+                        },
+                    ),
+                    PExpr::Sum(inner) => {
+                        items.extend(inner);
+                        continue;
+                    }
+                    e => (false, e),
+                };
+                if matches!(item.1, PExpr::Num(_)) && constant.is_none() {
+                    constant = Some(item);
+                } else {
+                    items.push(item);
+                }
+            }
+            // Constant last (`x + 1.0`), and a positive term first when there is one.
+            items.extend(constant);
+            if items[0].0
+                && let Some(k) = items.iter().position(|(negated, _)| !negated)
+            {
+                let first = items.remove(k);
+                items.insert(0, first);
+            }
+            PExpr::Sum(items)
+        }
+        Node::Mul(factors) => {
+            let mut neg = false;
+            let mut num = Vec::with_capacity(factors.len());
+            let mut den = Vec::new();
+            for &f in factors.iter() {
+                match child(f) {
+                    PExpr::Num(v) if v < 0.0 => {
+                        neg = !neg;
+                        if v != -1.0 {
+                            num.push(PExpr::Num(-v));
+                        }
+                    }
+                    PExpr::Prod {
+                        neg: inner_neg,
+                        num: n2,
+                        den: d2,
+                    } => {
+                        neg ^= inner_neg;
+                        num.extend(n2);
+                        den.extend(d2);
+                    }
+                    e => num.push(e),
+                }
+            }
+            if !neg && den.is_empty() && num.len() == 1 {
+                return num.pop().unwrap_or(PExpr::Num(1.0));
+            }
+            PExpr::Prod { neg, num, den }
+        }
+        Node::Powi(b, k) => {
+            let base = child(*b);
+            if *k > 0 {
+                PExpr::Powi(Box::new(base), *k)
+            } else {
+                let d = if *k == -1 {
+                    base
+                } else {
+                    PExpr::Powi(Box::new(base), -*k)
+                };
+                PExpr::Prod {
+                    neg: false,
+                    num: Vec::new(),
+                    den: vec![d],
+                }
+            }
+        }
+        Node::Pow([a, b]) => {
+            let a = child(*a);
+            PExpr::Pow(Box::new(a), Box::new(child(*b)))
+        }
+        Node::Call(f, a) => PExpr::Call(*f, Box::new(child(*a))),
+        Node::Atan2([y, x]) => {
+            let y = child(*y);
+            PExpr::Atan2(Box::new(y), Box::new(child(*x)))
+        }
+    }
+}

@@ -1,0 +1,477 @@
+//! The simplifying constructors of [`Arena`]: every expression is built through these, so
+//! every node is in canonical form and equal canonical forms share one id.
+//!
+//! # The rules, and why each is always valid
+//!
+//! Validity criterion: a rule `l → r` is applied only if, for **every assignment of finite
+//! real values** to the subexpressions it matches, `l` and `r` are equal in real arithmetic
+//! **and** `l` is defined exactly where `r` is (a rule never removes or introduces a
+//! singularity at finite operand values). Float results may differ by rounding only.
+//!
+//! *Finite-value assumption*: the operands are assumed finite. A rule may therefore drop an
+//! operand (`0·x → 0`, `x − x → 0`); if that operand would have evaluated to NaN or ∞ at
+//! some point (e.g. `0·ln(y)` at `y < 0`), the simplified expression is finite there while
+//! the original was not. Also, the sign of zero is not tracked (`-0.0` is stored as `0.0`).
+//!
+//! | rule | why it is valid |
+//! |---|---|
+//! | constant folding of every operation whose operands are numbers, when the result is finite (non-finite results stay symbolic, so the emitted code produces them at run time) | plain `f64` evaluation of the same operation |
+//! | `x + 0 → x`, `x·1 → x`, `x^1 → x`, `x^0 → 1` | neutral elements; `powi(x, 0) = 1` for every finite `x` (also 0) |
+//! | `0·x → 0` | absorbing element, exact for finite `x` |
+//! | flattening `(a + b) + c → a + b + c`, same for `·` (while the flattened operand has at most [`FLATTEN_LIMIT`] operands) | associativity; the limit keeps construction linear on deep chains |
+//! | sorting the operands of `+` and `·` by id | commutativity; makes equal sums/products share one id |
+//! | like terms: `c₁·t + c₂·t → (c₁ + c₂)·t`, so `x − x → 0` | distributivity; `t` finite |
+//! | like powers: `x^a · x^b → x^(a+b)` for integers `a, b` of the **same sign** | exact, and both sides are singular at `x = 0` iff `a, b < 0`; `x · x⁻¹` is **not** merged (`x/x → 1` would remove the singularity at 0) |
+//! | `(x^a)^b → x^(a·b)` unless `a < 0` and `b < 0` | for `a < 0, b < 0` the left side is singular at 0 and the right is not |
+//! | `(c·x·y)^n → c^n·x^n·y^n` | integer powers distribute over products; singular iff a factor is 0 and `n < 0`, on both sides |
+//! | `x / c → x·(1/c)` only when `c` is a power of two | `1/c` is then exact, so this is bit-identical; other divisions by numbers stay divisions (`x/3` is emitted as `x / 3.0`, never `x * 0.333…`) |
+//! | `x / y → x·y⁻¹` | definition; emitted again as a division |
+//! | signs: `-(a + b) → -a - b`; a product with a "negative" sum factor (first non-constant term negative, see [`Arena::is_negative`]) takes the sign into its coefficient; `(-x)^n → ±x^n` | exact in real arithmetic and for floats |
+//! | `sin(-x) → -sin x`, `tan(-x) → -tan x`, `cos(-x) → cos x`, `|-x| → |x|` | odd/even functions, for all real `x` |
+//! | `|x^(2k)| → x^(2k)`, `|exp x| → exp x`, `|sqrt x| → sqrt x`, `||x|| → |x|` | the argument is non-negative wherever it is defined |
+//! | `x^c → powi(x, c)` for integral `c`, `x^0.5 → sqrt x`, `1^x → 1` | equal wherever defined, same domain (`powf(x, 0.5)` and `sqrt` are both NaN for `x < 0`) |
+//!
+//! **Not** applied, on purpose: `x/x → 1` and `0/x → 0` (wrong at `x = 0`), `sqrt(x²) → x`
+//! (wrong for `x < 0`), `sqrt(x)² → x` (hides the domain error for `x < 0`), `exp(ln x) → x`,
+//! `atan2(-y, x) → -atan2(y, x)` (branch cut at `y = 0, x < 0`), expansion of products of
+//! sums (can grow the DAG exponentially), trigonometric identities.
+
+use super::arena::Arena;
+use super::node::{ExprId, Func, Node};
+
+/// Nested sums (products) with at most this many operands are flattened into their parent;
+/// larger ones stay a single operand, so building a chain of `n` binary operations costs
+/// O(n · FLATTEN_LIMIT) instead of O(n²), and derivatives of deep chains stay linear.
+pub const FLATTEN_LIMIT: usize = 16;
+
+/// Whether `c` is a power of two whose reciprocal is also a normal number, i.e. `1/c` is exact.
+fn reciprocal_is_exact(c: f64) -> bool {
+    if !c.is_normal() {
+        return false;
+    }
+    let mantissa = c.to_bits() & ((1u64 << 52) - 1);
+    mantissa == 0 && (1.0 / c).is_normal()
+}
+
+impl Arena {
+    /// `a + b`.
+    pub fn add(&mut self, a: ExprId, b: ExprId) -> ExprId {
+        self.sum(&[a, b])
+    }
+
+    /// `a - b`.
+    pub fn sub(&mut self, a: ExprId, b: ExprId) -> ExprId {
+        let nb = self.neg(b);
+        self.sum(&[a, nb])
+    }
+
+    /// `a · b`.
+    pub fn mul(&mut self, a: ExprId, b: ExprId) -> ExprId {
+        self.product(&[a, b])
+    }
+
+    /// `a / b`. Division by a number stays a division unless the number is a power of two
+    /// (then it becomes multiplication by the exact reciprocal); two numbers are folded with
+    /// one `f64` division when the quotient is finite.
+    pub fn div(&mut self, a: ExprId, b: ExprId) -> ExprId {
+        if let (Some(x), Some(y)) = (self.as_number(a), self.as_number(b)) {
+            let q = x / y;
+            if q.is_finite() {
+                return self.num(q);
+            }
+        }
+        let inv = self.powi(b, -1);
+        self.product(&[a, inv])
+    }
+
+    /// `-a`.
+    pub fn neg(&mut self, a: ExprId) -> ExprId {
+        match self.node(a) {
+            Node::Num(v) => {
+                let v = -*v;
+                self.num(v)
+            }
+            Node::Add(terms) if terms.len() <= FLATTEN_LIMIT => {
+                // -(a + b) = -a - b, term by term. Terms are never small sums, so this does
+                // not recurse into `neg` of a sum again.
+                let terms = terms.clone();
+                let negated: Vec<ExprId> = terms
+                    .iter()
+                    .map(|t| {
+                        let m1 = self.num(-1.0);
+                        self.product(&[m1, *t])
+                    })
+                    .collect();
+                self.sum(&negated)
+            }
+            _ => {
+                let m1 = self.num(-1.0);
+                self.product(&[m1, a])
+            }
+        }
+    }
+
+    /// Splits `e` into `(coefficient, rest)` with `e = coefficient · rest`.
+    pub(crate) fn split_coeff(&mut self, e: ExprId) -> (f64, ExprId) {
+        match self.node(e) {
+            Node::Num(v) => (*v, self.one),
+            Node::Mul(factors) => {
+                if let Node::Num(c) = self.node(factors[0]) {
+                    let c = *c;
+                    let rest = if factors.len() == 2 {
+                        factors[1]
+                    } else {
+                        let rest: Box<[ExprId]> = factors[1..].into();
+                        self.intern(Node::Mul(rest))
+                    };
+                    (c, rest)
+                } else {
+                    (1.0, e)
+                }
+            }
+            _ => (1.0, e),
+        }
+    }
+
+    /// Whether `e` is "negative" in the sign normalisation: a negative number, a product
+    /// with a negative coefficient, or a sum of at most [`FLATTEN_LIMIT`] terms whose first
+    /// non-constant term is negative.
+    #[must_use]
+    pub fn is_negative(&self, e: ExprId) -> bool {
+        match self.node(e) {
+            Node::Num(v) => *v < 0.0,
+            Node::Mul(f) => matches!(self.node(f[0]), Node::Num(c) if *c < 0.0),
+            // Only small sums take part (larger ones are opaque, see `FLATTEN_LIMIT`); not
+            // recursive: the first term of a canonical sum is never a small sum.
+            Node::Add(t) if t.len() <= FLATTEN_LIMIT => {
+                let first = if self.as_number(t[0]).is_some() {
+                    t[1]
+                } else {
+                    t[0]
+                };
+                match self.node(first) {
+                    Node::Mul(f) => matches!(self.node(f[0]), Node::Num(c) if *c < 0.0),
+                    _ => false,
+                }
+            }
+            _ => false,
+        }
+    }
+
+    /// The n-ary sum of `terms` (0 if empty).
+    pub fn sum(&mut self, terms: &[ExprId]) -> ExprId {
+        let mut constant = 0.0;
+        let mut items: Vec<(ExprId, f64)> = Vec::with_capacity(terms.len());
+        let mut pending: Vec<ExprId> = Vec::new();
+        for &t in terms {
+            match self.node(t) {
+                Node::Add(children) if children.len() <= FLATTEN_LIMIT => {
+                    pending.extend_from_slice(children);
+                }
+                _ => pending.push(t),
+            }
+        }
+        for t in pending {
+            if let Some(c) = self.as_number(t) {
+                constant += c;
+            } else {
+                let (c, rest) = self.split_coeff(t);
+                items.push((rest, c));
+            }
+        }
+        items.sort_by_key(|(rest, _)| *rest);
+        let mut out: Vec<ExprId> = Vec::with_capacity(items.len() + 1);
+        if constant != 0.0 {
+            out.push(self.num(constant));
+        }
+        let mut i = 0;
+        while i < items.len() {
+            let rest = items[i].0;
+            let mut c = items[i].1;
+            let mut j = i + 1;
+            while j < items.len() && items[j].0 == rest {
+                c += items[j].1;
+                j += 1;
+            }
+            if c != 0.0 {
+                let cn = self.num(c);
+                out.push(self.product(&[cn, rest]));
+            }
+            i = j;
+        }
+        match out.len() {
+            0 => self.zero,
+            1 => out[0],
+            _ => self.intern(Node::Add(out.into_boxed_slice())),
+        }
+    }
+
+    /// The n-ary product of `factors` (1 if empty).
+    pub fn product(&mut self, factors: &[ExprId]) -> ExprId {
+        let mut coeff = 1.0;
+        let mut items: Vec<(ExprId, i32)> = Vec::with_capacity(factors.len());
+        let mut stack: Vec<(ExprId, bool)> = factors.iter().rev().map(|f| (*f, true)).collect();
+        while let Some((f, may_flatten)) = stack.pop() {
+            match self.node(f) {
+                Node::Num(c) => coeff *= *c,
+                Node::Mul(children) if may_flatten && children.len() <= FLATTEN_LIMIT => {
+                    // Children of a canonical product are never products that may be flattened
+                    // again, but a nested large product may be among them: keep it whole.
+                    stack.extend(children.iter().rev().map(|c| (*c, false)));
+                }
+                Node::Powi(b, k) => items.push((*b, *k)),
+                Node::Add(_) if self.is_negative(f) => {
+                    coeff = -coeff;
+                    let pos = self.neg(f);
+                    items.push((pos, 1));
+                }
+                _ => items.push((f, 1)),
+            }
+        }
+        if coeff == 0.0 {
+            return self.zero;
+        }
+        // Merge like bases with exponents of the same sign.
+        items.sort_unstable();
+        let mut merged: Vec<(ExprId, i32)> = Vec::with_capacity(items.len());
+        let mut i = 0;
+        while i < items.len() {
+            let base = items[i].0;
+            let mut j = i;
+            while j < items.len() && items[j].0 == base {
+                j += 1;
+            }
+            for negative in [true, false] {
+                let mut acc: Option<i32> = None;
+                for &(_, k) in &items[i..j] {
+                    if (k < 0) != negative {
+                        continue;
+                    }
+                    acc = match acc {
+                        None => Some(k),
+                        Some(a) => match a.checked_add(k) {
+                            Some(s) => Some(s),
+                            None => {
+                                merged.push((base, a));
+                                Some(k)
+                            }
+                        },
+                    };
+                }
+                if let Some(a) = acc {
+                    merged.push((base, a));
+                }
+            }
+            i = j;
+        }
+        // Build the factors; powers may fold to numbers or split further.
+        let mut out: Vec<ExprId> = Vec::with_capacity(merged.len());
+        for (base, k) in merged {
+            let p = if k == 1 { base } else { self.powi(base, k) };
+            match self.node(p) {
+                Node::Num(c) => coeff *= *c,
+                Node::Mul(children) if children.len() <= FLATTEN_LIMIT => {
+                    // powi distributed over a product, or a sign came out: re-collect.
+                    let children = children.clone();
+                    for c in children.iter() {
+                        match self.node(*c) {
+                            Node::Num(v) => coeff *= *v,
+                            _ => out.push(*c),
+                        }
+                    }
+                }
+                _ => out.push(p),
+            }
+        }
+        if coeff == 0.0 {
+            return self.zero;
+        }
+        if out.len() > 1 {
+            out.sort_unstable_by_key(|f| self.factor_key(*f));
+        }
+        if out.is_empty() {
+            return self.num(coeff);
+        }
+        if coeff == 1.0 && out.len() == 1 {
+            return out[0];
+        }
+        if coeff == -1.0
+            && out.len() == 1
+            && matches!(self.node(out[0]), Node::Add(t) if t.len() <= FLATTEN_LIMIT)
+        {
+            return self.neg(out[0]);
+        }
+        if coeff != 1.0 {
+            let c = self.num(coeff);
+            out.insert(0, c);
+        }
+        self.intern(Node::Mul(out.into_boxed_slice()))
+    }
+
+    /// Sort key of a factor: its base, then its exponent.
+    fn factor_key(&self, f: ExprId) -> (ExprId, i32) {
+        match self.node(f) {
+            Node::Powi(b, k) => (*b, *k),
+            _ => (f, 1),
+        }
+    }
+
+    /// `a^n` for an integer `n`.
+    pub fn powi(&mut self, a: ExprId, n: i32) -> ExprId {
+        if n == 0 {
+            return self.one;
+        }
+        if n == 1 {
+            return a;
+        }
+        match self.node(a).clone() {
+            Node::Num(c) => {
+                if c == 0.0 && n < 0 {
+                    return self.intern(Node::Powi(a, n));
+                }
+                if c < 0.0 {
+                    let pos = self.num(-c);
+                    let p = self.powi(pos, n);
+                    return if n % 2 == 0 { p } else { self.neg(p) };
+                }
+                if n > 0 {
+                    let v = c.powi(n);
+                    if v.is_finite() {
+                        return self.num(v);
+                    }
+                    return self.intern(Node::Powi(a, n));
+                }
+                let p = c.powi(-n);
+                if !p.is_finite() || p == 0.0 {
+                    return self.intern(Node::Powi(a, n));
+                }
+                if reciprocal_is_exact(p) {
+                    return self.num(1.0 / p);
+                }
+                let pn = self.num(p);
+                self.intern(Node::Powi(pn, -1))
+            }
+            Node::Powi(b, m) => {
+                if m < 0 && n < 0 {
+                    return self.intern(Node::Powi(a, n));
+                }
+                match m.checked_mul(n) {
+                    Some(k) => self.powi(b, k),
+                    None => self.intern(Node::Powi(a, n)),
+                }
+            }
+            Node::Mul(factors) => {
+                let mut parts = Vec::with_capacity(factors.len());
+                for &f in factors.iter() {
+                    let p = match self.node(f) {
+                        // A nested large product: do not recurse (bounded stack depth).
+                        Node::Mul(_) => self.intern(Node::Powi(f, n)),
+                        _ => self.powi(f, n),
+                    };
+                    parts.push(p);
+                }
+                self.product(&parts)
+            }
+            Node::Add(_) if self.is_negative(a) => {
+                let pos = self.neg(a);
+                let p = self.powi(pos, n);
+                if n % 2 == 0 { p } else { self.neg(p) }
+            }
+            _ => self.intern(Node::Powi(a, n)),
+        }
+    }
+
+    /// `a^b` for a real exponent (`f64::powf`).
+    pub fn pow(&mut self, a: ExprId, b: ExprId) -> ExprId {
+        if let Some(e) = self.as_number(b) {
+            if e.fract() == 0.0 && e.abs() <= f64::from(i32::MAX) {
+                // Exact conversion: `e` is integral and within range.
+                return self.powi(a, e as i32);
+            }
+            if e == 0.5 {
+                return self.sqrt(a);
+            }
+            if let Some(x) = self.as_number(a) {
+                let v = x.powf(e);
+                if v.is_finite() {
+                    return self.num(v);
+                }
+            }
+        }
+        if self.as_number(a) == Some(1.0) {
+            return self.one;
+        }
+        self.intern(Node::Pow([a, b]))
+    }
+
+    /// Applies an elementary function (dispatches to [`Arena::sqrt`], [`Arena::sin`], …).
+    pub fn call(&mut self, f: Func, a: ExprId) -> ExprId {
+        if let Some(x) = self.as_number(a) {
+            let v = f.apply(x);
+            if v.is_finite() {
+                return self.num(v);
+            }
+            return self.intern(Node::Call(f, a));
+        }
+        match f {
+            Func::Sin | Func::Tan if self.is_negative(a) => {
+                let p = self.neg(a);
+                let r = self.call(f, p);
+                self.neg(r)
+            }
+            Func::Cos | Func::Abs if self.is_negative(a) => {
+                let p = self.neg(a);
+                self.call(f, p)
+            }
+            Func::Abs => match self.node(a) {
+                Node::Powi(_, k) if k % 2 == 0 => a,
+                Node::Call(Func::Exp | Func::Sqrt | Func::Abs, _) => a,
+                _ => self.intern(Node::Call(f, a)),
+            },
+            _ => self.intern(Node::Call(f, a)),
+        }
+    }
+
+    /// `√a`.
+    pub fn sqrt(&mut self, a: ExprId) -> ExprId {
+        self.call(Func::Sqrt, a)
+    }
+
+    /// `sin a` (radians).
+    pub fn sin(&mut self, a: ExprId) -> ExprId {
+        self.call(Func::Sin, a)
+    }
+
+    /// `cos a` (radians).
+    pub fn cos(&mut self, a: ExprId) -> ExprId {
+        self.call(Func::Cos, a)
+    }
+
+    /// `tan a` (radians).
+    pub fn tan(&mut self, a: ExprId) -> ExprId {
+        self.call(Func::Tan, a)
+    }
+
+    /// `exp a`.
+    pub fn exp(&mut self, a: ExprId) -> ExprId {
+        self.call(Func::Exp, a)
+    }
+
+    /// `ln a` (natural logarithm).
+    pub fn ln(&mut self, a: ExprId) -> ExprId {
+        self.call(Func::Ln, a)
+    }
+
+    /// `|a|`.
+    pub fn abs(&mut self, a: ExprId) -> ExprId {
+        self.call(Func::Abs, a)
+    }
+
+    /// `atan2(y, x)` (radians, in `(-π, π]`).
+    pub fn atan2(&mut self, y: ExprId, x: ExprId) -> ExprId {
+        if let (Some(a), Some(b)) = (self.as_number(y), self.as_number(x)) {
+            return self.num(a.atan2(b));
+        }
+        self.intern(Node::Atan2([y, x]))
+    }
+}
