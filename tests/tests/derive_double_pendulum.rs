@@ -41,11 +41,13 @@ fn close(what: &str, actual: &[f64], expected: &[f64]) {
 fn generated_functions_match_closed_forms() {
     let mut rng = ChaCha8Rng::seed_from_u64(7);
     for _ in 0..50 {
-        let mut p = DoublePendulumParameters::default();
-        p.m1 = rng.random_range(0.5..2.0);
-        p.m2 = rng.random_range(0.5..2.0);
-        p.l1 = rng.random_range(0.5..2.0);
-        p.l2 = rng.random_range(0.5..2.0);
+        let p = DoublePendulumParameters {
+            m1: rng.random_range(0.5..2.0),
+            m2: rng.random_range(0.5..2.0),
+            l1: rng.random_range(0.5..2.0),
+            l2: rng.random_range(0.5..2.0),
+            ..DoublePendulumParameters::default()
+        };
         let y = [rng.random_range(-3.0..3.0), rng.random_range(-3.0..3.0)];
         let yd = [rng.random_range(-3.0..3.0), rng.random_range(-3.0..3.0)];
         let (mass, k, q, v, tip) = closed_forms(&p, y, yd);

@@ -144,12 +144,12 @@ impl Compiled {
         (self.program.op_counts_before(), self.program.op_counts_after())
     }
 
-    /// The function's tokens; with `annotate`, comment markers for the formatted source.
+    /// The function's tokens; with `comments`, comment markers for the formatted source.
     pub fn tokens(
         &self,
         equations: &Equations,
         context: &Context<'_>,
-        annotate: bool,
+        comments: Option<&Comments>,
     ) -> Result<TokenStream, CodegenError> {
         let used: RefCell<BTreeSet<Role>> = RefCell::new(BTreeSet::new());
         let bind = |s| {
@@ -190,8 +190,8 @@ impl Compiled {
         let assign = |k: usize, value: TokenStream| {
             let assignment = &self.plan.assignments[self.nonzero[k]];
             let target = &assignment.target;
-            let comment = match (&assignment.comment, annotate) {
-                (Some(text), true) => marker(text),
+            let comment = match (&assignment.comment, comments) {
+                (Some(text), Some(comments)) => comments.marker(text),
                 _ => TokenStream::new(),
             };
             quote!(#comment #target = #value;)
@@ -284,16 +284,18 @@ impl Compiled {
         let docs = self.plan.docs.iter();
         let name = ident(self.plan.name);
         let epilogue = &self.plan.epilogue;
-        let cse_comment = if annotate && !self.nonzero.is_empty() {
-            marker("common subexpressions, then the structurally non-zero entries")
-        } else {
-            TokenStream::new()
+        let cse_comment = match comments {
+            Some(comments) if !self.nonzero.is_empty() => {
+                comments.marker("common subexpressions, then the structurally non-zero entries")
+            }
+            _ => TokenStream::new(),
         };
         Ok(quote! {
             #(#[doc = #docs])*
             // Spec numbers are printed exactly (round-trip), which may look like an
             // approximated constant or carry more digits than f64 holds.
-            #[allow(clippy::approx_constant, clippy::excessive_precision)]
+            // Derived parameters are locals named after the spec (`param_I_A`).
+            #[allow(clippy::approx_constant, clippy::excessive_precision, non_snake_case)]
             #must_use
             pub fn #name(#(#args),* #out_arg) #ret {
                 #zero
@@ -307,11 +309,22 @@ impl Compiled {
     }
 }
 
-/// A statement the formatter turns into a `//` comment line.
-pub fn marker(text: &str) -> TokenStream {
-    let clean: String = text
-        .chars()
-        .map(|c| if c == '"' || c == '\\' { '\'' } else { c })
-        .collect();
-    quote!(__mbs_comment!(#clean);)
+/// The comments of one formatted source. Each becomes a short `__mbs_comment!(i);` statement
+/// (short, so the formatter never breaks it) that [`super::format`] replaces by `// text`.
+#[derive(Debug, Default)]
+pub struct Comments(RefCell<Vec<String>>);
+
+impl Comments {
+    /// A marker statement for `text`.
+    pub fn marker(&self, text: &str) -> TokenStream {
+        let mut texts = self.0.borrow_mut();
+        let i = index(texts.len());
+        texts.push(text.replace('\n', " "));
+        quote!(__mbs_comment!(#i);)
+    }
+
+    /// The text of marker `i`.
+    pub fn get(&self, i: usize) -> Option<String> {
+        self.0.borrow().get(i).cloned()
+    }
 }

@@ -5,8 +5,8 @@
 //! The token stream (for the derive macro) carries no comments; the formatted source (for
 //! `mbs emit`, the `Builder` and the golden files) is `prettyplease` output with a
 //! `// @generated` header and `//` comments naming the spec element each entry comes from.
-//! Those comments travel through the formatter as `__mbs_comment!("…");` statements, which
-//! are replaced line by line afterwards (prettyplease keeps a macro statement on one line).
+//! Those comments travel through the formatter as short `__mbs_comment!(i);` statements, which
+//! are replaced line by line afterwards by the `i`-th comment text.
 
 pub mod functions;
 pub mod literal;
@@ -21,7 +21,7 @@ use quote::{format_ident, quote};
 use crate::CodegenError;
 use crate::eom::Equations;
 use crate::symbolic::OpCounts;
-use functions::Compiled;
+use functions::{Comments, Compiled};
 use literal::{index, number};
 
 /// Generated code for one model.
@@ -114,15 +114,17 @@ pub fn generate_from(
         .map(|plan| Compiled::new(equations, plan))
         .collect();
 
-    let plain = items(equations, &context, &compiled, false)?;
-    let annotated = items(equations, &context, &compiled, true)?;
-    let source = format!("{}{}", header(model), format(annotated)?);
+    let plain = items(equations, &context, &compiled, None)?;
+    let comments = Comments::default();
+    let annotated = items(equations, &context, &compiled, Some(&comments))?;
+    let source = format!("{}{}", header(model), format(annotated, &comments)?);
 
     let ty = &context.type_ident;
     let mut functions = Vec::with_capacity(compiled.len());
     for function in &compiled {
-        let tokens = function.tokens(equations, &context, false)?;
-        let lines = format(quote!(impl #ty { #tokens }))?.lines().count() - 2;
+        let tokens = function.tokens(equations, &context, None)?;
+        let formatted = format(quote!(impl #ty { #tokens }), &Comments::default())?;
+        let lines = formatted.lines().count().saturating_sub(2);
         let (before, after) = function.counts();
         functions.push(FunctionStats {
             name: function.plan.name.to_owned(),
@@ -142,7 +144,7 @@ fn items(
     equations: &Equations,
     context: &Context<'_>,
     compiled: &[Compiled],
-    annotate: bool,
+    comments: Option<&Comments>,
 ) -> Result<TokenStream, CodegenError> {
     let parameters = parameters::parameters(context)?;
     let results = runtime::result_structs(context);
@@ -150,7 +152,7 @@ fn items(
     let consts = constants(context)?;
     let functions = compiled
         .iter()
-        .map(|f| f.tokens(equations, context, annotate))
+        .map(|f| f.tokens(equations, context, comments))
         .collect::<Result<Vec<_>, _>>()?;
     let ty = &context.type_ident;
     Ok(quote! {
@@ -225,19 +227,21 @@ fn header(model: &Model) -> String {
 }
 
 /// Format items with prettyplease and turn comment markers into `//` lines.
-pub fn format(tokens: TokenStream) -> Result<String, CodegenError> {
+pub fn format(tokens: TokenStream, comments: &Comments) -> Result<String, CodegenError> {
     let file: syn::File = syn::parse2(tokens)?;
     let pretty = prettyplease::unparse(&file);
     let mut out = String::with_capacity(pretty.len());
     for line in pretty.lines() {
         let trimmed = line.trim_start();
-        if let Some(rest) = trimmed.strip_prefix("__mbs_comment!(\"")
-            && let Some(text) = rest.strip_suffix("\");")
-        {
+        let text = (trimmed.strip_prefix("__mbs_comment!("))
+            .and_then(|rest| rest.strip_suffix(");"))
+            .and_then(|i| i.parse::<usize>().ok())
+            .and_then(|i| comments.get(i));
+        if let Some(text) = text {
             let indent = &line[..line.len() - trimmed.len()];
             out.push_str(indent);
             out.push_str("// ");
-            out.push_str(text);
+            out.push_str(&text);
         } else {
             out.push_str(line);
         }

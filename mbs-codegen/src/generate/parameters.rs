@@ -82,6 +82,8 @@ pub fn parameters(context: &Context<'_>) -> Result<TokenStream, CodegenError> {
     Ok(quote! {
         #[doc = #struct_doc]
         #[derive(Clone, Copy, Debug, PartialEq)]
+        // Field names are the spec's parameter names, which follow the paper (`I_b`, `m_A`).
+        #[allow(non_snake_case)]
         pub struct #ty {
             #(#fields)*
         }
@@ -93,6 +95,7 @@ pub fn parameters(context: &Context<'_>) -> Result<TokenStream, CodegenError> {
             }
         }
 
+        #[allow(non_snake_case)]
         impl #ty {
             /// Names of all parameters (literal and derived), in spec order.
             pub const NAMES: [&'static str; #count] = [#(#names),*];
