@@ -21,7 +21,11 @@ fn emit_twice_gives_identical_bytes() {
     let path = spec("pts-model/specs/pts2d.toml");
     let first = mbs(&["emit".as_ref(), path.as_os_str()]);
     let second = mbs(&["emit".as_ref(), path.as_os_str()]);
-    assert!(first.status.success(), "{}", String::from_utf8_lossy(&first.stderr));
+    assert!(
+        first.status.success(),
+        "{}",
+        String::from_utf8_lossy(&first.stderr)
+    );
     assert!(first.stdout.starts_with(b"// @generated"));
     assert_eq!(first.stdout, second.stdout);
     let text = String::from_utf8_lossy(&first.stdout);
@@ -47,7 +51,10 @@ fn stats_lists_every_function() {
         "potential_energy",
         "residual_jacobians",
     ] {
-        assert!(text.lines().any(|l| l.starts_with(name)), "{name} missing in\n{text}");
+        assert!(
+            text.lines().any(|l| l.starts_with(name)),
+            "{name} missing in\n{text}"
+        );
     }
 }
 
@@ -56,8 +63,11 @@ fn emit_reports_spec_errors_with_location() {
     let dir = std::env::temp_dir().join(format!("mbs-cli-test-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
     let bad = dir.join("bad.toml");
-    std::fs::write(&bad, "[model]\nname = \"x\"\ndimension = \"planar\"\ngravity = [0, \"-gg\"]\n")
-        .expect("write");
+    std::fs::write(
+        &bad,
+        "[model]\nname = \"x\"\ndimension = \"planar\"\ngravity = [0, \"-gg\"]\n",
+    )
+    .expect("write");
     let out = mbs(&["emit".as_ref(), bad.as_os_str()]);
     assert_eq!(out.status.code(), Some(1));
     let text = String::from_utf8_lossy(&out.stderr);

@@ -13,8 +13,12 @@ fn check(spec: &str, type_name: &str, golden: &str) {
         std::fs::write(&path, &code.source).expect("write golden file");
         return;
     }
-    let expected = std::fs::read_to_string(&path)
-        .unwrap_or_else(|e| panic!("{}: {e} (run with MBS_BLESS=1 to create it)", path.display()));
+    let expected = std::fs::read_to_string(&path).unwrap_or_else(|e| {
+        panic!(
+            "{}: {e} (run with MBS_BLESS=1 to create it)",
+            path.display()
+        )
+    });
     if code.source != expected {
         let line = code
             .source
@@ -31,12 +35,20 @@ fn check(spec: &str, type_name: &str, golden: &str) {
 
 #[test]
 fn double_pendulum_golden() {
-    check("tests/specs/double_pendulum.toml", "DoublePendulum", "double_pendulum.rs");
+    check(
+        "tests/specs/double_pendulum.toml",
+        "DoublePendulum",
+        "double_pendulum.rs",
+    );
 }
 
 #[test]
 fn slider_crank_golden() {
-    check("tests/specs/slider_crank.toml", "SliderCrank", "slider_crank.rs");
+    check(
+        "tests/specs/slider_crank.toml",
+        "SliderCrank",
+        "slider_crank.rs",
+    );
 }
 
 #[test]

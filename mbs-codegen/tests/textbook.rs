@@ -36,7 +36,11 @@ fn double_pendulum_matches_the_lagrange_equations() {
             -l1 * p1.cos() - l2 * (p1 + p2).cos(),
         ];
 
-        assert_close("M", &flat(&eq.evaluate_matrix(&eq.mass_matrix, &s)), &[m11, m12, m12, m22]);
+        assert_close(
+            "M",
+            &flat(&eq.evaluate_matrix(&eq.mass_matrix, &s)),
+            &[m11, m12, m12, m22],
+        );
         assert_close("k", &eq.evaluate(&eq.k, &s), &k);
         assert_close("q", &eq.evaluate(&eq.q, &s), &q);
         assert_close("V", &eq.evaluate(&[eq.potential_energy], &s), &[energy]);
@@ -87,15 +91,19 @@ fn slider_crank_matches_the_hand_derivation() {
             r * cp * wp * wp + l * ct * wt * wt,
             -r * sp * wp * wp - l * st * wt * wt,
         ];
-        let energy = -mc * g * r / 2.0 * sp - mr * g * (r * sp + l / 2.0 * st)
-            + 0.5 * ks * (x - x0).powi(2);
+        let energy =
+            -mc * g * r / 2.0 * sp - mr * g * (r * sp + l / 2.0 * st) + 0.5 * ks * (x - x0).powi(2);
         let outputs = [x, 0.0, vx, 0.0];
 
         assert_close("M", &flat(&eq.evaluate_matrix(&eq.mass_matrix, &s)), &mass);
         assert_close("k", &eq.evaluate(&eq.k, &s), &k);
         assert_close("q", &eq.evaluate(&eq.q, &s), &q);
         assert_close("c", &eq.evaluate(&eq.c, &s), &c);
-        assert_close("C", &flat(&eq.evaluate_matrix(&eq.closing_jacobian, &s)), &cj);
+        assert_close(
+            "C",
+            &flat(&eq.evaluate_matrix(&eq.closing_jacobian, &s)),
+            &cj,
+        );
         assert_close("gamma", &eq.evaluate(&eq.gamma, &s), &gamma);
         assert_close("V", &eq.evaluate(&[eq.potential_energy], &s), &[energy]);
         assert_close("outputs", &eq.evaluate(&eq.outputs, &s), &outputs);
@@ -118,7 +126,11 @@ fn spring_mass_point_to_point_spring_and_force() {
         let grad = (z - h) / length;
         let delta = length - h;
         assert_close("M", &flat(&eq.evaluate_matrix(&eq.mass_matrix, &s)), &[m]);
-        assert_close("k", &eq.evaluate(&eq.k, &s), &[grad * (k * delta + d * grad * v)]);
+        assert_close(
+            "k",
+            &eq.evaluate(&eq.k, &s),
+            &[grad * (k * delta + d * grad * v)],
+        );
         assert_close("q", &eq.evaluate(&eq.q, &s), &[-m * g + f]);
         let energy = m * g * z + 0.5 * k * delta * delta;
         assert_close("V", &eq.evaluate(&[eq.potential_energy], &s), &[energy]);

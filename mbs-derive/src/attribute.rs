@@ -26,9 +26,7 @@ pub fn parse(input: &DeriveInput) -> syn::Result<Attribute> {
                 spec = Some(value);
                 Ok(())
             } else {
-                Err(meta.error(
-                    "unknown `mbs` attribute; expected `spec = \"path/to/spec.toml\"`",
-                ))
+                Err(meta.error("unknown `mbs` attribute; expected `spec = \"path/to/spec.toml\"`"))
             }
         });
         if let Err(error) = result {

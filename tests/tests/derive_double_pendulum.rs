@@ -13,7 +13,11 @@ pub struct DoublePendulum;
 
 /// The closed forms: `M`, `k`, `q`, `V` and the tip position (see `mbs-codegen/tests/textbook.rs`
 /// for the derivation).
-fn closed_forms(p: &DoublePendulumParameters, y: [f64; 2], yd: [f64; 2]) -> ([f64; 4], [f64; 2], [f64; 2], f64, [f64; 2]) {
+fn closed_forms(
+    p: &DoublePendulumParameters,
+    y: [f64; 2],
+    yd: [f64; 2],
+) -> ([f64; 4], [f64; 2], [f64; 2], f64, [f64; 2]) {
     let (g, m1, m2, l1, l2) = (p.g, p.m1, p.m2, p.l1, p.l2);
     let (p1, p2) = (y[0], y[1]);
     let (w1, w2) = (yd[0], yd[1]);
@@ -23,16 +27,25 @@ fn closed_forms(p: &DoublePendulumParameters, y: [f64; 2], yd: [f64; 2]) -> ([f6
     let h = m2 * l1 * l2 * p2.sin();
     let k = [-h * (2.0 * w1 * w2 + w2 * w2), h * w1 * w1];
     let s12 = (p1 + p2).sin();
-    let q = [-(m1 + m2) * g * l1 * p1.sin() - m2 * g * l2 * s12, -m2 * g * l2 * s12];
+    let q = [
+        -(m1 + m2) * g * l1 * p1.sin() - m2 * g * l2 * s12,
+        -m2 * g * l2 * s12,
+    ];
     let v = -g * (m1 * l1 * p1.cos() + m2 * (l1 * p1.cos() + l2 * (p1 + p2).cos()));
-    let tip = [-l1 * p1.sin() - l2 * s12, -l1 * p1.cos() - l2 * (p1 + p2).cos()];
+    let tip = [
+        -l1 * p1.sin() - l2 * s12,
+        -l1 * p1.cos() - l2 * (p1 + p2).cos(),
+    ];
     ([m11, m12, m12, m22], k, q, v, tip)
 }
 
 fn close(what: &str, actual: &[f64], expected: &[f64]) {
     let scale = expected.iter().fold(1e-300_f64, |m, v| m.max(v.abs()));
     for (i, (a, e)) in actual.iter().zip(expected).enumerate() {
-        assert!((a - e).abs() <= 1e-12 * scale, "{what}[{i}]: {a:e} vs {e:e}");
+        assert!(
+            (a - e).abs() <= 1e-12 * scale,
+            "{what}[{i}]: {a:e} vs {e:e}"
+        );
     }
     assert_eq!(actual.len(), expected.len(), "{what}");
 }
@@ -78,21 +91,32 @@ fn generated_functions_match_closed_forms() {
 #[test]
 fn multibody_impl_matches_and_checks_lengths() {
     let mut model = DoublePendulumModel::new();
-    model.set_parameter("l2", 0.7).expect("l2 is a literal parameter");
+    model
+        .set_parameter("l2", 0.7)
+        .expect("l2 is a literal parameter");
     assert_eq!(model.parameter("l2"), Some(0.7));
     assert!(matches!(
         model.set_parameter("nope", 1.0),
         Err(ModelError::UnknownParameter { .. })
     ));
     let dims = model.dimensions();
-    assert_eq!((dims.open_coordinates, dims.constraints, dims.minimal_coordinates), (2, 0, 2));
+    assert_eq!(
+        (
+            dims.open_coordinates,
+            dims.constraints,
+            dims.minimal_coordinates
+        ),
+        (2, 0, 2)
+    );
     assert_eq!(model.coordinate_name(1), "phi2");
     assert_eq!(model.output_name(1), "tip_position_z");
     assert_eq!(model.coordinate_name(9), "");
 
     let (y, yd) = ([0.4, -1.1], [0.3, 2.0]);
     let mut out = Evaluation::new(dims);
-    model.evaluate(&y, &yd, &[], 0.0, &mut out).expect("sizes match");
+    model
+        .evaluate(&y, &yd, &[], 0.0, &mut out)
+        .expect("sizes match");
     let (mass, k, q, _, _) = closed_forms(&model.parameters, y, yd);
     close("M", out.mass_matrix.as_slice(), &mass); // symmetric, so column-major is the same
     close("k", out.k.as_slice(), &k);
@@ -102,13 +126,17 @@ fn multibody_impl_matches_and_checks_lengths() {
     let ydd = [0.5, -0.25];
     let residual = |y: [f64; 2], yd: [f64; 2]| {
         let mut e = Evaluation::new(dims);
-        model.evaluate(&y, &yd, &[], 0.0, &mut e).expect("sizes match");
+        model
+            .evaluate(&y, &yd, &[], 0.0, &mut e)
+            .expect("sizes match");
         [0, 1].map(|i| {
             e.mass_matrix[(i, 0)] * ydd[0] + e.mass_matrix[(i, 1)] * ydd[1] + e.k[i] - e.q[i]
         })
     };
     let mut jac = ResidualJacobians::new(dims);
-    model.residual_jacobians(&y, &yd, &ydd, &[], 0.0, &mut jac).expect("sizes match");
+    model
+        .residual_jacobians(&y, &yd, &ydd, &[], 0.0, &mut jac)
+        .expect("sizes match");
     let h = 1e-6;
     for j in 0..2 {
         let (mut yp, mut ym, mut vp, mut vm) = (y, y, yd, yd);
@@ -127,16 +155,27 @@ fn multibody_impl_matches_and_checks_lengths() {
     }
 
     // Wrong lengths are errors, not panics.
-    let err = model.evaluate(&[0.0; 3], &yd, &[], 0.0, &mut out).unwrap_err();
+    let err = model
+        .evaluate(&[0.0; 3], &yd, &[], 0.0, &mut out)
+        .unwrap_err();
     assert_eq!(
         err,
-        ModelError::Dimension { argument: "y", expected: 2, actual: 3 }
+        ModelError::Dimension {
+            argument: "y",
+            expected: 2,
+            actual: 3
+        }
     );
-    let mut small = Evaluation::new(mbs_runtime::Dimensions { open_coordinates: 1, ..dims });
+    let mut small = Evaluation::new(mbs_runtime::Dimensions {
+        open_coordinates: 1,
+        ..dims
+    });
     assert!(model.evaluate(&y, &yd, &[], 0.0, &mut small).is_err());
     assert!(model.outputs(&y, &yd, &[0.0], &mut [0.0; 2]).is_err());
     assert!(model.potential_energy(&[0.0]).is_err());
     let mut reference = [1.0; 2];
-    model.reference_coordinates(&mut reference).expect("sizes match");
+    model
+        .reference_coordinates(&mut reference)
+        .expect("sizes match");
     assert_eq!(reference, [0.0, 0.0]);
 }

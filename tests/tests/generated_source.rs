@@ -33,18 +33,29 @@ fn pts_reference_is_in_equilibrium_with_the_papers_inputs() {
     let y = Pts2d::REFERENCE_COORDINATES;
     let mut e = Pts2dEvaluation::default();
     Pts2d::evaluate(&p, &y, &[0.0; 10], &u, 0.0, &mut e);
-    assert!(e.c.iter().all(|c| c.abs() < 1e-15), "reference closes the loops: {:?}", e.c);
+    assert!(
+        e.c.iter().all(|c| c.abs() < 1e-15),
+        "reference closes the loops: {:?}",
+        e.c
+    );
 
     // Least squares for λ in Cᵀλ = k − q, then the residual must vanish.
     let ct = DMatrix::from_fn(10, 4, |i, j| e.closing_jacobian[j][i]);
     let rhs = DVector::from_fn(10, |i, _| e.k[i] - e.q[i]);
-    let lambda = ct.clone().svd(true, true).solve(&rhs, 1e-12).expect("solvable");
+    let lambda = ct
+        .clone()
+        .svd(true, true)
+        .solve(&rhs, 1e-12)
+        .expect("solvable");
     let residual = &ct * &lambda - &rhs;
     // Forces here are ~1e4 N; 1e-8 relative allows for the SVD's rounding.
     assert!(residual.amax() < 1e-8 * rhs.amax(), "residual {residual}");
     // The joints carry the cabin: the vertical joint forces sum to m_c g.
     let vertical: f64 = lambda[1] + lambda[3];
-    assert!((vertical.abs() - p.m_c * g).abs() < 1e-6 * p.m_c * g, "λ = {lambda}");
+    assert!(
+        (vertical.abs() - p.m_c * g).abs() < 1e-6 * p.m_c * g,
+        "λ = {lambda}"
+    );
 }
 
 #[test]

@@ -25,7 +25,8 @@ fn evaluating_every_generated_function_allocates_nothing() {
     let dims = model.dimensions();
     let mut evaluation = Evaluation::new(dims);
     let mut jacobians = ResidualJacobians::new(dims);
-    let mut closing_jacobian = mbs_runtime::nalgebra::DMatrix::zeros(dims.constraints, dims.open_coordinates);
+    let mut closing_jacobian =
+        mbs_runtime::nalgebra::DMatrix::zeros(dims.constraints, dims.open_coordinates);
     let mut c = vec![0.0; dims.constraints];
     let mut out = vec![0.0; dims.outputs];
     let p = Pts2dParameters::default();
@@ -61,9 +62,13 @@ fn evaluating_every_generated_function_allocates_nothing() {
         sink += m[0][0] + k[0] + q[0] + cc[0] + cj[0][0] + gamma[0] + e.k[0] + o[0];
         sink += r.d_coordinates[0][0];
 
-        model.evaluate(&y, &yd, &u, 0.5, &mut evaluation).expect("sizes match");
+        model
+            .evaluate(&y, &yd, &u, 0.5, &mut evaluation)
+            .expect("sizes match");
         model.closing_conditions(&y, &mut c).expect("sizes match");
-        model.closing_jacobian(&y, &mut closing_jacobian).expect("sizes match");
+        model
+            .closing_jacobian(&y, &mut closing_jacobian)
+            .expect("sizes match");
         model.outputs(&y, &yd, &ydd, &mut out).expect("sizes match");
         sink += model.potential_energy(&y).expect("sizes match");
         model
@@ -73,7 +78,8 @@ fn evaluating_every_generated_function_allocates_nothing() {
     }
     let after = dhat::HeapStats::get();
     assert_eq!(
-        after.total_blocks, before.total_blocks,
+        after.total_blocks,
+        before.total_blocks,
         "generated code allocated {} blocks",
         after.total_blocks - before.total_blocks
     );

@@ -36,7 +36,8 @@ impl Derivation<'_> {
                         self.c.push(relative[c]);
                         self.closing_jacobian.push(row);
                         self.gamma.push(local[c]);
-                        self.c_names.push(format!("closure `{name}` ({})", AXIS_NAMES[c]));
+                        self.c_names
+                            .push(format!("closure `{name}` ({})", AXIS_NAMES[c]));
                     }
                 }
                 Closure::Rotation { name, a, b, axes } => {

@@ -35,11 +35,8 @@ impl Derivation<'_> {
                     // ∂|r|/∂y_i = r·(J_b − J_a)[:,i] / |r|
                     let gradient = (0..model.coordinates.len())
                         .map(|i| {
-                            let column = relative_column(
-                                arena,
-                                &pb.translational[i],
-                                &pa.translational[i],
-                            )?;
+                            let column =
+                                relative_column(arena, &pb.translational[i], &pa.translational[i])?;
                             let projected = vector::dot(arena, &relative, &column);
                             Some(arena.div(projected, length))
                         })
@@ -65,7 +62,8 @@ impl Derivation<'_> {
                     let mut deflections: Vec<(String, ExprId, Vec<Option<ExprId>>, usize, bool)> =
                         Vec::new();
                     for &c in model.dimension.components() {
-                        if translational_stiffness[c].is_zero() && translational_damping[c].is_zero()
+                        if translational_stiffness[c].is_zero()
+                            && translational_damping[c].is_zero()
                         {
                             continue;
                         }

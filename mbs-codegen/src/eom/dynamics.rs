@@ -5,10 +5,10 @@
 
 use mbs_spec::Body;
 
+use super::Derivation;
 use super::kinematics::{Kinematics, fixed_point};
 use super::symbols::Symbols;
 use super::vector::{self, Vec3};
-use super::Derivation;
 use crate::symbolic::{Arena, ExprId};
 
 /// Mass, inertia and kinematics of one body, in the form the projections need.
@@ -86,8 +86,7 @@ impl Derivation<'_> {
             for (a, &i) in moving.iter().enumerate() {
                 for &j in &moving[a..] {
                     let mut entry = Vec::with_capacity(2);
-                    if let (Some(ti), Some(tj)) =
-                        (&terms.translational[i], &terms.translational[j])
+                    if let (Some(ti), Some(tj)) = (&terms.translational[i], &terms.translational[j])
                     {
                         let d = vector::dot(arena, ti, tj);
                         entry.push(vector::mul(arena, terms.mass, d));
@@ -108,7 +107,12 @@ impl Derivation<'_> {
                     let inertial = vector::dot(arena, ti, &terms.inertial_force);
                     self.k.add(arena, i, inertial, &source);
                     let weight = vector::dot(arena, ti, &terms.weight);
-                    self.q.add(arena, i, weight, &format!("gravity on body `{}`", body.name));
+                    self.q.add(
+                        arena,
+                        i,
+                        weight,
+                        &format!("gravity on body `{}`", body.name),
+                    );
                 }
                 if let Some(ri) = &terms.rotational[i] {
                     let inertial = vector::dot(arena, ri, &terms.inertial_torque);

@@ -46,7 +46,12 @@ impl Derivation<'_> {
                 if let Some(Some(column)) = reaction.map(|r| &r[i]) {
                     let work = vector::dot(arena, column, &world);
                     let work = arena.neg(work);
-                    self.q.add(arena, i, work, &format!("reaction of load `{}`", load.name()));
+                    self.q.add(
+                        arena,
+                        i,
+                        work,
+                        &format!("reaction of load `{}`", load.name()),
+                    );
                 }
             }
         }

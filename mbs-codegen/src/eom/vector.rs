@@ -45,7 +45,11 @@ pub fn mul(arena: &mut Arena, a: ExprId, b: ExprId) -> ExprId {
 
 /// The sum of the non-zero terms (an exact zero for none).
 pub fn sum(arena: &mut Arena, terms: &[ExprId]) -> ExprId {
-    let nonzero: Vec<ExprId> = terms.iter().copied().filter(|&t| !arena.is_zero(t)).collect();
+    let nonzero: Vec<ExprId> = terms
+        .iter()
+        .copied()
+        .filter(|&t| !arena.is_zero(t))
+        .collect();
     match nonzero.as_slice() {
         [] => arena.zero(),
         [single] => *single,
@@ -55,11 +59,7 @@ pub fn sum(arena: &mut Arena, terms: &[ExprId]) -> ExprId {
 
 /// `Σ a_i b_i` over the pairs where neither factor is an exact zero.
 pub fn dot_terms(arena: &mut Arena, a: &[ExprId], b: &[ExprId]) -> ExprId {
-    let products: Vec<ExprId> = a
-        .iter()
-        .zip(b)
-        .map(|(&x, &y)| mul(arena, x, y))
-        .collect();
+    let products: Vec<ExprId> = a.iter().zip(b).map(|(&x, &y)| mul(arena, x, y)).collect();
     sum(arena, &products)
 }
 

@@ -141,7 +141,10 @@ impl Compiled {
 
     /// Operation counts before and after CSE.
     pub fn counts(&self) -> Counts {
-        (self.program.op_counts_before(), self.program.op_counts_after())
+        (
+            self.program.op_counts_before(),
+            self.program.op_counts_after(),
+        )
     }
 
     /// The function's tokens; with `comments`, comment markers for the formatted source.

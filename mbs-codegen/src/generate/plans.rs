@@ -131,7 +131,10 @@ pub fn plans(equations: &Equations, context: &Context<'_>) -> Vec<Plan> {
             " `q^b(y^b, ẏ^b, u, t)`: gravity and the applied forces and torques (N, N m), \
              into `q`."
                 .to_owned(),
-            args_doc(&[Parameters, Coordinates, Velocities, Inputs, Time], "`q` (f^b)"),
+            args_doc(
+                &[Parameters, Coordinates, Velocities, Inputs, Time],
+                "`q` (f^b)",
+            ),
         ],
         args: vec![Parameters, Coordinates, Velocities, Inputs, Time],
         output: Output::Vector("q", n),
@@ -236,7 +239,11 @@ pub fn plans(equations: &Equations, context: &Context<'_>) -> Vec<Plan> {
         epilogue: Vec::new(),
     });
     let jacobians = &context.jacobians_type;
-    let mut residual = matrix(&quote!(out.d_coordinates), &equations.d_coordinates, "∂r/∂y");
+    let mut residual = matrix(
+        &quote!(out.d_coordinates),
+        &equations.d_coordinates,
+        "∂r/∂y",
+    );
     residual.extend(matrix(
         &quote!(out.d_velocities),
         &equations.d_velocities,
@@ -251,11 +258,25 @@ pub fn plans(equations: &Equations, context: &Context<'_>) -> Vec<Plan> {
                  `ẏ^b` and `u`, into `out` (see [`{jacobians}`])."
             ),
             args_doc(
-                &[Parameters, Coordinates, Velocities, Accelerations, Inputs, Time],
+                &[
+                    Parameters,
+                    Coordinates,
+                    Velocities,
+                    Accelerations,
+                    Inputs,
+                    Time,
+                ],
                 "`out`",
             ),
         ],
-        args: vec![Parameters, Coordinates, Velocities, Accelerations, Inputs, Time],
+        args: vec![
+            Parameters,
+            Coordinates,
+            Velocities,
+            Accelerations,
+            Inputs,
+            Time,
+        ],
         output: Output::Struct(jacobians.clone()),
         assignments: residual,
         epilogue: Vec::new(),

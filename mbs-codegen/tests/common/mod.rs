@@ -30,7 +30,8 @@ pub fn random_state(model: &Model, rng: &mut ChaCha8Rng) -> State {
         ParameterDefinition::Derived(_) => f64::NAN,
     });
     let n = model.open_dofs();
-    let mut vector = |len: usize| -> Vec<f64> { (0..len).map(|_| rng.random_range(-2.0..2.0)).collect() };
+    let mut vector =
+        |len: usize| -> Vec<f64> { (0..len).map(|_| rng.random_range(-2.0..2.0)).collect() };
     State {
         parameters,
         y: vector(n),

@@ -1,0 +1,7 @@
+use mbs_derive::Multibody;
+
+#[derive(Multibody)]
+#[mbs(spec = "tests/ui/specs/keyword_name.toml")]
+pub struct Pendulum;
+
+fn main() {}

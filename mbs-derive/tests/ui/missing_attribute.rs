@@ -1,0 +1,6 @@
+use mbs_derive::Multibody;
+
+#[derive(Multibody)]
+pub struct Pendulum;
+
+fn main() {}
