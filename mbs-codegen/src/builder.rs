@@ -1,14 +1,12 @@
 //! [`Builder`]: generate a model's code from a build script, prost-build style.
 //!
 //! ```no_run
-//! // build.rs
-//! fn main() {
-//!     mbs_codegen::Builder::new()
-//!         .spec("specs/pts2d.toml")
-//!         .type_name("Pts2d")
-//!         .generate()
-//!         .expect("generating the PTS model");
-//! }
+//! // build.rs, in `fn main()`:
+//! mbs_codegen::Builder::new()
+//!     .spec("specs/pts2d.toml")
+//!     .type_name("Pts2d")
+//!     .generate()
+//!     .expect("generating the PTS model");
 //! ```
 //! and in the crate, next to nothing else of that name:
 //! ```ignore

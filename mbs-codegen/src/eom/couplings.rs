@@ -11,6 +11,10 @@ use crate::symbolic::ExprId;
 
 const AXIS_NAMES: [&str; 3] = ["x", "y", "z"];
 
+/// One scalar deflection of a bushing: its label (`x`, `ry`), `δ`, `∂δ/∂y^b` (sparse), the axis
+/// index of its constants, and whether it is rotational.
+type Deflection = (String, ExprId, Vec<Option<ExprId>>, usize, bool);
+
 impl Derivation<'_> {
     /// Add every coupling's forces and spring energy.
     pub(super) fn add_couplings(&mut self) -> Result<(), CodegenError> {
@@ -59,8 +63,7 @@ impl Derivation<'_> {
                     let arena = &mut self.arena;
                     let relative = vector::vsub(arena, &fb.position, &fa.position);
                     let rotation = frame_axes.rotation;
-                    let mut deflections: Vec<(String, ExprId, Vec<Option<ExprId>>, usize, bool)> =
-                        Vec::new();
+                    let mut deflections: Vec<Deflection> = Vec::new();
                     for &c in model.dimension.components() {
                         if translational_stiffness[c].is_zero()
                             && translational_damping[c].is_zero()

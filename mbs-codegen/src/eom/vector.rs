@@ -36,10 +36,12 @@ pub fn mul(arena: &mut Arena, a: ExprId, b: ExprId) -> ExprId {
     if arena.is_zero(a) || arena.is_zero(b) {
         return arena.zero();
     }
-    match (arena.as_number(a), arena.as_number(b)) {
-        (Some(x), _) if x == 1.0 => b,
-        (_, Some(x)) if x == 1.0 => a,
-        _ => arena.mul(a, b),
+    if arena.is_one(a) {
+        b
+    } else if arena.is_one(b) {
+        a
+    } else {
+        arena.mul(a, b)
     }
 }
 
