@@ -182,10 +182,29 @@ fn emit(path: &Path, type_name: Option<&str>) -> ExitCode {
 
 /// `mbs stats SPEC`: per function, operation counts before and after CSE and line counts.
 fn stats(path: &Path) -> ExitCode {
+    let model = match mbs_spec::load(path) {
+        Ok(model) => model,
+        Err(diagnostics) => {
+            eprint!("{}", diagnostics.render(std::io::stderr().is_terminal()));
+            return ExitCode::from(1);
+        }
+    };
     let started = std::time::Instant::now();
-    let code = match generate(path, None) {
+    let equations = match mbs_codegen::eom::Equations::derive(&model) {
+        Ok(equations) => equations,
+        Err(e) => {
+            eprintln!("error: {}: {e}", path.display());
+            return ExitCode::from(1);
+        }
+    };
+    let derived = started.elapsed();
+    let type_name = mbs_codegen::upper_camel_case(&model.name);
+    let code = match mbs_codegen::generate::generate_from(&model, &equations, &type_name) {
         Ok(code) => code,
-        Err(code) => return code,
+        Err(e) => {
+            eprintln!("error: {}: {e}", path.display());
+            return ExitCode::from(1);
+        }
     };
     let elapsed = started.elapsed();
     let counts = |c: &mbs_codegen::symbolic::OpCounts| {
@@ -209,8 +228,10 @@ fn stats(path: &Path) -> ExitCode {
         );
     }
     println!(
-        "total: {} lines emitted, generated in {:.3} s",
+        "total: {} lines emitted, {} expression nodes; derived in {:.3} s, generated in {:.3} s",
         code.source.lines().count(),
+        equations.arena.len(),
+        derived.as_secs_f64(),
         elapsed.as_secs_f64()
     );
     ExitCode::SUCCESS

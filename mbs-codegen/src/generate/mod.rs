@@ -119,20 +119,32 @@ pub fn generate_from(
     let annotated = items(equations, &context, &compiled, Some(&comments))?;
     let source = format!("{}{}", header(model), format(annotated, &comments)?);
 
-    let ty = &context.type_ident;
-    let mut functions = Vec::with_capacity(compiled.len());
-    for function in &compiled {
-        let tokens = function.tokens(equations, &context, None)?;
-        let formatted = format(quote!(impl #ty { #tokens }), &Comments::default())?;
-        let lines = formatted.lines().count().saturating_sub(2);
-        let (before, after) = function.counts();
-        functions.push(FunctionStats {
-            name: function.plan.name.to_owned(),
-            before,
-            after,
-            lines,
-        });
-    }
+    // Line counts from the formatted source: from `pub fn name(` to the closing brace at the
+    // same indentation.
+    let lines: Vec<&str> = source.lines().collect();
+    let functions = compiled
+        .iter()
+        .map(|function| {
+            let name = function.plan.name;
+            let start = format!("    pub fn {name}(");
+            let count = lines
+                .iter()
+                .position(|l| l.starts_with(&start))
+                .map_or(0, |i| {
+                    lines[i..]
+                        .iter()
+                        .position(|l| *l == "    }")
+                        .map_or(0, |n| n + 1)
+                });
+            let (before, after) = function.counts();
+            FunctionStats {
+                name: name.to_owned(),
+                before,
+                after,
+                lines: count,
+            }
+        })
+        .collect();
     Ok(GeneratedCode {
         tokens: plain,
         source,
