@@ -265,7 +265,7 @@ fn richardson(t: &Tree, x: &[f64; 3], i: usize, h: f64) -> f64 {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 512, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 512, failure_persistence: None, ..ProptestConfig::default() })]
 
     /// Simplification preserves the value: the simplified DAG evaluates to the directly
     /// evaluated unsimplified tree within 1e-12 relative to the rounding-sensitivity

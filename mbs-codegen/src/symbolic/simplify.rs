@@ -17,7 +17,7 @@
 //! |---|---|
 //! | constant folding of every operation whose operands are numbers, when the result is finite (non-finite results stay symbolic, so the emitted code produces them at run time) | plain `f64` evaluation of the same operation |
 //! | `x + 0 → x`, `x·1 → x`, `x^1 → x`, `x^0 → 1` | neutral elements; `powi(x, 0) = 1` for every finite `x` (also 0) |
-//! | `0·x → 0` | absorbing element, exact for finite `x` |
+//! | `0·x → 0`, also for `x = 1/y`, so `0/y → 0` | absorbing element, exact for finite `x`; for `0/y` this relies on the finite-value assumption for the operand `1/y` (at `y = 0` the original is NaN) |
 //! | flattening `(a + b) + c → a + b + c`, same for `·` (while the flattened operand has at most [`FLATTEN_LIMIT`] operands) | associativity; the limit keeps construction linear on deep chains |
 //! | sorting the operands of `+` and `·` by id | commutativity; makes equal sums/products share one id |
 //! | like terms: `c₁·t + c₂·t → (c₁ + c₂)·t`, so `x − x → 0` | distributivity; `t` finite |
@@ -31,7 +31,7 @@
 //! | `|x^(2k)| → x^(2k)`, `|exp x| → exp x`, `|sqrt x| → sqrt x`, `||x|| → |x|` | the argument is non-negative wherever it is defined |
 //! | `x^c → powi(x, c)` for integral `c`, `x^0.5 → sqrt x`, `1^x → 1` | equal wherever defined, same domain (`powf(x, 0.5)` and `sqrt` are both NaN for `x < 0`) |
 //!
-//! **Not** applied, on purpose: `x/x → 1` and `0/x → 0` (wrong at `x = 0`), `sqrt(x²) → x`
+//! **Not** applied, on purpose: `x/x → 1` (wrong at `x = 0`, where both operands are finite), `sqrt(x²) → x`
 //! (wrong for `x < 0`), `sqrt(x)² → x` (hides the domain error for `x < 0`), `exp(ln x) → x`,
 //! `atan2(-y, x) → -atan2(y, x)` (branch cut at `y = 0, x < 0`), expansion of products of
 //! sums (can grow the DAG exponentially), trigonometric identities.
