@@ -7,7 +7,7 @@ use std::collections::BTreeSet;
 
 use crate::check::{Allowed, Checker, Namespace, SymbolRef};
 use crate::elements;
-use crate::expr::{Expr, ParameterId, Symbol};
+use crate::expr::{BinaryOp, CoordinateId, Expr, ParameterId, Symbol};
 use crate::model::*;
 use crate::raw::{RawFrame, RawSpec};
 
@@ -98,16 +98,15 @@ fn model_header(c: &mut Checker<'_>, raw: &RawSpec) -> Option<(String, Dimension
             Some("add a `[[bodies]]` table".into()),
         );
     }
-    (name_ok).then_some(())?;
+    if !name_ok {
+        return None;
+    }
     Some((model.name.get_ref().clone(), dimension?))
 }
 
 /// Put parameters, coordinates and inputs into the one expression namespace.
 fn declare_symbols(c: &mut Checker<'_>, raw: &RawSpec, broken: &[String]) {
     let mut symbols = std::mem::replace(&mut c.symbols, Namespace::new("symbol"));
-    for name in broken {
-        symbols.insert_builtin(name, SymbolRef::Broken);
-    }
     for (i, p) in raw.parameters.iter().enumerate() {
         c.declare(&mut symbols, &p.name, SymbolRef::Parameter(i));
     }
@@ -116,6 +115,12 @@ fn declare_symbols(c: &mut Checker<'_>, raw: &RawSpec, broken: &[String]) {
     }
     for (i, u) in raw.inputs.iter().enumerate() {
         c.declare(&mut symbols, u, SymbolRef::Input(i));
+    }
+    // Unreadable elements keep their names, so that references to them stay quiet.
+    for name in broken {
+        if symbols.get(name).is_none() {
+            symbols.insert_builtin(name, SymbolRef::Broken);
+        }
     }
     c.symbols = symbols;
     c.parameter_order = (0..raw.parameters.len()).collect();
@@ -221,13 +226,10 @@ fn report_parameter_cycles(
         // Walk unplaced dependencies (never self-loops, reported already) until one repeats.
         let mut path = vec![start];
         let mut current = start;
-        loop {
-            let Some(&next) = dependencies[current]
-                .iter()
-                .find(|&&j| !placed[j] && j != current)
-            else {
-                break;
-            };
+        while let Some(&next) = dependencies[current]
+            .iter()
+            .find(|&&j| !placed[j] && j != current)
+        {
             if let Some(position) = path.iter().position(|&p| p == next) {
                 let cycle = &path[position..];
                 if cycle.iter().all(|&p| !reported[p]) {
@@ -361,8 +363,7 @@ fn frames(c: &mut Checker<'_>, raw: &RawSpec, broken: &[String]) -> (Vec<Frame>,
         order.push(next);
     }
     report_frame_cycles(c, raw, &parents, &final_id);
-    let placements: Vec<Option<(Option<[Expr; 3]>, Option<Vec<Rotation>>)>> =
-        raw.frames.iter().map(|f| Some(placement(c, f))).collect();
+    let placements: Vec<_> = raw.frames.iter().map(|f| placement(c, f)).collect();
     let mut frames = vec![Frame {
         name: "world".into(),
         parent: None,
@@ -370,7 +371,7 @@ fn frames(c: &mut Checker<'_>, raw: &RawSpec, broken: &[String]) -> (Vec<Frame>,
         rotations: Vec::new(),
     }];
     for &i in &order {
-        if let Some((Some(translation), Some(rotations))) = placements[i].clone() {
+        if let (Some(translation), Some(rotations)) = placements[i].clone() {
             let parent = parents[i].and_then(|p| final_id[p]);
             frames.push(Frame {
                 name: raw.frames[i].name.get_ref().clone(),
@@ -442,7 +443,60 @@ fn report_frame_cycles(
 
 /// A frame's translation and rotations.
 fn placement(c: &mut Checker<'_>, f: &RawFrame) -> (Option<[Expr; 3]>, Option<Vec<Rotation>>) {
-    let translation = c.vector(f.translation.as_ref(), "`translation`", Allowed::Kinematic);
+    let field = if f.from_joint {
+        "`at`"
+    } else {
+        "`translation`"
+    };
+    let mut translation = c.vector(f.translation.as_ref(), field, Allowed::Kinematic);
+    for (axis, coordinate) in &f.slides {
+        let component = match (axis.get_ref().as_str(), c.dimension) {
+            ("x", _) => Some(0),
+            ("z", _) => Some(2),
+            ("y", Some(Dimension::Spatial)) => Some(1),
+            ("y", _) => {
+                c.error(
+                    axis.span(),
+                    "a planar model has no motion along `y`",
+                    Some("slide along `x` or `z`".into()),
+                );
+                None
+            }
+            (other, _) => {
+                c.error(
+                    axis.span(),
+                    format!("unknown axis `{other}`"),
+                    Some("`x`, `y` or `z`".into()),
+                );
+                None
+            }
+        };
+        let symbol = match c.symbols.get(coordinate.get_ref()) {
+            Some(SymbolRef::Coordinate(i)) => {
+                Some(Expr::Symbol(Symbol::Coordinate(CoordinateId(i))))
+            }
+            Some(SymbolRef::Parameter(_) | SymbolRef::Input(_)) => {
+                c.error(
+                    coordinate.span(),
+                    format!("`{}` is not a coordinate", coordinate.get_ref()),
+                    None,
+                );
+                None
+            }
+            _ => None,
+        };
+        translation = match (translation, component, symbol) {
+            (Some(mut t), Some(i), Some(q)) => {
+                t[i] = if t[i].is_zero() {
+                    q
+                } else {
+                    Expr::Binary(BinaryOp::Add, Box::new(t[i].clone()), Box::new(q))
+                };
+                Some(t)
+            }
+            _ => None,
+        };
+    }
     let mut rotations = Some(Vec::new());
     for r in &f.rotations {
         let r = r.get_ref();
@@ -495,7 +549,7 @@ fn check_coordinates_used(c: &mut Checker<'_>, raw: &RawSpec, frames: &[Frame]) 
             .iter()
             .for_each(|r| r.angle.for_each_symbol(&mut note));
     }
-    if frames.len() != raw.frames.len() + 1 {
+    if frames.len() != raw.frames.len() + 1 || raw.broken.iter().any(|(n, _)| *n == "frame") {
         return; // some frame is broken; its coordinates may be fine
     }
     for (i, q) in raw.coordinates.iter().enumerate() {
