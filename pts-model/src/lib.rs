@@ -2,5 +2,6 @@
 //! `../shared/MODEL.md` makes explicit: spec, scenario, figures, and the `pts` CLI.
 #![warn(missing_docs)]
 
+pub mod model;
 pub mod plot;
 pub mod summary;
