@@ -41,15 +41,9 @@ pub enum ModelError {
         /// What it got.
         actual: usize,
     },
-    /// No parameter of that name exists (or it is derived and cannot be set directly).
+    /// No parameter of that name exists.
     #[error("unknown parameter `{name}`")]
     UnknownParameter {
-        /// The name asked for.
-        name: String,
-    },
-    /// A parameter is derived from others; set those instead.
-    #[error("parameter `{name}` is derived from other parameters; set those instead")]
-    DerivedParameter {
         /// The name asked for.
         name: String,
     },
@@ -143,7 +137,9 @@ pub trait Multibody: ModelNames {
     /// Current value of a parameter (literal or derived).
     fn parameter(&self, name: &str) -> Option<f64>;
 
-    /// Set a literal parameter; derived parameters follow.
+    /// Set a parameter. Derived parameters that depend on it follow their definitions; setting
+    /// a derived parameter overrides its definition from then on (so `d = sqrt(k)` can be set
+    /// to zero to switch a damper off).
     fn set_parameter(&mut self, name: &str, value: f64) -> Result<(), ModelError>;
 
     /// Evaluate `M^b`, `k^b`, `q^b`, `c`, `C` and `γ` at `(y^b, ẏ^b, u, t)` in one pass.

@@ -106,10 +106,18 @@ fn derived_parameter_follows_its_literal() {
     assert_close("M", e.mass_matrix.as_slice(), &m, 1e-14);
     assert_close("k", e.k.as_slice(), &k, 1e-13);
     assert_close("q", e.q.as_slice(), &q, 1e-14);
-    assert_eq!(
-        model.set_parameter("c1", 3.0),
-        Err(ModelError::DerivedParameter { name: "c1".into() })
-    );
+    // Setting a derived parameter overrides its definition; it then stays put when the literal
+    // it was derived from changes, and the dynamics use it.
+    model.set_parameter("c1", 3.0).unwrap();
+    assert_eq!(model.parameter("c1"), Some(3.0));
+    model.set_parameter("l1", 2.5).unwrap();
+    assert_eq!(model.parameter("c1"), Some(3.0));
+    model.set_parameter("l1", 2.0).unwrap();
+    model.set_parameter("c1", 0.7).unwrap();
+    let e = evaluate(&model, &th, &om, &[], 0.0);
+    let (m, k, _) = closed_form(2.0, 0.7, th, om);
+    assert_close("M", e.mass_matrix.as_slice(), &m, 1e-14);
+    assert_close("k", e.k.as_slice(), &k, 1e-13);
     assert_eq!(
         model.set_parameter("nope", 3.0),
         Err(ModelError::UnknownParameter {

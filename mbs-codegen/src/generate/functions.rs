@@ -12,7 +12,7 @@ use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
 
 use super::Context;
-use super::literal::{derived_method, ident, index};
+use super::literal::{ident, index};
 use crate::CodegenError;
 use crate::eom::{Equations, Role};
 use crate::symbolic::{ExprId, OpCounts, Program};
@@ -162,14 +162,8 @@ impl Compiled {
             used.borrow_mut().insert(role);
             match role {
                 Role::Parameter(i) => {
-                    let parameter = &context.model.parameters[i];
-                    if context.is_derived(i) {
-                        let local = format_ident!("param_{}", parameter.name);
-                        quote!(#local)
-                    } else {
-                        let field = ident(&parameter.name);
-                        quote!(p.#field)
-                    }
+                    let field = ident(&context.model.parameters[i].name);
+                    quote!(p.#field)
                 }
                 Role::Coordinate(i) => {
                     let i = index(i);
@@ -202,19 +196,7 @@ impl Compiled {
         let body = self.program.to_tokens(&equations.arena, &bind, &assign);
         let used = used.into_inner();
 
-        // Derived parameters the body reads, computed first.
-        let mut prologue = TokenStream::new();
-        for role in &used {
-            if let Role::Parameter(i) = role
-                && context.is_derived(*i)
-            {
-                let name = &context.model.parameters[*i].name;
-                let local = format_ident!("param_{name}");
-                let method = derived_method(name);
-                prologue.extend(quote!(let #local = p.#method();));
-            }
-        }
-        let needs_p = !prologue.is_empty() || used.iter().any(|r| Arg::of(*r) == Arg::Parameters);
+        let needs_p = used.iter().any(|r| Arg::of(*r) == Arg::Parameters);
         let used_args: BTreeSet<Arg> = used.iter().map(|r| Arg::of(*r)).collect();
         if let Some(extra) = used_args.iter().find(|a| !self.plan.args.contains(a)) {
             return Err(CodegenError::Internal(format!(
@@ -302,7 +284,6 @@ impl Compiled {
             #must_use
             pub fn #name(#(#args),* #out_arg) #ret {
                 #zero
-                #prologue
                 #cse_comment
                 #body
                 #(#epilogue)*

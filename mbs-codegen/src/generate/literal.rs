@@ -2,7 +2,7 @@
 //! numbers and validated identifiers reach the output; parentheses are placed by precedence so
 //! the emitted code is warning-free and keeps the spec's evaluation order.
 
-use mbs_spec::{BinaryOp, Expr, Function, Model, ParameterDefinition, Symbol};
+use mbs_spec::{BinaryOp, Expr, Function, Model, Symbol};
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::quote;
 
@@ -34,11 +34,6 @@ pub fn ident(name: &str) -> Ident {
     Ident::new(name, Span::call_site())
 }
 
-/// The name of the method computing derived parameter `name`.
-pub fn derived_method(name: &str) -> Ident {
-    ident(&format!("derived_{name}"))
-}
-
 // Precedence levels: 1 additive, 2 multiplicative, 3 unary minus, 4 atoms and method calls.
 const ADDITIVE: u8 = 1;
 const MULTIPLICATIVE: u8 = 2;
@@ -54,7 +49,7 @@ fn paren(tokens: TokenStream, level: u8, needed: u8) -> TokenStream {
 }
 
 /// Tokens for a spec expression over parameters only, inside a method of the parameter
-/// struct: a literal parameter is `self.name`, a derived one `self.derived_name()`.
+/// struct: every parameter is the field `self.name`.
 pub fn parameter_expr(model: &Model, expr: &Expr) -> Result<TokenStream, CodegenError> {
     Ok(emit(model, expr)?.0)
 }
@@ -67,17 +62,8 @@ fn emit(model: &Model, expr: &Expr) -> Result<(TokenStream, u8), CodegenError> {
         }
         Expr::Symbol(Symbol::Parameter(p)) => {
             let parameter = &model.parameters[p.0];
-            let tokens = match parameter.definition {
-                ParameterDefinition::Literal(_) => {
-                    let field = ident(&parameter.name);
-                    quote!(self.#field)
-                }
-                ParameterDefinition::Derived(_) => {
-                    let method = derived_method(&parameter.name);
-                    quote!(self.#method())
-                }
-            };
-            (tokens, ATOM)
+            let field = ident(&parameter.name);
+            (quote!(self.#field), ATOM)
         }
         Expr::Symbol(_) => {
             return Err(CodegenError::Unsupported {

@@ -14,7 +14,7 @@ pub mod parameters;
 pub mod plans;
 pub mod runtime;
 
-use mbs_spec::{Model, ParameterDefinition};
+use mbs_spec::Model;
 use proc_macro2::{Ident, Literal, TokenStream};
 use quote::{format_ident, quote};
 
@@ -71,16 +71,6 @@ pub struct Context<'m> {
     pub nu: Literal,
     /// Number of output components as a literal.
     pub no: Literal,
-}
-
-impl Context<'_> {
-    /// Whether parameter `i` is derived.
-    pub fn is_derived(&self, i: usize) -> bool {
-        matches!(
-            self.model.parameters[i].definition,
-            ParameterDefinition::Derived(_)
-        )
-    }
 }
 
 /// Generate the code of `model` for the user's type `type_name` (e.g. `Pts2d`).

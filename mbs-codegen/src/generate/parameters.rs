@@ -1,5 +1,5 @@
-//! The emitted parameter struct: one `f64` field per literal spec parameter (its spec value is
-//! the `Default`), a method per derived parameter computing it from the fields, and by-name
+//! The emitted parameter struct: one `f64` field per spec parameter (the spec values are the
+//! `Default`; derived parameters follow their definitions unless overridden), and by-name
 //! access for the runtime (`get`, `set`).
 
 use mbs_spec::ParameterDefinition;
@@ -7,57 +7,63 @@ use proc_macro2::TokenStream;
 use quote::quote;
 
 use super::Context;
-use super::literal::{derived_method, ident, index, number, parameter_expr};
+use super::literal::{ident, index, number, parameter_expr};
 use crate::CodegenError;
 
 /// The parameter struct and its impls.
+///
+/// Every parameter, literal or derived, is a field, so the evaluation functions read plain
+/// fields. Derived fields follow their definitions (`update_derived`) unless they were set
+/// explicitly with `set`, which overrides the definition from then on: `--set d_xB=0` turns a
+/// damper off even though the spec defines `d_xB = sqrt(k_xB)`.
 pub fn parameters(context: &Context<'_>) -> Result<TokenStream, CodegenError> {
     let model = context.model;
     let ty = &context.parameters_type;
     let mut fields = Vec::new();
     let mut defaults = Vec::new();
-    let mut derived = Vec::new();
+    let mut updates = Vec::new();
     let mut getters = Vec::new();
     let mut setters = Vec::new();
+    let mut derived_count = 0usize;
     for parameter in &model.parameters {
         let name = parameter.name.as_str();
+        let field = ident(name);
+        getters.push(quote!(#name => Some(self.#field),));
         match &parameter.definition {
             ParameterDefinition::Literal(value) => {
-                let field = ident(name);
                 let value_tokens = number(*value, &format!("parameter `{name}`"))?;
                 let doc = format!(" `{name}`, spec value {value:?} (SI units).");
                 fields.push(quote!(#[doc = #doc] pub #field: f64,));
                 defaults.push(quote!(#field: #value_tokens,));
-                getters.push(quote!(#name => Some(self.#field),));
-                setters.push(quote!(#name => { self.#field = value; Ok(()) }));
+                setters.push(quote!(#name => self.#field = value,));
             }
             ParameterDefinition::Derived(expr) => {
-                let method = derived_method(name);
                 let body = parameter_expr(model, expr)?;
+                let slot = index(derived_count);
+                derived_count += 1;
                 let doc = format!(
-                    " Derived parameter `{name}`, computed from the literal ones \
-                     (spec value {:?}).",
+                    " `{name}`, derived (spec value {:?}, SI units); follows its definition \
+                     unless set explicitly.",
                     parameter.value
                 );
-                derived.push(quote! {
-                    #[doc = #doc]
-                    #[must_use]
-                    #[allow(clippy::approx_constant, clippy::excessive_precision)]
-                    pub fn #method(&self) -> f64 {
-                        #body
+                fields.push(quote!(#[doc = #doc] pub #field: f64,));
+                defaults.push(quote!(#field: 0.0,));
+                updates.push(quote! {
+                    if !self.overridden[#slot] {
+                        self.#field = #body;
                     }
                 });
-                getters.push(quote!(#name => Some(self.#method()),));
                 setters.push(quote! {
-                    #name => Err(::mbs_runtime::ModelError::DerivedParameter {
-                        name: ::core::convert::From::from(name),
-                    }),
+                    #name => {
+                        self.#field = value;
+                        self.overridden[#slot] = true;
+                    }
                 });
             }
         }
     }
     let unknown = quote! {
-        Err(::mbs_runtime::ModelError::UnknownParameter {
+        return Err(::mbs_runtime::ModelError::UnknownParameter {
             name: ::core::convert::From::from(name),
         })
     };
@@ -66,17 +72,30 @@ pub fn parameters(context: &Context<'_>) -> Result<TokenStream, CodegenError> {
     } else {
         quote!(match name { #(#getters)* _ => None })
     };
-    let has_literal = !defaults.is_empty();
-    let set_body = match (setters.is_empty(), has_literal) {
-        (true, _) => quote!(let _ = value; #unknown),
-        (false, true) => quote!(match name { #(#setters)* _ => #unknown }),
-        (false, false) => quote!(let _ = value; match name { #(#setters)* _ => #unknown }),
+    let set_body = if setters.is_empty() {
+        quote!(let _ = value; #unknown)
+    } else {
+        quote! {
+            match name {
+                #(#setters)*
+                _ => #unknown,
+            }
+            self.update_derived();
+            Ok(())
+        }
     };
     let names: Vec<&str> = model.parameters.iter().map(|p| p.name.as_str()).collect();
     let count = index(names.len());
+    let derived_len = index(derived_count);
+    let update_body = if updates.is_empty() {
+        quote!()
+    } else {
+        quote!(#(#updates)*)
+    };
     let struct_doc = format!(
-        " Parameters of model `{}`: the literal spec parameters, settable at run time; \
-         `Default` holds the spec values.",
+        " Parameters of model `{}`, settable at run time; `Default` holds the spec values. \
+         Derived parameters are fields too: they follow their definitions \
+         ([`Self::update_derived`]) unless set explicitly with [`Self::set`].",
         model.name
     );
     Ok(quote! {
@@ -86,12 +105,19 @@ pub fn parameters(context: &Context<'_>) -> Result<TokenStream, CodegenError> {
         #[allow(non_snake_case)]
         pub struct #ty {
             #(#fields)*
+            /// Which derived parameters were set explicitly and no longer follow their definition.
+            overridden: [bool; #derived_len],
         }
 
         impl ::core::default::Default for #ty {
             #[allow(clippy::approx_constant, clippy::excessive_precision)]
             fn default() -> Self {
-                #ty { #(#defaults)* }
+                let mut parameters = #ty {
+                    #(#defaults)*
+                    overridden: [false; #derived_len],
+                };
+                parameters.update_derived();
+                parameters
             }
         }
 
@@ -100,19 +126,25 @@ pub fn parameters(context: &Context<'_>) -> Result<TokenStream, CodegenError> {
             /// Names of all parameters (literal and derived), in spec order.
             pub const NAMES: [&'static str; #count] = [#(#names),*];
 
-            #(#derived)*
+            /// Recompute the derived parameters that were not set explicitly from their
+            /// definitions, in dependency order. Call it after assigning fields directly;
+            /// [`Self::set`] does it for you.
+            #[allow(clippy::approx_constant, clippy::excessive_precision)]
+            pub fn update_derived(&mut self) {
+                #update_body
+            }
 
-            /// The value of parameter `name` (literal or derived), `None` if there is none.
+            /// The value of parameter `name`, `None` if there is none.
             #[must_use]
             pub fn get(&self, name: &str) -> Option<f64> {
                 #get_body
             }
 
-            /// Set literal parameter `name`; derived parameters follow automatically.
+            /// Set parameter `name`. Derived parameters that depend on it follow; setting a
+            /// derived parameter overrides its definition from then on.
             ///
             /// # Errors
-            /// [`::mbs_runtime::ModelError::UnknownParameter`] for an unknown name,
-            /// [`::mbs_runtime::ModelError::DerivedParameter`] for a derived one.
+            /// [`::mbs_runtime::ModelError::UnknownParameter`] for an unknown name.
             pub fn set(&mut self, name: &str, value: f64) -> Result<(), ::mbs_runtime::ModelError> {
                 #set_body
             }

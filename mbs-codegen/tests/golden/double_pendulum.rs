@@ -2,7 +2,7 @@
 // `mbs emit`, `mbs_codegen::Builder` or `#[derive(Multibody)]`.
 // planar: f^b = 2 open-loop coordinates, q = 0 closing conditions, f = 2, 0 inputs, 2 output components.
 
-/// Parameters of model `double_pendulum`: the literal spec parameters, settable at run time; `Default` holds the spec values.
+/// Parameters of model `double_pendulum`, settable at run time; `Default` holds the spec values. Derived parameters are fields too: they follow their definitions ([`Self::update_derived`]) unless set explicitly with [`Self::set`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[allow(non_snake_case)]
 pub struct DoublePendulumParameters {
@@ -16,24 +16,34 @@ pub struct DoublePendulumParameters {
     pub l1: f64,
     /// `l2`, spec value 1.0 (SI units).
     pub l2: f64,
+    /// Which derived parameters were set explicitly and no longer follow their definition.
+    overridden: [bool; 0],
 }
 impl ::core::default::Default for DoublePendulumParameters {
     #[allow(clippy::approx_constant, clippy::excessive_precision)]
     fn default() -> Self {
-        DoublePendulumParameters {
+        let mut parameters = DoublePendulumParameters {
             g: 9.81,
             m1: 1.0,
             m2: 1.0,
             l1: 1.0,
             l2: 1.0,
-        }
+            overridden: [false; 0],
+        };
+        parameters.update_derived();
+        parameters
     }
 }
 #[allow(non_snake_case)]
 impl DoublePendulumParameters {
     /// Names of all parameters (literal and derived), in spec order.
     pub const NAMES: [&'static str; 5] = ["g", "m1", "m2", "l1", "l2"];
-    /// The value of parameter `name` (literal or derived), `None` if there is none.
+    /// Recompute the derived parameters that were not set explicitly from their
+    /// definitions, in dependency order. Call it after assigning fields directly;
+    /// [`Self::set`] does it for you.
+    #[allow(clippy::approx_constant, clippy::excessive_precision)]
+    pub fn update_derived(&mut self) {}
+    /// The value of parameter `name`, `None` if there is none.
     #[must_use]
     pub fn get(&self, name: &str) -> Option<f64> {
         match name {
@@ -45,43 +55,30 @@ impl DoublePendulumParameters {
             _ => None,
         }
     }
-    /// Set literal parameter `name`; derived parameters follow automatically.
+    /// Set parameter `name`. Derived parameters that depend on it follow; setting a
+    /// derived parameter overrides its definition from then on.
     ///
     /// # Errors
-    /// [`::mbs_runtime::ModelError::UnknownParameter`] for an unknown name,
-    /// [`::mbs_runtime::ModelError::DerivedParameter`] for a derived one.
+    /// [`::mbs_runtime::ModelError::UnknownParameter`] for an unknown name.
     pub fn set(
         &mut self,
         name: &str,
         value: f64,
     ) -> Result<(), ::mbs_runtime::ModelError> {
         match name {
-            "g" => {
-                self.g = value;
-                Ok(())
-            }
-            "m1" => {
-                self.m1 = value;
-                Ok(())
-            }
-            "m2" => {
-                self.m2 = value;
-                Ok(())
-            }
-            "l1" => {
-                self.l1 = value;
-                Ok(())
-            }
-            "l2" => {
-                self.l2 = value;
-                Ok(())
-            }
+            "g" => self.g = value,
+            "m1" => self.m1 = value,
+            "m2" => self.m2 = value,
+            "l1" => self.l1 = value,
+            "l2" => self.l2 = value,
             _ => {
-                Err(::mbs_runtime::ModelError::UnknownParameter {
+                return Err(::mbs_runtime::ModelError::UnknownParameter {
                     name: ::core::convert::From::from(name),
-                })
+                });
             }
         }
+        self.update_derived();
+        Ok(())
     }
 }
 /// Everything the dynamics of model `double_pendulum` need at one state, from one shared evaluation (see `DoublePendulum::evaluate`).

@@ -2,7 +2,7 @@
 // `mbs emit`, `mbs_codegen::Builder` or `#[derive(Multibody)]`.
 // planar: f^b = 3 open-loop coordinates, q = 2 closing conditions, f = 1, 1 inputs, 4 output components.
 
-/// Parameters of model `slider_crank`: the literal spec parameters, settable at run time; `Default` holds the spec values.
+/// Parameters of model `slider_crank`, settable at run time; `Default` holds the spec values. Derived parameters are fields too: they follow their definitions ([`Self::update_derived`]) unless set explicitly with [`Self::set`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[allow(non_snake_case)]
 pub struct SliderCrankParameters {
@@ -18,24 +18,38 @@ pub struct SliderCrankParameters {
     pub m_rod: f64,
     /// `m_slider`, spec value 2.0 (SI units).
     pub m_slider: f64,
+    /// `I_crank`, derived (spec value 0.0008333333333333335, SI units); follows its definition unless set explicitly.
+    pub I_crank: f64,
+    /// `I_rod`, derived (spec value 0.00375, SI units); follows its definition unless set explicitly.
+    pub I_rod: f64,
     /// `k_s`, spec value 1000.0 (SI units).
     pub k_s: f64,
     /// `d_s`, spec value 5.0 (SI units).
     pub d_s: f64,
+    /// `x_0`, derived (spec value 0.4, SI units); follows its definition unless set explicitly.
+    pub x_0: f64,
+    /// Which derived parameters were set explicitly and no longer follow their definition.
+    overridden: [bool; 3],
 }
 impl ::core::default::Default for SliderCrankParameters {
     #[allow(clippy::approx_constant, clippy::excessive_precision)]
     fn default() -> Self {
-        SliderCrankParameters {
+        let mut parameters = SliderCrankParameters {
             g: 9.81,
             r: 0.1,
             L: 0.3,
             m_crank: 1.0,
             m_rod: 0.5,
             m_slider: 2.0,
+            I_crank: 0.0,
+            I_rod: 0.0,
             k_s: 1000.0,
             d_s: 5.0,
-        }
+            x_0: 0.0,
+            overridden: [false; 3],
+        };
+        parameters.update_derived();
+        parameters
     }
 }
 #[allow(non_snake_case)]
@@ -54,25 +68,22 @@ impl SliderCrankParameters {
         "d_s",
         "x_0",
     ];
-    /// Derived parameter `I_crank`, computed from the literal ones (spec value 0.0008333333333333335).
-    #[must_use]
+    /// Recompute the derived parameters that were not set explicitly from their
+    /// definitions, in dependency order. Call it after assigning fields directly;
+    /// [`Self::set`] does it for you.
     #[allow(clippy::approx_constant, clippy::excessive_precision)]
-    pub fn derived_I_crank(&self) -> f64 {
-        self.m_crank * self.r.powi(2) / 12.0
+    pub fn update_derived(&mut self) {
+        if !self.overridden[0] {
+            self.I_crank = self.m_crank * self.r.powi(2) / 12.0;
+        }
+        if !self.overridden[1] {
+            self.I_rod = self.m_rod * self.L.powi(2) / 12.0;
+        }
+        if !self.overridden[2] {
+            self.x_0 = self.r + self.L;
+        }
     }
-    /// Derived parameter `I_rod`, computed from the literal ones (spec value 0.00375).
-    #[must_use]
-    #[allow(clippy::approx_constant, clippy::excessive_precision)]
-    pub fn derived_I_rod(&self) -> f64 {
-        self.m_rod * self.L.powi(2) / 12.0
-    }
-    /// Derived parameter `x_0`, computed from the literal ones (spec value 0.4).
-    #[must_use]
-    #[allow(clippy::approx_constant, clippy::excessive_precision)]
-    pub fn derived_x_0(&self) -> f64 {
-        self.r + self.L
-    }
-    /// The value of parameter `name` (literal or derived), `None` if there is none.
+    /// The value of parameter `name`, `None` if there is none.
     #[must_use]
     pub fn get(&self, name: &str) -> Option<f64> {
         match name {
@@ -82,78 +93,53 @@ impl SliderCrankParameters {
             "m_crank" => Some(self.m_crank),
             "m_rod" => Some(self.m_rod),
             "m_slider" => Some(self.m_slider),
-            "I_crank" => Some(self.derived_I_crank()),
-            "I_rod" => Some(self.derived_I_rod()),
+            "I_crank" => Some(self.I_crank),
+            "I_rod" => Some(self.I_rod),
             "k_s" => Some(self.k_s),
             "d_s" => Some(self.d_s),
-            "x_0" => Some(self.derived_x_0()),
+            "x_0" => Some(self.x_0),
             _ => None,
         }
     }
-    /// Set literal parameter `name`; derived parameters follow automatically.
+    /// Set parameter `name`. Derived parameters that depend on it follow; setting a
+    /// derived parameter overrides its definition from then on.
     ///
     /// # Errors
-    /// [`::mbs_runtime::ModelError::UnknownParameter`] for an unknown name,
-    /// [`::mbs_runtime::ModelError::DerivedParameter`] for a derived one.
+    /// [`::mbs_runtime::ModelError::UnknownParameter`] for an unknown name.
     pub fn set(
         &mut self,
         name: &str,
         value: f64,
     ) -> Result<(), ::mbs_runtime::ModelError> {
         match name {
-            "g" => {
-                self.g = value;
-                Ok(())
-            }
-            "r" => {
-                self.r = value;
-                Ok(())
-            }
-            "L" => {
-                self.L = value;
-                Ok(())
-            }
-            "m_crank" => {
-                self.m_crank = value;
-                Ok(())
-            }
-            "m_rod" => {
-                self.m_rod = value;
-                Ok(())
-            }
-            "m_slider" => {
-                self.m_slider = value;
-                Ok(())
-            }
+            "g" => self.g = value,
+            "r" => self.r = value,
+            "L" => self.L = value,
+            "m_crank" => self.m_crank = value,
+            "m_rod" => self.m_rod = value,
+            "m_slider" => self.m_slider = value,
             "I_crank" => {
-                Err(::mbs_runtime::ModelError::DerivedParameter {
-                    name: ::core::convert::From::from(name),
-                })
+                self.I_crank = value;
+                self.overridden[0] = true;
             }
             "I_rod" => {
-                Err(::mbs_runtime::ModelError::DerivedParameter {
-                    name: ::core::convert::From::from(name),
-                })
+                self.I_rod = value;
+                self.overridden[1] = true;
             }
-            "k_s" => {
-                self.k_s = value;
-                Ok(())
-            }
-            "d_s" => {
-                self.d_s = value;
-                Ok(())
-            }
+            "k_s" => self.k_s = value,
+            "d_s" => self.d_s = value,
             "x_0" => {
-                Err(::mbs_runtime::ModelError::DerivedParameter {
-                    name: ::core::convert::From::from(name),
-                })
+                self.x_0 = value;
+                self.overridden[2] = true;
             }
             _ => {
-                Err(::mbs_runtime::ModelError::UnknownParameter {
+                return Err(::mbs_runtime::ModelError::UnknownParameter {
                     name: ::core::convert::From::from(name),
-                })
+                });
             }
         }
+        self.update_derived();
+        Ok(())
     }
 }
 /// Everything the dynamics of model `slider_crank` need at one state, from one shared evaluation (see `SliderCrank::evaluate`).
@@ -245,8 +231,6 @@ impl SliderCrank {
     #[allow(clippy::approx_constant, clippy::excessive_precision, non_snake_case)]
     pub fn mass_matrix(p: &SliderCrankParameters, y: &[f64; 3], m: &mut [[f64; 3]; 3]) {
         *m = [[0.0; 3]; 3];
-        let param_I_crank = p.derived_I_crank();
-        let param_I_rod = p.derived_I_rod();
         // common subexpressions, then the structurally non-zero entries
         let t0 = y[0].cos();
         let t1 = y[0].sin();
@@ -259,14 +243,13 @@ impl SliderCrank {
         let t8 = t1 * p.r + 0.5 * t5 * p.L;
         let t9 = p.L.powi(2);
         // M[phi, phi]: body `crank_body`, body `rod_body`
-        m[0][0] = param_I_crank
-            + p.m_crank * (0.25 * t1.powi(2) * t6 + 0.25 * t0.powi(2) * t6) + param_I_rod
+        m[0][0] = p.I_crank
+            + p.m_crank * (0.25 * t1.powi(2) * t6 + 0.25 * t0.powi(2) * t6) + p.I_rod
             + p.m_rod * (t8.powi(2) + t7.powi(2));
         // M[phi, psi]: body `rod_body`
-        m[0][1] = param_I_rod + p.m_rod * (0.5 * t5 * p.L * t8 + 0.5 * t4 * p.L * t7);
+        m[0][1] = p.I_rod + p.m_rod * (0.5 * t5 * p.L * t8 + 0.5 * t4 * p.L * t7);
         // M[psi, psi]: body `rod_body`
-        m[1][1] = param_I_rod
-            + p.m_rod * (0.25 * t5.powi(2) * t9 + 0.25 * t4.powi(2) * t9);
+        m[1][1] = p.I_rod + p.m_rod * (0.25 * t5.powi(2) * t9 + 0.25 * t4.powi(2) * t9);
         // M[x_s, x_s]: body `slider_body`
         m[2][2] = p.m_slider;
         m[1][0] = m[0][1];
@@ -276,7 +259,6 @@ impl SliderCrank {
     #[allow(clippy::approx_constant, clippy::excessive_precision, non_snake_case)]
     pub fn k(p: &SliderCrankParameters, y: &[f64; 3], yd: &[f64; 3], k: &mut [f64; 3]) {
         *k = [0.0; 3];
-        let param_x_0 = p.derived_x_0();
         // common subexpressions, then the structurally non-zero entries
         let t0 = y[0].cos();
         let t1 = y[0].sin();
@@ -294,7 +276,7 @@ impl SliderCrank {
         // k[psi]: body `rod_body`
         k[1] = 0.5 * t6 * p.L * p.m_rod * t9 - 0.5 * t5 * p.L * t8 * p.m_rod;
         // k[x_s]: coupling `slider_spring`
-        k[2] = (y[2] - param_x_0) * p.k_s + yd[2] * p.d_s;
+        k[2] = (y[2] - p.x_0) * p.k_s + yd[2] * p.d_s;
     }
     /// `q^b(y^b, ẏ^b, u, t)`: gravity and the applied forces and torques (N, N m), into `q`.
     /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `yd`: velocities `ẏ^b` (m/s, rad/s), `u`: inputs (N, N m), `t`: time (s), `q` (f^b).
@@ -394,9 +376,6 @@ impl SliderCrank {
         out: &mut SliderCrankEvaluation,
     ) {
         *out = SliderCrankEvaluation::ZERO;
-        let param_I_crank = p.derived_I_crank();
-        let param_I_rod = p.derived_I_rod();
-        let param_x_0 = p.derived_x_0();
         // common subexpressions, then the structurally non-zero entries
         let t0 = y[0].cos();
         let t1 = y[0].sin();
@@ -419,14 +398,14 @@ impl SliderCrank {
         let t18 = p.L.powi(2);
         let t19 = t9 + t10;
         // M[phi, phi]: body `crank_body`, body `rod_body`
-        out.mass_matrix[0][0] = param_I_crank
-            + p.m_crank * (0.25 * t1.powi(2) * t13 + 0.25 * t0.powi(2) * t13)
-            + param_I_rod + p.m_rod * (t17.powi(2) + t15.powi(2));
+        out.mass_matrix[0][0] = p.I_crank
+            + p.m_crank * (0.25 * t1.powi(2) * t13 + 0.25 * t0.powi(2) * t13) + p.I_rod
+            + p.m_rod * (t17.powi(2) + t15.powi(2));
         // M[phi, psi]: body `rod_body`
-        out.mass_matrix[0][1] = param_I_rod
+        out.mass_matrix[0][1] = p.I_rod
             + p.m_rod * (0.5 * t7 * p.L * t17 + 0.5 * t6 * p.L * t15);
         // M[psi, psi]: body `rod_body`
-        out.mass_matrix[1][1] = param_I_rod
+        out.mass_matrix[1][1] = p.I_rod
             + p.m_rod * (0.25 * t7.powi(2) * t18 + 0.25 * t6.powi(2) * t18);
         // M[x_s, x_s]: body `slider_body`
         out.mass_matrix[2][2] = p.m_slider;
@@ -435,7 +414,7 @@ impl SliderCrank {
         // k[psi]: body `rod_body`
         out.k[1] = 0.5 * t7 * p.L * p.m_rod * t16 - 0.5 * t6 * p.L * t14 * p.m_rod;
         // k[x_s]: coupling `slider_spring`
-        out.k[2] = (y[2] - param_x_0) * p.k_s + yd[2] * p.d_s;
+        out.k[2] = (y[2] - p.x_0) * p.k_s + yd[2] * p.d_s;
         // q[phi]: gravity on body `crank_body`, gravity on body `rod_body`, load `drive`
         out.q[0] = p.g * t15 * p.m_rod + u[0] + 0.5 * t0 * p.r * p.g * p.m_crank;
         // q[psi]: gravity on body `rod_body`
@@ -480,11 +459,10 @@ impl SliderCrank {
     #[must_use]
     pub fn potential_energy(p: &SliderCrankParameters, y: &[f64; 3]) -> f64 {
         let mut value = [0.0_f64];
-        let param_x_0 = p.derived_x_0();
         // common subexpressions, then the structurally non-zero entries
         let t0 = y[0].sin();
         // gravity of every body and every coupling spring
-        value[0] = 0.5 * (y[2] - param_x_0).powi(2) * p.k_s
+        value[0] = 0.5 * (y[2] - p.x_0).powi(2) * p.k_s
             - p.g * p.m_rod
                 * (t0 * p.r + 0.5 * (y[0].cos() * y[1].sin() + t0 * y[1].cos()) * p.L)
             - 0.5 * t0 * p.r * p.g * p.m_crank;

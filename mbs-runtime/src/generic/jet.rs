@@ -187,7 +187,7 @@ impl Tape {
                     jets.unary(k, a, f0, f1, f2);
                 }
                 // Parameter-tape and load-tape leaves never appear on the kinematic tape.
-                Op::Literal(_) | Op::Number(_) | Op::Input(_) | Op::Time => {
+                Op::Literal(_) | Op::Number(_) | Op::Derived(..) | Op::Input(_) | Op::Time => {
                     jets.constant(k, S::constant(f64::NAN))
                 }
             }

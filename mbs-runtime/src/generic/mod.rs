@@ -7,7 +7,7 @@
 //! [`GenericModel::new`] compiles the model once into an evaluation plan ([`plan`]): every
 //! expression is lowered into flat tapes ([`tape`]), with everything that depends only on
 //! parameters folded into constants (re-folded on [`Multibody::set_parameter`], derived
-//! parameters following their literals). Each call then
+//! parameters following their literals unless set explicitly). Each call then
 //! 1. evaluates the kinematic tape with second-order forward jets along `ẏ` ([`jet`]): values,
 //!    gradients over `y^b`, and `ẏᵀ ∂²(·) ẏ`;
 //! 2. runs the frame-tree recursion ([`kinematics`]): positions, rotation matrices, Jacobian
@@ -115,9 +115,10 @@ pub struct GenericModel {
     input_names: Vec<String>,
     output_names: Vec<String>,
     parameter_names: Vec<String>,
-    /// Whether each parameter is derived (not settable).
-    derived: Vec<bool>,
-    /// Literal parameter values by parameter index (unused entries for derived ones).
+    /// Whether each parameter was set explicitly (always true for literal ones; a derived one
+    /// that was set no longer follows its definition).
+    overridden: Vec<bool>,
+    /// Parameter values as set, by parameter index (meaningful where `overridden`).
     literals: Vec<f64>,
     /// The parameter tape's values: the folded constants.
     folded: Vec<f64>,
@@ -190,10 +191,10 @@ impl GenericModel {
             input_names: model.inputs.iter().map(|i| i.name.clone()).collect(),
             output_names,
             parameter_names: model.parameters.iter().map(|p| p.name.clone()).collect(),
-            derived: model
+            overridden: model
                 .parameters
                 .iter()
-                .map(|p| matches!(p.definition, ParameterDefinition::Derived(_)))
+                .map(|p| matches!(p.definition, ParameterDefinition::Literal(_)))
                 .collect(),
             literals,
             workspace,
@@ -210,10 +211,11 @@ impl GenericModel {
 
     /// Recompute the folded constants from the literal parameters.
     fn refold(&mut self) {
-        self.plan
-            .tapes
-            .parameters
-            .fold_parameters(&self.literals, &mut self.folded);
+        self.plan.tapes.parameters.fold_parameters(
+            &self.literals,
+            &self.overridden,
+            &mut self.folded,
+        );
     }
 
     fn check_state(&self, y: &[f64], yd: &[f64]) -> Result<(), ModelError> {
@@ -282,11 +284,8 @@ impl Multibody for GenericModel {
                 name: name.to_string(),
             });
         };
-        if self.derived[i] {
-            return Err(ModelError::DerivedParameter {
-                name: name.to_string(),
-            });
-        }
+        // Setting a derived parameter overrides its definition from then on.
+        self.overridden[i] = true;
         self.literals[i] = value;
         self.refold();
         Ok(())

@@ -186,14 +186,15 @@ impl Plan {
             ..Tapes::default()
         };
         for (i, parameter) in model.parameters.iter().enumerate() {
-            let slot = match &parameter.definition {
-                ParameterDefinition::Literal(_) => tapes.parameters.ops.len(),
-                ParameterDefinition::Derived(expr) => tapes.constant(expr, &parameter.name)?,
+            // Every parameter gets a slot of its own, so that a derived one can be overridden.
+            let op = match &parameter.definition {
+                ParameterDefinition::Literal(_) => Op::Literal(i),
+                ParameterDefinition::Derived(expr) => {
+                    Op::Derived(i, tapes.constant(expr, &parameter.name)?)
+                }
             };
-            if matches!(parameter.definition, ParameterDefinition::Literal(_)) {
-                tapes.parameters.ops.push(Op::Literal(i));
-            }
-            tapes.parameter_slots.push(slot);
+            tapes.parameter_slots.push(tapes.parameters.ops.len());
+            tapes.parameters.ops.push(op);
         }
         let planar = model.dimension == Dimension::Planar;
         let n_frames = model.frames.len();

@@ -27,6 +27,9 @@ pub(crate) enum Op {
     Literal(usize),
     /// (parameter tape) a number.
     Number(f64),
+    /// (parameter tape) derived parameter `i`: the value of its definition in slot `def`, or
+    /// the value it was set to explicitly (which overrides the definition).
+    Derived(usize, usize),
     /// (other tapes) the folded constant in parameter-tape slot `p`.
     Folded(usize),
     /// (kinematic tape) coordinate `y_i`.
@@ -292,13 +295,16 @@ fn call<S: Real>(f: Function, x: S) -> S {
 }
 
 impl Tape {
-    /// Evaluate the parameter tape: `literals` are the literal parameter values by parameter
-    /// index; `out` (one entry per slot) receives the folded constants.
-    pub fn fold_parameters(&self, literals: &[f64], out: &mut [f64]) {
+    /// Evaluate the parameter tape: `values` are the parameter values set by parameter index
+    /// (literal ones, and derived ones where `overridden`); `out` (one entry per slot) receives
+    /// the folded constants.
+    pub fn fold_parameters(&self, values: &[f64], overridden: &[bool], out: &mut [f64]) {
         for (k, &op) in self.ops.iter().enumerate() {
             let (done, rest) = out.split_at_mut(k);
             rest[0] = value(op, done, |leaf| match leaf {
-                Op::Literal(i) => literals[i],
+                Op::Literal(i) => values[i],
+                Op::Derived(i, _) if overridden[i] => values[i],
+                Op::Derived(_, def) => done[def],
                 Op::Number(v) => v,
                 Op::PowFolded(a, p) => done[a].powf(done[p]),
                 _ => f64::NAN,
