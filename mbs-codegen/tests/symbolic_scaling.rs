@@ -131,3 +131,42 @@ fn very_deep_dag_needs_no_recursion() {
     );
     assert!(!tokens.is_empty());
 }
+
+/// Regression: a random DAG (operands drawn from the 500 latest nodes, as in the benchmark)
+/// once sent the sign normalisation of `cos` into an endless loop on a sum whose negation
+/// re-sorted its opaque terms.
+#[test]
+fn random_dag_construction_terminates() {
+    let mut a = Arena::new();
+    let syms: Vec<SymbolId> = (0..20).map(|i| a.symbol(&format!("q{i}"))).collect();
+    let mut pool: Vec<ExprId> = syms.iter().map(|s| a.var(*s)).collect();
+    let mut state: u64 = 0x5eed;
+    let mut next = move || {
+        state = state
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        (state >> 33) as usize
+    };
+    for _ in 0..8000 {
+        let w = pool.len().min(500);
+        let p = pool[pool.len() - 1 - next() % w];
+        let q = pool[pool.len() - 1 - next() % w];
+        let e = match next() % 10 {
+            0..=2 => a.add(p, q),
+            3 => a.sub(p, q),
+            4..=6 => a.mul(p, q),
+            7 => a.sin(p),
+            8 => a.cos(p),
+            _ => {
+                let c = a.num((next() % 7) as f64 + 0.5);
+                a.mul(c, p)
+            }
+        };
+        pool.push(e);
+    }
+    let last = *pool.last().unwrap();
+    let before = a.len();
+    let d = a.diff(last, syms[0]);
+    assert!(a.len() - before <= 20 * a.dag_size(&[last]));
+    assert!(a.depends_on(last, syms[0]) && !a.is_zero(d));
+}

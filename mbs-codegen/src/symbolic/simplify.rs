@@ -221,9 +221,14 @@ impl Arena {
                 }
                 Node::Powi(b, k) => items.push((*b, *k)),
                 Node::Add(_) if self.is_negative(f) => {
-                    coeff = -coeff;
+                    // Guarded: the negation of an opaque-term sum may re-sort its terms.
                     let pos = self.neg(f);
-                    items.push((pos, 1));
+                    if self.is_negative(pos) {
+                        items.push((f, 1));
+                    } else {
+                        coeff = -coeff;
+                        items.push((pos, 1));
+                    }
                 }
                 _ => items.push((f, 1)),
             }
@@ -374,6 +379,9 @@ impl Arena {
             }
             Node::Add(_) if self.is_negative(a) => {
                 let pos = self.neg(a);
+                if self.is_negative(pos) {
+                    return self.intern(Node::Powi(a, n));
+                }
                 let p = self.powi(pos, n);
                 if n % 2 == 0 { p } else { self.neg(p) }
             }
@@ -414,13 +422,22 @@ impl Arena {
             return self.intern(Node::Call(f, a));
         }
         match f {
+            // Each sign rule recurses only if the negated argument is not negative again
+            // (always the case except for sums whose negation re-sorts opaque terms), so
+            // construction terminates.
             Func::Sin | Func::Tan if self.is_negative(a) => {
                 let p = self.neg(a);
+                if self.is_negative(p) {
+                    return self.intern(Node::Call(f, a));
+                }
                 let r = self.call(f, p);
                 self.neg(r)
             }
             Func::Cos | Func::Abs if self.is_negative(a) => {
                 let p = self.neg(a);
+                if self.is_negative(p) {
+                    return self.intern(Node::Call(f, a));
+                }
                 self.call(f, p)
             }
             Func::Abs => match self.node(a) {
