@@ -13,6 +13,7 @@ pub mod closed_loop;
 mod dense;
 pub mod error;
 pub mod excitation;
+pub mod generic;
 pub mod integrate;
 pub mod linearize;
 pub mod modal;
