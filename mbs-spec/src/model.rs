@@ -206,8 +206,6 @@ pub struct Point {
 // this build-time structure, which is never stored in bulk.
 #[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug, PartialEq)]
-// A build-time description with a handful of instances per model: boxing would only add noise.
-#[allow(clippy::large_enum_variant)]
 pub enum Coupling {
     /// Point-to-point spring-damper: one deflection `δ = |r_b − r_a| − free_length` (m).
     PointToPoint {

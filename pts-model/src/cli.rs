@@ -1,0 +1,161 @@
+//! The command line of `pts` (clap). Malformed options exit with 2 (clap's usage error code);
+//! the checks clap cannot do (a positive horizon, a known `--set` name) exit with 2 too, see
+//! [`crate::error::PtsError::Usage`].
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+
+use crate::simulation::Formulation;
+use crate::solver::{Solver, parse_setting};
+
+/// `pts`: the rope-free lift cabin of Missler et al., simulated and analysed.
+#[derive(Debug, Parser)]
+#[command(name = "pts", version, about, long_about = None)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Run the chapter-5 scenario (Figs. 5 and 6): CSV, figures and a comfort summary.
+    Simulate(SimulateArgs),
+    /// Eq. 4: the inputs that hold the reference configuration, and the rest position under
+    /// the paper's rounded inputs.
+    Equilibrium(AnalysisArgs),
+    /// Natural frequencies and damping ratios about the equilibrium.
+    Modes(AnalysisArgs),
+}
+
+/// Which model to build.
+#[derive(Debug, Args)]
+pub struct ModelArgs {
+    /// Override a spec parameter (repeatable), e.g. `--set m_c=1200`.
+    #[arg(long = "set", value_name = "NAME=VALUE", value_parser = parse_setting)]
+    pub set: Vec<(String, f64)>,
+    /// The implementation of the equations of motion.
+    #[arg(long, value_enum, default_value_t = SolverArg::Generic)]
+    pub solver: SolverArg,
+}
+
+/// `--solver` values.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum SolverArg {
+    /// Generated at compile time by `#[derive(Multibody)]`.
+    Generated,
+    /// The generic run-time solver.
+    Generic,
+}
+
+impl From<SolverArg> for Solver {
+    fn from(value: SolverArg) -> Self {
+        match value {
+            SolverArg::Generated => Solver::Generated,
+            SolverArg::Generic => Solver::Generic,
+        }
+    }
+}
+
+/// `--formulation` values.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum FormulationArg {
+    /// Coordinate partitioning in the six minimal coordinates.
+    Partitioned,
+    /// Lagrange multipliers in the ten open-loop coordinates.
+    Multipliers,
+}
+
+impl From<FormulationArg> for Formulation {
+    fn from(value: FormulationArg) -> Self {
+        match value {
+            FormulationArg::Partitioned => Formulation::Partitioned,
+            FormulationArg::Multipliers => Formulation::Multipliers,
+        }
+    }
+}
+
+/// Options of `pts simulate`.
+#[derive(Debug, Args)]
+pub struct SimulateArgs {
+    /// End time (s).
+    #[arg(long, default_value_t = 10.0, value_name = "SECONDS")]
+    pub t_end: f64,
+    /// Output sample rate (Hz).
+    #[arg(long, default_value_t = 1000.0, value_name = "HZ")]
+    pub rate: f64,
+    /// Directory for the CSV and the figures (created if missing).
+    #[arg(long, default_value = "results", value_name = "DIR")]
+    pub out: PathBuf,
+    /// How the closed loops are handled.
+    #[arg(long, value_enum, default_value_t = FormulationArg::Partitioned)]
+    pub formulation: FormulationArg,
+    /// Relative tolerance of the DoPri5 error control, per state component.
+    #[arg(long, default_value_t = 1e-10)]
+    pub rtol: f64,
+    /// Absolute tolerance of the DoPri5 error control (m, rad, m/s, rad/s, filter states).
+    #[arg(long, default_value_t = 1e-12)]
+    pub atol: f64,
+    /// Print the summary as one JSON object.
+    #[arg(long)]
+    pub json: bool,
+    /// The model.
+    #[command(flatten)]
+    pub model: ModelArgs,
+}
+
+/// Options of `pts equilibrium` and `pts modes`.
+#[derive(Debug, Args)]
+pub struct AnalysisArgs {
+    /// Print the result as one JSON object.
+    #[arg(long)]
+    pub json: bool,
+    /// The model.
+    #[command(flatten)]
+    pub model: ModelArgs,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_the_papers_run() {
+        let cli = Cli::try_parse_from(["pts", "simulate"]).unwrap();
+        let Command::Simulate(args) = cli.command else {
+            panic!("not simulate")
+        };
+        assert_eq!((args.t_end, args.rate), (10.0, 1000.0));
+        assert_eq!(args.out, PathBuf::from("results"));
+        assert_eq!(args.formulation, FormulationArg::Partitioned);
+        assert!(args.model.set.is_empty() && !args.json);
+    }
+
+    #[test]
+    fn malformed_options_are_usage_errors() {
+        for args in [
+            &["pts"][..],
+            &["pts", "simulate", "--rate", "fast"],
+            &["pts", "simulate", "--set", "m_c"],
+            &["pts", "simulate", "--set", "m_c=heavy"],
+            &["pts", "simulate", "--solver", "magic"],
+            &["pts", "simulate", "--formulation", "lagrange"],
+            &["pts", "modes", "--t-end", "3"],
+            &["pts", "fly"],
+        ] {
+            let error = Cli::try_parse_from(args).unwrap_err();
+            assert_eq!(error.exit_code(), 2, "{args:?}");
+        }
+        let cli =
+            Cli::try_parse_from(["pts", "modes", "--set", "k_A=2e6", "--set", "m_c=900"]).unwrap();
+        let Command::Modes(args) = cli.command else {
+            panic!("not modes")
+        };
+        assert_eq!(
+            args.model.set,
+            vec![("k_A".to_string(), 2e6), ("m_c".to_string(), 900.0)]
+        );
+    }
+}

@@ -1,0 +1,38 @@
+//! The subcommands of `pts`, one per file, and the model construction they share.
+
+mod equilibrium;
+mod modes;
+mod simulate;
+
+use mbs_runtime::Multibody;
+
+use crate::cli::{Cli, Command, ModelArgs};
+use crate::error::PtsError;
+use crate::solver::{Solver, apply_settings, generic_model};
+
+/// Run the parsed command line, printing to stdout (results) and stderr (progress).
+pub fn run(cli: Cli) -> Result<(), PtsError> {
+    match cli.command {
+        Command::Simulate(args) => simulate::run(&args),
+        Command::Equilibrium(args) => equilibrium::run(&args),
+        Command::Modes(args) => modes::run(&args),
+    }
+}
+
+/// The model the options ask for, with the `--set` overrides applied.
+pub fn build_model(args: &ModelArgs) -> Result<Box<dyn Multibody>, PtsError> {
+    let mut model: Box<dyn Multibody> = match Solver::from(args.solver) {
+        Solver::Generic => Box::new(generic_model()?),
+        Solver::Generated => return Err(PtsError::Usage(
+            "--solver generated: the generated model is not part of this build yet; use --solver generic".into(),
+        )),
+    };
+    apply_settings(model.as_mut(), &args.set)?;
+    Ok(model)
+}
+
+/// Serialize a report as one line of JSON.
+fn to_json<T: serde::Serialize>(value: &T) -> String {
+    // Serializing plain structs of numbers, strings and vectors cannot fail; a NaN becomes null.
+    serde_json::to_string(value).unwrap_or_else(|e| format!("{{\"error\":\"{e}\"}}"))
+}

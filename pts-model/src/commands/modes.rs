@@ -1,0 +1,18 @@
+//! `pts modes [--json]`.
+
+use super::{build_model, to_json};
+use crate::cli::AnalysisArgs;
+use crate::error::PtsError;
+use crate::modes::{modes_report, render};
+
+/// Linearize, solve the eigenproblem and print.
+pub fn run(args: &AnalysisArgs) -> Result<(), PtsError> {
+    let model = build_model(&args.model)?;
+    let report = modes_report(model.as_ref())?;
+    if args.json {
+        println!("{}", to_json(&report));
+    } else {
+        print!("{}", render(&report));
+    }
+    Ok(())
+}

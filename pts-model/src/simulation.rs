@@ -1,0 +1,307 @@
+//! The chapter-5 run: start from the static equilibrium of the Eq. 4 inputs, integrate the
+//! closed-loop model under the [`RailDisturbance`] with Dormand–Prince 5(4) and dense output,
+//! and record at every output sample the open-loop state, the disturbances, the cabin
+//! acceleration and the closing residuals.
+//!
+//! # Tolerances
+//! The default `rtol = 1e-10`, `atol = 1e-12` (state units: m, rad, m/s, rad/s, filter
+//! states) resolve the smallest motions that matter: the frame's rotation is ~2e-3 rad and the
+//! cabin's displacement ~1e-3 m, so 1e-12 absolute is nine digits below them, and the cabin
+//! acceleration (~0.1 m/s², the second derivative of the motion) keeps ~8 significant digits.
+//! That is what lets the two formulations and the two solvers agree to 1e-8, far below the
+//! 0.1 mg the figures can show; looser tolerances move the peak of `|a|` visibly only above
+//! rtol ~ 1e-6.
+
+use std::time::Instant;
+
+use mbs_runtime::{
+    DormandPrince, DormandPrinceOptions, Equilibrium, Excitation, Multibody, MultiplierSystem,
+    OdeSystem, PartitionedSystem, StaticsOptions, Statistics, equilibrium,
+};
+
+use crate::error::PtsError;
+use crate::scenario::{RailDisturbance, eq4_inputs, input_index};
+use crate::summary::MILLI_G;
+
+/// How the closed loops are handled.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Formulation {
+    /// Coordinate partitioning: the six minimal coordinates, the loops closed by Newton.
+    Partitioned,
+    /// Lagrange multipliers in all ten open-loop coordinates, with projection.
+    Multipliers,
+}
+
+/// Settings of a scenario run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SimulationOptions {
+    /// End time (s); the run starts at 0.
+    pub t_end: f64,
+    /// Output sample rate (Hz).
+    pub rate_hz: f64,
+    /// Loop-closure formulation.
+    pub formulation: Formulation,
+    /// Relative tolerance of DoPri5 per state component.
+    pub relative_tolerance: f64,
+    /// Absolute tolerance of DoPri5 per state component (state units).
+    pub absolute_tolerance: f64,
+}
+
+impl Default for SimulationOptions {
+    /// The paper's run: 0–10 s, 1 kHz, partitioned, `rtol = 1e-10`, `atol = 1e-12`.
+    fn default() -> Self {
+        SimulationOptions {
+            t_end: crate::paper::SCENARIO_DURATION_S,
+            rate_hz: 1000.0,
+            formulation: Formulation::Partitioned,
+            relative_tolerance: 1e-10,
+            absolute_tolerance: 1e-12,
+        }
+    }
+}
+
+/// One output sample.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sample {
+    /// Time (s).
+    pub t: f64,
+    /// Open-loop coordinates `y^b` (m, rad), in the model's order.
+    pub coordinates: Vec<f64>,
+    /// Open-loop velocities `ẏ^b` (m/s, rad/s).
+    pub velocities: Vec<f64>,
+    /// Disturbance torque `T_d` (N m).
+    pub disturbance_torque: f64,
+    /// Disturbance force `F_dx` (N).
+    pub disturbance_force: f64,
+    /// Acceleration of the cabin CoG in the world frame `[a_x, a_z]` (m/s²).
+    pub cabin_acceleration: [f64; 2],
+    /// `max |c(y^b)|` (m).
+    pub closing_residual: f64,
+    /// `max |C ẏ^b|` (m/s).
+    pub velocity_residual: f64,
+}
+
+impl Sample {
+    /// `|a|` in milli-g.
+    pub fn abs_acc_mg(&self) -> f64 {
+        self.cabin_acceleration[0].hypot(self.cabin_acceleration[1]) / MILLI_G
+    }
+}
+
+/// The result of a scenario run.
+#[derive(Clone, Debug)]
+pub struct Trajectory {
+    /// The starting equilibrium.
+    pub start: Equilibrium,
+    /// Output samples at `t = i / rate`, `i = 0, 1, …`.
+    pub samples: Vec<Sample>,
+    /// Integrator work.
+    pub statistics: Statistics,
+    /// Wall-clock time of integration and output evaluation (s).
+    pub wall_s: f64,
+}
+
+/// The static equilibrium under the Eq. 4 inputs, from the reference configuration.
+pub fn eq4_equilibrium<M: Multibody + ?Sized>(model: &M) -> Result<Equilibrium, PtsError> {
+    let u = eq4_inputs(model)?;
+    let guess = reference_minimal(model)?;
+    Ok(equilibrium(model, &u, &guess, StaticsOptions::default())?)
+}
+
+/// The minimal coordinates of the reference configuration (m, rad).
+pub fn reference_minimal<M: Multibody + ?Sized>(model: &M) -> Result<Vec<f64>, PtsError> {
+    let n = model.dimensions().open_coordinates;
+    let mut reference = vec![0.0; n];
+    model.reference_coordinates(&mut reference)?;
+    Ok((0..n)
+        .filter(|&i| model.is_minimal(i))
+        .map(|i| reference[i])
+        .collect())
+}
+
+/// Index of the first component of output `name` (its `_x` component; `_z` follows).
+pub fn output_index<M: Multibody + ?Sized>(model: &M, name: &str) -> Result<usize, PtsError> {
+    let x = format!("{name}_x");
+    let z = format!("{name}_z");
+    (0..model.dimensions().outputs)
+        .find(|&i| model.output_name(i) == x)
+        .filter(|&i| i + 1 < model.dimensions().outputs && model.output_name(i + 1) == z)
+        .ok_or_else(|| PtsError::Missing(format!("outputs `{x}`, `{z}`")))
+}
+
+/// Check the options: positive finite horizon and rate, at most 10⁷ samples.
+pub fn check_options(options: &SimulationOptions) -> Result<(), PtsError> {
+    let positive = |v: f64| v.is_finite() && v > 0.0;
+    if !positive(options.t_end) {
+        return Err(PtsError::Usage(format!(
+            "--t-end must be a positive number of seconds, got {}",
+            options.t_end
+        )));
+    }
+    if !positive(options.rate_hz) {
+        return Err(PtsError::Usage(format!(
+            "--rate must be a positive number of samples per second, got {}",
+            options.rate_hz
+        )));
+    }
+    if options.t_end * options.rate_hz > 1e7 {
+        return Err(PtsError::Usage(format!(
+            "--t-end {} at --rate {} would write {:.0} samples; at most 10^7",
+            options.t_end,
+            options.rate_hz,
+            options.t_end * options.rate_hz
+        )));
+    }
+    if !positive(options.relative_tolerance) || !positive(options.absolute_tolerance) {
+        return Err(PtsError::Usage(format!(
+            "--rtol and --atol must be positive, got {} and {}",
+            options.relative_tolerance, options.absolute_tolerance
+        )));
+    }
+    Ok(())
+}
+
+/// `(y^b, ẏ^b, u)` borrowed from a formulation's workspace.
+type OpenState<'s> = (&'s [f64], &'s [f64], &'s [f64]);
+
+/// The open-loop view of a formulation's state, for the samples.
+trait OpenLoopView: OdeSystem {
+    /// Evaluate at `(t, x)`: write the outputs, return `(y^b, ẏ^b, u)`.
+    fn open_state<'s>(
+        &'s mut self,
+        t: f64,
+        x: &'s [f64],
+        outputs: &mut [f64],
+    ) -> Result<OpenState<'s>, PtsError>;
+}
+
+impl<M: Multibody + ?Sized, E: Excitation> OpenLoopView for PartitionedSystem<'_, M, E> {
+    fn open_state<'s>(
+        &'s mut self,
+        t: f64,
+        x: &'s [f64],
+        outputs: &mut [f64],
+    ) -> Result<OpenState<'s>, PtsError> {
+        self.outputs(t, x, outputs)?;
+        let closure = self.closure();
+        Ok((
+            closure.open_coordinates(),
+            closure.open_velocities(),
+            self.inputs(),
+        ))
+    }
+}
+
+impl<M: Multibody + ?Sized, E: Excitation> OpenLoopView for MultiplierSystem<'_, M, E> {
+    fn open_state<'s>(
+        &'s mut self,
+        t: f64,
+        x: &'s [f64],
+        outputs: &mut [f64],
+    ) -> Result<OpenState<'s>, PtsError> {
+        self.outputs(t, x, outputs)?;
+        let n = self.model().dimensions().open_coordinates;
+        Ok((&x[..n], &x[n..2 * n], self.inputs()))
+    }
+}
+
+/// Run the chapter-5 scenario on `model`. `progress(t)` is called at every output sample.
+pub fn simulate<M: Multibody + ?Sized>(
+    model: &M,
+    options: &SimulationOptions,
+    progress: impl FnMut(f64),
+) -> Result<Trajectory, PtsError> {
+    check_options(options)?;
+    let started = Instant::now();
+    let start = eq4_equilibrium(model)?;
+    let excitation = RailDisturbance::paper(model)?;
+    let (samples, statistics) = match options.formulation {
+        Formulation::Partitioned => {
+            let mut system = PartitionedSystem::new(model, excitation)?;
+            let rest = vec![0.0; start.minimal.len()];
+            let x0 = system.initial_state(&start.minimal, &rest)?;
+            run(model, &mut system, x0, options, progress)?
+        }
+        Formulation::Multipliers => {
+            let mut system = MultiplierSystem::new(model, excitation)?;
+            let rest = vec![0.0; start.open.len()];
+            let mut x0 = system.initial_state(&start.open, &rest)?;
+            system.project(0.0, &mut x0)?;
+            run(model, &mut system, x0, options, progress)?
+        }
+    };
+    Ok(Trajectory {
+        start,
+        samples,
+        statistics,
+        wall_s: started.elapsed().as_secs_f64(),
+    })
+}
+
+fn run<M: Multibody + ?Sized, S: OpenLoopView>(
+    model: &M,
+    system: &mut S,
+    mut x: Vec<f64>,
+    options: &SimulationOptions,
+    mut progress: impl FnMut(f64),
+) -> Result<(Vec<Sample>, Statistics), PtsError> {
+    let dims = model.dimensions();
+    let torque = input_index(model, "T_d")?;
+    let force = input_index(model, "F_dx")?;
+    let acceleration = output_index(model, "cabin_acceleration")?;
+    let n = x.len();
+    let mut dopri = DormandPrince::new(
+        n,
+        DormandPrinceOptions::with_tolerances(
+            options.relative_tolerance,
+            options.absolute_tolerance,
+        ),
+    );
+    // The observer cannot borrow the system the integrator is driving, so it keeps the sampled
+    // states and the outputs are evaluated afterwards.
+    let mut times = Vec::new();
+    let mut states = Vec::new();
+    let statistics = dopri.integrate(
+        system,
+        0.0,
+        &mut x,
+        options.t_end,
+        1.0 / options.rate_hz,
+        |t, state| {
+            times.push(t);
+            states.extend_from_slice(state);
+            progress(t);
+            Ok(())
+        },
+    )?;
+    let mut outputs = vec![0.0; dims.outputs];
+    let mut c = vec![0.0; dims.constraints];
+    let mut cj = nalgebra::DMatrix::zeros(dims.constraints, dims.open_coordinates);
+    let mut samples = Vec::with_capacity(times.len());
+    for (&t, state) in times.iter().zip(states.chunks_exact(n)) {
+        let (y, yd, u) = system.open_state(t, state, &mut outputs)?;
+        let (y, yd) = (y.to_vec(), yd.to_vec());
+        let (disturbance_torque, disturbance_force) = (u[torque], u[force]);
+        model.closing_conditions(&y, &mut c)?;
+        model.closing_jacobian(&y, &mut cj)?;
+        let velocity_residual = (0..dims.constraints)
+            .map(|i| {
+                (0..dims.open_coordinates)
+                    .map(|j| cj[(i, j)] * yd[j])
+                    .sum::<f64>()
+                    .abs()
+            })
+            .fold(0.0, f64::max);
+        samples.push(Sample {
+            t,
+            coordinates: y,
+            velocities: yd,
+            disturbance_torque,
+            disturbance_force,
+            cabin_acceleration: [outputs[acceleration], outputs[acceleration + 1]],
+            closing_residual: c.iter().fold(0.0, |m: f64, v| m.max(v.abs())),
+            velocity_residual,
+        });
+    }
+    Ok((samples, statistics))
+}

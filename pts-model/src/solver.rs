@@ -1,0 +1,110 @@
+//! Which implementation of the PTS equations of motion to run, and the `--set` overrides.
+//!
+//! Everything downstream (simulation, statics, modes) is generic over
+//! [`mbs_runtime::Multibody`]; this file only constructs the model.
+
+use mbs_runtime::Multibody;
+use mbs_runtime::generic::GenericModel;
+
+use crate::error::PtsError;
+
+/// The spec the model is built from, embedded so that the binary runs from any directory.
+pub const SPEC_SOURCE: &str = include_str!("../specs/pts2d.toml");
+
+/// The implementation of the equations of motion.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Solver {
+    /// Generated at compile time from the spec by `#[derive(Multibody)]`.
+    Generated,
+    /// Evaluated numerically from the spec at run time (`mbs_runtime::generic`).
+    Generic,
+}
+
+/// The checked spec of the planar PTS model.
+pub fn spec() -> Result<mbs_spec::Model, PtsError> {
+    mbs_spec::parse_str(SPEC_SOURCE, "specs/pts2d.toml").map_err(|d| PtsError::Spec(d.to_string()))
+}
+
+/// The generic solver on the embedded spec.
+pub fn generic_model() -> Result<GenericModel, PtsError> {
+    let model = spec()?;
+    GenericModel::new(&model).map_err(|e| PtsError::Spec(e.to_string()))
+}
+
+/// Parse `NAME=VALUE` (the `--set` syntax): a non-empty name and a finite number.
+pub fn parse_setting(text: &str) -> Result<(String, f64), String> {
+    let (name, value) = text
+        .split_once('=')
+        .ok_or_else(|| format!("expected NAME=VALUE, got `{text}`"))?;
+    let name = name.trim();
+    if name.is_empty() {
+        return Err(format!("expected NAME=VALUE, got `{text}` (empty name)"));
+    }
+    let value: f64 = value
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{}` is not a number (in `{text}`)", value.trim()))?;
+    if !value.is_finite() {
+        return Err(format!("`{text}`: the value must be finite"));
+    }
+    Ok((name.to_string(), value))
+}
+
+/// The literal (settable) parameters of the spec, in spec order; the derived ones follow them.
+pub fn settable_parameters() -> Result<Vec<String>, PtsError> {
+    Ok(spec()?
+        .parameters
+        .iter()
+        .filter(|p| matches!(p.definition, mbs_spec::ParameterDefinition::Literal(_)))
+        .map(|p| p.name.clone())
+        .collect())
+}
+
+/// Apply `--set` overrides in order; an unknown or derived name is a usage error that lists
+/// the parameters that can be set.
+pub fn apply_settings<M: Multibody + ?Sized>(
+    model: &mut M,
+    settings: &[(String, f64)],
+) -> Result<(), PtsError> {
+    for (name, value) in settings {
+        if let Err(e) = model.set_parameter(name, *value) {
+            return Err(PtsError::Usage(format!(
+                "--set {name}={value}: {e}; settable parameters: {}",
+                settable_parameters()?.join(", ")
+            )));
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn settings_parse_and_reject() {
+        assert_eq!(parse_setting("m_c=1200"), Ok(("m_c".into(), 1200.0)));
+        assert_eq!(parse_setting(" k_A = 2e6 "), Ok(("k_A".into(), 2e6)));
+        assert!(parse_setting("m_c").unwrap_err().contains("NAME=VALUE"));
+        assert!(parse_setting("=3").unwrap_err().contains("empty name"));
+        assert!(
+            parse_setting("m_c=heavy")
+                .unwrap_err()
+                .contains("not a number")
+        );
+        assert!(parse_setting("m_c=inf").unwrap_err().contains("finite"));
+    }
+
+    #[test]
+    fn unknown_and_derived_parameters_are_usage_errors() {
+        let mut model = generic_model().unwrap();
+        let err = apply_settings(&mut model, &[("m_x".into(), 1.0)]).unwrap_err();
+        assert_eq!(err.exit_code(), 2);
+        assert!(err.to_string().contains("unknown parameter `m_x`"), "{err}");
+        let err = apply_settings(&mut model, &[("d_A".into(), 0.0)]).unwrap_err();
+        assert_eq!(err.exit_code(), 2);
+        assert!(err.to_string().contains("derived"), "{err}");
+        apply_settings(&mut model, &[("m_c".into(), 1200.0)]).unwrap();
+        assert_eq!(model.parameter("m_c"), Some(1200.0));
+    }
+}
