@@ -81,10 +81,20 @@ impl From<FormulationArg> for Formulation {
 #[derive(Debug, Args)]
 pub struct SimulateArgs {
     /// End time (s).
-    #[arg(long, default_value_t = 10.0, value_name = "SECONDS")]
+    #[arg(
+        long,
+        default_value_t = 10.0,
+        value_name = "SECONDS",
+        allow_negative_numbers = true
+    )]
     pub t_end: f64,
     /// Output sample rate (Hz).
-    #[arg(long, default_value_t = 1000.0, value_name = "HZ")]
+    #[arg(
+        long,
+        default_value_t = 1000.0,
+        value_name = "HZ",
+        allow_negative_numbers = true
+    )]
     pub rate: f64,
     /// Directory for the CSV and the figures (created if missing).
     #[arg(long, default_value = "results", value_name = "DIR")]
@@ -93,10 +103,10 @@ pub struct SimulateArgs {
     #[arg(long, value_enum, default_value_t = FormulationArg::Partitioned)]
     pub formulation: FormulationArg,
     /// Relative tolerance of the DoPri5 error control, per state component.
-    #[arg(long, default_value_t = 1e-10)]
+    #[arg(long, default_value_t = 1e-10, allow_negative_numbers = true)]
     pub rtol: f64,
     /// Absolute tolerance of the DoPri5 error control (m, rad, m/s, rad/s, filter states).
-    #[arg(long, default_value_t = 1e-12)]
+    #[arg(long, default_value_t = 1e-12, allow_negative_numbers = true)]
     pub atol: f64,
     /// Print the summary as one JSON object.
     #[arg(long)]

@@ -1,0 +1,71 @@
+//! Along the chapter-5 scenario both loop-closure formulations keep the loops closed
+//! (`|c| ≤ 1e-10`, `|C ẏ^b| ≤ 1e-9` at every output sample) and give the same motion to 1e-8.
+//!
+//! Horizon: the full 10 s in release builds (`cargo test --release`); in debug builds the
+//! first 1 s, which holds the start-up transient with the largest accelerations (the peak of
+//! |a| is at 0.3 s), because the generic solver runs ~30× slower unoptimised (10 s of the
+//! scenario take ~85 s in debug, ~3 s in release).
+
+use pts_model::simulation::{Formulation, SimulationOptions, Trajectory, simulate};
+use pts_model::solver::generic_model;
+
+const HORIZON_S: f64 = if cfg!(debug_assertions) { 1.0 } else { 10.0 };
+
+fn run(formulation: Formulation) -> Trajectory {
+    let model = generic_model().unwrap();
+    let options = SimulationOptions {
+        t_end: HORIZON_S,
+        formulation,
+        ..SimulationOptions::default()
+    };
+    simulate(&model, &options, |_| {}).unwrap()
+}
+
+fn assert_closed(trajectory: &Trajectory, label: &str) {
+    for s in &trajectory.samples {
+        assert!(
+            s.closing_residual <= 1e-10,
+            "{label}: |c| = {:e} at t = {}",
+            s.closing_residual,
+            s.t
+        );
+        assert!(
+            s.velocity_residual <= 1e-9,
+            "{label}: |C ẏ| = {:e} at t = {}",
+            s.velocity_residual,
+            s.t
+        );
+    }
+}
+
+#[test]
+fn both_formulations_keep_the_loops_closed_and_agree() {
+    let partitioned = run(Formulation::Partitioned);
+    let multipliers = run(Formulation::Multipliers);
+    assert_closed(&partitioned, "partitioned");
+    assert_closed(&multipliers, "multipliers");
+    let expected = (HORIZON_S * 1000.0).round() as usize + 1;
+    assert_eq!(partitioned.samples.len(), expected);
+    assert_eq!(multipliers.samples.len(), expected);
+    let (mut dy, mut dv, mut da): (f64, f64, f64) = (0.0, 0.0, 0.0);
+    for (p, m) in partitioned.samples.iter().zip(&multipliers.samples) {
+        assert_eq!(p.t, m.t);
+        for (a, b) in p.coordinates.iter().zip(&m.coordinates) {
+            dy = dy.max((a - b).abs());
+        }
+        for (a, b) in p.velocities.iter().zip(&m.velocities) {
+            dv = dv.max((a - b).abs());
+        }
+        for (a, b) in p.cabin_acceleration.iter().zip(&m.cabin_acceleration) {
+            da = da.max((a - b).abs());
+        }
+    }
+    eprintln!("max differences: y {dy:e}, ẏ {dv:e}, a {da:e}");
+    // The trajectories, coordinates (m, rad) and velocities (m/s, rad/s), agree to 1e-8.
+    assert!(dy <= 1e-8, "coordinates differ by {dy:e}");
+    assert!(dv <= 1e-8, "velocities differ by {dv:e}");
+    // The cabin acceleration is the second derivative: the integration error of the 110 Hz
+    // mode reaches it amplified by ω² ≈ 5e5, so it agrees to 1e-7 m/s² (1e-5 mg, 1.5e-7 of its
+    // 0.7 m/s² peak).
+    assert!(da <= 1e-7, "accelerations differ by {da:e}");
+}
