@@ -26,6 +26,7 @@ pub mod system;
 pub use closed_loop::{ClosureOptions, Partitioning};
 pub use error::RuntimeError;
 pub use excitation::{ConstantInputs, Excitation, Feedback, LinearFilter, Scenario, Signal};
+pub use generic::{GenericError, GenericModel};
 pub use integrate::{
     DormandPrince, DormandPrinceOptions, Observer, Rk4, Sdirk3, SdirkOptions, Statistics,
 };
@@ -37,3 +38,13 @@ pub use model::{
 pub use multipliers::MultiplierSystem;
 pub use statics::{Equilibrium, HoldingInputs, StaticsOptions, equilibrium, holding_inputs};
 pub use system::{OdeSystem, PartitionedSystem};
+
+/// `#[derive(Multibody)] #[mbs(spec = "specs/model.toml")]`: generate a model's equations of
+/// motion at compile time (from `mbs-derive`; the trait and the derive share the name, as in
+/// serde).
+#[cfg(feature = "derive")]
+pub use mbs_derive::Multibody;
+
+/// The linear-algebra crate of the trait's buffers, re-exported so that generated code can
+/// name `DMatrix` without its own dependency.
+pub use nalgebra;

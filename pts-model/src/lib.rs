@@ -9,6 +9,7 @@ pub mod cli;
 pub mod commands;
 pub mod csv;
 pub mod error;
+pub mod model;
 pub mod modes;
 pub mod paper;
 pub mod plot;

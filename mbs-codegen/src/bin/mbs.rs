@@ -29,12 +29,28 @@ enum Command {
         /// The spec file (TOML).
         spec: PathBuf,
     },
+    /// Print the formatted generated Rust code of a spec.
+    Emit {
+        /// The spec file (TOML).
+        spec: PathBuf,
+        /// Name of the user type (default: the model name in upper camel case).
+        #[arg(long)]
+        type_name: Option<String>,
+    },
+    /// Print, per generated function, the operation counts before and after CSE and the
+    /// emitted line count.
+    Stats {
+        /// The spec file (TOML).
+        spec: PathBuf,
+    },
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Command::Check { spec } => check(&spec),
+        Command::Emit { spec, type_name } => emit(&spec, type_name.as_deref()),
+        Command::Stats { spec } => stats(&spec),
     }
 }
 
@@ -137,6 +153,88 @@ fn summary(model: &Model) -> String {
         ),
     ];
     lines.map(|l| l + "\n").concat()
+}
+
+/// Load and generate; errors are printed to stderr.
+fn generate(path: &Path, type_name: Option<&str>) -> Result<mbs_codegen::GeneratedCode, ExitCode> {
+    let model = mbs_spec::load(path).map_err(|diagnostics| {
+        eprint!("{}", diagnostics.render(std::io::stderr().is_terminal()));
+        ExitCode::from(1)
+    })?;
+    let type_name =
+        type_name.map_or_else(|| mbs_codegen::upper_camel_case(&model.name), str::to_owned);
+    mbs_codegen::generate(&model, &type_name).map_err(|e| {
+        eprintln!("error: {}: {e}", path.display());
+        ExitCode::from(1)
+    })
+}
+
+/// `mbs emit SPEC`: the formatted generated code on stdout.
+fn emit(path: &Path, type_name: Option<&str>) -> ExitCode {
+    match generate(path, type_name) {
+        Ok(code) => {
+            print!("{}", code.source);
+            ExitCode::SUCCESS
+        }
+        Err(code) => code,
+    }
+}
+
+/// `mbs stats SPEC`: per function, operation counts before and after CSE and line counts.
+fn stats(path: &Path) -> ExitCode {
+    let model = match mbs_spec::load(path) {
+        Ok(model) => model,
+        Err(diagnostics) => {
+            eprint!("{}", diagnostics.render(std::io::stderr().is_terminal()));
+            return ExitCode::from(1);
+        }
+    };
+    let started = std::time::Instant::now();
+    let equations = match mbs_codegen::eom::Equations::derive(&model) {
+        Ok(equations) => equations,
+        Err(e) => {
+            eprintln!("error: {}: {e}", path.display());
+            return ExitCode::from(1);
+        }
+    };
+    let derived = started.elapsed();
+    let type_name = mbs_codegen::upper_camel_case(&model.name);
+    let code = match mbs_codegen::generate::generate_from(&model, &equations, &type_name) {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {}: {e}", path.display());
+            return ExitCode::from(1);
+        }
+    };
+    let elapsed = started.elapsed();
+    let counts = |c: &mbs_codegen::symbolic::OpCounts| {
+        format!(
+            "{} {} {} {} {} {}",
+            c.add, c.mul, c.div, c.sqrt, c.trig, c.other
+        )
+    };
+    println!("operation counts as `add mul div sqrt trig other`");
+    println!(
+        "{:<20} {:>32} {:>32} {:>7}",
+        "function", "before CSE", "after CSE", "lines"
+    );
+    for f in &code.functions {
+        println!(
+            "{:<20} {:>32} {:>32} {:>7}",
+            f.name,
+            counts(&f.before),
+            counts(&f.after),
+            f.lines
+        );
+    }
+    println!(
+        "total: {} lines emitted, {} expression nodes; derived in {:.3} s, generated in {:.3} s",
+        code.source.lines().count(),
+        equations.arena.len(),
+        derived.as_secs_f64(),
+        elapsed.as_secs_f64()
+    );
+    ExitCode::SUCCESS
 }
 
 #[cfg(test)]
