@@ -37,7 +37,7 @@ pub struct ModelArgs {
     #[arg(long = "set", value_name = "NAME=VALUE", value_parser = parse_setting)]
     pub set: Vec<(String, f64)>,
     /// The implementation of the equations of motion.
-    #[arg(long, value_enum, default_value_t = SolverArg::Generic)]
+    #[arg(long, value_enum, default_value_t = SolverArg::Generated)]
     pub solver: SolverArg,
 }
 

@@ -6,6 +6,8 @@
 use mbs_runtime::Multibody;
 use mbs_runtime::generic::GenericModel;
 
+use crate::model::Pts2dModel;
+
 use crate::error::PtsError;
 
 /// The spec the model is built from, embedded so that the binary runs from any directory.
@@ -29,6 +31,11 @@ pub fn spec() -> Result<mbs_spec::Model, PtsError> {
 pub fn generic_model() -> Result<GenericModel, PtsError> {
     let model = spec()?;
     GenericModel::new(&model).map_err(|e| PtsError::Spec(e.to_string()))
+}
+
+/// The generated model (`#[derive(Multibody)]` on `specs/pts2d.toml`) with the spec's values.
+pub fn generated_model() -> Pts2dModel {
+    Pts2dModel::new()
 }
 
 /// Parse `NAME=VALUE` (the `--set` syntax): a non-empty name and a finite number.
@@ -97,14 +104,19 @@ mod tests {
 
     #[test]
     fn unknown_and_derived_parameters_are_usage_errors() {
-        let mut model = generic_model().unwrap();
-        let err = apply_settings(&mut model, &[("m_x".into(), 1.0)]).unwrap_err();
+        check_settings(&mut generic_model().unwrap());
+        check_settings(&mut generated_model());
+    }
+
+    fn check_settings<M: Multibody>(model: &mut M) {
+        let model = &mut *model;
+        let err = apply_settings(model, &[("m_x".into(), 1.0)]).unwrap_err();
         assert_eq!(err.exit_code(), 2);
         assert!(err.to_string().contains("unknown parameter `m_x`"), "{err}");
-        let err = apply_settings(&mut model, &[("d_A".into(), 0.0)]).unwrap_err();
+        let err = apply_settings(model, &[("d_A".into(), 0.0)]).unwrap_err();
         assert_eq!(err.exit_code(), 2);
         assert!(err.to_string().contains("derived"), "{err}");
-        apply_settings(&mut model, &[("m_c".into(), 1200.0)]).unwrap();
+        apply_settings(model, &[("m_c".into(), 1200.0)]).unwrap();
         assert_eq!(model.parameter("m_c"), Some(1200.0));
     }
 }

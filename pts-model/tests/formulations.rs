@@ -7,12 +7,12 @@
 //! scenario take ~85 s in debug, ~3 s in release).
 
 use pts_model::simulation::{Formulation, SimulationOptions, Trajectory, simulate};
-use pts_model::solver::generic_model;
+use pts_model::solver::generated_model;
 
 const HORIZON_S: f64 = if cfg!(debug_assertions) { 1.0 } else { 10.0 };
 
 fn run(formulation: Formulation) -> Trajectory {
-    let model = generic_model().unwrap();
+    let model = generated_model();
     let options = SimulationOptions {
         t_end: HORIZON_S,
         formulation,

@@ -8,7 +8,7 @@ use mbs_runtime::Multibody;
 
 use crate::cli::{Cli, Command, ModelArgs};
 use crate::error::PtsError;
-use crate::solver::{Solver, apply_settings, generic_model};
+use crate::solver::{Solver, apply_settings, generated_model, generic_model};
 
 /// Run the parsed command line, printing to stdout (results) and stderr (progress).
 pub fn run(cli: Cli) -> Result<(), PtsError> {
@@ -22,10 +22,8 @@ pub fn run(cli: Cli) -> Result<(), PtsError> {
 /// The model the options ask for, with the `--set` overrides applied.
 pub fn build_model(args: &ModelArgs) -> Result<Box<dyn Multibody>, PtsError> {
     let mut model: Box<dyn Multibody> = match Solver::from(args.solver) {
+        Solver::Generated => Box::new(generated_model()),
         Solver::Generic => Box::new(generic_model()?),
-        Solver::Generated => return Err(PtsError::Usage(
-            "--solver generated: the generated model is not part of this build yet; use --solver generic".into(),
-        )),
     };
     apply_settings(model.as_mut(), &args.set)?;
     Ok(model)
