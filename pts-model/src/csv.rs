@@ -1,8 +1,10 @@
 //! The scenario's time series as CSV: one header line, one row per output sample, SI units.
 //!
 //! Written by hand rather than with the `csv` crate: every field is a number (no quoting or
-//! escaping can arise), and Rust's `{}` formatting of `f64` is the shortest representation that
-//! parses back to the same value, so the file is exact and deterministic.
+//! escaping can arise), and Rust's `{}` / `{:e}` formatting of `f64` is the shortest
+//! representation that parses back to the same value, so the file is exact and deterministic.
+//! Time is written plainly (`0.125`), everything else in scientific notation (`5.2e-8`): the
+//! columns span 1e-29 to 1e4.
 
 use std::io::Write;
 use std::path::Path;
@@ -44,11 +46,11 @@ pub fn write_samples<W: Write>(
     for s in samples {
         write!(writer, "{}", s.t)?;
         for &i in &columns {
-            write!(writer, ",{}", s.coordinates[i])?;
+            write!(writer, ",{:e}", s.coordinates[i])?;
         }
         writeln!(
             writer,
-            ",{},{},{},{},{}",
+            ",{:e},{:e},{:e},{:e},{:e}",
             s.disturbance_torque,
             s.disturbance_force,
             s.cabin_acceleration[0],
