@@ -3,8 +3,8 @@
 //!
 //! Horizon: the full 10 s in release builds (`cargo test --release`); in debug builds the
 //! first 1 s, which holds the start-up transient with the largest accelerations (the peak of
-//! |a| is at 0.3 s), because the generic solver runs ~30× slower unoptimised (10 s of the
-//! scenario take ~85 s in debug, ~3 s in release).
+//! |a| is at 0.3 s), because the runtime and the model run ~30× slower unoptimised (10 s of the
+//! scenario take ~32 s in debug with the generated model, ~1.2 s in release).
 
 use pts_model::simulation::{Formulation, SimulationOptions, Trajectory, simulate};
 use pts_model::solver::generated_model;
