@@ -40,9 +40,7 @@ pub enum PtsError {
 impl From<ModelError> for PtsError {
     fn from(error: ModelError) -> Self {
         match error {
-            ModelError::UnknownParameter { .. } | ModelError::DerivedParameter { .. } => {
-                PtsError::Usage(error.to_string())
-            }
+            ModelError::UnknownParameter { .. } => PtsError::Usage(error.to_string()),
             ModelError::Dimension { .. } => PtsError::Runtime(RuntimeError::Model(error)),
         }
     }

@@ -57,18 +57,14 @@ pub fn parse_setting(text: &str) -> Result<(String, f64), String> {
     Ok((name.to_string(), value))
 }
 
-/// The literal (settable) parameters of the spec, in spec order; the derived ones follow them.
+/// The parameters of the spec, in spec order. All can be set; a derived one that is set stops
+/// following its definition.
 pub fn settable_parameters() -> Result<Vec<String>, PtsError> {
-    Ok(spec()?
-        .parameters
-        .iter()
-        .filter(|p| matches!(p.definition, mbs_spec::ParameterDefinition::Literal(_)))
-        .map(|p| p.name.clone())
-        .collect())
+    Ok(spec()?.parameters.iter().map(|p| p.name.clone()).collect())
 }
 
-/// Apply `--set` overrides in order; an unknown or derived name is a usage error that lists
-/// the parameters that can be set.
+/// Apply `--set` overrides in order; an unknown name is a usage error that lists the
+/// parameters that can be set.
 pub fn apply_settings<M: Multibody + ?Sized>(
     model: &mut M,
     settings: &[(String, f64)],
@@ -103,7 +99,7 @@ mod tests {
     }
 
     #[test]
-    fn unknown_and_derived_parameters_are_usage_errors() {
+    fn unknown_parameters_are_usage_errors_and_derived_ones_can_be_overridden() {
         check_settings(&mut generic_model().unwrap());
         check_settings(&mut generated_model());
     }
@@ -113,9 +109,14 @@ mod tests {
         let err = apply_settings(model, &[("m_x".into(), 1.0)]).unwrap_err();
         assert_eq!(err.exit_code(), 2);
         assert!(err.to_string().contains("unknown parameter `m_x`"), "{err}");
-        let err = apply_settings(model, &[("d_A".into(), 0.0)]).unwrap_err();
-        assert_eq!(err.exit_code(), 2);
-        assert!(err.to_string().contains("derived"), "{err}");
+        // `d_A = sqrt(k_A)` is derived: setting it overrides the definition, and it then stays
+        // put when `k_A` changes.
+        apply_settings(model, &[("d_A".into(), 0.0), ("k_A".into(), 4e6)]).unwrap();
+        assert_eq!(model.parameter("d_A"), Some(0.0));
+        assert_eq!(model.parameter("k_A"), Some(4e6));
+        // A derived parameter that was not set follows its literal: d_zB = sqrt(k_zB).
+        apply_settings(model, &[("k_zB".into(), 4e6)]).unwrap();
+        assert_eq!(model.parameter("d_zB"), Some(2e3));
         apply_settings(model, &[("m_c".into(), 1200.0)]).unwrap();
         assert_eq!(model.parameter("m_c"), Some(1200.0));
     }

@@ -201,12 +201,10 @@ fn malformed_options_exit_2_with_a_message() {
             &["simulate", "--set", "m_x=3"][..],
             "unknown parameter `m_x`",
         ),
-        (&["simulate", "--set", "d_A=0"][..], "`d_A` is derived"),
         (
             &["modes", "--set", "nope=1"][..],
             "unknown parameter `nope`",
         ),
-        (&["equilibrium", "--set", "I_A=1"][..], "`I_A` is derived"),
         (&["frobnicate"][..], "unrecognized subcommand"),
         (&[][..], "Usage"),
     ] {

@@ -1,53 +1,47 @@
 //! With every damper and every input off, pts2d conserves its total energy (kinetic, gravity,
 //! springs) over 10 s to 1e-9 relative at tight tolerance.
 //!
-//! The damping constants `d_* = sqrt(k_*)` are derived parameters, which
-//! `Multibody::set_parameter` rejects by design (they follow their stiffness), so the test
-//! builds the model from the spec text with the five damping definitions replaced by 0.
+//! The damping constants `d_* = sqrt(k_*)` are derived parameters; setting them overrides their
+//! definitions, on the generated and on the generic model alike.
 
-use mbs_runtime::generic::GenericModel;
 use mbs_runtime::{
     ConstantInputs, DormandPrince, DormandPrinceOptions, Multibody, OdeSystem, PartitionedSystem,
 };
 use pts_model::simulation::reference_minimal;
-use pts_model::solver::SPEC_SOURCE;
 
-/// Horizon: 10 s in release builds, 1 s in debug builds (see `formulations.rs`).
-const HORIZON_S: f64 = if cfg!(debug_assertions) { 1.0 } else { 10.0 };
+/// The paper's horizon (s).
+const HORIZON_S: f64 = 10.0;
 
-fn undamped_model() -> GenericModel {
-    let mut source = SPEC_SOURCE.to_string();
-    for (name, stiffness) in [
-        ("d_xB", "k_xB"),
-        ("d_zB", "k_zB"),
-        ("d_betaB", "k_betaB"),
-        ("d_A", "k_A"),
-        ("d_betaA", "k_betaA"),
-    ] {
-        let line = format!("{name} = \"sqrt({stiffness})\"");
-        assert!(source.contains(&line), "{line} not in the spec");
-        source = source.replace(&line, &format!("{name} = 0.0"));
+const DAMPERS: [&str; 5] = ["d_xB", "d_zB", "d_betaB", "d_A", "d_betaA"];
+
+fn switch_dampers_off<M: Multibody>(model: &mut M) {
+    for name in DAMPERS {
+        assert!(model.parameter(name).unwrap() > 0.0, "{name} is a damper");
+        model.set_parameter(name, 0.0).unwrap();
+        assert_eq!(model.parameter(name), Some(0.0));
     }
-    let spec = mbs_spec::parse_str(&source, "undamped.toml").unwrap();
-    GenericModel::new(&spec).unwrap()
 }
 
 #[test]
-fn damping_cannot_be_set_at_run_time() {
+fn undamped_unforced_pts2d_conserves_energy_generated() {
+    let mut model = pts_model::solver::generated_model();
+    switch_dampers_off(&mut model);
+    conserves_energy(&model);
+}
+
+#[test]
+fn undamped_unforced_pts2d_conserves_energy_generic() {
     let mut model = pts_model::solver::generic_model().unwrap();
-    let err = model.set_parameter("d_xB", 0.0).unwrap_err();
-    assert!(err.to_string().contains("derived"), "{err}");
+    switch_dampers_off(&mut model);
+    conserves_energy(&model);
 }
 
-#[test]
-fn undamped_unforced_pts2d_conserves_energy() {
-    let model = undamped_model();
-    assert_eq!(model.parameter("d_betaB"), Some(0.0));
+fn conserves_energy<M: Multibody>(model: &M) {
     let inputs = vec![0.0; model.dimensions().inputs];
-    let mut system = PartitionedSystem::new(&model, ConstantInputs(inputs)).unwrap();
+    let mut system = PartitionedSystem::new(model, ConstantInputs(inputs)).unwrap();
     // From the reference configuration at rest, the unsupported weight (~1.2e4 N on the 1e6
     // N/m suspension, 9.5e3 N m on 7.74e6 N m/rad) sets everything swinging by ~1 cm / 1 mrad.
-    let y0 = reference_minimal(&model).unwrap();
+    let y0 = reference_minimal(model).unwrap();
     let mut x = system.initial_state(&y0, &vec![0.0; y0.len()]).unwrap();
     let e0 = system.energy(0.0, &x).unwrap();
     let mut dopri = DormandPrince::new(

@@ -1,15 +1,14 @@
 //! Along the chapter-5 scenario both loop-closure formulations keep the loops closed
 //! (`|c| ≤ 1e-10`, `|C ẏ^b| ≤ 1e-9` at every output sample) and give the same motion to 1e-8.
 //!
-//! Horizon: the full 10 s in release builds (`cargo test --release`); in debug builds the
-//! first 1 s, which holds the start-up transient with the largest accelerations (the peak of
-//! |a| is at 0.3 s), because the runtime and the model run ~30× slower unoptimised (10 s of the
-//! scenario take ~32 s in debug with the generated model, ~1.2 s in release).
+//! The full 10 s: the workspace's dev profile optimises mbs-runtime and pts-model (root
+//! `Cargo.toml`), so this is affordable in `cargo test`.
 
 use pts_model::simulation::{Formulation, SimulationOptions, Trajectory, simulate};
 use pts_model::solver::generated_model;
 
-const HORIZON_S: f64 = if cfg!(debug_assertions) { 1.0 } else { 10.0 };
+/// The paper's horizon (s).
+const HORIZON_S: f64 = 10.0;
 
 fn run(formulation: Formulation) -> Trajectory {
     let model = generated_model();

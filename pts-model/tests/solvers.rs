@@ -1,14 +1,15 @@
 //! The generated model and the generic solver are independent implementations of the same
 //! spec: the chapter-5 time series, the statics and the modes agree.
 //!
-//! Horizon: 10 s in release builds, 1 s in debug builds (see `formulations.rs`).
+//! Horizon: the paper's full 10 s (see `formulations.rs`).
 
 use pts_model::modes::modes_report;
 use pts_model::simulation::{SimulationOptions, simulate};
 use pts_model::solver::{generated_model, generic_model};
 use pts_model::statics::equilibrium_report;
 
-const HORIZON_S: f64 = if cfg!(debug_assertions) { 1.0 } else { 10.0 };
+/// The paper's horizon (s).
+const HORIZON_S: f64 = 10.0;
 
 #[test]
 fn scenario_time_series_agree_to_1e_8() {
