@@ -2,7 +2,7 @@
 //! `(node, symbol)`, so a shared subtree is differentiated once) and the total time
 //! derivative through the chain rule over coordinates and their velocities.
 
-use rustc_hash::FxHashSet;
+use rustc_hash::{FxHashMap, FxHashSet};
 
 use super::arena::Arena;
 use super::node::{ExprId, Func, Node, SymbolId};
@@ -50,30 +50,40 @@ impl Arena {
     /// Differentiates one node whose children's derivatives are already memoised.
     fn diff_node(&mut self, n: ExprId, s: SymbolId) -> ExprId {
         let node = self.node(n).clone();
+        let d_children: Vec<ExprId> = node
+            .children()
+            .iter()
+            .map(|&c| self.d_child(c, s))
+            .collect();
+        let d_var = match node {
+            Node::Var(v) if v == s => self.one(),
+            _ => self.zero(),
+        };
+        self.chain_rule(n, &node, &d_children, d_var)
+    }
+
+    /// One step of the chain rule: the derivative of node `n` (whose content is `node`) given
+    /// the derivatives of its children, in `node.children()` order, and `d_var`, the
+    /// derivative to use if `n` is a symbol. Shared by [`Arena::diff`] (derivative along one
+    /// symbol) and [`Arena::tangents`] (along a direction in several symbols at once).
+    fn chain_rule(&mut self, n: ExprId, node: &Node, d_children: &[ExprId], d_var: ExprId) -> ExprId {
         match node {
             Node::Num(_) => self.zero(),
-            Node::Var(v) => {
-                if v == s {
-                    self.one()
-                } else {
-                    self.zero()
-                }
-            }
-            Node::Add(terms) => {
-                let mut d = Vec::with_capacity(terms.len());
-                for &t in terms.iter() {
-                    if self.depends_on(t, s) {
-                        d.push(self.d_child(t, s));
-                    }
-                }
+            Node::Var(_) => d_var,
+            Node::Add(_) => {
+                let d: Vec<ExprId> = d_children
+                    .iter()
+                    .copied()
+                    .filter(|&d| !self.is_zero(d))
+                    .collect();
                 self.sum(&d)
             }
             Node::Mul(factors) => {
-                // Product rule: Σ_i (∂f_i) · Π_{j≠i} f_j over the factors that depend on s.
+                // Product rule: Σ_i (∂f_i) · Π_{j≠i} f_j over the factors with a derivative.
                 let mut terms = Vec::new();
                 let mut others: Vec<ExprId> = Vec::with_capacity(factors.len());
-                for (i, &f) in factors.iter().enumerate() {
-                    if !self.depends_on(f, s) {
+                for (i, &df) in d_children.iter().enumerate() {
+                    if self.is_zero(df) {
                         continue;
                     }
                     others.clear();
@@ -84,21 +94,20 @@ impl Arena {
                             .filter(|(j, _)| *j != i)
                             .map(|(_, g)| *g),
                     );
-                    others.push(self.d_child(f, s));
+                    others.push(df);
                     terms.push(self.product(&others));
                 }
                 self.sum(&terms)
             }
-            Node::Powi(b, k) => {
+            &Node::Powi(b, k) => {
                 // d(b^k) = k · b^(k-1) · db
-                let db = self.d_child(b, s);
+                let db = d_children[0];
                 let kk = self.num(f64::from(k));
                 let p = self.powi(b, k - 1);
                 self.product(&[kk, p, db])
             }
-            Node::Pow([a, b]) => {
-                let da = self.d_child(a, s);
-                let db = self.d_child(b, s);
+            &Node::Pow([a, b]) => {
+                let (da, db) = (d_children[0], d_children[1]);
                 let mut terms = Vec::with_capacity(2);
                 if !self.is_zero(da) {
                     // b · a^(b-1) · da
@@ -114,8 +123,8 @@ impl Arena {
                 }
                 self.sum(&terms)
             }
-            Node::Call(f, a) => {
-                let da = self.d_child(a, s);
+            &Node::Call(f, a) => {
+                let da = d_children[0];
                 let outer = match f {
                     // d√a = da / (2√a)
                     Func::Sqrt => {
@@ -144,10 +153,9 @@ impl Arena {
                 };
                 self.product(&[outer, da])
             }
-            Node::Atan2([y, x]) => {
+            &Node::Atan2([y, x]) => {
                 // d atan2(y, x) = (x dy - y dx) / (x² + y²)
-                let dy = self.d_child(y, s);
-                let dx = self.d_child(x, s);
+                let (dy, dx) = (d_children[0], d_children[1]);
                 let a = self.mul(x, dy);
                 let b = self.mul(y, dx);
                 let num = self.sub(a, b);
@@ -157,6 +165,55 @@ impl Arena {
                 self.div(num, den)
             }
         }
+    }
+
+    /// Forward-mode directional derivatives (tangents) of `outputs`: for each output `e`,
+    /// `Σ_i ∂e/∂s_i · v_i` where `seeds` lists the pairs `(s_i, v_i)` (a symbol and the
+    /// expression of its tangent, typically a fresh symbol). One pass over the DAG below the
+    /// outputs, whatever the number of seeds: linear in the DAG size, where
+    /// [`Arena::time_derivative`] (one [`Arena::diff`] per pair) is linear in the DAG size
+    /// times the number of pairs. Mathematically the two agree; the expressions may differ.
+    pub fn tangents(&mut self, outputs: &[ExprId], seeds: &[(SymbolId, ExprId)]) -> Vec<ExprId> {
+        let seed_of: FxHashMap<SymbolId, ExprId> = seeds.iter().copied().collect();
+        let touches = |arena: &Arena, e: ExprId| {
+            arena
+                .free_symbols(e)
+                .iter()
+                .any(|s| seed_of.contains_key(s))
+        };
+        // The nodes below the outputs that depend on a seeded symbol, children first.
+        let mut seen = FxHashSet::default();
+        let mut stack: Vec<ExprId> = outputs.to_vec();
+        let mut order = Vec::new();
+        while let Some(n) = stack.pop() {
+            if !touches(self, n) || !seen.insert(n) {
+                continue;
+            }
+            order.push(n);
+            stack.extend_from_slice(self.node(n).children());
+        }
+        order.sort_unstable();
+        let mut tangent: FxHashMap<ExprId, ExprId> = FxHashMap::default();
+        for n in order {
+            let node = self.node(n).clone();
+            let zero = self.zero();
+            let d_children: Vec<ExprId> = node
+                .children()
+                .iter()
+                .map(|c| tangent.get(c).copied().unwrap_or(zero))
+                .collect();
+            let d_var = match node {
+                Node::Var(v) => seed_of.get(&v).copied().unwrap_or(zero),
+                _ => zero,
+            };
+            let d = self.chain_rule(n, &node, &d_children, d_var);
+            tangent.insert(n, d);
+        }
+        let zero = self.zero();
+        outputs
+            .iter()
+            .map(|e| tangent.get(e).copied().unwrap_or(zero))
+            .collect()
     }
 
     /// The total time derivative `de/dt = Σ_i ∂e/∂q_i · q̇_i` for `e` depending on time only
