@@ -15,6 +15,7 @@
 //! The file declares `pub struct Pts2d;` (unless [`Builder::declare_type`] is `false`) and
 //! everything `#[derive(Multibody)]` would generate for it.
 
+use crate::eom::JacobianMode;
 use std::path::{Path, PathBuf};
 
 use crate::CodegenError;
@@ -57,6 +58,7 @@ pub struct Builder {
     out_dir: Option<PathBuf>,
     file_name: Option<String>,
     declare_type: Option<bool>,
+    jacobian_mode: Option<JacobianMode>,
     quiet: bool,
 }
 
@@ -98,6 +100,13 @@ impl Builder {
         self
     }
 
+    /// How to emit the residual Jacobians (default: chosen by size, see
+    /// [`crate::eom::SYMBOLIC_JACOBIAN_BUDGET`]).
+    pub fn jacobian_mode(&mut self, mode: JacobianMode) -> &mut Self {
+        self.jacobian_mode = Some(mode);
+        self
+    }
+
     /// Do not print `cargo:rerun-if-changed` (for use outside build scripts).
     pub fn quiet(&mut self, quiet: bool) -> &mut Self {
         self.quiet = quiet;
@@ -115,10 +124,12 @@ impl Builder {
             .type_name
             .clone()
             .unwrap_or_else(|| upper_camel_case(&model.name));
-        let code = crate::generate(&model, &type_name).map_err(|source| BuildError::Codegen {
-            path: spec.clone(),
-            source,
-        })?;
+        let code = crate::generate::generate_with(&model, &type_name, self.jacobian_mode).map_err(
+            |source| BuildError::Codegen {
+                path: spec.clone(),
+                source,
+            },
+        )?;
         let source = if self.declare_type.unwrap_or(true) {
             declare(&code.source, &model.name, &type_name)
         } else {

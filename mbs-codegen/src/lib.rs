@@ -15,5 +15,6 @@ pub mod generate;
 pub mod symbolic;
 
 pub use builder::{BuildError, Builder, upper_camel_case};
+pub use eom::JacobianMode;
 pub use error::CodegenError;
 pub use generate::{FunctionStats, GeneratedCode, generate};

@@ -86,7 +86,10 @@ fn tangents_equal_directional_sums_of_partials() {
             );
         }
     }
-    assert!(c.arena.is_zero(tangents[3]), "a constant has a zero tangent");
+    assert!(
+        c.arena.is_zero(tangents[3]),
+        "a constant has a zero tangent"
+    );
 }
 
 #[test]
@@ -142,5 +145,8 @@ fn tangents_are_linear_in_the_dag_size() {
     let seeds: Vec<(SymbolId, ExprId)> = x.iter().copied().zip(v.iter().copied()).collect();
     let _ = a.tangents(&[e], &seeds);
     let added = a.len() - before;
-    assert!(added <= 20 * before, "tangent added {added} nodes to a DAG of {before}");
+    assert!(
+        added <= 20 * before,
+        "tangent added {added} nodes to a DAG of {before}"
+    );
 }

@@ -21,6 +21,24 @@ use crate::symbolic::{Arena, ExprId, Program};
 use kinematics::Kinematics;
 pub use symbols::{Role, State, Symbols, parameter_values};
 
+/// How the Jacobians of the residual `r = M ÿ + k − q` are emitted.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum JacobianMode {
+    /// As symbolic matrices, one CSE program: fastest to evaluate, but their size is the
+    /// residual's times `2 f^b + inputs`.
+    Symbolic,
+    /// Column by column at run time from the emitted residual tangent (exact forward-mode
+    /// derivatives): code the size of the residual, `2 f^b + inputs` tangent evaluations per
+    /// call. Chosen when the symbolic matrices would exceed [`SYMBOLIC_JACOBIAN_BUDGET`].
+    ByTangents,
+}
+
+/// The largest estimated size (residual DAG nodes × Jacobian columns) for which the residual
+/// Jacobians are emitted symbolically. pts2d and the textbook specs are far below it (a few
+/// 10⁴); a spatial 10-link chain is above it, where the symbolic matrices would be ~90 % of
+/// the emitted code.
+pub const SYMBOLIC_JACOBIAN_BUDGET: usize = 200_000;
+
 /// The derived equations of one model, as expressions in one arena.
 ///
 /// Sizes: `n = f^b` coordinates, `nc = q` closing conditions, `nu` inputs, `no` output
@@ -47,6 +65,14 @@ pub struct Equations {
     pub outputs: Vec<ExprId>,
     /// Potential energy of gravity and of the springs (J).
     pub potential_energy: ExprId,
+    /// The residual `r = M ÿ + k − q` (n).
+    pub residual: Vec<ExprId>,
+    /// Its tangent `(∂r/∂y^b) δy + (∂r/∂ẏ^b) δẏ + (∂r/∂u) δu` (n), in the tangent symbols
+    /// of [`Symbols`]: one forward-mode pass, the size of the residual itself.
+    pub residual_tangent: Vec<ExprId>,
+    /// How the residual Jacobians are emitted; the three matrices below are empty in
+    /// [`JacobianMode::ByTangents`].
+    pub jacobian_mode: JacobianMode,
     /// `∂(M ÿ + k − q)/∂y^b` (n × n).
     pub d_coordinates: Vec<Vec<ExprId>>,
     /// `∂(M ÿ + k − q)/∂ẏ^b` (n × n).
@@ -69,6 +95,12 @@ pub struct Equations {
 impl Equations {
     /// Derive everything for `model`.
     pub fn derive(model: &Model) -> Result<Self, CodegenError> {
+        Self::derive_with(model, None)
+    }
+
+    /// Derive everything for `model`, with the residual Jacobians emitted as `mode` says, or
+    /// chosen by size ([`SYMBOLIC_JACOBIAN_BUDGET`]) when `mode` is `None`.
+    pub fn derive_with(model: &Model, mode: Option<JacobianMode>) -> Result<Self, CodegenError> {
         let mut arena = Arena::new();
         let symbols = Symbols::new(&mut arena, model);
         let kinematics = Kinematics::derive(&mut arena, &symbols, model);
@@ -96,7 +128,7 @@ impl Equations {
         derivation.add_loads();
         derivation.add_closures()?;
         derivation.add_outputs();
-        Ok(derivation.finish())
+        Ok(derivation.finish(mode))
     }
 
     /// `f^b`
@@ -182,7 +214,7 @@ pub(crate) struct Derivation<'m> {
 }
 
 impl Derivation<'_> {
-    fn finish(self) -> Equations {
+    fn finish(self, mode: Option<JacobianMode>) -> Equations {
         let Derivation {
             mut arena,
             symbols,
@@ -224,7 +256,29 @@ impl Derivation<'_> {
                 vector::sum(&mut arena, &terms)
             })
             .collect();
+        let mut seeds = Vec::new();
+        for (coordinates, tangents) in [
+            (&symbols.coordinates, &symbols.coordinate_tangents),
+            (&symbols.velocities, &symbols.velocity_tangents),
+            (&symbols.inputs, &symbols.input_tangents),
+        ] {
+            for (&s, &ds) in coordinates.iter().zip(tangents.iter()) {
+                seeds.push((s, arena.var(ds)));
+            }
+        }
+        let residual_tangent = arena.tangents(&residual, &seeds);
+        let columns = 2 * n + symbols.inputs.len();
+        let jacobian_mode = mode.unwrap_or_else(|| {
+            if arena.dag_size(&residual).saturating_mul(columns) <= SYMBOLIC_JACOBIAN_BUDGET {
+                JacobianMode::Symbolic
+            } else {
+                JacobianMode::ByTangents
+            }
+        });
         let jacobian = |arena: &mut Arena, wrt: &[crate::symbolic::SymbolId]| -> Vec<Vec<ExprId>> {
+            if jacobian_mode == JacobianMode::ByTangents {
+                return Vec::new();
+            }
             (residual.iter())
                 .map(|&r| {
                     (wrt.iter())
@@ -254,6 +308,9 @@ impl Derivation<'_> {
             gamma,
             outputs,
             potential_energy,
+            residual,
+            residual_tangent,
+            jacobian_mode,
             d_coordinates,
             d_velocities,
             d_inputs,

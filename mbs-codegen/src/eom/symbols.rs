@@ -22,6 +22,12 @@ pub enum Role {
     Input(usize),
     /// Time `t` (s).
     Time,
+    /// Direction component `δy_i` of a residual tangent.
+    CoordinateTangent(usize),
+    /// Direction component `δẏ_i` of a residual tangent.
+    VelocityTangent(usize),
+    /// Direction component `δu_i` of a residual tangent.
+    InputTangent(usize),
 }
 
 /// The interned symbols of one model.
@@ -39,6 +45,12 @@ pub struct Symbols {
     pub inputs: Vec<SymbolId>,
     /// `t`
     pub time: SymbolId,
+    /// `δy_i`, the coordinate part of a tangent direction.
+    pub coordinate_tangents: Vec<SymbolId>,
+    /// `δẏ_i`, the velocity part of a tangent direction.
+    pub velocity_tangents: Vec<SymbolId>,
+    /// `δu_i`, the input part of a tangent direction.
+    pub input_tangents: Vec<SymbolId>,
     roles: BTreeMap<SymbolId, Role>,
 }
 
@@ -62,8 +74,13 @@ impl Symbols {
         let coordinates = per_coordinate("y", Role::Coordinate);
         let velocities = per_coordinate("yd", Role::Velocity);
         let accelerations = per_coordinate("ydd", Role::Acceleration);
+        let coordinate_tangents = per_coordinate("dy", Role::CoordinateTangent);
+        let velocity_tangents = per_coordinate("dyd", Role::VelocityTangent);
         let inputs = (model.inputs.iter().enumerate())
             .map(|(i, u)| intern(arena, format!("u.{}", u.name), Role::Input(i)))
+            .collect();
+        let input_tangents = (model.inputs.iter().enumerate())
+            .map(|(i, u)| intern(arena, format!("du.{}", u.name), Role::InputTangent(i)))
             .collect();
         let time = intern(arena, "t".to_owned(), Role::Time);
         Symbols {
@@ -73,6 +90,9 @@ impl Symbols {
             accelerations,
             inputs,
             time,
+            coordinate_tangents,
+            velocity_tangents,
+            input_tangents,
             roles,
         }
     }
@@ -189,7 +209,10 @@ impl State {
             Some(Role::Acceleration(i)) => get(&self.ydd, i),
             Some(Role::Input(i)) => get(&self.u, i),
             Some(Role::Time) => self.t,
-            None => f64::NAN,
+            // Tangent directions are not part of a state; evaluate tangents with
+            // `Arena::eval` and a closure that supplies them.
+            Some(Role::CoordinateTangent(_) | Role::VelocityTangent(_) | Role::InputTangent(_))
+            | None => f64::NAN,
         }
     }
 }

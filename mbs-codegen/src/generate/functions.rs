@@ -32,6 +32,12 @@ pub enum Arg {
     Inputs,
     /// `t: f64`, time (s).
     Time,
+    /// `dy: &[f64; N]`, the coordinate part of a tangent direction.
+    CoordinateTangents,
+    /// `dyd: &[f64; N]`, the velocity part of a tangent direction.
+    VelocityTangents,
+    /// `du: &[f64; NU]`, the input part of a tangent direction.
+    InputTangents,
 }
 
 impl Arg {
@@ -43,6 +49,9 @@ impl Arg {
             Arg::Accelerations => "ydd",
             Arg::Inputs => "u",
             Arg::Time => "t",
+            Arg::CoordinateTangents => "dy",
+            Arg::VelocityTangents => "dyd",
+            Arg::InputTangents => "du",
         }
     }
 
@@ -54,6 +63,9 @@ impl Arg {
             Role::Acceleration(_) => Arg::Accelerations,
             Role::Input(_) => Arg::Inputs,
             Role::Time => Arg::Time,
+            Role::CoordinateTangent(_) => Arg::CoordinateTangents,
+            Role::VelocityTangent(_) => Arg::VelocityTangents,
+            Role::InputTangent(_) => Arg::InputTangents,
         }
     }
 
@@ -66,6 +78,9 @@ impl Arg {
             Arg::Accelerations => "`ydd`: accelerations `ÿ^b` (m/s², rad/s²)",
             Arg::Inputs => "`u`: inputs (N, N m)",
             Arg::Time => "`t`: time (s)",
+            Arg::CoordinateTangents => "`dy`: direction in `y^b`",
+            Arg::VelocityTangents => "`dyd`: direction in `ẏ^b`",
+            Arg::InputTangents => "`du`: direction in `u`",
         }
     }
 }
@@ -182,6 +197,18 @@ impl Compiled {
                     quote!(u[#i])
                 }
                 Role::Time => quote!(t),
+                Role::CoordinateTangent(i) => {
+                    let i = index(i);
+                    quote!(dy[#i])
+                }
+                Role::VelocityTangent(i) => {
+                    let i = index(i);
+                    quote!(dyd[#i])
+                }
+                Role::InputTangent(i) => {
+                    let i = index(i);
+                    quote!(du[#i])
+                }
             }
         };
         let assign = |k: usize, value: TokenStream| {
@@ -221,10 +248,12 @@ impl Compiled {
             };
             match arg {
                 Arg::Parameters => quote!(#name: &#params),
-                Arg::Coordinates | Arg::Velocities | Arg::Accelerations => {
-                    quote!(#name: &[f64; #n])
-                }
-                Arg::Inputs => quote!(#name: &[f64; #nu]),
+                Arg::Coordinates
+                | Arg::Velocities
+                | Arg::Accelerations
+                | Arg::CoordinateTangents
+                | Arg::VelocityTangents => quote!(#name: &[f64; #n]),
+                Arg::Inputs | Arg::InputTangents => quote!(#name: &[f64; #nu]),
                 Arg::Time => quote!(#name: f64),
             }
         });
@@ -279,8 +308,14 @@ impl Compiled {
             #(#[doc = #docs])*
             // Spec numbers are printed exactly (round-trip), which may look like an
             // approximated constant or carry more digits than f64 holds.
-            // Derived parameters are locals named after the spec (`param_I_A`).
-            #[allow(clippy::approx_constant, clippy::excessive_precision, non_snake_case)]
+            // The tangent takes the state and a direction: ten plain arguments in a fixed,
+            // documented order read better than a struct.
+            #[allow(
+                clippy::approx_constant,
+                clippy::excessive_precision,
+                clippy::too_many_arguments,
+                non_snake_case
+            )]
             #must_use
             pub fn #name(#(#args),* #out_arg) #ret {
                 #zero

@@ -19,7 +19,7 @@ use proc_macro2::{Ident, Literal, TokenStream};
 use quote::{format_ident, quote};
 
 use crate::CodegenError;
-use crate::eom::Equations;
+use crate::eom::{Equations, JacobianMode};
 use crate::symbolic::OpCounts;
 use functions::{Comments, Compiled};
 use literal::{index, number};
@@ -75,7 +75,17 @@ pub struct Context<'m> {
 
 /// Generate the code of `model` for the user's type `type_name` (e.g. `Pts2d`).
 pub fn generate(model: &Model, type_name: &str) -> Result<GeneratedCode, CodegenError> {
-    let equations = Equations::derive(model)?;
+    generate_with(model, type_name, None)
+}
+
+/// [`generate`] with the residual Jacobians emitted as `mode` says (`None`: chosen by size,
+/// see [`crate::eom::SYMBOLIC_JACOBIAN_BUDGET`]).
+pub fn generate_with(
+    model: &Model,
+    type_name: &str,
+    mode: Option<JacobianMode>,
+) -> Result<GeneratedCode, CodegenError> {
+    let equations = Equations::derive_with(model, mode)?;
     generate_from(model, &equations, type_name)
 }
 
@@ -156,6 +166,10 @@ fn items(
         .iter()
         .map(|f| f.tokens(equations, context, comments))
         .collect::<Result<Vec<_>, _>>()?;
+    let by_tangents = match equations.jacobian_mode {
+        JacobianMode::Symbolic => TokenStream::new(),
+        JacobianMode::ByTangents => jacobians_by_tangents(context),
+    };
     let ty = &context.type_ident;
     Ok(quote! {
         #parameters
@@ -163,9 +177,73 @@ fn items(
         impl #ty {
             #consts
             #(#functions)*
+            #by_tangents
         }
         #model_impl
     })
+}
+
+/// `residual_jacobians` for [`JacobianMode::ByTangents`]: one call of the emitted
+/// `residual_tangent` per Jacobian column, with a unit direction. Exact, and no larger than the
+/// residual itself; each column costs about one residual evaluation.
+fn jacobians_by_tangents(context: &Context<'_>) -> TokenStream {
+    let (n, nu) = (&context.n, &context.nu);
+    let params = &context.parameters_type;
+    let jacobians = &context.jacobians_type;
+    let doc = format!(
+        " Jacobians of the residual `r = M^b ÿ^b + k^b − q^b` with respect to `y^b`, `ẏ^b` \
+         and `u`, into `out` (see [`{jacobians}`]), column by column from \
+         [`Self::residual_tangent`] with unit directions (exact forward-mode derivatives)."
+    );
+    quote! {
+        #[doc = #doc]
+        /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad),
+        /// `yd`: velocities `ẏ^b` (m/s, rad/s), `ydd`: accelerations `ÿ^b` (m/s², rad/s²),
+        /// `u`: inputs (N, N m), `t`: time (s), `out`.
+        pub fn residual_jacobians(
+            p: &#params,
+            y: &[f64; #n],
+            yd: &[f64; #n],
+            ydd: &[f64; #n],
+            u: &[f64; #nu],
+            t: f64,
+            out: &mut #jacobians,
+        ) {
+            let zero = [0.0; #n];
+            let zero_inputs = [0.0; #nu];
+            let mut column = [0.0; #n];
+            for j in 0..#n {
+                let mut direction = [0.0; #n];
+                if let Some(d) = direction.get_mut(j) {
+                    *d = 1.0;
+                }
+                Self::residual_tangent(p, y, yd, ydd, u, t, &direction, &zero, &zero_inputs, &mut column);
+                for (row, &value) in out.d_coordinates.iter_mut().zip(column.iter()) {
+                    if let Some(entry) = row.get_mut(j) {
+                        *entry = value;
+                    }
+                }
+                Self::residual_tangent(p, y, yd, ydd, u, t, &zero, &direction, &zero_inputs, &mut column);
+                for (row, &value) in out.d_velocities.iter_mut().zip(column.iter()) {
+                    if let Some(entry) = row.get_mut(j) {
+                        *entry = value;
+                    }
+                }
+            }
+            for j in 0..#nu {
+                let mut direction = [0.0; #nu];
+                if let Some(d) = direction.get_mut(j) {
+                    *d = 1.0;
+                }
+                Self::residual_tangent(p, y, yd, ydd, u, t, &zero, &zero, &direction, &mut column);
+                for (row, &value) in out.d_inputs.iter_mut().zip(column.iter()) {
+                    if let Some(entry) = row.get_mut(j) {
+                        *entry = value;
+                    }
+                }
+            }
+        }
+    }
 }
 
 fn constants(context: &Context<'_>) -> Result<TokenStream, CodegenError> {

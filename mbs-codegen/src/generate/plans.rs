@@ -7,7 +7,7 @@ use quote::quote;
 use super::Context;
 use super::functions::{Arg, Assignment, Output, Plan};
 use super::literal::index;
-use crate::eom::Equations;
+use crate::eom::{Equations, JacobianMode};
 use crate::symbolic::ExprId;
 
 fn sources(label: String, elements: &[String]) -> Option<String> {
@@ -80,7 +80,10 @@ fn mass_matrix(
 
 /// Every function, in emission order.
 pub fn plans(equations: &Equations, context: &Context<'_>) -> Vec<Plan> {
-    use Arg::{Accelerations, Coordinates, Inputs, Parameters, Time, Velocities};
+    use Arg::{
+        Accelerations, CoordinateTangents, Coordinates, InputTangents, Inputs, Parameters, Time,
+        Velocities, VelocityTangents,
+    };
     let model = context.model;
     let names: Vec<String> = model.coordinates.iter().map(|c| c.name.clone()).collect();
     let (n, nc, no) = (
@@ -238,48 +241,58 @@ pub fn plans(equations: &Equations, context: &Context<'_>) -> Vec<Plan> {
         }],
         epilogue: Vec::new(),
     });
-    let jacobians = &context.jacobians_type;
-    let mut residual = matrix(
-        &quote!(out.d_coordinates),
-        &equations.d_coordinates,
-        "∂r/∂y",
-    );
-    residual.extend(matrix(
-        &quote!(out.d_velocities),
-        &equations.d_velocities,
-        "∂r/∂ẏ",
-    ));
-    residual.extend(matrix(&quote!(out.d_inputs), &equations.d_inputs, "∂r/∂u"));
+    let tangent_comment = |i: usize| Some(format!("δr[{}]", names[i]));
+    let full_state = [
+        Parameters,
+        Coordinates,
+        Velocities,
+        Accelerations,
+        Inputs,
+        Time,
+    ];
+    let mut tangent_args = full_state.to_vec();
+    tangent_args.extend([CoordinateTangents, VelocityTangents, InputTangents]);
     plans.push(Plan {
-        name: "residual_jacobians",
+        name: "residual_tangent",
         docs: vec![
-            format!(
-                " Jacobians of the residual `r = M^b ÿ^b + k^b − q^b` with respect to `y^b`, \
-                 `ẏ^b` and `u`, into `out` (see [`{jacobians}`])."
-            ),
-            args_doc(
-                &[
-                    Parameters,
-                    Coordinates,
-                    Velocities,
-                    Accelerations,
-                    Inputs,
-                    Time,
-                ],
-                "`out`",
-            ),
+            " Directional derivative of the residual `r = M^b ÿ^b + k^b − q^b`: \
+             `(∂r/∂y^b) dy + (∂r/∂ẏ^b) dyd + (∂r/∂u) du` (N, N m per unit of the direction), \
+             exact (forward mode), into `out`."
+                .to_owned(),
+            args_doc(&tangent_args, "`out` (f^b)"),
         ],
-        args: vec![
-            Parameters,
-            Coordinates,
-            Velocities,
-            Accelerations,
-            Inputs,
-            Time,
-        ],
-        output: Output::Struct(jacobians.clone()),
-        assignments: residual,
+        args: tangent_args,
+        output: Output::Vector("out", n),
+        assignments: vector(&quote!(out), &equations.residual_tangent, &tangent_comment),
         epilogue: Vec::new(),
     });
+    if equations.jacobian_mode == JacobianMode::Symbolic {
+        let jacobians = &context.jacobians_type;
+        let mut residual = matrix(
+            &quote!(out.d_coordinates),
+            &equations.d_coordinates,
+            "∂r/∂y",
+        );
+        residual.extend(matrix(
+            &quote!(out.d_velocities),
+            &equations.d_velocities,
+            "∂r/∂ẏ",
+        ));
+        residual.extend(matrix(&quote!(out.d_inputs), &equations.d_inputs, "∂r/∂u"));
+        plans.push(Plan {
+            name: "residual_jacobians",
+            docs: vec![
+                format!(
+                    " Jacobians of the residual `r = M^b ÿ^b + k^b − q^b` with respect to \
+                     `y^b`, `ẏ^b` and `u`, into `out` (see [`{jacobians}`])."
+                ),
+                args_doc(&full_state, "`out`"),
+            ],
+            args: full_state.to_vec(),
+            output: Output::Struct(jacobians.clone()),
+            assignments: residual,
+            epilogue: Vec::new(),
+        });
+    }
     plans
 }

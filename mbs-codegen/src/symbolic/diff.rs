@@ -66,7 +66,13 @@ impl Arena {
     /// the derivatives of its children, in `node.children()` order, and `d_var`, the
     /// derivative to use if `n` is a symbol. Shared by [`Arena::diff`] (derivative along one
     /// symbol) and [`Arena::tangents`] (along a direction in several symbols at once).
-    fn chain_rule(&mut self, n: ExprId, node: &Node, d_children: &[ExprId], d_var: ExprId) -> ExprId {
+    fn chain_rule(
+        &mut self,
+        n: ExprId,
+        node: &Node,
+        d_children: &[ExprId],
+        d_var: ExprId,
+    ) -> ExprId {
         match node {
             Node::Num(_) => self.zero(),
             Node::Var(_) => d_var,

@@ -162,7 +162,12 @@ impl DoublePendulum {
     pub const REFERENCE_COORDINATES: [f64; 2] = [0.0, 0.0];
     /// Mass matrix `M^b(y^b)` of the open loop (kg, kg m, kg m²), symmetric, written row-major into `m`.
     /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `m` (f^b × f^b).
-    #[allow(clippy::approx_constant, clippy::excessive_precision, non_snake_case)]
+    #[allow(
+        clippy::approx_constant,
+        clippy::excessive_precision,
+        clippy::too_many_arguments,
+        non_snake_case
+    )]
     pub fn mass_matrix(
         p: &DoublePendulumParameters,
         y: &[f64; 2],
@@ -191,7 +196,12 @@ impl DoublePendulum {
     }
     /// `k^b(y^b, ẏ^b)`: Coriolis, centrifugal and gyroscopic forces plus the spring and damper forces of the couplings (N, N m), into `k`.
     /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `yd`: velocities `ẏ^b` (m/s, rad/s), `k` (f^b).
-    #[allow(clippy::approx_constant, clippy::excessive_precision, non_snake_case)]
+    #[allow(
+        clippy::approx_constant,
+        clippy::excessive_precision,
+        clippy::too_many_arguments,
+        non_snake_case
+    )]
     pub fn k(
         p: &DoublePendulumParameters,
         y: &[f64; 2],
@@ -217,7 +227,12 @@ impl DoublePendulum {
     }
     /// `q^b(y^b, ẏ^b, u, t)`: gravity and the applied forces and torques (N, N m), into `q`.
     /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `yd`: velocities `ẏ^b` (m/s, rad/s), `u`: inputs (N, N m), `t`: time (s), `q` (f^b).
-    #[allow(clippy::approx_constant, clippy::excessive_precision, non_snake_case)]
+    #[allow(
+        clippy::approx_constant,
+        clippy::excessive_precision,
+        clippy::too_many_arguments,
+        non_snake_case
+    )]
     pub fn q(
         p: &DoublePendulumParameters,
         y: &[f64; 2],
@@ -237,7 +252,12 @@ impl DoublePendulum {
     }
     /// Closing conditions `c(y^b)` (m, rad); zero on the constraint manifold.
     /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `c` (q).
-    #[allow(clippy::approx_constant, clippy::excessive_precision, non_snake_case)]
+    #[allow(
+        clippy::approx_constant,
+        clippy::excessive_precision,
+        clippy::too_many_arguments,
+        non_snake_case
+    )]
     pub fn closing_conditions(
         _p: &DoublePendulumParameters,
         _y: &[f64; 2],
@@ -247,7 +267,12 @@ impl DoublePendulum {
     }
     /// Closing Jacobian `C = ∂c/∂y^b`, row-major into `cj`.
     /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `cj` (q × f^b).
-    #[allow(clippy::approx_constant, clippy::excessive_precision, non_snake_case)]
+    #[allow(
+        clippy::approx_constant,
+        clippy::excessive_precision,
+        clippy::too_many_arguments,
+        non_snake_case
+    )]
     pub fn closing_jacobian(
         _p: &DoublePendulumParameters,
         _y: &[f64; 2],
@@ -257,7 +282,12 @@ impl DoublePendulum {
     }
     /// `γ = ∂(C ẏ^b)/∂y^b · ẏ^b` (m/s², rad/s²), so that `C ÿ^b + γ = 0`.
     /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `yd`: velocities `ẏ^b` (m/s, rad/s), `gamma` (q).
-    #[allow(clippy::approx_constant, clippy::excessive_precision, non_snake_case)]
+    #[allow(
+        clippy::approx_constant,
+        clippy::excessive_precision,
+        clippy::too_many_arguments,
+        non_snake_case
+    )]
     pub fn gamma(
         _p: &DoublePendulumParameters,
         _y: &[f64; 2],
@@ -268,7 +298,12 @@ impl DoublePendulum {
     }
     /// `M^b`, `k^b`, `q^b`, `c`, `C` and `γ` at one state, sharing their common subexpressions, into `out` (see [`DoublePendulumEvaluation`] for units).
     /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `yd`: velocities `ẏ^b` (m/s, rad/s), `u`: inputs (N, N m), `t`: time (s), `out`.
-    #[allow(clippy::approx_constant, clippy::excessive_precision, non_snake_case)]
+    #[allow(
+        clippy::approx_constant,
+        clippy::excessive_precision,
+        clippy::too_many_arguments,
+        non_snake_case
+    )]
     pub fn evaluate(
         p: &DoublePendulumParameters,
         y: &[f64; 2],
@@ -312,7 +347,12 @@ impl DoublePendulum {
     }
     /// Outputs: world components of point positions (m), velocities (m/s) and accelerations (m/s², given `ÿ^b`), in the order of `OUTPUT_NAMES`.
     /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `yd`: velocities `ẏ^b` (m/s, rad/s), `ydd`: accelerations `ÿ^b` (m/s², rad/s²), `out` (outputs).
-    #[allow(clippy::approx_constant, clippy::excessive_precision, non_snake_case)]
+    #[allow(
+        clippy::approx_constant,
+        clippy::excessive_precision,
+        clippy::too_many_arguments,
+        non_snake_case
+    )]
     pub fn outputs(
         p: &DoublePendulumParameters,
         y: &[f64; 2],
@@ -333,7 +373,12 @@ impl DoublePendulum {
     }
     /// Potential energy (J) of gravity and of the coupling springs at `y^b`.
     /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), nothing else. Returns the energy.
-    #[allow(clippy::approx_constant, clippy::excessive_precision, non_snake_case)]
+    #[allow(
+        clippy::approx_constant,
+        clippy::excessive_precision,
+        clippy::too_many_arguments,
+        non_snake_case
+    )]
     #[must_use]
     pub fn potential_energy(p: &DoublePendulumParameters, y: &[f64; 2]) -> f64 {
         let mut value = [0.0_f64];
@@ -345,9 +390,70 @@ impl DoublePendulum {
                 * (t0 * p.l1 + (t0 * y[1].cos() - y[0].sin() * y[1].sin()) * p.l2);
         value[0]
     }
+    /// Directional derivative of the residual `r = M^b ÿ^b + k^b − q^b`: `(∂r/∂y^b) dy + (∂r/∂ẏ^b) dyd + (∂r/∂u) du` (N, N m per unit of the direction), exact (forward mode), into `out`.
+    /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `yd`: velocities `ẏ^b` (m/s, rad/s), `ydd`: accelerations `ÿ^b` (m/s², rad/s²), `u`: inputs (N, N m), `t`: time (s), `dy`: direction in `y^b`, `dyd`: direction in `ẏ^b`, `du`: direction in `u`, `out` (f^b).
+    #[allow(
+        clippy::approx_constant,
+        clippy::excessive_precision,
+        clippy::too_many_arguments,
+        non_snake_case
+    )]
+    pub fn residual_tangent(
+        p: &DoublePendulumParameters,
+        y: &[f64; 2],
+        yd: &[f64; 2],
+        ydd: &[f64; 2],
+        _u: &[f64; 0],
+        _t: f64,
+        dy: &[f64; 2],
+        dyd: &[f64; 2],
+        _du: &[f64; 0],
+        out: &mut [f64; 2],
+    ) {
+        *out = [0.0; 2];
+        // common subexpressions, then the structurally non-zero entries
+        let t0 = y[0].cos();
+        let t1 = y[0].sin();
+        let t2 = y[1].cos();
+        let t3 = y[1].sin();
+        let t4 = yd[0].powi(2);
+        let t5 = yd[0] + yd[1];
+        let t6 = t0 * t2 - t1 * t3;
+        let t7 = t0 * t3 + t1 * t2;
+        let t8 = t1 * p.l1 + t7 * p.l2;
+        let t9 = t5.powi(2);
+        let t10 = t1 * t4 * p.l1 + t9 * t7 * p.l2;
+        let t11 = t0 * t4 * p.l1 + t9 * t6 * p.l2;
+        let t12 = t0 * p.l1 + t6 * p.l2;
+        let t13 = p.l2.powi(2);
+        let t14 = dyd[0] + dyd[1];
+        let t15 = t0 * t2 * dy[1] - t1 * t3 * dy[0] + t0 * t2 * dy[0] - t1 * t3 * dy[1];
+        let t16 = t1 * t2 * dy[0] + t0 * t3 * dy[1] + t0 * t3 * dy[0] + t1 * t2 * dy[1];
+        let t17 = t0 * p.l1 * dy[0] + p.l2 * t15;
+        let t18 = t0 * t4 * p.l1 * dy[0] + 2.0 * t1 * yd[0] * p.l1 * dyd[0]
+            + t9 * p.l2 * t15 + 2.0 * t5 * t7 * p.l2 * t14;
+        let t19 = t1 * p.l1 * dy[0] + p.l2 * t16;
+        let t20 = t1 * t4 * p.l1 * dy[0] - 2.0 * t0 * yd[0] * p.l1 * dyd[0]
+            - 2.0 * t5 * t6 * p.l2 * t14 + t9 * p.l2 * t16;
+        let t21 = p.l2 * t12 * t16 + t6 * p.l2 * t19 - p.l2 * t8 * t15 - t7 * p.l2 * t17;
+        // δr[phi1]
+        out[0] = t10 * p.m2 * t19 - p.m2 * t12 * t18 + t11 * p.m2 * t17 - t8 * p.m2 * t20
+            + t0 * p.l1 * p.g * p.m1 * dy[0] + p.g * p.m2 * t17
+            - p.m2 * ydd[0] * (2.0 * t12 * t19 - 2.0 * t8 * t17) - p.m2 * ydd[1] * t21;
+        // δr[phi2]
+        out[1] = p.l2 * t10 * p.m2 * t16 - t6 * p.l2 * p.m2 * t18
+            + p.l2 * t11 * p.m2 * t15 - t7 * p.l2 * p.m2 * t20 - p.m2 * ydd[0] * t21
+            - p.m2 * ydd[1] * (2.0 * t6 * t13 * t16 - 2.0 * t7 * t13 * t15)
+            + p.l2 * p.g * p.m2 * t15;
+    }
     /// Jacobians of the residual `r = M^b ÿ^b + k^b − q^b` with respect to `y^b`, `ẏ^b` and `u`, into `out` (see [`DoublePendulumResidualJacobians`]).
     /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `yd`: velocities `ẏ^b` (m/s, rad/s), `ydd`: accelerations `ÿ^b` (m/s², rad/s²), `u`: inputs (N, N m), `t`: time (s), `out`.
-    #[allow(clippy::approx_constant, clippy::excessive_precision, non_snake_case)]
+    #[allow(
+        clippy::approx_constant,
+        clippy::excessive_precision,
+        clippy::too_many_arguments,
+        non_snake_case
+    )]
     pub fn residual_jacobians(
         p: &DoublePendulumParameters,
         y: &[f64; 2],

@@ -228,7 +228,12 @@ impl SliderCrank {
     pub const REFERENCE_COORDINATES: [f64; 3] = [0.0, 0.0, 0.4];
     /// Mass matrix `M^b(y^b)` of the open loop (kg, kg m, kg m²), symmetric, written row-major into `m`.
     /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `m` (f^b × f^b).
-    #[allow(clippy::approx_constant, clippy::excessive_precision, non_snake_case)]
+    #[allow(
+        clippy::approx_constant,
+        clippy::excessive_precision,
+        clippy::too_many_arguments,
+        non_snake_case
+    )]
     pub fn mass_matrix(p: &SliderCrankParameters, y: &[f64; 3], m: &mut [[f64; 3]; 3]) {
         *m = [[0.0; 3]; 3];
         // common subexpressions, then the structurally non-zero entries
@@ -256,7 +261,12 @@ impl SliderCrank {
     }
     /// `k^b(y^b, ẏ^b)`: Coriolis, centrifugal and gyroscopic forces plus the spring and damper forces of the couplings (N, N m), into `k`.
     /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `yd`: velocities `ẏ^b` (m/s, rad/s), `k` (f^b).
-    #[allow(clippy::approx_constant, clippy::excessive_precision, non_snake_case)]
+    #[allow(
+        clippy::approx_constant,
+        clippy::excessive_precision,
+        clippy::too_many_arguments,
+        non_snake_case
+    )]
     pub fn k(p: &SliderCrankParameters, y: &[f64; 3], yd: &[f64; 3], k: &mut [f64; 3]) {
         *k = [0.0; 3];
         // common subexpressions, then the structurally non-zero entries
@@ -280,7 +290,12 @@ impl SliderCrank {
     }
     /// `q^b(y^b, ẏ^b, u, t)`: gravity and the applied forces and torques (N, N m), into `q`.
     /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `yd`: velocities `ẏ^b` (m/s, rad/s), `u`: inputs (N, N m), `t`: time (s), `q` (f^b).
-    #[allow(clippy::approx_constant, clippy::excessive_precision, non_snake_case)]
+    #[allow(
+        clippy::approx_constant,
+        clippy::excessive_precision,
+        clippy::too_many_arguments,
+        non_snake_case
+    )]
     pub fn q(
         p: &SliderCrankParameters,
         y: &[f64; 3],
@@ -301,7 +316,12 @@ impl SliderCrank {
     }
     /// Closing conditions `c(y^b)` (m, rad); zero on the constraint manifold.
     /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `c` (q).
-    #[allow(clippy::approx_constant, clippy::excessive_precision, non_snake_case)]
+    #[allow(
+        clippy::approx_constant,
+        clippy::excessive_precision,
+        clippy::too_many_arguments,
+        non_snake_case
+    )]
     pub fn closing_conditions(
         p: &SliderCrankParameters,
         y: &[f64; 3],
@@ -320,7 +340,12 @@ impl SliderCrank {
     }
     /// Closing Jacobian `C = ∂c/∂y^b`, row-major into `cj`.
     /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `cj` (q × f^b).
-    #[allow(clippy::approx_constant, clippy::excessive_precision, non_snake_case)]
+    #[allow(
+        clippy::approx_constant,
+        clippy::excessive_precision,
+        clippy::too_many_arguments,
+        non_snake_case
+    )]
     pub fn closing_jacobian(
         p: &SliderCrankParameters,
         y: &[f64; 3],
@@ -344,7 +369,12 @@ impl SliderCrank {
     }
     /// `γ = ∂(C ẏ^b)/∂y^b · ẏ^b` (m/s², rad/s²), so that `C ÿ^b + γ = 0`.
     /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `yd`: velocities `ẏ^b` (m/s, rad/s), `gamma` (q).
-    #[allow(clippy::approx_constant, clippy::excessive_precision, non_snake_case)]
+    #[allow(
+        clippy::approx_constant,
+        clippy::excessive_precision,
+        clippy::too_many_arguments,
+        non_snake_case
+    )]
     pub fn gamma(
         p: &SliderCrankParameters,
         y: &[f64; 3],
@@ -366,7 +396,12 @@ impl SliderCrank {
     }
     /// `M^b`, `k^b`, `q^b`, `c`, `C` and `γ` at one state, sharing their common subexpressions, into `out` (see [`SliderCrankEvaluation`] for units).
     /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `yd`: velocities `ẏ^b` (m/s, rad/s), `u`: inputs (N, N m), `t`: time (s), `out`.
-    #[allow(clippy::approx_constant, clippy::excessive_precision, non_snake_case)]
+    #[allow(
+        clippy::approx_constant,
+        clippy::excessive_precision,
+        clippy::too_many_arguments,
+        non_snake_case
+    )]
     pub fn evaluate(
         p: &SliderCrankParameters,
         y: &[f64; 3],
@@ -438,7 +473,12 @@ impl SliderCrank {
     }
     /// Outputs: world components of point positions (m), velocities (m/s) and accelerations (m/s², given `ÿ^b`), in the order of `OUTPUT_NAMES`.
     /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `yd`: velocities `ẏ^b` (m/s, rad/s), `ydd`: accelerations `ÿ^b` (m/s², rad/s²), `out` (outputs).
-    #[allow(clippy::approx_constant, clippy::excessive_precision, non_snake_case)]
+    #[allow(
+        clippy::approx_constant,
+        clippy::excessive_precision,
+        clippy::too_many_arguments,
+        non_snake_case
+    )]
     pub fn outputs(
         _p: &SliderCrankParameters,
         y: &[f64; 3],
@@ -455,7 +495,12 @@ impl SliderCrank {
     }
     /// Potential energy (J) of gravity and of the coupling springs at `y^b`.
     /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), nothing else. Returns the energy.
-    #[allow(clippy::approx_constant, clippy::excessive_precision, non_snake_case)]
+    #[allow(
+        clippy::approx_constant,
+        clippy::excessive_precision,
+        clippy::too_many_arguments,
+        non_snake_case
+    )]
     #[must_use]
     pub fn potential_energy(p: &SliderCrankParameters, y: &[f64; 3]) -> f64 {
         let mut value = [0.0_f64];
@@ -468,9 +513,76 @@ impl SliderCrank {
             - 0.5 * t0 * p.r * p.g * p.m_crank;
         value[0]
     }
+    /// Directional derivative of the residual `r = M^b ÿ^b + k^b − q^b`: `(∂r/∂y^b) dy + (∂r/∂ẏ^b) dyd + (∂r/∂u) du` (N, N m per unit of the direction), exact (forward mode), into `out`.
+    /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `yd`: velocities `ẏ^b` (m/s, rad/s), `ydd`: accelerations `ÿ^b` (m/s², rad/s²), `u`: inputs (N, N m), `t`: time (s), `dy`: direction in `y^b`, `dyd`: direction in `ẏ^b`, `du`: direction in `u`, `out` (f^b).
+    #[allow(
+        clippy::approx_constant,
+        clippy::excessive_precision,
+        clippy::too_many_arguments,
+        non_snake_case
+    )]
+    pub fn residual_tangent(
+        p: &SliderCrankParameters,
+        y: &[f64; 3],
+        yd: &[f64; 3],
+        ydd: &[f64; 3],
+        _u: &[f64; 1],
+        _t: f64,
+        dy: &[f64; 3],
+        dyd: &[f64; 3],
+        du: &[f64; 1],
+        out: &mut [f64; 3],
+    ) {
+        *out = [0.0; 3];
+        // common subexpressions, then the structurally non-zero entries
+        let t0 = y[0].cos();
+        let t1 = y[0].sin();
+        let t2 = y[1].cos();
+        let t3 = y[1].sin();
+        let t4 = yd[0].powi(2);
+        let t5 = yd[0] + yd[1];
+        let t6 = t0 * t2 - t1 * t3;
+        let t7 = t0 * t3 + t1 * t2;
+        let t8 = t5.powi(2);
+        let t9 = t1 * t4 * p.r + 0.5 * t8 * t7 * p.L;
+        let t10 = t0 * p.r + 0.5 * t6 * p.L;
+        let t11 = t0 * t4 * p.r + 0.5 * t8 * t6 * p.L;
+        let t12 = t1 * p.r + 0.5 * t7 * p.L;
+        let t13 = p.L.powi(2);
+        let t14 = dyd[0] + dyd[1];
+        let t15 = t0 * t2 * dy[1] - t1 * t3 * dy[0] + t0 * t2 * dy[0] - t1 * t3 * dy[1];
+        let t16 = t1 * t2 * dy[0] + t0 * t3 * dy[1] + t0 * t3 * dy[0] + t1 * t2 * dy[1];
+        let t17 = t0 * t4 * p.r * dy[0] + 2.0 * t1 * yd[0] * p.r * dyd[0]
+            + t5 * t7 * p.L * t14 + 0.5 * t8 * p.L * t15;
+        let t18 = t0 * p.r * dy[0] + 0.5 * p.L * t15;
+        let t19 = t1 * p.r * dy[0] + 0.5 * p.L * t16;
+        let t20 = 0.5 * p.L * t12 * t15 + 0.5 * t7 * p.L * t18 - 0.5 * p.L * t10 * t16
+            - 0.5 * t6 * p.L * t19;
+        let t21 = t1 * t4 * p.r * dy[0] - 2.0 * t0 * yd[0] * p.r * dyd[0]
+            - t5 * t6 * p.L * t14 + 0.5 * t8 * p.L * t16;
+        // δr[phi]
+        out[0] = p.m_rod * t11 * t18 - du[0] - p.m_rod * t12 * t21 + t9 * p.m_rod * t19
+            - t10 * p.m_rod * t17
+            + p.m_rod * ydd[0] * (2.0 * t12 * t18 - 2.0 * t10 * t19)
+            + p.m_rod * ydd[1] * t20 + p.g * p.m_rod * t19
+            + 0.5 * t1 * p.r * p.g * p.m_crank * dy[0];
+        // δr[psi]
+        out[1] = 0.5 * p.L * p.m_rod * t11 * t15 - 0.5 * t7 * p.L * p.m_rod * t21
+            + 0.5 * p.L * t9 * p.m_rod * t16 - 0.5 * t6 * p.L * p.m_rod * t17
+            + p.m_rod * ydd[0] * t20
+            + p.m_rod * ydd[1] * (0.5 * t7 * t13 * t15 - 0.5 * t6 * t13 * t16)
+            + 0.5 * p.L * p.g * p.m_rod * t16;
+        // δr[x_s]
+        out[2] = p.k_s * dy[2] + p.d_s * dyd[2];
+    }
     /// Jacobians of the residual `r = M^b ÿ^b + k^b − q^b` with respect to `y^b`, `ẏ^b` and `u`, into `out` (see [`SliderCrankResidualJacobians`]).
     /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `yd`: velocities `ẏ^b` (m/s, rad/s), `ydd`: accelerations `ÿ^b` (m/s², rad/s²), `u`: inputs (N, N m), `t`: time (s), `out`.
-    #[allow(clippy::approx_constant, clippy::excessive_precision, non_snake_case)]
+    #[allow(
+        clippy::approx_constant,
+        clippy::excessive_precision,
+        clippy::too_many_arguments,
+        non_snake_case
+    )]
     pub fn residual_jacobians(
         p: &SliderCrankParameters,
         y: &[f64; 3],
