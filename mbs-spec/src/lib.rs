@@ -2,11 +2,12 @@
 //! point at file:line:col.
 //!
 //! Units are SI throughout: metres, radians, kilograms, seconds, newtons. The format is
-//! documented field by field in `SPEC.md` next to this crate's `Cargo.toml`.
+//! documented field by field in [`spec_format`] (the crate's `SPEC.md`).
 //!
 //! The pipeline of this crate: `document` reads the TOML (syntax, sections, field types),
-//! `validate` and `elements` check names, expressions, the frame tree and the physics, and
-//! build the [`Model`]; `diagnostic` renders what went wrong.
+//! `joints` expands joint shorthands into frames and coordinates, `validate` and `elements`
+//! check names, expressions (parsed by `expr_parse`), the frame tree and the physics, and build
+//! the [`Model`]; [`diagnostic`] renders what went wrong.
 //!
 //! ```
 //! let spec = r#"
@@ -55,10 +56,16 @@ mod document;
 mod elements;
 pub mod expr;
 mod expr_parse;
+mod inertia;
+mod joints;
 pub mod model;
 pub mod names;
 mod raw;
 mod validate;
+
+/// The spec format, every section and field with its unit (the crate's `SPEC.md`).
+#[doc = include_str!("../SPEC.md")]
+pub mod spec_format {}
 
 use std::path::Path;
 
@@ -69,7 +76,10 @@ pub use model::*;
 /// Parse and validate a spec given as text; `file_name` is used in the diagnostics.
 pub fn parse_str(source: &str, file_name: &str) -> Result<Model, Diagnostics> {
     let mut checker = check::Checker::new(source, file_name);
-    let model = document::read(&mut checker).and_then(|raw| validate::validate(&mut checker, &raw));
+    let model = document::read(&mut checker).and_then(|mut raw| {
+        joints::expand(&mut checker, &mut raw);
+        validate::validate(&mut checker, &raw)
+    });
     match model {
         Some(model) if checker.diagnostics.is_empty() => Ok(model),
         _ => {
