@@ -3,6 +3,7 @@
 //! figures, and the `pts` CLI.
 #![warn(missing_docs)]
 
+pub mod bench;
 pub mod model;
 pub mod plot;
 pub mod summary;
