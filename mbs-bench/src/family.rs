@@ -21,6 +21,8 @@ use std::fmt::Write as _;
 pub const SIZES: [usize; 6] = [1, 2, 5, 10, 20, 50];
 
 /// One family of scalable test systems.
+// The names say what each system is; the shared suffix is the point.
+#[allow(clippy::enum_variant_names)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Family {
     /// Planar N-link pendulum chain.

@@ -1,5 +1,6 @@
-//! `mbs-bench scaling [--json] [--no-compile] [--plot PATH]`: the scaling report (table, growth
-//! exponents, log–log PNG). Run it as
+//! `mbs-bench scaling [--json] [--no-compile] [--max-compile-bytes N] [--plot PATH | --no-plot]`: the scaling report
+//! (table, growth exponents, log–log PNG; with `--json` the JSON goes to stdout, the table to
+//! stderr). Run it as
 //! `cargo run --release -p mbs-bench --features full-scaling -- scaling`.
 
 use std::path::PathBuf;
@@ -7,7 +8,7 @@ use std::process::ExitCode;
 
 use mbs_bench::scaling::{ScalingOptions, run_scaling};
 
-const USAGE: &str = "usage: mbs-bench scaling [--json] [--no-compile] [--plot PATH]";
+const USAGE: &str = "usage: mbs-bench scaling [--json] [--no-compile] [--max-compile-bytes N] [--plot PATH | --no-plot]";
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -24,6 +25,13 @@ fn main() -> ExitCode {
             "--json" => json = true,
             "--no-compile" => options.compile = false,
             "--no-plot" => plot = None,
+            "--max-compile-bytes" => match rest.next().and_then(|v| v.parse().ok()) {
+                Some(bytes) => options.max_compile_bytes = bytes,
+                None => {
+                    eprintln!("{USAGE}");
+                    return ExitCode::from(2);
+                }
+            },
             "--plot" => match rest.next() {
                 Some(path) => plot = Some(PathBuf::from(path)),
                 None => {
@@ -40,7 +48,10 @@ fn main() -> ExitCode {
     let report = run_scaling(&options, &mut |line| eprintln!("[scaling] {line}"));
     if json {
         match serde_json::to_string_pretty(&report) {
-            Ok(text) => println!("{text}"),
+            Ok(text) => {
+                println!("{text}");
+                eprint!("{}", report.table());
+            }
             Err(e) => {
                 eprintln!("error: {e}");
                 return ExitCode::FAILURE;

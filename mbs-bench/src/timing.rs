@@ -71,10 +71,9 @@ pub fn interleaved(
         .map(|(_, c)| calibrate(c, batch_time))
         .collect();
     let mut samples = vec![Vec::with_capacity(rounds); candidates.len()];
-    let mut offset = 0;
     for round in 0..=rounds {
         for (k, (name, candidate)) in candidates.iter_mut().enumerate() {
-            let (ns, finite) = batch(candidate, offset, sizes[k]);
+            let (ns, finite) = batch(candidate, round, sizes[k]);
             if !finite {
                 return Err(TimingError::NonFinite((*name).to_owned()));
             }
@@ -82,7 +81,6 @@ pub fn interleaved(
                 samples[k].push(ns);
             }
         }
-        offset += 1;
     }
     Ok(samples.iter().map(|s| median(s)).collect())
 }
