@@ -5,6 +5,7 @@
 //! modal analysis run on the generated model and on the generic solver.
 #![warn(missing_docs)]
 
+pub mod bench;
 pub mod cli;
 pub mod commands;
 pub mod csv;
