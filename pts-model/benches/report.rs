@@ -1,6 +1,5 @@
-//! The `pts bench` report as a bench target, for use until the `pts` CLI wires its `bench`
-//! subcommand to [`pts_model::bench::run_bench`]:
-//! `cargo bench -p pts-model --bench report [-- --json]`.
+//! The `pts bench` report as a bench target too (`cargo run --release -p pts-model -- bench`
+//! is the same report): `cargo bench -p pts-model --bench report [-- --json]`.
 
 use std::process::ExitCode;
 

@@ -28,6 +28,21 @@ pub enum Command {
     Equilibrium(AnalysisArgs),
     /// Natural frequencies and damping ratios about the equilibrium.
     Modes(AnalysisArgs),
+    /// Time the generated model against the generic solver, side by side in one process
+    /// (medians of interleaved rounds): the six quantities, one closed-loop right-hand side,
+    /// the whole scenario.
+    Bench(BenchArgs),
+}
+
+/// Options of `pts bench`.
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// Print the report as one JSON object.
+    #[arg(long)]
+    pub json: bool,
+    /// Seed of the random states (default: the report's fixed seed).
+    #[arg(long)]
+    pub seed: Option<u64>,
 }
 
 /// Which model to build.

@@ -21,6 +21,9 @@ pub enum PtsError {
     /// The model does not have something the PTS scenario needs (an input or output name).
     #[error("the model lacks {0}")]
     Missing(String),
+    /// The benchmark report could not run.
+    #[error("bench: {0}")]
+    Bench(String),
     /// The runtime failed (loop closure, integration, statics, linearization).
     #[error(transparent)]
     Runtime(#[from] RuntimeError),

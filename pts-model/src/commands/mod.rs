@@ -1,5 +1,6 @@
 //! The subcommands of `pts`, one per file, and the model construction they share.
 
+mod bench;
 mod equilibrium;
 mod modes;
 mod simulate;
@@ -16,6 +17,7 @@ pub fn run(cli: Cli) -> Result<(), PtsError> {
         Command::Simulate(args) => simulate::run(&args),
         Command::Equilibrium(args) => equilibrium::run(&args),
         Command::Modes(args) => modes::run(&args),
+        Command::Bench(args) => bench::run(&args),
     }
 }
 
