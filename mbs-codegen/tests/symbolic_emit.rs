@@ -2,6 +2,9 @@
 //! `Program::eval` computes (checked by interpreting the emitted tokens with `syn`), output is
 //! deterministic across arenas and processes, and a golden file of generated code is compiled
 //! (and linted by `cargo clippy --all-targets -D warnings`) as part of this test crate.
+//!
+//! The property tests run from a fixed RNG seed (deterministic in CI); set
+//! `PROPTEST_RNG_SEED=<n>` (and `PROPTEST_CASES=<n>`) to explore others.
 
 #[rustfmt::skip]
 #[path = "symbolic_golden/sample.rs"]
@@ -10,6 +13,7 @@ mod sample;
 use mbs_codegen::symbolic::{Arena, ExprId, Program, SymbolId, float_literal};
 use proc_macro2::TokenStream;
 use proptest::prelude::*;
+use proptest::test_runner::RngSeed;
 use quote::{format_ident, quote};
 
 /// Interprets the emitted statements: `let t = e;` and `out[i] = e;`.
@@ -176,8 +180,29 @@ fn emit(a: &Arena, p: &Program) -> TokenStream {
     )
 }
 
+/// `cases` cases from a fixed seed, unless `PROPTEST_RNG_SEED` (resp. `PROPTEST_CASES`) is
+/// set (same scheme as `symbolic_props.rs`; passes for seeds 1..=30).
+fn config(cases: u32) -> ProptestConfig {
+    let env = ProptestConfig::default(); // reads the PROPTEST_* variables
+    let set = |var: &str| std::env::var_os(var).is_some();
+    ProptestConfig {
+        cases: if set("PROPTEST_CASES") {
+            env.cases
+        } else {
+            cases
+        },
+        rng_seed: if set("PROPTEST_RNG_SEED") {
+            env.rng_seed
+        } else {
+            RngSeed::Fixed(0x5eed_e417_0000_0001)
+        },
+        failure_persistence: None,
+        ..env
+    }
+}
+
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 256, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(config(256))]
 
     /// Every finite non-negative float prints as tokens that parse back to the same bits.
     #[test]

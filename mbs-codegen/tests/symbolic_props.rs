@@ -2,11 +2,51 @@
 //! against direct `f64` evaluation of the unsimplified tree, derivatives against central
 //! finite differences (Richardson-extrapolated), substitution, and the CSE program against
 //! the arena evaluator.
+//!
+//! The engine works in real arithmetic (see the `symbolic::simplify` docs), so every
+//! comparison is restricted to points inside the real domain of the expression: points
+//! where an intermediate value is not finite, or where an `atan2` sits on its branch cut
+//! (`y = 0, x ≤ 0`, where IEEE's signed zero picks `±π`), are skipped, as are points where
+//! the first-order rounding analysis behind the tolerances does not hold.
+//!
+//! Deterministic in CI: the RNG seed is fixed ([`SEED`]). Explore other seeds locally with
+//! `PROPTEST_RNG_SEED=<n>` (and more cases with `PROPTEST_CASES=<n>`); `PROPTEST_VERBOSE=1`
+//! lists every skipped case with its reason.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashMap};
 
-use mbs_codegen::symbolic::{Arena, ExprId, Program, SymbolId};
+use mbs_codegen::symbolic::{Arena, ExprId, Func, Node, Program, SymbolId};
 use proptest::prelude::*;
+use proptest::test_runner::{RngSeed, TestCaseError};
+
+/// The fixed RNG seed of the CI runs. The properties also pass for seeds 1..=60 (512 cases)
+/// and 100..=109 (8192 cases each), checked with
+/// `for i in $(seq 1 60); do PROPTEST_RNG_SEED=$i cargo test --test symbolic_props; done`.
+const SEED: u64 = 0x5eed_5ab1_e000_0003;
+
+/// Test configuration: `cases` cases from the fixed [`SEED`], unless `PROPTEST_RNG_SEED`
+/// (resp. `PROPTEST_CASES`) is set in the environment. At most one skipped case per
+/// accepted one (the skip rates are 5–30 %).
+fn config(cases: u32) -> ProptestConfig {
+    let env = ProptestConfig::default(); // reads the PROPTEST_* variables
+    let set = |var: &str| std::env::var_os(var).is_some();
+    let cases = if set("PROPTEST_CASES") {
+        env.cases
+    } else {
+        cases
+    };
+    ProptestConfig {
+        cases,
+        max_global_rejects: cases,
+        rng_seed: if set("PROPTEST_RNG_SEED") {
+            env.rng_seed
+        } else {
+            RngSeed::Fixed(SEED)
+        },
+        failure_persistence: None,
+        ..env
+    }
+}
 
 /// An unsimplified expression tree over the symbols x0, x1, x2.
 #[derive(Clone, Debug)]
@@ -65,113 +105,244 @@ fn tree(with_abs: bool) -> impl Strategy<Value = Tree> {
     })
 }
 
-/// Direct evaluation of the tree with plain `f64` arithmetic, returning the value and a
-/// first-order rounding-sensitivity magnitude `m`: if every operation (and leaf) is perturbed
-/// by a relative `ε`, the result moves by at most about `ε·m`. Two evaluations of
-/// algebraically equal expressions therefore agree to a small multiple of `ε·m`, even where
-/// cancellation makes the value itself tiny. `singular` is set when an argument sits exactly
-/// on a singularity of a derivative (0 under `abs`, `sqrt`, `ln`, a division, a negative power,
-/// or the base of `powf`).
-struct Direct {
+/// A value and its first-order rounding-sensitivity magnitude `m`: if every operation (and
+/// leaf) is perturbed by a relative `ε`, the value moves by at most about `ε·m`. Two
+/// evaluations of algebraically equal expressions (or of one expression in two operation
+/// orders) therefore agree to a small multiple of `ε·m`, even where cancellation makes the
+/// value itself tiny.
+type Vm = (f64, f64);
+
+/// The rounding analysis of single operations, shared by the tree and the DAG evaluators,
+/// with the flags it raises along the way.
+#[derive(Default)]
+struct Rounding {
+    /// An argument sits exactly on a singularity of a derivative: 0 under `abs`, `sqrt`,
+    /// `ln`, a division, a negative power, the base of `powf`, or `atan2(0, 0)`.
     singular: bool,
+    /// Outside the real domain the engine works in: an intermediate value is not finite, or
+    /// an `atan2(y, x)` is evaluated on its branch cut `y = 0, x ≤ 0`, where the result
+    /// (`±π`, or `0` vs `π` at the origin) depends on the sign of a zero.
+    off_domain: bool,
 }
 
-impl Direct {
-    fn eval(&mut self, t: &Tree, x: &[f64; 3]) -> (f64, f64) {
-        match t {
-            Tree::X(i) => (x[*i], x[*i].abs()),
-            Tree::C(c) => (*c, c.abs()),
-            Tree::Add(a, b) => {
-                let ((a, ma), (b, mb)) = (self.eval(a, x), self.eval(b, x));
-                (a + b, ma + mb + (a + b).abs())
-            }
-            Tree::Sub(a, b) => {
-                let ((a, ma), (b, mb)) = (self.eval(a, x), self.eval(b, x));
-                (a - b, ma + mb + (a - b).abs())
-            }
-            Tree::Mul(a, b) => {
-                let ((a, ma), (b, mb)) = (self.eval(a, x), self.eval(b, x));
-                (a * b, ma * b.abs() + a.abs() * mb + (a * b).abs())
-            }
-            Tree::Div(a, b) => {
-                let ((a, ma), (b, mb)) = (self.eval(a, x), self.eval(b, x));
-                self.mark(b);
-                let v = a / b;
-                (v, ma / b.abs() + v.abs() * mb / b.abs() + v.abs())
-            }
-            Tree::Neg(a) => {
-                let (a, ma) = self.eval(a, x);
-                (-a, ma)
-            }
-            Tree::Powi(a, n) => {
-                let (a, ma) = self.eval(a, x);
-                if *n < 0 {
-                    self.mark(a);
-                }
-                let v = a.powi(*n);
-                (v, (f64::from(*n) * a.powi(n - 1)).abs() * ma + v.abs())
-            }
-            Tree::Sin(a) => {
-                let (a, ma) = self.eval(a, x);
-                (a.sin(), a.cos().abs() * ma + a.sin().abs())
-            }
-            Tree::Cos(a) => {
-                let (a, ma) = self.eval(a, x);
-                (a.cos(), a.sin().abs() * ma + a.cos().abs())
-            }
-            Tree::Tan(a) => {
-                let (a, ma) = self.eval(a, x);
-                (a.tan(), ma / a.cos().powi(2) + a.tan().abs())
-            }
-            Tree::Exp(a) => {
-                let (a, ma) = self.eval(a, x);
-                (a.exp(), a.exp() * ma + a.exp())
-            }
-            Tree::Ln(a) => {
-                let (a, ma) = self.eval(a, x);
-                self.mark(a);
-                (a.ln(), ma / a.abs() + a.ln().abs())
-            }
-            Tree::Sqrt(a) => {
-                let (a, ma) = self.eval(a, x);
-                self.mark(a);
-                (a.sqrt(), ma / (2.0 * a.sqrt()) + a.sqrt())
-            }
-            Tree::Abs(a) => {
-                let (a, ma) = self.eval(a, x);
-                self.mark(a);
-                (a.abs(), ma)
-            }
-            Tree::Atan2(y, xx) => {
-                let ((y, my), (xv, mx)) = (self.eval(y, x), self.eval(xx, x));
-                self.mark(xv * xv + y * y);
-                let v = y.atan2(xv);
-                (
-                    v,
-                    (xv.abs() * my + y.abs() * mx) / (xv * xv + y * y) + v.abs(),
-                )
-            }
-            Tree::Pow(a, b) => {
-                let ((a, ma), (b, mb)) = (self.eval(a, x), self.eval(b, x));
-                self.mark(a);
-                let v = a.powf(b);
-                let m = (b * a.powf(b - 1.0)).abs() * ma + (v * a.ln()).abs() * mb + v.abs();
-                (v, m)
-            }
-        }
-    }
-
-    fn mark(&mut self, v: f64) {
+impl Rounding {
+    fn mark_singular(&mut self, v: f64) {
         if v == 0.0 {
             self.singular = true;
         }
     }
+
+    /// Records the result of one operation.
+    fn out(&mut self, (v, m): Vm) -> Vm {
+        if !v.is_finite() {
+            self.off_domain = true;
+        }
+        (v, m)
+    }
+
+    /// An n-ary sum (left to right, as the arena evaluates it): each of the `n − 1`
+    /// roundings is relative to a partial sum, bounded by `Σ|v_i|` (by `|v|` for the last).
+    fn sum(&mut self, terms: &[Vm]) -> Vm {
+        let v = terms.iter().fold(0.0, |acc, t| acc + t.0);
+        let abs: f64 = terms.iter().map(|t| t.0.abs()).sum();
+        let inner: f64 = terms.iter().map(|t| t.1).sum();
+        let partial = terms.len().saturating_sub(2) as f64 * abs;
+        self.out((v, inner + partial + v.abs()))
+    }
+
+    /// An n-ary product of already evaluated factors (value `v`, computed by the caller in
+    /// its own order): a relative rounding of any partial product is a relative error of
+    /// the result, so the `n − 1` roundings add `(n − 1)·|v|`.
+    fn product(&mut self, v: f64, factors: &[Vm]) -> Vm {
+        let mut m = (factors.len().saturating_sub(1)) as f64 * v.abs();
+        for (i, (_, mi)) in factors.iter().enumerate() {
+            let others: f64 = factors
+                .iter()
+                .enumerate()
+                .filter(|(j, _)| *j != i)
+                .map(|(_, f)| f.0.abs())
+                .product();
+            m += mi * others;
+        }
+        self.out((v, m))
+    }
+
+    fn div(&mut self, (a, ma): Vm, (b, mb): Vm) -> Vm {
+        self.mark_singular(b);
+        let v = a / b;
+        self.out((v, ma / b.abs() + v.abs() * mb / b.abs() + v.abs()))
+    }
+
+    fn powi(&mut self, (a, ma): Vm, n: i32) -> Vm {
+        if n == 0 {
+            return (1.0, 0.0);
+        }
+        if n < 0 {
+            self.mark_singular(a);
+        }
+        let v = a.powi(n);
+        let dv = (f64::from(n) * a.powi(n - 1)).abs();
+        self.out((v, dv * ma + f64::from(n.unsigned_abs()) * v.abs()))
+    }
+
+    fn call(&mut self, f: Func, (a, ma): Vm) -> Vm {
+        let v = f.apply(a);
+        let slope = match f {
+            Func::Sqrt => {
+                self.mark_singular(a);
+                1.0 / (2.0 * v)
+            }
+            Func::Sin => a.cos().abs(),
+            Func::Cos => a.sin().abs(),
+            Func::Tan => 1.0 / a.cos().powi(2),
+            Func::Exp => v,
+            Func::Ln => {
+                self.mark_singular(a);
+                1.0 / a.abs()
+            }
+            Func::Abs => {
+                self.mark_singular(a);
+                1.0
+            }
+        };
+        self.out((v, slope * ma + v.abs()))
+    }
+
+    fn pow(&mut self, (a, ma): Vm, (b, mb): Vm) -> Vm {
+        self.mark_singular(a);
+        let v = a.powf(b);
+        // For a < 0, ln a is NaN: powf is discontinuous in the exponent there, m is NaN
+        // and the point is skipped.
+        let m = (b * a.powf(b - 1.0)).abs() * ma + (v * a.ln()).abs() * mb + v.abs();
+        self.out((v, m))
+    }
+
+    fn atan2(&mut self, (y, my): Vm, (x, mx): Vm) -> Vm {
+        let r2 = x * x + y * y;
+        self.mark_singular(r2);
+        if y == 0.0 && x <= 0.0 {
+            self.off_domain = true;
+        }
+        let v = y.atan2(x);
+        self.out((v, (x.abs() * my + y.abs() * mx) / r2 + v.abs()))
+    }
 }
 
-fn direct(t: &Tree, x: &[f64; 3]) -> (f64, f64, bool) {
-    let mut d = Direct { singular: false };
-    let (v, m) = d.eval(t, x);
-    (v, m, d.singular)
+/// Direct evaluation of the unsimplified tree with plain `f64` arithmetic.
+fn direct_eval(r: &mut Rounding, t: &Tree, x: &[f64; 3]) -> Vm {
+    let mut ev = |t: &Tree| direct_eval(r, t, x);
+    match t {
+        Tree::X(i) => (x[*i], x[*i].abs()),
+        Tree::C(c) => (*c, c.abs()),
+        Tree::Add(a, b) => {
+            let (a, b) = (ev(a), ev(b));
+            r.sum(&[a, b])
+        }
+        Tree::Sub(a, b) => {
+            let (a, (b, mb)) = (ev(a), ev(b));
+            r.sum(&[a, (-b, mb)])
+        }
+        Tree::Mul(a, b) => {
+            let (a, b) = (ev(a), ev(b));
+            r.product(a.0 * b.0, &[a, b])
+        }
+        Tree::Div(a, b) => {
+            let (a, b) = (ev(a), ev(b));
+            r.div(a, b)
+        }
+        Tree::Neg(a) => {
+            let (a, ma) = ev(a);
+            (-a, ma)
+        }
+        Tree::Powi(a, n) => {
+            let a = ev(a);
+            r.powi(a, *n)
+        }
+        Tree::Sin(a) => {
+            let a = ev(a);
+            r.call(Func::Sin, a)
+        }
+        Tree::Cos(a) => {
+            let a = ev(a);
+            r.call(Func::Cos, a)
+        }
+        Tree::Tan(a) => {
+            let a = ev(a);
+            r.call(Func::Tan, a)
+        }
+        Tree::Exp(a) => {
+            let a = ev(a);
+            r.call(Func::Exp, a)
+        }
+        Tree::Ln(a) => {
+            let a = ev(a);
+            r.call(Func::Ln, a)
+        }
+        Tree::Sqrt(a) => {
+            let a = ev(a);
+            r.call(Func::Sqrt, a)
+        }
+        Tree::Abs(a) => {
+            let a = ev(a);
+            r.call(Func::Abs, a)
+        }
+        Tree::Atan2(y, xx) => {
+            let (y, xx) = (ev(y), ev(xx));
+            r.atan2(y, xx)
+        }
+        Tree::Pow(a, b) => {
+            let (a, b) = (ev(a), ev(b));
+            r.pow(a, b)
+        }
+    }
+}
+
+/// The direct value, its sensitivity magnitude and the flags raised.
+fn direct(t: &Tree, x: &[f64; 3]) -> (f64, f64, Rounding) {
+    let mut r = Rounding::default();
+    let (v, m) = direct_eval(&mut r, t, x);
+    (v, m, r)
+}
+
+/// The rounding analysis of `e` over the arena DAG, with values computed as
+/// `Arena::eval` computes them (a product's negative powers collected into one
+/// denominator); `None` outside the real domain or where `m` is not finite.
+fn arena_reference(a: &Arena, e: ExprId, x: &dyn Fn(SymbolId) -> f64) -> Option<Vm> {
+    let mut r = Rounding::default();
+    let mut at: HashMap<ExprId, Vm> = HashMap::new();
+    for n in a.reachable(&[e]) {
+        let get = |c: &ExprId| at[c];
+        let vm = match a.node(n) {
+            Node::Num(v) => (*v, v.abs()),
+            Node::Var(s) => (x(*s), x(*s).abs()),
+            Node::Add(t) => r.sum(&t.iter().map(get).collect::<Vec<_>>()),
+            Node::Mul(f) => {
+                let (mut num, mut den) = (1.0, None::<f64>);
+                for c in f.iter() {
+                    match a.node(*c) {
+                        Node::Powi(b, k) if *k < 0 => {
+                            let d = at[b].0.powi(-*k);
+                            den = Some(den.map_or(d, |p| p * d));
+                        }
+                        _ => num *= at[c].0,
+                    }
+                }
+                let v = den.map_or(num, |d| num / d);
+                r.product(v, &f.iter().map(get).collect::<Vec<_>>())
+            }
+            Node::Powi(b, k) if *k < 0 => {
+                let d = r.powi(at[b], -*k);
+                r.div((1.0, 0.0), d)
+            }
+            Node::Powi(b, k) => r.powi(at[b], *k),
+            Node::Pow([b, p]) => r.pow(at[b], at[p]),
+            Node::Call(f, c) => r.call(*f, at[c]),
+            Node::Atan2([y, xx]) => r.atan2(at[y], at[xx]),
+        };
+        at.insert(n, vm);
+    }
+    let (v, m) = at[&e];
+    (!r.off_domain && m.is_finite()).then_some((v, m))
 }
 
 /// Builds the tree through the simplifying constructors.
@@ -249,96 +420,286 @@ fn setup(t: &Tree) -> (Arena, [SymbolId; 3], ExprId) {
     (a, syms, e)
 }
 
+/// A point in `[-2, 2]³`, or (60 % of the cases) in the positive octant, where `ln`,
+/// `sqrt` and `powf` of the coordinates are defined: keeps the share of skipped cases
+/// (mostly `ln`, `sqrt`, `powf` of negative values) below 30 %.
 fn point() -> impl Strategy<Value = [f64; 3]> {
-    [-2.0..2.0f64, -2.0..2.0f64, -2.0..2.0f64]
+    prop_oneof![
+        2 => [-2.0..2.0f64, -2.0..2.0f64, -2.0..2.0f64],
+        3 => [0.05..2.0f64, 0.05..2.0f64, 0.05..2.0f64],
+    ]
 }
 
-/// Central difference with one Richardson step (error O(h⁴)).
-fn richardson(t: &Tree, x: &[f64; 3], i: usize, h: f64) -> f64 {
-    let at = |d: f64| {
+fn at(syms: &[SymbolId; 3], x: &[f64; 3]) -> impl Fn(SymbolId) -> f64 {
+    let (syms, x) = (*syms, *x);
+    move |s| x[syms.iter().position(|k| *k == s).unwrap()]
+}
+
+/// Finite-difference estimates of `∂t/∂x_i`: central differences with one Richardson step
+/// (error O(h⁴)) at steps `h` and `h/2`, and the largest `|t|` over the stencil.
+struct Fd {
+    coarse: f64,
+    fine: f64,
+    scale: f64,
+}
+
+fn finite_differences(t: &Tree, x: &[f64; 3], i: usize, h: f64) -> Fd {
+    let mut scale = direct(t, x).0.abs();
+    let mut at = |d: f64| {
         let mut y = *x;
         y[i] += d;
-        direct(t, &y).0
+        let v = direct(t, &y).0;
+        scale = scale.max(v.abs());
+        v
     };
-    let central = |h: f64| (at(h) - at(-h)) / (2.0 * h);
-    (4.0 * central(h / 2.0) - central(h)) / 3.0
+    let mut central = |h: f64| (at(h) - at(-h)) / (2.0 * h);
+    let (c1, c2, c4) = (central(h), central(h / 2.0), central(h / 4.0));
+    Fd {
+        coarse: (4.0 * c2 - c1) / 3.0,
+        fine: (4.0 * c4 - c2) / 3.0,
+        scale,
+    }
+}
+
+/// Simplification preserves the value: the simplified DAG evaluates to the directly
+/// evaluated unsimplified tree within 1e-12 relative to the rounding-sensitivity magnitude
+/// (≥ |value|; ε·m is the rounding noise of either evaluation order), wherever the
+/// unsimplified tree is in the real domain.
+fn check_simplified(t: &Tree, x: &[f64; 3]) -> Result<(), TestCaseError> {
+    let (v, m, r) = direct(t, x);
+    prop_assume!(!r.off_domain && m.is_finite(), "outside the real domain");
+    let (a, syms, e) = setup(t);
+    let s = a.eval(e, &at(&syms, x));
+    prop_assert!(
+        (s - v).abs() <= 1e-12 * m,
+        "simplified {s} vs direct {v} (m = {m}) for {}",
+        a.display(e)
+    );
+    Ok(())
+}
+
+/// ∂t/∂x_i against Richardson-extrapolated central differences of the unsimplified tree,
+/// relative 1e-6. Skipped where the derivative does not exist (`singular`), outside the
+/// real domain, where `t` is ill-conditioned, or where the finite difference has not
+/// converged.
+fn check_derivative(t: &Tree, x: &[f64; 3], i: usize) -> Result<(), TestCaseError> {
+    let (_, m, r) = direct(t, x);
+    prop_assume!(!r.off_domain && m.is_finite(), "outside the real domain");
+    prop_assume!(!r.singular, "on a singularity of the derivative");
+    let fd = finite_differences(t, x, i, 1e-3);
+    prop_assume!(
+        fd.coarse.is_finite() && fd.fine.is_finite(),
+        "stencil leaves the domain"
+    );
+    // The noise floors below (∝ m) assume that rounding perturbs t by ε·m ≪ its size.
+    // Where ε·m > 1e-8·S (S the largest |t| on the stencil), t is ill-conditioned, e.g.
+    // sin(exp(x⁻²)) near 0, whose argument is ~1e30: its values are rounding noise at that
+    // level, the difference quotients are noise of size ~S/h, far below the noise floor
+    // 1e-11·m, so they would pass for a converged zero although no FD resolves the
+    // derivative. (S = 0: t is exactly 0 on the whole stencil, FD = 0 exactly; kept.)
+    prop_assume!(
+        fd.scale == 0.0 || 2.2e-16 * m <= 1e-8 * fd.scale,
+        "ill-conditioned"
+    );
+    // Richardson error O(h⁴·t⁽⁵⁾) drops 16× per halving: convergence check, with a noise
+    // floor 1e-11·m ≈ 20·ε·m/h for derivatives that are zero up to rounding.
+    prop_assume!(
+        (fd.coarse - fd.fine).abs() <= 1e-8 * fd.fine.abs().max(1e-3 * m),
+        "finite difference not converged"
+    );
+    let (mut a, syms, e) = setup(t);
+    let d = a.diff(e, syms[i]);
+    let sym = a.eval(d, &at(&syms, x));
+    // Relative 1e-6; the absolute floor 1e-9·m covers true zeros, where the finite
+    // difference carries rounding noise of order ε·m/h ≈ 1e-13·m.
+    let tol = 1e-6 * sym.abs().max(fd.fine.abs()) + 1e-9 * m;
+    prop_assert!(
+        (sym - fd.fine).abs() <= tol,
+        "d/dx{i}: symbolic {sym} vs FD {} for {}",
+        fd.fine,
+        a.display(e)
+    );
+    Ok(())
+}
+
+/// The CSE program computes the values of the arena evaluator, for an expression and its
+/// three partial derivatives together (shared subexpressions across outputs). The two
+/// evaluate the same real expression in different operation orders (e.g. a shared `1/x`
+/// is a temporary multiplied into its users, while `Arena::eval` divides by `x` once), so
+/// they agree to rounding: within 1e-12·m, `m` from the rounding analysis of the DAG. An
+/// output is compared where its DAG is in the real domain with finite `m`; elsewhere an
+/// ulp can legitimately flip the result (`powf` of a negative base at an exponent
+/// `1 − ε` vs `1`, `1/(x·x⁻¹ − 1)`).
+fn check_program(t: &Tree, x: &[f64; 3]) -> Result<(), TestCaseError> {
+    let (mut a, syms, e) = setup(t);
+    let mut outs = vec![e];
+    for s in syms {
+        outs.push(a.diff(e, s));
+    }
+    let value = at(&syms, x);
+    let p = Program::new(&a, &outs);
+    prop_assert!(p.op_counts_after().total() <= p.op_counts_before().total());
+    let mut got = vec![0.0; outs.len()];
+    p.eval(&value, &mut got);
+    let mut compared = 0;
+    for (k, (o, g)) in outs.iter().zip(&got).enumerate() {
+        let Some((_, m)) = arena_reference(&a, *o, &value) else {
+            continue;
+        };
+        compared += 1;
+        let want = a.eval(*o, &value);
+        prop_assert!(
+            (want - g).abs() <= 1e-12 * m || want == *g,
+            "output {k}: program {g} vs arena {want} (m = {m}) for {}",
+            a.display(*o)
+        );
+    }
+    prop_assume!(compared > 0, "no output in the real domain");
+    Ok(())
+}
+
+/// Substituting x0 := x1·x2 + 0.5 agrees with evaluating the tree at that point.
+fn check_substitution(t: &Tree, x: &[f64; 3]) -> Result<(), TestCaseError> {
+    let y = [x[1] * x[2] + 0.5, x[1], x[2]];
+    let (v, m, r) = direct(t, &y);
+    prop_assume!(!r.off_domain && m.is_finite(), "outside the real domain");
+    let (mut a, syms, e) = setup(t);
+    let (v1, v2) = (a.var(syms[1]), a.var(syms[2]));
+    let prod = a.mul(v1, v2);
+    let half = a.num(0.5);
+    let r = a.add(prod, half);
+    let map = BTreeMap::from([(syms[0], r)]);
+    let sub = a.substitute(e, &map);
+    prop_assert!(!a.depends_on(sub, syms[0]));
+    let s = a.eval(sub, &at(&syms, x));
+    // The substituted value x1·x2 + 0.5 is itself rounded: a relative perturbation of x0.
+    let m_sub = m + (x[1] * x[2]).abs() * 4.0 * m;
+    prop_assert!((s - v).abs() <= 1e-12 * m_sub, "{s} vs {v} (m = {m})");
+    Ok(())
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 512, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(config(512))]
 
-    /// Simplification preserves the value: the simplified DAG evaluates to the directly
-    /// evaluated unsimplified tree within 1e-12 relative to the rounding-sensitivity
-    /// magnitude (≥ |value|; ε·m is the rounding noise of either evaluation order), wherever
-    /// the unsimplified tree is defined (finite).
     #[test]
     fn simplified_value_matches_unsimplified(t in tree(true), x in point()) {
-        let (v, m, _) = direct(&t, &x);
-        prop_assume!(v.is_finite() && m.is_finite());
-        let (a, syms, e) = setup(&t);
-        let s = a.eval(e, &|s| x[syms.iter().position(|k| *k == s).unwrap()]);
-        prop_assert!((s - v).abs() <= 1e-12 * m, "simplified {s} vs direct {v} (m = {m}) for {}", a.display(e));
+        check_simplified(&t, &x)?;
     }
 
-    /// ∂e/∂x_i against Richardson-extrapolated central differences of the unsimplified tree,
-    /// relative 1e-6. Skipped at points where the derivative does not exist or the finite
-    /// difference is not converged (two step sizes disagree by more than 1e-8 relative).
     #[test]
     fn derivative_matches_finite_differences(t in tree(false), x in point(), i in 0..3usize) {
-        let (v, m, singular) = direct(&t, &x);
-        prop_assume!(v.is_finite() && m.is_finite() && !singular);
-        let h = 1e-3;
-        let (r1, r2) = (richardson(&t, &x, i, h), richardson(&t, &x, i, h / 2.0));
-        prop_assume!(r1.is_finite() && r2.is_finite());
-        // Richardson error O(h⁴·f⁽⁵⁾) halves 16× per halving: convergence check.
-        prop_assume!((r1 - r2).abs() <= 1e-8 * r2.abs().max(1e-3 * m));
-        let (mut a, syms, e) = setup(&t);
-        let d = a.diff(e, syms[i]);
-        let sym = a.eval(d, &|s| x[syms.iter().position(|k| *k == s).unwrap()]);
-        // Relative 1e-6; the absolute floor 1e-9·m covers true zeros, where the finite
-        // difference carries rounding noise of order ε·m/h ≈ 1e-13·m.
-        let tol = 1e-6 * sym.abs().max(r2.abs()) + 1e-9 * m;
-        prop_assert!((sym - r2).abs() <= tol, "d/dx{i}: symbolic {sym} vs FD {r2} for {}", a.display(e));
+        check_derivative(&t, &x, i)?;
     }
 
-    /// The CSE program computes the same values as the arena evaluator, for an expression
-    /// and its three partial derivatives together (shared subexpressions across outputs).
     #[test]
     fn program_matches_arena_eval(t in tree(true), x in point()) {
-        let (mut a, syms, e) = setup(&t);
-        let mut outs = vec![e];
-        for s in syms {
-            outs.push(a.diff(e, s));
-        }
-        let value = |s: SymbolId| x[syms.iter().position(|k| *k == s).unwrap()];
-        let p = Program::new(&a, &outs);
-        let mut got = vec![0.0; outs.len()];
-        p.eval(&value, &mut got);
-        for (o, g) in outs.iter().zip(&got) {
-            let want = a.eval(*o, &value);
-            prop_assert!(want.is_nan() && g.is_nan() || (want - g).abs() <= 1e-12 * want.abs().max(1.0) || want == *g,
-                "program {g} vs arena {want}");
-        }
-        prop_assert!(p.op_counts_after().total() <= p.op_counts_before().total());
+        check_program(&t, &x)?;
     }
 
-    /// Substituting x0 := x1·x2 + 0.5 agrees with evaluating the tree at that point.
     #[test]
     fn substitution_matches_direct(t in tree(true), x in point()) {
-        let y = [x[1] * x[2] + 0.5, x[1], x[2]];
-        let (v, m, _) = direct(&t, &y);
-        prop_assume!(v.is_finite() && m.is_finite());
-        let (mut a, syms, e) = setup(&t);
-        let (v1, v2) = (a.var(syms[1]), a.var(syms[2]));
-        let prod = a.mul(v1, v2);
-        let half = a.num(0.5);
-        let r = a.add(prod, half);
-        let map = BTreeMap::from([(syms[0], r)]);
-        let sub = a.substitute(e, &map);
-        prop_assert!(!a.depends_on(sub, syms[0]));
-        let s = a.eval(sub, &|s| x[syms.iter().position(|k| *k == s).unwrap()]);
-        // The substituted value x1·x2 + 0.5 is itself rounded: a relative perturbation of x0.
-        let m_sub = m + (x[1] * x[2]).abs() * 4.0 * m;
-        prop_assert!((s - v).abs() <= 1e-12 * m_sub, "{s} vs {v} (m = {m})");
+        check_substitution(&t, &x)?;
     }
+}
+
+// Regression cases: minimal failing inputs found by earlier random runs.
+
+fn x(i: usize) -> Box<Tree> {
+    Box::new(Tree::X(i))
+}
+
+fn c(v: f64) -> Box<Tree> {
+    Box::new(Tree::C(v))
+}
+
+fn is_reject(r: &Result<(), TestCaseError>) -> bool {
+    matches!(r, Err(TestCaseError::Reject(_)))
+}
+
+/// `atan2(-(x2 - x2), x1)` at `x1 < 0`: the tree evaluates `atan2(-0.0, x1) = -π`, the
+/// simplified `atan2(0, x1) = π`. On the branch cut: skipped, in every property that
+/// evaluates the tree; off the cut (`x1 > 0`) all agree.
+#[test]
+fn atan2_on_its_branch_cut_is_skipped() {
+    let zero = Box::new(Tree::Neg(Box::new(Tree::Sub(x(2), x(2)))));
+    let t = Tree::Atan2(zero, x(1));
+    let on_cut = [0.3, -1.25, 0.7];
+    let (v, _, r) = direct(&t, &on_cut);
+    assert_eq!(v, -std::f64::consts::PI);
+    assert!(r.off_domain);
+    assert!(is_reject(&check_simplified(&t, &on_cut)));
+    let sub = Tree::Atan2(Box::new(Tree::Mul(x(1), Box::new(Tree::Abs(c(0.0))))), x(1));
+    assert!(is_reject(&check_substitution(&sub, &on_cut)));
+    let zero = Box::new(Tree::Neg(Box::new(Tree::Sub(x(2), x(2)))));
+    let lin = Tree::Sub(
+        x(0),
+        Box::new(Tree::Mul(x(1), Box::new(Tree::Atan2(zero, x(0))))),
+    );
+    assert!(is_reject(&check_derivative(&lin, &[-0.5, 0.4, 0.2], 1)));
+    let off_cut = [0.3, 1.25, 0.7];
+    assert!(check_simplified(&t, &off_cut).is_ok());
+    assert!(check_substitution(&sub, &off_cut).is_ok());
+    assert!(check_derivative(&lin, &[0.5, 0.4, 0.2], 1).is_ok());
+    assert!(check_derivative(&lin, &[0.5, 0.4, 0.2], 0).is_ok());
+}
+
+/// `(x0 + x0)^(-x2/x2)` at `x0 < 0`: x2⁻¹ is shared with the derivative, so the program
+/// computes `t1 = 1/x2; -t1*x2` (= -1 + ulp) where `Arena::eval` divides `-x2/x2 = -1`
+/// exactly, and `powf` of a negative base is NaN off the integers. Both are roundings of
+/// the same real value at a discontinuity of `powf`: skipped. The same sharing at a
+/// well-conditioned point agrees to rounding.
+#[test]
+fn program_and_arena_differ_only_by_rounding() {
+    let t = Tree::Pow(
+        Box::new(Tree::Add(x(0), x(0))),
+        Box::new(Tree::Div(Box::new(Tree::Neg(x(2))), x(2))),
+    );
+    let at_cut = [-0.22803550135547918, 0.0, 1.2807908229852263];
+    let (a, syms, e) = setup(&t);
+    assert!(arena_reference(&a, e, &at(&syms, &at_cut)).is_none());
+    // The derivatives are compared (and agree), the value itself is skipped.
+    assert!(check_program(&t, &at_cut).is_ok());
+    assert!(check_program(&t, &[0.8, 0.0, 1.2807908229852263]).is_ok());
+    let shared = Tree::Div(
+        x(0),
+        Box::new(Tree::Add(c(-1.0), Box::new(Tree::Div(x(2), x(2))))),
+    );
+    // x0/(x2/x2 - 1): a pole of the real expression at every point (arena: 0/0 = NaN,
+    // program: 0/(-ulp) = -0), skipped; its zero derivative d/dx1 is compared.
+    let point = [0.0, 0.0, 0.024463722243421183];
+    let (a, syms, e) = setup(&shared);
+    assert!(arena_reference(&a, e, &at(&syms, &point)).is_none());
+    assert!(check_program(&shared, &point).is_ok());
+}
+
+/// `sin(exp(x0⁻²))` near 0: the argument of `sin` is ~1e30, the function value is rounding
+/// noise, and the Richardson estimates at two step sizes "agree" only within the noise
+/// floor 1e-11·m ≈ 1e20 (they are ~1e3, the symbolic derivative ~1e32). Skipped as
+/// ill-conditioned; at a moderate point the derivative is checked.
+#[test]
+fn ill_conditioned_finite_differences_are_skipped() {
+    let t = Tree::Sin(Box::new(Tree::Exp(Box::new(Tree::Powi(x(0), -2)))));
+    let near_zero = [0.123, 0.5, 0.5];
+    let (_, m, _) = direct(&t, &near_zero);
+    let fd = finite_differences(&t, &near_zero, 0, 1e-3);
+    // The old convergence check alone accepted this point.
+    assert!((fd.coarse - fd.fine).abs() <= 1e-8 * fd.fine.abs().max(1e-3 * m));
+    assert!(is_reject(&check_derivative(&t, &near_zero, 0)));
+    assert!(check_derivative(&t, &[1.5, 0.5, 0.5], 0).is_ok());
+}
+
+/// The two inputs of the former `symbolic_props.proptest-regressions` file (an `x2 = 0`
+/// sign case of `sin(x0 − x2)/x0`, and `(x0 + x0)/x0`, whose `x·x⁻¹` is not cancelled).
+#[test]
+fn formerly_persisted_failures_pass() {
+    let t = Tree::Div(Box::new(Tree::Sin(Box::new(Tree::Sub(x(0), x(2))))), x(0));
+    let p = [-0.08911971451855312, 0.0, 0.0];
+    for i in 0..3 {
+        assert!(check_derivative(&t, &p, i).is_ok());
+    }
+    let t = Tree::Div(Box::new(Tree::Add(x(0), x(0))), x(0));
+    let p = [-0.6235017642528476, 0.0, 0.0];
+    assert!(check_simplified(&t, &p).is_ok());
+    assert!(check_program(&t, &p).is_ok());
+    assert!(check_substitution(&t, &p).is_ok());
 }

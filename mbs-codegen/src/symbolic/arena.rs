@@ -292,7 +292,9 @@ impl Arena {
 
     /// Evaluates `e` numerically; `value` gives the value of each symbol. Each distinct
     /// subexpression is evaluated once, with plain `f64` arithmetic (a product's factors
-    /// with negative powers are collected into one denominator and divided once).
+    /// with negative powers are collected into one denominator and divided once). Agrees
+    /// with [`Program::eval`](super::Program::eval) to rounding (the operation order
+    /// differs; see the module docs, "Arithmetic").
     #[must_use]
     pub fn eval(&self, e: ExprId, value: &dyn Fn(SymbolId) -> f64) -> f64 {
         let order = self.reachable(&[e]);

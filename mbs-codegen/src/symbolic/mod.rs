@@ -76,6 +76,18 @@
 //! assert_eq!(program.op_counts_after().mul, 3);
 //! ```
 //!
+//! # Arithmetic
+//!
+//! The rules are identities of real arithmetic on finite values (see [`simplify`]); IEEE
+//! signed zeros are not preserved, so results on the branch cut of `atan2` (`y = 0,
+//! x ≤ 0`) and through infinite intermediates may differ from the unsimplified form.
+//! [`Program::eval`] computes bit for bit what the emitted code computes;
+//! [`Arena::eval`] evaluates the same expressions in a different operation order (it
+//! divides by each denominator where the program may multiply by a shared reciprocal
+//! temporary, and sums in node order), so the two agree to rounding, and may differ
+//! arbitrarily only where the expression is discontinuous or singular (`powf` of a
+//! negative base, the `atan2` branch cut, a pole).
+//!
 //! # Determinism
 //!
 //! Ids are assigned in construction order, operands are sorted by id, and the CSE emits

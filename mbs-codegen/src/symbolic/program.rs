@@ -336,8 +336,11 @@ impl Program {
         self.outputs.len()
     }
 
-    /// Runs the program with the same operations, in the same order, as the emitted code;
-    /// `out` receives one value per output (`out.len()` must equal the output count).
+    /// Runs the program with the same operations, in the same order, as the emitted code
+    /// (bit-identical results); `out` receives one value per output (`out.len()` must equal
+    /// the output count). Differs from [`Arena::eval`] only by rounding: e.g. a reciprocal
+    /// `1/x` used several times is one temporary multiplied into its users, where
+    /// [`Arena::eval`] divides by `x` in each.
     pub fn eval(&self, value: &dyn Fn(SymbolId) -> f64, out: &mut [f64]) {
         assert_eq!(out.len(), self.outputs.len(), "one slot per output");
         let mut t = Vec::with_capacity(self.temps.len());

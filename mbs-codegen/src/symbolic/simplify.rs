@@ -11,7 +11,17 @@
 //! *Finite-value assumption*: the operands are assumed finite. A rule may therefore drop an
 //! operand (`0·x → 0`, `x − x → 0`); if that operand would have evaluated to NaN or ∞ at
 //! some point (e.g. `0·ln(y)` at `y < 0`), the simplified expression is finite there while
-//! the original was not. Also, the sign of zero is not tracked (`-0.0` is stored as `0.0`).
+//! the original was not.
+//!
+//! *Real arithmetic: signed zeros are not preserved.* The reals have one zero; IEEE's
+//! `-0.0` is not tracked. Constants are stored as `+0.0`, `x − x` and `0·x` fold to `+0`,
+//! and sign normalisation (`-(a − b) → b − a`) can flip the sign of a zero value. Only
+//! operations that observe the sign of a zero can tell: `atan2(±0, x) = ±π` for `x < 0`
+//! (and `0` vs `±π` at `x = ±0`), `1/±0 = ±∞` (likewise negative powers, and `powf` at 0).
+//! So on the branch cut of `atan2` (`y = 0, x ≤ 0`, where it is discontinuous), and
+//! wherever an intermediate value is infinite, the simplified and unsimplified forms may
+//! evaluate differently; both are outside the real domain. Where `y` is exactly zero,
+//! `atan2(y, x < 0)` evaluates to `π`, the principal value.
 //!
 //! | rule | why it is valid |
 //! |---|---|
