@@ -148,10 +148,15 @@ pub fn model_impl(context: &Context<'_>) -> TokenStream {
             }
 
             /// Copy a row-major array into a matrix of the same (checked) shape.
+            /// Walks the column-major storage contiguously (strided row views cost more than
+            /// the evaluation of a small model). With `R = 0` the storage is empty; chunks of
+            /// `R.max(1)` keep `chunks_exact_mut` from panicking on a zero size.
             fn copy_matrix<const R: usize, const C: usize>(source: &[[f64; C]; R], target: &mut #matrix) {
-                for (mut target_row, source_row) in target.row_iter_mut().zip(source.iter()) {
-                    for (t, s) in target_row.iter_mut().zip(source_row.iter()) {
-                        *t = *s;
+                for (j, column) in target.as_mut_slice().chunks_exact_mut(R.max(1)).enumerate() {
+                    for (t, source_row) in column.iter_mut().zip(source.iter()) {
+                        if let Some(s) = source_row.get(j) {
+                            *t = *s;
+                        }
                     }
                 }
             }
