@@ -1,7 +1,35 @@
 //! Generate the PTS model through `mbs_codegen::Builder` (the build-script path), so that the
 //! integration tests compile and lint the emitted source as ordinary code.
 
+/// Every spec file in the repository, generated for `tests/generated_vs_generic.rs` as
+/// `agree_<stem>.rs` with type `Agree<Stem>`.
+const AGREEMENT_SPECS: [(&str, &str); 6] = [
+    ("../pts-model/specs/pts2d.toml", "Pts2d"),
+    ("specs/pts2d_frames.toml", "Pts2dFrames"),
+    ("specs/double_pendulum.toml", "DoublePendulum"),
+    ("specs/slider_crank.toml", "SliderCrank"),
+    (
+        "specs/spatial_double_pendulum.toml",
+        "SpatialDoublePendulum",
+    ),
+    ("specs/spring_mass.toml", "SpringMass"),
+];
+
 fn main() {
+    for (spec, name) in AGREEMENT_SPECS {
+        let stem = std::path::Path::new(spec)
+            .file_stem()
+            .and_then(|s| s.to_str())
+            .unwrap_or("spec");
+        if let Err(e) = mbs_codegen::Builder::new()
+            .spec(spec)
+            .type_name(&format!("Agree{name}"))
+            .file_name(&format!("agree_{stem}.rs"))
+            .generate()
+        {
+            println!("cargo::error={e}");
+        }
+    }
     if let Err(e) = mbs_codegen::Builder::new()
         .spec("../pts-model/specs/pts2d.toml")
         .type_name("Pts2d")

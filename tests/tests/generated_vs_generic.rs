@@ -1,0 +1,156 @@
+//! Issue 6's oracle check: for every spec in the repository, the generated model (emitted by
+//! `mbs_codegen::Builder` in `build.rs`) and the generic solver (`GenericModel`, numeric
+//! kinematics with forward jets, no shared derivation code) agree on `M^b`, `k^b`, `q^b`, `c`,
+//! `C`, `γ` and the outputs at 1000 seeded random states each, to 1e-10 relative in the
+//! max-norm of each quantity.
+
+use mbs_runtime::nalgebra::DMatrix;
+use mbs_runtime::{Evaluation, GenericModel, Multibody};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+macro_rules! generated {
+    ($module:ident, $file:literal) => {
+        #[allow(dead_code)]
+        mod $module {
+            include!(concat!(env!("OUT_DIR"), "/", $file));
+        }
+    };
+}
+
+generated!(pts2d, "agree_pts2d.rs");
+generated!(pts2d_frames, "agree_pts2d_frames.rs");
+generated!(double_pendulum, "agree_double_pendulum.rs");
+generated!(slider_crank, "agree_slider_crank.rs");
+generated!(spatial_double_pendulum, "agree_spatial_double_pendulum.rs");
+generated!(spring_mass, "agree_spring_mass.rs");
+
+const STATES: usize = 1000;
+
+fn generic(spec: &str) -> GenericModel {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(spec);
+    let model = mbs_spec::load(&path).unwrap_or_else(|d| panic!("{spec}: {d}"));
+    GenericModel::new(&model).unwrap()
+}
+
+/// `max |a − b| ≤ 1e-10 · max(max |a|, 1e-300)`: relative in the max-norm of the quantity
+/// (entries of one quantity span several orders of magnitude, e.g. 1e6 N/m stiffnesses beside
+/// lever arms of 0.1 m, so an entry-wise relative test would measure rounding of the small
+/// entries against nothing).
+fn assert_close(spec: &str, what: &str, state: usize, a: &[f64], b: &[f64]) {
+    assert_eq!(a.len(), b.len(), "{spec}: {what} lengths");
+    let scale = a.iter().chain(b).fold(0.0f64, |m, v| m.max(v.abs()));
+    let error = a
+        .iter()
+        .zip(b)
+        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+    assert!(
+        error <= 1e-10 * scale.max(1e-300),
+        "{spec}, state {state}: {what} differs by {error:e} (scale {scale:e})\n generated {a:?}\n generic   {b:?}"
+    );
+}
+
+fn matrix(m: &DMatrix<f64>) -> &[f64] {
+    m.as_slice()
+}
+
+/// Random states around the reference configuration: coordinates within ±0.5 (m or rad) of
+/// it, velocities ±2, accelerations ±10, inputs ±1e3, t in [0, 10).
+fn agree(spec: &str, generated: &dyn Multibody, seed: u64) {
+    let generic = generic(spec);
+    let dims = generated.dimensions();
+    assert_eq!(dims, generic.dimensions(), "{spec}: dimensions");
+    let (n, nu, no) = (dims.open_coordinates, dims.inputs, dims.outputs);
+    let mut reference = vec![0.0; n];
+    generated.reference_coordinates(&mut reference).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let (mut a, mut b) = (Evaluation::new(dims), Evaluation::new(dims));
+    let (mut out_a, mut out_b) = (vec![0.0; no], vec![0.0; no]);
+    for state in 0..STATES {
+        let y: Vec<f64> = reference
+            .iter()
+            .map(|r| r + rng.random_range(-0.5..0.5))
+            .collect();
+        let yd: Vec<f64> = (0..n).map(|_| rng.random_range(-2.0..2.0)).collect();
+        let ydd: Vec<f64> = (0..n).map(|_| rng.random_range(-10.0..10.0)).collect();
+        let u: Vec<f64> = (0..nu).map(|_| rng.random_range(-1e3..1e3)).collect();
+        let t = rng.random_range(0.0..10.0);
+        generated.evaluate(&y, &yd, &u, t, &mut a).unwrap();
+        generic.evaluate(&y, &yd, &u, t, &mut b).unwrap();
+        assert_close(
+            spec,
+            "M",
+            state,
+            matrix(&a.mass_matrix),
+            matrix(&b.mass_matrix),
+        );
+        assert_close(spec, "k", state, a.k.as_slice(), b.k.as_slice());
+        assert_close(spec, "q", state, a.q.as_slice(), b.q.as_slice());
+        assert_close(spec, "c", state, a.c.as_slice(), b.c.as_slice());
+        assert_close(
+            spec,
+            "C",
+            state,
+            matrix(&a.closing_jacobian),
+            matrix(&b.closing_jacobian),
+        );
+        assert_close(spec, "gamma", state, a.gamma.as_slice(), b.gamma.as_slice());
+        generated.outputs(&y, &yd, &ydd, &mut out_a).unwrap();
+        generic.outputs(&y, &yd, &ydd, &mut out_b).unwrap();
+        assert_close(spec, "outputs", state, &out_a, &out_b);
+    }
+}
+
+#[test]
+fn pts2d_agrees() {
+    agree(
+        "../pts-model/specs/pts2d.toml",
+        &pts2d::AgreePts2dModel::new(),
+        1,
+    );
+}
+
+#[test]
+fn pts2d_with_explicit_frames_agrees() {
+    agree(
+        "specs/pts2d_frames.toml",
+        &pts2d_frames::AgreePts2dFramesModel::new(),
+        2,
+    );
+}
+
+#[test]
+fn double_pendulum_agrees() {
+    agree(
+        "specs/double_pendulum.toml",
+        &double_pendulum::AgreeDoublePendulumModel::new(),
+        3,
+    );
+}
+
+#[test]
+fn slider_crank_agrees() {
+    agree(
+        "specs/slider_crank.toml",
+        &slider_crank::AgreeSliderCrankModel::new(),
+        4,
+    );
+}
+
+#[test]
+fn spatial_double_pendulum_agrees() {
+    agree(
+        "specs/spatial_double_pendulum.toml",
+        &spatial_double_pendulum::AgreeSpatialDoublePendulumModel::new(),
+        5,
+    );
+}
+
+#[test]
+fn spring_mass_agrees() {
+    agree(
+        "specs/spring_mass.toml",
+        &spring_mass::AgreeSpringMassModel::new(),
+        6,
+    );
+}
