@@ -258,7 +258,7 @@ fn planar_angle(x: f64, z: f64) -> f64 {
 }
 
 /// The closed reference configuration of one four-bar loop at crank angle
-/// [`CRANK_REFERENCE`]: `(φ, ψ, χ)` = crank angle, coupler angle relative to the crank, rocker
+/// `CRANK_REFERENCE`: `(φ, ψ, χ)` = crank angle, coupler angle relative to the crank, rocker
 /// angle (rad), elbow up.
 pub fn fourbar_reference() -> (f64, f64, f64) {
     let phi = CRANK_REFERENCE;

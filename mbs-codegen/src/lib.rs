@@ -4,7 +4,7 @@
 //! [`mbs_spec::Model`], and emission of flat, allocation-free Rust.
 //!
 //! Pipeline: [`eom`] (kinematics → equations of motion → closures, outputs, Jacobians) →
-//! [`generate`] (CSE programs → tokens → formatted source) → [`Builder`] (build scripts),
+//! [`mod@generate`] (CSE programs → tokens → formatted source) → [`Builder`] (build scripts),
 //! `mbs` (CLI) or `mbs-derive` (`#[derive(Multibody)]`).
 #![warn(missing_docs)]
 

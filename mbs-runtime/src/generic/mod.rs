@@ -4,16 +4,16 @@
 //! (only the `mbs-spec` types), so agreement between the two means something.
 //!
 //! # How it works
-//! [`GenericModel::new`] compiles the model once into an evaluation plan ([`plan`]): every
-//! expression is lowered into flat tapes ([`tape`]), with everything that depends only on
+//! [`GenericModel::new`] compiles the model once into an evaluation plan (`plan.rs`): every
+//! expression is lowered into flat tapes (`tape.rs`), with everything that depends only on
 //! parameters folded into constants (re-folded on [`Multibody::set_parameter`], derived
 //! parameters following their literals unless set explicitly). Each call then
-//! 1. evaluates the kinematic tape with second-order forward jets along `ẏ` ([`jet`]): values,
+//! 1. evaluates the kinematic tape with second-order forward jets along `ẏ` (`jet.rs`): values,
 //!    gradients over `y^b`, and `ẏᵀ ∂²(·) ẏ`;
-//! 2. runs the frame-tree recursion ([`kinematics`]): positions, rotation matrices, Jacobian
+//! 2. runs the frame-tree recursion (`kinematics.rs`): positions, rotation matrices, Jacobian
 //!    columns `J_T`, `J_R` and velocity-product terms `J̇ ẏ` of every frame and point;
 //! 3. assembles `M^b`, `k^b`, `q^b`, `c`, `C`, `γ`, outputs and the potential energy
-//!    ([`assemble`]).
+//!    (`assemble.rs`).
 //!
 //! # Fairness
 //! It is a baseline, not a strawman: nothing is parsed, looked up by name or allocated per
@@ -25,7 +25,7 @@
 //!
 //! # Residual Jacobians
 //! [`Multibody::residual_jacobians`] is exact (no finite differences): it reruns the same
-//! evaluation with forward-mode dual numbers ([`real::Dual`]), one pass per column of
+//! evaluation with forward-mode dual numbers (`real.rs`), one pass per column of
 //! `∂r/∂y^b`, `∂r/∂ẏ^b` and `∂r/∂u` (2 f^b + inputs passes), in a second preallocated
 //! workspace.
 
