@@ -26,7 +26,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::dense::Lu;
+use crate::dense::{Ldlt, Lu};
 use crate::error::{RuntimeError, check_finite};
 use crate::model::{Dimensions, Evaluation, Multibody, check_len};
 
@@ -83,7 +83,37 @@ pub(crate) fn max_abs(values: &[f64]) -> (usize, f64) {
         })
 }
 
+/// [`check_finite`] with a branch-free fast path: `v · 0` is `±0` for finite `v` and NaN
+/// otherwise, so the bitwise OR of those products has no exponent bit set exactly when every
+/// entry is finite; only then is the slower scan (which names the index) skipped.
+pub(crate) fn ensure_finite(
+    quantity: &'static str,
+    values: &[f64],
+    time: f64,
+) -> Result<(), RuntimeError> {
+    const EXPONENT: u64 = 0x7ff0_0000_0000_0000;
+    let bits = values
+        .iter()
+        .fold(0_u64, |acc, &v| acc | (v * 0.0).to_bits());
+    if bits & EXPONENT == 0 {
+        Ok(())
+    } else {
+        check_finite(quantity, values, time)
+    }
+}
+
+/// `Σ a_k b_k` over the common length.
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
 /// Workspace for coordinate partitioning: loop closure and the reduced equations of motion.
+///
+/// Internally everything runs on the partition blocks with plain loops over preallocated
+/// buffers laid out so that the inner loops are contiguous: `X = −C_d⁻¹ C_i` (`q × f`, the
+/// dependent rows of `J`) is stored row by row and solved for all `f` columns at once;
+/// `T = M^b J` is `M^b_{:,i} + Σ_r X_{r,·} M^b_{:,d_r}` (column updates), and
+/// `Jᵀ M^b J = T_i + Xᵀ T_d` (row updates). The identity rows of `J` are never multiplied.
 #[derive(Clone, Debug)]
 pub struct Partitioning {
     dims: Dimensions,
@@ -96,15 +126,20 @@ pub struct Partitioning {
     c: DVector<f64>,
     cj: DMatrix<f64>,
     cd: Lu,
+    /// `X = −C_d⁻¹ C_i` (q × f), row-major: `X_{r,k}` at `r · f + k`.
+    dependent_jacobian: Vec<f64>,
+    /// `J`: its minimal rows are the identity from construction on; only the dependent rows
+    /// are rewritten.
     jac: DMatrix<f64>,
     jbar: DVector<f64>,
     eval: Evaluation,
-    mj: DMatrix<f64>,
+    /// `T = M^b J` (f^b × f, column-major).
+    mass_times_jacobian: Vec<f64>,
     m_red: DMatrix<f64>,
     rhs: DVector<f64>,
-    work_fb: DVector<f64>,
-    work_q: DVector<f64>,
-    mr: Lu,
+    work_fb: Vec<f64>,
+    work_q: Vec<f64>,
+    mr: Ldlt,
 }
 
 impl Partitioning {
@@ -127,6 +162,10 @@ impl Partitioning {
         );
         let mut yb = DVector::zeros(n);
         model.reference_coordinates(yb.as_mut_slice())?;
+        let mut jac = DMatrix::zeros(n, f);
+        for (k, &i) in minimal.iter().enumerate() {
+            jac[(i, k)] = 1.0;
+        }
         Ok(Partitioning {
             dims,
             minimal,
@@ -138,15 +177,16 @@ impl Partitioning {
             c: DVector::zeros(q),
             cj: DMatrix::zeros(q, n),
             cd: Lu::new(q),
-            jac: DMatrix::zeros(n, f),
+            dependent_jacobian: vec![0.0; q * f],
+            jac,
             jbar: DVector::zeros(n),
             eval: Evaluation::new(dims),
-            mj: DMatrix::zeros(n, f),
+            mass_times_jacobian: vec![0.0; n * f],
             m_red: DMatrix::zeros(f, f),
             rhs: DVector::zeros(f),
-            work_fb: DVector::zeros(n),
-            work_q: DVector::zeros(q),
-            mr: Lu::new(f),
+            work_fb: vec![0.0; n],
+            work_q: vec![0.0; q],
+            mr: Ldlt::new(f),
         })
     }
 
@@ -186,12 +226,40 @@ impl Partitioning {
         for (k, &i) in self.minimal.iter().enumerate() {
             self.yb[i] = y[k];
         }
+        self.newton(model, t)?;
+        self.factor_dependent_jacobian(model, t)?;
+        // X = −C_d⁻¹ C_i, all columns in one solve, and the dependent rows of J.
+        let (n, f, q) = (
+            self.dims.open_coordinates,
+            self.dims.minimal_coordinates,
+            self.dims.constraints,
+        );
+        let cj = self.cj.as_slice();
+        let x = &mut self.dependent_jacobian;
+        for (k, &i) in self.minimal.iter().enumerate() {
+            for (r, &cji) in cj[i * q..(i + 1) * q].iter().enumerate() {
+                x[r * f + k] = -cji;
+            }
+        }
+        self.cd.solve_rows_in_place(x, f);
+        let jac = self.jac.as_mut_slice();
+        for (row, &d) in x.chunks_exact(f.max(1)).zip(&self.dependent) {
+            for (k, &xrk) in row.iter().enumerate() {
+                jac[d + k * n] = xrk;
+            }
+        }
+        ensure_finite("velocity Jacobian J", self.jac.as_slice(), t)
+    }
+
+    /// Newton on the dependent coordinates from the current `y^b` until `max |c_i|` is within
+    /// the tolerance.
+    fn newton<M: Multibody + ?Sized>(&mut self, model: &M, t: f64) -> Result<(), RuntimeError> {
         let mut iterations = 0;
         loop {
             model.closing_conditions(self.yb.as_slice(), self.c.as_mut_slice())?;
             let (worst, residual) = max_abs(self.c.as_slice());
             if residual <= self.options.tolerance {
-                break;
+                return Ok(());
             }
             if iterations >= self.options.max_iterations || !residual.is_finite() {
                 return Err(RuntimeError::ClosureNotConverged {
@@ -202,29 +270,15 @@ impl Partitioning {
                 });
             }
             self.factor_dependent_jacobian(model, t)?;
-            for k in 0..self.c.len() {
-                self.work_q[k] = -self.c[k];
+            for (w, c) in self.work_q.iter_mut().zip(self.c.iter()) {
+                *w = -c;
             }
-            self.cd.solve_in_place(self.work_q.as_mut_slice());
+            self.cd.solve_in_place(&mut self.work_q);
             for (k, &d) in self.dependent.iter().enumerate() {
                 self.yb[d] += self.work_q[k];
             }
             iterations += 1;
         }
-        self.factor_dependent_jacobian(model, t)?;
-        // J: identity rows for the minimal coordinates, −C_d⁻¹ C_i rows for the dependent ones.
-        self.jac.fill(0.0);
-        for (k, &i) in self.minimal.iter().enumerate() {
-            self.jac[(i, k)] = 1.0;
-            for r in 0..self.work_q.len() {
-                self.work_q[r] = -self.cj[(r, i)];
-            }
-            self.cd.solve_in_place(self.work_q.as_mut_slice());
-            for (r, &d) in self.dependent.iter().enumerate() {
-                self.jac[(d, k)] = self.work_q[r];
-            }
-        }
-        check_finite("velocity Jacobian J", self.jac.as_slice(), t)
     }
 
     fn factor_dependent_jacobian<M: Multibody + ?Sized>(
@@ -233,12 +287,12 @@ impl Partitioning {
         t: f64,
     ) -> Result<(), RuntimeError> {
         model.closing_jacobian(self.yb.as_slice(), &mut self.cj)?;
-        check_finite("closing Jacobian", self.cj.as_slice(), t)?;
-        let cd = self.cd.matrix_mut();
+        ensure_finite("closing Jacobian", self.cj.as_slice(), t)?;
+        let q = self.dims.constraints;
+        let cj = self.cj.as_slice();
+        let cd = self.cd.matrix_mut().as_mut_slice();
         for (col, &d) in self.dependent.iter().enumerate() {
-            for r in 0..self.cj.nrows() {
-                cd[(r, col)] = self.cj[(r, d)];
-            }
+            cd[col * q..(col + 1) * q].copy_from_slice(&cj[d * q..(d + 1) * q]);
         }
         self.cd
             .factor()
@@ -254,8 +308,17 @@ impl Partitioning {
     /// [`Partitioning::close_positions`].
     pub fn close_velocities(&mut self, yd: &[f64]) -> Result<(), RuntimeError> {
         check_len("yd", yd, self.dims.minimal_coordinates)?;
-        let yd = nalgebra::DVectorView::from_slice(yd, yd.len());
-        self.ydb.gemv(1.0, &self.jac, &yd, 0.0);
+        let f = self.dims.minimal_coordinates;
+        for (k, &i) in self.minimal.iter().enumerate() {
+            self.ydb[i] = yd[k];
+        }
+        for (row, &d) in self
+            .dependent_jacobian
+            .chunks_exact(f.max(1))
+            .zip(&self.dependent)
+        {
+            self.ydb[d] = dot(row, yd);
+        }
         Ok(())
     }
 
@@ -273,27 +336,81 @@ impl Partitioning {
             t,
             &mut self.eval,
         )?;
-        check_finite("mass matrix", self.eval.mass_matrix.as_slice(), t)?;
-        check_finite("k", self.eval.k.as_slice(), t)?;
-        check_finite("q", self.eval.q.as_slice(), t)?;
-        check_finite("gamma", self.eval.gamma.as_slice(), t)?;
-        // j̄: C_d j̄_d = −γ, j̄_i = 0.
-        self.jbar.fill(0.0);
-        for k in 0..self.work_q.len() {
-            self.work_q[k] = -self.eval.gamma[k];
+        ensure_finite("mass matrix", self.eval.mass_matrix.as_slice(), t)?;
+        ensure_finite("k", self.eval.k.as_slice(), t)?;
+        ensure_finite("q", self.eval.q.as_slice(), t)?;
+        ensure_finite("gamma", self.eval.gamma.as_slice(), t)?;
+        let (n, f) = (self.dims.open_coordinates, self.dims.minimal_coordinates);
+        // j̄: C_d j̄_d = −γ, j̄_i = 0 (the minimal entries stay zero from construction on).
+        for (w, g) in self.work_q.iter_mut().zip(self.eval.gamma.iter()) {
+            *w = -g;
         }
-        self.cd.solve_in_place(self.work_q.as_mut_slice());
-        for (k, &d) in self.dependent.iter().enumerate() {
-            self.jbar[d] = self.work_q[k];
+        self.cd.solve_in_place(&mut self.work_q);
+        for (&d, &w) in self.dependent.iter().zip(&self.work_q) {
+            self.jbar[d] = w;
         }
-        // w = q − k − M j̄
-        self.work_fb.copy_from(&self.eval.q);
-        self.work_fb -= &self.eval.k;
-        self.work_fb
-            .gemv(-1.0, &self.eval.mass_matrix, &self.jbar, 1.0);
-        self.mj.gemm(1.0, &self.eval.mass_matrix, &self.jac, 0.0);
-        self.m_red.gemm_tr(1.0, &self.jac, &self.mj, 0.0);
-        self.rhs.gemv_tr(1.0, &self.jac, &self.work_fb, 0.0);
+        // w = q − k − M j̄ = q − k − M_{:,d} j̄_d
+        let mass = self.eval.mass_matrix.as_slice();
+        for ((w, &qi), &ki) in self
+            .work_fb
+            .iter_mut()
+            .zip(self.eval.q.iter())
+            .zip(self.eval.k.iter())
+        {
+            *w = qi - ki;
+        }
+        for (&d, &jd) in self.dependent.iter().zip(&self.work_q) {
+            for (w, &m) in self.work_fb.iter_mut().zip(&mass[d * n..(d + 1) * n]) {
+                *w -= m * jd;
+            }
+        }
+        // T = M J: column b is M_{:,i_b} + Σ_r X_{r,b} M_{:,d_r}. The loop over the columns b
+        // is innermost so that consecutive updates are independent (no chain through memory).
+        let x = &self.dependent_jacobian;
+        let t_all = &mut self.mass_times_jacobian;
+        for (t_b, &ib) in t_all.chunks_exact_mut(n.max(1)).zip(&self.minimal) {
+            t_b.copy_from_slice(&mass[ib * n..(ib + 1) * n]);
+        }
+        for (x_r, &dr) in x.chunks_exact(f.max(1)).zip(&self.dependent) {
+            let mass_r = &mass[dr * n..(dr + 1) * n];
+            for (t_b, &xrb) in t_all.chunks_exact_mut(n.max(1)).zip(x_r) {
+                for (v, &m) in t_b.iter_mut().zip(mass_r) {
+                    *v += m * xrb;
+                }
+            }
+        }
+        // Jᵀ M J = T_i + Xᵀ T_d: column b is T_{i,b} + Σ_r T_{d_r,b} X_{r,·}ᵀ.
+        let m_red = self.m_red.as_mut_slice();
+        for (m_b, t_b) in m_red
+            .chunks_exact_mut(f.max(1))
+            .zip(t_all.chunks_exact(n.max(1)))
+        {
+            for (v, &ia) in m_b.iter_mut().zip(&self.minimal) {
+                *v = t_b[ia];
+            }
+        }
+        for (x_r, &dr) in x.chunks_exact(f.max(1)).zip(&self.dependent) {
+            for (m_b, t_b) in m_red
+                .chunks_exact_mut(f.max(1))
+                .zip(t_all.chunks_exact(n.max(1)))
+            {
+                let t = t_b[dr];
+                for (v, &xra) in m_b.iter_mut().zip(x_r) {
+                    *v += xra * t;
+                }
+            }
+        }
+        // Jᵀ w = w_i + Xᵀ w_d.
+        let rhs = self.rhs.as_mut_slice();
+        for (v, &ia) in rhs.iter_mut().zip(&self.minimal) {
+            *v = self.work_fb[ia];
+        }
+        for (row, &dr) in x.chunks_exact(f.max(1)).zip(&self.dependent) {
+            let w = self.work_fb[dr];
+            for (v, &xra) in rhs.iter_mut().zip(row) {
+                *v += xra * w;
+            }
+        }
         Ok(())
     }
 
@@ -301,7 +418,8 @@ impl Partitioning {
     /// [`Partitioning::evaluate_reduced`].
     pub fn solve_accelerations(&mut self, t: f64, ydd: &mut [f64]) -> Result<(), RuntimeError> {
         check_len("ydd", ydd, self.dims.minimal_coordinates)?;
-        self.mr.matrix_mut().copy_from(&self.m_red);
+        // Jᵀ M^b J is symmetric positive definite (M^b is, J has full column rank): LDLᵀ.
+        self.mr.matrix_mut().copy_from_slice(self.m_red.as_slice());
         self.mr.factor().map_err(|s| RuntimeError::SingularMatrix {
             what: "reduced mass matrix",
             time: t,
@@ -310,10 +428,18 @@ impl Partitioning {
         })?;
         ydd.copy_from_slice(self.rhs.as_slice());
         self.mr.solve_in_place(ydd);
-        check_finite("minimal accelerations", ydd, t)?;
-        let ydd = nalgebra::DVectorView::from_slice(ydd, ydd.len());
-        self.yddb.copy_from(&self.jbar);
-        self.yddb.gemv(1.0, &self.jac, &ydd, 1.0);
+        ensure_finite("minimal accelerations", ydd, t)?;
+        let f = self.dims.minimal_coordinates;
+        for (k, &i) in self.minimal.iter().enumerate() {
+            self.yddb[i] = ydd[k];
+        }
+        for (row, &d) in self
+            .dependent_jacobian
+            .chunks_exact(f.max(1))
+            .zip(&self.dependent)
+        {
+            self.yddb[d] = self.jbar[d] + dot(row, ydd);
+        }
         Ok(())
     }
 

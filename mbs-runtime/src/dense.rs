@@ -1,4 +1,4 @@
-//! In-place dense LU with partial pivoting over preallocated buffers.
+//! In-place dense LU with partial pivoting, and LDLᵀ (square-root-free Cholesky), over preallocated buffers.
 //!
 //! nalgebra's `LU::new` takes its matrix by value and allocates the permutation for dynamic
 //! sizes, so it cannot run inside an allocation-free integration step. This small LU factors a
@@ -40,7 +40,10 @@ impl Lu {
     /// non-finite entry) is reported as singular.
     pub fn factor(&mut self) -> Result<(), Singular> {
         let n = self.lu.nrows();
-        let scale = self.lu.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        // Column-major slice arithmetic (`a[i + j n]`): no per-entry index checks of the
+        // (row, column) form in the inner loops.
+        let a = self.lu.as_mut_slice();
+        let scale = a.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
         if !scale.is_finite() {
             return Err(Singular {
                 row: 0,
@@ -48,12 +51,11 @@ impl Lu {
             });
         }
         let tiny = 1e-13 * scale.max(f64::MIN_POSITIVE);
-        let a = &mut self.lu;
         for k in 0..n {
             let mut p = k;
-            let mut best = a[(k, k)].abs();
+            let mut best = a[k + k * n].abs();
             for i in k + 1..n {
-                let v = a[(i, k)].abs();
+                let v = a[i + k * n].abs();
                 if v > best {
                     best = v;
                     p = i;
@@ -67,18 +69,22 @@ impl Lu {
             }
             self.swaps[k] = p;
             if p != k {
-                a.swap_rows(k, p);
+                for j in 0..n {
+                    a.swap(k + j * n, p + j * n);
+                }
             }
-            let pivot = a[(k, k)];
-            for i in k + 1..n {
-                a[(i, k)] /= pivot;
+            let (left, right) = a.split_at_mut((k + 1) * n);
+            let column_k = &mut left[k * n..];
+            let inverse_pivot = 1.0 / column_k[k];
+            for v in &mut column_k[k + 1..n] {
+                *v *= inverse_pivot;
             }
-            for j in k + 1..n {
-                let akj = a[(k, j)];
+            let multipliers = &column_k[k + 1..n];
+            for column_j in right.chunks_exact_mut(n) {
+                let akj = column_j[k];
                 if akj != 0.0 {
-                    for i in k + 1..n {
-                        let lik = a[(i, k)];
-                        a[(i, j)] -= lik * akj;
+                    for (v, &lik) in column_j[k + 1..].iter_mut().zip(multipliers) {
+                        *v -= lik * akj;
                     }
                 }
             }
@@ -89,23 +95,70 @@ impl Lu {
     /// Solve `A x = b` in place (`b` becomes `x`).
     pub fn solve_in_place(&self, b: &mut [f64]) {
         let n = self.lu.nrows();
-        let a = &self.lu;
+        let a = self.lu.as_slice();
+        let b = &mut b[..n];
         for k in 0..n {
             b.swap(k, self.swaps[k]);
         }
         for j in 0..n {
             let bj = b[j];
             if bj != 0.0 {
-                for i in j + 1..n {
-                    b[i] -= a[(i, j)] * bj;
+                let column = &a[j * n..(j + 1) * n];
+                for (bi, &lij) in b[j + 1..].iter_mut().zip(&column[j + 1..]) {
+                    *bi -= lij * bj;
                 }
             }
         }
         for j in (0..n).rev() {
-            b[j] /= a[(j, j)];
+            let column = &a[j * n..(j + 1) * n];
+            b[j] /= column[j];
             let bj = b[j];
-            for i in 0..j {
-                b[i] -= a[(i, j)] * bj;
+            for (bi, &uij) in b[..j].iter_mut().zip(&column[..j]) {
+                *bi -= uij * bj;
+            }
+        }
+    }
+
+    /// Solve `A X = B` in place for `width` right-hand sides at once, with `B` (and `X`)
+    /// stored row by row: row `i` is `b[i · width .. (i + 1) · width]`. The eliminations run
+    /// along contiguous rows, so the right-hand sides are processed together.
+    pub fn solve_rows_in_place(&self, b: &mut [f64], width: usize) {
+        let n = self.lu.nrows();
+        let a = self.lu.as_slice();
+        let b = &mut b[..n * width];
+        for k in 0..n {
+            let p = self.swaps[k];
+            if p != k {
+                let (upper, lower) = b.split_at_mut(p * width);
+                upper[k * width..(k + 1) * width].swap_with_slice(&mut lower[..width]);
+            }
+        }
+        for j in 0..n {
+            let (done, rest) = b.split_at_mut((j + 1) * width);
+            let row_j = &done[j * width..];
+            for (i, row_i) in (j + 1..n).zip(rest.chunks_exact_mut(width)) {
+                let lij = a[i + j * n];
+                if lij != 0.0 {
+                    for (v, &bj) in row_i.iter_mut().zip(row_j) {
+                        *v -= lij * bj;
+                    }
+                }
+            }
+        }
+        for j in (0..n).rev() {
+            let (before, rest) = b.split_at_mut(j * width);
+            let row_j = &mut rest[..width];
+            let ujj = a[j + j * n];
+            for v in row_j.iter_mut() {
+                *v /= ujj;
+            }
+            for (i, row_i) in before.chunks_exact_mut(width).enumerate() {
+                let uij = a[i + j * n];
+                if uij != 0.0 {
+                    for (v, &bj) in row_i.iter_mut().zip(row_j.iter()) {
+                        *v -= uij * bj;
+                    }
+                }
             }
         }
     }
@@ -113,25 +166,126 @@ impl Lu {
     /// Solve `Aᵀ x = b` in place.
     pub fn solve_transpose_in_place(&self, b: &mut [f64]) {
         let n = self.lu.nrows();
-        let a = &self.lu;
+        let a = self.lu.as_slice();
+        let b = &mut b[..n];
         // Uᵀ w = b (forward).
         for i in 0..n {
+            let column = &a[i * n..(i + 1) * n];
             let mut s = b[i];
-            for k in 0..i {
-                s -= a[(k, i)] * b[k];
+            for (&uki, &bk) in column[..i].iter().zip(&b[..i]) {
+                s -= uki * bk;
             }
-            b[i] = s / a[(i, i)];
+            b[i] = s / column[i];
         }
         // Lᵀ v = w (backward, unit diagonal).
         for i in (0..n).rev() {
+            let column = &a[i * n..(i + 1) * n];
             let mut s = b[i];
-            for k in i + 1..n {
-                s -= a[(k, i)] * b[k];
+            for (&lki, &bk) in column[i + 1..].iter().zip(&b[i + 1..]) {
+                s -= lki * bk;
             }
             b[i] = s;
         }
         for k in (0..n).rev() {
             b.swap(k, self.swaps[k]);
+        }
+    }
+}
+
+/// A reusable square-root-free Cholesky factorization `A = L D Lᵀ` (unit lower `L`,
+/// diagonal `D`) of a symmetric positive definite `n × n` matrix (the reduced mass matrix),
+/// in place over a column-major buffer.
+///
+/// Half the work of [`Lu`], no pivoting, no square roots, and one division per column (the
+/// solves multiply by the stored `1/d_j`). nalgebra's `Ldlt::new` takes its matrix by
+/// value, which would copy (and, for dynamic sizes, allocate) in every right-hand side.
+#[derive(Clone, Debug)]
+pub(crate) struct Ldlt {
+    n: usize,
+    l: Vec<f64>,
+    inverse_diagonal: Vec<f64>,
+}
+
+impl Ldlt {
+    /// Buffers for an `n × n` matrix.
+    pub fn new(n: usize) -> Self {
+        Ldlt {
+            n,
+            l: vec![0.0; n * n],
+            inverse_diagonal: vec![0.0; n],
+        }
+    }
+
+    /// The column-major buffer to fill before [`Ldlt::factor`]; only the lower triangle
+    /// (`i ≥ j`) is read.
+    pub fn matrix_mut(&mut self) -> &mut [f64] {
+        &mut self.l
+    }
+
+    /// Factor in place (below the diagonal `L`, on it `D`). A pivot `d_j` not above
+    /// `1e-13 · max_k a_kk` (not positive definite to working precision) or non-finite is
+    /// reported as singular, with the pivot found.
+    pub fn factor(&mut self) -> Result<(), Singular> {
+        let n = self.n;
+        let a = &mut self.l[..n * n];
+        let scale = (0..n).fold(0.0_f64, |m, k| m.max(a[k + k * n].abs()));
+        if !scale.is_finite() {
+            return Err(Singular {
+                row: 0,
+                pivot: f64::NAN,
+            });
+        }
+        let tiny = 1e-13 * scale.max(f64::MIN_POSITIVE);
+        // Left-looking, column by column: a_ij − Σ_{k<j} l_ik d_k l_jk for i ≥ j.
+        for j in 0..n {
+            let (done, rest) = a.split_at_mut(j * n);
+            let column_j = &mut rest[..n];
+            for k in 0..j {
+                let column_k = &done[k * n..(k + 1) * n];
+                let weight = column_k[j] * column_k[k];
+                if weight != 0.0 {
+                    for (v, &lik) in column_j[j..].iter_mut().zip(&column_k[j..]) {
+                        *v -= lik * weight;
+                    }
+                }
+            }
+            let pivot = column_j[j];
+            if !(pivot > tiny) {
+                return Err(Singular { row: j, pivot });
+            }
+            let inverse = 1.0 / pivot;
+            self.inverse_diagonal[j] = inverse;
+            for v in &mut column_j[j + 1..] {
+                *v *= inverse;
+            }
+        }
+        Ok(())
+    }
+
+    /// Solve `A x = b` in place (`b` becomes `x`).
+    pub fn solve_in_place(&self, b: &mut [f64]) {
+        let n = self.n;
+        let l = &self.l[..n * n];
+        let b = &mut b[..n];
+        // L w = b (forward, unit diagonal, by columns).
+        for j in 0..n {
+            let column = &l[j * n..(j + 1) * n];
+            let bj = b[j];
+            for (bi, &lij) in b[j + 1..].iter_mut().zip(&column[j + 1..]) {
+                *bi -= lij * bj;
+            }
+        }
+        for (bi, &inverse) in b.iter_mut().zip(&self.inverse_diagonal) {
+            *bi *= inverse;
+        }
+        // Lᵀ x = D⁻¹ w (backward, unit diagonal, by columns of L = rows of Lᵀ).
+        for i in (0..n).rev() {
+            let column = &l[i * n..(i + 1) * n];
+            let mut s = b[i];
+            for (&lki, &bk) in column[i + 1..].iter().zip(&b[i + 1..]) {
+                s -= lki * bk;
+            }
+            b[i] = s;
         }
     }
 }
@@ -171,5 +325,70 @@ mod tests {
             .copy_from(&DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 4.0]));
         let err = lu.factor().unwrap_err();
         assert_eq!(err.row, 1);
+    }
+
+    #[test]
+    fn ldlt_solves_against_nalgebra_inverse() {
+        // A = Bᵀ B + I: symmetric positive definite.
+        let b = DMatrix::from_row_slice(
+            4,
+            4,
+            &[
+                2.0, -1.0, 0.5, 0.0, 0.3, 1.0, -2.0, 1.0, 0.0, 0.7, 1.5, -0.4, 1.1, 0.0, 0.2, 0.9,
+            ],
+        );
+        let a = b.transpose() * &b + DMatrix::identity(4, 4);
+        let inv = a.clone().try_inverse().unwrap();
+        let mut ldlt = Ldlt::new(4);
+        ldlt.matrix_mut().copy_from_slice(a.as_slice());
+        ldlt.factor().unwrap();
+        let rhs = [1.0, -2.0, 0.5, 3.0];
+        let mut x = rhs;
+        ldlt.solve_in_place(&mut x);
+        let expect = &inv * nalgebra::DVector::from_column_slice(&rhs);
+        for i in 0..4 {
+            assert!(
+                (x[i] - expect[i]).abs() < 1e-13,
+                "{i}: {} vs {}",
+                x[i],
+                expect[i]
+            );
+        }
+    }
+
+    #[test]
+    fn ldlt_reports_indefinite_and_singular_matrices() {
+        let mut ldlt = Ldlt::new(2);
+        // Singular: rank one.
+        ldlt.matrix_mut().copy_from_slice(&[1.0, 2.0, 2.0, 4.0]);
+        assert_eq!(ldlt.factor().unwrap_err().row, 1);
+        // Indefinite: eigenvalues 3 and −1.
+        ldlt.matrix_mut().copy_from_slice(&[1.0, 2.0, 2.0, 1.0]);
+        let err = ldlt.factor().unwrap_err();
+        assert_eq!(err.row, 1);
+        assert!(err.pivot < 0.0);
+    }
+
+    #[test]
+    fn solves_many_right_hand_sides_by_rows_like_one_at_a_time() {
+        let mut lu = Lu::new(3);
+        lu.matrix_mut().copy_from(&sample());
+        lu.factor().unwrap();
+        let inv = sample().try_inverse().unwrap();
+        // Two right-hand sides, stored row by row (3 rows of width 2).
+        let columns = [[1.0, -2.0, 0.5], [0.25, 4.0, -1.0]];
+        let mut rows = [0.0; 6];
+        for (c, column) in columns.iter().enumerate() {
+            for i in 0..3 {
+                rows[i * 2 + c] = column[i];
+            }
+        }
+        lu.solve_rows_in_place(&mut rows, 2);
+        for (c, column) in columns.iter().enumerate() {
+            let expect = &inv * nalgebra::DVector::from_column_slice(column);
+            for i in 0..3 {
+                assert!((rows[i * 2 + c] - expect[i]).abs() < 1e-14);
+            }
+        }
     }
 }
