@@ -26,7 +26,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::dense::{Ldlt, Lu};
+use crate::dense::{Ldlt, Lu, axpy};
 use crate::error::{RuntimeError, check_finite};
 use crate::model::{Dimensions, Evaluation, Multibody, check_len};
 
@@ -91,15 +91,20 @@ pub(crate) fn ensure_finite(
     values: &[f64],
     time: f64,
 ) -> Result<(), RuntimeError> {
-    const EXPONENT: u64 = 0x7ff0_0000_0000_0000;
-    let bits = values
-        .iter()
-        .fold(0_u64, |acc, &v| acc | (v * 0.0).to_bits());
-    if bits & EXPONENT == 0 {
+    if all_finite(values) {
         Ok(())
     } else {
         check_finite(quantity, values, time)
     }
+}
+
+/// Whether every entry is finite, branch-free (see [`ensure_finite`]).
+fn all_finite(values: &[f64]) -> bool {
+    const EXPONENT: u64 = 0x7ff0_0000_0000_0000;
+    let bits = values
+        .iter()
+        .fold(0_u64, |acc, &v| acc | (v * 0.0).to_bits());
+    bits & EXPONENT == 0
 }
 
 /// `Σ a_k b_k` over the common length.
@@ -248,7 +253,12 @@ impl Partitioning {
                 jac[d + k * n] = xrk;
             }
         }
-        ensure_finite("velocity Jacobian J", self.jac.as_slice(), t)
+        // Only the dependent rows of J change; the whole of J is scanned to name a bad entry.
+        if all_finite(x) {
+            Ok(())
+        } else {
+            check_finite("velocity Jacobian J", self.jac.as_slice(), t)
+        }
     }
 
     /// Newton on the dependent coordinates from the current `y^b` until `max |c_i|` is within
@@ -336,10 +346,6 @@ impl Partitioning {
             t,
             &mut self.eval,
         )?;
-        ensure_finite("mass matrix", self.eval.mass_matrix.as_slice(), t)?;
-        ensure_finite("k", self.eval.k.as_slice(), t)?;
-        ensure_finite("q", self.eval.q.as_slice(), t)?;
-        ensure_finite("gamma", self.eval.gamma.as_slice(), t)?;
         let (n, f) = (self.dims.open_coordinates, self.dims.minimal_coordinates);
         // j̄: C_d j̄_d = −γ, j̄_i = 0 (the minimal entries stay zero from construction on).
         for (w, g) in self.work_q.iter_mut().zip(self.eval.gamma.iter()) {
@@ -360,9 +366,7 @@ impl Partitioning {
             *w = qi - ki;
         }
         for (&d, &jd) in self.dependent.iter().zip(&self.work_q) {
-            for (w, &m) in self.work_fb.iter_mut().zip(&mass[d * n..(d + 1) * n]) {
-                *w -= m * jd;
-            }
+            axpy(&mut self.work_fb, -jd, &mass[d * n..(d + 1) * n]);
         }
         // T = M J: column b is M_{:,i_b} + Σ_r X_{r,b} M_{:,d_r}. The loop over the columns b
         // is innermost so that consecutive updates are independent (no chain through memory).
@@ -374,9 +378,7 @@ impl Partitioning {
         for (x_r, &dr) in x.chunks_exact(f.max(1)).zip(&self.dependent) {
             let mass_r = &mass[dr * n..(dr + 1) * n];
             for (t_b, &xrb) in t_all.chunks_exact_mut(n.max(1)).zip(x_r) {
-                for (v, &m) in t_b.iter_mut().zip(mass_r) {
-                    *v += m * xrb;
-                }
+                axpy(t_b, xrb, mass_r);
             }
         }
         // Jᵀ M J = T_i + Xᵀ T_d: column b is T_{i,b} + Σ_r T_{d_r,b} X_{r,·}ᵀ.
@@ -394,10 +396,7 @@ impl Partitioning {
                 .chunks_exact_mut(f.max(1))
                 .zip(t_all.chunks_exact(n.max(1)))
             {
-                let t = t_b[dr];
-                for (v, &xra) in m_b.iter_mut().zip(x_r) {
-                    *v += xra * t;
-                }
+                axpy(m_b, t_b[dr], x_r);
             }
         }
         // Jᵀ w = w_i + Xᵀ w_d.
@@ -406,10 +405,21 @@ impl Partitioning {
             *v = self.work_fb[ia];
         }
         for (row, &dr) in x.chunks_exact(f.max(1)).zip(&self.dependent) {
-            let w = self.work_fb[dr];
-            for (v, &xra) in rhs.iter_mut().zip(row) {
-                *v += xra * w;
-            }
+            axpy(rhs, self.work_fb[dr], row);
+        }
+        // Every entry of M^b, k^b, q^b and γ reaches Jᵀ M J, Jᵀ w or j̄ through products
+        // with finite factors, and NaN or infinity survive those (∞ · 0 is NaN), so checking
+        // the (fewer) results finds any non-finite model output; the inputs are then checked
+        // in order to name it. (With f = 0 there are no reduced equations to check.)
+        if f == 0
+            || !all_finite(self.m_red.as_slice())
+            || !all_finite(self.rhs.as_slice())
+            || !all_finite(self.jbar.as_slice())
+        {
+            ensure_finite("mass matrix", self.eval.mass_matrix.as_slice(), t)?;
+            ensure_finite("k", self.eval.k.as_slice(), t)?;
+            ensure_finite("q", self.eval.q.as_slice(), t)?;
+            ensure_finite("gamma", self.eval.gamma.as_slice(), t)?;
         }
         Ok(())
     }

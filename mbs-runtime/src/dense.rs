@@ -6,6 +6,57 @@
 
 use nalgebra::DMatrix;
 
+/// Call `function(n, args…)` with `n` a literal for the small sizes of multibody models
+/// (1 to 8), so that the `#[inline(always)]` kernels below are compiled once per size with
+/// constant loop bounds (unrolled, no run-time overlap checks), and with the run-time `n`
+/// otherwise.
+macro_rules! specialise_small {
+    ($n:expr, $function:ident ( $($arg:expr),* $(,)? )) => {
+        match $n {
+            1 => $function(1, $($arg),*),
+            2 => $function(2, $($arg),*),
+            3 => $function(3, $($arg),*),
+            4 => $function(4, $($arg),*),
+            5 => $function(5, $($arg),*),
+            6 => $function(6, $($arg),*),
+            7 => $function(7, $($arg),*),
+            8 => $function(8, $($arg),*),
+            other => $function(other, $($arg),*),
+        }
+    };
+}
+
+/// `y ← y + a x` over the common length, compiled once per length up to 16 (constant trip
+/// counts, unrolled) since the partitioned equations do many of these on short columns.
+pub(crate) fn axpy(y: &mut [f64], a: f64, x: &[f64]) {
+    #[inline(always)]
+    fn kernel(n: usize, y: &mut [f64], a: f64, x: &[f64]) {
+        for (v, &xi) in y[..n].iter_mut().zip(&x[..n]) {
+            *v += a * xi;
+        }
+    }
+    let n = y.len().min(x.len());
+    match n {
+        1 => kernel(1, y, a, x),
+        2 => kernel(2, y, a, x),
+        3 => kernel(3, y, a, x),
+        4 => kernel(4, y, a, x),
+        5 => kernel(5, y, a, x),
+        6 => kernel(6, y, a, x),
+        7 => kernel(7, y, a, x),
+        8 => kernel(8, y, a, x),
+        9 => kernel(9, y, a, x),
+        10 => kernel(10, y, a, x),
+        11 => kernel(11, y, a, x),
+        12 => kernel(12, y, a, x),
+        13 => kernel(13, y, a, x),
+        14 => kernel(14, y, a, x),
+        15 => kernel(15, y, a, x),
+        16 => kernel(16, y, a, x),
+        other => kernel(other, y, a, x),
+    }
+}
+
 /// A reusable LU factorization `P A = L U` of an `n × n` matrix.
 #[derive(Clone, Debug)]
 pub(crate) struct Lu {
@@ -40,83 +91,14 @@ impl Lu {
     /// non-finite entry) is reported as singular.
     pub fn factor(&mut self) -> Result<(), Singular> {
         let n = self.lu.nrows();
-        // Column-major slice arithmetic (`a[i + j n]`): no per-entry index checks of the
-        // (row, column) form in the inner loops.
-        let a = self.lu.as_mut_slice();
-        let scale = a.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-        if !scale.is_finite() {
-            return Err(Singular {
-                row: 0,
-                pivot: f64::NAN,
-            });
-        }
-        let tiny = 1e-13 * scale.max(f64::MIN_POSITIVE);
-        for k in 0..n {
-            let mut p = k;
-            let mut best = a[k + k * n].abs();
-            for i in k + 1..n {
-                let v = a[i + k * n].abs();
-                if v > best {
-                    best = v;
-                    p = i;
-                }
-            }
-            if !(best > tiny) {
-                return Err(Singular {
-                    row: k,
-                    pivot: best,
-                });
-            }
-            self.swaps[k] = p;
-            if p != k {
-                for j in 0..n {
-                    a.swap(k + j * n, p + j * n);
-                }
-            }
-            let (left, right) = a.split_at_mut((k + 1) * n);
-            let column_k = &mut left[k * n..];
-            let inverse_pivot = 1.0 / column_k[k];
-            for v in &mut column_k[k + 1..n] {
-                *v *= inverse_pivot;
-            }
-            let multipliers = &column_k[k + 1..n];
-            for column_j in right.chunks_exact_mut(n) {
-                let akj = column_j[k];
-                if akj != 0.0 {
-                    for (v, &lik) in column_j[k + 1..].iter_mut().zip(multipliers) {
-                        *v -= lik * akj;
-                    }
-                }
-            }
-        }
-        Ok(())
+        let (a, swaps) = (self.lu.as_mut_slice(), &mut self.swaps[..]);
+        specialise_small!(n, lu_factor(a, swaps))
     }
 
     /// Solve `A x = b` in place (`b` becomes `x`).
     pub fn solve_in_place(&self, b: &mut [f64]) {
         let n = self.lu.nrows();
-        let a = self.lu.as_slice();
-        let b = &mut b[..n];
-        for k in 0..n {
-            b.swap(k, self.swaps[k]);
-        }
-        for j in 0..n {
-            let bj = b[j];
-            if bj != 0.0 {
-                let column = &a[j * n..(j + 1) * n];
-                for (bi, &lij) in b[j + 1..].iter_mut().zip(&column[j + 1..]) {
-                    *bi -= lij * bj;
-                }
-            }
-        }
-        for j in (0..n).rev() {
-            let column = &a[j * n..(j + 1) * n];
-            b[j] /= column[j];
-            let bj = b[j];
-            for (bi, &uij) in b[..j].iter_mut().zip(&column[..j]) {
-                *bi -= uij * bj;
-            }
-        }
+        specialise_small!(n, lu_solve(self.lu.as_slice(), &self.swaps, b))
     }
 
     /// Solve `A X = B` in place for `width` right-hand sides at once, with `B` (and `X`)
@@ -124,43 +106,7 @@ impl Lu {
     /// along contiguous rows, so the right-hand sides are processed together.
     pub fn solve_rows_in_place(&self, b: &mut [f64], width: usize) {
         let n = self.lu.nrows();
-        let a = self.lu.as_slice();
-        let b = &mut b[..n * width];
-        for k in 0..n {
-            let p = self.swaps[k];
-            if p != k {
-                let (upper, lower) = b.split_at_mut(p * width);
-                upper[k * width..(k + 1) * width].swap_with_slice(&mut lower[..width]);
-            }
-        }
-        for j in 0..n {
-            let (done, rest) = b.split_at_mut((j + 1) * width);
-            let row_j = &done[j * width..];
-            for (i, row_i) in (j + 1..n).zip(rest.chunks_exact_mut(width)) {
-                let lij = a[i + j * n];
-                if lij != 0.0 {
-                    for (v, &bj) in row_i.iter_mut().zip(row_j) {
-                        *v -= lij * bj;
-                    }
-                }
-            }
-        }
-        for j in (0..n).rev() {
-            let (before, rest) = b.split_at_mut(j * width);
-            let row_j = &mut rest[..width];
-            let ujj = a[j + j * n];
-            for v in row_j.iter_mut() {
-                *v /= ujj;
-            }
-            for (i, row_i) in before.chunks_exact_mut(width).enumerate() {
-                let uij = a[i + j * n];
-                if uij != 0.0 {
-                    for (v, &bj) in row_i.iter_mut().zip(row_j.iter()) {
-                        *v -= uij * bj;
-                    }
-                }
-            }
-        }
+        specialise_small!(n, lu_solve_rows(self.lu.as_slice(), &self.swaps, b, width))
     }
 
     /// Solve `Aᵀ x = b` in place.
@@ -192,12 +138,134 @@ impl Lu {
     }
 }
 
+#[inline(always)]
+fn lu_factor(n: usize, a: &mut [f64], swaps: &mut [usize]) -> Result<(), Singular> {
+    // Column-major slice arithmetic (`a[i + j n]`): no per-entry index checks of the
+    // (row, column) form in the inner loops.
+    let a = &mut a[..n * n];
+    let swaps = &mut swaps[..n];
+    let scale = a.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    if !scale.is_finite() {
+        return Err(Singular {
+            row: 0,
+            pivot: f64::NAN,
+        });
+    }
+    let tiny = 1e-13 * scale.max(f64::MIN_POSITIVE);
+    for k in 0..n {
+        let mut p = k;
+        let mut best = a[k + k * n].abs();
+        for i in k + 1..n {
+            let v = a[i + k * n].abs();
+            if v > best {
+                best = v;
+                p = i;
+            }
+        }
+        if !(best > tiny) {
+            return Err(Singular {
+                row: k,
+                pivot: best,
+            });
+        }
+        swaps[k] = p;
+        if p != k {
+            for j in 0..n {
+                a.swap(k + j * n, p + j * n);
+            }
+        }
+        let (left, right) = a.split_at_mut((k + 1) * n);
+        let column_k = &mut left[k * n..];
+        let inverse_pivot = 1.0 / column_k[k];
+        for v in &mut column_k[k + 1..n] {
+            *v *= inverse_pivot;
+        }
+        let multipliers = &column_k[k + 1..n];
+        for column_j in right.chunks_exact_mut(n) {
+            let akj = column_j[k];
+            if akj != 0.0 {
+                for (v, &lik) in column_j[k + 1..].iter_mut().zip(multipliers) {
+                    *v -= lik * akj;
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+#[inline(always)]
+fn lu_solve(n: usize, a: &[f64], swaps: &[usize], b: &mut [f64]) {
+    let a = &a[..n * n];
+    let b = &mut b[..n];
+    for k in 0..n {
+        b.swap(k, swaps[k]);
+    }
+    for j in 0..n {
+        let bj = b[j];
+        if bj != 0.0 {
+            let column = &a[j * n..(j + 1) * n];
+            for (bi, &lij) in b[j + 1..].iter_mut().zip(&column[j + 1..]) {
+                *bi -= lij * bj;
+            }
+        }
+    }
+    for j in (0..n).rev() {
+        let column = &a[j * n..(j + 1) * n];
+        b[j] /= column[j];
+        let bj = b[j];
+        for (bi, &uij) in b[..j].iter_mut().zip(&column[..j]) {
+            *bi -= uij * bj;
+        }
+    }
+}
+
+#[inline(always)]
+fn lu_solve_rows(n: usize, a: &[f64], swaps: &[usize], b: &mut [f64], width: usize) {
+    let a = &a[..n * n];
+    let b = &mut b[..n * width];
+    for k in 0..n {
+        let p = swaps[k];
+        if p != k {
+            let (upper, lower) = b.split_at_mut(p * width);
+            upper[k * width..(k + 1) * width].swap_with_slice(&mut lower[..width]);
+        }
+    }
+    for j in 0..n {
+        let (done, rest) = b.split_at_mut((j + 1) * width);
+        let row_j = &done[j * width..];
+        for (i, row_i) in (j + 1..n).zip(rest.chunks_exact_mut(width)) {
+            let lij = a[i + j * n];
+            if lij != 0.0 {
+                for (v, &bj) in row_i.iter_mut().zip(row_j) {
+                    *v -= lij * bj;
+                }
+            }
+        }
+    }
+    for j in (0..n).rev() {
+        let (before, rest) = b.split_at_mut(j * width);
+        let row_j = &mut rest[..width];
+        let ujj = a[j + j * n];
+        for v in row_j.iter_mut() {
+            *v /= ujj;
+        }
+        for (i, row_i) in before.chunks_exact_mut(width).enumerate() {
+            let uij = a[i + j * n];
+            if uij != 0.0 {
+                for (v, &bj) in row_i.iter_mut().zip(row_j.iter()) {
+                    *v -= uij * bj;
+                }
+            }
+        }
+    }
+}
+
 /// A reusable square-root-free Cholesky factorization `A = L D Lᵀ` (unit lower `L`,
 /// diagonal `D`) of a symmetric positive definite `n × n` matrix (the reduced mass matrix),
 /// in place over a column-major buffer.
 ///
 /// Half the work of [`Lu`], no pivoting, no square roots, and one division per column (the
-/// solves multiply by the stored `1/d_j`). nalgebra's `Ldlt::new` takes its matrix by
+/// solves multiply by the stored `1/d_j`). nalgebra's `Cholesky::new` takes its matrix by
 /// value, which would copy (and, for dynamic sizes, allocate) in every right-hand side.
 #[derive(Clone, Debug)]
 pub(crate) struct Ldlt {
@@ -227,66 +295,78 @@ impl Ldlt {
     /// reported as singular, with the pivot found.
     pub fn factor(&mut self) -> Result<(), Singular> {
         let n = self.n;
-        let a = &mut self.l[..n * n];
-        let scale = (0..n).fold(0.0_f64, |m, k| m.max(a[k + k * n].abs()));
-        if !scale.is_finite() {
-            return Err(Singular {
-                row: 0,
-                pivot: f64::NAN,
-            });
-        }
-        let tiny = 1e-13 * scale.max(f64::MIN_POSITIVE);
-        // Left-looking, column by column: a_ij − Σ_{k<j} l_ik d_k l_jk for i ≥ j.
-        for j in 0..n {
-            let (done, rest) = a.split_at_mut(j * n);
-            let column_j = &mut rest[..n];
-            for k in 0..j {
-                let column_k = &done[k * n..(k + 1) * n];
-                let weight = column_k[j] * column_k[k];
-                if weight != 0.0 {
-                    for (v, &lik) in column_j[j..].iter_mut().zip(&column_k[j..]) {
-                        *v -= lik * weight;
-                    }
-                }
-            }
-            let pivot = column_j[j];
-            if !(pivot > tiny) {
-                return Err(Singular { row: j, pivot });
-            }
-            let inverse = 1.0 / pivot;
-            self.inverse_diagonal[j] = inverse;
-            for v in &mut column_j[j + 1..] {
-                *v *= inverse;
-            }
-        }
-        Ok(())
+        specialise_small!(n, ldlt_factor(&mut self.l, &mut self.inverse_diagonal))
     }
 
     /// Solve `A x = b` in place (`b` becomes `x`).
     pub fn solve_in_place(&self, b: &mut [f64]) {
         let n = self.n;
-        let l = &self.l[..n * n];
-        let b = &mut b[..n];
-        // L w = b (forward, unit diagonal, by columns).
-        for j in 0..n {
-            let column = &l[j * n..(j + 1) * n];
-            let bj = b[j];
-            for (bi, &lij) in b[j + 1..].iter_mut().zip(&column[j + 1..]) {
-                *bi -= lij * bj;
+        specialise_small!(n, ldlt_solve(&self.l, &self.inverse_diagonal, b))
+    }
+}
+
+#[inline(always)]
+fn ldlt_factor(n: usize, a: &mut [f64], inverse_diagonal: &mut [f64]) -> Result<(), Singular> {
+    let a = &mut a[..n * n];
+    let inverse_diagonal = &mut inverse_diagonal[..n];
+    let scale = (0..n).fold(0.0_f64, |m, k| m.max(a[k + k * n].abs()));
+    if !scale.is_finite() {
+        return Err(Singular {
+            row: 0,
+            pivot: f64::NAN,
+        });
+    }
+    let tiny = 1e-13 * scale.max(f64::MIN_POSITIVE);
+    // Left-looking, column by column: a_ij − Σ_{k<j} l_ik d_k l_jk for i ≥ j.
+    for j in 0..n {
+        let (done, rest) = a.split_at_mut(j * n);
+        let column_j = &mut rest[..n];
+        for k in 0..j {
+            let column_k = &done[k * n..(k + 1) * n];
+            let weight = column_k[j] * column_k[k];
+            if weight != 0.0 {
+                for (v, &lik) in column_j[j..].iter_mut().zip(&column_k[j..]) {
+                    *v -= lik * weight;
+                }
             }
         }
-        for (bi, &inverse) in b.iter_mut().zip(&self.inverse_diagonal) {
-            *bi *= inverse;
+        let pivot = column_j[j];
+        if !(pivot > tiny) {
+            return Err(Singular { row: j, pivot });
         }
-        // Lᵀ x = D⁻¹ w (backward, unit diagonal, by columns of L = rows of Lᵀ).
-        for i in (0..n).rev() {
-            let column = &l[i * n..(i + 1) * n];
-            let mut s = b[i];
-            for (&lki, &bk) in column[i + 1..].iter().zip(&b[i + 1..]) {
-                s -= lki * bk;
-            }
-            b[i] = s;
+        let inverse = 1.0 / pivot;
+        inverse_diagonal[j] = inverse;
+        for v in &mut column_j[j + 1..] {
+            *v *= inverse;
         }
+    }
+    Ok(())
+}
+
+#[inline(always)]
+fn ldlt_solve(n: usize, l: &[f64], inverse_diagonal: &[f64], b: &mut [f64]) {
+    let l = &l[..n * n];
+    let inverse_diagonal = &inverse_diagonal[..n];
+    let b = &mut b[..n];
+    // L w = b (forward, unit diagonal, by columns).
+    for j in 0..n {
+        let column = &l[j * n..(j + 1) * n];
+        let bj = b[j];
+        for (bi, &lij) in b[j + 1..].iter_mut().zip(&column[j + 1..]) {
+            *bi -= lij * bj;
+        }
+    }
+    for (bi, &inverse) in b.iter_mut().zip(inverse_diagonal) {
+        *bi *= inverse;
+    }
+    // Lᵀ x = D⁻¹ w (backward, unit diagonal, by columns of L = rows of Lᵀ).
+    for i in (0..n).rev() {
+        let column = &l[i * n..(i + 1) * n];
+        let mut s = b[i];
+        for (&lki, &bk) in column[i + 1..].iter().zip(&b[i + 1..]) {
+            s -= lki * bk;
+        }
+        b[i] = s;
     }
 }
 
