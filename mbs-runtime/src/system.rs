@@ -6,8 +6,8 @@
 
 use nalgebra::DMatrix;
 
-use crate::closed_loop::Partitioning;
-use crate::error::{RuntimeError, check_finite};
+use crate::closed_loop::{Partitioning, ensure_finite};
+use crate::error::RuntimeError;
 use crate::excitation::Excitation;
 use crate::model::{Multibody, check_len};
 
@@ -130,7 +130,7 @@ impl<'a, M: Multibody + ?Sized, E: Excitation> PartitionedSystem<'a, M, E> {
             &x[2 * f..],
             &mut self.u,
         );
-        check_finite("inputs", &self.u, t)?;
+        ensure_finite("inputs", &self.u, t)?;
         self.closure.evaluate_reduced(self.model, t, &self.u)
     }
 
@@ -182,6 +182,6 @@ impl<M: Multibody + ?Sized, E: Excitation> OdeSystem for PartitionedSystem<'_, M
             &self.u,
             &mut dx[2 * f..],
         );
-        check_finite("state derivative", dx, t)
+        ensure_finite("state derivative", dx, t)
     }
 }
