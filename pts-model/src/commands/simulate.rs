@@ -123,6 +123,13 @@ pub fn write_results(
     Ok(written)
 }
 
+/// The command-line spelling of an option value (`generated`, `partitioned`, …).
+fn value_name(value: impl clap::ValueEnum) -> String {
+    value
+        .to_possible_value()
+        .map_or_else(String::new, |v| v.get_name().to_owned())
+}
+
 fn render(
     summary: &ComfortSummary,
     trajectory: &Trajectory,
@@ -132,9 +139,9 @@ fn render(
 ) -> String {
     let stats = trajectory.statistics;
     let mut text = format!(
-        "pts2d chapter-5 scenario ({:?} solver, {:?} formulation, rtol {:e}, atol {:e}): 0–{} s, {} samples at {} Hz\n",
-        args.model.solver,
-        options.formulation,
+        "pts2d chapter-5 scenario ({} solver, {} formulation, rtol {:e}, atol {:e}): 0–{} s, {} samples at {} Hz\n",
+        value_name(args.model.solver),
+        value_name(args.formulation),
         options.relative_tolerance,
         options.absolute_tolerance,
         options.t_end,
