@@ -109,6 +109,8 @@ pub struct DormandPrince {
     t_old: f64,
     h_old: f64,
     last_rejected: bool,
+    /// Why the last trial step failed, if it did (reported if the step then shrinks to nothing).
+    trial_failure: Option<RuntimeError>,
     stats: Statistics,
 }
 
@@ -129,6 +131,7 @@ impl DormandPrince {
             t_old: 0.0,
             h_old: 0.0,
             last_rejected: false,
+            trial_failure: None,
             stats: Statistics::default(),
         }
     }
@@ -244,6 +247,44 @@ impl DormandPrince {
         Ok(())
     }
 
+    /// The stages of one trial step of size `h` from `(t, y)`: `k[1..=5]`, the candidate
+    /// `y_new` and `k[6] = f(t + h, y_new)`.
+    fn trial<S: OdeSystem + ?Sized>(
+        &mut self,
+        system: &mut S,
+        t: f64,
+        h: f64,
+    ) -> Result<(), RuntimeError> {
+        let n = self.y.len();
+        self.stage(system, t + C2 * h, h, &[(0, A21)], 1)?;
+        self.stage(system, t + C3 * h, h, &[(0, A31), (1, A32)], 2)?;
+        self.stage(system, t + C4 * h, h, &[(0, A41), (1, A42), (2, A43)], 3)?;
+        self.stage(
+            system,
+            t + C5 * h,
+            h,
+            &[(0, A51), (1, A52), (2, A53), (3, A54)],
+            4,
+        )?;
+        self.stage(
+            system,
+            t + h,
+            h,
+            &[(0, A61), (1, A62), (2, A63), (3, A64), (4, A65)],
+            5,
+        )?;
+        for i in 0..n {
+            let k = &self.k;
+            self.y_new[i] = self.y[i]
+                + h * (A71 * k[0][i]
+                    + A73 * k[2][i]
+                    + A74 * k[3][i]
+                    + A75 * k[4][i]
+                    + A76 * k[5][i]);
+        }
+        system.derivative(t + h, &self.y_new, &mut self.k[6])
+    }
+
     /// Take one accepted step, not beyond `t_limit` (rejected trials are retried with smaller
     /// steps). Returns the new time.
     pub fn step<S: OdeSystem + ?Sized>(
@@ -257,39 +298,30 @@ impl DormandPrince {
             let h = self.h.min(remaining);
             let h_min = 1e-14 * self.t.abs().max(1.0);
             if !(h > h_min) {
-                return Err(RuntimeError::StepSizeTooSmall {
-                    time: self.t,
-                    step: h,
-                });
+                return Err(self
+                    .trial_failure
+                    .take()
+                    .unwrap_or(RuntimeError::StepSizeTooSmall {
+                        time: self.t,
+                        step: h,
+                    }));
             }
             let t = self.t;
-            self.stage(system, t + C2 * h, h, &[(0, A21)], 1)?;
-            self.stage(system, t + C3 * h, h, &[(0, A31), (1, A32)], 2)?;
-            self.stage(system, t + C4 * h, h, &[(0, A41), (1, A42), (2, A43)], 3)?;
-            self.stage(
-                system,
-                t + C5 * h,
-                h,
-                &[(0, A51), (1, A52), (2, A53), (3, A54)],
-                4,
-            )?;
-            self.stage(
-                system,
-                t + h,
-                h,
-                &[(0, A61), (1, A62), (2, A63), (3, A64), (4, A65)],
-                5,
-            )?;
-            for i in 0..n {
-                let k = &self.k;
-                self.y_new[i] = self.y[i]
-                    + h * (A71 * k[0][i]
-                        + A73 * k[2][i]
-                        + A74 * k[3][i]
-                        + A75 * k[4][i]
-                        + A76 * k[5][i]);
+            match self.trial(system, t, h) {
+                Ok(()) => {}
+                // A trial state of a too-large step can leave the region where the loops can
+                // be closed (or where the model is finite): reject the step and retry with a
+                // quarter of it, like an error-control rejection. If the step shrinks to
+                // nothing, that failure (not a bare "step too small") is what is reported.
+                Err(e) if recoverable_in_a_trial(&e) => {
+                    self.stats.rejected += 1;
+                    self.last_rejected = true;
+                    self.h = 0.25 * h;
+                    self.trial_failure = Some(e);
+                    continue;
+                }
+                Err(e) => return Err(e),
             }
-            system.derivative(t + h, &self.y_new, &mut self.k[6])?;
             self.stats.evaluations += 1;
             let mut err = 0.0;
             for i in 0..n {
@@ -333,6 +365,7 @@ impl DormandPrince {
                     self.k.swap(0, 6);
                 }
                 self.stats.accepted += 1;
+                self.trial_failure = None;
                 let mut fac = if err == 0.0 {
                     10.0
                 } else {
@@ -432,4 +465,15 @@ impl DormandPrince {
         x.copy_from_slice(&self.y);
         Ok(self.stats)
     }
+}
+
+/// Errors of a trial stage that a smaller step can avoid: a loop that cannot be closed at the
+/// trial state, a singular closing Jacobian there, or a non-finite value.
+fn recoverable_in_a_trial(e: &RuntimeError) -> bool {
+    matches!(
+        e,
+        RuntimeError::ClosureNotConverged { .. }
+            | RuntimeError::SingularClosingJacobian { .. }
+            | RuntimeError::NonFinite { .. }
+    )
 }
