@@ -209,6 +209,18 @@ fn jacobians_by_tangents(context: &Context<'_>) -> TokenStream {
             t: f64,
             out: &mut #jacobians,
         ) {
+            // Column `j` of a row-major matrix from a tangent; `get_mut` keeps it panic-free.
+            fn set_column<const R: usize, const C: usize>(
+                matrix: &mut [[f64; C]; R],
+                j: usize,
+                column: &[f64; R],
+            ) {
+                for (row, &value) in matrix.iter_mut().zip(column.iter()) {
+                    if let Some(entry) = row.get_mut(j) {
+                        *entry = value;
+                    }
+                }
+            }
             let zero = [0.0; #n];
             let zero_inputs = [0.0; #nu];
             let mut column = [0.0; #n];
@@ -218,17 +230,9 @@ fn jacobians_by_tangents(context: &Context<'_>) -> TokenStream {
                     *d = 1.0;
                 }
                 Self::residual_tangent(p, y, yd, ydd, u, t, &direction, &zero, &zero_inputs, &mut column);
-                for (row, &value) in out.d_coordinates.iter_mut().zip(column.iter()) {
-                    if let Some(entry) = row.get_mut(j) {
-                        *entry = value;
-                    }
-                }
+                set_column(&mut out.d_coordinates, j, &column);
                 Self::residual_tangent(p, y, yd, ydd, u, t, &zero, &direction, &zero_inputs, &mut column);
-                for (row, &value) in out.d_velocities.iter_mut().zip(column.iter()) {
-                    if let Some(entry) = row.get_mut(j) {
-                        *entry = value;
-                    }
-                }
+                set_column(&mut out.d_velocities, j, &column);
             }
             for j in 0..#nu {
                 let mut direction = [0.0; #nu];
@@ -236,11 +240,7 @@ fn jacobians_by_tangents(context: &Context<'_>) -> TokenStream {
                     *d = 1.0;
                 }
                 Self::residual_tangent(p, y, yd, ydd, u, t, &zero, &zero, &direction, &mut column);
-                for (row, &value) in out.d_inputs.iter_mut().zip(column.iter()) {
-                    if let Some(entry) = row.get_mut(j) {
-                        *entry = value;
-                    }
-                }
+                set_column(&mut out.d_inputs, j, &column);
             }
         }
     }

@@ -200,9 +200,9 @@ impl Arena {
         }
         order.sort_unstable();
         let mut tangent: FxHashMap<ExprId, ExprId> = FxHashMap::default();
+        let zero = self.zero();
         for n in order {
             let node = self.node(n).clone();
-            let zero = self.zero();
             let d_children: Vec<ExprId> = node
                 .children()
                 .iter()
@@ -215,7 +215,6 @@ impl Arena {
             let d = self.chain_rule(n, &node, &d_children, d_var);
             tangent.insert(n, d);
         }
-        let zero = self.zero();
         outputs
             .iter()
             .map(|e| tangent.get(e).copied().unwrap_or(zero))
