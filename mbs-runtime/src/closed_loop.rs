@@ -99,7 +99,7 @@ pub(crate) fn ensure_finite(
 }
 
 /// Whether every entry is finite, branch-free (see [`ensure_finite`]).
-fn all_finite(values: &[f64]) -> bool {
+pub(crate) fn all_finite(values: &[f64]) -> bool {
     const EXPONENT: u64 = 0x7ff0_0000_0000_0000;
     let bits = values
         .iter()

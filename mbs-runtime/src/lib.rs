@@ -13,9 +13,11 @@ pub mod closed_loop;
 mod dense;
 pub mod error;
 pub mod excitation;
+pub mod fixed;
 pub mod generic;
 pub mod integrate;
 pub mod linearize;
+pub mod loop_closure;
 pub mod modal;
 pub mod model;
 pub mod multipliers;
@@ -26,11 +28,13 @@ pub mod system;
 pub use closed_loop::{ClosureOptions, Partitioning};
 pub use error::RuntimeError;
 pub use excitation::{ConstantInputs, Excitation, Feedback, LinearFilter, Scenario, Signal};
+pub use fixed::{FixedEvaluation, FixedMultibody, FixedPartitioning};
 pub use generic::{GenericError, GenericModel};
 pub use integrate::{
     DormandPrince, DormandPrinceOptions, Observer, Rk4, Sdirk3, SdirkOptions, Statistics,
 };
 pub use linearize::{LinearModel, linearize};
+pub use loop_closure::LoopClosure;
 pub use modal::{Mode, NormalMode, modes, undamped_modes};
 pub use model::{
     Dimensions, Evaluation, ModelError, ModelNames, Multibody, ResidualJacobians, check_len,

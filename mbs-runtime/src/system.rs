@@ -2,13 +2,16 @@
 //! minimal coordinates as one ([`PartitionedSystem`]).
 //!
 //! The state of a [`PartitionedSystem`] is `x = [y, ẏ, extra]`: the `f` minimal coordinates,
-//! their velocities, and the extra states of its [`Excitation`].
+//! their velocities, and the extra states of its [`Excitation`]. Its loop closure is a
+//! [`LoopClosure`]: the run-time-sized [`Partitioning`] by default, or a
+//! [`crate::fixed::FixedPartitioning`] for a generated model ([`PartitionedSystem::with_closure`]).
 
 use nalgebra::DMatrix;
 
 use crate::closed_loop::{Partitioning, ensure_finite};
 use crate::error::RuntimeError;
 use crate::excitation::Excitation;
+use crate::loop_closure::LoopClosure;
 use crate::model::{Multibody, check_len};
 
 /// A first-order ODE system with preallocated internals.
@@ -53,19 +56,37 @@ pub(crate) fn kinetic_energy(mass_matrix: &DMatrix<f64>, yd: &[f64]) -> f64 {
 /// The closed-loop model in minimal coordinates by coordinate partitioning, with its
 /// excitation: `x = [y, ẏ, extra]`.
 #[derive(Debug)]
-pub struct PartitionedSystem<'a, M: Multibody + ?Sized, E: Excitation> {
+pub struct PartitionedSystem<'a, M: Multibody + ?Sized, E: Excitation, C = Partitioning> {
     model: &'a M,
     excitation: E,
-    closure: Partitioning,
+    closure: C,
     u: Vec<f64>,
     scratch: Vec<f64>,
 }
 
 impl<'a, M: Multibody + ?Sized, E: Excitation> PartitionedSystem<'a, M, E> {
-    /// Wrap `model` with `excitation`; checks that the excitation's inputs fit.
+    /// Wrap `model` with `excitation`, closing the loops with a run-time-sized
+    /// [`Partitioning`]; checks that the excitation's inputs fit.
     pub fn new(model: &'a M, excitation: E) -> Result<Self, RuntimeError> {
         let closure = Partitioning::new(model)?;
+        Self::with_closure(model, excitation, closure)
+    }
+}
+
+impl<'a, M: Multibody + ?Sized, E: Excitation, C: LoopClosure<M>> PartitionedSystem<'a, M, E, C> {
+    /// Wrap `model` with `excitation`, closing the loops with `closure` (e.g. a
+    /// [`crate::fixed::FixedPartitioning`] of the same model).
+    pub fn with_closure(model: &'a M, excitation: E, closure: C) -> Result<Self, RuntimeError> {
         let dims = model.dimensions();
+        if closure.minimal_coordinates() != dims.minimal_coordinates {
+            return Err(RuntimeError::InvalidArgument {
+                message: format!(
+                    "the loop closure has {} minimal coordinates, the model {}",
+                    closure.minimal_coordinates(),
+                    dims.minimal_coordinates
+                ),
+            });
+        }
         let n = 2 * dims.minimal_coordinates + excitation.extra_states();
         Ok(PartitionedSystem {
             model,
@@ -87,12 +108,12 @@ impl<'a, M: Multibody + ?Sized, E: Excitation> PartitionedSystem<'a, M, E> {
     }
 
     /// The closure workspace (open-loop state, `J`, reduced matrices of the last evaluation).
-    pub fn closure(&self) -> &Partitioning {
+    pub fn closure(&self) -> &C {
         &self.closure
     }
 
     /// Mutable closure workspace (e.g. to set the warm start).
-    pub fn closure_mut(&mut self) -> &mut Partitioning {
+    pub fn closure_mut(&mut self) -> &mut C {
         &mut self.closure
     }
 
@@ -103,7 +124,7 @@ impl<'a, M: Multibody + ?Sized, E: Excitation> PartitionedSystem<'a, M, E> {
 
     /// Initial state `[y, ẏ, extra]` with the excitation's initial extra states.
     pub fn initial_state(&self, y: &[f64], yd: &[f64]) -> Result<Vec<f64>, RuntimeError> {
-        let f = self.closure.dimensions().minimal_coordinates;
+        let f = self.closure.minimal_coordinates();
         check_len("y", y, f)?;
         check_len("yd", yd, f)?;
         let mut x = vec![0.0; self.dimension()];
@@ -114,7 +135,7 @@ impl<'a, M: Multibody + ?Sized, E: Excitation> PartitionedSystem<'a, M, E> {
     }
 
     fn minimal(&self) -> usize {
-        self.closure.dimensions().minimal_coordinates
+        self.closure.minimal_coordinates()
     }
 
     /// Close the loops at state `x` and evaluate the inputs and the reduced equations.
@@ -137,10 +158,7 @@ impl<'a, M: Multibody + ?Sized, E: Excitation> PartitionedSystem<'a, M, E> {
     /// Total energy `½ ẏ^bᵀ M^b ẏ^b + V(y^b)` (J) at state `x`.
     pub fn energy(&mut self, t: f64, x: &[f64]) -> Result<f64, RuntimeError> {
         self.close_and_evaluate(t, x)?;
-        let kinetic = kinetic_energy(
-            &self.closure.evaluation().mass_matrix,
-            self.closure.open_velocities(),
-        );
+        let kinetic = self.closure.kinetic_energy();
         Ok(kinetic
             + self
                 .model
@@ -163,7 +181,9 @@ impl<'a, M: Multibody + ?Sized, E: Excitation> PartitionedSystem<'a, M, E> {
     }
 }
 
-impl<M: Multibody + ?Sized, E: Excitation> OdeSystem for PartitionedSystem<'_, M, E> {
+impl<M: Multibody + ?Sized, E: Excitation, C: LoopClosure<M>> OdeSystem
+    for PartitionedSystem<'_, M, E, C>
+{
     fn dimension(&self) -> usize {
         2 * self.minimal() + self.excitation.extra_states()
     }

@@ -5,7 +5,7 @@
 //!
 //! `cargo run --release -p pts-model --example rhs_profile [repeats]`
 
-use pts_model::bench::run_scenario;
+use pts_model::bench::run_scenario_fixed;
 use pts_model::model::Pts2dModel;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -75,7 +75,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut best = f64::INFINITY;
     let mut calls = 0;
     for _ in 0..repeats {
-        let (seconds, _steps, evaluations) = run_scenario(&model, 10.0)?;
+        let (seconds, _steps, evaluations) = run_scenario_fixed(&model, 10.0)?;
         best = best.min(seconds);
         calls = evaluations;
     }

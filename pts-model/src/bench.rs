@@ -28,14 +28,15 @@ use std::f64::consts::PI;
 use std::time::{Duration, Instant};
 
 use mbs_runtime::{
-    DormandPrince, DormandPrinceOptions, Evaluation, GenericModel, LinearFilter, Multibody,
-    OdeSystem, PartitionedSystem, RuntimeError, Scenario, StaticsOptions, equilibrium,
+    DormandPrince, DormandPrinceOptions, Evaluation, GenericModel, LinearFilter, LoopClosure,
+    Multibody, OdeSystem, PartitionedSystem, Partitioning, RuntimeError, Scenario, StaticsOptions,
+    equilibrium,
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
-use crate::model::{Pts2d, Pts2dEvaluation, Pts2dModel, Pts2dParameters};
+use crate::model::{FixedClosure, Pts2d, Pts2dEvaluation, Pts2dModel, Pts2dParameters};
 
 const SPEC: &str = include_str!("../specs/pts2d.toml");
 const N: usize = Pts2d::OPEN_COORDINATES;
@@ -123,14 +124,20 @@ pub struct BenchReport {
     pub eval_ratio: f64,
     /// Generated through the `Multibody` trait (copies into `DMatrix` buffers), ns per call.
     pub eval_ns_generated_trait: f64,
-    /// One closed-loop right-hand side, generated model, ns per call.
+    /// One closed-loop right-hand side, generated model with the fixed-size loop closure
+    /// (`FixedPartitioning`), ns per call.
     pub rhs_ns_generated: f64,
+    /// The same with the run-time-sized loop closure (`Partitioning`, as the generic model
+    /// uses), ns per call.
+    pub rhs_ns_generated_dynamic: f64,
     /// One closed-loop right-hand side, generic model, ns per call.
     pub rhs_ns_generic: f64,
     /// `rhs_ns_generic / rhs_ns_generated`.
     pub rhs_ratio: f64,
-    /// The whole scenario, generated (s, median).
+    /// The whole scenario, generated with the fixed-size loop closure (s, median).
     pub scenario_s_generated: f64,
+    /// The whole scenario, generated with the run-time-sized loop closure (s, median).
+    pub scenario_s_generated_dynamic: f64,
     /// The whole scenario, generic (s, median).
     pub scenario_s_generic: f64,
     /// `scenario_s_generic / scenario_s_generated`.
@@ -250,10 +257,28 @@ pub fn scenario() -> Result<Scenario, RuntimeError> {
         .with_filtered_signal(6, filter, |t| TORQUE_DISTURBANCE * (2.0 * PI * t).sin())
 }
 
-/// Integrate the scenario once on `model` from its static equilibrium; returns
-/// (wall time s, accepted steps, rhs calls).
+/// Integrate the scenario once on `model` from its static equilibrium with the run-time-sized
+/// loop closure; returns (wall time s, accepted steps, rhs calls).
 pub fn run_scenario<M: Multibody>(
     model: &M,
+    duration: f64,
+) -> Result<(f64, usize, usize), BenchError> {
+    run_scenario_with(model, || Partitioning::new(model), duration)
+}
+
+/// [`run_scenario`] on the generated model with the fixed-size loop closure
+/// ([`FixedPartitioning`]).
+pub fn run_scenario_fixed(
+    model: &Pts2dModel,
+    duration: f64,
+) -> Result<(f64, usize, usize), BenchError> {
+    run_scenario_with(model, || FixedClosure::new(model), duration)
+}
+
+/// [`run_scenario`] with the loop closure `closure()` builds (its construction is timed too).
+pub fn run_scenario_with<M: Multibody, C: LoopClosure<M>>(
+    model: &M,
+    closure: impl FnOnce() -> Result<C, RuntimeError>,
     duration: f64,
 ) -> Result<(f64, usize, usize), BenchError> {
     let minimal: Vec<usize> = (0..N).filter(|&i| Pts2d::MINIMAL[i]).collect();
@@ -263,7 +288,7 @@ pub fn run_scenario<M: Multibody>(
         .collect();
     let rest = equilibrium(model, &HELD_INPUTS, &guess, StaticsOptions::default())?;
     let started = Instant::now();
-    let mut system = PartitionedSystem::new(model, scenario()?)?;
+    let mut system = PartitionedSystem::with_closure(model, scenario()?, closure()?)?;
     let mut x = system.initial_state(&rest.minimal, &vec![0.0; rest.minimal.len()])?;
     let mut integrator = DormandPrince::new(x.len(), DormandPrinceOptions::default());
     let stats = integrator.integrate(&mut system, 0.0, &mut x, duration, 0.01, |_t, _x| Ok(()))?;
@@ -407,12 +432,21 @@ pub fn closed_states(seed: u64, count: usize, rest: &[f64], extra: usize) -> Vec
 }
 
 /// One closed-loop right-hand side (`PartitionedSystem::derivative`) of `model` per call, on
-/// `states` (time, `[y, ẏ, filter]`).
+/// `states` (time, `[y, ẏ, filter]`), with the run-time-sized loop closure.
 pub fn rhs_candidate<'a, M: Multibody>(
     model: &'a M,
     states: &'a [(f64, Vec<f64>)],
 ) -> Result<Candidate<'a>, BenchError> {
-    let mut system = PartitionedSystem::new(model, scenario()?)?;
+    rhs_candidate_with(model, Partitioning::new(model)?, states)
+}
+
+/// [`rhs_candidate`] with the loop closure `closure`.
+pub fn rhs_candidate_with<'a, M: Multibody, C: LoopClosure<M> + 'a>(
+    model: &'a M,
+    closure: C,
+    states: &'a [(f64, Vec<f64>)],
+) -> Result<Candidate<'a>, BenchError> {
+    let mut system = PartitionedSystem::with_closure(model, scenario()?, closure)?;
     let mut dx = vec![0.0; system.dimension()];
     Ok(Box::new(move |i| {
         let (t, x) = &states[i % states.len()];
@@ -471,25 +505,36 @@ pub fn run_bench(options: &BenchOptions) -> Result<BenchReport, BenchError> {
         .collect();
     let rest = equilibrium(&generated, &HELD_INPUTS, &guess, StaticsOptions::default())?;
     let closed = closed_states(options.seed, options.states, &rest.minimal, 3);
-    let mut pair = [
-        ("rhs generated", rhs_candidate(&generated, &closed)?),
+    let mut triple = [
+        (
+            "rhs generated (fixed-size closure)",
+            rhs_candidate_with(&generated, FixedClosure::new(&generated)?, &closed)?,
+        ),
+        (
+            "rhs generated (run-time-sized closure)",
+            rhs_candidate(&generated, &closed)?,
+        ),
         ("rhs generic", rhs_candidate(&generic, &closed)?),
     ];
-    let rhs = interleaved(&mut pair, options.rounds, options.batch)?;
+    let rhs = interleaved(&mut triple, options.rounds, options.batch)?;
 
     // The whole scenario, alternating.
-    let (mut gen_times, mut gen_times_generic) = (Vec::new(), Vec::new());
+    let (mut times_fixed, mut times_dynamic, mut times_generic) =
+        (Vec::new(), Vec::new(), Vec::new());
     let (mut steps, mut steps_generic, mut calls) = (0, 0, 0);
     for _ in 0..options.scenario_runs.max(1) {
-        let (t, s, c) = run_scenario(&generated, options.duration)?;
-        gen_times.push(t);
+        let (t, s, c) = run_scenario_fixed(&generated, options.duration)?;
+        times_fixed.push(t);
         (steps, calls) = (s, c);
+        let (t, _, _) = run_scenario(&generated, options.duration)?;
+        times_dynamic.push(t);
         let (t, s, _) = run_scenario(&generic, options.duration)?;
-        gen_times_generic.push(t);
+        times_generic.push(t);
         steps_generic = s;
     }
-    let scenario_generated = median(&mut gen_times);
-    let scenario_generic = median(&mut gen_times_generic);
+    let scenario_generated = median(&mut times_fixed);
+    let scenario_generated_dynamic = median(&mut times_dynamic);
+    let scenario_generic = median(&mut times_generic);
 
     Ok(BenchReport {
         eval_ns_generated: all.ns_generated,
@@ -497,9 +542,11 @@ pub fn run_bench(options: &BenchOptions) -> Result<BenchReport, BenchError> {
         eval_ratio: all.ratio,
         eval_ns_generated_trait: trait_ns,
         rhs_ns_generated: rhs[0],
-        rhs_ns_generic: rhs[1],
-        rhs_ratio: rhs[1] / rhs[0],
+        rhs_ns_generated_dynamic: rhs[1],
+        rhs_ns_generic: rhs[2],
+        rhs_ratio: rhs[2] / rhs[0],
         scenario_s_generated: scenario_generated,
+        scenario_s_generated_dynamic: scenario_generated_dynamic,
         scenario_s_generic: scenario_generic,
         scenario_ratio: scenario_generic / scenario_generated,
         scenario_steps_generated: steps,
@@ -541,14 +588,21 @@ impl BenchReport {
             self.eval_ns_generic / self.eval_ns_generated_trait
         );
         s += &format!(
-            "{:<28} {:>11.1} µs {:>11.1} µs {:>8.1}x\n",
+            "{:<28} {:>11.2} µs {:>11.2} µs {:>8.1}x   (fixed-size loop closure)\n",
             "closed-loop rhs",
             self.rhs_ns_generated / 1e3,
             self.rhs_ns_generic / 1e3,
             self.rhs_ratio
         );
         s += &format!(
-            "{:<28} {:>12.3} s {:>12.3} s {:>8.1}x   ({} / {} steps, {} rhs calls)\n",
+            "{:<28} {:>11.2} µs {:>11.2} µs {:>8.1}x   (run-time-sized loop closure, as generic)\n",
+            "closed-loop rhs",
+            self.rhs_ns_generated_dynamic / 1e3,
+            self.rhs_ns_generic / 1e3,
+            self.rhs_ns_generic / self.rhs_ns_generated_dynamic
+        );
+        s += &format!(
+            "{:<28} {:>12.3} s {:>12.3} s {:>8.1}x   (fixed-size; {} / {} steps, {} rhs calls)\n",
             "scenario 10 s",
             self.scenario_s_generated,
             self.scenario_s_generic,
@@ -556,6 +610,13 @@ impl BenchReport {
             self.scenario_steps_generated,
             self.scenario_steps_generic,
             self.scenario_rhs_calls
+        );
+        s += &format!(
+            "{:<28} {:>12.3} s {:>12.3} s {:>8.1}x   (run-time-sized loop closure)\n",
+            "scenario 10 s",
+            self.scenario_s_generated_dynamic,
+            self.scenario_s_generic,
+            self.scenario_s_generic / self.scenario_s_generated_dynamic
         );
         s += &format!("\ntotal {:.1} s\n", self.total_s);
         s

@@ -9,3 +9,12 @@ use mbs_runtime::Multibody;
 #[derive(Clone, Copy, Debug, Default, Multibody)]
 #[mbs(spec = "specs/pts2d.toml")]
 pub struct Pts2d;
+
+/// The fixed-size loop closure of the generated model (`f^b = 10`, `f = 6`, `q = 4`, seven
+/// inputs): what `pts simulate` and `pts bench` close the loops with on the generated solver.
+pub type FixedClosure = mbs_runtime::FixedPartitioning<
+    { Pts2d::OPEN_COORDINATES },
+    { Pts2d::MINIMAL_COORDINATES },
+    { Pts2d::CONSTRAINTS },
+    { Pts2d::INPUTS },
+>;

@@ -15,11 +15,13 @@
 use std::time::Instant;
 
 use mbs_runtime::{
-    DormandPrince, DormandPrinceOptions, Equilibrium, Excitation, Multibody, MultiplierSystem,
-    OdeSystem, PartitionedSystem, StaticsOptions, Statistics, equilibrium,
+    DormandPrince, DormandPrinceOptions, Equilibrium, Excitation, LoopClosure, Multibody,
+    MultiplierSystem, OdeSystem, PartitionedSystem, Partitioning, RuntimeError, StaticsOptions,
+    Statistics, equilibrium,
 };
 
 use crate::error::PtsError;
+use crate::model::{FixedClosure, Pts2dModel};
 use crate::scenario::{RailDisturbance, eq4_inputs, input_index};
 use crate::summary::MILLI_G;
 
@@ -175,7 +177,9 @@ trait OpenLoopView: OdeSystem {
     ) -> Result<OpenState<'s>, PtsError>;
 }
 
-impl<M: Multibody + ?Sized, E: Excitation> OpenLoopView for PartitionedSystem<'_, M, E> {
+impl<M: Multibody + ?Sized, E: Excitation, C: LoopClosure<M>> OpenLoopView
+    for PartitionedSystem<'_, M, E, C>
+{
     fn open_state<'s>(
         &'s mut self,
         t: f64,
@@ -205,9 +209,32 @@ impl<M: Multibody + ?Sized, E: Excitation> OpenLoopView for MultiplierSystem<'_,
     }
 }
 
-/// Run the chapter-5 scenario on `model`. `progress(t)` is called at every output sample.
+/// Run the chapter-5 scenario on `model`. `progress(t)` is called at every output sample. The
+/// partitioned formulation closes the loops with the run-time-sized [`Partitioning`] (any
+/// model); see [`simulate_fixed`] for the generated model's fixed-size closure.
 pub fn simulate<M: Multibody + ?Sized>(
     model: &M,
+    options: &SimulationOptions,
+    progress: impl FnMut(f64),
+) -> Result<Trajectory, PtsError> {
+    simulate_with(model, || Partitioning::new(model), options, progress)
+}
+
+/// [`simulate`] on the generated model, closing the loops of the partitioned formulation with
+/// the fixed-size [`FixedClosure`] (same results to rounding, faster).
+pub fn simulate_fixed(
+    model: &Pts2dModel,
+    options: &SimulationOptions,
+    progress: impl FnMut(f64),
+) -> Result<Trajectory, PtsError> {
+    simulate_with(model, || FixedClosure::new(model), options, progress)
+}
+
+/// [`simulate`] with the loop closure `closure()` builds (used by the partitioned formulation
+/// only).
+pub fn simulate_with<M: Multibody + ?Sized, C: LoopClosure<M>>(
+    model: &M,
+    closure: impl FnOnce() -> Result<C, RuntimeError>,
     options: &SimulationOptions,
     progress: impl FnMut(f64),
 ) -> Result<Trajectory, PtsError> {
@@ -217,7 +244,7 @@ pub fn simulate<M: Multibody + ?Sized>(
     let excitation = RailDisturbance::paper(model)?;
     let (samples, statistics) = match options.formulation {
         Formulation::Partitioned => {
-            let mut system = PartitionedSystem::new(model, excitation)?;
+            let mut system = PartitionedSystem::with_closure(model, excitation, closure()?)?;
             let rest = vec![0.0; start.minimal.len()];
             let x0 = system.initial_state(&start.minimal, &rest)?;
             run(model, &mut system, x0, options, progress)?

@@ -68,3 +68,32 @@ fn both_formulations_keep_the_loops_closed_and_agree() {
     // 0.7 m/s² peak).
     assert!(da <= 1e-7, "accelerations differ by {da:e}");
 }
+
+#[test]
+fn the_fixed_size_closure_gives_the_same_trajectory() {
+    let model = generated_model();
+    let options = SimulationOptions {
+        t_end: HORIZON_S,
+        ..SimulationOptions::default()
+    };
+    let fixed = pts_model::simulation::simulate_fixed(&model, &options, |_| {}).unwrap();
+    let dynamic = run(Formulation::Partitioned);
+    assert_closed(&fixed, "fixed-size closure");
+    assert_eq!(fixed.samples.len(), dynamic.samples.len());
+    let (mut dy, mut da): (f64, f64) = (0.0, 0.0);
+    for (f, d) in fixed.samples.iter().zip(&dynamic.samples) {
+        assert_eq!(f.t, d.t);
+        for (a, b) in f.coordinates.iter().zip(&d.coordinates) {
+            dy = dy.max((a - b).abs());
+        }
+        for (a, b) in f.cabin_acceleration.iter().zip(&d.cabin_acceleration) {
+            da = da.max((a - b).abs());
+        }
+    }
+    eprintln!("fixed vs run-time-sized closure: y {dy:e}, a {da:e}");
+    // Same formulas, different summation order: the step-size controller sees the same errors
+    // to rounding, so the two runs stay within rounding of each other: measured 4.9e-15 (m,
+    // rad) and 1.5e-11 m/s²; held to about 20× and 70× that.
+    assert!(dy <= 1e-13, "coordinates differ by {dy:e}");
+    assert!(da <= 1e-9, "accelerations differ by {da:e}");
+}

@@ -26,39 +26,10 @@ pub fn result_structs(context: &Context<'_>) -> TokenStream {
     );
     quote! {
         #[doc = #evaluation_doc]
-        #[derive(Clone, Copy, Debug, PartialEq)]
-        pub struct #evaluation {
-            /// `M^b` (kg, kg m, kg m²), symmetric, row-major.
-            pub mass_matrix: [[f64; #n]; #n],
-            /// `k^b`: Coriolis, centrifugal, gyroscopic and coupling forces (N, N m).
-            pub k: [f64; #n],
-            /// `q^b`: gravity and applied forces and torques (N, N m).
-            pub q: [f64; #n],
-            /// `c`: closing-condition residuals (m, rad).
-            pub c: [f64; #nc],
-            /// `C = ∂c/∂y^b`, row-major.
-            pub closing_jacobian: [[f64; #n]; #nc],
-            /// `γ` with `C ÿ^b + γ = 0` (m/s², rad/s²).
-            pub gamma: [f64; #nc],
-        }
-
-        impl #evaluation {
-            /// All zeros.
-            pub const ZERO: Self = #evaluation {
-                mass_matrix: [[0.0; #n]; #n],
-                k: [0.0; #n],
-                q: [0.0; #n],
-                c: [0.0; #nc],
-                closing_jacobian: [[0.0; #n]; #nc],
-                gamma: [0.0; #nc],
-            };
-        }
-
-        impl ::core::default::Default for #evaluation {
-            fn default() -> Self {
-                Self::ZERO
-            }
-        }
+        /// The fields (`mass_matrix`, `k`, `q`, `c`, `closing_jacobian`, `gamma`, all row-major
+        /// arrays) and `ZERO` are those of [`::mbs_runtime::FixedEvaluation`], so the runtime's
+        /// fixed-size loop closure reads them without a copy.
+        pub type #evaluation = ::mbs_runtime::FixedEvaluation<#n, #nc>;
 
         #[doc = #jacobians_doc]
         #[derive(Clone, Copy, Debug, PartialEq)]
@@ -166,6 +137,29 @@ pub fn model_impl(context: &Context<'_>) -> TokenStream {
                 for (t, s) in target.iter_mut().zip(source.iter()) {
                     *t = *s;
                 }
+            }
+        }
+
+        impl ::mbs_runtime::FixedMultibody<#n, #nc, #nu> for #model_ty {
+            const MINIMAL: [bool; #n] = #ty::MINIMAL;
+
+            fn closing_conditions_fixed(&self, y: &[f64; #n], c: &mut [f64; #nc]) {
+                #ty::closing_conditions(&self.parameters, y, c);
+            }
+
+            fn closing_jacobian_fixed(&self, y: &[f64; #n], cj: &mut [[f64; #n]; #nc]) {
+                #ty::closing_jacobian(&self.parameters, y, cj);
+            }
+
+            fn evaluate_fixed(
+                &self,
+                y: &[f64; #n],
+                yd: &[f64; #n],
+                u: &[f64; #nu],
+                t: f64,
+                out: &mut #evaluation,
+            ) {
+                #ty::evaluate(&self.parameters, y, yd, u, t, out);
             }
         }
 

@@ -82,37 +82,10 @@ impl DoublePendulumParameters {
     }
 }
 /// Everything the dynamics of model `double_pendulum` need at one state, from one shared evaluation (see `DoublePendulum::evaluate`).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct DoublePendulumEvaluation {
-    /// `M^b` (kg, kg m, kg m²), symmetric, row-major.
-    pub mass_matrix: [[f64; 2]; 2],
-    /// `k^b`: Coriolis, centrifugal, gyroscopic and coupling forces (N, N m).
-    pub k: [f64; 2],
-    /// `q^b`: gravity and applied forces and torques (N, N m).
-    pub q: [f64; 2],
-    /// `c`: closing-condition residuals (m, rad).
-    pub c: [f64; 0],
-    /// `C = ∂c/∂y^b`, row-major.
-    pub closing_jacobian: [[f64; 2]; 0],
-    /// `γ` with `C ÿ^b + γ = 0` (m/s², rad/s²).
-    pub gamma: [f64; 0],
-}
-impl DoublePendulumEvaluation {
-    /// All zeros.
-    pub const ZERO: Self = DoublePendulumEvaluation {
-        mass_matrix: [[0.0; 2]; 2],
-        k: [0.0; 2],
-        q: [0.0; 2],
-        c: [0.0; 0],
-        closing_jacobian: [[0.0; 2]; 0],
-        gamma: [0.0; 0],
-    };
-}
-impl ::core::default::Default for DoublePendulumEvaluation {
-    fn default() -> Self {
-        Self::ZERO
-    }
-}
+/// The fields (`mass_matrix`, `k`, `q`, `c`, `closing_jacobian`, `gamma`, all row-major
+/// arrays) and `ZERO` are those of [`::mbs_runtime::FixedEvaluation`], so the runtime's
+/// fixed-size loop closure reads them without a copy.
+pub type DoublePendulumEvaluation = ::mbs_runtime::FixedEvaluation<2, 0>;
 /// Jacobians of the open-loop residual `M^b ÿ^b + k^b − q^b` of model `double_pendulum` (see `DoublePendulum::residual_jacobians`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DoublePendulumResidualJacobians {
@@ -568,6 +541,25 @@ impl DoublePendulumModel {
         for (t, s) in target.iter_mut().zip(source.iter()) {
             *t = *s;
         }
+    }
+}
+impl ::mbs_runtime::FixedMultibody<2, 0, 0> for DoublePendulumModel {
+    const MINIMAL: [bool; 2] = DoublePendulum::MINIMAL;
+    fn closing_conditions_fixed(&self, y: &[f64; 2], c: &mut [f64; 0]) {
+        DoublePendulum::closing_conditions(&self.parameters, y, c);
+    }
+    fn closing_jacobian_fixed(&self, y: &[f64; 2], cj: &mut [[f64; 2]; 0]) {
+        DoublePendulum::closing_jacobian(&self.parameters, y, cj);
+    }
+    fn evaluate_fixed(
+        &self,
+        y: &[f64; 2],
+        yd: &[f64; 2],
+        u: &[f64; 0],
+        t: f64,
+        out: &mut DoublePendulumEvaluation,
+    ) {
+        DoublePendulum::evaluate(&self.parameters, y, yd, u, t, out);
     }
 }
 impl ::mbs_runtime::ModelNames for DoublePendulumModel {

@@ -143,37 +143,10 @@ impl SliderCrankParameters {
     }
 }
 /// Everything the dynamics of model `slider_crank` need at one state, from one shared evaluation (see `SliderCrank::evaluate`).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SliderCrankEvaluation {
-    /// `M^b` (kg, kg m, kg m²), symmetric, row-major.
-    pub mass_matrix: [[f64; 3]; 3],
-    /// `k^b`: Coriolis, centrifugal, gyroscopic and coupling forces (N, N m).
-    pub k: [f64; 3],
-    /// `q^b`: gravity and applied forces and torques (N, N m).
-    pub q: [f64; 3],
-    /// `c`: closing-condition residuals (m, rad).
-    pub c: [f64; 2],
-    /// `C = ∂c/∂y^b`, row-major.
-    pub closing_jacobian: [[f64; 3]; 2],
-    /// `γ` with `C ÿ^b + γ = 0` (m/s², rad/s²).
-    pub gamma: [f64; 2],
-}
-impl SliderCrankEvaluation {
-    /// All zeros.
-    pub const ZERO: Self = SliderCrankEvaluation {
-        mass_matrix: [[0.0; 3]; 3],
-        k: [0.0; 3],
-        q: [0.0; 3],
-        c: [0.0; 2],
-        closing_jacobian: [[0.0; 3]; 2],
-        gamma: [0.0; 2],
-    };
-}
-impl ::core::default::Default for SliderCrankEvaluation {
-    fn default() -> Self {
-        Self::ZERO
-    }
-}
+/// The fields (`mass_matrix`, `k`, `q`, `c`, `closing_jacobian`, `gamma`, all row-major
+/// arrays) and `ZERO` are those of [`::mbs_runtime::FixedEvaluation`], so the runtime's
+/// fixed-size loop closure reads them without a copy.
+pub type SliderCrankEvaluation = ::mbs_runtime::FixedEvaluation<3, 2>;
 /// Jacobians of the open-loop residual `M^b ÿ^b + k^b − q^b` of model `slider_crank` (see `SliderCrank::residual_jacobians`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SliderCrankResidualJacobians {
@@ -703,6 +676,25 @@ impl SliderCrankModel {
         for (t, s) in target.iter_mut().zip(source.iter()) {
             *t = *s;
         }
+    }
+}
+impl ::mbs_runtime::FixedMultibody<3, 2, 1> for SliderCrankModel {
+    const MINIMAL: [bool; 3] = SliderCrank::MINIMAL;
+    fn closing_conditions_fixed(&self, y: &[f64; 3], c: &mut [f64; 2]) {
+        SliderCrank::closing_conditions(&self.parameters, y, c);
+    }
+    fn closing_jacobian_fixed(&self, y: &[f64; 3], cj: &mut [[f64; 3]; 2]) {
+        SliderCrank::closing_jacobian(&self.parameters, y, cj);
+    }
+    fn evaluate_fixed(
+        &self,
+        y: &[f64; 3],
+        yd: &[f64; 3],
+        u: &[f64; 1],
+        t: f64,
+        out: &mut SliderCrankEvaluation,
+    ) {
+        SliderCrank::evaluate(&self.parameters, y, yd, u, t, out);
     }
 }
 impl ::mbs_runtime::ModelNames for SliderCrankModel {

@@ -9,6 +9,7 @@ use mbs_runtime::Multibody;
 
 use crate::cli::{Cli, Command, ModelArgs};
 use crate::error::PtsError;
+use crate::model::Pts2dModel;
 use crate::solver::{Solver, apply_settings, generated_model, generic_model};
 
 /// Run the parsed command line, printing to stdout (results) and stderr (progress).
@@ -19,6 +20,13 @@ pub fn run(cli: Cli) -> Result<(), PtsError> {
         Command::Modes(args) => modes::run(&args),
         Command::Bench(args) => bench::run(&args),
     }
+}
+
+/// The generated model with the `--set` values applied.
+pub fn build_generated(args: &ModelArgs) -> Result<Pts2dModel, PtsError> {
+    let mut model = generated_model();
+    apply_settings(&mut model, &args.set)?;
+    Ok(model)
 }
 
 /// The model the options ask for, with the `--set` overrides applied.

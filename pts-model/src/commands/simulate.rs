@@ -4,12 +4,13 @@ use std::path::PathBuf;
 
 use indicatif::{ProgressBar, ProgressStyle};
 
-use super::{build_model, to_json};
+use super::{build_generated, build_model, to_json};
 use crate::cli::SimulateArgs;
 use crate::csv;
 use crate::error::PtsError;
 use crate::plot::{Figure, write_png_and_svg};
-use crate::simulation::{SimulationOptions, Trajectory, check_options, simulate};
+use crate::simulation::{SimulationOptions, Trajectory, check_options, simulate, simulate_fixed};
+use crate::solver::Solver;
 use crate::summary::{COMFORT_LIMIT_MG, ComfortSummary};
 
 /// Runs longer than this (simulated seconds) show a progress bar on stderr; the paper's 10 s
@@ -45,11 +46,16 @@ pub fn run(args: &SimulateArgs) -> Result<(), PtsError> {
     } else {
         None
     };
-    let trajectory = simulate(model.as_ref(), &options, |_| {
+    let tick = |_| {
         if let Some(bar) = &progress {
             bar.inc(1);
         }
-    })?;
+    };
+    // The generated model runs with its fixed-size loop closure (same results to rounding).
+    let trajectory = match Solver::from(args.model.solver) {
+        Solver::Generated => simulate_fixed(&build_generated(&args.model)?, &options, tick)?,
+        Solver::Generic => simulate(model.as_ref(), &options, tick)?,
+    };
     if let Some(bar) = &progress {
         bar.finish_and_clear();
     }

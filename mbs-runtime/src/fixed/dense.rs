@@ -1,0 +1,263 @@
+//! LU and LDLᵀ on fixed-size row-major arrays, with the same pivoting and singularity rules as
+//! the run-time-sized kernels in `crate::dense` (a pivot not above `1e-13` of the matrix scale,
+//! or a non-finite entry, is singular). With the sizes constant the compiler unrolls them; for
+//! the 4 × 4 and 6 × 6 systems of a closed-loop right-hand side that is the point, and
+//! nalgebra's fixed-size `LU`/`Cholesky` take their matrix by value and report no pivot.
+
+use crate::dense::Singular;
+
+/// `P A = L U` of a `K × K` matrix: `L` (unit diagonal) below, `U` on and above the diagonal.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Lu<const K: usize> {
+    lu: [[f64; K]; K],
+    swaps: [usize; K],
+}
+
+impl<const K: usize> Lu<K> {
+    /// An identity factorization (before the first `factor`).
+    pub fn new() -> Self {
+        let mut lu = [[0.0; K]; K];
+        for (i, row) in lu.iter_mut().enumerate() {
+            row[i] = 1.0;
+        }
+        Lu {
+            lu,
+            swaps: std::array::from_fn(|i| i),
+        }
+    }
+
+    /// Factor `a` with partial pivoting.
+    pub fn factor(&mut self, a: &[[f64; K]; K]) -> Result<(), Singular> {
+        // On a local copy, rows read in place (no row copies): keeps the small matrix in
+        // registers instead of bouncing partial rows through memory.
+        let mut lu = *a;
+        let scale = lu.iter().flatten().fold(0.0_f64, |m, v| m.max(v.abs()));
+        if !scale.is_finite() {
+            return Err(Singular {
+                row: 0,
+                pivot: f64::NAN,
+            });
+        }
+        let tiny = 1e-13 * scale.max(f64::MIN_POSITIVE);
+        // Every loop runs over the full constant range with the triangle as a condition, so
+        // that the compiler unrolls them completely for small `K`.
+        for k in 0..K {
+            let mut p = k;
+            let mut best = lu[k][k].abs();
+            for i in 0..K {
+                let v = lu[i][k].abs();
+                if i > k && v > best {
+                    best = v;
+                    p = i;
+                }
+            }
+            if !(best > tiny) {
+                return Err(Singular {
+                    row: k,
+                    pivot: best,
+                });
+            }
+            self.swaps[k] = p;
+            if p != k {
+                lu.swap(k, p);
+            }
+            let pivot_row = lu[k];
+            let inverse_pivot = 1.0 / pivot_row[k];
+            for i in 0..K {
+                if i > k {
+                    let l = lu[i][k] * inverse_pivot;
+                    lu[i][k] = l;
+                    for j in 0..K {
+                        if j > k {
+                            lu[i][j] -= l * pivot_row[j];
+                        }
+                    }
+                }
+            }
+        }
+        self.lu = lu;
+        Ok(())
+    }
+
+    /// Solve `A X = B` in place for `W` right-hand sides stored as the columns of `b`
+    /// (`b[i]` is row `i`).
+    pub fn solve_rows<const W: usize>(&self, b: &mut [[f64; W]; K]) {
+        for k in 0..K {
+            b.swap(k, self.swaps[k]);
+        }
+        for i in 0..K {
+            for j in 0..i {
+                let l = self.lu[i][j];
+                let row_j = b[j];
+                for (v, bj) in b[i].iter_mut().zip(row_j) {
+                    *v -= l * bj;
+                }
+            }
+        }
+        for i in (0..K).rev() {
+            for j in i + 1..K {
+                let u = self.lu[i][j];
+                let row_j = b[j];
+                for (v, bj) in b[i].iter_mut().zip(row_j) {
+                    *v -= u * bj;
+                }
+            }
+            let inverse = 1.0 / self.lu[i][i];
+            for v in &mut b[i] {
+                *v *= inverse;
+            }
+        }
+    }
+
+    /// Solve `A x = b` in place.
+    pub fn solve(&self, b: &mut [f64; K]) {
+        for k in 0..K {
+            b.swap(k, self.swaps[k]);
+        }
+        for i in 0..K {
+            let mut s = b[i];
+            for j in 0..i {
+                s -= self.lu[i][j] * b[j];
+            }
+            b[i] = s;
+        }
+        for i in (0..K).rev() {
+            let mut s = b[i];
+            for j in i + 1..K {
+                s -= self.lu[i][j] * b[j];
+            }
+            b[i] = s / self.lu[i][i];
+        }
+    }
+}
+
+/// `A = L D Lᵀ` of a symmetric positive definite `K × K` matrix (unit lower `L`, stored below
+/// the diagonal; `1/d_j` kept for the solves).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Ldlt<const K: usize> {
+    l: [[f64; K]; K],
+    inverse_diagonal: [f64; K],
+}
+
+impl<const K: usize> Ldlt<K> {
+    /// An identity factorization.
+    pub fn new() -> Self {
+        Ldlt {
+            l: [[0.0; K]; K],
+            inverse_diagonal: [1.0; K],
+        }
+    }
+
+    /// Factor `a` (its lower triangle is read). A pivot `d_j` not above `1e-13 · max_k a_kk`
+    /// (not positive definite to working precision) or non-finite is singular.
+    pub fn factor(&mut self, a: &[[f64; K]; K]) -> Result<(), Singular> {
+        let scale = (0..K).fold(0.0_f64, |m, k| m.max(a[k][k].abs()));
+        if !scale.is_finite() {
+            return Err(Singular {
+                row: 0,
+                pivot: f64::NAN,
+            });
+        }
+        let tiny = 1e-13 * scale.max(f64::MIN_POSITIVE);
+        // Left-looking by columns: v_i = a_ij − Σ_{k<j} l_ik d_k l_jk for i ≥ j.
+        let mut d = [0.0; K];
+        for j in 0..K {
+            let mut pivot = a[j][j];
+            for k in 0..j {
+                pivot -= self.l[j][k] * self.l[j][k] * d[k];
+            }
+            if !(pivot > tiny) {
+                return Err(Singular { row: j, pivot });
+            }
+            d[j] = pivot;
+            let inverse = 1.0 / pivot;
+            self.inverse_diagonal[j] = inverse;
+            for i in j + 1..K {
+                let mut v = a[i][j];
+                for k in 0..j {
+                    v -= self.l[i][k] * d[k] * self.l[j][k];
+                }
+                self.l[i][j] = v * inverse;
+            }
+        }
+        Ok(())
+    }
+
+    /// Solve `A x = b` in place.
+    pub fn solve(&self, b: &mut [f64; K]) {
+        for i in 0..K {
+            let mut s = b[i];
+            for k in 0..i {
+                s -= self.l[i][k] * b[k];
+            }
+            b[i] = s;
+        }
+        for (v, inverse) in b.iter_mut().zip(self.inverse_diagonal) {
+            *v *= inverse;
+        }
+        for i in (0..K).rev() {
+            let mut s = b[i];
+            for k in i + 1..K {
+                s -= self.l[k][i] * b[k];
+            }
+            b[i] = s;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{Matrix4, Vector4};
+
+    #[test]
+    fn lu_solves_like_nalgebra_and_reports_singular_pivots() {
+        // Needs pivoting: a zero leading entry.
+        let a = [
+            [0.0, 2.0, 1.0, 0.5],
+            [1.0, 1.0, 0.0, -1.0],
+            [3.0, 0.0, 4.0, 2.0],
+            [0.5, -2.0, 1.0, 3.0],
+        ];
+        let mut lu = Lu::<4>::new();
+        lu.factor(&a).expect("regular");
+        let b = [1.0, -2.0, 0.5, 3.0];
+        let mut x = b;
+        lu.solve(&mut x);
+        let reference = Matrix4::from_fn(|i, j| a[i][j])
+            .lu()
+            .solve(&Vector4::from_column_slice(&b))
+            .expect("regular");
+        for i in 0..4 {
+            assert!((x[i] - reference[i]).abs() < 1e-14, "{x:?} vs {reference}");
+        }
+        let mut rows = [[1.0, 0.0], [-2.0, 1.0], [0.5, 0.0], [3.0, 2.0]];
+        lu.solve_rows(&mut rows);
+        for i in 0..4 {
+            assert!((rows[i][0] - x[i]).abs() < 1e-15);
+        }
+        let mut second = [0.0, 1.0, 0.0, 2.0];
+        lu.solve(&mut second);
+        for i in 0..4 {
+            assert!((rows[i][1] - second[i]).abs() < 1e-15);
+        }
+        let mut singular = a;
+        singular[3] = [1.0, 1.0, 0.0, -1.0];
+        assert!(lu.factor(&singular).is_err());
+    }
+
+    #[test]
+    fn ldlt_solves_a_spd_system_and_rejects_an_indefinite_one() {
+        let a = [[4.0, 1.0, 0.5], [1.0, 3.0, -0.2], [0.5, -0.2, 2.0]];
+        let mut ldlt = Ldlt::<3>::new();
+        ldlt.factor(&a).expect("positive definite");
+        let mut x = [1.0, 2.0, 3.0];
+        ldlt.solve(&mut x);
+        for i in 0..3 {
+            let ax: f64 = (0..3).map(|j| a[i][j] * x[j]).sum();
+            assert!((ax - [1.0, 2.0, 3.0][i]).abs() < 1e-14);
+        }
+        let indefinite = [[1.0, 2.0, 0.0], [2.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        assert_eq!(ldlt.factor(&indefinite).map_err(|s| s.row), Err(1));
+    }
+}

@@ -1,0 +1,66 @@
+//! The fixed-size model interface: what a generated model offers besides [`Multibody`] when
+//! its sizes are compile-time constants.
+
+use crate::model::Multibody;
+
+/// The combined open-loop evaluation at one state in fixed-size arrays (`N = f^b`, `Q = q`);
+/// the generated `…Evaluation` type is this struct.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FixedEvaluation<const N: usize, const Q: usize> {
+    /// `M^b` (kg, kg m, kg m²), symmetric, row-major.
+    pub mass_matrix: [[f64; N]; N],
+    /// `k^b`: Coriolis, centrifugal, gyroscopic and coupling forces (N, N m).
+    pub k: [f64; N],
+    /// `q^b`: gravity and applied forces and torques (N, N m).
+    pub q: [f64; N],
+    /// `c`: closing-condition residuals (m, rad).
+    pub c: [f64; Q],
+    /// `C = ∂c/∂y^b`, row-major.
+    pub closing_jacobian: [[f64; N]; Q],
+    /// `γ` with `C ÿ^b + γ = 0` (m/s², rad/s²).
+    pub gamma: [f64; Q],
+}
+
+impl<const N: usize, const Q: usize> FixedEvaluation<N, Q> {
+    /// All zeros.
+    pub const ZERO: Self = FixedEvaluation {
+        mass_matrix: [[0.0; N]; N],
+        k: [0.0; N],
+        q: [0.0; N],
+        c: [0.0; Q],
+        closing_jacobian: [[0.0; N]; Q],
+        gamma: [0.0; Q],
+    };
+}
+
+impl<const N: usize, const Q: usize> Default for FixedEvaluation<N, Q> {
+    fn default() -> Self {
+        Self::ZERO
+    }
+}
+
+/// A [`Multibody`] with `N = f^b` open-loop coordinates, `Q = q` closing conditions and `U`
+/// inputs fixed at compile time, evaluated on arrays. The generated code implements it by
+/// calling its fixed-size functions directly; the results equal those of the [`Multibody`]
+/// methods. Infallible: arrays cannot have the wrong length.
+pub trait FixedMultibody<const N: usize, const Q: usize, const U: usize>: Multibody {
+    /// For each open-loop coordinate, whether it is minimal (independent).
+    const MINIMAL: [bool; N];
+
+    /// `c(y^b)` (m, rad) into `c`.
+    fn closing_conditions_fixed(&self, y: &[f64; N], c: &mut [f64; Q]);
+
+    /// `C = ∂c/∂y^b` (row-major) into `cj`.
+    fn closing_jacobian_fixed(&self, y: &[f64; N], cj: &mut [[f64; N]; Q]);
+
+    /// `M^b`, `k^b`, `q^b`, `c`, `C`, `γ` at `(y^b, ẏ^b)`, inputs `u` (N, N m) and time `t`
+    /// (s), into `out`.
+    fn evaluate_fixed(
+        &self,
+        y: &[f64; N],
+        yd: &[f64; N],
+        u: &[f64; U],
+        t: f64,
+        out: &mut FixedEvaluation<N, Q>,
+    );
+}

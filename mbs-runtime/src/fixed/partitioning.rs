@@ -1,0 +1,411 @@
+//! [`FixedPartitioning`]: coordinate partitioning (see [`crate::closed_loop`] for the formulas)
+//! on compile-time sizes `N = f^b`, `F = f`, `Q = q` and `U` inputs.
+
+use crate::closed_loop::{ClosureOptions, all_finite, ensure_finite, max_abs};
+use crate::error::{RuntimeError, check_finite};
+use crate::model::check_len;
+
+use super::dense::{Ldlt, Lu};
+use super::model::{FixedEvaluation, FixedMultibody};
+
+/// Workspace for coordinate partitioning of a [`FixedMultibody`], all in arrays (no heap):
+/// Newton on the dependent coordinates with `C_d` (warm-started), `X = −C_d⁻¹ C_i` (the
+/// dependent rows of `J`), `j̄`, `Jᵀ M^b J` and `Jᵀ (q^b − k^b − M^b j̄)`, then LDLᵀ.
+///
+/// Sized for small and medium models: the struct holds a few `N × N` arrays by value.
+#[derive(Clone, Debug)]
+pub struct FixedPartitioning<const N: usize, const F: usize, const Q: usize, const U: usize> {
+    minimal: [usize; F],
+    dependent: [usize; Q],
+    options: ClosureOptions,
+    yb: [f64; N],
+    ydb: [f64; N],
+    yddb: [f64; N],
+    c: [f64; Q],
+    cj: [[f64; N]; Q],
+    cd: Lu<Q>,
+    /// `X = −C_d⁻¹ C_i` (q × f), `x[r][k]`.
+    x: [[f64; F]; Q],
+    jbar: [f64; N],
+    eval: FixedEvaluation<N, Q>,
+    m_red: [[f64; F]; F],
+    rhs: [f64; F],
+    mr: Ldlt<F>,
+}
+
+impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartitioning<N, F, Q, U> {
+    /// A workspace for `model`, warm-started at its reference configuration.
+    ///
+    /// # Errors
+    /// [`RuntimeError::Partition`] if the sizes or the model's minimal flags disagree.
+    pub fn new<M: FixedMultibody<N, Q, U>>(model: &M) -> Result<Self, RuntimeError> {
+        Self::with_options(model, ClosureOptions::default())
+    }
+
+    /// As [`FixedPartitioning::new`] with explicit Newton settings.
+    ///
+    /// # Errors
+    /// [`RuntimeError::Partition`] if the sizes or the model's minimal flags disagree.
+    pub fn with_options<M: FixedMultibody<N, Q, U>>(
+        model: &M,
+        options: ClosureOptions,
+    ) -> Result<Self, RuntimeError> {
+        let dims = model.dimensions();
+        let marked = M::MINIMAL.iter().filter(|&&m| m).count();
+        if marked != F
+            || F + Q != N
+            || dims.open_coordinates != N
+            || dims.constraints != Q
+            || dims.minimal_coordinates != F
+            || dims.inputs != U
+        {
+            return Err(RuntimeError::Partition {
+                marked,
+                expected: F,
+                open: dims.open_coordinates,
+                constraints: dims.constraints,
+            });
+        }
+        let mut minimal = [0; F];
+        let mut dependent = [0; Q];
+        let (mut k, mut r) = (0, 0);
+        for (i, &is_minimal) in M::MINIMAL.iter().enumerate() {
+            if is_minimal {
+                minimal[k] = i;
+                k += 1;
+            } else {
+                dependent[r] = i;
+                r += 1;
+            }
+        }
+        let mut yb = [0.0; N];
+        model.reference_coordinates(&mut yb)?;
+        Ok(FixedPartitioning {
+            minimal,
+            dependent,
+            options,
+            yb,
+            ydb: [0.0; N],
+            yddb: [0.0; N],
+            c: [0.0; Q],
+            cj: [[0.0; N]; Q],
+            cd: Lu::new(),
+            x: [[0.0; F]; Q],
+            jbar: [0.0; N],
+            eval: FixedEvaluation::ZERO,
+            m_red: [[0.0; F]; F],
+            rhs: [0.0; F],
+            mr: Ldlt::new(),
+        })
+    }
+
+    /// Indices (into `y^b`) of the minimal coordinates, in the order of `y`.
+    pub fn minimal_indices(&self) -> &[usize; F] {
+        &self.minimal
+    }
+
+    /// Indices (into `y^b`) of the dependent coordinates.
+    pub fn dependent_indices(&self) -> &[usize; Q] {
+        &self.dependent
+    }
+
+    /// Replace the warm start of the dependent coordinates by those of `yb`.
+    pub fn set_warm_start(&mut self, yb: &[f64; N]) {
+        for &d in &self.dependent {
+            self.yb[d] = yb[d];
+        }
+    }
+
+    /// Solve `c(y^b) = 0` for the dependent coordinates at minimal coordinates `y`, and form
+    /// the dependent rows `X` of `J`.
+    ///
+    /// # Errors
+    /// As [`crate::Partitioning::close_positions`]: wrong length, non-finite input or
+    /// Jacobian, [`RuntimeError::ClosureNotConverged`], [`RuntimeError::SingularClosingJacobian`].
+    pub fn close_positions<M: FixedMultibody<N, Q, U>>(
+        &mut self,
+        model: &M,
+        t: f64,
+        y: &[f64],
+    ) -> Result<(), RuntimeError> {
+        check_len("y", y, F)?;
+        check_finite("minimal coordinates", y, t)?;
+        for (&i, &v) in self.minimal.iter().zip(y) {
+            self.yb[i] = v;
+        }
+        self.newton(model, t)?;
+        self.factor_dependent_jacobian(model, t)?;
+        for (row, cj) in self.x.iter_mut().zip(&self.cj) {
+            for (v, &i) in row.iter_mut().zip(&self.minimal) {
+                *v = -cj[i];
+            }
+        }
+        self.cd.solve_rows(&mut self.x);
+        if all_finite(self.x.as_flattened()) {
+            Ok(())
+        } else {
+            check_finite(
+                "velocity Jacobian J",
+                &self.velocity_jacobian_column_major(),
+                t,
+            )
+        }
+    }
+
+    /// `J` (f^b × f) column-major, as [`crate::Partitioning::velocity_jacobian`] stores it; for
+    /// error reports only.
+    fn velocity_jacobian_column_major(&self) -> Vec<f64> {
+        let mut jac = vec![0.0; N * F];
+        for (k, &i) in self.minimal.iter().enumerate() {
+            jac[i + k * N] = 1.0;
+        }
+        for (row, &d) in self.x.iter().zip(&self.dependent) {
+            for (k, &v) in row.iter().enumerate() {
+                jac[d + k * N] = v;
+            }
+        }
+        jac
+    }
+
+    fn newton<M: FixedMultibody<N, Q, U>>(
+        &mut self,
+        model: &M,
+        t: f64,
+    ) -> Result<(), RuntimeError> {
+        let mut iterations = 0;
+        loop {
+            model.closing_conditions_fixed(&self.yb, &mut self.c);
+            let (worst, residual) = max_abs(&self.c);
+            if residual <= self.options.tolerance {
+                return Ok(());
+            }
+            if iterations >= self.options.max_iterations || !residual.is_finite() {
+                return Err(RuntimeError::ClosureNotConverged {
+                    time: t,
+                    constraint: worst,
+                    residual,
+                    iterations,
+                });
+            }
+            self.factor_dependent_jacobian(model, t)?;
+            let mut step = self.c.map(|c| -c);
+            self.cd.solve(&mut step);
+            for (&d, s) in self.dependent.iter().zip(step) {
+                self.yb[d] += s;
+            }
+            iterations += 1;
+        }
+    }
+
+    fn factor_dependent_jacobian<M: FixedMultibody<N, Q, U>>(
+        &mut self,
+        model: &M,
+        t: f64,
+    ) -> Result<(), RuntimeError> {
+        model.closing_jacobian_fixed(&self.yb, &mut self.cj);
+        if !all_finite(self.cj.as_flattened()) {
+            // Name the entry as the run-time-sized closure does (column-major index).
+            let column_major: Vec<f64> = (0..N * Q).map(|k| self.cj[k % Q][k / Q]).collect();
+            check_finite("closing Jacobian", &column_major, t)?;
+        }
+        let mut cd = [[0.0; Q]; Q];
+        for (row, cj) in cd.iter_mut().zip(&self.cj) {
+            for (v, &d) in row.iter_mut().zip(&self.dependent) {
+                *v = cj[d];
+            }
+        }
+        self.cd
+            .factor(&cd)
+            .map_err(|s| RuntimeError::SingularClosingJacobian {
+                time: t,
+                constraint: s.row,
+                pivot: s.pivot,
+                residual: max_abs(&self.c).1,
+            })
+    }
+
+    /// Dependent velocities from `C ẏ^b = 0`: `ẏ^b = J ẏ`. Call after
+    /// [`FixedPartitioning::close_positions`].
+    ///
+    /// # Errors
+    /// A wrong length of `yd`.
+    pub fn close_velocities(&mut self, yd: &[f64]) -> Result<(), RuntimeError> {
+        check_len("yd", yd, F)?;
+        for (&i, &v) in self.minimal.iter().zip(yd) {
+            self.ydb[i] = v;
+        }
+        for (row, &d) in self.x.iter().zip(&self.dependent) {
+            self.ydb[d] = row.iter().zip(yd).map(|(a, b)| a * b).sum();
+        }
+        Ok(())
+    }
+
+    /// Evaluate the model at the closed state and form the reduced mass matrix and forces.
+    ///
+    /// # Errors
+    /// A wrong length of `u`; non-finite model output.
+    pub fn evaluate_reduced<M: FixedMultibody<N, Q, U>>(
+        &mut self,
+        model: &M,
+        t: f64,
+        u: &[f64],
+    ) -> Result<(), RuntimeError> {
+        check_len("u", u, U)?;
+        let mut inputs = [0.0; U];
+        inputs.copy_from_slice(u);
+        model.evaluate_fixed(&self.yb, &self.ydb, &inputs, t, &mut self.eval);
+        let eval = &self.eval;
+        // j̄: C_d j̄_d = −γ, j̄_i = 0 (the minimal entries stay zero from construction on).
+        let mut jbar_d = eval.gamma.map(|g| -g);
+        self.cd.solve(&mut jbar_d);
+        for (&d, &v) in self.dependent.iter().zip(&jbar_d) {
+            self.jbar[d] = v;
+        }
+        // w = q − k − M j̄ = q − k − M_{:,d} j̄_d (M symmetric: column d is row d).
+        let mut w = [0.0; N];
+        for ((w, q), k) in w.iter_mut().zip(eval.q).zip(eval.k) {
+            *w = q - k;
+        }
+        for (&d, &jd) in self.dependent.iter().zip(&jbar_d) {
+            for (w, m) in w.iter_mut().zip(eval.mass_matrix[d]) {
+                *w -= jd * m;
+            }
+        }
+        // T = M J, column b: M_{:,i_b} + Σ_r X_{r,b} M_{:,d_r}.
+        let mut t_columns = [[0.0; N]; F];
+        for (column, &ib) in t_columns.iter_mut().zip(&self.minimal) {
+            *column = eval.mass_matrix[ib];
+        }
+        for (x_r, &dr) in self.x.iter().zip(&self.dependent) {
+            let mass_r = &eval.mass_matrix[dr];
+            for (column, &xrb) in t_columns.iter_mut().zip(x_r) {
+                for (v, m) in column.iter_mut().zip(mass_r) {
+                    *v += xrb * m;
+                }
+            }
+        }
+        // Jᵀ M J = T_i + Xᵀ T_d, and Jᵀ w = w_i + Xᵀ w_d.
+        for (b, column) in t_columns.iter().enumerate() {
+            for (a, &ia) in self.minimal.iter().enumerate() {
+                let mut v = column[ia];
+                for (x_r, &dr) in self.x.iter().zip(&self.dependent) {
+                    v += x_r[a] * column[dr];
+                }
+                self.m_red[a][b] = v;
+            }
+        }
+        for (a, &ia) in self.minimal.iter().enumerate() {
+            let mut v = w[ia];
+            for (x_r, &dr) in self.x.iter().zip(&self.dependent) {
+                v += x_r[a] * w[dr];
+            }
+            self.rhs[a] = v;
+        }
+        // As in the run-time-sized closure: non-finite model output reaches these results.
+        if F == 0
+            || !all_finite(self.m_red.as_flattened())
+            || !all_finite(&self.rhs)
+            || !all_finite(&self.jbar)
+        {
+            ensure_finite("mass matrix", eval.mass_matrix.as_flattened(), t)?;
+            ensure_finite("k", &eval.k, t)?;
+            ensure_finite("q", &eval.q, t)?;
+            ensure_finite("gamma", &eval.gamma, t)?;
+        }
+        Ok(())
+    }
+
+    /// Solve the reduced equations for `ÿ` (and store `ÿ^b = J ÿ + j̄`). Call after
+    /// [`FixedPartitioning::evaluate_reduced`].
+    ///
+    /// # Errors
+    /// A wrong length of `ydd`; [`RuntimeError::SingularMatrix`]; non-finite accelerations.
+    pub fn solve_accelerations(&mut self, t: f64, ydd: &mut [f64]) -> Result<(), RuntimeError> {
+        check_len("ydd", ydd, F)?;
+        self.mr
+            .factor(&self.m_red)
+            .map_err(|s| RuntimeError::SingularMatrix {
+                what: "reduced mass matrix",
+                time: t,
+                row: s.row,
+                pivot: s.pivot,
+            })?;
+        let mut solution = self.rhs;
+        self.mr.solve(&mut solution);
+        ensure_finite("minimal accelerations", &solution, t)?;
+        ydd.copy_from_slice(&solution);
+        for (&i, &v) in self.minimal.iter().zip(&solution) {
+            self.yddb[i] = v;
+        }
+        for (row, &d) in self.x.iter().zip(&self.dependent) {
+            self.yddb[d] =
+                self.jbar[d] + row.iter().zip(&solution).map(|(a, b)| a * b).sum::<f64>();
+        }
+        Ok(())
+    }
+
+    /// Everything in one call: close positions and velocities at `(y, ẏ)`, evaluate at inputs
+    /// `u` and time `t`, and write `ÿ`.
+    ///
+    /// # Errors
+    /// As the four steps.
+    pub fn accelerations<M: FixedMultibody<N, Q, U>>(
+        &mut self,
+        model: &M,
+        t: f64,
+        y: &[f64],
+        yd: &[f64],
+        u: &[f64],
+        ydd: &mut [f64],
+    ) -> Result<(), RuntimeError> {
+        self.close_positions(model, t, y)?;
+        self.close_velocities(yd)?;
+        self.evaluate_reduced(model, t, u)?;
+        self.solve_accelerations(t, ydd)
+    }
+
+    /// `y^b` at the last closure (m, rad).
+    pub fn open_coordinates(&self) -> &[f64; N] {
+        &self.yb
+    }
+
+    /// `ẏ^b` at the last closure (m/s, rad/s).
+    pub fn open_velocities(&self) -> &[f64; N] {
+        &self.ydb
+    }
+
+    /// `ÿ^b` at the last solve (m/s², rad/s²).
+    pub fn open_accelerations(&self) -> &[f64; N] {
+        &self.yddb
+    }
+
+    /// `X = −C_d⁻¹ C_i` (q × f): the dependent rows of `J = ∂y^b/∂y`.
+    pub fn dependent_jacobian(&self) -> &[[f64; F]; Q] {
+        &self.x
+    }
+
+    /// `j̄` (f^b): the velocity-dependent part of `ÿ^b = J ÿ + j̄`.
+    pub fn acceleration_offset(&self) -> &[f64; N] {
+        &self.jbar
+    }
+
+    /// Reduced mass matrix `Jᵀ M^b J` (f × f), row-major.
+    pub fn reduced_mass_matrix(&self) -> &[[f64; F]; F] {
+        &self.m_red
+    }
+
+    /// Reduced forces `Jᵀ (q^b − k^b − M^b j̄)` (f).
+    pub fn reduced_forces(&self) -> &[f64; F] {
+        &self.rhs
+    }
+
+    /// The open-loop evaluation at the last closed state.
+    pub fn evaluation(&self) -> &FixedEvaluation<N, Q> {
+        &self.eval
+    }
+
+    /// The closing residuals `c(y^b)` at the last closure.
+    pub fn closing_residuals(&self) -> &[f64; Q] {
+        &self.c
+    }
+}

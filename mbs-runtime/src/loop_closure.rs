@@ -1,0 +1,141 @@
+//! [`LoopClosure`]: what a closed-loop system needs from a coordinate-partitioning workspace,
+//! so that [`crate::PartitionedSystem`] runs on the run-time-sized [`Partitioning`] (any
+//! [`Multibody`], the generic solver included) or on the compile-time-sized
+//! [`FixedPartitioning`] (generated models).
+
+use crate::closed_loop::Partitioning;
+use crate::error::RuntimeError;
+use crate::fixed::{FixedMultibody, FixedPartitioning};
+use crate::model::Multibody;
+
+/// One closed-loop right-hand side in steps: close positions, close velocities, evaluate the
+/// reduced equations, solve for the minimal accelerations.
+pub trait LoopClosure<M: ?Sized> {
+    /// `f`: minimal coordinates.
+    fn minimal_coordinates(&self) -> usize;
+
+    /// Solve `c(y^b) = 0` for the dependent coordinates at minimal coordinates `y`.
+    ///
+    /// # Errors
+    /// Newton failure, singular `C_d`, non-finite values.
+    fn close_positions(&mut self, model: &M, t: f64, y: &[f64]) -> Result<(), RuntimeError>;
+
+    /// Dependent velocities from `C ẏ^b = 0`.
+    ///
+    /// # Errors
+    /// A wrong length of `yd`.
+    fn close_velocities(&mut self, yd: &[f64]) -> Result<(), RuntimeError>;
+
+    /// Evaluate the model at the closed state, inputs `u`, and form the reduced equations.
+    ///
+    /// # Errors
+    /// Model errors, non-finite output.
+    fn evaluate_reduced(&mut self, model: &M, t: f64, u: &[f64]) -> Result<(), RuntimeError>;
+
+    /// Solve the reduced equations for `ÿ`.
+    ///
+    /// # Errors
+    /// Singular reduced mass matrix, non-finite accelerations.
+    fn solve_accelerations(&mut self, t: f64, ydd: &mut [f64]) -> Result<(), RuntimeError>;
+
+    /// `y^b` at the last closure (m, rad).
+    fn open_coordinates(&self) -> &[f64];
+
+    /// `ẏ^b` at the last closure (m/s, rad/s).
+    fn open_velocities(&self) -> &[f64];
+
+    /// `ÿ^b` at the last solve (m/s², rad/s²).
+    fn open_accelerations(&self) -> &[f64];
+
+    /// Kinetic energy `½ ẏ^bᵀ M^b ẏ^b` (J) at the last evaluation.
+    fn kinetic_energy(&self) -> f64;
+}
+
+impl<M: Multibody + ?Sized> LoopClosure<M> for Partitioning {
+    fn minimal_coordinates(&self) -> usize {
+        self.dimensions().minimal_coordinates
+    }
+
+    fn close_positions(&mut self, model: &M, t: f64, y: &[f64]) -> Result<(), RuntimeError> {
+        Partitioning::close_positions(self, model, t, y)
+    }
+
+    fn close_velocities(&mut self, yd: &[f64]) -> Result<(), RuntimeError> {
+        Partitioning::close_velocities(self, yd)
+    }
+
+    fn evaluate_reduced(&mut self, model: &M, t: f64, u: &[f64]) -> Result<(), RuntimeError> {
+        Partitioning::evaluate_reduced(self, model, t, u)
+    }
+
+    fn solve_accelerations(&mut self, t: f64, ydd: &mut [f64]) -> Result<(), RuntimeError> {
+        Partitioning::solve_accelerations(self, t, ydd)
+    }
+
+    fn open_coordinates(&self) -> &[f64] {
+        Partitioning::open_coordinates(self)
+    }
+
+    fn open_velocities(&self) -> &[f64] {
+        Partitioning::open_velocities(self)
+    }
+
+    fn open_accelerations(&self) -> &[f64] {
+        Partitioning::open_accelerations(self)
+    }
+
+    fn kinetic_energy(&self) -> f64 {
+        crate::system::kinetic_energy(
+            &self.evaluation().mass_matrix,
+            Partitioning::open_velocities(self),
+        )
+    }
+}
+
+impl<M, const N: usize, const F: usize, const Q: usize, const U: usize> LoopClosure<M>
+    for FixedPartitioning<N, F, Q, U>
+where
+    M: FixedMultibody<N, Q, U>,
+{
+    fn minimal_coordinates(&self) -> usize {
+        F
+    }
+
+    fn close_positions(&mut self, model: &M, t: f64, y: &[f64]) -> Result<(), RuntimeError> {
+        FixedPartitioning::close_positions(self, model, t, y)
+    }
+
+    fn close_velocities(&mut self, yd: &[f64]) -> Result<(), RuntimeError> {
+        FixedPartitioning::close_velocities(self, yd)
+    }
+
+    fn evaluate_reduced(&mut self, model: &M, t: f64, u: &[f64]) -> Result<(), RuntimeError> {
+        FixedPartitioning::evaluate_reduced(self, model, t, u)
+    }
+
+    fn solve_accelerations(&mut self, t: f64, ydd: &mut [f64]) -> Result<(), RuntimeError> {
+        FixedPartitioning::solve_accelerations(self, t, ydd)
+    }
+
+    fn open_coordinates(&self) -> &[f64] {
+        FixedPartitioning::open_coordinates(self)
+    }
+
+    fn open_velocities(&self) -> &[f64] {
+        FixedPartitioning::open_velocities(self)
+    }
+
+    fn open_accelerations(&self) -> &[f64] {
+        FixedPartitioning::open_accelerations(self)
+    }
+
+    fn kinetic_energy(&self) -> f64 {
+        let mass = &self.evaluation().mass_matrix;
+        let yd = FixedPartitioning::open_velocities(self);
+        let mut e = 0.0;
+        for (row, &ydi) in mass.iter().zip(yd) {
+            e += ydi * row.iter().zip(yd).map(|(m, v)| m * v).sum::<f64>();
+        }
+        0.5 * e
+    }
+}
