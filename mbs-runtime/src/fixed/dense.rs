@@ -27,6 +27,7 @@ impl<const K: usize> Lu<K> {
     }
 
     /// Factor `a` with partial pivoting.
+    #[inline(always)]
     pub fn factor(&mut self, a: &[[f64; K]; K]) -> Result<(), Singular> {
         // On a local copy, rows read in place (no row copies): keeps the small matrix in
         // registers instead of bouncing partial rows through memory.
@@ -81,6 +82,7 @@ impl<const K: usize> Lu<K> {
 
     /// Solve `A X = B` in place for `W` right-hand sides stored as the columns of `b`
     /// (`b[i]` is row `i`).
+    #[inline(always)]
     pub fn solve_rows<const W: usize>(&self, b: &mut [[f64; W]; K]) {
         for k in 0..K {
             b.swap(k, self.swaps[k]);
@@ -110,6 +112,7 @@ impl<const K: usize> Lu<K> {
     }
 
     /// Solve `A x = b` in place.
+    #[inline(always)]
     pub fn solve(&self, b: &mut [f64; K]) {
         for k in 0..K {
             b.swap(k, self.swaps[k]);
@@ -150,6 +153,7 @@ impl<const K: usize> Ldlt<K> {
 
     /// Factor `a` (its lower triangle is read). A pivot `d_j` not above `1e-13 · max_k a_kk`
     /// (not positive definite to working precision) or non-finite is singular.
+    #[inline(always)]
     pub fn factor(&mut self, a: &[[f64; K]; K]) -> Result<(), Singular> {
         let scale = (0..K).fold(0.0_f64, |m, k| m.max(a[k][k].abs()));
         if !scale.is_finite() {
@@ -184,6 +188,7 @@ impl<const K: usize> Ldlt<K> {
     }
 
     /// Solve `A x = b` in place.
+    #[inline(always)]
     pub fn solve(&self, b: &mut [f64; K]) {
         for i in 0..K {
             let mut s = b[i];
