@@ -1,7 +1,8 @@
 //! Profiling aid (benchmark only): the phases of one closed-loop right-hand side on the
 //! generated pts2d model at a fixed state (loop closure, velocities, reduced equations, solve,
-//! and the model calls they make), then the 10 s scenario, repeated, so that `perf record`
-//! sees mostly the right-hand side.
+//! and the model calls they make) with the run-time-sized and the fixed-size loop closure, then
+//! the 10 s scenario (fixed-size closure), repeated, so that `perf record` sees mostly the
+//! right-hand side.
 //!
 //! `cargo run --release -p pts-model --example rhs_profile [repeats]`
 
@@ -56,6 +57,26 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let mut c = vec![0.0; dims.constraints];
         let mut cj = nalgebra::DMatrix::zeros(dims.constraints, dims.open_coordinates);
         let mut ev = mbs_runtime::Evaluation::new(dims);
+        let mut fixed = pts_model::model::FixedClosure::new(&model)?;
+        fixed.accelerations(&model, 0.0, &y, &yd, &u, &mut ydd)?;
+        time("fixed close_positions", &mut || {
+            fixed
+                .close_positions(&model, 0.0, std::hint::black_box(&y))
+                .unwrap()
+        });
+        time("fixed close_velocities", &mut || {
+            fixed.close_velocities(std::hint::black_box(&yd)).unwrap()
+        });
+        time("fixed evaluate_reduced", &mut || {
+            fixed
+                .evaluate_reduced(&model, 0.0, std::hint::black_box(&u))
+                .unwrap()
+        });
+        time("fixed solve_accelerations", &mut || {
+            fixed
+                .solve_accelerations(0.0, std::hint::black_box(&mut ydd))
+                .unwrap()
+        });
         time("model c", &mut || {
             model
                 .closing_conditions(std::hint::black_box(&yb0), &mut c)

@@ -271,27 +271,35 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
                 *w -= jd * m;
             }
         }
-        // T = M J, column b: M_{:,i_b} + Σ_r X_{r,b} M_{:,d_r}.
-        let mut t_columns = [[0.0; N]; F];
-        for (column, &ib) in t_columns.iter_mut().zip(&self.minimal) {
-            *column = eval.mass_matrix[ib];
-        }
-        for (x_r, &dr) in self.x.iter().zip(&self.dependent) {
-            let mass_r = &eval.mass_matrix[dr];
-            for (column, &xrb) in t_columns.iter_mut().zip(x_r) {
-                for (v, m) in column.iter_mut().zip(mass_r) {
-                    *v += xrb * m;
+        // In partitioned blocks (i minimal, d dependent; J = [I; X]):
+        // Jᵀ M J = M_ii + M_id X + Xᵀ G with G = M_di + M_dd X. The blocks are gathered once
+        // so that the products run over contiguous constant-size rows.
+        let mass = &eval.mass_matrix;
+        let m_ii: [[f64; F]; F] = std::array::from_fn(|a| {
+            std::array::from_fn(|b| mass[self.minimal[a]][self.minimal[b]])
+        });
+        let m_di: [[f64; F]; Q] = std::array::from_fn(|r| {
+            std::array::from_fn(|b| mass[self.dependent[r]][self.minimal[b]])
+        });
+        let m_dd: [[f64; Q]; Q] = std::array::from_fn(|r| {
+            std::array::from_fn(|s| mass[self.dependent[r]][self.dependent[s]])
+        });
+        let mut g = m_di;
+        for (g_r, m_dd_r) in g.iter_mut().zip(&m_dd) {
+            for (x_s, &m) in self.x.iter().zip(m_dd_r) {
+                for (v, &x) in g_r.iter_mut().zip(x_s) {
+                    *v += m * x;
                 }
             }
         }
-        // Jᵀ M J = T_i + Xᵀ T_d, and Jᵀ w = w_i + Xᵀ w_d.
-        for (b, column) in t_columns.iter().enumerate() {
-            for (a, &ia) in self.minimal.iter().enumerate() {
-                let mut v = column[ia];
-                for (x_r, &dr) in self.x.iter().zip(&self.dependent) {
-                    v += x_r[a] * column[dr];
+        self.m_red = m_ii;
+        for (a, m_red_a) in self.m_red.iter_mut().enumerate() {
+            for r in 0..Q {
+                // (M_id X)_{a,·} = Σ_r M_di[r][a] X_{r,·} (M symmetric), (Xᵀ G)_{a,·} = Σ_r X_{r,a} G_{r,·}.
+                let (m_ra, x_ra) = (m_di[r][a], self.x[r][a]);
+                for ((v, &x), &gv) in m_red_a.iter_mut().zip(&self.x[r]).zip(&g[r]) {
+                    *v += m_ra * x + x_ra * gv;
                 }
-                self.m_red[a][b] = v;
             }
         }
         for (a, &ia) in self.minimal.iter().enumerate() {
