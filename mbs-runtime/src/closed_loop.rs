@@ -99,6 +99,7 @@ pub(crate) fn ensure_finite(
 }
 
 /// Whether every entry is finite, branch-free (see [`ensure_finite`]).
+#[inline]
 pub(crate) fn all_finite(values: &[f64]) -> bool {
     const EXPONENT: u64 = 0x7ff0_0000_0000_0000;
     let bits = values

@@ -6,6 +6,16 @@
 
 use crate::dense::Singular;
 
+/// `max |a_ij|`, one running maximum per row (independent chains, which the compiler
+/// interleaves) instead of one chain through all `K²` entries; NaN entries are ignored here
+/// (as by `f64::max`) and caught by the pivot test or the callers' finiteness checks.
+#[inline(always)]
+fn max_abs_entry<const K: usize>(a: &[[f64; K]; K]) -> f64 {
+    let row_max: [f64; K] =
+        std::array::from_fn(|i| a[i].iter().fold(0.0_f64, |m, v| m.max(v.abs())));
+    row_max.iter().fold(0.0_f64, |m, &v| m.max(v))
+}
+
 /// `P A = L U` of a `K × K` matrix: `L` (unit diagonal) below, `U` on and above the diagonal.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Lu<const K: usize> {
@@ -32,7 +42,7 @@ impl<const K: usize> Lu<K> {
         // On a local copy, rows read in place (no row copies): keeps the small matrix in
         // registers instead of bouncing partial rows through memory.
         let mut lu = *a;
-        let scale = lu.iter().flatten().fold(0.0_f64, |m, v| m.max(v.abs()));
+        let scale = max_abs_entry(&lu);
         if !scale.is_finite() {
             return Err(Singular {
                 row: 0,
