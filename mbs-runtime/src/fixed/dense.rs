@@ -173,12 +173,23 @@ impl<const K: usize> Ldlt<K> {
             });
         }
         let tiny = 1e-13 * scale.max(f64::MIN_POSITIVE);
-        // Left-looking by columns: v_i = a_ij − Σ_{k<j} l_ik d_k l_jk for i ≥ j.
+        // Left-looking by columns on a local copy: v_i = a_ij − Σ_{k<j} l_ik d_k l_jk for
+        // i ≥ j. Full constant ranges with the triangle as a condition let the compiler unroll
+        // for small `K`.
+        let mut l = [[0.0; K]; K];
         let mut d = [0.0; K];
         for j in 0..K {
+            let mut weighted = [0.0; K];
+            for k in 0..K {
+                if k < j {
+                    weighted[k] = l[j][k] * d[k];
+                }
+            }
             let mut pivot = a[j][j];
-            for k in 0..j {
-                pivot -= self.l[j][k] * self.l[j][k] * d[k];
+            for k in 0..K {
+                if k < j {
+                    pivot -= l[j][k] * weighted[k];
+                }
             }
             if !(pivot > tiny) {
                 return Err(Singular { row: j, pivot });
@@ -186,14 +197,19 @@ impl<const K: usize> Ldlt<K> {
             d[j] = pivot;
             let inverse = 1.0 / pivot;
             self.inverse_diagonal[j] = inverse;
-            for i in j + 1..K {
-                let mut v = a[i][j];
-                for k in 0..j {
-                    v -= self.l[i][k] * d[k] * self.l[j][k];
+            for i in 0..K {
+                if i > j {
+                    let mut v = a[i][j];
+                    for k in 0..K {
+                        if k < j {
+                            v -= l[i][k] * weighted[k];
+                        }
+                    }
+                    l[i][j] = v * inverse;
                 }
-                self.l[i][j] = v * inverse;
             }
         }
+        self.l = l;
         Ok(())
     }
 
