@@ -57,6 +57,9 @@ fn generation_is_deterministic_in_process() {
     let a = mbs_codegen::generate(&model, "Pts2d").expect("generates");
     let b = mbs_codegen::generate(&model, "Pts2d").expect("generates");
     assert_eq!(a.source, b.source);
-    assert_eq!(a.tokens.to_string(), b.tokens.to_string());
+    assert_eq!(
+        a.tokens().expect("lexes").to_string(),
+        b.tokens().expect("lexes").to_string()
+    );
     assert!(a.source.starts_with("// @generated"));
 }

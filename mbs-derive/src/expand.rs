@@ -43,7 +43,9 @@ pub fn expand(input: &DeriveInput) -> syn::Result<TokenStream> {
     };
     let code = mbs_codegen::generate(&model, &input.ident.to_string())
         .map_err(|e| syn::Error::new(literal.span(), format!("{relative}: {e}")))?;
-    let tokens = code.tokens;
+    let tokens = code
+        .tokens()
+        .map_err(|e| syn::Error::new(literal.span(), format!("{relative}: {e}")))?;
     Ok(quote!(#track #tokens))
 }
 

@@ -1,12 +1,14 @@
-//! One emitted function: what it assigns (a plan), its CSE [`Program`], and its tokens.
+//! One emitted function: what it assigns (a plan), its CSE [`Program`], its signature (tokens)
+//! and its body (source text, written by the text emitter of [`Program`]).
 //!
-//! Exact zeros are not computed: every output buffer is zeroed first and only the structurally
-//! non-zero entries are assigned. Symbols bind to the function's arguments (`p.m_b`, `y[3]`,
-//! `yd[3]`, `ydd[3]`, `u[0]`, `t`); derived parameters to locals computed at the top from the
-//! literal ones. Arguments the body does not read get a leading underscore.
+//! Every entry of the output is written exactly once: structurally non-zero entries by their
+//! expression, structural zeros by an explicit `= 0.0;` (the buffers are not zeroed first,
+//! which would be a dead store per non-zero entry on the hot path). Symbols bind to the
+//! function's arguments (`p.m_b`, `y[3]`, `yd[3]`, `ydd[3]`, `u[0]`, `t`, `dy[3]`, …).
+//! Arguments the body does not read (or, for empty outputs, write) get a leading underscore.
 
-use std::cell::RefCell;
 use std::collections::BTreeSet;
+use std::fmt::Write as _;
 
 use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
@@ -92,10 +94,22 @@ pub enum Output {
     Vector(&'static str, usize),
     /// `name: &mut [[f64; cols]; rows]`
     Matrix(&'static str, usize, usize),
-    /// `out: &mut <Type>` for a generated struct with a `ZERO` constant.
-    Struct(proc_macro2::Ident),
+    /// `out: &mut <Type>` for a generated struct with this many `f64` entries in all.
+    Struct(proc_macro2::Ident, usize),
     /// Returns one `f64`.
     Scalar,
+}
+
+impl Output {
+    /// How many entries the function must write.
+    pub fn entries(&self) -> usize {
+        match self {
+            Output::Vector(_, len) => *len,
+            Output::Matrix(_, rows, cols) => rows * cols,
+            Output::Struct(_, entries) => *entries,
+            Output::Scalar => 1,
+        }
+    }
 }
 
 /// One assignment `target = expr`, with the spec elements it comes from.
@@ -103,10 +117,13 @@ pub enum Output {
 pub struct Assignment {
     /// The value.
     pub expr: ExprId,
-    /// Where it goes, e.g. `m[0][1]`.
-    pub target: TokenStream,
-    /// A comment naming the spec elements, for the formatted source.
+    /// Where it goes, e.g. `m[0][1]` (Rust source; empty for a returned scalar).
+    pub target: String,
+    /// A comment naming the spec elements, for the formatted source; written only if the
+    /// entry is structurally non-zero or the comment is a `heading`.
     pub comment: Option<String>,
+    /// Whether `comment` heads a group of entries (a matrix row) rather than naming this one.
+    pub heading: bool,
 }
 
 /// A function to emit.
@@ -122,8 +139,9 @@ pub struct Plan {
     pub output: Output,
     /// The assignments.
     pub assignments: Vec<Assignment>,
-    /// Statements after the assignments (the mirrored half of a symmetric matrix).
-    pub epilogue: Vec<TokenStream>,
+    /// Statements (Rust source, one per entry) after the assignments: the mirrored half of a
+    /// symmetric matrix.
+    pub epilogue: Vec<String>,
 }
 
 /// A plan with its CSE program over the non-zero assignments.
@@ -132,25 +150,50 @@ pub struct Compiled {
     /// The plan.
     pub plan: Plan,
     program: Program,
-    nonzero: Vec<usize>,
+    /// For each assignment, its output index in `program` if it is structurally non-zero.
+    output_of: Vec<Option<usize>>,
 }
 
 /// Op counts before and after CSE.
 pub type Counts = (OpCounts, OpCounts);
 
+/// The emitted function: its item with a `__mbs_body!(marker);` statement where the body goes,
+/// and the body's source text.
+#[derive(Debug)]
+pub struct Emitted {
+    /// The function item (docs, attributes, signature), its body a marker statement.
+    pub item: TokenStream,
+    /// The body, one statement per line, each indented by the `indent` it was written with.
+    pub body: String,
+}
+
+/// What the statement of `target` looks like: `target = ` with `;`, or a tail expression.
+fn statement(target: &str) -> (String, &'static str) {
+    if target.is_empty() {
+        (String::new(), "")
+    } else {
+        (format!("{target} = "), ";")
+    }
+}
+
 impl Compiled {
     /// Build the CSE program of `plan`.
     pub fn new(equations: &Equations, plan: Plan) -> Self {
         let arena = &equations.arena;
-        let nonzero: Vec<usize> = (0..plan.assignments.len())
-            .filter(|&i| !arena.is_zero(plan.assignments[i].expr))
+        let mut exprs: Vec<ExprId> = Vec::new();
+        let output_of = (plan.assignments.iter())
+            .map(|a| {
+                (!arena.is_zero(a.expr)).then(|| {
+                    exprs.push(a.expr);
+                    exprs.len() - 1
+                })
+            })
             .collect();
-        let exprs: Vec<ExprId> = nonzero.iter().map(|&i| plan.assignments[i].expr).collect();
         let program = Program::new(arena, &exprs);
         Compiled {
             plan,
             program,
-            nonzero,
+            output_of,
         }
     }
 
@@ -162,68 +205,96 @@ impl Compiled {
         )
     }
 
-    /// The function's tokens; with `comments`, comment markers for the formatted source.
-    pub fn tokens(
+    /// The body text, indented by `indent`, and the roles of the symbols it reads.
+    fn body(
         &self,
         equations: &Equations,
         context: &Context<'_>,
-        comments: Option<&Comments>,
-    ) -> Result<TokenStream, CodegenError> {
-        let used: RefCell<BTreeSet<Role>> = RefCell::new(BTreeSet::new());
-        let bind = |s| {
+        indent: &str,
+    ) -> Result<(String, BTreeSet<Role>), CodegenError> {
+        let mut used: BTreeSet<Role> = BTreeSet::new();
+        let mut unknown = false;
+        let mut bind = |s, out: &mut String| {
             let Some(role) = equations.symbols.role(s) else {
-                return quote!(compile_error!("unknown symbol"));
+                unknown = true;
+                return;
             };
-            used.borrow_mut().insert(role);
-            match role {
-                Role::Parameter(i) => {
-                    let field = ident(&context.model.parameters[i].name);
-                    quote!(p.#field)
+            used.insert(role);
+            let _ = match role {
+                Role::Parameter(i) => write!(out, "p.{}", context.model.parameters[i].name),
+                Role::Coordinate(i) => write!(out, "y[{i}]"),
+                Role::Velocity(i) => write!(out, "yd[{i}]"),
+                Role::Acceleration(i) => write!(out, "ydd[{i}]"),
+                Role::Input(i) => write!(out, "u[{i}]"),
+                Role::Time => write!(out, "t"),
+                Role::CoordinateTangent(i) => write!(out, "dy[{i}]"),
+                Role::VelocityTangent(i) => write!(out, "dyd[{i}]"),
+                Role::InputTangent(i) => write!(out, "du[{i}]"),
+            };
+        };
+        let mut body = String::new();
+        if self.program.output_count() > 0 {
+            let _ = writeln!(
+                body,
+                "{indent}// common subexpressions, then every entry (structural zeros as `0.0`)"
+            );
+        }
+        self.program.write_temporaries(&mut body, indent, &mut bind);
+        for (assignment, output) in self.plan.assignments.iter().zip(&self.output_of) {
+            if let Some(comment) =
+                (assignment.comment.as_ref()).filter(|_| output.is_some() || assignment.heading)
+            {
+                let _ = writeln!(body, "{indent}// {}", comment.replace('\n', " "));
+            }
+            let (lhs, end) = statement(&assignment.target);
+            match output {
+                Some(k) => {
+                    if !self
+                        .program
+                        .write_output(*k, &mut body, indent, &lhs, end, &mut bind)
+                    {
+                        return Err(CodegenError::Internal(format!(
+                            "`{}` has no output {k}",
+                            self.plan.name
+                        )));
+                    }
                 }
-                Role::Coordinate(i) => {
-                    let i = index(i);
-                    quote!(y[#i])
-                }
-                Role::Velocity(i) => {
-                    let i = index(i);
-                    quote!(yd[#i])
-                }
-                Role::Acceleration(i) => {
-                    let i = index(i);
-                    quote!(ydd[#i])
-                }
-                Role::Input(i) => {
-                    let i = index(i);
-                    quote!(u[#i])
-                }
-                Role::Time => quote!(t),
-                Role::CoordinateTangent(i) => {
-                    let i = index(i);
-                    quote!(dy[#i])
-                }
-                Role::VelocityTangent(i) => {
-                    let i = index(i);
-                    quote!(dyd[#i])
-                }
-                Role::InputTangent(i) => {
-                    let i = index(i);
-                    quote!(du[#i])
+                None => {
+                    let _ = writeln!(body, "{indent}{lhs}0.0{end}");
                 }
             }
-        };
-        let assign = |k: usize, value: TokenStream| {
-            let assignment = &self.plan.assignments[self.nonzero[k]];
-            let target = &assignment.target;
-            let comment = match (&assignment.comment, comments) {
-                (Some(text), Some(comments)) => comments.marker(text),
-                _ => TokenStream::new(),
-            };
-            quote!(#comment #target = #value;)
-        };
-        let body = self.program.to_tokens(&equations.arena, &bind, &assign);
-        let used = used.into_inner();
+        }
+        for line in &self.plan.epilogue {
+            let _ = writeln!(body, "{indent}{line}");
+        }
+        if unknown {
+            return Err(CodegenError::Internal(format!(
+                "`{}` reads a symbol without a role",
+                self.plan.name
+            )));
+        }
+        Ok((body, used))
+    }
 
-        let needs_p = used.iter().any(|r| Arg::of(*r) == Arg::Parameters);
+    /// The function: its item (with the body marker `__mbs_body!(marker);`) and its body text
+    /// indented by `indent`.
+    pub fn emit(
+        &self,
+        equations: &Equations,
+        context: &Context<'_>,
+        marker: usize,
+        indent: &str,
+    ) -> Result<Emitted, CodegenError> {
+        let written = self.plan.assignments.len() + self.plan.epilogue.len();
+        if written != self.plan.output.entries() {
+            return Err(CodegenError::Internal(format!(
+                "`{}` writes {written} entries of {}",
+                self.plan.name,
+                self.plan.output.entries()
+            )));
+        }
+        let (body, used) = self.body(equations, context, indent)?;
+
         let used_args: BTreeSet<Arg> = used.iter().map(|r| Arg::of(*r)).collect();
         if let Some(extra) = used_args.iter().find(|a| !self.plan.args.contains(a)) {
             return Err(CodegenError::Internal(format!(
@@ -236,12 +307,7 @@ impl Compiled {
         let nu = &context.nu;
         let params = &context.parameters_type;
         let args = self.plan.args.iter().map(|&arg| {
-            let used = if arg == Arg::Parameters {
-                needs_p
-            } else {
-                used_args.contains(&arg)
-            };
-            let name = if used {
+            let name = if used_args.contains(&arg) {
                 ident(arg.name())
             } else {
                 format_ident!("_{}", arg.name())
@@ -257,39 +323,30 @@ impl Compiled {
                 Arg::Time => quote!(#name: f64),
             }
         });
-        let (out_arg, ret, zero, result) = match &self.plan.output {
+        // An output with no entries is never written: its argument is unused.
+        let out_name = |name: &str| {
+            if written == 0 {
+                format_ident!("_{name}")
+            } else {
+                ident(name)
+            }
+        };
+        let (out_arg, ret) = match &self.plan.output {
             Output::Vector(name, len) => {
-                let name = ident(name);
+                let name = out_name(name);
                 let len = index(*len);
-                (
-                    quote!(, #name: &mut [f64; #len]),
-                    quote!(),
-                    quote!(*#name = [0.0; #len];),
-                    quote!(),
-                )
+                (quote!(, #name: &mut [f64; #len]), quote!())
             }
             Output::Matrix(name, rows, cols) => {
-                let name = ident(name);
+                let name = out_name(name);
                 let (rows, cols) = (index(*rows), index(*cols));
-                (
-                    quote!(, #name: &mut [[f64; #cols]; #rows]),
-                    quote!(),
-                    quote!(*#name = [[0.0; #cols]; #rows];),
-                    quote!(),
-                )
+                (quote!(, #name: &mut [[f64; #cols]; #rows]), quote!())
             }
-            Output::Struct(ty) => (
-                quote!(, out: &mut #ty),
-                quote!(),
-                quote!(*out = #ty::ZERO;),
-                quote!(),
-            ),
-            Output::Scalar => (
-                quote!(),
-                quote!(-> f64),
-                quote!(let mut value = [0.0_f64];),
-                quote!(value[0]),
-            ),
+            Output::Struct(ty, _) => {
+                let name = out_name("out");
+                (quote!(, #name: &mut #ty), quote!())
+            }
+            Output::Scalar => (quote!(), quote!(-> f64)),
         };
         let must_use = match self.plan.output {
             Output::Scalar => quote!(#[must_use]),
@@ -297,14 +354,8 @@ impl Compiled {
         };
         let docs = self.plan.docs.iter();
         let name = ident(self.plan.name);
-        let epilogue = &self.plan.epilogue;
-        let cse_comment = match comments {
-            Some(comments) if !self.nonzero.is_empty() => {
-                comments.marker("common subexpressions, then the structurally non-zero entries")
-            }
-            _ => TokenStream::new(),
-        };
-        Ok(quote! {
+        let marker = index(marker);
+        let item = quote! {
             #(#[doc = #docs])*
             // Spec numbers are printed exactly (round-trip), which may look like an
             // approximated constant or carry more digits than f64 holds.
@@ -318,32 +369,9 @@ impl Compiled {
             )]
             #must_use
             pub fn #name(#(#args),* #out_arg) #ret {
-                #zero
-                #cse_comment
-                #body
-                #(#epilogue)*
-                #result
+                __mbs_body!(#marker);
             }
-        })
-    }
-}
-
-/// The comments of one formatted source. Each becomes a short `__mbs_comment!(i);` statement
-/// (short, so the formatter never breaks it) that [`super::format`] replaces by `// text`.
-#[derive(Debug, Default)]
-pub struct Comments(RefCell<Vec<String>>);
-
-impl Comments {
-    /// A marker statement for `text`.
-    pub fn marker(&self, text: &str) -> TokenStream {
-        let mut texts = self.0.borrow_mut();
-        let i = index(texts.len());
-        texts.push(text.replace('\n', " "));
-        quote!(__mbs_comment!(#i);)
-    }
-
-    /// The text of marker `i`.
-    pub fn get(&self, i: usize) -> Option<String> {
-        self.0.borrow().get(i).cloned()
+        };
+        Ok(Emitted { item, body })
     }
 }

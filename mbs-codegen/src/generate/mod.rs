@@ -2,11 +2,15 @@
 //! fixed-size associated functions on the user's type (each one CSE program), and the run-time
 //! model implementing `mbs_runtime::Multibody`.
 //!
-//! The token stream (for the derive macro) carries no comments; the formatted source (for
-//! `mbs emit`, the `Builder` and the golden files) is `prettyplease` output with a
-//! `// @generated` header and `//` comments naming the spec element each entry comes from.
-//! Those comments travel through the formatter as short `__mbs_comment!(i);` statements, which
-//! are replaced line by line afterwards by the `i`-th comment text.
+//! There is one emission path, the formatted source (for `mbs emit`, the `Builder`, the golden
+//! files and, lexed, the derive macro's tokens: [`GeneratedCode::tokens`]). Its skeleton (the
+//! structs, impls, signatures, docs, attributes and the `mbs_runtime::Multibody` impl) is built
+//! with `quote!` and formatted with `prettyplease`; each function body there is a short
+//! `__mbs_body!(i);` statement, replaced line for line by the `i`-th body, which the text
+//! emitter of [`crate::symbolic::Program`] writes directly as formatted source, with `//`
+//! comments naming the spec element each entry comes from. The bodies are most of the code
+//! (hundreds of thousands of straight-line statements for large models), and tokens, `syn`
+//! and `prettyplease` are far slower on them than writing the text.
 
 pub mod functions;
 pub mod literal;
@@ -21,19 +25,34 @@ use quote::{format_ident, quote};
 use crate::CodegenError;
 use crate::eom::{Equations, JacobianMode};
 use crate::symbolic::OpCounts;
-use functions::{Comments, Compiled};
+use functions::{Compiled, Emitted};
 use literal::{index, number};
 
 /// Generated code for one model.
 #[derive(Clone, Debug)]
 pub struct GeneratedCode {
-    /// The items, without comments (what the derive macro expands to).
-    pub tokens: TokenStream,
     /// The formatted source with the `// @generated` header and comments.
     pub source: String,
     /// Per emitted function: operation counts before and after CSE and formatted line count.
     pub functions: Vec<FunctionStats>,
 }
+
+impl GeneratedCode {
+    /// The items as tokens (what the derive macro expands to): the source, lexed (its `//`
+    /// comments vanish, its `///` docs become `#[doc]` attributes). Computed on each call;
+    /// nothing else needs the tokens.
+    ///
+    /// # Errors
+    /// [`CodegenError::Internal`] if the source does not lex (a bug in the generator).
+    pub fn tokens(&self) -> Result<TokenStream, CodegenError> {
+        self.source.parse().map_err(|e: proc_macro2::LexError| {
+            CodegenError::Internal(format!("the generated source does not lex: {e}"))
+        })
+    }
+}
+
+/// Indentation of the emitted function bodies: inside `impl Type { pub fn f(…) { … } }`.
+const BODY_INDENT: &str = "        ";
 
 /// Statistics of one emitted function.
 #[derive(Clone, Debug, PartialEq)]
@@ -114,10 +133,14 @@ pub fn generate_from(
         .map(|plan| Compiled::new(equations, plan))
         .collect();
 
-    let plain = items(equations, &context, &compiled, None)?;
-    let comments = Comments::default();
-    let annotated = items(equations, &context, &compiled, Some(&comments))?;
-    let source = format!("{}{}", header(model), format(annotated, &comments)?);
+    let emitted = compiled
+        .iter()
+        .enumerate()
+        .map(|(i, f)| f.emit(equations, &context, i, BODY_INDENT))
+        .collect::<Result<Vec<_>, _>>()?;
+    let skeleton = items(equations, &context, &emitted)?;
+    let mut source = header(model);
+    format_into(&mut source, skeleton, &emitted)?;
 
     // Line counts from the formatted source: from `pub fn name(` to the closing brace at the
     // same indentation.
@@ -145,27 +168,20 @@ pub fn generate_from(
             }
         })
         .collect();
-    Ok(GeneratedCode {
-        tokens: plain,
-        source,
-        functions,
-    })
+    Ok(GeneratedCode { source, functions })
 }
 
+/// The skeleton: every item, the function bodies as `__mbs_body!(i);` markers.
 fn items(
     equations: &Equations,
     context: &Context<'_>,
-    compiled: &[Compiled],
-    comments: Option<&Comments>,
+    emitted: &[Emitted],
 ) -> Result<TokenStream, CodegenError> {
     let parameters = parameters::parameters(context)?;
     let results = runtime::result_structs(context);
     let model_impl = runtime::model_impl(context);
     let consts = constants(context)?;
-    let functions = compiled
-        .iter()
-        .map(|f| f.tokens(equations, context, comments))
-        .collect::<Result<Vec<_>, _>>()?;
+    let functions = emitted.iter().map(|f| &f.item);
     let by_tangents = match equations.jacobian_mode {
         JacobianMode::Symbolic => TokenStream::new(),
         JacobianMode::ByTangents => jacobians_by_tangents(context),
@@ -306,26 +322,41 @@ fn header(model: &Model) -> String {
     )
 }
 
-/// Format items with prettyplease and turn comment markers into `//` lines.
-pub fn format(tokens: TokenStream, comments: &Comments) -> Result<String, CodegenError> {
-    let file: syn::File = syn::parse2(tokens)?;
+/// Format the skeleton with prettyplease into `out`, replacing each `__mbs_body!(i);` marker
+/// line by the `i`-th body (re-indented to the marker's indentation if that differs from the
+/// one the body was written with, [`BODY_INDENT`]).
+pub fn format_into(
+    out: &mut String,
+    skeleton: TokenStream,
+    emitted: &[Emitted],
+) -> Result<(), CodegenError> {
+    let file: syn::File = syn::parse2(skeleton)?;
     let pretty = prettyplease::unparse(&file);
-    let mut out = String::with_capacity(pretty.len());
+    out.reserve(pretty.len() + emitted.iter().map(|e| e.body.len()).sum::<usize>());
     for line in pretty.lines() {
         let trimmed = line.trim_start();
-        let text = (trimmed.strip_prefix("__mbs_comment!("))
+        let body = (trimmed.strip_prefix("__mbs_body!("))
             .and_then(|rest| rest.strip_suffix(");"))
             .and_then(|i| i.parse::<usize>().ok())
-            .and_then(|i| comments.get(i));
-        if let Some(text) = text {
-            let indent = &line[..line.len() - trimmed.len()];
-            out.push_str(indent);
-            out.push_str("// ");
-            out.push_str(&text);
-        } else {
-            out.push_str(line);
+            .and_then(|i| emitted.get(i));
+        match body {
+            Some(emitted) => {
+                let indent = &line[..line.len() - trimmed.len()];
+                if indent == BODY_INDENT {
+                    out.push_str(&emitted.body);
+                } else {
+                    for body_line in emitted.body.lines() {
+                        out.push_str(indent);
+                        out.push_str(body_line.strip_prefix(BODY_INDENT).unwrap_or(body_line));
+                        out.push('\n');
+                    }
+                }
+            }
+            None => {
+                out.push_str(line);
+                out.push('\n');
+            }
         }
-        out.push('\n');
     }
-    Ok(out)
+    Ok(())
 }

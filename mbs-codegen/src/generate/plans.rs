@@ -1,12 +1,8 @@
 //! What each emitted function computes: its arguments, its output buffer, and the assignments
-//! with the spec elements they come from.
-
-use proc_macro2::TokenStream;
-use quote::quote;
+//! (one per output entry, zero or not) with the spec elements they come from.
 
 use super::Context;
 use super::functions::{Arg, Assignment, Output, Plan};
-use super::literal::index;
 use crate::eom::{Equations, JacobianMode};
 use crate::symbolic::ExprId;
 
@@ -20,59 +16,62 @@ fn sources(label: String, elements: &[String]) -> Option<String> {
 
 /// Targets `prefix[i]` for a vector.
 fn vector(
-    prefix: &TokenStream,
+    prefix: &str,
     exprs: &[ExprId],
     comment: &dyn Fn(usize) -> Option<String>,
 ) -> Vec<Assignment> {
     (exprs.iter().enumerate())
-        .map(|(i, &expr)| {
-            let i_lit = index(i);
-            Assignment {
-                expr,
-                target: quote!(#prefix[#i_lit]),
-                comment: comment(i),
-            }
+        .map(|(i, &expr)| Assignment {
+            expr,
+            target: format!("{prefix}[{i}]"),
+            comment: comment(i),
+            heading: false,
         })
         .collect()
 }
 
 /// Targets `prefix[i][j]` for a full matrix.
-fn matrix(prefix: &TokenStream, rows: &[Vec<ExprId>], label: &str) -> Vec<Assignment> {
+fn matrix(prefix: &str, rows: &[Vec<ExprId>], label: &str) -> Vec<Assignment> {
     let mut out = Vec::new();
     for (i, row) in rows.iter().enumerate() {
         for (j, &expr) in row.iter().enumerate() {
-            let (il, jl) = (index(i), index(j));
             out.push(Assignment {
                 expr,
-                target: quote!(#prefix[#il][#jl]),
+                target: format!("{prefix}[{i}][{j}]"),
                 comment: (j == 0).then(|| format!("{label} row {i}")),
+                heading: true,
             });
         }
     }
     out
 }
 
-/// The upper triangle of `M^b` into `prefix[i][j]`, and the mirror statements.
+/// The upper triangle of `M^b` into `prefix[i][j]`, and the statements writing the lower
+/// triangle: a copy of the mirrored entry, or `0.0` where it is structurally zero.
 fn mass_matrix(
     equations: &Equations,
     names: &[String],
-    prefix: &TokenStream,
-) -> (Vec<Assignment>, Vec<TokenStream>) {
+    prefix: &str,
+) -> (Vec<Assignment>, Vec<String>) {
     let mut assignments = Vec::new();
     let mut mirror = Vec::new();
     for (i, j) in equations.mass_matrix_upper() {
         let expr = equations.mass_matrix[i][j];
-        let (il, jl) = (index(i), index(j));
         assignments.push(Assignment {
             expr,
-            target: quote!(#prefix[#il][#jl]),
+            target: format!("{prefix}[{i}][{j}]"),
             comment: sources(
                 format!("M[{}, {}]", names[i], names[j]),
                 &equations.mass_matrix_sources[i][j],
             ),
+            heading: false,
         });
-        if i != j && !equations.arena.is_zero(expr) {
-            mirror.push(quote!(#prefix[#jl][#il] = #prefix[#il][#jl];));
+        if i != j {
+            mirror.push(if equations.arena.is_zero(expr) {
+                format!("{prefix}[{j}][{i}] = 0.0;")
+            } else {
+                format!("{prefix}[{j}][{i}] = {prefix}[{i}][{j}];")
+            });
         }
     }
     (assignments, mirror)
@@ -86,9 +85,10 @@ pub fn plans(equations: &Equations, context: &Context<'_>) -> Vec<Plan> {
     };
     let model = context.model;
     let names: Vec<String> = model.coordinates.iter().map(|c| c.name.clone()).collect();
-    let (n, nc, no) = (
+    let (n, nc, nu, no) = (
         model.open_dofs(),
         model.constraint_count(),
+        model.inputs.len(),
         model.output_components(),
     );
     let k_comment = |i: usize| sources(format!("k[{}]", names[i]), &equations.k_sources[i]);
@@ -100,8 +100,7 @@ pub fn plans(equations: &Equations, context: &Context<'_>) -> Vec<Plan> {
         format!(" Arguments, in order: {}, {out}.", list.join(", "))
     };
 
-    let m = quote!(m);
-    let (mass, mirror) = mass_matrix(equations, &names, &m);
+    let (mass, mirror) = mass_matrix(equations, &names, "m");
     let mut plans = vec![Plan {
         name: "mass_matrix",
         docs: vec![
@@ -125,7 +124,7 @@ pub fn plans(equations: &Equations, context: &Context<'_>) -> Vec<Plan> {
         ],
         args: vec![Parameters, Coordinates, Velocities],
         output: Output::Vector("k", n),
-        assignments: vector(&quote!(k), &equations.k, &k_comment),
+        assignments: vector("k", &equations.k, &k_comment),
         epilogue: Vec::new(),
     });
     plans.push(Plan {
@@ -141,7 +140,7 @@ pub fn plans(equations: &Equations, context: &Context<'_>) -> Vec<Plan> {
         ],
         args: vec![Parameters, Coordinates, Velocities, Inputs, Time],
         output: Output::Vector("q", n),
-        assignments: vector(&quote!(q), &equations.q, &q_comment),
+        assignments: vector("q", &equations.q, &q_comment),
         epilogue: Vec::new(),
     });
     plans.push(Plan {
@@ -152,7 +151,7 @@ pub fn plans(equations: &Equations, context: &Context<'_>) -> Vec<Plan> {
         ],
         args: vec![Parameters, Coordinates],
         output: Output::Vector("c", nc),
-        assignments: vector(&quote!(c), &equations.c, &c_comment),
+        assignments: vector("c", &equations.c, &c_comment),
         epilogue: Vec::new(),
     });
     plans.push(Plan {
@@ -163,7 +162,7 @@ pub fn plans(equations: &Equations, context: &Context<'_>) -> Vec<Plan> {
         ],
         args: vec![Parameters, Coordinates],
         output: Output::Matrix("cj", nc, n),
-        assignments: matrix(&quote!(cj), &equations.closing_jacobian, "C"),
+        assignments: matrix("cj", &equations.closing_jacobian, "C"),
         epilogue: Vec::new(),
     });
     plans.push(Plan {
@@ -174,21 +173,21 @@ pub fn plans(equations: &Equations, context: &Context<'_>) -> Vec<Plan> {
         ],
         args: vec![Parameters, Coordinates, Velocities],
         output: Output::Vector("gamma", nc),
-        assignments: vector(&quote!(gamma), &equations.gamma, &c_comment),
+        assignments: vector("gamma", &equations.gamma, &c_comment),
         epilogue: Vec::new(),
     });
 
     // The combined evaluation: one program over everything the dynamics need.
-    let (mut all, all_mirror) = mass_matrix(equations, &names, &quote!(out.mass_matrix));
-    all.extend(vector(&quote!(out.k), &equations.k, &k_comment));
-    all.extend(vector(&quote!(out.q), &equations.q, &q_comment));
-    all.extend(vector(&quote!(out.c), &equations.c, &c_comment));
+    let (mut all, all_mirror) = mass_matrix(equations, &names, "out.mass_matrix");
+    all.extend(vector("out.k", &equations.k, &k_comment));
+    all.extend(vector("out.q", &equations.q, &q_comment));
+    all.extend(vector("out.c", &equations.c, &c_comment));
     all.extend(matrix(
-        &quote!(out.closing_jacobian),
+        "out.closing_jacobian",
         &equations.closing_jacobian,
         "C",
     ));
-    all.extend(vector(&quote!(out.gamma), &equations.gamma, &c_comment));
+    all.extend(vector("out.gamma", &equations.gamma, &c_comment));
     let evaluation = &context.evaluation_type;
     plans.push(Plan {
         name: "evaluate",
@@ -203,7 +202,7 @@ pub fn plans(equations: &Equations, context: &Context<'_>) -> Vec<Plan> {
             ),
         ],
         args: vec![Parameters, Coordinates, Velocities, Inputs, Time],
-        output: Output::Struct(evaluation.clone()),
+        output: Output::Struct(evaluation.clone(), n * n + 2 * n + nc * (n + 2)),
         assignments: all,
         epilogue: all_mirror,
     });
@@ -220,7 +219,7 @@ pub fn plans(equations: &Equations, context: &Context<'_>) -> Vec<Plan> {
         ],
         args: vec![Parameters, Coordinates, Velocities, Accelerations],
         output: Output::Vector("out", no),
-        assignments: vector(&quote!(out), &equations.outputs, &out_comment),
+        assignments: vector("out", &equations.outputs, &out_comment),
         epilogue: Vec::new(),
     });
     plans.push(Plan {
@@ -236,8 +235,9 @@ pub fn plans(equations: &Equations, context: &Context<'_>) -> Vec<Plan> {
         output: Output::Scalar,
         assignments: vec![Assignment {
             expr: equations.potential_energy,
-            target: quote!(value[0]),
+            target: String::new(),
             comment: Some("gravity of every body and every coupling spring".to_owned()),
+            heading: false,
         }],
         epilogue: Vec::new(),
     });
@@ -263,22 +263,14 @@ pub fn plans(equations: &Equations, context: &Context<'_>) -> Vec<Plan> {
         ],
         args: tangent_args,
         output: Output::Vector("out", n),
-        assignments: vector(&quote!(out), &equations.residual_tangent, &tangent_comment),
+        assignments: vector("out", &equations.residual_tangent, &tangent_comment),
         epilogue: Vec::new(),
     });
     if equations.jacobian_mode == JacobianMode::Symbolic {
         let jacobians = &context.jacobians_type;
-        let mut residual = matrix(
-            &quote!(out.d_coordinates),
-            &equations.d_coordinates,
-            "∂r/∂y",
-        );
-        residual.extend(matrix(
-            &quote!(out.d_velocities),
-            &equations.d_velocities,
-            "∂r/∂ẏ",
-        ));
-        residual.extend(matrix(&quote!(out.d_inputs), &equations.d_inputs, "∂r/∂u"));
+        let mut residual = matrix("out.d_coordinates", &equations.d_coordinates, "∂r/∂y");
+        residual.extend(matrix("out.d_velocities", &equations.d_velocities, "∂r/∂ẏ"));
+        residual.extend(matrix("out.d_inputs", &equations.d_inputs, "∂r/∂u"));
         plans.push(Plan {
             name: "residual_jacobians",
             docs: vec![
@@ -289,7 +281,7 @@ pub fn plans(equations: &Equations, context: &Context<'_>) -> Vec<Plan> {
                 args_doc(&full_state, "`out`"),
             ],
             args: full_state.to_vec(),
-            output: Output::Struct(jacobians.clone()),
+            output: Output::Struct(jacobians.clone(), n * (2 * n + nu)),
             assignments: residual,
             epilogue: Vec::new(),
         });

@@ -1,6 +1,6 @@
 //! The symbolic expression engine: a hash-consed expression DAG with value-preserving
 //! simplification, differentiation, substitution, evaluation, common-subexpression
-//! elimination and emission as Rust tokens. No external CAS: the derivation of the
+//! elimination and emission as Rust source text. No external CAS: the derivation of the
 //! equations of motion runs entirely on this.
 //!
 //! # Representation
@@ -103,6 +103,6 @@ mod program;
 pub mod simplify;
 
 pub use arena::{Arena, Display};
-pub use emit::float_literal;
+pub use emit::{LINE_WIDTH, float_literal, write_float};
 pub use node::{ExprId, Func, Node, SymbolId};
 pub use program::{MAX_INLINE_DEPTH, OpCounts, Program};

@@ -173,8 +173,7 @@ impl DoublePendulum {
         y: &[f64; 2],
         m: &mut [[f64; 2]; 2],
     ) {
-        *m = [[0.0; 2]; 2];
-        // common subexpressions, then the structurally non-zero entries
+        // common subexpressions, then every entry (structural zeros as `0.0`)
         let t0 = y[0].cos();
         let t1 = y[0].sin();
         let t2 = y[1].cos();
@@ -186,8 +185,7 @@ impl DoublePendulum {
         let t8 = t0 * p.l1 + t4 * p.l2;
         let t9 = p.l2.powi(2);
         // M[phi1, phi1]: body `mass1`, body `mass2`
-        m[0][0] = p.m1 * (t0.powi(2) * t7 + t1.powi(2) * t7)
-            + p.m2 * (t8.powi(2) + t6.powi(2));
+        m[0][0] = p.m1 * (t0.powi(2) * t7 + t1.powi(2) * t7) + p.m2 * (t8.powi(2) + t6.powi(2));
         // M[phi1, phi2]: body `mass2`
         m[0][1] = p.m2 * (t4 * p.l2 * t8 + t5 * p.l2 * t6);
         // M[phi2, phi2]: body `mass2`
@@ -208,8 +206,7 @@ impl DoublePendulum {
         yd: &[f64; 2],
         k: &mut [f64; 2],
     ) {
-        *k = [0.0; 2];
-        // common subexpressions, then the structurally non-zero entries
+        // common subexpressions, then every entry (structural zeros as `0.0`)
         let t0 = y[0].cos();
         let t1 = y[0].sin();
         let t2 = y[1].cos();
@@ -241,8 +238,7 @@ impl DoublePendulum {
         _t: f64,
         q: &mut [f64; 2],
     ) {
-        *q = [0.0; 2];
-        // common subexpressions, then the structurally non-zero entries
+        // common subexpressions, then every entry (structural zeros as `0.0`)
         let t0 = y[0].sin();
         let t1 = y[0].cos() * y[1].sin() + t0 * y[1].cos();
         // q[phi1]: gravity on body `mass1`, gravity on body `mass2`
@@ -261,9 +257,8 @@ impl DoublePendulum {
     pub fn closing_conditions(
         _p: &DoublePendulumParameters,
         _y: &[f64; 2],
-        c: &mut [f64; 0],
+        _c: &mut [f64; 0],
     ) {
-        *c = [0.0; 0];
     }
     /// Closing Jacobian `C = ∂c/∂y^b`, row-major into `cj`.
     /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `cj` (q × f^b).
@@ -276,9 +271,8 @@ impl DoublePendulum {
     pub fn closing_jacobian(
         _p: &DoublePendulumParameters,
         _y: &[f64; 2],
-        cj: &mut [[f64; 2]; 0],
+        _cj: &mut [[f64; 2]; 0],
     ) {
-        *cj = [[0.0; 2]; 0];
     }
     /// `γ = ∂(C ẏ^b)/∂y^b · ẏ^b` (m/s², rad/s²), so that `C ÿ^b + γ = 0`.
     /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `yd`: velocities `ẏ^b` (m/s, rad/s), `gamma` (q).
@@ -292,9 +286,8 @@ impl DoublePendulum {
         _p: &DoublePendulumParameters,
         _y: &[f64; 2],
         _yd: &[f64; 2],
-        gamma: &mut [f64; 0],
+        _gamma: &mut [f64; 0],
     ) {
-        *gamma = [0.0; 0];
     }
     /// `M^b`, `k^b`, `q^b`, `c`, `C` and `γ` at one state, sharing their common subexpressions, into `out` (see [`DoublePendulumEvaluation`] for units).
     /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `yd`: velocities `ẏ^b` (m/s, rad/s), `u`: inputs (N, N m), `t`: time (s), `out`.
@@ -312,8 +305,7 @@ impl DoublePendulum {
         _t: f64,
         out: &mut DoublePendulumEvaluation,
     ) {
-        *out = DoublePendulumEvaluation::ZERO;
-        // common subexpressions, then the structurally non-zero entries
+        // common subexpressions, then every entry (structural zeros as `0.0`)
         let t0 = y[0].cos();
         let t1 = y[0].sin();
         let t2 = y[1].cos();
@@ -360,8 +352,7 @@ impl DoublePendulum {
         _ydd: &[f64; 2],
         out: &mut [f64; 2],
     ) {
-        *out = [0.0; 2];
-        // common subexpressions, then the structurally non-zero entries
+        // common subexpressions, then every entry (structural zeros as `0.0`)
         let t0 = y[0].cos();
         let t1 = y[0].sin();
         let t2 = y[1].cos();
@@ -381,14 +372,11 @@ impl DoublePendulum {
     )]
     #[must_use]
     pub fn potential_energy(p: &DoublePendulumParameters, y: &[f64; 2]) -> f64 {
-        let mut value = [0.0_f64];
-        // common subexpressions, then the structurally non-zero entries
+        // common subexpressions, then every entry (structural zeros as `0.0`)
         let t0 = y[0].cos();
         // gravity of every body and every coupling spring
-        value[0] = -t0 * p.l1 * p.g * p.m1
-            - p.g * p.m2
-                * (t0 * p.l1 + (t0 * y[1].cos() - y[0].sin() * y[1].sin()) * p.l2);
-        value[0]
+        -t0 * p.l1 * p.g * p.m1
+            - p.g * p.m2 * (t0 * p.l1 + (t0 * y[1].cos() - y[0].sin() * y[1].sin()) * p.l2)
     }
     /// Directional derivative of the residual `r = M^b ÿ^b + k^b − q^b`: `(∂r/∂y^b) dy + (∂r/∂ẏ^b) dyd + (∂r/∂u) du` (N, N m per unit of the direction), exact (forward mode), into `out`.
     /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `yd`: velocities `ẏ^b` (m/s, rad/s), `ydd`: accelerations `ÿ^b` (m/s², rad/s²), `u`: inputs (N, N m), `t`: time (s), `dy`: direction in `y^b`, `dyd`: direction in `ẏ^b`, `du`: direction in `u`, `out` (f^b).
@@ -410,8 +398,7 @@ impl DoublePendulum {
         _du: &[f64; 0],
         out: &mut [f64; 2],
     ) {
-        *out = [0.0; 2];
-        // common subexpressions, then the structurally non-zero entries
+        // common subexpressions, then every entry (structural zeros as `0.0`)
         let t0 = y[0].cos();
         let t1 = y[0].sin();
         let t2 = y[1].cos();
@@ -430,8 +417,8 @@ impl DoublePendulum {
         let t15 = t0 * t2 * dy[1] - t1 * t3 * dy[0] + t0 * t2 * dy[0] - t1 * t3 * dy[1];
         let t16 = t1 * t2 * dy[0] + t0 * t3 * dy[1] + t0 * t3 * dy[0] + t1 * t2 * dy[1];
         let t17 = t0 * p.l1 * dy[0] + p.l2 * t15;
-        let t18 = t0 * t4 * p.l1 * dy[0] + 2.0 * t1 * yd[0] * p.l1 * dyd[0]
-            + t9 * p.l2 * t15 + 2.0 * t5 * t7 * p.l2 * t14;
+        let t18 = t0 * t4 * p.l1 * dy[0] + 2.0 * t1 * yd[0] * p.l1 * dyd[0] + t9 * p.l2 * t15
+            + 2.0 * t5 * t7 * p.l2 * t14;
         let t19 = t1 * p.l1 * dy[0] + p.l2 * t16;
         let t20 = t1 * t4 * p.l1 * dy[0] - 2.0 * t0 * yd[0] * p.l1 * dyd[0]
             - 2.0 * t5 * t6 * p.l2 * t14 + t9 * p.l2 * t16;
@@ -441,8 +428,8 @@ impl DoublePendulum {
             + t0 * p.l1 * p.g * p.m1 * dy[0] + p.g * p.m2 * t17
             - p.m2 * ydd[0] * (2.0 * t12 * t19 - 2.0 * t8 * t17) - p.m2 * ydd[1] * t21;
         // δr[phi2]
-        out[1] = p.l2 * t10 * p.m2 * t16 - t6 * p.l2 * p.m2 * t18
-            + p.l2 * t11 * p.m2 * t15 - t7 * p.l2 * p.m2 * t20 - p.m2 * ydd[0] * t21
+        out[1] = p.l2 * t10 * p.m2 * t16 - t6 * p.l2 * p.m2 * t18 + p.l2 * t11 * p.m2 * t15
+            - t7 * p.l2 * p.m2 * t20 - p.m2 * ydd[0] * t21
             - p.m2 * ydd[1] * (2.0 * t6 * t13 * t16 - 2.0 * t7 * t13 * t15)
             + p.l2 * p.g * p.m2 * t15;
     }
@@ -463,8 +450,7 @@ impl DoublePendulum {
         _t: f64,
         out: &mut DoublePendulumResidualJacobians,
     ) {
-        *out = DoublePendulumResidualJacobians::ZERO;
-        // common subexpressions, then the structurally non-zero entries
+        // common subexpressions, then every entry (structural zeros as `0.0`)
         let t0 = y[0].cos();
         let t1 = y[0].sin();
         let t2 = y[1].cos();
@@ -487,8 +473,7 @@ impl DoublePendulum {
         out.d_coordinates[0][0] = t0 * p.l1 * p.g * p.m1 + p.g * p.m2 * t10;
         out.d_coordinates[0][1] = t12 - t9 * t6 * p.l2 * p.m2 * t10 + t13
             - t9 * t7 * p.l2 * t8 * p.m2 + t14
-            - p.m2 * ydd[0] * (2.0 * t7 * p.l2 * t10 - 2.0 * t6 * p.l2 * t8)
-            - p.m2 * ydd[1] * t15;
+            - p.m2 * ydd[0] * (2.0 * t7 * p.l2 * t10 - 2.0 * t6 * p.l2 * t8) - p.m2 * ydd[1] * t15;
         // ∂r/∂y row 1
         out.d_coordinates[1][0] = t14;
         out.d_coordinates[1][1] = t12 + t13 + t14 - t9 * t6.powi(2) * t11 * p.m2
@@ -499,6 +484,7 @@ impl DoublePendulum {
             - 2.0 * t5 * t7 * p.l2 * p.m2 * t10;
         // ∂r/∂ẏ row 1
         out.d_velocities[1][0] = t7 * p.l2 * p.m2 * t17 - t6 * p.l2 * p.m2 * t16;
+        out.d_velocities[1][1] = 0.0;
     }
 }
 /// Model `double_pendulum` as a run-time object: its parameters plus the `mbs_runtime::Multibody` implementation over the generated `DoublePendulum` functions.

@@ -235,8 +235,7 @@ impl SliderCrank {
         non_snake_case
     )]
     pub fn mass_matrix(p: &SliderCrankParameters, y: &[f64; 3], m: &mut [[f64; 3]; 3]) {
-        *m = [[0.0; 3]; 3];
-        // common subexpressions, then the structurally non-zero entries
+        // common subexpressions, then every entry (structural zeros as `0.0`)
         let t0 = y[0].cos();
         let t1 = y[0].sin();
         let t2 = y[1].cos();
@@ -248,16 +247,19 @@ impl SliderCrank {
         let t8 = t1 * p.r + 0.5 * t5 * p.L;
         let t9 = p.L.powi(2);
         // M[phi, phi]: body `crank_body`, body `rod_body`
-        m[0][0] = p.I_crank
-            + p.m_crank * (0.25 * t1.powi(2) * t6 + 0.25 * t0.powi(2) * t6) + p.I_rod
-            + p.m_rod * (t8.powi(2) + t7.powi(2));
+        m[0][0] = p.I_crank + p.m_crank * (0.25 * t1.powi(2) * t6 + 0.25 * t0.powi(2) * t6)
+            + p.I_rod + p.m_rod * (t8.powi(2) + t7.powi(2));
         // M[phi, psi]: body `rod_body`
         m[0][1] = p.I_rod + p.m_rod * (0.5 * t5 * p.L * t8 + 0.5 * t4 * p.L * t7);
+        m[0][2] = 0.0;
         // M[psi, psi]: body `rod_body`
         m[1][1] = p.I_rod + p.m_rod * (0.25 * t5.powi(2) * t9 + 0.25 * t4.powi(2) * t9);
+        m[1][2] = 0.0;
         // M[x_s, x_s]: body `slider_body`
         m[2][2] = p.m_slider;
         m[1][0] = m[0][1];
+        m[2][0] = 0.0;
+        m[2][1] = 0.0;
     }
     /// `k^b(y^b, ẏ^b)`: Coriolis, centrifugal and gyroscopic forces plus the spring and damper forces of the couplings (N, N m), into `k`.
     /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `yd`: velocities `ẏ^b` (m/s, rad/s), `k` (f^b).
@@ -268,8 +270,7 @@ impl SliderCrank {
         non_snake_case
     )]
     pub fn k(p: &SliderCrankParameters, y: &[f64; 3], yd: &[f64; 3], k: &mut [f64; 3]) {
-        *k = [0.0; 3];
-        // common subexpressions, then the structurally non-zero entries
+        // common subexpressions, then every entry (structural zeros as `0.0`)
         let t0 = y[0].cos();
         let t1 = y[0].sin();
         let t2 = y[1].cos();
@@ -304,8 +305,7 @@ impl SliderCrank {
         _t: f64,
         q: &mut [f64; 3],
     ) {
-        *q = [0.0; 3];
-        // common subexpressions, then the structurally non-zero entries
+        // common subexpressions, then every entry (structural zeros as `0.0`)
         let t0 = y[0].cos();
         let t1 = t0 * y[1].cos() - y[0].sin() * y[1].sin();
         // q[phi]: gravity on body `crank_body`, gravity on body `rod_body`, load `drive`
@@ -313,6 +313,7 @@ impl SliderCrank {
             + 0.5 * t0 * p.r * p.g * p.m_crank;
         // q[psi]: gravity on body `rod_body`
         q[1] = 0.5 * t1 * p.L * p.g * p.m_rod;
+        q[2] = 0.0;
     }
     /// Closing conditions `c(y^b)` (m, rad); zero on the constraint manifold.
     /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `c` (q).
@@ -327,8 +328,7 @@ impl SliderCrank {
         y: &[f64; 3],
         c: &mut [f64; 2],
     ) {
-        *c = [0.0; 2];
-        // common subexpressions, then the structurally non-zero entries
+        // common subexpressions, then every entry (structural zeros as `0.0`)
         let t0 = y[0].cos();
         let t1 = y[0].sin();
         let t2 = y[1].cos();
@@ -351,8 +351,7 @@ impl SliderCrank {
         y: &[f64; 3],
         cj: &mut [[f64; 3]; 2],
     ) {
-        *cj = [[0.0; 3]; 2];
-        // common subexpressions, then the structurally non-zero entries
+        // common subexpressions, then every entry (structural zeros as `0.0`)
         let t0 = y[0].cos();
         let t1 = y[0].sin();
         let t2 = y[1].cos();
@@ -366,6 +365,7 @@ impl SliderCrank {
         // C row 1
         cj[1][0] = t0 * p.r + t4;
         cj[1][1] = t4;
+        cj[1][2] = 0.0;
     }
     /// `γ = ∂(C ẏ^b)/∂y^b · ẏ^b` (m/s², rad/s²), so that `C ÿ^b + γ = 0`.
     /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `yd`: velocities `ẏ^b` (m/s, rad/s), `gamma` (q).
@@ -381,8 +381,7 @@ impl SliderCrank {
         yd: &[f64; 3],
         gamma: &mut [f64; 2],
     ) {
-        *gamma = [0.0; 2];
-        // common subexpressions, then the structurally non-zero entries
+        // common subexpressions, then every entry (structural zeros as `0.0`)
         let t0 = y[0].cos();
         let t1 = y[0].sin();
         let t2 = y[1].cos();
@@ -410,8 +409,7 @@ impl SliderCrank {
         _t: f64,
         out: &mut SliderCrankEvaluation,
     ) {
-        *out = SliderCrankEvaluation::ZERO;
-        // common subexpressions, then the structurally non-zero entries
+        // common subexpressions, then every entry (structural zeros as `0.0`)
         let t0 = y[0].cos();
         let t1 = y[0].sin();
         let t2 = t0 * p.r;
@@ -437,11 +435,12 @@ impl SliderCrank {
             + p.m_crank * (0.25 * t1.powi(2) * t13 + 0.25 * t0.powi(2) * t13) + p.I_rod
             + p.m_rod * (t17.powi(2) + t15.powi(2));
         // M[phi, psi]: body `rod_body`
-        out.mass_matrix[0][1] = p.I_rod
-            + p.m_rod * (0.5 * t7 * p.L * t17 + 0.5 * t6 * p.L * t15);
+        out.mass_matrix[0][1] = p.I_rod + p.m_rod * (0.5 * t7 * p.L * t17 + 0.5 * t6 * p.L * t15);
+        out.mass_matrix[0][2] = 0.0;
         // M[psi, psi]: body `rod_body`
         out.mass_matrix[1][1] = p.I_rod
             + p.m_rod * (0.25 * t7.powi(2) * t18 + 0.25 * t6.powi(2) * t18);
+        out.mass_matrix[1][2] = 0.0;
         // M[x_s, x_s]: body `slider_body`
         out.mass_matrix[2][2] = p.m_slider;
         // k[phi]: body `rod_body`
@@ -454,6 +453,7 @@ impl SliderCrank {
         out.q[0] = p.g * t15 * p.m_rod + u[0] + 0.5 * t0 * p.r * p.g * p.m_crank;
         // q[psi]: gravity on body `rod_body`
         out.q[1] = 0.5 * t6 * p.L * p.g * p.m_rod;
+        out.q[2] = 0.0;
         // closure `slider_joint` (x)
         out.c[0] = y[2] - t0 * p.r - t6 * p.L;
         // closure `slider_joint` (z)
@@ -465,11 +465,14 @@ impl SliderCrank {
         // C row 1
         out.closing_jacobian[1][0] = t2 + t8;
         out.closing_jacobian[1][1] = t8;
+        out.closing_jacobian[1][2] = 0.0;
         // closure `slider_joint` (x)
         out.gamma[0] = t12 + t11 * t6 * p.L;
         // closure `slider_joint` (z)
         out.gamma[1] = -t1 * t5 * p.r - t11 * t7 * p.L;
         out.mass_matrix[1][0] = out.mass_matrix[0][1];
+        out.mass_matrix[2][0] = 0.0;
+        out.mass_matrix[2][1] = 0.0;
     }
     /// Outputs: world components of point positions (m), velocities (m/s) and accelerations (m/s², given `ÿ^b`), in the order of `OUTPUT_NAMES`.
     /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `yd`: velocities `ẏ^b` (m/s, rad/s), `ydd`: accelerations `ÿ^b` (m/s², rad/s²), `out` (outputs).
@@ -486,12 +489,13 @@ impl SliderCrank {
         _ydd: &[f64; 3],
         out: &mut [f64; 4],
     ) {
-        *out = [0.0; 4];
-        // common subexpressions, then the structurally non-zero entries
+        // common subexpressions, then every entry (structural zeros as `0.0`)
         // output slider_position_x
         out[0] = y[2];
+        out[1] = 0.0;
         // output slider_velocity_x
         out[2] = yd[2];
+        out[3] = 0.0;
     }
     /// Potential energy (J) of gravity and of the coupling springs at `y^b`.
     /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), nothing else. Returns the energy.
@@ -503,15 +507,12 @@ impl SliderCrank {
     )]
     #[must_use]
     pub fn potential_energy(p: &SliderCrankParameters, y: &[f64; 3]) -> f64 {
-        let mut value = [0.0_f64];
-        // common subexpressions, then the structurally non-zero entries
+        // common subexpressions, then every entry (structural zeros as `0.0`)
         let t0 = y[0].sin();
         // gravity of every body and every coupling spring
-        value[0] = 0.5 * (y[2] - p.x_0).powi(2) * p.k_s
-            - p.g * p.m_rod
-                * (t0 * p.r + 0.5 * (y[0].cos() * y[1].sin() + t0 * y[1].cos()) * p.L)
-            - 0.5 * t0 * p.r * p.g * p.m_crank;
-        value[0]
+        0.5 * (y[2] - p.x_0).powi(2) * p.k_s
+            - p.g * p.m_rod * (t0 * p.r + 0.5 * (y[0].cos() * y[1].sin() + t0 * y[1].cos()) * p.L)
+            - 0.5 * t0 * p.r * p.g * p.m_crank
     }
     /// Directional derivative of the residual `r = M^b ÿ^b + k^b − q^b`: `(∂r/∂y^b) dy + (∂r/∂ẏ^b) dyd + (∂r/∂u) du` (N, N m per unit of the direction), exact (forward mode), into `out`.
     /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `yd`: velocities `ẏ^b` (m/s, rad/s), `ydd`: accelerations `ÿ^b` (m/s², rad/s²), `u`: inputs (N, N m), `t`: time (s), `dy`: direction in `y^b`, `dyd`: direction in `ẏ^b`, `du`: direction in `u`, `out` (f^b).
@@ -533,8 +534,7 @@ impl SliderCrank {
         du: &[f64; 1],
         out: &mut [f64; 3],
     ) {
-        *out = [0.0; 3];
-        // common subexpressions, then the structurally non-zero entries
+        // common subexpressions, then every entry (structural zeros as `0.0`)
         let t0 = y[0].cos();
         let t1 = y[0].sin();
         let t2 = y[1].cos();
@@ -552,18 +552,17 @@ impl SliderCrank {
         let t14 = dyd[0] + dyd[1];
         let t15 = t0 * t2 * dy[1] - t1 * t3 * dy[0] + t0 * t2 * dy[0] - t1 * t3 * dy[1];
         let t16 = t1 * t2 * dy[0] + t0 * t3 * dy[1] + t0 * t3 * dy[0] + t1 * t2 * dy[1];
-        let t17 = t0 * t4 * p.r * dy[0] + 2.0 * t1 * yd[0] * p.r * dyd[0]
-            + t5 * t7 * p.L * t14 + 0.5 * t8 * p.L * t15;
+        let t17 = t0 * t4 * p.r * dy[0] + 2.0 * t1 * yd[0] * p.r * dyd[0] + t5 * t7 * p.L * t14
+            + 0.5 * t8 * p.L * t15;
         let t18 = t0 * p.r * dy[0] + 0.5 * p.L * t15;
         let t19 = t1 * p.r * dy[0] + 0.5 * p.L * t16;
         let t20 = 0.5 * p.L * t12 * t15 + 0.5 * t7 * p.L * t18 - 0.5 * p.L * t10 * t16
             - 0.5 * t6 * p.L * t19;
-        let t21 = t1 * t4 * p.r * dy[0] - 2.0 * t0 * yd[0] * p.r * dyd[0]
-            - t5 * t6 * p.L * t14 + 0.5 * t8 * p.L * t16;
+        let t21 = t1 * t4 * p.r * dy[0] - 2.0 * t0 * yd[0] * p.r * dyd[0] - t5 * t6 * p.L * t14
+            + 0.5 * t8 * p.L * t16;
         // δr[phi]
         out[0] = p.m_rod * t11 * t18 - du[0] - p.m_rod * t12 * t21 + t9 * p.m_rod * t19
-            - t10 * p.m_rod * t17
-            + p.m_rod * ydd[0] * (2.0 * t12 * t18 - 2.0 * t10 * t19)
+            - t10 * p.m_rod * t17 + p.m_rod * ydd[0] * (2.0 * t12 * t18 - 2.0 * t10 * t19)
             + p.m_rod * ydd[1] * t20 + p.g * p.m_rod * t19
             + 0.5 * t1 * p.r * p.g * p.m_crank * dy[0];
         // δr[psi]
@@ -592,8 +591,7 @@ impl SliderCrank {
         _t: f64,
         out: &mut SliderCrankResidualJacobians,
     ) {
-        *out = SliderCrankResidualJacobians::ZERO;
-        // common subexpressions, then the structurally non-zero entries
+        // common subexpressions, then every entry (structural zeros as `0.0`)
         let t0 = y[0].cos();
         let t1 = y[0].sin();
         let t2 = y[1].cos();
@@ -616,24 +614,35 @@ impl SliderCrank {
         out.d_coordinates[0][0] = p.g * p.m_rod * t10 + 0.5 * t1 * p.r * p.g * p.m_crank;
         out.d_coordinates[0][1] = t13 - 0.5 * t8 * t7 * p.L * p.m_rod * t10
             - 0.5 * t8 * t6 * p.L * t9 * p.m_rod + t14
-            + p.m_rod * ydd[0] * (t6 * p.L * t10 - t7 * p.L * t9)
-            + p.m_rod * ydd[1] * t12 + t15;
+            + p.m_rod * ydd[0] * (t6 * p.L * t10 - t7 * p.L * t9) + p.m_rod * ydd[1] * t12 + t15;
+        out.d_coordinates[0][2] = 0.0;
         // ∂r/∂y row 1
         out.d_coordinates[1][0] = t15;
-        out.d_coordinates[1][1] = t13 + t14 + t15
-            - 0.25 * t8 * t7.powi(2) * t11 * p.m_rod
+        out.d_coordinates[1][1] = t13 + t14 + t15 - 0.25 * t8 * t7.powi(2) * t11 * p.m_rod
             - 0.25 * t8 * t6.powi(2) * t11 * p.m_rod + p.m_rod * ydd[0] * t12;
+        out.d_coordinates[1][2] = 0.0;
+        // ∂r/∂y row 2
+        out.d_coordinates[2][0] = 0.0;
+        out.d_coordinates[2][1] = 0.0;
         out.d_coordinates[2][2] = p.k_s;
         // ∂r/∂ẏ row 0
         out.d_velocities[0][0] = p.m_rod * t10 * t17 - t9 * p.m_rod * t16;
-        out.d_velocities[0][1] = t5 * t6 * p.L * p.m_rod * t10
-            - t5 * t7 * p.L * t9 * p.m_rod;
+        out.d_velocities[0][1] = t5 * t6 * p.L * p.m_rod * t10 - t5 * t7 * p.L * t9 * p.m_rod;
+        out.d_velocities[0][2] = 0.0;
         // ∂r/∂ẏ row 1
-        out.d_velocities[1][0] = 0.5 * t7 * p.L * p.m_rod * t17
-            - 0.5 * t6 * p.L * p.m_rod * t16;
+        out.d_velocities[1][0] = 0.5 * t7 * p.L * p.m_rod * t17 - 0.5 * t6 * p.L * p.m_rod * t16;
+        out.d_velocities[1][1] = 0.0;
+        out.d_velocities[1][2] = 0.0;
+        // ∂r/∂ẏ row 2
+        out.d_velocities[2][0] = 0.0;
+        out.d_velocities[2][1] = 0.0;
         out.d_velocities[2][2] = p.d_s;
         // ∂r/∂u row 0
         out.d_inputs[0][0] = -1.0;
+        // ∂r/∂u row 1
+        out.d_inputs[1][0] = 0.0;
+        // ∂r/∂u row 2
+        out.d_inputs[2][0] = 0.0;
     }
 }
 /// Model `slider_crank` as a run-time object: its parameters plus the `mbs_runtime::Multibody` implementation over the generated `SliderCrank` functions.
