@@ -163,10 +163,14 @@ fn generate(path: &Path, type_name: Option<&str>) -> Result<mbs_codegen::Generat
     })?;
     let type_name =
         type_name.map_or_else(|| mbs_codegen::upper_camel_case(&model.name), str::to_owned);
-    mbs_codegen::generate(&model, &type_name).map_err(|e| {
+    let fail = |e: mbs_codegen::CodegenError| {
         eprintln!("error: {}: {e}", path.display());
         ExitCode::from(1)
-    })
+    };
+    let equations = mbs_codegen::eom::Equations::derive(&model).map_err(fail)?;
+    let code = mbs_codegen::generate::generate_from(&model, &equations, &type_name).map_err(fail);
+    exit_without_freeing(equations);
+    code
 }
 
 /// `mbs emit SPEC`: the formatted generated code on stdout.
@@ -174,6 +178,7 @@ fn emit(path: &Path, type_name: Option<&str>) -> ExitCode {
     match generate(path, type_name) {
         Ok(code) => {
             print!("{}", code.source);
+            exit_without_freeing(code);
             ExitCode::SUCCESS
         }
         Err(code) => code,
@@ -234,7 +239,16 @@ fn stats(path: &Path) -> ExitCode {
         derived.as_secs_f64(),
         elapsed.as_secs_f64()
     );
+    exit_without_freeing(equations);
+    exit_without_freeing(code);
     ExitCode::SUCCESS
+}
+
+/// Leave `value` to the operating system at exit instead of freeing it: for large models the
+/// expression arena and the source are millions of small allocations, and freeing them one by
+/// one took longer than the emission (1.6 s for the 50-link spatial chain).
+fn exit_without_freeing<T>(value: T) {
+    std::mem::forget(value);
 }
 
 #[cfg(test)]

@@ -5,7 +5,7 @@
 use std::collections::BTreeMap;
 use std::fmt;
 
-use rustc_hash::{FxHashMap, FxHashSet};
+use rustc_hash::FxHashMap;
 
 use super::node::{ExprId, Func, Node, SymbolId};
 
@@ -270,13 +270,16 @@ impl Arena {
         roots: &[ExprId],
         keep: impl Fn(ExprId) -> bool,
     ) -> Vec<ExprId> {
-        let mut seen = FxHashSet::default();
+        // A dense flag per node, not a hash set: large DAGs (millions of nodes) are visited
+        // several times per model, and the hash set's probing dominated.
+        let mut seen = vec![false; self.nodes.len()];
         let mut stack: Vec<ExprId> = roots.to_vec();
         let mut out = Vec::new();
         while let Some(n) = stack.pop() {
-            if !keep(n) || !seen.insert(n) {
+            if seen[n.index()] || !keep(n) {
                 continue;
             }
+            seen[n.index()] = true;
             out.push(n);
             stack.extend_from_slice(self.node(n).children());
         }

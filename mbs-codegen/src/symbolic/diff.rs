@@ -188,37 +188,24 @@ impl Arena {
                 .any(|s| seed_of.contains_key(s))
         };
         // The nodes below the outputs that depend on a seeded symbol, children first.
-        let mut seen = FxHashSet::default();
-        let mut stack: Vec<ExprId> = outputs.to_vec();
-        let mut order = Vec::new();
-        while let Some(n) = stack.pop() {
-            if !touches(self, n) || !seen.insert(n) {
-                continue;
-            }
-            order.push(n);
-            stack.extend_from_slice(self.node(n).children());
-        }
-        order.sort_unstable();
-        let mut tangent: FxHashMap<ExprId, ExprId> = FxHashMap::default();
+        let order = self.reachable_where(outputs, |n| touches(self, n));
+        // Tangents by node id, dense (zero where a node does not depend on a seed): a hash
+        // map here cost a large part of the pass on million-node DAGs. Nodes created during
+        // the pass are never looked up.
         let zero = self.zero();
+        let mut tangent: Vec<ExprId> = vec![zero; self.len()];
+        let mut d_children: Vec<ExprId> = Vec::new();
         for n in order {
             let node = self.node(n).clone();
-            let d_children: Vec<ExprId> = node
-                .children()
-                .iter()
-                .map(|c| tangent.get(c).copied().unwrap_or(zero))
-                .collect();
+            d_children.clear();
+            d_children.extend(node.children().iter().map(|c| tangent[c.index()]));
             let d_var = match node {
                 Node::Var(v) => seed_of.get(&v).copied().unwrap_or(zero),
                 _ => zero,
             };
-            let d = self.chain_rule(n, &node, &d_children, d_var);
-            tangent.insert(n, d);
+            tangent[n.index()] = self.chain_rule(n, &node, &d_children, d_var);
         }
-        outputs
-            .iter()
-            .map(|e| tangent.get(e).copied().unwrap_or(zero))
-            .collect()
+        outputs.iter().map(|e| tangent[e.index()]).collect()
     }
 
     /// The total time derivative `de/dt = Σ_i ∂e/∂q_i · q̇_i` for `e` depending on time only

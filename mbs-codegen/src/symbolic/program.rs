@@ -9,8 +9,6 @@
 
 use std::fmt;
 
-use rustc_hash::FxHashMap;
-
 use super::arena::Arena;
 use super::node::{ExprId, Func, Node, SymbolId};
 
@@ -250,29 +248,34 @@ impl Program {
     #[must_use]
     pub fn new(arena: &Arena, outputs: &[ExprId]) -> Program {
         let order = arena.reachable(outputs);
-        let pos: FxHashMap<ExprId, usize> =
-            order.iter().enumerate().map(|(i, n)| (*n, i)).collect();
+        // Position of each reachable node in `order`, indexed densely by node id (a hash map
+        // here cost more than the rest of the CSE on million-node programs).
+        let mut pos = Positions(vec![u32::MAX; arena.len()]);
+        for (i, n) in order.iter().enumerate() {
+            pos.0[n.index()] = u32::try_from(i).expect("more than 2^32 nodes");
+        }
+        let pos = &pos;
         let mut uses = vec![0u32; order.len()];
         for &n in &order {
             for c in arena.node(n).children() {
-                uses[pos[c]] += 1;
+                uses[pos.at(*c)] += 1;
             }
         }
         for o in outputs {
-            uses[pos[o]] += 1;
+            uses[pos.at(*o)] += 1;
         }
 
         // Tree operation counts: multiplicity of each node = number of paths from outputs.
         let mut mult = vec![0u64; order.len()];
         for o in outputs {
-            mult[pos[o]] += 1;
+            mult[pos.at(*o)] += 1;
         }
         let mut before = OpCounts::default();
         for (i, &n) in order.iter().enumerate().rev() {
             let m = mult[i];
             before.plus_scaled(&node_ops(arena, n), m);
             for c in arena.node(n).children() {
-                let j = pos[c];
+                let j = pos.at(*c);
                 mult[j] = mult[j].saturating_add(m);
             }
         }
@@ -285,7 +288,7 @@ impl Program {
                 continue;
             }
             let e = build(arena, n, &mut |c| {
-                take(arena, c, &pos, &temp_of, &mut inline)
+                take(arena, c, pos, &temp_of, &mut inline)
             });
             if uses[i] > 1 || e.depth() > MAX_INLINE_DEPTH {
                 temp_of[i] = Some(u32::try_from(temps.len()).expect("more than 2^32 temporaries"));
@@ -296,7 +299,7 @@ impl Program {
         }
         let outputs = outputs
             .iter()
-            .map(|o| take(arena, *o, &pos, &temp_of, &mut inline))
+            .map(|o| take(arena, *o, pos, &temp_of, &mut inline))
             .collect();
         Program {
             temps,
@@ -354,12 +357,24 @@ impl Program {
     }
 }
 
+/// The position of each node of a program in its topological order, by node id.
+struct Positions(Vec<u32>);
+
+impl Positions {
+    /// The position of `e`, which must be reachable.
+    fn at(&self, e: ExprId) -> usize {
+        let i = self.0[e.index()];
+        debug_assert!(i != u32::MAX, "node {e:?} is not in the program");
+        i as usize
+    }
+}
+
 /// The expression referring to node `c` from its parent: its temporary, its leaf value, or
 /// its inline expression (moved out: an inlined node has exactly one use).
 fn take(
     arena: &Arena,
     c: ExprId,
-    pos: &FxHashMap<ExprId, usize>,
+    pos: &Positions,
     temp_of: &[Option<u32>],
     inline: &mut [Option<PExpr>],
 ) -> PExpr {
@@ -367,7 +382,7 @@ fn take(
         Node::Num(v) => PExpr::Num(*v),
         Node::Var(s) => PExpr::Sym(*s),
         _ => {
-            let i = pos[&c];
+            let i = pos.at(c);
             match temp_of[i] {
                 Some(t) => PExpr::Temp(t),
                 None => inline[i]
