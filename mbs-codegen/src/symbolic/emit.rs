@@ -1,7 +1,8 @@
 //! Emission of a [`Program`] as formatted Rust source text: `let t0 = …;` per temporary, then
-//! one caller-formatted statement per output, one statement per line, wrapped at the top-level
-//! binary operators of lines longer than [`LINE_WIDTH`] columns (continuation lines one
-//! indentation level deeper, operator first, like rustfmt's binary chains).
+//! one caller-formatted statement per output, one statement per line. Lines longer than
+//! [`LINE_WIDTH`] columns are wrapped before top-level binary operators (continuation lines one
+//! indentation level deeper, operator first, like rustfmt's binary chains), and an operand
+//! still too wide at the operators inside its parentheses, one level deeper again.
 //!
 //! This is the only emitter: [`Program::to_tokens`] lexes its text. Writing text directly
 //! (instead of building `proc_macro2` tokens and formatting them with `syn` + `prettyplease`)
@@ -111,12 +112,34 @@ enum CallArg<'e> {
     Expr(&'e PExpr),
 }
 
-/// Writes expressions as text, reading symbols through the caller's binding.
+/// Writes expressions as text, reading symbols through the caller's binding, and records
+/// where a long line may be wrapped: before each binary operator, with its nesting depth in
+/// the expression (0 for the operators of the whole expression, 1 inside its operands, …).
 struct TextEmitter<'b> {
     bind_symbol: &'b mut dyn FnMut(SymbolId, &mut String),
+    /// Nesting depth of the expression being written.
+    depth: u32,
+    /// `(position of the space before an operator, nesting depth)`, in text order.
+    breaks: Vec<(usize, u32)>,
 }
 
-impl TextEmitter<'_> {
+impl<'b> TextEmitter<'b> {
+    fn new(bind_symbol: &'b mut dyn FnMut(SymbolId, &mut String)) -> Self {
+        TextEmitter {
+            bind_symbol,
+            depth: 0,
+            breaks: Vec::new(),
+        }
+    }
+
+    /// Writes `e` alone into `out` (cleared first), recording its break positions.
+    fn expression(&mut self, e: &PExpr, out: &mut String) {
+        out.clear();
+        self.breaks.clear();
+        self.depth = 0;
+        self.write(e, out);
+    }
+
     /// The binding strength of `e` as [`Self::write`] prints it.
     fn prec(e: &PExpr) -> Prec {
         match e {
@@ -147,14 +170,35 @@ impl TextEmitter<'_> {
         }
     }
 
+    fn open(out: &mut String) {
+        out.push('(');
+    }
+
+    fn close(out: &mut String) {
+        out.push(')');
+    }
+
+    /// An operand of the expression being written, one nesting level deeper.
+    fn operand(&mut self, e: &PExpr, min: Prec, out: &mut String) {
+        self.depth += 1;
+        self.at_least(e, min, out);
+        self.depth -= 1;
+    }
+
+    /// A binary operator (` + `, ` * `, …), a place to wrap.
+    fn operator(&mut self, op: &str, out: &mut String) {
+        self.breaks.push((out.len(), self.depth));
+        out.push_str(op);
+    }
+
     /// `e` with binding strength at least `min`, parenthesised otherwise.
     fn at_least(&mut self, e: &PExpr, min: Prec, out: &mut String) {
         if Self::prec(e) < min {
-            out.push('(');
-            self.write(e, out, None);
-            out.push(')');
+            Self::open(out);
+            self.write(e, out);
+            Self::close(out);
         } else {
-            self.write(e, out, None);
+            self.write(e, out);
         }
     }
 
@@ -164,13 +208,13 @@ impl TextEmitter<'_> {
         if literal {
             out.push_str("f64::");
             out.push_str(method);
-            out.push('(');
-            self.write(recv, out, None);
+            Self::open(out);
+            self.operand(recv, Prec::Sum, out);
         } else {
-            self.at_least(recv, Prec::Postfix, out);
+            self.operand(recv, Prec::Postfix, out);
             out.push('.');
             out.push_str(method);
-            out.push('(');
+            Self::open(out);
         }
         for (i, arg) in args.iter().enumerate() {
             if literal || i > 0 {
@@ -180,80 +224,60 @@ impl TextEmitter<'_> {
                 CallArg::Int(k) => {
                     let _ = write!(out, "{k}");
                 }
-                CallArg::Expr(e) => self.write(e, out, None),
+                CallArg::Expr(e) => self.operand(e, Prec::Sum, out),
             }
         }
-        out.push(')');
+        Self::close(out);
     }
 
     /// `-e`, pushing the sign into a product's first factor.
     fn negated(&mut self, e: &PExpr, out: &mut String) {
         match e {
-            PExpr::Prod { neg, num, den } => self.product(!*neg, num, den, out, None),
-            PExpr::Num(v) => self.write(&PExpr::Num(-*v), out, None),
+            PExpr::Prod { neg, num, den } => self.product(!*neg, num, den, out),
+            PExpr::Num(v) => self.write(&PExpr::Num(-*v), out),
             other => {
                 out.push('-');
-                self.at_least(other, Prec::Unary, out);
+                self.operand(other, Prec::Unary, out);
             }
         }
     }
 
-    /// Factors joined by ` * `; with `breaks`, the positions of the top-level operators.
-    fn factors(
-        &mut self,
-        factors: &[PExpr],
-        out: &mut String,
-        mut breaks: Option<&mut Vec<usize>>,
-    ) {
+    /// Factors joined by ` * `.
+    fn factors(&mut self, factors: &[PExpr], out: &mut String) {
         for (i, f) in factors.iter().enumerate() {
             if i > 0 {
-                if let Some(b) = breaks.as_deref_mut() {
-                    b.push(out.len());
-                }
-                out.push_str(" * ");
+                self.operator(" * ", out);
             }
-            self.at_least(f, Prec::Unary, out);
+            self.operand(f, Prec::Unary, out);
         }
     }
 
-    fn product(
-        &mut self,
-        neg: bool,
-        num: &[PExpr],
-        den: &[PExpr],
-        out: &mut String,
-        mut breaks: Option<&mut Vec<usize>>,
-    ) {
+    fn product(&mut self, neg: bool, num: &[PExpr], den: &[PExpr], out: &mut String) {
         if neg {
             out.push('-');
         }
         if num.is_empty() {
             write_float(1.0, out);
         }
-        self.factors(num, out, breaks.as_deref_mut());
+        self.factors(num, out);
         match den {
             [] => {}
             [d] => {
-                if let Some(b) = breaks {
-                    b.push(out.len());
-                }
-                out.push_str(" / ");
-                self.at_least(d, Prec::Postfix, out);
+                self.operator(" / ", out);
+                self.operand(d, Prec::Postfix, out);
             }
             many => {
-                if let Some(b) = breaks {
-                    b.push(out.len());
-                }
-                out.push_str(" / (");
-                self.factors(many, out, None);
-                out.push(')');
+                self.operator(" / ", out);
+                Self::open(out);
+                self.depth += 1;
+                self.factors(many, out);
+                self.depth -= 1;
+                Self::close(out);
             }
         }
     }
 
-    /// Writes `e`; with `breaks`, records where its top-level binary operators start (the
-    /// space before the operator), the places a long line may be wrapped.
-    fn write(&mut self, e: &PExpr, out: &mut String, mut breaks: Option<&mut Vec<usize>>) {
+    fn write(&mut self, e: &PExpr, out: &mut String) {
         match e {
             PExpr::Num(v) if *v < 0.0 => {
                 out.push('-');
@@ -268,20 +292,19 @@ impl TextEmitter<'_> {
                 for (i, (negated, item)) in items.iter().enumerate() {
                     if i == 0 {
                         if *negated {
+                            self.depth += 1;
                             self.negated(item, out);
+                            self.depth -= 1;
                         } else {
-                            self.at_least(item, Prec::Product, out);
+                            self.operand(item, Prec::Product, out);
                         }
                     } else {
-                        if let Some(b) = breaks.as_deref_mut() {
-                            b.push(out.len());
-                        }
-                        out.push_str(if *negated { " - " } else { " + " });
-                        self.at_least(item, Prec::Product, out);
+                        self.operator(if *negated { " - " } else { " + " }, out);
+                        self.operand(item, Prec::Product, out);
                     }
                 }
             }
-            PExpr::Prod { neg, num, den } => self.product(*neg, num, den, out, breaks),
+            PExpr::Prod { neg, num, den } => self.product(*neg, num, den, out),
             PExpr::Powi(b, k) => self.call(b, "powi", &[CallArg::Int(*k)], out),
             PExpr::Call(f, a) => self.call(a, f.method_name(), &[], out),
             PExpr::Pow(a, b) => self.call(a, "powf", &[CallArg::Expr(b)], out),
@@ -290,19 +313,25 @@ impl TextEmitter<'_> {
     }
 }
 
-/// Appends `{indent}{lhs}{expr}{end}` and a newline; if that is wider than [`LINE_WIDTH`],
-/// `expr` is wrapped at the operator positions `breaks` (greedily, as many operands per line as
-/// fit), continuation lines indented one level more and starting with the operator. An operand
-/// wider than a line stays on one line.
+/// Column width of source text.
+fn width(text: &str) -> usize {
+    text.chars().count()
+}
+
+/// Appends `{indent}{lhs}{expr}{end}` and a newline. If that is wider than [`LINE_WIDTH`],
+/// `expr` is wrapped before its binary operators (`breaks`, with their parenthesis depths):
+/// first at the outermost ones, as many operands per line as fit, continuation lines one
+/// indentation level deeper and starting with the operator; an operand still too wide is
+/// wrapped the same way at the operators inside its parentheses, one more level deeper. Text
+/// without operators stays on one line, however wide.
 fn write_wrapped(
     out: &mut String,
     indent: &str,
     lhs: &str,
     expr: &str,
-    breaks: &[usize],
+    breaks: &[(usize, u32)],
     end: &str,
 ) {
-    let width = |s: &str| s.chars().count();
     let total = indent.len() + lhs.len() + expr.len() + end.len();
     if breaks.is_empty()
         || total <= LINE_WIDTH
@@ -313,32 +342,93 @@ fn write_wrapped(
         }
         return;
     }
-    let continuation = width(indent) + INDENT.len();
     out.push_str(indent);
     out.push_str(lhs);
-    let first = &expr[..breaks[0]];
-    out.push_str(first);
-    let mut column = width(indent) + width(lhs) + width(first);
-    for (k, &start) in breaks.iter().enumerate() {
-        // Skip the space before the operator: each segment starts with the operator.
-        let stop = breaks.get(k + 1).copied().unwrap_or(expr.len());
-        let segment = &expr[start + 1..stop];
-        let last = k + 1 == breaks.len();
-        let needed = width(segment) + if last { width(end) } else { 0 };
-        if column + 1 + needed <= LINE_WIDTH {
-            out.push(' ');
-            column += 1;
-        } else {
-            out.push('\n');
-            out.push_str(indent);
-            out.push_str(INDENT);
-            column = continuation;
-        }
-        out.push_str(segment);
-        column += width(segment);
-    }
+    let mut wrapper = Wrapper {
+        out,
+        expr,
+        breaks,
+        indent,
+        column: width(indent) + width(lhs),
+    };
+    wrapper.range(0, expr.len(), width(end), 1);
     out.push_str(end);
     out.push('\n');
+}
+
+/// State of [`write_wrapped`]: the text so far and the current column.
+struct Wrapper<'o, 'e> {
+    out: &'o mut String,
+    expr: &'e str,
+    breaks: &'e [(usize, u32)],
+    indent: &'e str,
+    column: usize,
+}
+
+impl Wrapper<'_, '_> {
+    fn push(&mut self, text: &str) {
+        self.out.push_str(text);
+        self.column += width(text);
+    }
+
+    /// Starts a continuation line `level` levels deeper than the statement.
+    fn newline(&mut self, level: usize) {
+        self.out.push('\n');
+        self.out.push_str(self.indent);
+        for _ in 0..level {
+            self.out.push_str(INDENT);
+        }
+        self.column = width(self.indent) + level * INDENT.len();
+    }
+
+    /// Writes `expr[start..end]` from the current column, followed by `tail` columns that the
+    /// caller writes, wrapping at the outermost operators inside the range; continuation lines
+    /// are `level` levels deep.
+    fn range(&mut self, start: usize, end: usize, tail: usize, level: usize) {
+        let inside = {
+            let from = self.breaks.partition_point(|&(p, _)| p < start);
+            let to = self.breaks.partition_point(|&(p, _)| p < end);
+            &self.breaks[from..to]
+        };
+        let Some(depth) = inside.iter().map(|&(_, d)| d).min() else {
+            self.push(&self.expr[start..end]);
+            return;
+        };
+        // Pieces between the outermost operators; each but the first starts with its
+        // operator (the space before it is the break itself).
+        let cuts: Vec<usize> = (inside.iter())
+            .filter(|&&(_, d)| d == depth)
+            .map(|&(p, _)| p)
+            .collect();
+        let mut piece_start = start;
+        // After a piece spread over several lines, the next one starts a line of its own.
+        let mut after_wrapped = false;
+        for k in 0..=cuts.len() {
+            let piece_end = cuts.get(k).copied().unwrap_or(end);
+            let last = k == cuts.len();
+            let needed = width(&self.expr[piece_start..piece_end]) + if last { tail } else { 0 };
+            if k > 0 {
+                if !after_wrapped && self.column + 1 + needed <= LINE_WIDTH {
+                    self.push(" ");
+                } else {
+                    self.newline(level);
+                }
+            }
+            after_wrapped = self.column + needed > LINE_WIDTH;
+            if after_wrapped {
+                self.range(
+                    piece_start,
+                    piece_end,
+                    if last { tail } else { 0 },
+                    level + 1,
+                );
+            } else {
+                self.push(&self.expr[piece_start..piece_end]);
+            }
+            // Skip the space before the next operator.
+            piece_start = piece_end + 1;
+        }
+    }
 }
 
 impl Program {
@@ -351,17 +441,14 @@ impl Program {
         indent: &str,
         bind_symbol: &mut dyn FnMut(SymbolId, &mut String),
     ) {
-        let mut emitter = TextEmitter { bind_symbol };
+        let mut emitter = TextEmitter::new(bind_symbol);
         let mut expr = String::new();
         let mut lhs = String::new();
-        let mut breaks = Vec::new();
         for (i, e) in self.temps.iter().enumerate() {
-            expr.clear();
             lhs.clear();
-            breaks.clear();
             let _ = write!(lhs, "let t{i} = ");
-            emitter.write(e, &mut expr, Some(&mut breaks));
-            write_wrapped(out, indent, &lhs, &expr, &breaks, ";");
+            emitter.expression(e, &mut expr);
+            write_wrapped(out, indent, &lhs, &expr, &emitter.breaks, ";");
         }
     }
 
@@ -381,11 +468,10 @@ impl Program {
         let Some(e) = self.outputs.get(i) else {
             return false;
         };
-        let mut emitter = TextEmitter { bind_symbol };
+        let mut emitter = TextEmitter::new(bind_symbol);
         let mut expr = String::new();
-        let mut breaks = Vec::new();
-        emitter.write(e, &mut expr, Some(&mut breaks));
-        write_wrapped(out, indent, lhs, &expr, &breaks, end);
+        emitter.expression(e, &mut expr);
+        write_wrapped(out, indent, lhs, &expr, &emitter.breaks, end);
         true
     }
 
