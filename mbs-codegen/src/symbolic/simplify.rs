@@ -171,7 +171,8 @@ impl Arena {
     /// The n-ary sum of `terms` (0 if empty).
     pub fn sum(&mut self, terms: &[ExprId]) -> ExprId {
         let mut constant = 0.0;
-        let mut items: Vec<(ExprId, f64)> = Vec::with_capacity(terms.len());
+        // (term without its coefficient, coefficient, the term itself)
+        let mut items: Vec<(ExprId, f64, ExprId)> = Vec::with_capacity(terms.len());
         let mut pending: Vec<ExprId> = Vec::new();
         for &t in terms {
             match self.node(t) {
@@ -186,10 +187,10 @@ impl Arena {
                 constant += c;
             } else {
                 let (c, rest) = self.split_coeff(t);
-                items.push((rest, c));
+                items.push((rest, c, t));
             }
         }
-        items.sort_by_key(|(rest, _)| *rest);
+        items.sort_by_key(|(rest, _, _)| *rest);
         let mut out: Vec<ExprId> = Vec::with_capacity(items.len() + 1);
         if constant != 0.0 {
             out.push(self.num(constant));
@@ -203,7 +204,11 @@ impl Arena {
                 c += items[j].1;
                 j += 1;
             }
-            if c != 0.0 {
+            if j == i + 1 {
+                // A term without like terms is itself (already canonical): rebuilding it from
+                // its coefficient and rest would only find it again, at the cost of a product.
+                out.push(items[i].2);
+            } else if c != 0.0 {
                 let cn = self.num(c);
                 out.push(self.product(&[cn, rest]));
             }
