@@ -4,8 +4,8 @@
 //! [`mbs_spec::Model`], and emission of flat, allocation-free Rust.
 //!
 //! Pipeline: [`eom`] (kinematics → equations of motion → closures, outputs, Jacobians) →
-//! [`mod@generate`] (CSE programs → tokens → formatted source) → [`Builder`] (build scripts),
-//! `mbs` (CLI) or `mbs-derive` (`#[derive(Multibody)]`).
+//! [`mod@generate`] (CSE programs → formatted source; tokens lexed from it) → [`Builder`]
+//! (build scripts), `mbs` (CLI) or `mbs-derive` (`#[derive(Multibody)]`).
 #![warn(missing_docs)]
 
 mod builder;
