@@ -324,7 +324,7 @@ fn header(model: &Model) -> String {
 
 /// Format the skeleton with prettyplease into `out`, replacing each `__mbs_body!(i);` marker
 /// line by the `i`-th body (re-indented to the marker's indentation if that differs from the
-/// one the body was written with, [`BODY_INDENT`]).
+/// one the body was written with, eight spaces).
 pub fn format_into(
     out: &mut String,
     skeleton: TokenStream,
