@@ -18,6 +18,7 @@ pub mod generic;
 pub mod integrate;
 pub mod linearize;
 pub mod loop_closure;
+pub mod math;
 pub mod modal;
 pub mod model;
 pub mod multipliers;

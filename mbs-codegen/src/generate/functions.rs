@@ -189,7 +189,8 @@ impl Compiled {
                 })
             })
             .collect();
-        let program = Program::new(arena, &exprs);
+        let mut program = Program::new(arena, &exprs);
+        program.pair_sin_cos("::mbs_runtime::math::sin_cos");
         Compiled {
             plan,
             program,

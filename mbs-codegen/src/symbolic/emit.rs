@@ -444,11 +444,31 @@ impl Program {
         let mut emitter = TextEmitter::new(bind_symbol);
         let mut expr = String::new();
         let mut lhs = String::new();
+        let pairs = self.sin_cos_pairs();
         for (i, e) in self.temps.iter().enumerate() {
             lhs.clear();
-            let _ = write!(lhs, "let t{i} = ");
-            emitter.expression(e, &mut expr);
-            write_wrapped(out, indent, &lhs, &expr, &emitter.breaks, ";");
+            match (pairs[i], &self.sin_cos, e) {
+                // The pair is defined at the first of its two temporaries.
+                (Some((sine, cosine)), Some(path), PExpr::Call(_, argument)) => {
+                    if i > sine.min(cosine) {
+                        continue;
+                    }
+                    let _ = write!(lhs, "let (t{sine}, t{cosine}) = ");
+                    expr.clear();
+                    expr.push_str(path);
+                    expr.push('(');
+                    let mut inner = String::new();
+                    emitter.expression(argument, &mut inner);
+                    expr.push_str(&inner);
+                    expr.push(')');
+                    write_wrapped(out, indent, &lhs, &expr, &[], ";");
+                }
+                _ => {
+                    let _ = write!(lhs, "let t{i} = ");
+                    emitter.expression(e, &mut expr);
+                    write_wrapped(out, indent, &lhs, &expr, &emitter.breaks, ";");
+                }
+            }
         }
     }
 

@@ -216,6 +216,9 @@ pub struct Program {
     pub(crate) temps: Vec<PExpr>,
     pub(crate) outputs: Vec<PExpr>,
     before: OpCounts,
+    /// Path of a `fn(f64) -> (f64, f64)` returning `(sin x, cos x)`, used for temporaries that
+    /// are the sine and the cosine of the same operand ([`Program::pair_sin_cos`]).
+    pub(crate) sin_cos: Option<String>,
 }
 
 /// Operations of one arena node evaluated on its own (children as values).
@@ -244,6 +247,48 @@ fn node_ops(arena: &Arena, n: ExprId) -> OpCounts {
 }
 
 impl Program {
+    /// Emit temporaries that are the sine and the cosine of the same operand as one call
+    /// `let (ts, tc) = {path}(x);` of a function returning `(sin x, cos x)` (e.g.
+    /// `::mbs_runtime::math::sin_cos`), instead of `x.sin()` and `x.cos()`. The operation counts
+    /// still count two trigonometric functions.
+    pub fn pair_sin_cos(&mut self, path: &str) {
+        self.sin_cos = Some(path.to_owned());
+    }
+
+    /// For each temporary, its partner if it is `sin x` or `cos x` and the other one is a
+    /// temporary too: `(sine temp, cosine temp)`, keyed by both temps.
+    pub(crate) fn sin_cos_pairs(&self) -> Vec<Option<(usize, usize)>> {
+        fn leaf_key(e: &PExpr) -> Option<(u8, u64)> {
+            match e {
+                PExpr::Sym(s) => Some((0, u64::from(s.0))),
+                PExpr::Temp(t) => Some((1, u64::from(*t))),
+                _ => None,
+            }
+        }
+        let mut pairs = vec![None; self.temps.len()];
+        if self.sin_cos.is_none() {
+            return pairs;
+        }
+        let mut sines: Vec<((u8, u64), usize)> = Vec::new();
+        let mut cosines: Vec<((u8, u64), usize)> = Vec::new();
+        for (i, e) in self.temps.iter().enumerate() {
+            if let PExpr::Call(f, a) = e {
+                match (f, leaf_key(a)) {
+                    (Func::Sin, Some(k)) => sines.push((k, i)),
+                    (Func::Cos, Some(k)) => cosines.push((k, i)),
+                    _ => {}
+                }
+            }
+        }
+        for &(key, s) in &sines {
+            if let Some(&(_, c)) = cosines.iter().find(|(k, _)| *k == key) {
+                pairs[s] = Some((s, c));
+                pairs[c] = Some((s, c));
+            }
+        }
+        pairs
+    }
+
     /// Builds the program computing `outputs` (CSE over all of them together).
     #[must_use]
     pub fn new(arena: &Arena, outputs: &[ExprId]) -> Program {
@@ -305,6 +350,7 @@ impl Program {
             temps,
             outputs,
             before,
+            sin_cos: None,
         }
     }
 

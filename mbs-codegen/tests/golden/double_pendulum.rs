@@ -147,10 +147,8 @@ impl DoublePendulum {
         m: &mut [[f64; 2]; 2],
     ) {
         // common subexpressions, then every entry (structural zeros as `0.0`)
-        let t0 = y[0].cos();
-        let t1 = y[0].sin();
-        let t2 = y[1].cos();
-        let t3 = y[1].sin();
+        let (t1, t0) = ::mbs_runtime::math::sin_cos(y[0]);
+        let (t3, t2) = ::mbs_runtime::math::sin_cos(y[1]);
         let t4 = t0 * t2 - t1 * t3;
         let t5 = t0 * t3 + t1 * t2;
         let t6 = t1 * p.l1 + t5 * p.l2;
@@ -180,10 +178,8 @@ impl DoublePendulum {
         k: &mut [f64; 2],
     ) {
         // common subexpressions, then every entry (structural zeros as `0.0`)
-        let t0 = y[0].cos();
-        let t1 = y[0].sin();
-        let t2 = y[1].cos();
-        let t3 = y[1].sin();
+        let (t1, t0) = ::mbs_runtime::math::sin_cos(y[0]);
+        let (t3, t2) = ::mbs_runtime::math::sin_cos(y[1]);
         let t4 = yd[0].powi(2);
         let t5 = t0 * t2 - t1 * t3;
         let t6 = t0 * t3 + t1 * t2;
@@ -279,10 +275,8 @@ impl DoublePendulum {
         out: &mut DoublePendulumEvaluation,
     ) {
         // common subexpressions, then every entry (structural zeros as `0.0`)
-        let t0 = y[0].cos();
-        let t1 = y[0].sin();
-        let t2 = y[1].cos();
-        let t3 = y[1].sin();
+        let (t1, t0) = ::mbs_runtime::math::sin_cos(y[0]);
+        let (t3, t2) = ::mbs_runtime::math::sin_cos(y[1]);
         let t4 = yd[0].powi(2);
         let t5 = t0 * t2 - t1 * t3;
         let t6 = t0 * t3 + t1 * t2;
@@ -326,10 +320,8 @@ impl DoublePendulum {
         out: &mut [f64; 2],
     ) {
         // common subexpressions, then every entry (structural zeros as `0.0`)
-        let t0 = y[0].cos();
-        let t1 = y[0].sin();
-        let t2 = y[1].cos();
-        let t3 = y[1].sin();
+        let (t1, t0) = ::mbs_runtime::math::sin_cos(y[0]);
+        let (t3, t2) = ::mbs_runtime::math::sin_cos(y[1]);
         // output tip_position_x
         out[0] = -t1 * p.l1 - (t0 * t3 + t1 * t2) * p.l2;
         // output tip_position_z
@@ -372,10 +364,8 @@ impl DoublePendulum {
         out: &mut [f64; 2],
     ) {
         // common subexpressions, then every entry (structural zeros as `0.0`)
-        let t0 = y[0].cos();
-        let t1 = y[0].sin();
-        let t2 = y[1].cos();
-        let t3 = y[1].sin();
+        let (t1, t0) = ::mbs_runtime::math::sin_cos(y[0]);
+        let (t3, t2) = ::mbs_runtime::math::sin_cos(y[1]);
         let t4 = yd[0].powi(2);
         let t5 = yd[0] + yd[1];
         let t6 = t0 * t2 - t1 * t3;
@@ -424,10 +414,8 @@ impl DoublePendulum {
         out: &mut DoublePendulumResidualJacobians,
     ) {
         // common subexpressions, then every entry (structural zeros as `0.0`)
-        let t0 = y[0].cos();
-        let t1 = y[0].sin();
-        let t2 = y[1].cos();
-        let t3 = y[1].sin();
+        let (t1, t0) = ::mbs_runtime::math::sin_cos(y[0]);
+        let (t3, t2) = ::mbs_runtime::math::sin_cos(y[1]);
         let t4 = yd[0].powi(2);
         let t5 = yd[0] + yd[1];
         let t6 = t0 * t2 - t1 * t3;

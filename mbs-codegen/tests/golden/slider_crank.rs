@@ -209,10 +209,8 @@ impl SliderCrank {
     )]
     pub fn mass_matrix(p: &SliderCrankParameters, y: &[f64; 3], m: &mut [[f64; 3]; 3]) {
         // common subexpressions, then every entry (structural zeros as `0.0`)
-        let t0 = y[0].cos();
-        let t1 = y[0].sin();
-        let t2 = y[1].cos();
-        let t3 = y[1].sin();
+        let (t1, t0) = ::mbs_runtime::math::sin_cos(y[0]);
+        let (t3, t2) = ::mbs_runtime::math::sin_cos(y[1]);
         let t4 = t0 * t2 - t1 * t3;
         let t5 = t0 * t3 + t1 * t2;
         let t6 = p.r.powi(2);
@@ -244,10 +242,8 @@ impl SliderCrank {
     )]
     pub fn k(p: &SliderCrankParameters, y: &[f64; 3], yd: &[f64; 3], k: &mut [f64; 3]) {
         // common subexpressions, then every entry (structural zeros as `0.0`)
-        let t0 = y[0].cos();
-        let t1 = y[0].sin();
-        let t2 = y[1].cos();
-        let t3 = y[1].sin();
+        let (t1, t0) = ::mbs_runtime::math::sin_cos(y[0]);
+        let (t3, t2) = ::mbs_runtime::math::sin_cos(y[1]);
         let t4 = yd[0].powi(2);
         let t5 = t0 * t2 - t1 * t3;
         let t6 = t0 * t3 + t1 * t2;
@@ -302,10 +298,8 @@ impl SliderCrank {
         c: &mut [f64; 2],
     ) {
         // common subexpressions, then every entry (structural zeros as `0.0`)
-        let t0 = y[0].cos();
-        let t1 = y[0].sin();
-        let t2 = y[1].cos();
-        let t3 = y[1].sin();
+        let (t1, t0) = ::mbs_runtime::math::sin_cos(y[0]);
+        let (t3, t2) = ::mbs_runtime::math::sin_cos(y[1]);
         // closure `slider_joint` (x)
         c[0] = y[2] - t0 * p.r - (t0 * t2 - t1 * t3) * p.L;
         // closure `slider_joint` (z)
@@ -325,10 +319,8 @@ impl SliderCrank {
         cj: &mut [[f64; 3]; 2],
     ) {
         // common subexpressions, then every entry (structural zeros as `0.0`)
-        let t0 = y[0].cos();
-        let t1 = y[0].sin();
-        let t2 = y[1].cos();
-        let t3 = y[1].sin();
+        let (t1, t0) = ::mbs_runtime::math::sin_cos(y[0]);
+        let (t3, t2) = ::mbs_runtime::math::sin_cos(y[1]);
         let t4 = (t0 * t2 - t1 * t3) * p.L;
         let t5 = (t0 * t3 + t1 * t2) * p.L;
         // C row 0
@@ -355,10 +347,8 @@ impl SliderCrank {
         gamma: &mut [f64; 2],
     ) {
         // common subexpressions, then every entry (structural zeros as `0.0`)
-        let t0 = y[0].cos();
-        let t1 = y[0].sin();
-        let t2 = y[1].cos();
-        let t3 = y[1].sin();
+        let (t1, t0) = ::mbs_runtime::math::sin_cos(y[0]);
+        let (t3, t2) = ::mbs_runtime::math::sin_cos(y[1]);
         let t4 = yd[0].powi(2);
         let t5 = (yd[0] + yd[1]).powi(2);
         // closure `slider_joint` (x)
@@ -383,11 +373,9 @@ impl SliderCrank {
         out: &mut SliderCrankEvaluation,
     ) {
         // common subexpressions, then every entry (structural zeros as `0.0`)
-        let t0 = y[0].cos();
-        let t1 = y[0].sin();
+        let (t1, t0) = ::mbs_runtime::math::sin_cos(y[0]);
         let t2 = t0 * p.r;
-        let t3 = y[1].cos();
-        let t4 = y[1].sin();
+        let (t4, t3) = ::mbs_runtime::math::sin_cos(y[1]);
         let t5 = yd[0].powi(2);
         let t6 = t0 * t3 - t1 * t4;
         let t7 = t0 * t4 + t1 * t3;
@@ -508,10 +496,8 @@ impl SliderCrank {
         out: &mut [f64; 3],
     ) {
         // common subexpressions, then every entry (structural zeros as `0.0`)
-        let t0 = y[0].cos();
-        let t1 = y[0].sin();
-        let t2 = y[1].cos();
-        let t3 = y[1].sin();
+        let (t1, t0) = ::mbs_runtime::math::sin_cos(y[0]);
+        let (t3, t2) = ::mbs_runtime::math::sin_cos(y[1]);
         let t4 = yd[0].powi(2);
         let t5 = yd[0] + yd[1];
         let t6 = t0 * t2 - t1 * t3;
@@ -565,10 +551,8 @@ impl SliderCrank {
         out: &mut SliderCrankResidualJacobians,
     ) {
         // common subexpressions, then every entry (structural zeros as `0.0`)
-        let t0 = y[0].cos();
-        let t1 = y[0].sin();
-        let t2 = y[1].cos();
-        let t3 = y[1].sin();
+        let (t1, t0) = ::mbs_runtime::math::sin_cos(y[0]);
+        let (t3, t2) = ::mbs_runtime::math::sin_cos(y[1]);
         let t4 = yd[0].powi(2);
         let t5 = yd[0] + yd[1];
         let t6 = t0 * t2 - t1 * t3;

@@ -161,8 +161,14 @@ impl Tape {
                 Op::Call(f, a) => {
                     let x = jets.v[a];
                     let (f0, f1, f2) = match f {
-                        Function::Sin => (x.sin(), x.cos(), -x.sin()),
-                        Function::Cos => (x.cos(), -x.sin(), -x.cos()),
+                        Function::Sin => {
+                            let (s, c) = x.sin_cos();
+                            (s, c, -s)
+                        }
+                        Function::Cos => {
+                            let (s, c) = x.sin_cos();
+                            (c, -s, -c)
+                        }
                         Function::Tan => {
                             let t = x.tan();
                             let sec2 = one + t * t;

@@ -28,6 +28,9 @@ pub(crate) trait Real:
     fn sin(self) -> Self;
     /// cos(x)
     fn cos(self) -> Self;
+    /// `(sin x, cos x)` in one call (the value through [`crate::math::sin_cos`], as the
+    /// generated code computes it).
+    fn sin_cos(self) -> (Self, Self);
     /// tan(x)
     fn tan(self) -> Self;
     /// sqrt(x)
@@ -62,6 +65,9 @@ impl Real for f64 {
     }
     fn cos(self) -> Self {
         f64::cos(self)
+    }
+    fn sin_cos(self) -> (Self, Self) {
+        crate::math::sin_cos(self)
     }
     fn tan(self) -> Self {
         f64::tan(self)
@@ -173,6 +179,10 @@ impl Real for Dual {
     }
     fn cos(self) -> Self {
         self.chain(self.v.cos(), -self.v.sin())
+    }
+    fn sin_cos(self) -> (Self, Self) {
+        let (s, c) = crate::math::sin_cos(self.v);
+        (self.chain(s, c), self.chain(c, -s))
     }
     fn tan(self) -> Self {
         let t = self.v.tan();

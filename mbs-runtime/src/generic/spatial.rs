@@ -126,7 +126,7 @@ pub(crate) fn half_vee_antisymmetric<S: Real>(x: &Mat3<S>) -> Vec3<S> {
 /// The elementary rotation about axis `axis` (0, 1, 2 = x, y, z) by `angle` (rad), right-handed:
 /// about y `[[c, 0, s], [0, 1, 0], [−s, 0, c]]`.
 pub(crate) fn elementary_rotation<S: Real>(axis: usize, angle: S) -> Mat3<S> {
-    let (c, s) = (angle.cos(), angle.sin());
+    let (s, c) = angle.sin_cos();
     let (o, z) = (S::constant(1.0), S::zero());
     match axis {
         0 => [[o, z, z], [z, c, -s], [z, s, c]],
