@@ -21,6 +21,10 @@ fn max_abs_entry<const K: usize>(a: &[[f64; K]; K]) -> f64 {
 pub(crate) struct Lu<const K: usize> {
     lu: [[f64; K]; K],
     swaps: [usize; K],
+    /// Row `i` of `P A` is row `permutation[i]` of `A`.
+    permutation: [usize; K],
+    /// `1 / u_ii`: the back substitution multiplies (a division per row would serialise).
+    inverse_diagonal: [f64; K],
 }
 
 impl<const K: usize> Lu<K> {
@@ -33,6 +37,8 @@ impl<const K: usize> Lu<K> {
         Lu {
             lu,
             swaps: std::array::from_fn(|i| i),
+            permutation: std::array::from_fn(|i| i),
+            inverse_diagonal: [1.0; K],
         }
     }
 
@@ -50,6 +56,7 @@ impl<const K: usize> Lu<K> {
             });
         }
         let tiny = 1e-13 * scale.max(f64::MIN_POSITIVE);
+        let mut permutation: [usize; K] = std::array::from_fn(|i| i);
         // Every loop runs over the full constant range with the triangle as a condition, so
         // that the compiler unrolls them completely for small `K`.
         for k in 0..K {
@@ -71,9 +78,11 @@ impl<const K: usize> Lu<K> {
             self.swaps[k] = p;
             if p != k {
                 lu.swap(k, p);
+                permutation.swap(k, p);
             }
             let pivot_row = lu[k];
             let inverse_pivot = 1.0 / pivot_row[k];
+            self.inverse_diagonal[k] = inverse_pivot;
             for i in 0..K {
                 if i > k {
                     let l = lu[i][k] * inverse_pivot;
@@ -87,6 +96,7 @@ impl<const K: usize> Lu<K> {
             }
         }
         self.lu = lu;
+        self.permutation = permutation;
         Ok(())
     }
 
@@ -114,7 +124,7 @@ impl<const K: usize> Lu<K> {
                     *v -= u * bj;
                 }
             }
-            let inverse = 1.0 / self.lu[i][i];
+            let inverse = self.inverse_diagonal[i];
             for v in &mut b[i] {
                 *v *= inverse;
             }
@@ -124,23 +134,23 @@ impl<const K: usize> Lu<K> {
     /// Solve `A x = b` in place.
     #[inline(always)]
     pub fn solve(&self, b: &mut [f64; K]) {
-        for k in 0..K {
-            b.swap(k, self.swaps[k]);
-        }
+        // Gather `P b` entry by entry (the row exchanges as one permutation).
+        let mut x: [f64; K] = std::array::from_fn(|i| b[self.permutation[i]]);
         for i in 0..K {
-            let mut s = b[i];
+            let mut s = x[i];
             for j in 0..i {
-                s -= self.lu[i][j] * b[j];
+                s -= self.lu[i][j] * x[j];
             }
-            b[i] = s;
+            x[i] = s;
         }
         for i in (0..K).rev() {
-            let mut s = b[i];
+            let mut s = x[i];
             for j in i + 1..K {
-                s -= self.lu[i][j] * b[j];
+                s -= self.lu[i][j] * x[j];
             }
-            b[i] = s / self.lu[i][i];
+            x[i] = s * self.inverse_diagonal[i];
         }
+        *b = x;
     }
 }
 
