@@ -75,7 +75,7 @@ impl Default for BenchOptions {
             states: 64,
             rounds: 21,
             batch: Duration::from_millis(20),
-            scenario_runs: 3,
+            scenario_runs: 5,
             duration: 10.0,
         }
     }

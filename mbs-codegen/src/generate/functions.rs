@@ -1,9 +1,10 @@
 //! One emitted function: what it assigns (a plan), its CSE [`Program`], its signature (tokens)
 //! and its body (source text, written by the text emitter of [`Program`]).
 //!
-//! Every entry of the output is written exactly once: structurally non-zero entries by their
-//! expression, structural zeros by an explicit `= 0.0;` (the buffers are not zeroed first,
-//! which would be a dead store per non-zero entry on the hot path). Symbols bind to the
+//! Every entry of the output is written: structurally non-zero entries by their expression;
+//! structural zeros by an explicit `= 0.0;` where they are at most half of the output (zeroing
+//! first would be a dead store per non-zero entry on the hot path), else by one bulk zeroing
+//! before the non-zero entries (sparse outputs, where a line per zero would dominate the source). Symbols bind to the
 //! function's arguments (`p.m_b`, `y[3]`, `yd[3]`, `ydd[3]`, `u[0]`, `t`, `dy[3]`, …).
 //! Arguments the body does not read (or, for empty outputs, write) get a leading underscore.
 
@@ -101,6 +102,17 @@ pub enum Output {
 }
 
 impl Output {
+    /// The statement that sets every entry to zero (for mostly zero outputs; a scalar is
+    /// always written by its expression).
+    pub fn zero_statement(&self) -> String {
+        match self {
+            Output::Vector(name, len) => format!("*{name} = [0.0; {len}];"),
+            Output::Matrix(name, rows, cols) => format!("*{name} = [[0.0; {cols}]; {rows}];"),
+            Output::Struct(ty, _) => format!("*out = {ty}::ZERO;"),
+            Output::Scalar => String::new(),
+        }
+    }
+
     /// How many entries the function must write.
     pub fn entries(&self) -> usize {
         match self {
@@ -234,10 +246,25 @@ impl Compiled {
             };
         };
         let mut body = String::new();
+        // Mostly non-zero outputs get an explicit `0.0` per structural zero (no dead stores);
+        // mostly zero ones (sparse models: a chain of loops has a banded M^b) are zeroed in
+        // bulk first and then get their non-zero entries only, which keeps the source and its
+        // compile time proportional to the non-zero entries.
+        let zeros = self.output_of.iter().filter(|o| o.is_none()).count();
+        let bulk_zero =
+            !matches!(self.plan.output, Output::Scalar) && 2 * zeros > self.plan.output.entries();
+        if bulk_zero {
+            let _ = writeln!(body, "{indent}{}", self.plan.output.zero_statement());
+        }
         if self.program.output_count() > 0 {
             let _ = writeln!(
                 body,
-                "{indent}// common subexpressions, then every entry (structural zeros as `0.0`)"
+                "{indent}// common subexpressions, then {}",
+                if bulk_zero {
+                    "the structurally non-zero entries"
+                } else {
+                    "every entry (structural zeros as `0.0`)"
+                }
             );
         }
         self.program.write_temporaries(&mut body, indent, &mut bind);
@@ -260,6 +287,7 @@ impl Compiled {
                         )));
                     }
                 }
+                None if bulk_zero => {}
                 None => {
                     let _ = writeln!(body, "{indent}{lhs}0.0{end}");
                 }

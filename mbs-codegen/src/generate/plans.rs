@@ -46,8 +46,8 @@ fn matrix(prefix: &str, rows: &[Vec<ExprId>], label: &str) -> Vec<Assignment> {
     out
 }
 
-/// The upper triangle of `M^b` into `prefix[i][j]`, and the statements writing the lower
-/// triangle: a copy of the mirrored entry, or `0.0` where it is structurally zero.
+/// The upper triangle of `M^b` into `prefix[i][j]` (and the structurally zero entries of the
+/// lower one), and the statements copying the non-zero upper entries into the lower triangle.
 fn mass_matrix(
     equations: &Equations,
     names: &[String],
@@ -67,11 +67,17 @@ fn mass_matrix(
             heading: false,
         });
         if i != j {
-            mirror.push(if equations.arena.is_zero(expr) {
-                format!("{prefix}[{j}][{i}] = 0.0;")
+            if equations.arena.is_zero(expr) {
+                // A structural zero like any other (written as `0.0` or by the bulk zeroing).
+                assignments.push(Assignment {
+                    expr,
+                    target: format!("{prefix}[{j}][{i}]"),
+                    comment: None,
+                    heading: false,
+                });
             } else {
-                format!("{prefix}[{j}][{i}] = {prefix}[{i}][{j}];")
-            });
+                mirror.push(format!("{prefix}[{j}][{i}] = {prefix}[{i}][{j}];"));
+            }
         }
     }
     (assignments, mirror)

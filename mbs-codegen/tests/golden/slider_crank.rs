@@ -223,14 +223,14 @@ impl SliderCrank {
         // M[phi, psi]: body `rod_body`
         m[0][1] = p.I_rod + p.m_rod * (0.5 * t5 * p.L * t8 + 0.5 * t4 * p.L * t7);
         m[0][2] = 0.0;
+        m[2][0] = 0.0;
         // M[psi, psi]: body `rod_body`
         m[1][1] = p.I_rod + p.m_rod * (0.25 * t5.powi(2) * t9 + 0.25 * t4.powi(2) * t9);
         m[1][2] = 0.0;
+        m[2][1] = 0.0;
         // M[x_s, x_s]: body `slider_body`
         m[2][2] = p.m_slider;
         m[1][0] = m[0][1];
-        m[2][0] = 0.0;
-        m[2][1] = 0.0;
     }
     /// `k^b(y^b, ẏ^b)`: Coriolis, centrifugal and gyroscopic forces plus the spring and damper forces of the couplings (N, N m), into `k`.
     /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `yd`: velocities `ẏ^b` (m/s, rad/s), `k` (f^b).
@@ -398,10 +398,12 @@ impl SliderCrank {
         // M[phi, psi]: body `rod_body`
         out.mass_matrix[0][1] = p.I_rod + p.m_rod * (0.5 * t7 * p.L * t17 + 0.5 * t6 * p.L * t15);
         out.mass_matrix[0][2] = 0.0;
+        out.mass_matrix[2][0] = 0.0;
         // M[psi, psi]: body `rod_body`
         out.mass_matrix[1][1] = p.I_rod
             + p.m_rod * (0.25 * t7.powi(2) * t18 + 0.25 * t6.powi(2) * t18);
         out.mass_matrix[1][2] = 0.0;
+        out.mass_matrix[2][1] = 0.0;
         // M[x_s, x_s]: body `slider_body`
         out.mass_matrix[2][2] = p.m_slider;
         // k[phi]: body `rod_body`
@@ -432,8 +434,6 @@ impl SliderCrank {
         // closure `slider_joint` (z)
         out.gamma[1] = -t1 * t5 * p.r - t11 * t7 * p.L;
         out.mass_matrix[1][0] = out.mass_matrix[0][1];
-        out.mass_matrix[2][0] = 0.0;
-        out.mass_matrix[2][1] = 0.0;
     }
     /// Outputs: world components of point positions (m), velocities (m/s) and accelerations (m/s², given `ÿ^b`), in the order of `OUTPUT_NAMES`.
     /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `yd`: velocities `ẏ^b` (m/s, rad/s), `ydd`: accelerations `ÿ^b` (m/s², rad/s²), `out` (outputs).
@@ -550,7 +550,8 @@ impl SliderCrank {
         _t: f64,
         out: &mut SliderCrankResidualJacobians,
     ) {
-        // common subexpressions, then every entry (structural zeros as `0.0`)
+        *out = SliderCrankResidualJacobians::ZERO;
+        // common subexpressions, then the structurally non-zero entries
         let (t1, t0) = ::mbs_runtime::math::sin_cos(y[0]);
         let (t3, t2) = ::mbs_runtime::math::sin_cos(y[1]);
         let t4 = yd[0].powi(2);
@@ -572,34 +573,23 @@ impl SliderCrank {
         out.d_coordinates[0][1] = t13 - 0.5 * t8 * t7 * p.L * p.m_rod * t10
             - 0.5 * t8 * t6 * p.L * t9 * p.m_rod + t14
             + p.m_rod * ydd[0] * (t6 * p.L * t10 - t7 * p.L * t9) + p.m_rod * ydd[1] * t12 + t15;
-        out.d_coordinates[0][2] = 0.0;
         // ∂r/∂y row 1
         out.d_coordinates[1][0] = t15;
         out.d_coordinates[1][1] = t13 + t14 + t15 - 0.25 * t8 * t7.powi(2) * t11 * p.m_rod
             - 0.25 * t8 * t6.powi(2) * t11 * p.m_rod + p.m_rod * ydd[0] * t12;
-        out.d_coordinates[1][2] = 0.0;
         // ∂r/∂y row 2
-        out.d_coordinates[2][0] = 0.0;
-        out.d_coordinates[2][1] = 0.0;
         out.d_coordinates[2][2] = p.k_s;
         // ∂r/∂ẏ row 0
         out.d_velocities[0][0] = p.m_rod * t10 * t17 - t9 * p.m_rod * t16;
         out.d_velocities[0][1] = t5 * t6 * p.L * p.m_rod * t10 - t5 * t7 * p.L * t9 * p.m_rod;
-        out.d_velocities[0][2] = 0.0;
         // ∂r/∂ẏ row 1
         out.d_velocities[1][0] = 0.5 * t7 * p.L * p.m_rod * t17 - 0.5 * t6 * p.L * p.m_rod * t16;
-        out.d_velocities[1][1] = 0.0;
-        out.d_velocities[1][2] = 0.0;
         // ∂r/∂ẏ row 2
-        out.d_velocities[2][0] = 0.0;
-        out.d_velocities[2][1] = 0.0;
         out.d_velocities[2][2] = p.d_s;
         // ∂r/∂u row 0
         out.d_inputs[0][0] = -1.0;
         // ∂r/∂u row 1
-        out.d_inputs[1][0] = 0.0;
         // ∂r/∂u row 2
-        out.d_inputs[2][0] = 0.0;
     }
 }
 /// Model `slider_crank` as a run-time object: its parameters plus the `mbs_runtime::Multibody` implementation over the generated `SliderCrank` functions.
