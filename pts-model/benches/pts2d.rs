@@ -1,6 +1,8 @@
 //! Criterion benches of pts2d, generated vs generic on the same seeded states: each of `M^b`,
 //! `k^b`, `q^b`, `c`, `C`, `γ` and all six together; one closed-loop right-hand side (minimal
-//! coordinates, Newton projection included); the whole 10 s scenario.
+//! coordinates, Newton projection included); the whole 10 s scenario. The generated model runs
+//! with its fixed-size loop closure (`generated`) and with the run-time-sized one the generic
+//! model uses (`generated_runtime_sized`).
 //! `cargo bench -p pts-model`.
 
 use std::time::Duration;
@@ -9,9 +11,9 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use mbs_runtime::{StaticsOptions, equilibrium};
 use pts_model::bench::{
     BenchOptions, HELD_INPUTS, closed_states, generic_model, open_states, quantity_candidates,
-    rhs_candidate, run_scenario,
+    rhs_candidate, rhs_candidate_with, run_scenario, run_scenario_fixed,
 };
-use pts_model::model::{Pts2d, Pts2dModel};
+use pts_model::model::{FixedClosure, Pts2d, Pts2dModel};
 
 fn evaluation(c: &mut Criterion) {
     let options = BenchOptions::default();
@@ -48,13 +50,21 @@ fn rhs(c: &mut Criterion) {
         .expect("the held inputs have an equilibrium");
     let states = closed_states(options.seed, options.states, &rest.minimal, 3);
     let mut group = c.benchmark_group("pts2d/closed_loop_rhs");
-    let mut a = rhs_candidate(&generated, &states).expect("rhs of the generated model");
+    let closure = FixedClosure::new(&generated).expect("pts2d sizes");
+    let mut a = rhs_candidate_with(&generated, closure, &states).expect("rhs, fixed-size");
+    let mut a_dynamic = rhs_candidate(&generated, &states).expect("rhs of the generated model");
     let mut b = rhs_candidate(&generic, &states).expect("rhs of the generic model");
     let mut i = 0usize;
     group.bench_function("generated", |bench| {
         bench.iter(|| {
             i += 1;
             a(i)
+        })
+    });
+    group.bench_function("generated_runtime_sized", |bench| {
+        bench.iter(|| {
+            i += 1;
+            a_dynamic(i)
         })
     });
     group.bench_function("generic", |bench| {
@@ -74,6 +84,9 @@ fn scenario(c: &mut Criterion) {
         .sample_size(10)
         .measurement_time(Duration::from_secs(20));
     group.bench_function("generated", |b| {
+        b.iter(|| run_scenario_fixed(&generated, 10.0).expect("scenario runs"))
+    });
+    group.bench_function("generated_runtime_sized", |b| {
         b.iter(|| run_scenario(&generated, 10.0).expect("scenario runs"))
     });
     group.bench_function("generic", |b| {

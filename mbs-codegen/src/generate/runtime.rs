@@ -235,7 +235,11 @@ pub fn model_impl(context: &Context<'_>) -> TokenStream {
                 ::mbs_runtime::check_len("out.gamma", out.gamma.as_slice(), #nc)?;
                 let mut result = #evaluation::ZERO;
                 #ty::evaluate(&self.parameters, y, yd, u, t, &mut result);
-                Self::copy_matrix(&result.mass_matrix, &mut out.mass_matrix);
+                // M^b is exactly symmetric (the lower triangle is a copy), so its row-major
+                // array is also its column-major storage: a straight copy.
+                for (target, source) in out.mass_matrix.as_mut_slice().iter_mut().zip(result.mass_matrix.as_flattened()) {
+                    *target = *source;
+                }
                 Self::copy_vector(&result.k, &mut out.k);
                 Self::copy_vector(&result.q, &mut out.q);
                 Self::copy_vector(&result.c, &mut out.c);

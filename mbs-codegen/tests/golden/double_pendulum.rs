@@ -608,7 +608,14 @@ impl ::mbs_runtime::Multibody for DoublePendulumModel {
         ::mbs_runtime::check_len("out.gamma", out.gamma.as_slice(), 0)?;
         let mut result = DoublePendulumEvaluation::ZERO;
         DoublePendulum::evaluate(&self.parameters, y, yd, u, t, &mut result);
-        Self::copy_matrix(&result.mass_matrix, &mut out.mass_matrix);
+        for (target, source) in out
+            .mass_matrix
+            .as_mut_slice()
+            .iter_mut()
+            .zip(result.mass_matrix.as_flattened())
+        {
+            *target = *source;
+        }
         Self::copy_vector(&result.k, &mut out.k);
         Self::copy_vector(&result.q, &mut out.q);
         Self::copy_vector(&result.c, &mut out.c);
