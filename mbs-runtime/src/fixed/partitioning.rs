@@ -8,6 +8,32 @@ use crate::model::check_len;
 use super::dense::{Ldlt, Lu};
 use super::model::{FixedEvaluation, FixedMultibody};
 
+/// The minimal and the dependent indices of `minimal` (flags of `N` coordinates), computed at
+/// compile time in the closure steps that know the model type, so that after unrolling every
+/// gather and scatter has a constant index. Entries beyond `F` (or `Q`) are dropped; the
+/// constructor rejects such a model before any step runs.
+const fn partition<const N: usize, const F: usize, const Q: usize>(
+    minimal: [bool; N],
+) -> ([usize; F], [usize; Q]) {
+    let (mut indices, mut dependent) = ([0; F], [0; Q]);
+    let (mut i, mut k, mut r) = (0, 0, 0);
+    while i < N {
+        if minimal[i] {
+            if k < F {
+                indices[k] = i;
+            }
+            k += 1;
+        } else {
+            if r < Q {
+                dependent[r] = i;
+            }
+            r += 1;
+        }
+        i += 1;
+    }
+    (indices, dependent)
+}
+
 /// Workspace for coordinate partitioning of a [`FixedMultibody`], all in arrays (no heap):
 /// Newton on the dependent coordinates with `C_d` (warm-started), `X = −C_d⁻¹ C_i` (the
 /// dependent rows of `J`), `j̄`, `Jᵀ M^b J` and `Jᵀ (q^b − k^b − M^b j̄)`, then LDLᵀ.
@@ -128,15 +154,16 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
         t: f64,
         y: &[f64],
     ) -> Result<(), RuntimeError> {
+        let minimal = const { partition::<N, F, Q>(M::MINIMAL).0 };
         check_len("y", y, F)?;
         check_finite("minimal coordinates", y, t)?;
-        for (&i, &v) in self.minimal.iter().zip(y) {
+        for (&i, &v) in minimal.iter().zip(y) {
             self.yb[i] = v;
         }
         self.newton(model, t)?;
         self.factor_dependent_jacobian(model, t)?;
         for (row, cj) in self.x.iter_mut().zip(&self.cj) {
-            for (v, &i) in row.iter_mut().zip(&self.minimal) {
+            for (v, &i) in row.iter_mut().zip(&minimal) {
                 *v = -cj[i];
             }
         }
@@ -172,6 +199,7 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
         model: &M,
         t: f64,
     ) -> Result<(), RuntimeError> {
+        let dependent = const { partition::<N, F, Q>(M::MINIMAL).1 };
         let mut iterations = 0;
         loop {
             model.closing_conditions_fixed(&self.yb, &mut self.c);
@@ -190,7 +218,7 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
             self.factor_dependent_jacobian(model, t)?;
             let mut step = self.c.map(|c| -c);
             self.cd.solve(&mut step);
-            for (&d, s) in self.dependent.iter().zip(step) {
+            for (&d, s) in dependent.iter().zip(step) {
                 self.yb[d] += s;
             }
             iterations += 1;
@@ -202,6 +230,7 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
         model: &M,
         t: f64,
     ) -> Result<(), RuntimeError> {
+        let dependent = const { partition::<N, F, Q>(M::MINIMAL).1 };
         model.closing_jacobian_fixed(&self.yb, &mut self.cj);
         if !all_finite(self.cj.as_flattened()) {
             // Name the entry as the run-time-sized closure does (column-major index).
@@ -210,7 +239,7 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
         }
         let mut cd = [[0.0; Q]; Q];
         for (row, cj) in cd.iter_mut().zip(&self.cj) {
-            for (v, &d) in row.iter_mut().zip(&self.dependent) {
+            for (v, &d) in row.iter_mut().zip(&dependent) {
                 *v = cj[d];
             }
         }
@@ -250,6 +279,7 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
         t: f64,
         u: &[f64],
     ) -> Result<(), RuntimeError> {
+        let (minimal, dependent) = const { partition::<N, F, Q>(M::MINIMAL) };
         check_len("u", u, U)?;
         let mut inputs = [0.0; U];
         inputs.copy_from_slice(u);
@@ -258,7 +288,7 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
         // j̄: C_d j̄_d = −γ, j̄_i = 0 (the minimal entries stay zero from construction on).
         let mut jbar_d = eval.gamma.map(|g| -g);
         self.cd.solve(&mut jbar_d);
-        for (&d, &v) in self.dependent.iter().zip(&jbar_d) {
+        for (&d, &v) in dependent.iter().zip(&jbar_d) {
             self.jbar[d] = v;
         }
         // w = q − k − M j̄ = q − k − M_{:,d} j̄_d (M symmetric: column d is row d).
@@ -266,7 +296,7 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
         for ((w, q), k) in w.iter_mut().zip(eval.q).zip(eval.k) {
             *w = q - k;
         }
-        for (&d, &jd) in self.dependent.iter().zip(&jbar_d) {
+        for (&d, &jd) in dependent.iter().zip(&jbar_d) {
             for (w, m) in w.iter_mut().zip(eval.mass_matrix[d]) {
                 *w -= jd * m;
             }
@@ -275,15 +305,12 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
         // Jᵀ M J = M_ii + M_id X + Xᵀ G with G = M_di + M_dd X. The blocks are gathered once
         // so that the products run over contiguous constant-size rows.
         let mass = &eval.mass_matrix;
-        let m_ii: [[f64; F]; F] = std::array::from_fn(|a| {
-            std::array::from_fn(|b| mass[self.minimal[a]][self.minimal[b]])
-        });
-        let m_di: [[f64; F]; Q] = std::array::from_fn(|r| {
-            std::array::from_fn(|b| mass[self.dependent[r]][self.minimal[b]])
-        });
-        let m_dd: [[f64; Q]; Q] = std::array::from_fn(|r| {
-            std::array::from_fn(|s| mass[self.dependent[r]][self.dependent[s]])
-        });
+        let m_ii: [[f64; F]; F] =
+            std::array::from_fn(|a| std::array::from_fn(|b| mass[minimal[a]][minimal[b]]));
+        let m_di: [[f64; F]; Q] =
+            std::array::from_fn(|r| std::array::from_fn(|b| mass[dependent[r]][minimal[b]]));
+        let m_dd: [[f64; Q]; Q] =
+            std::array::from_fn(|r| std::array::from_fn(|s| mass[dependent[r]][dependent[s]]));
         let mut g = m_di;
         for (g_r, m_dd_r) in g.iter_mut().zip(&m_dd) {
             for (x_s, &m) in self.x.iter().zip(m_dd_r) {
@@ -302,9 +329,9 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
                 }
             }
         }
-        for (a, &ia) in self.minimal.iter().enumerate() {
+        for (a, &ia) in minimal.iter().enumerate() {
             let mut v = w[ia];
-            for (x_r, &dr) in self.x.iter().zip(&self.dependent) {
+            for (x_r, &dr) in self.x.iter().zip(&dependent) {
                 v += x_r[a] * w[dr];
             }
             self.rhs[a] = v;
