@@ -5,6 +5,8 @@
 use std::collections::BTreeMap;
 use std::fmt;
 
+use std::hash::{Hash, Hasher};
+
 use rustc_hash::FxHashMap;
 
 use super::node::{ExprId, Func, Node, SymbolId};
@@ -25,7 +27,10 @@ pub struct Arena {
     nodes: Vec<Node>,
     /// Free-symbol set of each node, parallel to `nodes`.
     node_sets: Vec<SetId>,
-    memo: FxHashMap<Node, ExprId>,
+    /// The hash-consing table: `(hash, id)` of every node, compared against `nodes[id]`.
+    /// hashbrown's `HashTable` (rather than a map keyed by `Node`) keeps one copy of each node,
+    /// so interning allocates once per node and dropping the arena frees each node once.
+    memo: hashbrown::HashTable<(u64, ExprId)>,
     symbols: Vec<String>,
     symbol_ids: FxHashMap<String, SymbolId>,
     sets: Vec<Box<[SymbolId]>>,
@@ -52,7 +57,7 @@ impl Arena {
         let mut arena = Arena {
             nodes: Vec::new(),
             node_sets: Vec::new(),
-            memo: FxHashMap::default(),
+            memo: hashbrown::HashTable::new(),
             symbols: Vec::new(),
             symbol_ids: FxHashMap::default(),
             sets: vec![empty],
@@ -177,7 +182,16 @@ impl Arena {
 
     /// Stores `node` (already in canonical form) unless an equal node exists; returns its id.
     pub(crate) fn intern(&mut self, node: Node) -> ExprId {
-        if let Some(&id) = self.memo.get(&node) {
+        let hash = {
+            let mut hasher = rustc_hash::FxHasher::default();
+            node.hash(&mut hasher);
+            hasher.finish()
+        };
+        let nodes = &self.nodes;
+        if let Some(&(_, id)) = self
+            .memo
+            .find(hash, |&(h, id)| h == hash && nodes[id.index()] == node)
+        {
             return id;
         }
         let id = ExprId(u32::try_from(self.nodes.len()).expect("more than 2^32 nodes"));
@@ -196,9 +210,9 @@ impl Arena {
                 set
             }
         };
-        self.nodes.push(node.clone());
+        self.nodes.push(node);
         self.node_sets.push(set);
-        self.memo.insert(node, id);
+        self.memo.insert_unique(hash, (hash, id), |&(h, _)| h);
         id
     }
 
