@@ -1,6 +1,8 @@
 //! Runtime for multibody models: the [`Multibody`] trait the generated code implements, loop
 //! closure in minimal coordinates, integration, statics, linearization and modes, and a generic
-//! (non-generated) solver that reads a spec at run time.
+//! (non-generated) solver that reads a spec at run time. Generated models also implement
+//! [`FixedMultibody`] (arrays, sizes known at compile time), for the fixed-size loop closure
+//! [`FixedPartitioning`] (module [`fixed`]).
 //!
 //! Units are SI throughout.
 #![warn(missing_docs)]
