@@ -83,6 +83,31 @@ pub(crate) fn max_abs(values: &[f64]) -> (usize, f64) {
         })
 }
 
+/// The Newton decision on closing residuals `c` after `iterations` steps: `Ok(true)` when
+/// `max |c_i|` is within the tolerance, `Ok(false)` to take another step, and
+/// [`RuntimeError::ClosureNotConverged`] (naming the worst condition) when the step budget is
+/// spent or the residual is not finite. Shared by every loop-closing Newton iteration.
+pub(crate) fn newton_converged(
+    c: &[f64],
+    options: &ClosureOptions,
+    iterations: usize,
+    time: f64,
+) -> Result<bool, RuntimeError> {
+    let (worst, residual) = max_abs(c);
+    if residual <= options.tolerance {
+        return Ok(true);
+    }
+    if iterations >= options.max_iterations || !residual.is_finite() {
+        return Err(RuntimeError::ClosureNotConverged {
+            time,
+            constraint: worst,
+            residual,
+            iterations,
+        });
+    }
+    Ok(false)
+}
+
 /// [`check_finite`] with a branch-free fast path: `v · 0` is `±0` for finite `v` and NaN
 /// otherwise, so the bitwise OR of those products has no exponent bit set exactly when every
 /// entry is finite; only then is the slower scan (which names the index) skipped.
@@ -268,17 +293,8 @@ impl Partitioning {
         let mut iterations = 0;
         loop {
             model.closing_conditions(self.yb.as_slice(), self.c.as_mut_slice())?;
-            let (worst, residual) = max_abs(self.c.as_slice());
-            if residual <= self.options.tolerance {
+            if newton_converged(self.c.as_slice(), &self.options, iterations, t)? {
                 return Ok(());
-            }
-            if iterations >= self.options.max_iterations || !residual.is_finite() {
-                return Err(RuntimeError::ClosureNotConverged {
-                    time: t,
-                    constraint: worst,
-                    residual,
-                    iterations,
-                });
             }
             self.factor_dependent_jacobian(model, t)?;
             for (w, c) in self.work_q.iter_mut().zip(self.c.iter()) {

@@ -14,7 +14,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::closed_loop::{ClosureOptions, max_abs};
+use crate::closed_loop::{ClosureOptions, max_abs, newton_converged};
 use crate::dense::Lu;
 use crate::error::{RuntimeError, check_finite};
 use crate::excitation::Excitation;
@@ -236,17 +236,8 @@ impl<M: Multibody + ?Sized, E: Excitation> OdeSystem for MultiplierSystem<'_, M,
         loop {
             self.model
                 .closing_conditions(&x[..n], self.c.as_mut_slice())?;
-            let (worst, residual) = max_abs(self.c.as_slice());
-            if residual <= self.options.tolerance {
+            if newton_converged(self.c.as_slice(), &self.options, iterations, t)? {
                 break;
-            }
-            if iterations >= self.options.max_iterations || !residual.is_finite() {
-                return Err(RuntimeError::ClosureNotConverged {
-                    time: t,
-                    constraint: worst,
-                    residual,
-                    iterations,
-                });
             }
             // Minimum-norm Newton step Δy = −Cᵀ (C Cᵀ)⁻¹ c.
             self.factor_gram(t, &x[..n])?;

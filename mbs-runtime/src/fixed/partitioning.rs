@@ -1,7 +1,7 @@
 //! [`FixedPartitioning`]: coordinate partitioning (see [`crate::closed_loop`] for the formulas)
 //! on compile-time sizes `N = f^b`, `F = f`, `Q = q` and `U` inputs.
 
-use crate::closed_loop::{ClosureOptions, all_finite, ensure_finite, max_abs};
+use crate::closed_loop::{ClosureOptions, all_finite, ensure_finite, max_abs, newton_converged};
 use crate::error::{RuntimeError, check_finite};
 use crate::model::check_len;
 
@@ -203,17 +203,8 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
         let mut iterations = 0;
         loop {
             model.closing_conditions_fixed(&self.yb, &mut self.c);
-            let (worst, residual) = max_abs(&self.c);
-            if residual <= self.options.tolerance {
+            if newton_converged(&self.c, &self.options, iterations, t)? {
                 return Ok(());
-            }
-            if iterations >= self.options.max_iterations || !residual.is_finite() {
-                return Err(RuntimeError::ClosureNotConverged {
-                    time: t,
-                    constraint: worst,
-                    residual,
-                    iterations,
-                });
             }
             self.factor_dependent_jacobian(model, t)?;
             let mut step = self.c.map(|c| -c);
