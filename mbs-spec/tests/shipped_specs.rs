@@ -602,3 +602,30 @@ fn the_example_in_spec_md_validates() {
         "tip",
     );
 }
+
+#[test]
+fn spatial_bushings_validates() {
+    let model = spec("tests/specs/spatial_bushings.toml");
+    assert_eq!(
+        (
+            model.open_dofs(),
+            model.constraint_count(),
+            model.minimal_dofs()
+        ),
+        (8, 1, 7)
+    );
+    assert_eq!(model.inputs.len(), 2);
+    let eval = Evaluator {
+        model: &model,
+        inputs: vec![0.0; 2],
+    };
+    // At the reference the block sits at z = −0.003 m unrotated and the arm's x axis (turned
+    // about x only, by gamma_0) still points along world x: tip at block + (0.2, 0, 0.1) + (L, 0, 0).
+    let reference: Vec<f64> = model.coordinates.iter().map(|c| c.reference).collect();
+    assert_close(
+        &eval.point(&reference, "arm_tip"),
+        &[1.0, 0.0, 0.097],
+        1e-15,
+        "arm tip at the reference",
+    );
+}

@@ -1,7 +1,8 @@
 //! The fixed-size loop closure (`mbs_runtime::FixedPartitioning`, arrays and compile-time
 //! sizes, used with generated models) against the run-time-sized one (`Partitioning`, used
 //! with every model): same closed configuration, velocities, accelerations and reduced
-//! equations at seeded states of pts2d and the slider–crank, the same errors, and the same
+//! equations at seeded states of pts2d, the slider–crank and the spatial bushing rig (a rotation
+//! closure), the same errors, and the same
 //! `PartitionedSystem` right-hand side.
 
 use mbs_runtime::{
@@ -16,12 +17,17 @@ mod pts2d {
     include!(concat!(env!("OUT_DIR"), "/agree_pts2d.rs"));
 }
 #[allow(dead_code)]
+mod spatial_bushings {
+    include!(concat!(env!("OUT_DIR"), "/agree_spatial_bushings.rs"));
+}
+#[allow(dead_code)]
 mod slider_crank {
     include!(concat!(env!("OUT_DIR"), "/agree_slider_crank.rs"));
 }
 
 use pts2d::{AgreePts2d, AgreePts2dModel};
 use slider_crank::{AgreeSliderCrank, AgreeSliderCrankModel};
+use spatial_bushings::{AgreeSpatialBushings, AgreeSpatialBushingsModel};
 
 /// `max |a − b| ≤ tolerance · max(1, max |a|)`.
 fn assert_close(what: &str, a: &[f64], b: &[f64], tolerance: f64) {
@@ -152,6 +158,28 @@ fn slider_crank_fixed_and_dynamic_closures_agree() {
     let model = AgreeSliderCrankModel::new();
     assert_eq!(AgreeSliderCrank::OPEN_COORDINATES, 3);
     compare::<_, 3, 1, 2, 1>(&model, &states);
+}
+
+#[test]
+fn spatial_rotation_closure_fixed_and_dynamic_closures_agree() {
+    // f^b = 8, f = 7, q = 1 (a rotation closure about one axis), two inputs.
+    let minimal: Vec<usize> = (0..8)
+        .filter(|&i| AgreeSpatialBushings::MINIMAL[i])
+        .collect();
+    let mut rng = ChaCha8Rng::seed_from_u64(0x5b);
+    let states: Vec<([f64; 7], [f64; 7], [f64; 2])> = (0..50)
+        .map(|_| {
+            (
+                std::array::from_fn(|k| {
+                    AgreeSpatialBushings::REFERENCE_COORDINATES[minimal[k]]
+                        + rng.random_range(-0.2..0.2)
+                }),
+                std::array::from_fn(|_| rng.random_range(-1.0..1.0)),
+                [rng.random_range(-50.0..50.0), rng.random_range(-5.0..5.0)],
+            )
+        })
+        .collect();
+    compare::<_, 8, 7, 1, 2>(&AgreeSpatialBushingsModel::new(), &states);
 }
 
 #[test]

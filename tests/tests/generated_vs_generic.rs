@@ -24,6 +24,7 @@ generated!(double_pendulum, "agree_double_pendulum.rs");
 generated!(slider_crank, "agree_slider_crank.rs");
 generated!(spatial_double_pendulum, "agree_spatial_double_pendulum.rs");
 generated!(spring_mass, "agree_spring_mass.rs");
+generated!(spatial_bushings, "agree_spatial_bushings.rs");
 
 const STATES: usize = 1000;
 
@@ -152,5 +153,16 @@ fn spring_mass_agrees() {
         "specs/spring_mass.toml",
         &spring_mass::AgreeSpringMassModel::new(),
         6,
+    );
+}
+
+/// Rotating-axes bushing, spatial rotational spring, follower force with a reaction, torque in
+/// another frame's axes with a reaction, and a spatial rotation closure.
+#[test]
+fn spatial_bushings_agree() {
+    agree(
+        "specs/spatial_bushings.toml",
+        &spatial_bushings::AgreeSpatialBushingsModel::new(),
+        7,
     );
 }
