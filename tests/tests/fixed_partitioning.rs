@@ -1,9 +1,8 @@
 //! The fixed-size loop closure (`mbs_runtime::FixedPartitioning`, arrays and compile-time
 //! sizes, used with generated models) against the run-time-sized one (`Partitioning`, used
 //! with every model): same closed configuration, velocities, accelerations and reduced
-//! equations at seeded states of pts2d, the slider–crank and the spatial bushing rig (a rotation
-//! closure), the same errors, and the same
-//! `PartitionedSystem` right-hand side.
+//! equations at seeded states of pts2d, the slider–crank and the spatial bushing rig (a
+//! rotation closure), the same errors, and the same `PartitionedSystem` right-hand side.
 
 use mbs_runtime::{
     ClosureOptions, ConstantInputs, FixedPartitioning, Multibody, OdeSystem, PartitionedSystem,
