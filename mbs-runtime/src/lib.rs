@@ -41,6 +41,7 @@ pub use loop_closure::LoopClosure;
 pub use modal::{Mode, NormalMode, modes, undamped_modes};
 pub use model::{
     Dimensions, Evaluation, ModelError, ModelNames, Multibody, ResidualJacobians, check_len,
+    check_matrix,
 };
 pub use multipliers::MultiplierSystem;
 pub use statics::{Equilibrium, HoldingInputs, StaticsOptions, equilibrium, holding_inputs};

@@ -196,3 +196,21 @@ pub fn check_len(argument: &'static str, slice: &[f64], expected: usize) -> Resu
         })
     }
 }
+
+/// Check that a matrix is `rows × cols`; the error counts entries, as [`check_len`] does.
+pub fn check_matrix(
+    argument: &'static str,
+    matrix: &DMatrix<f64>,
+    rows: usize,
+    cols: usize,
+) -> Result<(), ModelError> {
+    if matrix.nrows() == rows && matrix.ncols() == cols {
+        Ok(())
+    } else {
+        Err(ModelError::Dimension {
+            argument,
+            expected: rows * cols,
+            actual: matrix.nrows() * matrix.ncols(),
+        })
+    }
+}

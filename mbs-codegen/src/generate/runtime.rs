@@ -105,19 +105,6 @@ pub fn model_impl(context: &Context<'_>) -> TokenStream {
                 })
             }
 
-            /// Check that `matrix` is `rows × cols`.
-            fn check_matrix(argument: &'static str, matrix: &#matrix, rows: usize, cols: usize) -> Result<(), #error> {
-                if matrix.nrows() == rows && matrix.ncols() == cols {
-                    Ok(())
-                } else {
-                    Err(#error::Dimension {
-                        argument,
-                        expected: rows * cols,
-                        actual: matrix.nrows() * matrix.ncols(),
-                    })
-                }
-            }
-
             /// Copy a row-major array into a matrix of the same (checked) shape.
             /// Walks the column-major storage contiguously (strided row views cost more than
             /// the evaluation of a small model). With `R = 0` the storage is empty; chunks of
@@ -227,11 +214,11 @@ pub fn model_impl(context: &Context<'_>) -> TokenStream {
                 let y = Self::array::<#n>("y", y)?;
                 let yd = Self::array::<#n>("yd", yd)?;
                 let u = Self::array::<#nu>("u", u)?;
-                Self::check_matrix("out.mass_matrix", &out.mass_matrix, #n, #n)?;
+                ::mbs_runtime::check_matrix("out.mass_matrix", &out.mass_matrix, #n, #n)?;
                 ::mbs_runtime::check_len("out.k", out.k.as_slice(), #n)?;
                 ::mbs_runtime::check_len("out.q", out.q.as_slice(), #n)?;
                 ::mbs_runtime::check_len("out.c", out.c.as_slice(), #nc)?;
-                Self::check_matrix("out.closing_jacobian", &out.closing_jacobian, #nc, #n)?;
+                ::mbs_runtime::check_matrix("out.closing_jacobian", &out.closing_jacobian, #nc, #n)?;
                 ::mbs_runtime::check_len("out.gamma", out.gamma.as_slice(), #nc)?;
                 let mut result = #evaluation::ZERO;
                 #ty::evaluate(&self.parameters, y, yd, u, t, &mut result);
@@ -261,7 +248,7 @@ pub fn model_impl(context: &Context<'_>) -> TokenStream {
 
             fn closing_jacobian(&self, y: &[f64], cj: &mut #matrix) -> Result<(), #error> {
                 let y = Self::array::<#n>("y", y)?;
-                Self::check_matrix("cj", cj, #nc, #n)?;
+                ::mbs_runtime::check_matrix("cj", cj, #nc, #n)?;
                 let mut result = [[0.0; #n]; #nc];
                 #ty::closing_jacobian(&self.parameters, y, &mut result);
                 Self::copy_matrix(&result, cj);
@@ -305,9 +292,9 @@ pub fn model_impl(context: &Context<'_>) -> TokenStream {
                 let yd = Self::array::<#n>("yd", yd)?;
                 let ydd = Self::array::<#n>("ydd", ydd)?;
                 let u = Self::array::<#nu>("u", u)?;
-                Self::check_matrix("out.d_coordinates", &out.d_coordinates, #n, #n)?;
-                Self::check_matrix("out.d_velocities", &out.d_velocities, #n, #n)?;
-                Self::check_matrix("out.d_inputs", &out.d_inputs, #n, #nu)?;
+                ::mbs_runtime::check_matrix("out.d_coordinates", &out.d_coordinates, #n, #n)?;
+                ::mbs_runtime::check_matrix("out.d_velocities", &out.d_velocities, #n, #n)?;
+                ::mbs_runtime::check_matrix("out.d_inputs", &out.d_inputs, #n, #nu)?;
                 let mut result = #jacobians::ZERO;
                 #ty::residual_jacobians(&self.parameters, y, yd, ydd, u, t, &mut result);
                 Self::copy_matrix(&result.d_coordinates, &mut out.d_coordinates);

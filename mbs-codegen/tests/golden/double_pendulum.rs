@@ -474,23 +474,6 @@ impl DoublePendulumModel {
                 actual: slice.len(),
             })
     }
-    /// Check that `matrix` is `rows × cols`.
-    fn check_matrix(
-        argument: &'static str,
-        matrix: &::mbs_runtime::nalgebra::DMatrix<f64>,
-        rows: usize,
-        cols: usize,
-    ) -> Result<(), ::mbs_runtime::ModelError> {
-        if matrix.nrows() == rows && matrix.ncols() == cols {
-            Ok(())
-        } else {
-            Err(::mbs_runtime::ModelError::Dimension {
-                argument,
-                expected: rows * cols,
-                actual: matrix.nrows() * matrix.ncols(),
-            })
-        }
-    }
     /// Copy a row-major array into a matrix of the same (checked) shape.
     /// Walks the column-major storage contiguously (strided row views cost more than
     /// the evaluation of a small model). With `R = 0` the storage is empty; chunks of
@@ -600,11 +583,16 @@ impl ::mbs_runtime::Multibody for DoublePendulumModel {
         let y = Self::array::<2>("y", y)?;
         let yd = Self::array::<2>("yd", yd)?;
         let u = Self::array::<0>("u", u)?;
-        Self::check_matrix("out.mass_matrix", &out.mass_matrix, 2, 2)?;
+        ::mbs_runtime::check_matrix("out.mass_matrix", &out.mass_matrix, 2, 2)?;
         ::mbs_runtime::check_len("out.k", out.k.as_slice(), 2)?;
         ::mbs_runtime::check_len("out.q", out.q.as_slice(), 2)?;
         ::mbs_runtime::check_len("out.c", out.c.as_slice(), 0)?;
-        Self::check_matrix("out.closing_jacobian", &out.closing_jacobian, 0, 2)?;
+        ::mbs_runtime::check_matrix(
+            "out.closing_jacobian",
+            &out.closing_jacobian,
+            0,
+            2,
+        )?;
         ::mbs_runtime::check_len("out.gamma", out.gamma.as_slice(), 0)?;
         let mut result = DoublePendulumEvaluation::ZERO;
         DoublePendulum::evaluate(&self.parameters, y, yd, u, t, &mut result);
@@ -643,7 +631,7 @@ impl ::mbs_runtime::Multibody for DoublePendulumModel {
         cj: &mut ::mbs_runtime::nalgebra::DMatrix<f64>,
     ) -> Result<(), ::mbs_runtime::ModelError> {
         let y = Self::array::<2>("y", y)?;
-        Self::check_matrix("cj", cj, 0, 2)?;
+        ::mbs_runtime::check_matrix("cj", cj, 0, 2)?;
         let mut result = [[0.0; 2]; 0];
         DoublePendulum::closing_jacobian(&self.parameters, y, &mut result);
         Self::copy_matrix(&result, cj);
@@ -684,9 +672,9 @@ impl ::mbs_runtime::Multibody for DoublePendulumModel {
         let yd = Self::array::<2>("yd", yd)?;
         let ydd = Self::array::<2>("ydd", ydd)?;
         let u = Self::array::<0>("u", u)?;
-        Self::check_matrix("out.d_coordinates", &out.d_coordinates, 2, 2)?;
-        Self::check_matrix("out.d_velocities", &out.d_velocities, 2, 2)?;
-        Self::check_matrix("out.d_inputs", &out.d_inputs, 2, 0)?;
+        ::mbs_runtime::check_matrix("out.d_coordinates", &out.d_coordinates, 2, 2)?;
+        ::mbs_runtime::check_matrix("out.d_velocities", &out.d_velocities, 2, 2)?;
+        ::mbs_runtime::check_matrix("out.d_inputs", &out.d_inputs, 2, 0)?;
         let mut result = DoublePendulumResidualJacobians::ZERO;
         DoublePendulum::residual_jacobians(
             &self.parameters,

@@ -618,23 +618,6 @@ impl SliderCrankModel {
                 actual: slice.len(),
             })
     }
-    /// Check that `matrix` is `rows × cols`.
-    fn check_matrix(
-        argument: &'static str,
-        matrix: &::mbs_runtime::nalgebra::DMatrix<f64>,
-        rows: usize,
-        cols: usize,
-    ) -> Result<(), ::mbs_runtime::ModelError> {
-        if matrix.nrows() == rows && matrix.ncols() == cols {
-            Ok(())
-        } else {
-            Err(::mbs_runtime::ModelError::Dimension {
-                argument,
-                expected: rows * cols,
-                actual: matrix.nrows() * matrix.ncols(),
-            })
-        }
-    }
     /// Copy a row-major array into a matrix of the same (checked) shape.
     /// Walks the column-major storage contiguously (strided row views cost more than
     /// the evaluation of a small model). With `R = 0` the storage is empty; chunks of
@@ -744,11 +727,16 @@ impl ::mbs_runtime::Multibody for SliderCrankModel {
         let y = Self::array::<3>("y", y)?;
         let yd = Self::array::<3>("yd", yd)?;
         let u = Self::array::<1>("u", u)?;
-        Self::check_matrix("out.mass_matrix", &out.mass_matrix, 3, 3)?;
+        ::mbs_runtime::check_matrix("out.mass_matrix", &out.mass_matrix, 3, 3)?;
         ::mbs_runtime::check_len("out.k", out.k.as_slice(), 3)?;
         ::mbs_runtime::check_len("out.q", out.q.as_slice(), 3)?;
         ::mbs_runtime::check_len("out.c", out.c.as_slice(), 2)?;
-        Self::check_matrix("out.closing_jacobian", &out.closing_jacobian, 2, 3)?;
+        ::mbs_runtime::check_matrix(
+            "out.closing_jacobian",
+            &out.closing_jacobian,
+            2,
+            3,
+        )?;
         ::mbs_runtime::check_len("out.gamma", out.gamma.as_slice(), 2)?;
         let mut result = SliderCrankEvaluation::ZERO;
         SliderCrank::evaluate(&self.parameters, y, yd, u, t, &mut result);
@@ -787,7 +775,7 @@ impl ::mbs_runtime::Multibody for SliderCrankModel {
         cj: &mut ::mbs_runtime::nalgebra::DMatrix<f64>,
     ) -> Result<(), ::mbs_runtime::ModelError> {
         let y = Self::array::<3>("y", y)?;
-        Self::check_matrix("cj", cj, 2, 3)?;
+        ::mbs_runtime::check_matrix("cj", cj, 2, 3)?;
         let mut result = [[0.0; 3]; 2];
         SliderCrank::closing_jacobian(&self.parameters, y, &mut result);
         Self::copy_matrix(&result, cj);
@@ -828,9 +816,9 @@ impl ::mbs_runtime::Multibody for SliderCrankModel {
         let yd = Self::array::<3>("yd", yd)?;
         let ydd = Self::array::<3>("ydd", ydd)?;
         let u = Self::array::<1>("u", u)?;
-        Self::check_matrix("out.d_coordinates", &out.d_coordinates, 3, 3)?;
-        Self::check_matrix("out.d_velocities", &out.d_velocities, 3, 3)?;
-        Self::check_matrix("out.d_inputs", &out.d_inputs, 3, 1)?;
+        ::mbs_runtime::check_matrix("out.d_coordinates", &out.d_coordinates, 3, 3)?;
+        ::mbs_runtime::check_matrix("out.d_velocities", &out.d_velocities, 3, 3)?;
+        ::mbs_runtime::check_matrix("out.d_inputs", &out.d_inputs, 3, 1)?;
         let mut result = SliderCrankResidualJacobians::ZERO;
         SliderCrank::residual_jacobians(&self.parameters, y, yd, ydd, u, t, &mut result);
         Self::copy_matrix(&result.d_coordinates, &mut out.d_coordinates);

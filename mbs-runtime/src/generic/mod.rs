@@ -44,6 +44,7 @@ use nalgebra::DMatrix;
 
 use crate::model::{
     Dimensions, Evaluation, ModelError, ModelNames, Multibody, ResidualJacobians, check_len,
+    check_matrix,
 };
 use assemble::Workspace;
 use plan::Plan;
@@ -130,23 +131,6 @@ fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
     // A panic while holding the lock cannot leave the buffers inconsistent in a way that
     // matters: every call overwrites what it reads.
     m.lock().unwrap_or_else(PoisonError::into_inner)
-}
-
-fn check_matrix(
-    argument: &'static str,
-    m: &DMatrix<f64>,
-    rows: usize,
-    cols: usize,
-) -> Result<(), ModelError> {
-    if m.nrows() == rows && m.ncols() == cols {
-        Ok(())
-    } else {
-        Err(ModelError::Dimension {
-            argument,
-            expected: rows * cols,
-            actual: m.nrows() * m.ncols(),
-        })
-    }
 }
 
 impl GenericModel {
