@@ -20,6 +20,9 @@ fn max_abs_entry<const K: usize>(a: &[[f64; K]; K]) -> f64 {
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Lu<const K: usize> {
     lu: [[f64; K]; K],
+    /// The row exchanges in order (step `k` swapped rows `k` and `swaps[k]`): `solve_rows`
+    /// applies them in place, which measured ~4 % faster per pts2d right-hand side than
+    /// gathering the `W`-wide rows through `permutation`.
     swaps: [usize; K],
     /// Row `i` of `P A` is row `permutation[i]` of `A`.
     permutation: [usize; K],

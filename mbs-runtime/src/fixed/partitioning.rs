@@ -92,18 +92,7 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
                 constraints: dims.constraints,
             });
         }
-        let mut minimal = [0; F];
-        let mut dependent = [0; Q];
-        let (mut k, mut r) = (0, 0);
-        for (i, &is_minimal) in M::MINIMAL.iter().enumerate() {
-            if is_minimal {
-                minimal[k] = i;
-                k += 1;
-            } else {
-                dependent[r] = i;
-                r += 1;
-            }
-        }
+        let (minimal, dependent) = partition::<N, F, Q>(M::MINIMAL);
         let mut yb = [0.0; N];
         model.reference_coordinates(&mut yb)?;
         Ok(FixedPartitioning {
