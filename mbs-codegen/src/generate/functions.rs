@@ -102,14 +102,14 @@ pub enum Output {
 }
 
 impl Output {
-    /// The statement that sets every entry to zero (for mostly zero outputs; a scalar is
-    /// always written by its expression).
-    pub fn zero_statement(&self) -> String {
+    /// The statement that sets every entry to zero (for mostly zero outputs); `None` for a
+    /// scalar, which is always written by its expression.
+    pub fn zero_statement(&self) -> Option<String> {
         match self {
-            Output::Vector(name, len) => format!("*{name} = [0.0; {len}];"),
-            Output::Matrix(name, rows, cols) => format!("*{name} = [[0.0; {cols}]; {rows}];"),
-            Output::Struct(ty, _) => format!("*out = {ty}::ZERO;"),
-            Output::Scalar => String::new(),
+            Output::Vector(name, len) => Some(format!("*{name} = [0.0; {len}];")),
+            Output::Matrix(name, rows, cols) => Some(format!("*{name} = [[0.0; {cols}]; {rows}];")),
+            Output::Struct(ty, _) => Some(format!("*out = {ty}::ZERO;")),
+            Output::Scalar => None,
         }
     }
 
@@ -251,11 +251,13 @@ impl Compiled {
         // bulk first and then get their non-zero entries only, which keeps the source and its
         // compile time proportional to the non-zero entries.
         let zeros = self.output_of.iter().filter(|o| o.is_none()).count();
-        let bulk_zero =
-            !matches!(self.plan.output, Output::Scalar) && 2 * zeros > self.plan.output.entries();
-        if bulk_zero {
-            let _ = writeln!(body, "{indent}{}", self.plan.output.zero_statement());
+        let bulk_zero = (2 * zeros > self.plan.output.entries())
+            .then(|| self.plan.output.zero_statement())
+            .flatten();
+        if let Some(statement) = &bulk_zero {
+            let _ = writeln!(body, "{indent}{statement}");
         }
+        let bulk_zero = bulk_zero.is_some();
         if self.program.output_count() > 0 {
             let _ = writeln!(
                 body,
