@@ -10,8 +10,8 @@ use std::time::Duration;
 use criterion::{Criterion, criterion_group, criterion_main};
 use mbs_runtime::{StaticsOptions, equilibrium};
 use pts_model::bench::{
-    BenchOptions, HELD_INPUTS, closed_states, generic_model, open_states, quantity_candidates,
-    rhs_candidate, rhs_candidate_with, run_scenario, run_scenario_fixed,
+    BenchOptions, closed_states, generic_model, open_states, quantity_candidates, rhs_candidate,
+    rhs_candidate_with, run_scenario, run_scenario_fixed,
 };
 use pts_model::model::{FixedClosure, Pts2d, Pts2dModel};
 
@@ -19,7 +19,9 @@ fn evaluation(c: &mut Criterion) {
     let options = BenchOptions::default();
     let generic = generic_model().expect("the shipped pts2d spec validates");
     let states = open_states(options.seed, options.states);
-    for (quantity, _, mut generated, mut generic) in quantity_candidates(&states, &generic) {
+    for (quantity, _, mut generated, mut generic) in
+        quantity_candidates(&states, &generic).expect("Eq. 4 inputs")
+    {
         let mut group = c.benchmark_group(format!("pts2d/evaluate/{quantity}"));
         let mut i = 0usize;
         group.bench_function("generated", |b| {
@@ -46,7 +48,8 @@ fn rhs(c: &mut Criterion) {
         .filter(|&i| Pts2d::MINIMAL[i])
         .map(|i| Pts2d::REFERENCE_COORDINATES[i])
         .collect();
-    let rest = equilibrium(&generated, &HELD_INPUTS, &guess, StaticsOptions::default())
+    let held = pts_model::bench::held_inputs().expect("Eq. 4 inputs");
+    let rest = equilibrium(&generated, &held, &guess, StaticsOptions::default())
         .expect("the held inputs have an equilibrium");
     let states = closed_states(options.seed, options.states, &rest.minimal, 3);
     let mut group = c.benchmark_group("pts2d/closed_loop_rhs");

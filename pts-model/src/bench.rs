@@ -21,35 +21,27 @@
 //!   Newton projection of the dependent coordinates, velocities, reduced equations, solve) at
 //!   seeded states near the equilibrium.
 //! - The whole 10 s scenario of `MODEL.md` (Dormand–Prince 5(4), tolerances 1e-8/1e-10,
-//!   samples every 10 ms, from the static equilibrium for the held inputs), built here from
-//!   `mbs_runtime::Scenario` and `LinearFilter`.
+//!   samples every 10 ms, from the static equilibrium for the held inputs): the same
+//!   [`RailDisturbance`] that `pts simulate` runs.
 
-use std::f64::consts::PI;
 use std::time::{Duration, Instant};
 
 use mbs_runtime::{
-    DormandPrince, DormandPrinceOptions, Evaluation, GenericModel, LinearFilter, LoopClosure,
-    Multibody, OdeSystem, PartitionedSystem, Partitioning, RuntimeError, Scenario, StaticsOptions,
-    equilibrium,
+    DormandPrince, DormandPrinceOptions, Evaluation, GenericModel, LoopClosure, Multibody,
+    OdeSystem, PartitionedSystem, Partitioning, RuntimeError, StaticsOptions, equilibrium,
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
+use crate::error::PtsError;
 use crate::model::{FixedClosure, Pts2d, Pts2dEvaluation, Pts2dModel, Pts2dParameters};
+use crate::scenario::{RailDisturbance, eq4_inputs};
 
 const SPEC: &str = include_str!("../specs/pts2d.toml");
 const N: usize = Pts2d::OPEN_COORDINATES;
 const NC: usize = Pts2d::CONSTRAINTS;
 const NU: usize = Pts2d::INPUTS;
-
-/// The held inputs of the scenario (MODEL.md, Eq. 4 as the paper prints it), in the spec's
-/// order `[F_A1, F_A2, F_bx, F_bz, T_b, F_dx, T_d]` (N, N m).
-pub const HELD_INPUTS: [f64; 7] = [5003.0, 5003.0, 0.0, 1.2e4, -9479.0, 0.0, 0.0];
-/// Amplitude of the rail force disturbance `F_dx` (N), 1 Hz.
-pub const FORCE_DISTURBANCE: f64 = 3871.0;
-/// Amplitude of the rail torque disturbance `T_d` before its filter (N m), 1 Hz.
-pub const TORQUE_DISTURBANCE: f64 = 17084.0;
 
 /// Settings of [`run_bench`].
 #[derive(Clone, Debug, PartialEq)]
@@ -93,6 +85,9 @@ pub enum BenchError {
     /// Simulation or statics failed.
     #[error("runtime: {0}")]
     Runtime(#[from] RuntimeError),
+    /// The scenario could not be built for the model (missing input, bad filter).
+    #[error("scenario: {0}")]
+    Scenario(#[from] PtsError),
     /// A timed call failed (non-finite result).
     #[error("benchmark `{0}` produced a non-finite result")]
     NonFinite(String),
@@ -237,8 +232,12 @@ pub fn open_states(seed: u64, count: usize) -> Vec<([f64; N], [f64; N])> {
         .collect()
 }
 
-fn inputs() -> [f64; NU] {
-    std::array::from_fn(|i| HELD_INPUTS.get(i).copied().unwrap_or(0.0))
+/// The held inputs of the scenario (Eq. 4 as the paper prints it, [`eq4_inputs`]), in the
+/// spec's input order (N, N m).
+pub fn held_inputs() -> Result<[f64; NU], BenchError> {
+    let held = eq4_inputs(&Pts2dModel::new())?;
+    <[f64; NU]>::try_from(held.as_slice())
+        .map_err(|_| BenchError::Spec(format!("{} Eq. 4 inputs for {NU} inputs", held.len())))
 }
 
 /// The generic solver on the shipped spec.
@@ -248,13 +247,10 @@ pub fn generic_model() -> Result<GenericModel, BenchError> {
     Ok(GenericModel::new(&model)?)
 }
 
-/// The scenario of MODEL.md: inputs held, `F_dx = 3871 sin(2π t)` on input 5 and
-/// `T_d = 517.8/(s+5)³ {17084 sin(2π t)}` on input 6.
-pub fn scenario() -> Result<Scenario, RuntimeError> {
-    let filter = LinearFilter::from_transfer_function(&[517.8], &[1.0, 15.0, 75.0, 125.0])?;
-    Scenario::new(HELD_INPUTS.to_vec())
-        .with_signal(5, |t| FORCE_DISTURBANCE * (2.0 * PI * t).sin())?
-        .with_filtered_signal(6, filter, |t| TORQUE_DISTURBANCE * (2.0 * PI * t).sin())
+/// The scenario of MODEL.md on `model`, as `pts simulate` runs it: the Eq. 4 inputs held,
+/// `F_dx = 3871 sin(2π t)` and `T_d = 517.8/(s+5)³ {17084 sin(2π t)}`.
+pub fn scenario<M: Multibody + ?Sized>(model: &M) -> Result<RailDisturbance, BenchError> {
+    Ok(RailDisturbance::paper(model)?)
 }
 
 /// Integrate the scenario once on `model` from its static equilibrium with the run-time-sized
@@ -286,9 +282,9 @@ pub fn run_scenario_with<M: Multibody, C: LoopClosure<M>>(
         .iter()
         .map(|&i| Pts2d::REFERENCE_COORDINATES[i])
         .collect();
-    let rest = equilibrium(model, &HELD_INPUTS, &guess, StaticsOptions::default())?;
+    let rest = equilibrium(model, &held_inputs()?, &guess, StaticsOptions::default())?;
     let started = Instant::now();
-    let mut system = PartitionedSystem::with_closure(model, scenario()?, closure()?)?;
+    let mut system = PartitionedSystem::with_closure(model, scenario(model)?, closure()?)?;
     let mut x = system.initial_state(&rest.minimal, &vec![0.0; rest.minimal.len()])?;
     let mut integrator = DormandPrince::new(x.len(), DormandPrinceOptions::default());
     let stats = integrator.integrate(&mut system, 0.0, &mut x, duration, 0.01, |_t, _x| Ok(()))?;
@@ -300,14 +296,17 @@ pub fn run_scenario_with<M: Multibody, C: LoopClosure<M>>(
 }
 
 /// Per quantity (`M`, `k`, `q`, `c`, `C`, `gamma`, `all`): its name, what the generic side
-/// calls, the generated candidate and the generic candidate, on `states`.
+/// calls, the generated candidate and the generic candidate, on `states` at the held inputs.
+///
+/// # Errors
+/// The Eq. 4 inputs do not fit the model.
 #[allow(clippy::type_complexity)]
 pub fn quantity_candidates<'a>(
     states: &'a [([f64; N], [f64; N])],
     generic: &'a GenericModel,
-) -> Vec<(&'static str, &'static str, Candidate<'a>, Candidate<'a>)> {
+) -> Result<Vec<(&'static str, &'static str, Candidate<'a>, Candidate<'a>)>, BenchError> {
     let p = Pts2dParameters::default();
-    let u = inputs();
+    let u = held_inputs()?;
     let generic_all = move || -> Candidate<'a> {
         let mut out = Evaluation::new(generic.dimensions());
         Box::new(move |i| {
@@ -411,7 +410,7 @@ pub fn quantity_candidates<'a>(
         }),
         generic_all(),
     ));
-    list
+    Ok(list)
 }
 
 /// Seeded closed-loop states `(t, [y, ẏ, filter])` near the equilibrium `rest` (±1 mm / 1 mrad,
@@ -446,7 +445,7 @@ pub fn rhs_candidate_with<'a, M: Multibody, C: LoopClosure<M> + 'a>(
     closure: C,
     states: &'a [(f64, Vec<f64>)],
 ) -> Result<Candidate<'a>, BenchError> {
-    let mut system = PartitionedSystem::with_closure(model, scenario()?, closure)?;
+    let mut system = PartitionedSystem::with_closure(model, scenario(model)?, closure)?;
     let mut dx = vec![0.0; system.dimension()];
     Ok(Box::new(move |i| {
         let (t, x) = &states[i % states.len()];
@@ -465,7 +464,7 @@ pub fn run_bench(options: &BenchOptions) -> Result<BenchReport, BenchError> {
     let states = open_states(options.seed, options.states);
 
     let mut quantities = Vec::new();
-    for (quantity, generic_call, a, b) in quantity_candidates(&states, &generic) {
+    for (quantity, generic_call, a, b) in quantity_candidates(&states, &generic)? {
         let mut pair = [("generated", a), ("generic", b)];
         let medians = interleaved(&mut pair, options.rounds, options.batch)?;
         quantities.push(QuantityTiming {
@@ -483,7 +482,7 @@ pub fn run_bench(options: &BenchOptions) -> Result<BenchReport, BenchError> {
         .ok_or_else(|| BenchError::NonFinite("all".to_owned()))?;
 
     // The generated model through the trait, for the record (what `PartitionedSystem` calls).
-    let u = inputs();
+    let u = held_inputs()?;
     let mut trait_out = Evaluation::new(generated.dimensions());
     let mut through_trait: [(&str, Candidate<'_>); 1] = [(
         "generated (trait)",
@@ -503,7 +502,12 @@ pub fn run_bench(options: &BenchOptions) -> Result<BenchReport, BenchError> {
         .iter()
         .map(|&i| Pts2d::REFERENCE_COORDINATES[i])
         .collect();
-    let rest = equilibrium(&generated, &HELD_INPUTS, &guess, StaticsOptions::default())?;
+    let rest = equilibrium(
+        &generated,
+        &held_inputs()?,
+        &guess,
+        StaticsOptions::default(),
+    )?;
     let closed = closed_states(options.seed, options.states, &rest.minimal, 3);
     let mut triple = [
         (
@@ -631,7 +635,7 @@ mod tests {
     fn generated_and_generic_candidates_compute_the_same_numbers() {
         let generic = generic_model().unwrap();
         let states = open_states(7, 3);
-        for (quantity, _, mut a, mut b) in quantity_candidates(&states, &generic) {
+        for (quantity, _, mut a, mut b) in quantity_candidates(&states, &generic).unwrap() {
             if matches!(quantity, "all" | "c" | "C") {
                 for i in 0..3 {
                     let (x, y) = (a(i), b(i));
