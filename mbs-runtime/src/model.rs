@@ -198,6 +198,7 @@ pub fn check_len(argument: &'static str, slice: &[f64], expected: usize) -> Resu
 }
 
 /// Check that a matrix is `rows × cols`; the error counts entries, as [`check_len`] does.
+#[inline]
 pub fn check_matrix(
     argument: &'static str,
     matrix: &DMatrix<f64>,
