@@ -342,6 +342,138 @@ fn check_substitution(t: &Tree, x: &[f64; 3]) -> Result<(), TestCaseError> {
     Ok(())
 }
 
+/// Evaluates the unsimplified tree and reports whether some operation overflowed: its
+/// operands were finite, its real value is finite, and its `f64` result is not. (A
+/// non-finite result from finite operands is otherwise a real singularity: a division by
+/// zero, a negative power of zero, `ln` of a non-positive, `sqrt` of a negative, `powf` of
+/// a negative base with a non-integral exponent or of zero with a negative one.)
+fn overflowed(t: &Tree, x: &[f64; 3]) -> (f64, bool) {
+    fn go(t: &Tree, x: &[f64; 3], over: &mut bool) -> f64 {
+        fn out(over: &mut bool, v: f64, operands: &[f64], singular: bool) -> f64 {
+            if !v.is_finite() && operands.iter().all(|o| o.is_finite()) && !singular {
+                *over = true;
+            }
+            v
+        }
+        match t {
+            Tree::X(i) => x[*i],
+            Tree::C(c) => *c,
+            Tree::Add(a, b) => {
+                let (a, b) = (go(a, x, over), go(b, x, over));
+                out(over, a + b, &[a, b], false)
+            }
+            Tree::Sub(a, b) => {
+                let (a, b) = (go(a, x, over), go(b, x, over));
+                out(over, a - b, &[a, b], false)
+            }
+            Tree::Mul(a, b) => {
+                let (a, b) = (go(a, x, over), go(b, x, over));
+                out(over, a * b, &[a, b], false)
+            }
+            Tree::Div(a, b) => {
+                let (a, b) = (go(a, x, over), go(b, x, over));
+                out(over, a / b, &[a, b], b == 0.0)
+            }
+            Tree::Neg(a) => -go(a, x, over),
+            Tree::Powi(a, n) => {
+                let a = go(a, x, over);
+                out(over, a.powi(*n), &[a], a == 0.0 && *n < 0)
+            }
+            Tree::Sin(a) => go(a, x, over).sin(),
+            Tree::Cos(a) => go(a, x, over).cos(),
+            Tree::Tan(a) => go(a, x, over).tan(),
+            Tree::Exp(a) => {
+                let a = go(a, x, over);
+                out(over, a.exp(), &[a], false)
+            }
+            Tree::Ln(a) => {
+                let a = go(a, x, over);
+                out(over, a.ln(), &[a], a <= 0.0)
+            }
+            Tree::Sqrt(a) => {
+                let a = go(a, x, over);
+                out(over, a.sqrt(), &[a], a < 0.0)
+            }
+            Tree::Abs(a) => go(a, x, over).abs(),
+            Tree::Atan2(a, b) => go(a, x, over).atan2(go(b, x, over)),
+            Tree::Pow(a, b) => {
+                let (a, b) = (go(a, x, over), go(b, x, over));
+                let singular = (a < 0.0 && b.fract() != 0.0) || (a == 0.0 && b < 0.0);
+                out(over, a.powf(b), &[a, b], singular)
+            }
+        }
+    }
+    let mut over = false;
+    let v = go(t, x, &mut over);
+    (v, over)
+}
+
+/// No rewrite turns NaN or ∞ into a number: wherever the unsimplified tree evaluates to a
+/// non-finite value because of a real singularity (not a float overflow of finite real
+/// values, see `symbolic::simplify`), the simplified DAG is not finite either. This is what
+/// `0·x → 0` and `x − x → 0` broke before they were restricted to operands that are finite
+/// for every finite input.
+fn check_non_finite_kept(t: &Tree, x: &[f64; 3]) -> Result<(), TestCaseError> {
+    let (v, over) = overflowed(t, x);
+    prop_assume!(!v.is_finite(), "the tree is finite here");
+    prop_assume!(!over, "a float overflow, not a singularity");
+    let (a, syms, e) = setup(t);
+    let s = a.eval(e, &at(&syms, x));
+    prop_assert!(
+        !s.is_finite(),
+        "simplified {s}, unsimplified {v}, for {}",
+        a.display(e)
+    );
+    Ok(())
+}
+
+/// Trees whose leaves are zero more often than in [`tree`], so that `0·x`, `x − x` and
+/// `x/0` meet singular operands in a large share of the cases.
+fn tree_with_zeros() -> impl Strategy<Value = Tree> {
+    let leaf = prop_oneof![
+        3 => (0..3usize).prop_map(Tree::X),
+        2 => Just(Tree::C(0.0)),
+        1 => prop::sample::select(vec![1.0, -1.0, 2.0, 0.5]).prop_map(Tree::C),
+    ];
+    leaf.prop_recursive(4, 24, 2, |inner| {
+        let b = |t| Box::new(t);
+        prop_oneof![
+            (inner.clone(), inner.clone()).prop_map(move |(x, y)| Tree::Add(b(x), b(y))),
+            (inner.clone(), inner.clone()).prop_map(move |(x, y)| Tree::Sub(b(x), b(y))),
+            (inner.clone(), inner.clone()).prop_map(move |(x, y)| Tree::Mul(b(x), b(y))),
+            (inner.clone(), inner.clone()).prop_map(move |(x, y)| Tree::Div(b(x), b(y))),
+            (inner.clone(), inner.clone()).prop_map(move |(x, y)| Tree::Pow(b(x), b(y))),
+            (inner.clone(), -2..3i32).prop_map(move |(a, n)| Tree::Powi(b(a), n)),
+            inner.clone().prop_map(move |a| Tree::Ln(b(a))),
+            inner.clone().prop_map(move |a| Tree::Sqrt(b(a))),
+            inner.clone().prop_map(move |a| Tree::Sin(b(a))),
+            inner.clone().prop_map(move |a| Tree::Neg(b(a))),
+        ]
+    })
+}
+
+/// Points with exact zeros and equal coordinates, where poles of the trees sit.
+fn point_with_zeros() -> impl Strategy<Value = [f64; 3]> {
+    let coordinate = prop_oneof![1 => Just(0.0), 1 => Just(1.0), 2 => -2.0..2.0f64];
+    [coordinate.clone(), coordinate.clone(), coordinate]
+}
+
+proptest! {
+    // Most random trees are finite at a random point: accepted cases are the non-finite
+    // ones (10–30 %), so rejects may outnumber them.
+    #![proptest_config(ProptestConfig { max_global_rejects: 20_000, ..config(512) })]
+
+    #[test]
+    fn non_finite_values_are_never_simplified_away(t in tree_with_zeros(), x in point_with_zeros()) {
+        check_non_finite_kept(&t, &x)?;
+    }
+
+    #[test]
+    fn non_finite_values_stay_in_general_trees(t in tree(true), x in point()) {
+        check_non_finite_kept(&t, &x)?;
+    }
+}
+
 proptest! {
     #![proptest_config(config(512))]
 
@@ -466,4 +598,62 @@ fn formerly_persisted_failures_pass() {
     assert!(check_simplified(&t, &p).is_ok());
     assert!(check_program(&t, &p).is_ok());
     assert!(check_substitution(&t, &p).is_ok());
+}
+
+/// The issue-13 examples: `-9.81 + 0/0`, `0*(1/0)`, `1/0 - 1/0` and `0·(1/y)` at `y = 0`
+/// are NaN before and after simplification; `0·sin x`, `x − x`, `0·(1/2)` and `0·√(x² + 1)`
+/// (operands finite for every finite `x`) still fold to 0, which the planar folding needs.
+#[test]
+fn singular_operands_are_not_dropped() {
+    let nan_trees = [
+        Tree::Add(c(-9.81), Box::new(Tree::Div(c(0.0), c(0.0)))),
+        Tree::Mul(c(0.0), Box::new(Tree::Div(c(1.0), c(0.0)))),
+        Tree::Sub(
+            Box::new(Tree::Div(c(1.0), c(0.0))),
+            Box::new(Tree::Div(c(1.0), c(0.0))),
+        ),
+        Tree::Mul(c(0.0), Box::new(Tree::Div(c(1.0), x(1)))),
+        Tree::Mul(c(0.0), Box::new(Tree::Ln(x(1)))),
+    ];
+    for t in &nan_trees {
+        let (a, syms, e) = setup(t);
+        let v = a.eval(e, &at(&syms, &[0.5, 0.0, 0.0]));
+        assert!(v.is_nan(), "{} = {v}", a.display(e));
+        assert!(!a.is_zero(e), "{}", a.display(e));
+    }
+    let sqrt_sum = Tree::Sqrt(Box::new(Tree::Add(Box::new(Tree::Powi(x(0), 2)), c(1.0))));
+    let zero_trees = [
+        Tree::Mul(c(0.0), Box::new(Tree::Sin(x(0)))),
+        Tree::Sub(x(0), x(0)),
+        Tree::Mul(c(0.0), Box::new(Tree::Div(c(1.0), c(2.0)))),
+        Tree::Mul(c(0.0), Box::new(sqrt_sum.clone())),
+        Tree::Mul(c(0.0), Box::new(Tree::Div(x(0), Box::new(sqrt_sum)))),
+    ];
+    for t in &zero_trees {
+        let (a, _, e) = setup(t);
+        assert!(a.is_zero(e), "{}", a.display(e));
+    }
+}
+
+/// A coefficient that would overflow is not folded into a non-finite constant: `1e308·x·10`
+/// keeps both numbers, every stored constant is finite, and the value is the unsimplified
+/// one (`1e308·x` first, then `·10`: ∞ for x = 1, and 1e308 for x = 0.1 … as rounded).
+#[test]
+fn overflowing_constants_are_not_folded() {
+    let t = Tree::Mul(Box::new(Tree::Mul(c(1e308), x(0))), c(10.0));
+    let (a, syms, e) = setup(&t);
+    for n in a.reachable(&[e]) {
+        if let Some(v) = a.as_number(n) {
+            assert!(v.is_finite(), "stored constant {v}");
+        }
+    }
+    assert_eq!(a.eval(e, &at(&syms, &[1.0, 0.0, 0.0])), f64::INFINITY);
+    let s = Tree::Add(Box::new(Tree::Add(c(1e308), x(0))), c(1e308));
+    let (a, syms, e) = setup(&s);
+    assert!(
+        a.reachable(&[e])
+            .iter()
+            .all(|&n| a.as_number(n).is_none_or(f64::is_finite))
+    );
+    assert_eq!(a.eval(e, &at(&syms, &[0.0, 0.0, 0.0])), f64::INFINITY);
 }

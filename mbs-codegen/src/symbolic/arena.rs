@@ -14,6 +14,18 @@ use super::node::{ExprId, Func, Node, SymbolId};
 /// Index of an interned, sorted set of symbols (the free symbols of a node).
 type SetId = u32;
 
+/// What the simplifier knows about a node's value, for every finite assignment of the
+/// symbols it contains (computed once per node, from its children).
+#[derive(Clone, Copy, Debug)]
+struct Domain {
+    /// Finite everywhere: see [`Arena::is_total`].
+    total: bool,
+    /// `≥ 0` wherever defined.
+    nonnegative: bool,
+    /// `> 0` wherever defined.
+    positive: bool,
+}
+
 /// A hash-consed expression DAG.
 ///
 /// Invariant: every child id of a node is smaller than the node's own id (children before
@@ -27,6 +39,9 @@ pub struct Arena {
     nodes: Vec<Node>,
     /// Free-symbol set of each node, parallel to `nodes`.
     node_sets: Vec<SetId>,
+    /// What is known about each node's value for every finite assignment of its symbols,
+    /// parallel to `nodes` (see [`Domain`]).
+    domains: Vec<Domain>,
     /// The hash-consing table: `(hash, id)` of every node, compared against `nodes[id]`.
     /// hashbrown's `HashTable` (rather than a map keyed by `Node`) keeps one copy of each node,
     /// so interning allocates once per node and dropping the arena frees each node once.
@@ -57,6 +72,7 @@ impl Arena {
         let mut arena = Arena {
             nodes: Vec::new(),
             node_sets: Vec::new(),
+            domains: Vec::new(),
             memo: hashbrown::HashTable::new(),
             symbols: Vec::new(),
             symbol_ids: FxHashMap::default(),
@@ -180,6 +196,109 @@ impl Arena {
         &self.sets[self.node_sets[e.index()] as usize]
     }
 
+    /// Whether `e` is finite (a real number) for **every** finite assignment of its symbols:
+    /// it has no pole (`1/x`, `tan x`), no domain error (`sqrt`, `ln`, `powf` of a base that
+    /// can be negative or zero) and no non-finite constant. Rounding overflow of finite
+    /// real values is not a singularity (see `simplify.rs`). Only such operands may be
+    /// dropped by a rewrite (`0·x → 0`, `x − x → 0`).
+    #[must_use]
+    pub fn is_total(&self, e: ExprId) -> bool {
+        self.domains[e.index()].total
+    }
+
+    /// Whether `e` is `≥ 0` wherever it is defined.
+    fn is_nonnegative(&self, e: ExprId) -> bool {
+        self.domains[e.index()].nonnegative
+    }
+
+    /// Whether `e` is `> 0` wherever it is defined.
+    pub(crate) fn is_positive(&self, e: ExprId) -> bool {
+        self.domains[e.index()].positive
+    }
+
+    /// The [`Domain`] of a node from its children's (children are interned first).
+    fn domain_of(&self, node: &Node) -> Domain {
+        let all = |ids: &[ExprId], f: &dyn Fn(ExprId) -> bool| ids.iter().all(|&c| f(c));
+        let total = |c: ExprId| self.is_total(c);
+        let nonneg = |c: ExprId| self.is_nonnegative(c);
+        let positive = |c: ExprId| self.is_positive(c);
+        match node {
+            Node::Num(v) => Domain {
+                total: v.is_finite(),
+                nonnegative: *v >= 0.0,
+                positive: *v > 0.0,
+            },
+            Node::Var(_) => Domain {
+                total: true,
+                nonnegative: false,
+                positive: false,
+            },
+            Node::Add(terms) => Domain {
+                total: all(terms, &total),
+                nonnegative: all(terms, &nonneg),
+                positive: all(terms, &nonneg) && terms.iter().any(|&t| positive(t)),
+            },
+            Node::Mul(factors) => Domain {
+                total: all(factors, &total),
+                nonnegative: all(factors, &nonneg),
+                positive: all(factors, &positive),
+            },
+            Node::Powi(b, n) => Domain {
+                // A negative power is a pole wherever the base can be zero.
+                total: total(*b) && (*n > 0 || positive(*b)),
+                nonnegative: n % 2 == 0 || nonneg(*b),
+                positive: positive(*b),
+            },
+            Node::Pow([b, e]) => Domain {
+                // powf: NaN for a negative base, a pole at 0 for negative exponents.
+                total: total(*b) && positive(*b) && total(*e),
+                nonnegative: true,
+                positive: positive(*b),
+            },
+            Node::Call(f, a) => {
+                let a = *a;
+                match f {
+                    Func::Sin | Func::Cos => Domain {
+                        total: total(a),
+                        nonnegative: false,
+                        positive: false,
+                    },
+                    Func::Tan => Domain {
+                        total: false,
+                        nonnegative: false,
+                        positive: false,
+                    },
+                    Func::Abs => Domain {
+                        total: total(a),
+                        nonnegative: true,
+                        positive: positive(a),
+                    },
+                    Func::Exp => Domain {
+                        total: total(a),
+                        nonnegative: true,
+                        positive: true,
+                    },
+                    Func::Sqrt => Domain {
+                        total: total(a) && nonneg(a),
+                        nonnegative: true,
+                        positive: positive(a),
+                    },
+                    Func::Ln => Domain {
+                        total: total(a) && positive(a),
+                        nonnegative: false,
+                        positive: false,
+                    },
+                }
+            }
+            // `f64::atan2` is finite for all finite arguments (0 at the origin).
+            Node::Atan2(ab) => Domain {
+                total: all(ab, &total),
+                nonnegative: false,
+                positive: false,
+            },
+        }
+    }
+
     /// Stores `node` (already in canonical form) unless an equal node exists; returns its id.
     pub(crate) fn intern(&mut self, node: Node) -> ExprId {
         let hash = {
@@ -210,8 +329,10 @@ impl Arena {
                 set
             }
         };
+        let domain = self.domain_of(&node);
         self.nodes.push(node);
         self.node_sets.push(set);
+        self.domains.push(domain);
         self.memo.insert_unique(hash, (hash, id), |&(h, _)| h);
         id
     }

@@ -8,10 +8,21 @@
 //! **and** `l` is defined exactly where `r` is (a rule never removes or introduces a
 //! singularity at finite operand values). Float results may differ by rounding only.
 //!
-//! *Finite-value assumption*: the operands are assumed finite. A rule may therefore drop an
-//! operand (`0·x → 0`, `x − x → 0`); if that operand would have evaluated to NaN or ∞ at
-//! some point (e.g. `0·ln(y)` at `y < 0`), the simplified expression is finite there while
-//! the original was not.
+//! *Symbols are finite, operands need not be.* Every symbol (parameter, coordinate,
+//! velocity, input, time) is assumed to hold a finite value: the spec checker rejects
+//! non-finite parameter values and the runtime rejects non-finite parameters and states.
+//! An **operand**, though, may be non-finite at finite symbol values (`1/y` at `y = 0`,
+//! `ln y` at `y ≤ 0`, `0/0` written in a spec). A rule that drops an operand (`0·x → 0`,
+//! `x − x → 0`) is therefore applied only when the operand is *total*: finite for every
+//! finite assignment of its symbols ([`Arena::is_total`]: numbers, symbols, sums, products,
+//! positive powers, `sin`, `cos`, `abs`, `exp`, `atan2` of total operands, negative powers
+//! of nonzero numbers and of positive total expressions, `sqrt` of non-negative and `ln` of
+//! positive total ones). Otherwise the operand is kept (`0·(1/y)` stays a product and is
+//! NaN at `y = 0`, as the unsimplified expression), so no rewrite turns NaN or ∞ into a
+//! number. Float overflow of a finite real value (`0·exp(exp(x))` for large `x`) is
+//! rounding, not a singularity, and may fold; a constant whose folding would overflow is
+//! not folded (`1e308·x·10` keeps both numbers), so the arena never creates a non-finite
+//! constant itself.
 //!
 //! *Real arithmetic: signed zeros are not preserved.* The reals have one zero; IEEE's
 //! `-0.0` is not tracked. Constants are stored as `+0.0`, `x − x` and `0·x` fold to `+0`,
@@ -25,12 +36,12 @@
 //!
 //! | rule | why it is valid |
 //! |---|---|
-//! | constant folding of every operation whose operands are numbers, when the result is finite (non-finite results stay symbolic, so the emitted code produces them at run time) | plain `f64` evaluation of the same operation |
-//! | `x + 0 → x`, `x·1 → x`, `x^1 → x`, `x^0 → 1` | neutral elements; `powi(x, 0) = 1` for every finite `x` (also 0) |
-//! | `0·x → 0`, also for `x = 1/y`, so `0/y → 0` | absorbing element, exact for finite `x`; for `0/y` this relies on the finite-value assumption for the operand `1/y` (at `y = 0` the original is NaN) |
+//! | constant folding of every operation whose operands are numbers, when the result is finite (non-finite results stay symbolic, and constants whose sum or product would overflow stay separate operands) | plain `f64` evaluation of the same operation |
+//! | `x + 0 → x`, `x·1 → x`, `x^1 → x`, `x^0 → 1` | neutral elements, also for NaN and ∞ (`powi(x, 0) = powf(x, 0) = 1` for every `x` in IEEE arithmetic, as both evaluators compute it) |
+//! | `0·x → 0` for total `x` only (so `0/y` stays unless `y` is a nonzero number or positive) | absorbing element, exact for finite `x`; a non-total `x` is kept, because `0·∞` and `0·NaN` are NaN |
 //! | flattening `(a + b) + c → a + b + c`, same for `·` (while the flattened operand has at most [`FLATTEN_LIMIT`] operands) | associativity; the limit keeps construction linear on deep chains |
 //! | sorting the operands of `+` and `·` by id | commutativity; makes equal sums/products share one id |
-//! | like terms: `c₁·t + c₂·t → (c₁ + c₂)·t`, so `x − x → 0` | distributivity; `t` finite |
+//! | like terms: `c₁·t + c₂·t → (c₁ + c₂)·t`, so `x − x → 0`; not merged when the sum of the coefficients is 0 and `t` is not total, or when it overflows | distributivity, exact for finite `t`; `∞ − ∞` is NaN |
 //! | like powers: `x^a · x^b → x^(a+b)` for integers `a, b` of the **same sign** | exact, and both sides are singular at `x = 0` iff `a, b < 0`; `x · x⁻¹` is **not** merged (`x/x → 1` would remove the singularity at 0) |
 //! | `(x^a)^b → x^(a·b)` unless `a < 0` and `b < 0` | for `a < 0, b < 0` the left side is singular at 0 and the right is not |
 //! | `(c·x·y)^n → c^n·x^n·y^n` | integer powers distribute over products; singular iff a factor is 0 and `n < 0`, on both sides |
@@ -182,9 +193,16 @@ impl Arena {
                 _ => pending.push(t),
             }
         }
+        // Numbers whose addition to `constant` would overflow stay separate terms: the
+        // arena never stores a non-finite constant it did not receive.
+        let mut unfolded: Vec<ExprId> = Vec::new();
         for t in pending {
             if let Some(c) = self.as_number(t) {
-                constant += c;
+                if (constant + c).is_finite() {
+                    constant += c;
+                } else {
+                    unfolded.push(t);
+                }
             } else {
                 let (c, rest) = self.split_coeff(t);
                 items.push((rest, c, t));
@@ -195,6 +213,7 @@ impl Arena {
         if constant != 0.0 {
             out.push(self.num(constant));
         }
+        out.extend_from_slice(&unfolded);
         let mut i = 0;
         while i < items.len() {
             let rest = items[i].0;
@@ -204,7 +223,11 @@ impl Arena {
                 c += items[j].1;
                 j += 1;
             }
-            if j == i + 1 {
+            if j > i + 1 && (!c.is_finite() || (c == 0.0 && !self.is_total(rest))) {
+                // Not merged: `t − t` is NaN where `t` is not finite, and a coefficient that
+                // overflows would be a non-finite constant.
+                out.extend(items[i..j].iter().map(|item| item.2));
+            } else if j == i + 1 {
                 // A term without like terms is itself (already canonical): rebuilding it from
                 // its coefficient and rest would only find it again, at the cost of a product.
                 out.push(items[i].2);
@@ -224,11 +247,14 @@ impl Arena {
     /// The n-ary product of `factors` (1 if empty).
     pub fn product(&mut self, factors: &[ExprId]) -> ExprId {
         let mut coeff = 1.0;
+        // Numbers whose product with `coeff` would overflow stay separate factors.
+        let mut unfolded: Vec<ExprId> = Vec::new();
         let mut items: Vec<(ExprId, i32)> = Vec::with_capacity(factors.len());
         let mut stack: Vec<(ExprId, bool)> = factors.iter().rev().map(|f| (*f, true)).collect();
         while let Some((f, may_flatten)) = stack.pop() {
             match self.node(f) {
-                Node::Num(c) => coeff *= *c,
+                Node::Num(c) if (coeff * *c).is_finite() => coeff *= *c,
+                Node::Num(_) => unfolded.push(f),
                 Node::Mul(children) if may_flatten && children.len() <= FLATTEN_LIMIT => {
                     // Children of a canonical product are never products that may be flattened
                     // again, but a nested large product may be among them: keep it whole.
@@ -248,7 +274,8 @@ impl Arena {
                 _ => items.push((f, 1)),
             }
         }
-        if coeff == 0.0 {
+        if coeff == 0.0 && items.iter().all(|&(b, k)| self.powi_is_total(b, k)) {
+            // 0·x → 0 only where x is finite for every finite input (`0·(1/y)` stays).
             return self.zero;
         }
         // Merge like bases with exponents of the same sign.
@@ -289,13 +316,13 @@ impl Arena {
         for (base, k) in merged {
             let p = if k == 1 { base } else { self.powi(base, k) };
             match self.node(p) {
-                Node::Num(c) => coeff *= *c,
+                Node::Num(c) if (coeff * *c).is_finite() => coeff *= *c,
                 Node::Mul(children) if children.len() <= FLATTEN_LIMIT => {
                     // powi distributed over a product, or a sign came out: re-collect.
                     let children = children.clone();
                     for c in children.iter() {
                         match self.node(*c) {
-                            Node::Num(v) => coeff *= *v,
+                            Node::Num(v) if (coeff * *v).is_finite() => coeff *= *v,
                             _ => out.push(*c),
                         }
                     }
@@ -303,7 +330,8 @@ impl Arena {
                 _ => out.push(p),
             }
         }
-        if coeff == 0.0 {
+        out.extend_from_slice(&unfolded);
+        if coeff == 0.0 && out.iter().all(|&f| self.is_total(f)) {
             return self.zero;
         }
         if out.len() > 1 {
@@ -326,6 +354,18 @@ impl Arena {
             out.insert(0, c);
         }
         self.intern(Node::Mul(out.into_boxed_slice()))
+    }
+
+    /// Whether `base^k` is finite for every finite input (without building it).
+    fn powi_is_total(&self, base: ExprId, k: i32) -> bool {
+        self.is_total(base) && (k > 0 || self.is_total_reciprocal(base))
+    }
+
+    /// Whether `1/e` is finite for every finite input: `e` is finite and never zero.
+    fn is_total_reciprocal(&self, e: ExprId) -> bool {
+        let nonzero_number = matches!(self.node(e), Node::Num(v) if *v != 0.0 && v.is_finite());
+        // A positive total expression (exp x, 1 + x²) is never zero either.
+        nonzero_number || (self.is_total(e) && self.is_positive(e))
     }
 
     /// Sort key of a factor: its base, then its exponent.
