@@ -100,11 +100,14 @@ pub fn link_mass_length(i: usize) -> (f64, f64) {
 
 /// The inertia tensor about the CoG (kg m², `[Ixx, Iyy, Izz, Ixy, Ixz, Iyz]`, the tensor's
 /// entries, as the spec format takes them) of spatial link `i`: a rod along −z with
-/// products of inertia. Diagonally dominant, so positive definite.
+/// products of inertia. Diagonally dominant, so positive definite; the axial moment
+/// (0.004 m: a rod of radius 9 cm) is large enough that the principal moments satisfy the
+/// triangle inequality A + B ≥ C with a margin of 4.7 % or more on every link (with the
+/// former 0.002 m, links 4, 8, 12, … missed it by 0.7 %: no rigid body has such a tensor).
 pub fn spatial_link_inertia(i: usize) -> [f64; 6] {
     let (m, l) = link_mass_length(i);
     let transverse = m * l * l / 12.0;
-    let axial = 0.002 * m;
+    let axial = 0.004 * m;
     [
         transverse,
         1.05 * transverse,

@@ -99,14 +99,18 @@ fn benches(c: &mut Criterion) {
     let program = Program::new(&arena, &outputs);
     g.bench_function("emit_tokens", |b| {
         b.iter(|| {
-            black_box(program.to_tokens(
-                &arena,
-                &|s| {
-                    let i = s.index();
-                    quote::quote!(q[#i])
-                },
-                &|i, e| quote::quote!(out[#i] = #e;),
-            ))
+            black_box(
+                program
+                    .to_tokens(
+                        &arena,
+                        &|s| {
+                            let i = s.index();
+                            quote::quote!(q[#i])
+                        },
+                        &|i, e| quote::quote!(out[#i] = #e;),
+                    )
+                    .unwrap(),
+            )
         });
     });
     g.finish();

@@ -43,6 +43,7 @@ fn source(indent: &str, terms: usize) -> String {
     let p = Program::new(&a, &outs);
     let mut bind = |s: SymbolId, out: &mut String| out.push_str(a.symbol_name(s));
     p.to_source(indent, &mut bind, &|i| format!("out[{i}] = "))
+        .unwrap()
 }
 
 /// Joins continuation lines (those not starting a statement) back onto their statement.
@@ -125,7 +126,9 @@ fn short_statements_stay_on_one_line() {
     let product = a.mul(sum, vy);
     let p = Program::new(&a, &[sum, product]);
     let mut bind = |s: SymbolId, out: &mut String| out.push_str(a.symbol_name(s));
-    let text = p.to_source("    ", &mut bind, &|i| format!("out[{i}] = "));
+    let text = p
+        .to_source("    ", &mut bind, &|i| format!("out[{i}] = "))
+        .unwrap();
     // Operands in canonical (id) order: the symbol `y` precedes the sum node.
     assert_eq!(
         text,

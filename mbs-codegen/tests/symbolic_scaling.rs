@@ -124,11 +124,13 @@ fn very_deep_dag_needs_no_recursion() {
     let p = Program::new(&a, &[e, d]);
     p.eval(&|_| 0.1, &mut out);
     assert_eq!(out[0], a.eval(e, &|_| 0.1));
-    let tokens = p.to_tokens(
-        &a,
-        &|_| quote::quote!(x),
-        &|i, t| quote::quote!(out[#i] = #t;),
-    );
+    let tokens = p
+        .to_tokens(
+            &a,
+            &|_| quote::quote!(x),
+            &|i, t| quote::quote!(out[#i] = #t;),
+        )
+        .unwrap();
     assert!(!tokens.is_empty());
 }
 

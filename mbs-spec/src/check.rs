@@ -94,6 +94,35 @@ pub(crate) struct Checker<'a> {
     pub parameter_order: Vec<usize>,
     /// Parameter values by final index; `None` where a parameter could not be evaluated.
     pub parameter_values: Vec<Option<f64>>,
+    /// Every expression text read so far, for [`Checker::check_finite_values`].
+    parsed: Vec<ParsedField>,
+    /// Warnings: the model can be built, but probably does not do what was meant.
+    pub warnings: Vec<Diagnostic>,
+    /// Parameters whose value is not finite: `(span of the definition, name, value)`,
+    /// reported by [`Checker::check_finite_values`] at the operation that causes it.
+    pub non_finite_parameters: Vec<(Range<usize>, String, f64)>,
+}
+
+/// An expression field as parsed, kept to evaluate its parameter-only parts once every
+/// parameter has a value.
+#[derive(Debug)]
+struct ParsedField {
+    ast: Ast,
+    /// Where the expression text starts in the file (`None`: escapes, use `span`).
+    origin: Option<usize>,
+    /// The span of the whole field value.
+    span: Range<usize>,
+    field: String,
+}
+
+/// The value of a syntax node at the parameters' spec values.
+enum Evaluated {
+    /// A finite value.
+    Finite(f64),
+    /// Depends on coordinates, inputs or time, or on a parameter without a value.
+    Unknown,
+    /// Not finite; reported already.
+    Reported,
 }
 
 impl<'a> Checker<'a> {
@@ -107,7 +136,21 @@ impl<'a> Checker<'a> {
             symbols: Namespace::new("symbol"),
             parameter_order: Vec::new(),
             parameter_values: Vec::new(),
+            parsed: Vec::new(),
+            warnings: Vec::new(),
+            non_finite_parameters: Vec::new(),
         }
+    }
+
+    /// Report a warning at `span`.
+    pub fn warning(
+        &mut self,
+        span: Range<usize>,
+        message: impl Into<String>,
+        hint: Option<String>,
+    ) {
+        let diagnostic = Diagnostic::warning(self.source, self.file, span, message, hint);
+        self.warnings.push(diagnostic);
     }
 
     /// Report an error at `span`.
@@ -209,7 +252,18 @@ impl<'a> Checker<'a> {
                     None => span.clone(),
                 };
                 match expr_parse::parse(text) {
-                    Ok(ast) => self.resolve(&ast, field, allowed, &at),
+                    Ok(ast) => {
+                        let resolved = self.resolve(&ast, field, allowed, &at);
+                        if resolved.is_some() {
+                            self.parsed.push(ParsedField {
+                                ast,
+                                origin,
+                                span: span.clone(),
+                                field: field.to_owned(),
+                            });
+                        }
+                        resolved
+                    }
                     Err(error) => {
                         self.error(
                             at(error.span),
@@ -461,10 +515,140 @@ impl<'a> Checker<'a> {
         })
     }
 
-    /// Report a parameters-only value that is negative (`allow_zero`) or not positive.
+    /// Evaluate every parameter-only part of every expression read, at the parameters' spec
+    /// values, and report each one that is not finite, at the innermost operation that makes
+    /// it so (`0/0` in `-9.81 + 0/0`). Call once every parameter has its value.
+    pub fn check_finite_values(&mut self) {
+        let parsed = std::mem::take(&mut self.parsed);
+        for p in &parsed {
+            let at = |inner: &Range<usize>| match p.origin {
+                Some(o) => o + inner.start..o + inner.end,
+                None => p.span.clone(),
+            };
+            let text = |inner: &Range<usize>| {
+                match p.origin {
+                    Some(o) => self
+                        .source
+                        .get(o + inner.start..o + inner.end)
+                        .unwrap_or(""),
+                    None => "",
+                }
+                .to_owned()
+            };
+            let mut found: Option<(Range<usize>, String, f64)> = None;
+            self.evaluate_ast(&p.ast, &mut |span, v| {
+                found.get_or_insert((at(span), text(span), v));
+            });
+            if let Some((span, text, v)) = found {
+                let what = if text.is_empty() || span == p.span {
+                    format!("{} is not finite at the parameters' values", p.field)
+                } else {
+                    format!(
+                        "in {}: `{text}` is not finite at the parameters' values",
+                        p.field
+                    )
+                };
+                self.error(
+                    span,
+                    format!("{what}: it evaluates to {}", describe_non_finite(v)),
+                    Some(
+                        "look for a division by zero, `sqrt` or `ln` of a negative value, or a \
+                         number beyond ±1.8e308"
+                            .into(),
+                    ),
+                );
+            }
+        }
+        // Every non-finite parameter has a non-finite operation in its own definition (its
+        // dependencies are finite, or it would have no value), reported above; this is the
+        // guarantee that none can slip through unreported.
+        for (span, name, v) in std::mem::take(&mut self.non_finite_parameters) {
+            let reported = self
+                .diagnostics
+                .iter()
+                .any(|d| d.span.start >= span.start && d.span.end <= span.end);
+            if !reported {
+                self.error(
+                    span,
+                    format!("parameter `{name}` evaluates to {}", describe_non_finite(v)),
+                    None,
+                );
+            }
+        }
+    }
+
+    /// Evaluate a syntax tree at the parameters' values; `report` gets the span and value of
+    /// the first node (in evaluation order) that is not finite while its operands are.
+    fn evaluate_ast(&self, ast: &Ast, report: &mut dyn FnMut(&Range<usize>, f64)) -> Evaluated {
+        use crate::expr::BinaryOp;
+        let values: Vec<Evaluated> = match &ast.kind {
+            AstKind::Number(_) | AstKind::Name(_) => Vec::new(),
+            AstKind::Neg(a) => vec![self.evaluate_ast(a, report)],
+            AstKind::Binary(_, a, b) => {
+                vec![self.evaluate_ast(a, report), self.evaluate_ast(b, report)]
+            }
+            AstKind::Call(_, _, args) => {
+                args.iter().map(|a| self.evaluate_ast(a, report)).collect()
+            }
+        };
+        let mut operands = Vec::with_capacity(values.len());
+        for v in values {
+            match v {
+                Evaluated::Finite(x) => operands.push(x),
+                Evaluated::Reported => return Evaluated::Reported,
+                Evaluated::Unknown => return Evaluated::Unknown,
+            }
+        }
+        let value = match &ast.kind {
+            AstKind::Number(v) => *v,
+            AstKind::Name(name) => match (name.as_str(), self.symbols.get(name)) {
+                ("pi", _) => std::f64::consts::PI,
+                (_, Some(SymbolRef::Parameter(i))) => {
+                    let final_index = self.parameter_order.get(i).copied();
+                    match final_index.and_then(|j| self.parameter_values.get(j).copied().flatten())
+                    {
+                        Some(v) => v,
+                        None => return Evaluated::Unknown,
+                    }
+                }
+                _ => return Evaluated::Unknown,
+            },
+            AstKind::Neg(_) => -operands[0],
+            AstKind::Binary(op, _, _) => {
+                let (a, b) = (operands[0], operands[1]);
+                match op {
+                    BinaryOp::Add => a + b,
+                    BinaryOp::Sub => a - b,
+                    BinaryOp::Mul => a * b,
+                    BinaryOp::Div => a / b,
+                    BinaryOp::Pow => a.powf(b),
+                }
+            }
+            AstKind::Call(name, _, _) => {
+                let Some(function) = Function::from_name(name) else {
+                    return Evaluated::Unknown;
+                };
+                // The same evaluation as `Expr::eval`, on the values of the arguments.
+                let args: Vec<Expr> = operands.iter().map(|&v| Expr::Number(v)).collect();
+                Expr::Call(function, args).eval(&|_| f64::NAN)
+            }
+        };
+        if value.is_finite() {
+            Evaluated::Finite(value)
+        } else {
+            report(&ast.span, value);
+            Evaluated::Reported
+        }
+    }
+
+    /// Report a parameters-only value that is negative (`allow_zero`) or not positive. A
+    /// value that is not finite is left to [`Checker::check_finite_values`].
     pub fn require_sign(&mut self, expr: &Expr, span: Range<usize>, what: &str, allow_zero: bool) {
         let Some(v) = self.evaluate(expr) else { return };
-        let bad = v.is_nan() || v < 0.0 || (!allow_zero && v == 0.0);
+        if !v.is_finite() {
+            return;
+        }
+        let bad = v < 0.0 || (!allow_zero && v == 0.0);
         if bad {
             let rule = if allow_zero {
                 "must not be negative"
@@ -473,6 +657,17 @@ impl<'a> Checker<'a> {
             };
             self.error(span, format!("{what} {rule}, found {v}"), None);
         }
+    }
+}
+
+/// `NaN`, `+∞` or `−∞`, as a message says it.
+fn describe_non_finite(v: f64) -> &'static str {
+    if v.is_nan() {
+        "NaN (not a number)"
+    } else if v > 0.0 {
+        "+∞"
+    } else {
+        "−∞"
     }
 }
 

@@ -9,9 +9,31 @@ use codespan_reporting::diagnostic::{Diagnostic as Report, Label};
 use codespan_reporting::files::SimpleFile;
 use codespan_reporting::term::{self, Config, termcolor::Ansi};
 
+/// How bad a [`Diagnostic`] is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Severity {
+    /// The spec is rejected.
+    Error,
+    /// The spec is accepted, but the model probably does not do what was meant (or cannot
+    /// run from some states); `mbs check` prints it, the derive and `emit` do not fail.
+    Warning,
+}
+
+impl Severity {
+    /// `error` or `warning`, as the messages say it.
+    pub fn label(self) -> &'static str {
+        match self {
+            Severity::Error => "error",
+            Severity::Warning => "warning",
+        }
+    }
+}
+
 /// One problem in a spec, located in its file.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Diagnostic {
+    /// Error or warning.
+    pub severity: Severity,
     /// What is wrong, one sentence without a trailing full stop.
     pub message: String,
     /// The file name as given to the parser.
@@ -29,6 +51,20 @@ pub struct Diagnostic {
 }
 
 impl Diagnostic {
+    /// [`Diagnostic::new`], as a warning.
+    pub fn warning(
+        source: &str,
+        file: &str,
+        span: Range<usize>,
+        message: impl Into<String>,
+        hint: Option<String>,
+    ) -> Diagnostic {
+        Diagnostic {
+            severity: Severity::Warning,
+            ..Diagnostic::new(source, file, span, message, hint)
+        }
+    }
+
     /// Locate `span` in `source` and build a diagnostic for it. The span is clamped to the
     /// source and to character boundaries, so any range is accepted.
     pub fn new(
@@ -44,6 +80,7 @@ impl Diagnostic {
         let line_start = before.rfind('\n').map_or(0, |i| i + 1);
         let column = source[line_start..span.start].chars().count() + 1;
         Diagnostic {
+            severity: Severity::Error,
             message: message.into(),
             file: file.to_owned(),
             line,
@@ -57,8 +94,12 @@ impl Diagnostic {
     /// The one-line form `file:line:col: error: message`.
     pub fn one_line(&self) -> String {
         format!(
-            "{}:{}:{}: error: {}",
-            self.file, self.line, self.column, self.message
+            "{}:{}:{}: {}: {}",
+            self.file,
+            self.line,
+            self.column,
+            self.severity.label(),
+            self.message
         )
     }
 }
@@ -140,7 +181,11 @@ impl Diagnostics {
         let mut plain = String::new();
         let mut ansi = Ansi::new(Vec::new());
         for d in &self.diagnostics {
-            let mut report = Report::error().with_message(d.message.clone());
+            let report = match d.severity {
+                Severity::Error => Report::error(),
+                Severity::Warning => Report::warning(),
+            };
+            let mut report = report.with_message(d.message.clone());
             if !self.source.is_empty() {
                 report = report.with_labels(vec![Label::primary((), d.span.clone())]);
             }

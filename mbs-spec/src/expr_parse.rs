@@ -19,14 +19,24 @@ use std::ops::Range;
 
 use crate::expr::BinaryOp;
 
-/// Deepest nesting accepted; bounds recursion so no input can overflow the stack.
+/// Deepest nesting of parentheses, signs and powers accepted; bounds the parser's recursion.
 pub(crate) const MAX_DEPTH: usize = 64;
+
+/// The tallest syntax tree accepted (operations on the longest path from the root to a
+/// leaf). A chain `a + b + c + …` is a tree one level taller per term, and every consumer of
+/// the tree (name resolution, evaluation, the derivation, the generic solver, dropping the
+/// tree) walks it recursively: this limit, reported with its location, is what keeps any
+/// input from overflowing their stacks. 256 levels leave a wide margin on a 2 MiB thread
+/// stack and are far beyond any hand-written field.
+pub const MAX_HEIGHT: usize = 256;
 
 /// A syntax node with its span in the expression text.
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) struct Ast {
     pub kind: AstKind,
     pub span: Range<usize>,
+    /// Operations on the longest path to a leaf (1 for a leaf), at most [`MAX_HEIGHT`].
+    pub height: usize,
 }
 
 /// The node kinds; names are not yet resolved.
@@ -252,7 +262,7 @@ impl Parser<'_> {
             } else {
                 BinaryOp::Sub
             };
-            left = binary(op, left, right);
+            left = binary(op, left, right)?;
         }
         self.depth -= 1;
         Ok(left)
@@ -268,7 +278,7 @@ impl Parser<'_> {
             } else {
                 BinaryOp::Div
             };
-            left = binary(op, left, right);
+            left = binary(op, left, right)?;
         }
         Ok(left)
     }
@@ -281,14 +291,18 @@ impl Parser<'_> {
             self.depth -= 1;
             let span = start..operand.span.end;
             return Ok(if c == '-' {
+                let height = operand.height + 1;
+                tall(&span, height)?;
                 Ast {
                     kind: AstKind::Neg(Box::new(operand)),
                     span,
+                    height,
                 }
             } else {
                 Ast {
                     kind: operand.kind,
                     span,
+                    height: operand.height,
                 }
             });
         }
@@ -302,7 +316,7 @@ impl Parser<'_> {
             self.advance();
             let exponent = self.unary()?;
             self.depth -= 1;
-            return Ok(binary(BinaryOp::Pow, base, exponent));
+            return binary(BinaryOp::Pow, base, exponent);
         }
         Ok(base)
     }
@@ -314,6 +328,7 @@ impl Parser<'_> {
                 Ok(Ast {
                     kind: AstKind::Number(v),
                     span,
+                    height: 1,
                 })
             }
             Token::Name(name) => {
@@ -322,6 +337,7 @@ impl Parser<'_> {
                     return Ok(Ast {
                         kind: AstKind::Name(name),
                         span: name_span,
+                        height: 1,
                     });
                 }
                 self.advance();
@@ -341,9 +357,12 @@ impl Parser<'_> {
                 }
                 let end = self.advance().end;
                 let span = name_span.start..end;
+                let height = args.iter().map(|a| a.height).max().unwrap_or(0) + 1;
+                tall(&span, height)?;
                 Ok(Ast {
                     kind: AstKind::Call(name, name_span, args),
                     span,
+                    height,
                 })
             }
             Token::Op('(') => {
@@ -359,6 +378,7 @@ impl Parser<'_> {
                 Ok(Ast {
                     kind: inner.kind,
                     span: start..end,
+                    height: inner.height,
                 })
             }
             _ => Err(self.error_here(
@@ -372,12 +392,32 @@ impl Parser<'_> {
     }
 }
 
-fn binary(op: BinaryOp, left: Ast, right: Ast) -> Ast {
+fn binary(op: BinaryOp, left: Ast, right: Ast) -> Result<Ast, SyntaxError> {
     let span = left.span.start..right.span.end;
-    Ast {
+    let height = left.height.max(right.height) + 1;
+    tall(&span, height)?;
+    Ok(Ast {
         kind: AstKind::Binary(op, Box::new(left), Box::new(right)),
         span,
+        height,
+    })
+}
+
+/// The error for a tree taller than [`MAX_HEIGHT`], at the operation that makes it so.
+fn tall(span: &Range<usize>, height: usize) -> Result<(), SyntaxError> {
+    if height <= MAX_HEIGHT {
+        return Ok(());
     }
+    // Point at the end of the span: the operator and operand that crossed the limit.
+    let end = span.end;
+    Err(SyntaxError {
+        message: format!("expression is more than {MAX_HEIGHT} operations deep"),
+        span: end.saturating_sub(1).max(span.start)..end,
+        hint: Some(
+            "each term of a long sum or product adds one level; split it into derived parameters"
+                .into(),
+        ),
+    })
 }
 
 #[cfg(test)]
@@ -482,5 +522,27 @@ mod tests {
         assert!(parse(&text).unwrap_err().message.contains("nested"));
         let text = vec!["2"; 10_000].join("^");
         assert!(parse(&text).unwrap_err().message.contains("nested"));
+    }
+
+    #[test]
+    fn long_chains_are_an_error_at_the_operation_that_exceeds_the_limit() {
+        // 12 000 terms: a left-deep tree 12 000 levels tall, rejected while it is built.
+        let text = vec!["1"; 12_000].join("+");
+        let error = parse(&text).unwrap_err();
+        assert!(
+            error.message.contains("operations deep"),
+            "{}",
+            error.message
+        );
+        // The 257th `+` makes the tree 257 levels tall; the error points at its operand.
+        let at = 2 * MAX_HEIGHT;
+        assert_eq!(error.span, at..at + 1);
+        let text = vec!["x"; 12_000].join("*");
+        assert!(parse(&text).unwrap_err().message.contains("deep"));
+        let text = format!("{}x", "sin(".repeat(300)) + &")".repeat(300);
+        assert!(parse(&text).is_err());
+        // At the limit exactly: accepted.
+        let text = vec!["1"; MAX_HEIGHT].join("+");
+        assert_eq!(parse(&text).unwrap().height, MAX_HEIGHT);
     }
 }

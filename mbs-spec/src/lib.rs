@@ -61,6 +61,7 @@ mod joints;
 pub mod model;
 pub mod names;
 mod raw;
+mod usage;
 mod validate;
 
 /// The spec format, every section and field with its unit (the crate's `SPEC.md`).
@@ -69,18 +70,74 @@ pub mod spec_format {}
 
 use std::path::Path;
 
-pub use diagnostic::{Diagnostic, Diagnostics};
+pub use diagnostic::{Diagnostic, Diagnostics, Severity};
 pub use expr::{BinaryOp, CoordinateId, Expr, Function, InputId, ParameterId, Symbol};
+pub use expr_parse::MAX_HEIGHT;
 pub use model::*;
 
 /// Parse and validate a spec given as text; `file_name` is used in the diagnostics.
+/// Warnings are dropped; [`check_str`] returns them as well.
 pub fn parse_str(source: &str, file_name: &str) -> Result<Model, Diagnostics> {
+    check_str(source, file_name).model
+}
+
+/// Read, parse and validate a spec file (warnings dropped, see [`check_file`]).
+pub fn load(path: &Path) -> Result<Model, Diagnostics> {
+    check_file(path).model
+}
+
+/// The outcome of checking a spec: the model or its errors, and the warnings (located
+/// problems that do not stop the model from being built, e.g. an unused parameter).
+#[derive(Clone, Debug)]
+pub struct Checked {
+    /// The checked model, or every error found.
+    pub model: Result<Model, Diagnostics>,
+    /// The warnings, in source order (possibly empty).
+    pub warnings: Diagnostics,
+}
+
+/// Parse and validate a spec given as text, with its warnings.
+///
+/// ```
+/// let spec = r#"
+/// [model]
+/// name = "bob"
+/// dimension = "planar"
+/// gravity = [0, -9.81]
+///
+/// [parameters]
+/// m = 1.0
+/// unused = 2.0
+///
+/// [[coordinates]]
+/// name = "z"
+/// kind = "translational"
+///
+/// [[frames]]
+/// name = "f"
+/// translation = [0, "z"]
+///
+/// [[bodies]]
+/// name = "b"
+/// frame = "f"
+/// mass = "m"
+/// inertia = 0
+/// "#;
+/// let checked = mbs_spec::check_str(spec, "bob.toml");
+/// assert!(checked.model.is_ok());
+/// assert_eq!(
+///     checked.warnings.one_line(),
+///     "bob.toml:10:1: warning: parameter `unused` is not used"
+/// );
+/// ```
+pub fn check_str(source: &str, file_name: &str) -> Checked {
     let mut checker = check::Checker::new(source, file_name);
     let model = document::read(&mut checker).and_then(|mut raw| {
         joints::expand(&mut checker, &mut raw);
         validate::validate(&mut checker, &raw)
     });
-    match model {
+    let warnings = Diagnostics::new(file_name, source, std::mem::take(&mut checker.warnings));
+    let model = match model {
         Some(model) if checker.diagnostics.is_empty() => Ok(model),
         _ => {
             if checker.diagnostics.is_empty() {
@@ -90,14 +147,21 @@ pub fn parse_str(source: &str, file_name: &str) -> Result<Model, Diagnostics> {
             }
             Err(Diagnostics::new(file_name, source, checker.diagnostics))
         }
-    }
+    };
+    Checked { model, warnings }
 }
 
-/// Read, parse and validate a spec file.
-pub fn load(path: &Path) -> Result<Model, Diagnostics> {
+/// Read, parse and validate a spec file, with its warnings.
+pub fn check_file(path: &Path) -> Checked {
     let file_name = path.display().to_string();
-    let source = std::fs::read_to_string(path).map_err(|e| {
-        Diagnostics::without_source(&file_name, format!("cannot read `{file_name}`: {e}"))
-    })?;
-    parse_str(&source, &file_name)
+    match std::fs::read_to_string(path) {
+        Ok(source) => check_str(&source, &file_name),
+        Err(e) => Checked {
+            model: Err(Diagnostics::without_source(
+                &file_name,
+                format!("cannot read `{file_name}`: {e}"),
+            )),
+            warnings: Diagnostics::new(&file_name, "", Vec::new()),
+        },
+    }
 }

@@ -47,12 +47,13 @@ pub(crate) fn validate(c: &mut Checker<'_>, raw: &RawSpec) -> Option<Model> {
     if let (Some(q), Some(coordinates)) = (closures_q, coordinates.as_ref()) {
         check_loop_count(c, raw, coordinates, q);
     }
+    c.check_finite_values();
     if !c.diagnostics.is_empty() {
         return None;
     }
     let (name, dimension) = header?;
     let elements = elements?;
-    Some(Model {
+    let model = Model {
         name,
         dimension,
         gravity: gravity?,
@@ -66,7 +67,9 @@ pub(crate) fn validate(c: &mut Checker<'_>, raw: &RawSpec) -> Option<Model> {
         loads: elements.loads,
         closures: elements.closures,
         outputs: elements.outputs,
-    })
+    };
+    crate::usage::check(c, raw, &model);
+    c.diagnostics.is_empty().then_some(model)
 }
 
 fn model_header(c: &mut Checker<'_>, raw: &RawSpec) -> Option<(String, Dimension)> {
@@ -191,11 +194,8 @@ fn parameters(c: &mut Checker<'_>, raw: &RawSpec) -> Option<Vec<Parameter>> {
             if v.is_finite() {
                 c.parameter_values[c.parameter_order[i]] = Some(v);
             } else {
-                c.error(
-                    p.value.span(),
-                    format!("parameter `{}` evaluates to {v}", p.name.get_ref()),
-                    None,
-                );
+                c.non_finite_parameters
+                    .push((p.value.span(), p.name.get_ref().clone(), v));
             }
         }
         let definition = match definition {

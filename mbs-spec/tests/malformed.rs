@@ -206,7 +206,9 @@ const CASES: &[Case] = &[
     case(
         "parameter evaluates to NaN",
         &[Replace("k = 10.0", "k = \"sqrt(-1)\"")],
-        &["6:5: parameter `k` evaluates to NaN"],
+        &[
+            "6:6: in parameter `k`: `sqrt(-1)` is not finite at the parameters' values: it evaluates to NaN (not a number)",
+        ],
     ),
     case(
         "zero mass",

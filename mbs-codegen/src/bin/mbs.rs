@@ -56,7 +56,13 @@ fn main() -> ExitCode {
 
 /// `mbs check SPEC`: the summary on stdout, or the rendered diagnostics on stderr (exit 1).
 fn check(path: &Path) -> ExitCode {
-    match mbs_spec::load(path) {
+    // Warnings (located, rendered like errors) go to stderr whether or not the spec passes.
+    let checked = mbs_spec::check_file(path);
+    eprint!(
+        "{}",
+        checked.warnings.render(std::io::stderr().is_terminal())
+    );
+    match checked.model {
         Ok(model) => {
             print!("{}", summary(&model));
             ExitCode::SUCCESS

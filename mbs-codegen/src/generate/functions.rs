@@ -269,7 +269,7 @@ impl Compiled {
                 }
             );
         }
-        self.program.write_temporaries(&mut body, indent, &mut bind);
+        (self.program.write_temporaries(&mut body, indent, &mut bind)).map_err(non_finite)?;
         for (assignment, output) in self.plan.assignments.iter().zip(&self.output_of) {
             if let Some(comment) =
                 (assignment.comment.as_ref()).filter(|_| output.is_some() || assignment.heading)
@@ -282,6 +282,7 @@ impl Compiled {
                     if !self
                         .program
                         .write_output(*k, &mut body, indent, &lhs, end, &mut bind)
+                        .map_err(non_finite)?
                     {
                         return Err(CodegenError::Internal(format!(
                             "`{}` has no output {k}",
@@ -404,5 +405,13 @@ impl Compiled {
             }
         };
         Ok(Emitted { item, body })
+    }
+}
+
+/// A constant of a generated function that has no literal (the checker rejects these first).
+fn non_finite(e: crate::symbolic::NonFiniteLiteral) -> CodegenError {
+    CodegenError::NonFinite {
+        what: "a constant of a generated function".to_owned(),
+        value: e.0,
     }
 }

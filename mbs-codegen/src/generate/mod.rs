@@ -232,7 +232,7 @@ fn jacobians_by_tangents(context: &Context<'_>) -> TokenStream {
                 column: &[f64; R],
             ) {
                 for (row, &value) in matrix.iter_mut().zip(column.iter()) {
-                    if let Some(entry) = row.get_mut(j) {
+                    if let ::core::option::Option::Some(entry) = row.get_mut(j) {
                         *entry = value;
                     }
                 }
@@ -242,7 +242,7 @@ fn jacobians_by_tangents(context: &Context<'_>) -> TokenStream {
             let mut column = [0.0; #n];
             for j in 0..#n {
                 let mut direction = [0.0; #n];
-                if let Some(d) = direction.get_mut(j) {
+                if let ::core::option::Option::Some(d) = direction.get_mut(j) {
                     *d = 1.0;
                 }
                 Self::residual_tangent(p, y, yd, ydd, u, t, &direction, &zero, &zero_inputs, &mut column);
@@ -252,7 +252,7 @@ fn jacobians_by_tangents(context: &Context<'_>) -> TokenStream {
             }
             for j in 0..#nu {
                 let mut direction = [0.0; #nu];
-                if let Some(d) = direction.get_mut(j) {
+                if let ::core::option::Option::Some(d) = direction.get_mut(j) {
                     *d = 1.0;
                 }
                 Self::residual_tangent(p, y, yd, ydd, u, t, &zero, &zero, &direction, &mut column);

@@ -28,7 +28,7 @@ pub fn parameters(context: &Context<'_>) -> Result<TokenStream, CodegenError> {
     for parameter in &model.parameters {
         let name = parameter.name.as_str();
         let field = ident(name);
-        getters.push(quote!(#name => Some(self.#field),));
+        getters.push(quote!(#name => ::core::option::Option::Some(self.#field),));
         match &parameter.definition {
             ParameterDefinition::Literal(value) => {
                 let value_tokens = number(*value, &format!("parameter `{name}`"))?;
@@ -63,14 +63,14 @@ pub fn parameters(context: &Context<'_>) -> Result<TokenStream, CodegenError> {
         }
     }
     let unknown = quote! {
-        return Err(::mbs_runtime::ModelError::UnknownParameter {
+        return ::core::result::Result::Err(::mbs_runtime::ModelError::UnknownParameter {
             name: ::core::convert::From::from(name),
         })
     };
     let get_body = if getters.is_empty() {
-        quote!(let _ = name; None)
+        quote!(let _ = name; ::core::option::Option::None)
     } else {
-        quote!(match name { #(#getters)* _ => None })
+        quote!(match name { #(#getters)* _ => ::core::option::Option::None })
     };
     let set_body = if setters.is_empty() {
         quote!(let _ = value; #unknown)
@@ -81,7 +81,7 @@ pub fn parameters(context: &Context<'_>) -> Result<TokenStream, CodegenError> {
                 _ => #unknown,
             }
             self.update_derived();
-            Ok(())
+            ::core::result::Result::Ok(())
         }
     };
     let names: Vec<&str> = model.parameters.iter().map(|p| p.name.as_str()).collect();
@@ -100,7 +100,7 @@ pub fn parameters(context: &Context<'_>) -> Result<TokenStream, CodegenError> {
     );
     Ok(quote! {
         #[doc = #struct_doc]
-        #[derive(Clone, Copy, Debug, PartialEq)]
+        #[derive(::core::clone::Clone, ::core::marker::Copy, ::core::fmt::Debug, ::core::cmp::PartialEq)]
         // Field names are the spec's parameter names, which follow the paper (`I_b`, `m_A`).
         #[allow(non_snake_case)]
         pub struct #ty {
@@ -134,9 +134,9 @@ pub fn parameters(context: &Context<'_>) -> Result<TokenStream, CodegenError> {
                 #update_body
             }
 
-            /// The value of parameter `name`, `None` if there is none.
+            /// The value of parameter `name`, `::core::option::Option::None` if there is none.
             #[must_use]
-            pub fn get(&self, name: &str) -> Option<f64> {
+            pub fn get(&self, name: &str) -> ::core::option::Option<f64> {
                 #get_body
             }
 
@@ -145,7 +145,7 @@ pub fn parameters(context: &Context<'_>) -> Result<TokenStream, CodegenError> {
             ///
             /// # Errors
             /// [`::mbs_runtime::ModelError::UnknownParameter`] for an unknown name.
-            pub fn set(&mut self, name: &str, value: f64) -> Result<(), ::mbs_runtime::ModelError> {
+            pub fn set(&mut self, name: &str, value: f64) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
                 #set_body
             }
         }

@@ -32,7 +32,7 @@ pub fn result_structs(context: &Context<'_>) -> TokenStream {
         pub type #evaluation = ::mbs_runtime::FixedEvaluation<#n, #nc>;
 
         #[doc = #jacobians_doc]
-        #[derive(Clone, Copy, Debug, PartialEq)]
+        #[derive(::core::clone::Clone, ::core::marker::Copy, ::core::fmt::Debug, ::core::cmp::PartialEq)]
         pub struct #jacobians {
             /// `∂r/∂y^b`, row-major.
             pub d_coordinates: [[f64; #n]; #n],
@@ -82,7 +82,7 @@ pub fn model_impl(context: &Context<'_>) -> TokenStream {
     let vector = quote!(::mbs_runtime::nalgebra::DVector<f64>);
     quote! {
         #[doc = #doc]
-        #[derive(Clone, Copy, Debug, Default, PartialEq)]
+        #[derive(::core::clone::Clone, ::core::marker::Copy, ::core::fmt::Debug, ::core::default::Default, ::core::cmp::PartialEq)]
         pub struct #model_ty {
             /// The parameters every evaluation uses.
             pub parameters: #params,
@@ -96,7 +96,7 @@ pub fn model_impl(context: &Context<'_>) -> TokenStream {
             }
 
             /// `slice` as a fixed-size array, or a dimension error naming `argument`.
-            fn array<'a, const L: usize>(argument: &'static str, slice: &'a [f64]) -> Result<&'a [f64; L], #error> {
+            fn array<'a, const L: usize>(argument: &'static str, slice: &'a [f64]) -> ::core::result::Result<&'a [f64; L], #error> {
                 ::mbs_runtime::check_len(argument, slice, L)?;
                 slice.try_into().map_err(|_| #error::Dimension {
                     argument,
@@ -112,7 +112,7 @@ pub fn model_impl(context: &Context<'_>) -> TokenStream {
             fn copy_matrix<const R: usize, const C: usize>(source: &[[f64; C]; R], target: &mut #matrix) {
                 for (j, column) in target.as_mut_slice().chunks_exact_mut(R.max(1)).enumerate() {
                     for (t, source_row) in column.iter_mut().zip(source.iter()) {
-                        if let Some(s) = source_row.get(j) {
+                        if let ::core::option::Option::Some(s) = source_row.get(j) {
                             *t = *s;
                         }
                     }
@@ -187,19 +187,19 @@ pub fn model_impl(context: &Context<'_>) -> TokenStream {
                 #ty::MINIMAL.get(i).copied().unwrap_or(false)
             }
 
-            fn reference_coordinates(&self, y: &mut [f64]) -> Result<(), #error> {
+            fn reference_coordinates(&self, y: &mut [f64]) -> ::core::result::Result<(), #error> {
                 ::mbs_runtime::check_len("y", y, #n)?;
                 for (target, source) in y.iter_mut().zip(#ty::REFERENCE_COORDINATES.iter()) {
                     *target = *source;
                 }
-                Ok(())
+                ::core::result::Result::Ok(())
             }
 
-            fn parameter(&self, name: &str) -> Option<f64> {
+            fn parameter(&self, name: &str) -> ::core::option::Option<f64> {
                 self.parameters.get(name)
             }
 
-            fn set_parameter(&mut self, name: &str, value: f64) -> Result<(), #error> {
+            fn set_parameter(&mut self, name: &str, value: f64) -> ::core::result::Result<(), #error> {
                 self.parameters.set(name, value)
             }
 
@@ -210,7 +210,7 @@ pub fn model_impl(context: &Context<'_>) -> TokenStream {
                 u: &[f64],
                 t: f64,
                 out: &mut ::mbs_runtime::Evaluation,
-            ) -> Result<(), #error> {
+            ) -> ::core::result::Result<(), #error> {
                 let y = Self::array::<#n>("y", y)?;
                 let yd = Self::array::<#n>("yd", yd)?;
                 let u = Self::array::<#nu>("u", u)?;
@@ -232,10 +232,10 @@ pub fn model_impl(context: &Context<'_>) -> TokenStream {
                 Self::copy_vector(&result.c, &mut out.c);
                 Self::copy_matrix(&result.closing_jacobian, &mut out.closing_jacobian);
                 Self::copy_vector(&result.gamma, &mut out.gamma);
-                Ok(())
+                ::core::result::Result::Ok(())
             }
 
-            fn closing_conditions(&self, y: &[f64], c: &mut [f64]) -> Result<(), #error> {
+            fn closing_conditions(&self, y: &[f64], c: &mut [f64]) -> ::core::result::Result<(), #error> {
                 let y = Self::array::<#n>("y", y)?;
                 ::mbs_runtime::check_len("c", c, #nc)?;
                 let mut result = [0.0; #nc];
@@ -243,16 +243,16 @@ pub fn model_impl(context: &Context<'_>) -> TokenStream {
                 for (target, source) in c.iter_mut().zip(result.iter()) {
                     *target = *source;
                 }
-                Ok(())
+                ::core::result::Result::Ok(())
             }
 
-            fn closing_jacobian(&self, y: &[f64], cj: &mut #matrix) -> Result<(), #error> {
+            fn closing_jacobian(&self, y: &[f64], cj: &mut #matrix) -> ::core::result::Result<(), #error> {
                 let y = Self::array::<#n>("y", y)?;
                 ::mbs_runtime::check_matrix("cj", cj, #nc, #n)?;
                 let mut result = [[0.0; #n]; #nc];
                 #ty::closing_jacobian(&self.parameters, y, &mut result);
                 Self::copy_matrix(&result, cj);
-                Ok(())
+                ::core::result::Result::Ok(())
             }
 
             fn outputs(
@@ -261,7 +261,7 @@ pub fn model_impl(context: &Context<'_>) -> TokenStream {
                 yd: &[f64],
                 ydd: &[f64],
                 out: &mut [f64],
-            ) -> Result<(), #error> {
+            ) -> ::core::result::Result<(), #error> {
                 let y = Self::array::<#n>("y", y)?;
                 let yd = Self::array::<#n>("yd", yd)?;
                 let ydd = Self::array::<#n>("ydd", ydd)?;
@@ -271,12 +271,12 @@ pub fn model_impl(context: &Context<'_>) -> TokenStream {
                 for (target, source) in out.iter_mut().zip(result.iter()) {
                     *target = *source;
                 }
-                Ok(())
+                ::core::result::Result::Ok(())
             }
 
-            fn potential_energy(&self, y: &[f64]) -> Result<f64, #error> {
+            fn potential_energy(&self, y: &[f64]) -> ::core::result::Result<f64, #error> {
                 let y = Self::array::<#n>("y", y)?;
-                Ok(#ty::potential_energy(&self.parameters, y))
+                ::core::result::Result::Ok(#ty::potential_energy(&self.parameters, y))
             }
 
             fn residual_jacobians(
@@ -287,7 +287,7 @@ pub fn model_impl(context: &Context<'_>) -> TokenStream {
                 u: &[f64],
                 t: f64,
                 out: &mut ::mbs_runtime::ResidualJacobians,
-            ) -> Result<(), #error> {
+            ) -> ::core::result::Result<(), #error> {
                 let y = Self::array::<#n>("y", y)?;
                 let yd = Self::array::<#n>("yd", yd)?;
                 let ydd = Self::array::<#n>("ydd", ydd)?;
@@ -300,7 +300,7 @@ pub fn model_impl(context: &Context<'_>) -> TokenStream {
                 Self::copy_matrix(&result.d_coordinates, &mut out.d_coordinates);
                 Self::copy_matrix(&result.d_velocities, &mut out.d_velocities);
                 Self::copy_matrix(&result.d_inputs, &mut out.d_inputs);
-                Ok(())
+                ::core::result::Result::Ok(())
             }
         }
     }

@@ -65,13 +65,16 @@ const NAMED_CONSTANTS: &[(f64, &str)] = &[
 /// round-tripping decimal (`Display`, with `.0` appended to integers), switching to exponent
 /// notation (`{:?}`) for very large or small magnitudes so no 300-digit literals appear; exact
 /// matches of `core::f64::consts` by path.
-pub fn write_float(v: f64, out: &mut String) {
-    debug_assert!(v >= 0.0 || v.is_nan());
-    if v.is_nan() {
-        out.push_str("f64::NAN");
-    } else if v.is_infinite() {
-        out.push_str("f64::INFINITY");
-    } else if let Some((_, name)) = NAMED_CONSTANTS
+///
+/// NaN and the infinities have no literal: they are an error, and nothing is written. The
+/// emitted code therefore never contains a non-finite constant (the spec checker rejects
+/// every non-finite parameter-only value, and the simplifier never folds one).
+pub fn write_float(v: f64, out: &mut String) -> Result<(), NonFiniteLiteral> {
+    if !v.is_finite() {
+        return Err(NonFiniteLiteral(v));
+    }
+    debug_assert!(v >= 0.0);
+    if let Some((_, name)) = NAMED_CONSTANTS
         .iter()
         .find(|(c, _)| c.to_bits() == v.to_bits())
     {
@@ -88,15 +91,32 @@ pub fn write_float(v: f64, out: &mut String) {
         // `{:?}` gives e.g. `1e-7` / `1.5e300`: a valid, round-tripping float literal.
         let _ = write!(out, "{v:?}");
     }
+    Ok(())
 }
 
-/// Tokens of [`write_float`]'s text: a non-negative float that parses back to exactly `v`.
-#[must_use]
-pub fn float_literal(v: f64) -> TokenStream {
+/// Tokens of [`write_float`]'s text: a non-negative float that parses back to exactly `v`;
+/// an error for NaN and the infinities.
+pub fn float_literal(v: f64) -> Result<TokenStream, NonFiniteLiteral> {
     let mut text = String::new();
-    write_float(v, &mut text);
-    lex(&text)
+    write_float(v, &mut text)?;
+    Ok(lex(&text))
 }
+
+/// A constant that cannot be written as a Rust literal: NaN or an infinity.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NonFiniteLiteral(pub f64);
+
+impl std::fmt::Display for NonFiniteLiteral {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "the constant {} cannot be emitted as a Rust literal",
+            self.0
+        )
+    }
+}
+
+impl std::error::Error for NonFiniteLiteral {}
 
 /// Tokens of text this module wrote.
 fn lex(text: &str) -> TokenStream {
@@ -121,6 +141,8 @@ struct TextEmitter<'b> {
     depth: u32,
     /// `(position of the space before an operator, nesting depth)`, in text order.
     breaks: Vec<(usize, u32)>,
+    /// The first constant that could not be written (the text is then incomplete).
+    non_finite: Option<NonFiniteLiteral>,
 }
 
 impl<'b> TextEmitter<'b> {
@@ -129,6 +151,7 @@ impl<'b> TextEmitter<'b> {
             bind_symbol,
             depth: 0,
             breaks: Vec::new(),
+            non_finite: None,
         }
     }
 
@@ -257,7 +280,7 @@ impl<'b> TextEmitter<'b> {
             out.push('-');
         }
         if num.is_empty() {
-            write_float(1.0, out);
+            out.push_str("1.0");
         }
         self.factors(num, out);
         match den {
@@ -277,13 +300,25 @@ impl<'b> TextEmitter<'b> {
         }
     }
 
+    /// A literal, or the error recorded (first one wins).
+    fn literal(&mut self, v: f64, out: &mut String) {
+        if let Err(e) = write_float(v, out) {
+            self.non_finite.get_or_insert(e);
+        }
+    }
+
+    /// The first non-finite constant met so far, as an error.
+    fn status(&self) -> Result<(), NonFiniteLiteral> {
+        self.non_finite.map_or(Ok(()), Err)
+    }
+
     fn write(&mut self, e: &PExpr, out: &mut String) {
         match e {
             PExpr::Num(v) if *v < 0.0 => {
                 out.push('-');
-                write_float(-*v, out);
+                self.literal(-*v, out);
             }
-            PExpr::Num(v) => write_float(*v, out),
+            PExpr::Num(v) => self.literal(*v, out),
             PExpr::Sym(s) => (self.bind_symbol)(*s, out),
             PExpr::Temp(t) => {
                 let _ = write!(out, "t{t}");
@@ -434,13 +469,14 @@ impl Wrapper<'_, '_> {
 impl Program {
     /// Appends `{indent}let t{i} = …;` for each temporary, one statement per line (wrapped as
     /// [`LINE_WIDTH`] says). `bind_symbol` appends the text that reads a symbol (a place or path
-    /// expression such as `q[0]` or `p.mass`).
+    /// expression such as `q[0]` or `p.mass`). An error if a constant is NaN or infinite
+    /// (then `out` holds incomplete text, to be discarded).
     pub fn write_temporaries(
         &self,
         out: &mut String,
         indent: &str,
         bind_symbol: &mut dyn FnMut(SymbolId, &mut String),
-    ) {
+    ) -> Result<(), NonFiniteLiteral> {
         let mut emitter = TextEmitter::new(bind_symbol);
         let mut expr = String::new();
         let mut lhs = String::new();
@@ -470,12 +506,14 @@ impl Program {
                 }
             }
         }
+        emitter.status()
     }
 
     /// Appends output `i` as the line `{indent}{lhs}{expression}{end}` (wrapped as
     /// [`LINE_WIDTH`] says), e.g. `lhs = "m[0][1] = "` and `end = ";"`, or both empty for a tail
     /// expression. The expression is complete, fit for the right-hand side of an assignment.
-    /// Returns `false` (and writes nothing) if there is no output `i`.
+    /// Returns `false` (and writes nothing) if there is no output `i`, an error if a constant
+    /// is NaN or infinite (and writes nothing).
     pub fn write_output(
         &self,
         i: usize,
@@ -484,34 +522,34 @@ impl Program {
         lhs: &str,
         end: &str,
         bind_symbol: &mut dyn FnMut(SymbolId, &mut String),
-    ) -> bool {
+    ) -> Result<bool, NonFiniteLiteral> {
         let Some(e) = self.outputs.get(i) else {
-            return false;
+            return Ok(false);
         };
         let mut emitter = TextEmitter::new(bind_symbol);
         let mut expr = String::new();
         emitter.expression(e, &mut expr);
+        emitter.status()?;
         write_wrapped(out, indent, lhs, &expr, &emitter.breaks, end);
-        true
+        Ok(true)
     }
 
     /// The whole program as source text: [`Self::write_temporaries`], then for each output `i`
     /// the line `{indent}{output_lhs(i)}{expression};`. Deterministic: the same program and
-    /// bindings always give the same text.
-    #[must_use]
+    /// bindings always give the same text. An error if a constant is NaN or infinite.
     pub fn to_source(
         &self,
         indent: &str,
         bind_symbol: &mut dyn FnMut(SymbolId, &mut String),
         output_lhs: &dyn Fn(usize) -> String,
-    ) -> String {
+    ) -> Result<String, NonFiniteLiteral> {
         let mut out = String::new();
-        self.write_temporaries(&mut out, indent, bind_symbol);
+        self.write_temporaries(&mut out, indent, bind_symbol)?;
         for i in 0..self.outputs.len() {
             let lhs = output_lhs(i);
-            self.write_output(i, &mut out, indent, &lhs, ";", bind_symbol);
+            self.write_output(i, &mut out, indent, &lhs, ";", bind_symbol)?;
         }
-        out
+        Ok(out)
     }
 
     /// The program as tokens (lexed from the text of [`Self::write_temporaries`] and
@@ -520,14 +558,13 @@ impl Program {
     /// path expression such as `q[0]` or `self.mass`); `expr` is a complete expression, fit
     /// for the right-hand side of an assignment or a function argument. Outputs that are
     /// numbers or bare symbols are passed directly. Deterministic: the same program always
-    /// gives the same tokens.
-    #[must_use]
+    /// gives the same tokens. An error if a constant is NaN or infinite.
     pub fn to_tokens(
         &self,
         arena: &Arena,
         bind_symbol: &dyn Fn(SymbolId) -> TokenStream,
         assign_output: &dyn Fn(usize, TokenStream) -> TokenStream,
-    ) -> TokenStream {
+    ) -> Result<TokenStream, NonFiniteLiteral> {
         // The arena is not needed to print (the program holds everything), but keeping it in
         // the signature lets callers name symbols via `arena.symbol_name`.
         let _ = arena;
@@ -535,13 +572,13 @@ impl Program {
             let _ = write!(out, "{}", bind_symbol(s));
         };
         let mut text = String::new();
-        self.write_temporaries(&mut text, "", &mut bind);
+        self.write_temporaries(&mut text, "", &mut bind)?;
         let mut tokens = lex(&text);
         for i in 0..self.outputs.len() {
             text.clear();
-            self.write_output(i, &mut text, "", "", "", &mut bind);
+            self.write_output(i, &mut text, "", "", "", &mut bind)?;
             tokens.extend(assign_output(i, lex(&text)));
         }
-        tokens
+        Ok(tokens)
     }
 }

@@ -62,7 +62,7 @@
 //!     &a,
 //!     &|s| { let name = quote::format_ident!("{}", a.symbol_name(s)); quote::quote!(#name) },
 //!     &|i, e| quote::quote!(out[#i] = #e;),
-//! );
+//! ).unwrap();
 //! assert_eq!(
 //!     code.to_string(),
 //!     "let t0 = q . cos () ; out [0usize] = l * q . sin () ; \
@@ -103,6 +103,6 @@ mod program;
 pub mod simplify;
 
 pub use arena::{Arena, Display};
-pub use emit::{LINE_WIDTH, float_literal, write_float};
+pub use emit::{LINE_WIDTH, NonFiniteLiteral, float_literal, write_float};
 pub use node::{ExprId, Func, Node, SymbolId};
 pub use program::{MAX_INLINE_DEPTH, OpCounts, Program};
