@@ -183,15 +183,8 @@ pub(crate) fn write_if_changed(path: &Path, content: &str) -> Result<(), BuildEr
 
 /// `pts2d` → `Pts2d`, `double_pendulum` → `DoublePendulum`.
 pub fn upper_camel_case(name: &str) -> String {
-    name.split('_')
-        .filter(|part| !part.is_empty())
-        .map(|part| {
-            let mut chars = part.chars();
-            chars.next().map_or_else(String::new, |first| {
-                first.to_uppercase().chain(chars).collect::<String>()
-            })
-        })
-        .collect()
+    // One definition, shared with the spec checker, which rejects names without a usable one.
+    mbs_spec::names::upper_camel_case(name)
 }
 
 #[cfg(test)]

@@ -124,6 +124,9 @@ fn read_parameters(checker: &mut Checker<'_>, value: &Spanned<DeValue<'_>>, spec
     entries.sort_by_key(|(key, _)| key.span().start);
     for (key, value) in entries {
         let name = Spanned::new(key.span(), key.get_ref().to_string());
+        if misplaced_section(checker, key.get_ref(), key.span(), value, spec) {
+            continue;
+        }
         let what = format!("parameter `{}`", name.get_ref());
         if let Some(raw) = element::<RawValue>(checker, value, &what) {
             spec.parameters.push(RawParameter {
@@ -134,6 +137,43 @@ fn read_parameters(checker: &mut Checker<'_>, value: &Spanned<DeValue<'_>>, spec
             spec.broken.push(("symbol", key.get_ref().to_string()));
         }
     }
+}
+
+/// A key under `[parameters]` named like a top-level section (`inputs = ["F"]` written
+/// after the `[parameters]` header, where TOML puts it into that table): an error that says
+/// so, and the value is read as the section that was probably meant (so its names do not
+/// cascade into "unknown symbol" errors). Returns whether the key was such a section.
+fn misplaced_section(
+    checker: &mut Checker<'_>,
+    key: &str,
+    span: std::ops::Range<usize>,
+    value: &Spanned<DeValue<'_>>,
+    spec: &mut RawSpec,
+) -> bool {
+    if !SECTIONS.contains(&key) || value.get_ref().as_array().is_none() {
+        return false;
+    }
+    checker.error(
+        span,
+        format!("`{key}` is written inside `[parameters]`, so it is read as a parameter"),
+        Some(format!(
+            "in TOML every key after a `[section]` header belongs to that section: move \
+             `{key} = [...]` above the first header, or write it as `[[{key}]]` tables"
+        )),
+    );
+    match key {
+        "inputs" => read_inputs(checker, value, spec),
+        _ => {
+            if let Some(array) = value.get_ref().as_array() {
+                for item in array.iter() {
+                    mark_broken(spec, "symbol", item);
+                    mark_broken(spec, "frame", item);
+                    mark_broken(spec, "point", item);
+                }
+            }
+        }
+    }
+    true
 }
 
 fn read_inputs(checker: &mut Checker<'_>, value: &Spanned<DeValue<'_>>, spec: &mut RawSpec) {

@@ -26,8 +26,9 @@ pub(crate) const MAX_DEPTH: usize = 64;
 /// leaf). A chain `a + b + c + …` is a tree one level taller per term, and every consumer of
 /// the tree (name resolution, evaluation, the derivation, the generic solver, dropping the
 /// tree) walks it recursively: this limit, reported with its location, is what keeps any
-/// input from overflowing their stacks. 256 levels leave a wide margin on a 2 MiB thread
-/// stack and are far beyond any hand-written field.
+/// input from overflowing their stacks. At 256 levels the spec checker runs in 1 MiB of stack
+/// in a debug build (tested), half of a default 2 MiB thread, and no hand-written field
+/// comes near it.
 pub const MAX_HEIGHT: usize = 256;
 
 /// A syntax node with its span in the expression text.

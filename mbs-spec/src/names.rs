@@ -61,6 +61,42 @@ pub fn name_problem(name: &str) -> Option<(String, String)> {
     None
 }
 
+/// The Rust type name of a model (`double_pendulum` → `DoublePendulum`): the parts between
+/// underscores, each with its first letter upper-cased. `mbs emit` and the Builder name the
+/// generated types after it unless told otherwise.
+pub fn upper_camel_case(name: &str) -> String {
+    name.split('_')
+        .filter(|part| !part.is_empty())
+        .map(|part| {
+            let mut chars = part.chars();
+            chars.next().map_or_else(String::new, |first| {
+                first.to_uppercase().chain(chars).collect::<String>()
+            })
+        })
+        .collect()
+}
+
+/// Why a model name gives no usable type name (`self_` → `Self`, `_2d` → `2d`), or `None`.
+pub fn model_name_problem(name: &str) -> Option<(String, String)> {
+    let type_name = upper_camel_case(name);
+    let valid = type_name
+        .chars()
+        .next()
+        .is_some_and(|c| c.is_ascii_alphabetic());
+    if !valid || RUST_KEYWORDS.contains(&type_name.as_str()) {
+        return Some((
+            format!(
+                "model name `{name}` gives the type name `{type_name}`, which is not a usable \
+                 Rust type name"
+            ),
+            "the generated types are named after the model in UpperCamelCase; start the name \
+             with a letter and avoid keywords"
+                .to_owned(),
+        ));
+    }
+    None
+}
+
 /// The Levenshtein distance between two short names (for "did you mean" hints).
 pub(crate) fn edit_distance(a: &str, b: &str) -> usize {
     let b: Vec<char> = b.chars().collect();

@@ -74,7 +74,9 @@ pub(crate) fn validate(c: &mut Checker<'_>, raw: &RawSpec) -> Option<Model> {
 
 fn model_header(c: &mut Checker<'_>, raw: &RawSpec) -> Option<(String, Dimension)> {
     let model = raw.model.as_ref()?;
-    let name_ok = match crate::names::name_problem(model.name.get_ref()) {
+    let problem = crate::names::name_problem(model.name.get_ref())
+        .or_else(|| crate::names::model_name_problem(model.name.get_ref()));
+    let name_ok = match problem {
         Some((message, hint)) => {
             c.error(model.name.span(), message, Some(hint));
             false
