@@ -127,7 +127,7 @@ pub struct Checked {
 /// assert!(checked.model.is_ok());
 /// assert_eq!(
 ///     checked.warnings.one_line(),
-///     "bob.toml:10:1: warning: parameter `unused` is not used"
+///     "bob.toml:9:1: warning: parameter `unused` is not used"
 /// );
 /// ```
 pub fn check_str(source: &str, file_name: &str) -> Checked {
