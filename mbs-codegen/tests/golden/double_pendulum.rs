@@ -3,7 +3,12 @@
 // planar: f^b = 2 open-loop coordinates, q = 0 closing conditions, f = 2, 0 inputs, 2 output components.
 
 /// Parameters of model `double_pendulum`, settable at run time; `Default` holds the spec values. Derived parameters are fields too: they follow their definitions ([`Self::update_derived`]) unless set explicitly with [`Self::set`].
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(
+    ::core::clone::Clone,
+    ::core::marker::Copy,
+    ::core::fmt::Debug,
+    ::core::cmp::PartialEq
+)]
 #[allow(non_snake_case)]
 pub struct DoublePendulumParameters {
     /// `g`, spec value 9.81 (SI units).
@@ -43,16 +48,16 @@ impl DoublePendulumParameters {
     /// [`Self::set`] does it for you.
     #[allow(clippy::approx_constant, clippy::excessive_precision)]
     pub fn update_derived(&mut self) {}
-    /// The value of parameter `name`, `None` if there is none.
+    /// The value of parameter `name`, `::core::option::Option::None` if there is none.
     #[must_use]
-    pub fn get(&self, name: &str) -> Option<f64> {
+    pub fn get(&self, name: &str) -> ::core::option::Option<f64> {
         match name {
-            "g" => Some(self.g),
-            "m1" => Some(self.m1),
-            "m2" => Some(self.m2),
-            "l1" => Some(self.l1),
-            "l2" => Some(self.l2),
-            _ => None,
+            "g" => ::core::option::Option::Some(self.g),
+            "m1" => ::core::option::Option::Some(self.m1),
+            "m2" => ::core::option::Option::Some(self.m2),
+            "l1" => ::core::option::Option::Some(self.l1),
+            "l2" => ::core::option::Option::Some(self.l2),
+            _ => ::core::option::Option::None,
         }
     }
     /// Set parameter `name`. Derived parameters that depend on it follow; setting a
@@ -64,7 +69,7 @@ impl DoublePendulumParameters {
         &mut self,
         name: &str,
         value: f64,
-    ) -> Result<(), ::mbs_runtime::ModelError> {
+    ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
         match name {
             "g" => self.g = value,
             "m1" => self.m1 = value,
@@ -72,13 +77,13 @@ impl DoublePendulumParameters {
             "l1" => self.l1 = value,
             "l2" => self.l2 = value,
             _ => {
-                return Err(::mbs_runtime::ModelError::UnknownParameter {
+                return ::core::result::Result::Err(::mbs_runtime::ModelError::UnknownParameter {
                     name: ::core::convert::From::from(name),
                 });
             }
         }
         self.update_derived();
-        Ok(())
+        ::core::result::Result::Ok(())
     }
 }
 /// Everything the dynamics of model `double_pendulum` need at one state, from one shared evaluation (see `DoublePendulum::evaluate`).
@@ -87,7 +92,12 @@ impl DoublePendulumParameters {
 /// fixed-size loop closure reads them without a copy.
 pub type DoublePendulumEvaluation = ::mbs_runtime::FixedEvaluation<2, 0>;
 /// Jacobians of the open-loop residual `M^b ÿ^b + k^b − q^b` of model `double_pendulum` (see `DoublePendulum::residual_jacobians`).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(
+    ::core::clone::Clone,
+    ::core::marker::Copy,
+    ::core::fmt::Debug,
+    ::core::cmp::PartialEq
+)]
 pub struct DoublePendulumResidualJacobians {
     /// `∂r/∂y^b`, row-major.
     pub d_coordinates: [[f64; 2]; 2],
@@ -449,7 +459,13 @@ impl DoublePendulum {
     }
 }
 /// Model `double_pendulum` as a run-time object: its parameters plus the `mbs_runtime::Multibody` implementation over the generated `DoublePendulum` functions.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(
+    ::core::clone::Clone,
+    ::core::marker::Copy,
+    ::core::fmt::Debug,
+    ::core::default::Default,
+    ::core::cmp::PartialEq
+)]
 pub struct DoublePendulumModel {
     /// The parameters every evaluation uses.
     pub parameters: DoublePendulumParameters,
@@ -464,7 +480,7 @@ impl DoublePendulumModel {
     fn array<'a, const L: usize>(
         argument: &'static str,
         slice: &'a [f64],
-    ) -> Result<&'a [f64; L], ::mbs_runtime::ModelError> {
+    ) -> ::core::result::Result<&'a [f64; L], ::mbs_runtime::ModelError> {
         ::mbs_runtime::check_len(argument, slice, L)?;
         slice
             .try_into()
@@ -484,7 +500,7 @@ impl DoublePendulumModel {
     ) {
         for (j, column) in target.as_mut_slice().chunks_exact_mut(R.max(1)).enumerate() {
             for (t, source_row) in column.iter_mut().zip(source.iter()) {
-                if let Some(s) = source_row.get(j) {
+                if let ::core::option::Option::Some(s) = source_row.get(j) {
                     *t = *s;
                 }
             }
@@ -552,7 +568,7 @@ impl ::mbs_runtime::Multibody for DoublePendulumModel {
     fn reference_coordinates(
         &self,
         y: &mut [f64],
-    ) -> Result<(), ::mbs_runtime::ModelError> {
+    ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
         ::mbs_runtime::check_len("y", y, 2)?;
         for (target, source) in y
             .iter_mut()
@@ -560,16 +576,16 @@ impl ::mbs_runtime::Multibody for DoublePendulumModel {
         {
             *target = *source;
         }
-        Ok(())
+        ::core::result::Result::Ok(())
     }
-    fn parameter(&self, name: &str) -> Option<f64> {
+    fn parameter(&self, name: &str) -> ::core::option::Option<f64> {
         self.parameters.get(name)
     }
     fn set_parameter(
         &mut self,
         name: &str,
         value: f64,
-    ) -> Result<(), ::mbs_runtime::ModelError> {
+    ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
         self.parameters.set(name, value)
     }
     fn evaluate(
@@ -579,7 +595,7 @@ impl ::mbs_runtime::Multibody for DoublePendulumModel {
         u: &[f64],
         t: f64,
         out: &mut ::mbs_runtime::Evaluation,
-    ) -> Result<(), ::mbs_runtime::ModelError> {
+    ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
         let y = Self::array::<2>("y", y)?;
         let yd = Self::array::<2>("yd", yd)?;
         let u = Self::array::<0>("u", u)?;
@@ -609,13 +625,13 @@ impl ::mbs_runtime::Multibody for DoublePendulumModel {
         Self::copy_vector(&result.c, &mut out.c);
         Self::copy_matrix(&result.closing_jacobian, &mut out.closing_jacobian);
         Self::copy_vector(&result.gamma, &mut out.gamma);
-        Ok(())
+        ::core::result::Result::Ok(())
     }
     fn closing_conditions(
         &self,
         y: &[f64],
         c: &mut [f64],
-    ) -> Result<(), ::mbs_runtime::ModelError> {
+    ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
         let y = Self::array::<2>("y", y)?;
         ::mbs_runtime::check_len("c", c, 0)?;
         let mut result = [0.0; 0];
@@ -623,19 +639,19 @@ impl ::mbs_runtime::Multibody for DoublePendulumModel {
         for (target, source) in c.iter_mut().zip(result.iter()) {
             *target = *source;
         }
-        Ok(())
+        ::core::result::Result::Ok(())
     }
     fn closing_jacobian(
         &self,
         y: &[f64],
         cj: &mut ::mbs_runtime::nalgebra::DMatrix<f64>,
-    ) -> Result<(), ::mbs_runtime::ModelError> {
+    ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
         let y = Self::array::<2>("y", y)?;
         ::mbs_runtime::check_matrix("cj", cj, 0, 2)?;
         let mut result = [[0.0; 2]; 0];
         DoublePendulum::closing_jacobian(&self.parameters, y, &mut result);
         Self::copy_matrix(&result, cj);
-        Ok(())
+        ::core::result::Result::Ok(())
     }
     fn outputs(
         &self,
@@ -643,7 +659,7 @@ impl ::mbs_runtime::Multibody for DoublePendulumModel {
         yd: &[f64],
         ydd: &[f64],
         out: &mut [f64],
-    ) -> Result<(), ::mbs_runtime::ModelError> {
+    ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
         let y = Self::array::<2>("y", y)?;
         let yd = Self::array::<2>("yd", yd)?;
         let ydd = Self::array::<2>("ydd", ydd)?;
@@ -653,11 +669,14 @@ impl ::mbs_runtime::Multibody for DoublePendulumModel {
         for (target, source) in out.iter_mut().zip(result.iter()) {
             *target = *source;
         }
-        Ok(())
+        ::core::result::Result::Ok(())
     }
-    fn potential_energy(&self, y: &[f64]) -> Result<f64, ::mbs_runtime::ModelError> {
+    fn potential_energy(
+        &self,
+        y: &[f64],
+    ) -> ::core::result::Result<f64, ::mbs_runtime::ModelError> {
         let y = Self::array::<2>("y", y)?;
-        Ok(DoublePendulum::potential_energy(&self.parameters, y))
+        ::core::result::Result::Ok(DoublePendulum::potential_energy(&self.parameters, y))
     }
     fn residual_jacobians(
         &self,
@@ -667,7 +686,7 @@ impl ::mbs_runtime::Multibody for DoublePendulumModel {
         u: &[f64],
         t: f64,
         out: &mut ::mbs_runtime::ResidualJacobians,
-    ) -> Result<(), ::mbs_runtime::ModelError> {
+    ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
         let y = Self::array::<2>("y", y)?;
         let yd = Self::array::<2>("yd", yd)?;
         let ydd = Self::array::<2>("ydd", ydd)?;
@@ -688,6 +707,6 @@ impl ::mbs_runtime::Multibody for DoublePendulumModel {
         Self::copy_matrix(&result.d_coordinates, &mut out.d_coordinates);
         Self::copy_matrix(&result.d_velocities, &mut out.d_velocities);
         Self::copy_matrix(&result.d_inputs, &mut out.d_inputs);
-        Ok(())
+        ::core::result::Result::Ok(())
     }
 }

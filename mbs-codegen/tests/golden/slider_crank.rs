@@ -3,7 +3,12 @@
 // planar: f^b = 3 open-loop coordinates, q = 2 closing conditions, f = 1, 1 inputs, 4 output components.
 
 /// Parameters of model `slider_crank`, settable at run time; `Default` holds the spec values. Derived parameters are fields too: they follow their definitions ([`Self::update_derived`]) unless set explicitly with [`Self::set`].
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(
+    ::core::clone::Clone,
+    ::core::marker::Copy,
+    ::core::fmt::Debug,
+    ::core::cmp::PartialEq
+)]
 #[allow(non_snake_case)]
 pub struct SliderCrankParameters {
     /// `g`, spec value 9.81 (SI units).
@@ -83,22 +88,22 @@ impl SliderCrankParameters {
             self.x_0 = self.r + self.L;
         }
     }
-    /// The value of parameter `name`, `None` if there is none.
+    /// The value of parameter `name`, `::core::option::Option::None` if there is none.
     #[must_use]
-    pub fn get(&self, name: &str) -> Option<f64> {
+    pub fn get(&self, name: &str) -> ::core::option::Option<f64> {
         match name {
-            "g" => Some(self.g),
-            "r" => Some(self.r),
-            "L" => Some(self.L),
-            "m_crank" => Some(self.m_crank),
-            "m_rod" => Some(self.m_rod),
-            "m_slider" => Some(self.m_slider),
-            "I_crank" => Some(self.I_crank),
-            "I_rod" => Some(self.I_rod),
-            "k_s" => Some(self.k_s),
-            "d_s" => Some(self.d_s),
-            "x_0" => Some(self.x_0),
-            _ => None,
+            "g" => ::core::option::Option::Some(self.g),
+            "r" => ::core::option::Option::Some(self.r),
+            "L" => ::core::option::Option::Some(self.L),
+            "m_crank" => ::core::option::Option::Some(self.m_crank),
+            "m_rod" => ::core::option::Option::Some(self.m_rod),
+            "m_slider" => ::core::option::Option::Some(self.m_slider),
+            "I_crank" => ::core::option::Option::Some(self.I_crank),
+            "I_rod" => ::core::option::Option::Some(self.I_rod),
+            "k_s" => ::core::option::Option::Some(self.k_s),
+            "d_s" => ::core::option::Option::Some(self.d_s),
+            "x_0" => ::core::option::Option::Some(self.x_0),
+            _ => ::core::option::Option::None,
         }
     }
     /// Set parameter `name`. Derived parameters that depend on it follow; setting a
@@ -110,7 +115,7 @@ impl SliderCrankParameters {
         &mut self,
         name: &str,
         value: f64,
-    ) -> Result<(), ::mbs_runtime::ModelError> {
+    ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
         match name {
             "g" => self.g = value,
             "r" => self.r = value,
@@ -133,13 +138,13 @@ impl SliderCrankParameters {
                 self.overridden[2] = true;
             }
             _ => {
-                return Err(::mbs_runtime::ModelError::UnknownParameter {
+                return ::core::result::Result::Err(::mbs_runtime::ModelError::UnknownParameter {
                     name: ::core::convert::From::from(name),
                 });
             }
         }
         self.update_derived();
-        Ok(())
+        ::core::result::Result::Ok(())
     }
 }
 /// Everything the dynamics of model `slider_crank` need at one state, from one shared evaluation (see `SliderCrank::evaluate`).
@@ -148,7 +153,12 @@ impl SliderCrankParameters {
 /// fixed-size loop closure reads them without a copy.
 pub type SliderCrankEvaluation = ::mbs_runtime::FixedEvaluation<3, 2>;
 /// Jacobians of the open-loop residual `M^b ÿ^b + k^b − q^b` of model `slider_crank` (see `SliderCrank::residual_jacobians`).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(
+    ::core::clone::Clone,
+    ::core::marker::Copy,
+    ::core::fmt::Debug,
+    ::core::cmp::PartialEq
+)]
 pub struct SliderCrankResidualJacobians {
     /// `∂r/∂y^b`, row-major.
     pub d_coordinates: [[f64; 3]; 3],
@@ -593,7 +603,13 @@ impl SliderCrank {
     }
 }
 /// Model `slider_crank` as a run-time object: its parameters plus the `mbs_runtime::Multibody` implementation over the generated `SliderCrank` functions.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(
+    ::core::clone::Clone,
+    ::core::marker::Copy,
+    ::core::fmt::Debug,
+    ::core::default::Default,
+    ::core::cmp::PartialEq
+)]
 pub struct SliderCrankModel {
     /// The parameters every evaluation uses.
     pub parameters: SliderCrankParameters,
@@ -608,7 +624,7 @@ impl SliderCrankModel {
     fn array<'a, const L: usize>(
         argument: &'static str,
         slice: &'a [f64],
-    ) -> Result<&'a [f64; L], ::mbs_runtime::ModelError> {
+    ) -> ::core::result::Result<&'a [f64; L], ::mbs_runtime::ModelError> {
         ::mbs_runtime::check_len(argument, slice, L)?;
         slice
             .try_into()
@@ -628,7 +644,7 @@ impl SliderCrankModel {
     ) {
         for (j, column) in target.as_mut_slice().chunks_exact_mut(R.max(1)).enumerate() {
             for (t, source_row) in column.iter_mut().zip(source.iter()) {
-                if let Some(s) = source_row.get(j) {
+                if let ::core::option::Option::Some(s) = source_row.get(j) {
                     *t = *s;
                 }
             }
@@ -696,7 +712,7 @@ impl ::mbs_runtime::Multibody for SliderCrankModel {
     fn reference_coordinates(
         &self,
         y: &mut [f64],
-    ) -> Result<(), ::mbs_runtime::ModelError> {
+    ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
         ::mbs_runtime::check_len("y", y, 3)?;
         for (target, source) in y
             .iter_mut()
@@ -704,16 +720,16 @@ impl ::mbs_runtime::Multibody for SliderCrankModel {
         {
             *target = *source;
         }
-        Ok(())
+        ::core::result::Result::Ok(())
     }
-    fn parameter(&self, name: &str) -> Option<f64> {
+    fn parameter(&self, name: &str) -> ::core::option::Option<f64> {
         self.parameters.get(name)
     }
     fn set_parameter(
         &mut self,
         name: &str,
         value: f64,
-    ) -> Result<(), ::mbs_runtime::ModelError> {
+    ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
         self.parameters.set(name, value)
     }
     fn evaluate(
@@ -723,7 +739,7 @@ impl ::mbs_runtime::Multibody for SliderCrankModel {
         u: &[f64],
         t: f64,
         out: &mut ::mbs_runtime::Evaluation,
-    ) -> Result<(), ::mbs_runtime::ModelError> {
+    ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
         let y = Self::array::<3>("y", y)?;
         let yd = Self::array::<3>("yd", yd)?;
         let u = Self::array::<1>("u", u)?;
@@ -753,13 +769,13 @@ impl ::mbs_runtime::Multibody for SliderCrankModel {
         Self::copy_vector(&result.c, &mut out.c);
         Self::copy_matrix(&result.closing_jacobian, &mut out.closing_jacobian);
         Self::copy_vector(&result.gamma, &mut out.gamma);
-        Ok(())
+        ::core::result::Result::Ok(())
     }
     fn closing_conditions(
         &self,
         y: &[f64],
         c: &mut [f64],
-    ) -> Result<(), ::mbs_runtime::ModelError> {
+    ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
         let y = Self::array::<3>("y", y)?;
         ::mbs_runtime::check_len("c", c, 2)?;
         let mut result = [0.0; 2];
@@ -767,19 +783,19 @@ impl ::mbs_runtime::Multibody for SliderCrankModel {
         for (target, source) in c.iter_mut().zip(result.iter()) {
             *target = *source;
         }
-        Ok(())
+        ::core::result::Result::Ok(())
     }
     fn closing_jacobian(
         &self,
         y: &[f64],
         cj: &mut ::mbs_runtime::nalgebra::DMatrix<f64>,
-    ) -> Result<(), ::mbs_runtime::ModelError> {
+    ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
         let y = Self::array::<3>("y", y)?;
         ::mbs_runtime::check_matrix("cj", cj, 2, 3)?;
         let mut result = [[0.0; 3]; 2];
         SliderCrank::closing_jacobian(&self.parameters, y, &mut result);
         Self::copy_matrix(&result, cj);
-        Ok(())
+        ::core::result::Result::Ok(())
     }
     fn outputs(
         &self,
@@ -787,7 +803,7 @@ impl ::mbs_runtime::Multibody for SliderCrankModel {
         yd: &[f64],
         ydd: &[f64],
         out: &mut [f64],
-    ) -> Result<(), ::mbs_runtime::ModelError> {
+    ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
         let y = Self::array::<3>("y", y)?;
         let yd = Self::array::<3>("yd", yd)?;
         let ydd = Self::array::<3>("ydd", ydd)?;
@@ -797,11 +813,14 @@ impl ::mbs_runtime::Multibody for SliderCrankModel {
         for (target, source) in out.iter_mut().zip(result.iter()) {
             *target = *source;
         }
-        Ok(())
+        ::core::result::Result::Ok(())
     }
-    fn potential_energy(&self, y: &[f64]) -> Result<f64, ::mbs_runtime::ModelError> {
+    fn potential_energy(
+        &self,
+        y: &[f64],
+    ) -> ::core::result::Result<f64, ::mbs_runtime::ModelError> {
         let y = Self::array::<3>("y", y)?;
-        Ok(SliderCrank::potential_energy(&self.parameters, y))
+        ::core::result::Result::Ok(SliderCrank::potential_energy(&self.parameters, y))
     }
     fn residual_jacobians(
         &self,
@@ -811,7 +830,7 @@ impl ::mbs_runtime::Multibody for SliderCrankModel {
         u: &[f64],
         t: f64,
         out: &mut ::mbs_runtime::ResidualJacobians,
-    ) -> Result<(), ::mbs_runtime::ModelError> {
+    ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
         let y = Self::array::<3>("y", y)?;
         let yd = Self::array::<3>("yd", yd)?;
         let ydd = Self::array::<3>("ydd", ydd)?;
@@ -824,6 +843,6 @@ impl ::mbs_runtime::Multibody for SliderCrankModel {
         Self::copy_matrix(&result.d_coordinates, &mut out.d_coordinates);
         Self::copy_matrix(&result.d_velocities, &mut out.d_velocities);
         Self::copy_matrix(&result.d_inputs, &mut out.d_inputs);
-        Ok(())
+        ::core::result::Result::Ok(())
     }
 }
