@@ -78,7 +78,11 @@ fn simplification_rules() {
         ("xz − zx = 0",          |a, x, _, z| { let (p, q) = (a.mul(x, z), a.mul(z, x)); a.sub(p, q) }, |a, _, _, _| a.zero(), true),
         // Deliberately not simplified:
         ("x/x ≠ 1",              |a, x, _, _| a.div(x, x), |a, _, _, _| a.one(), false),
-        ("0/x = 0 (finite 1/x)", |a, x, _, _| { let z = a.zero(); a.div(z, x) }, |a, _, _, _| a.zero(), true),
+        ("0/x is kept: NaN at x = 0", |a, x, _, _| { let z = a.zero(); a.div(z, x) }, |a, _, _, _| a.zero(), false),
+        ("0/2 = 0",              |a, _, _, _| { let (z, t) = (a.zero(), a.num(2.0)); a.div(z, t) }, |a, _, _, _| a.zero(), true),
+        ("0/(x² + 1) = 0",       |a, x, _, _| { let (z, o) = (a.zero(), a.one()); let s = a.powi(x, 2); let d = a.add(s, o); a.div(z, d) }, |a, _, _, _| a.zero(), true),
+        ("0·ln x is kept",       |a, x, _, _| { let z = a.zero(); let l = a.ln(x); a.mul(z, l) }, |a, _, _, _| a.zero(), false),
+        ("1/x − 1/x is kept",    |a, x, _, _| { let i = a.powi(x, -1); a.sub(i, i) }, |a, _, _, _| a.zero(), false),
         ("x·x⁻² ≠ x⁻¹",          |a, x, _, _| { let p = a.powi(x, -2); a.mul(x, p) }, |a, x, _, _| a.powi(x, -1), false),
         ("(x⁻¹)⁻¹ ≠ x",          |a, x, _, _| { let p = a.powi(x, -1); a.powi(p, -1) }, |_, x, _, _| x, false),
         ("√(x²) ≠ x",            |a, x, _, _| { let p = a.powi(x, 2); a.sqrt(p) }, |_, x, _, _| x, false),
