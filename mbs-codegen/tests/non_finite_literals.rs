@@ -55,7 +55,10 @@ fn the_generator_reports_a_non_finite_value() {
     model.parameters[0].value = f64::NAN;
     model.parameters[0].definition = mbs_spec::ParameterDefinition::Literal(f64::NAN);
     let error = mbs_codegen::generate(&model, "M").unwrap_err();
-    assert!(matches!(error, mbs_codegen::CodegenError::NonFinite { .. }), "{error}");
+    assert!(
+        matches!(error, mbs_codegen::CodegenError::NonFinite { .. }),
+        "{error}"
+    );
 }
 
 /// The deepest expression the checker accepts ([`mbs_spec::MAX_HEIGHT`] levels) derives and

@@ -44,8 +44,24 @@ const CORPUS: [&str; 7] = [
 
 /// Replacements for a number.
 const NUMBERS: &[&str] = &[
-    "0", "-1", "1e999", "-1e999", "1e308", "1e-320", "-0.0", "nan", "inf", "\"0/0\"", "\"1/0\"",
-    "\"0*(1/0)\"", "\"1/0 - 1/0\"", "\"sqrt(-1)\"", "\"ln(0)\"", "2", "1e6", "\"exp(800)\"",
+    "0",
+    "-1",
+    "1e999",
+    "-1e999",
+    "1e308",
+    "1e-320",
+    "-0.0",
+    "nan",
+    "inf",
+    "\"0/0\"",
+    "\"1/0\"",
+    "\"0*(1/0)\"",
+    "\"1/0 - 1/0\"",
+    "\"sqrt(-1)\"",
+    "\"ln(0)\"",
+    "2",
+    "1e6",
+    "\"exp(800)\"",
 ];
 
 /// Replacements for a string's content.
@@ -161,7 +177,10 @@ fn mutate(rng: &mut ChaCha8Rng, text: &mut String) {
             while !text.is_char_boundary(at) {
                 at -= 1;
             }
-            let inserted = pick(rng, &["[", "]", "\"", "=", "\n[[bodies]]\n", "{", "#", "\u{0}"]);
+            let inserted = pick(
+                rng,
+                &["[", "]", "\"", "=", "\n[[bodies]]\n", "{", "#", "\u{0}"],
+            );
             text.insert_str(at, inserted);
         }
         _ => {
@@ -177,7 +196,10 @@ fn mutate(rng: &mut ChaCha8Rng, text: &mut String) {
 /// The largest absolute difference and the scale of two vectors.
 fn difference(a: &[f64], b: &[f64]) -> (f64, f64) {
     let scale = a.iter().chain(b).fold(0.0f64, |m, v| m.max(v.abs()));
-    let error = a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+    let error = a
+        .iter()
+        .zip(b)
+        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
     (error, scale)
 }
 
@@ -223,7 +245,13 @@ fn run(text: &str) -> Result<&'static str, String> {
     derived.extend(equations.evaluate(&equations.k, &state));
     derived.extend(equations.evaluate(&equations.q, &state));
     let mut evaluation = Evaluation::new(dims);
-    let generic_result = generic.evaluate(&y, &vec![0.0; n], &vec![0.0; dims.inputs], 0.0, &mut evaluation);
+    let generic_result = generic.evaluate(
+        &y,
+        &vec![0.0; n],
+        &vec![0.0; dims.inputs],
+        0.0,
+        &mut evaluation,
+    );
     let derived_finite = derived.iter().all(|v| v.is_finite());
     match generic_result {
         Err(_) if !derived_finite => Ok("both non-finite at the reference"),
@@ -303,7 +331,13 @@ fn mutated_specs_never_panic_and_check_agrees_with_emit_and_the_generic_model() 
     // The corpus and mutations reach both sides: some specs are accepted and compared.
     println!("{cases} cases: {outcomes:?}");
     if cases >= DEFAULT_CASES {
-        assert!(outcomes.get("accepted, derived and generic agree").copied().unwrap_or(0) > 0);
+        assert!(
+            outcomes
+                .get("accepted, derived and generic agree")
+                .copied()
+                .unwrap_or(0)
+                > 0
+        );
         assert!(outcomes.get("rejected by check").copied().unwrap_or(0) > 0);
     }
 }
@@ -312,6 +346,10 @@ fn mutated_specs_never_panic_and_check_agrees_with_emit_and_the_generic_model() 
 #[test]
 fn the_corpus_is_accepted_and_agrees() {
     for (i, spec) in CORPUS.iter().enumerate() {
-        assert_eq!(run(spec), Ok("accepted, derived and generic agree"), "corpus spec {i}");
+        assert_eq!(
+            run(spec),
+            Ok("accepted, derived and generic agree"),
+            "corpus spec {i}"
+        );
     }
 }

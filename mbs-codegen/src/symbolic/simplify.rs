@@ -10,7 +10,9 @@
 //!
 //! *Symbols are finite, operands need not be.* Every symbol (parameter, coordinate,
 //! velocity, input, time) is assumed to hold a finite value: the spec checker rejects
-//! non-finite parameter values and the runtime rejects non-finite parameters and states.
+//! non-finite parameter values, and a non-finite state or input is outside the model's
+//! domain (what is evaluated there is meaningless either way; `0·u → 0` with `u = NaN` is
+//! the one place where this assumption is used).
 //! An **operand**, though, may be non-finite at finite symbol values (`1/y` at `y = 0`,
 //! `ln y` at `y ≤ 0`, `0/0` written in a spec). A rule that drops an operand (`0·x → 0`,
 //! `x − x → 0`) is therefore applied only when the operand is *total*: finite for every
