@@ -239,6 +239,7 @@ fn stats(path: &Path) -> ExitCode {
         derived.as_secs_f64(),
         elapsed.as_secs_f64()
     );
+    println!("{}", mbs_codegen::eom::formulation_summary(&equations));
     exit_without_freeing(equations);
     exit_without_freeing(code);
     ExitCode::SUCCESS

@@ -46,6 +46,35 @@ pub struct FrameKinematics {
     /// The planar angle: the sum of the y-rotation angles from the world to this frame, if
     /// every rotation on the way is about y.
     pub planar_angle: Option<ExprId>,
+    /// `R_p d`: the origin relative to the parent's origin, world components (m); zero for
+    /// the world.
+    pub offset: Vec3,
+    /// The coordinates that enter this frame's own joint (its translation or rotations), each
+    /// with the joint's local columns about this frame's origin (world components), in
+    /// coordinate order: the recursive derivation projects subtree wrenches onto these.
+    pub joint_columns: Vec<JointColumn>,
+}
+
+/// One coordinate's column of a frame's own joint: the frame's motion relative to its parent
+/// per unit `ẏ_i`, a rigid motion of the whole subtree about the frame's origin.
+#[derive(Clone, Debug)]
+pub struct JointColumn {
+    /// The coordinate index `i`.
+    pub coordinate: usize,
+    /// `R_p ∂d/∂y_i`: velocity of the origin relative to the parent's (m/s per unit `ẏ_i`).
+    pub translational: Vec3,
+    /// `R_p ∂w/∂ẏ_i`: angular velocity relative to the parent (rad/s per unit `ẏ_i`).
+    pub rotational: Vec3,
+}
+
+/// How velocities are composed along the tree.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum VelocityForm {
+    /// `v = J_T ẏ`, `ω = J_R ẏ` from the full Jacobian columns (a sum over every coordinate
+    /// the frame moves with: quadratic in the depth of a chain).
+    FromColumns,
+    /// `ω = ω_p + R_p w`, `v = v_p + ω_p × R_p d + R_p ḋ`: one step per frame (linear).
+    Recursive,
 }
 
 /// Kinematics of a point fixed to a frame.
@@ -74,13 +103,18 @@ pub struct Kinematics {
 
 impl Kinematics {
     /// Derive the kinematics of every frame and point of `model`.
-    pub fn derive(arena: &mut Arena, symbols: &Symbols, model: &Model) -> Self {
+    pub fn derive(
+        arena: &mut Arena,
+        symbols: &Symbols,
+        model: &Model,
+        velocities: VelocityForm,
+    ) -> Self {
         let n = model.coordinates.len();
         let mut frames: Vec<FrameKinematics> = Vec::with_capacity(model.frames.len());
         for frame in &model.frames {
             let kin = match frame.parent {
                 None => world(arena, n),
-                Some(parent) => child(arena, symbols, &frames[parent.0], frame),
+                Some(parent) => child(arena, symbols, &frames[parent.0], frame, velocities),
             };
             frames.push(kin);
         }
@@ -117,6 +151,8 @@ fn world(arena: &mut Arena, n: usize) -> FrameKinematics {
         acceleration: z,
         angular_acceleration: z,
         planar_angle: Some(arena.zero()),
+        offset: z,
+        joint_columns: Vec::new(),
     }
 }
 
@@ -168,6 +204,7 @@ fn child(
     symbols: &Symbols,
     parent: &FrameKinematics,
     frame: &Frame,
+    velocities: VelocityForm,
 ) -> FrameKinematics {
     let two = arena.num(2.0);
     let rp = parent.rotation;
@@ -210,7 +247,7 @@ fn child(
     let w_world = vector::mat_vec(arena, &rp, &w);
     let w_dot_world = vector::mat_vec(arena, &rp, &w_dot);
 
-    // Jacobian columns.
+    // Jacobian columns, and the joint's own columns.
     let mut translational = Vec::with_capacity(n);
     let mut rotational = Vec::with_capacity(n);
     for i in 0..n {
@@ -232,6 +269,30 @@ fn child(
         rotational.push(jr);
     }
 
+    // The joint's own columns, after the full ones: the same nodes, so the projection
+    // form's node order (and emitted code) is unchanged.
+    let mut joint_columns = Vec::new();
+    for i in 0..n {
+        if d_partials[i].is_some() || w_columns[i].is_some() {
+            let zero = vector::zero(arena);
+            let local_t = match &d_partials[i] {
+                Some(dd) => vector::mat_vec(arena, &rp, dd),
+                None => zero,
+            };
+            let local_r = match &w_columns[i] {
+                Some(wc) => vector::mat_vec(arena, &rp, wc),
+                None => zero,
+            };
+            if !vector::is_zero(arena, &local_t) || !vector::is_zero(arena, &local_r) {
+                joint_columns.push(JointColumn {
+                    coordinate: i,
+                    translational: local_t,
+                    rotational: local_r,
+                });
+            }
+        }
+    }
+
     // Local accelerations.
     let alpha_lever = vector::cross(arena, &parent.angular_acceleration, &d_world);
     let w_lever = vector::cross(arena, &wp, &d_world);
@@ -248,8 +309,20 @@ fn child(
         vector::vadd(arena, &a, &w_dot_world)
     };
 
-    let velocity = velocity_of(arena, symbols, &translational);
-    let angular_velocity = velocity_of(arena, symbols, &rotational);
+    let (velocity, angular_velocity) = match velocities {
+        VelocityForm::FromColumns => (
+            velocity_of(arena, symbols, &translational),
+            velocity_of(arena, symbols, &rotational),
+        ),
+        VelocityForm::Recursive => {
+            let transport = vector::cross(arena, &wp, &d_world);
+            let v = vector::vadd(arena, &parent.velocity, &transport);
+            (
+                vector::vadd(arena, &v, &d_dot_world),
+                vector::vadd(arena, &wp, &w_world),
+            )
+        }
+    };
     FrameKinematics {
         position: vector::vadd(arena, &parent.position, &d_world),
         rotation: vector::mat_mul(arena, &rp, &q),
@@ -260,6 +333,8 @@ fn child(
         acceleration,
         angular_acceleration,
         planar_angle,
+        offset: d_world,
+        joint_columns,
     }
 }
 

@@ -3,14 +3,21 @@
 //! coupling and applied forces, closing conditions, outputs, potential energy and the residual
 //! Jacobians. Everything lands in one [`Arena`], so the emitted functions share subexpressions.
 //!
-//! The data flow: [`symbols`] → [`kinematics`] → [`dynamics`] (bodies), [`couplings`], [`loads`]
-//! → [`closures`] (with outputs) → [`Equations`].
+//! The data flow: [`symbols`] → [`kinematics`] → the bodies and loads, in one of two
+//! [`Formulation`]s: projected over full Jacobian columns ([`dynamics`], [`loads`]) or
+//! recursively over the frame tree ([`newton_euler`], [`composite_inertia`]) → [`couplings`]
+//! → [`closures`] (with outputs) → [`Equations`]. Both formulations are derived for models up
+//! to [`COMPARED_COORDINATES`] coordinates and the one with fewer operations is kept; larger
+//! models take the recursive one, whose size grows linearly (`k`, `q`) or with the number of
+//! entries (`M`) instead of a power higher.
 
 pub mod closures;
+pub mod composite_inertia;
 pub mod couplings;
 pub mod dynamics;
 pub mod kinematics;
 pub mod loads;
+pub mod newton_euler;
 pub mod symbols;
 pub mod vector;
 
@@ -18,8 +25,38 @@ use mbs_spec::Model;
 
 use crate::CodegenError;
 use crate::symbolic::{Arena, ExprId, Program};
-use kinematics::Kinematics;
+use kinematics::{Kinematics, VelocityForm};
 pub use symbols::{Role, State, Symbols, parameter_values};
+
+/// How the bodies' and loads' contributions to `M^b`, `k^b`, `q^b` are derived.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Formulation {
+    /// d'Alembert's projection over each body's full Jacobian columns:
+    /// `M^b = Σ_b J_bᵀ M_b J_b`, `k^b`, `q^b` likewise ([`dynamics`], [`loads`]); velocities
+    /// from the columns. Smallest for shallow trees (its sums fold the most), but `O(N²)`
+    /// for `k`, `q` and `O(N³)` for `M` on an `N`-link chain.
+    Projection,
+    /// Newton–Euler over the frame tree: velocities one step per frame, subtree wrenches
+    /// projected onto each joint's columns ([`newton_euler`]), `M^b` by composite inertias
+    /// ([`composite_inertia`]): `O(N)` for `k`, `q`, one projection per entry of `M`.
+    Recursive,
+}
+
+impl Formulation {
+    /// Lower-case name, as `mbs stats` prints it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Formulation::Projection => "projection",
+            Formulation::Recursive => "recursive",
+        }
+    }
+}
+
+/// Models with at most this many open-loop coordinates are derived in both
+/// [`Formulation`]s and keep the one with fewer operations after CSE; larger ones are
+/// derived recursively only (there the projection is both larger and, being `O(N³)` in
+/// nodes, slow to derive: the 50-link spatial chain is 71 MB of source that way).
+pub const COMPARED_COORDINATES: usize = 20;
 
 /// How the Jacobians of the residual `r = M ÿ + k − q` are emitted.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -73,6 +110,11 @@ pub struct Equations {
     /// How the residual Jacobians are emitted; the three matrices below are empty in
     /// [`JacobianMode::ByTangents`].
     pub jacobian_mode: JacobianMode,
+    /// The formulation the bodies and loads were derived in.
+    pub formulation: Formulation,
+    /// The operation counts (after CSE, of `M^b`, `k^b`, `q^b`, `c`, `C`, `γ`, outputs and
+    /// energy together) of each formulation that was derived, in the order tried.
+    pub formulation_ops: Vec<(Formulation, u64)>,
     /// `∂(M ÿ + k − q)/∂y^b` (n × n).
     pub d_coordinates: Vec<Vec<ExprId>>,
     /// `∂(M ÿ + k − q)/∂ẏ^b` (n × n).
@@ -101,34 +143,46 @@ impl Equations {
     /// Derive everything for `model`, with the residual Jacobians emitted as `mode` says, or
     /// chosen by size ([`SYMBOLIC_JACOBIAN_BUDGET`]) when `mode` is `None`.
     pub fn derive_with(model: &Model, mode: Option<JacobianMode>) -> Result<Self, CodegenError> {
-        let mut arena = Arena::new();
-        let symbols = Symbols::new(&mut arena, model);
-        let kinematics = Kinematics::derive(&mut arena, &symbols, model);
-        let n = model.coordinates.len();
-        let zero = arena.zero();
-        let mut derivation = Derivation {
-            arena,
-            symbols,
-            model,
-            kinematics,
-            mass_matrix: vec![vec![zero; n]; n],
-            mass_sources: vec![vec![Vec::new(); n]; n],
-            k: Accumulator::new(n),
-            q: Accumulator::new(n),
-            energy: Vec::new(),
-            c: Vec::new(),
-            closing_jacobian: Vec::new(),
-            gamma: Vec::new(),
-            c_names: Vec::new(),
-            outputs: Vec::new(),
-            output_names: output_component_names(model),
+        Self::derive_in(model, mode, None)
+    }
+
+    /// Derive everything for `model` in `formulation`, or (for `None`) in the one with fewer
+    /// operations ([`COMPARED_COORDINATES`]); the residual Jacobians as in
+    /// [`Equations::derive_with`].
+    pub fn derive_in(
+        model: &Model,
+        mode: Option<JacobianMode>,
+        formulation: Option<Formulation>,
+    ) -> Result<Self, CodegenError> {
+        let candidates: &[Formulation] = match formulation {
+            Some(Formulation::Projection) => &[Formulation::Projection],
+            Some(Formulation::Recursive) => &[Formulation::Recursive],
+            None if model.coordinates.len() <= COMPARED_COORDINATES => {
+                &[Formulation::Projection, Formulation::Recursive]
+            }
+            None => &[Formulation::Recursive],
         };
-        derivation.add_bodies();
-        derivation.add_couplings()?;
-        derivation.add_loads();
-        derivation.add_closures()?;
-        derivation.add_outputs();
-        Ok(derivation.finish(mode))
+        let mut best: Option<(Derivation<'_>, u64)> = None;
+        let mut tried = Vec::new();
+        for &candidate in candidates {
+            let mut derivation = Derivation::run(model, candidate)?;
+            let ops = if candidates.len() > 1 {
+                derivation.operations()
+            } else {
+                0
+            };
+            tried.push((candidate, ops));
+            // Ties keep the projection (tried first): the emitted code stays as it was.
+            if best.as_ref().is_none_or(|(_, b)| ops < *b) {
+                best = Some((derivation, ops));
+            }
+        }
+        let (derivation, _) = best.expect("at least one formulation");
+        let mut equations = derivation.finish(mode);
+        if candidates.len() > 1 {
+            equations.formulation_ops = tried;
+        }
+        Ok(equations)
     }
 
     /// `f^b`
@@ -177,6 +231,25 @@ impl Accumulator {
         }
     }
 
+    /// Add `term` to entry `i` without crediting a source; exact zeros are dropped.
+    pub(crate) fn push(&mut self, arena: &Arena, i: usize, term: ExprId) {
+        if !arena.is_zero(term) {
+            self.terms[i].push(term);
+        }
+    }
+
+    /// Credit `source` for entry `i` (once).
+    pub(crate) fn credit(&mut self, i: usize, source: &str) {
+        if !self.sources[i].iter().any(|s| s == source) {
+            self.sources[i].push(source.to_owned());
+        }
+    }
+
+    /// The sums so far (built in the arena; the same nodes [`Accumulator::finish`] returns).
+    fn sums(&self, arena: &mut Arena) -> Vec<ExprId> {
+        self.terms.iter().map(|t| vector::sum(arena, t)).collect()
+    }
+
     /// Add `term` to entry `i`, crediting `source`; exact zeros are dropped.
     pub(crate) fn add(&mut self, arena: &Arena, i: usize, term: ExprId, source: &str) {
         if arena.is_zero(term) {
@@ -196,6 +269,7 @@ impl Accumulator {
 
 /// The state of a derivation in progress; each stage lives in its own module as an `impl`.
 pub(crate) struct Derivation<'m> {
+    pub(crate) formulation: Formulation,
     pub(crate) arena: Arena,
     pub(crate) symbols: Symbols,
     pub(crate) model: &'m Model,
@@ -213,9 +287,74 @@ pub(crate) struct Derivation<'m> {
     pub(crate) output_names: Vec<String>,
 }
 
-impl Derivation<'_> {
+impl<'m> Derivation<'m> {
+    /// Derive `M^b`, `k^b`, `q^b`, closures and outputs of `model` in `formulation`.
+    fn run(model: &'m Model, formulation: Formulation) -> Result<Self, CodegenError> {
+        let mut arena = Arena::new();
+        let symbols = Symbols::new(&mut arena, model);
+        let velocities = match formulation {
+            Formulation::Projection => VelocityForm::FromColumns,
+            Formulation::Recursive => VelocityForm::Recursive,
+        };
+        let kinematics = Kinematics::derive(&mut arena, &symbols, model, velocities);
+        let n = model.coordinates.len();
+        let zero = arena.zero();
+        let mut derivation = Derivation {
+            formulation,
+            arena,
+            symbols,
+            model,
+            kinematics,
+            mass_matrix: vec![vec![zero; n]; n],
+            mass_sources: vec![vec![Vec::new(); n]; n],
+            k: Accumulator::new(n),
+            q: Accumulator::new(n),
+            energy: Vec::new(),
+            c: Vec::new(),
+            closing_jacobian: Vec::new(),
+            gamma: Vec::new(),
+            c_names: Vec::new(),
+            outputs: Vec::new(),
+            output_names: output_component_names(model),
+        };
+        match formulation {
+            Formulation::Projection => {
+                derivation.add_bodies();
+                derivation.add_couplings()?;
+                derivation.add_loads();
+            }
+            Formulation::Recursive => {
+                derivation.add_bodies_and_loads_recursively();
+                derivation.add_couplings()?;
+            }
+        }
+        derivation.add_closures()?;
+        derivation.add_outputs();
+        Ok(derivation)
+    }
+
+    /// Operations after CSE of everything derived so far (what the formulations are
+    /// compared by).
+    fn operations(&mut self) -> u64 {
+        let mut roots: Vec<ExprId> = Vec::new();
+        let n = self.model.coordinates.len();
+        for i in 0..n {
+            roots.extend_from_slice(&self.mass_matrix[i][i..]);
+        }
+        roots.extend(self.k.sums(&mut self.arena));
+        roots.extend(self.q.sums(&mut self.arena));
+        roots.extend_from_slice(&self.c);
+        roots.extend(self.closing_jacobian.iter().flatten().copied());
+        roots.extend_from_slice(&self.gamma);
+        roots.extend_from_slice(&self.outputs);
+        let energy = vector::sum(&mut self.arena, &self.energy);
+        roots.push(energy);
+        Program::new(&self.arena, &roots).op_counts_after().total()
+    }
+
     fn finish(self, mode: Option<JacobianMode>) -> Equations {
         let Derivation {
+            formulation,
             mut arena,
             symbols,
             model,
@@ -311,6 +450,8 @@ impl Derivation<'_> {
             residual,
             residual_tangent,
             jacobian_mode,
+            formulation,
+            formulation_ops: vec![(formulation, 0)],
             d_coordinates,
             d_velocities,
             d_inputs,
@@ -321,6 +462,24 @@ impl Derivation<'_> {
             output_names,
         }
     }
+}
+
+/// The line `mbs stats` prints about the formulation: which one was kept and, when both were
+/// derived, each one's operation count, e.g.
+/// `formulation: recursive (ops after CSE: projection 2411, recursive 1342)`.
+pub fn formulation_summary(equations: &Equations) -> String {
+    let mut line = format!("formulation: {}", equations.formulation.name());
+    if equations.formulation_ops.len() > 1 {
+        let counts: Vec<String> = (equations.formulation_ops.iter())
+            .map(|(f, ops)| format!("{} {ops}", f.name()))
+            .collect();
+        line.push_str(&format!(" (ops after CSE: {})", counts.join(", ")));
+    } else {
+        line.push_str(&format!(
+            " (the only one derived: more than {COMPARED_COORDINATES} coordinates, or asked for)"
+        ));
+    }
+    line
 }
 
 /// Names of the scalar output components: `<output>_x`, (`_y`,) `_z`, in order.
