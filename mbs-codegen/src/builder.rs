@@ -32,6 +32,9 @@ pub enum BuildError {
     /// The spec has errors.
     #[error("{0}")]
     Spec(String),
+    /// [`Builder::jacobians`] was given an unknown mode name.
+    #[error("{0}")]
+    JacobianMode(String),
     /// Code generation failed.
     #[error("{path}: {source}")]
     Codegen {
@@ -100,11 +103,27 @@ impl Builder {
         self
     }
 
-    /// How to emit the residual Jacobians (default: chosen by size, see
-    /// [`crate::eom::SYMBOLIC_JACOBIAN_BUDGET`]).
+    /// How to emit the residual Jacobians (default [`JacobianMode::ByTangents`]: code the
+    /// size of the residual; see [`JacobianMode`]). The same as [`Builder::jacobians`].
     pub fn jacobian_mode(&mut self, mode: JacobianMode) -> &mut Self {
         self.jacobian_mode = Some(mode);
         self
+    }
+
+    /// How to emit the residual Jacobians, by name: `"symbolic"`, `"tangents"` (the
+    /// default) or `"none"` (see [`JacobianMode`]).
+    ///
+    /// ```
+    /// let mut builder = mbs_codegen::Builder::new();
+    /// builder.spec("model.toml").jacobians("none").unwrap();
+    /// assert!(builder.jacobians("fast").is_err());
+    /// ```
+    ///
+    /// # Errors
+    /// [`BuildError::JacobianMode`] for any other name.
+    pub fn jacobians(&mut self, name: &str) -> Result<&mut Self, BuildError> {
+        let mode = name.parse().map_err(BuildError::JacobianMode)?;
+        Ok(self.jacobian_mode(mode))
     }
 
     /// Do not print `cargo:rerun-if-changed` (for use outside build scripts).

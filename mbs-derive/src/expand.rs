@@ -41,7 +41,11 @@ pub fn expand(input: &DeriveInput) -> syn::Result<TokenStream> {
             return Ok(quote!(#track #compile_errors));
         }
     };
-    let code = mbs_codegen::generate(&model, &input.ident.to_string())
+    let code = mbs_codegen::generate::generate_with(
+        &model,
+        &input.ident.to_string(),
+        attribute.jacobians,
+    )
         .map_err(|e| syn::Error::new(literal.span(), format!("{relative}: {e}")))?;
     let tokens = code
         .tokens()

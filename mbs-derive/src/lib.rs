@@ -10,6 +10,19 @@
 //! // Now: Pts2d::mass_matrix(..), Pts2dParameters, Pts2dEvaluation, Pts2dModel: Multibody, …
 //! ```
 //!
+//! `jacobians = "symbolic" | "tangents" | "none"` selects how the residual Jacobians (the
+//! trait's `residual_jacobians`, used by linearization, modes and statics) are emitted:
+//! `"tangents"` (the default) computes them column by column from the emitted residual
+//! tangent, code the size of the residual, so compile time stays proportional to the model;
+//! `"symbolic"` emits the matrices (fastest to evaluate, several times the code); `"none"`
+//! emits neither, and `residual_jacobians` returns `ModelError::NotGenerated`.
+//!
+//! ```ignore
+//! #[derive(Multibody)]
+//! #[mbs(spec = "specs/pts2d.toml", jacobians = "symbolic")]
+//! pub struct Pts2dLinearized;
+//! ```
+//!
 //! The spec path is relative to the package's `CARGO_MANIFEST_DIR`. The expansion includes the
 //! spec's bytes (`include_bytes!`) so that cargo rebuilds when the spec changes. Every spec
 //! problem becomes a compile error on the `spec = "…"` literal that reads

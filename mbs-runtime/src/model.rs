@@ -47,6 +47,15 @@ pub enum ModelError {
         /// The name asked for.
         name: String,
     },
+    /// The model was generated without this function (e.g. its residual Jacobians with
+    /// `jacobians = "none"`).
+    #[error("`{function}` was not generated for this model: {reason}")]
+    NotGenerated {
+        /// The trait method called.
+        function: &'static str,
+        /// Why, and how to generate it.
+        reason: &'static str,
+    },
 }
 
 /// The combined open-loop evaluation at one state: everything the dynamics need.

@@ -1,13 +1,30 @@
-//! The two ways of emitting the residual Jacobians agree: symbolic matrices (one CSE program,
-//! differentiated entry by entry) and columns from the emitted forward-mode residual tangent,
-//! for pts2d at seeded random states; and the tangent is the Jacobian times the direction.
+//! The three ways of emitting the residual Jacobians: symbolic matrices (one CSE program,
+//! differentiated entry by entry, `jacobians = "symbolic"`) and columns from the emitted
+//! forward-mode residual tangent (`"tangents"`, the default) agree for pts2d at seeded random
+//! states, and the tangent is the Jacobian times the direction; with `"none"` neither is
+//! emitted and the trait call, linearization and statics fail with a clear error.
 
 // Index loops mirror the matrix formulas.
 #![allow(clippy::needless_range_loop)]
 
 #[allow(dead_code)]
 mod symbolic {
-    include!(concat!(env!("OUT_DIR"), "/pts2d.rs"));
+    use mbs_derive::Multibody;
+
+    /// pts2d with its residual Jacobians as symbolic matrices.
+    #[derive(Debug, Multibody)]
+    #[mbs(spec = "../pts-model/specs/pts2d.toml", jacobians = "symbolic")]
+    pub struct Pts2d;
+}
+
+#[allow(dead_code)]
+mod omitted {
+    use mbs_derive::Multibody;
+
+    /// The double pendulum without residual Jacobians.
+    #[derive(Debug, Multibody)]
+    #[mbs(spec = "specs/double_pendulum.toml", jacobians = "none")]
+    pub struct DoublePendulumWithoutJacobians;
 }
 
 #[allow(dead_code)]
@@ -88,4 +105,55 @@ fn symbolic_and_tangent_jacobians_agree() {
             );
         }
     }
+}
+
+#[test]
+fn without_jacobians_the_trait_linearization_and_statics_say_so() {
+    use mbs_runtime::{ModelError, Multibody, ResidualJacobians, RuntimeError};
+    let model = omitted::DoublePendulumWithoutJacobiansModel::new();
+    let dims = model.dimensions();
+    let mut out = ResidualJacobians::new(dims);
+    let error = model
+        .residual_jacobians(&[0.0; 2], &[0.0; 2], &[0.0; 2], &[], 0.0, &mut out)
+        .unwrap_err();
+    assert!(
+        matches!(
+            error,
+            ModelError::NotGenerated {
+                function: "residual_jacobians",
+                ..
+            }
+        ),
+        "{error:?}"
+    );
+    let message = error.to_string();
+    assert!(
+        message.contains("jacobians = \"none\"") && message.contains("\"tangents\""),
+        "{message}"
+    );
+    // The model itself still evaluates.
+    let mut evaluation = mbs_runtime::Evaluation::new(dims);
+    model
+        .evaluate(&[0.1, 0.2], &[0.0; 2], &[], 0.0, &mut evaluation)
+        .unwrap();
+    assert!(evaluation.mass_matrix[(0, 0)] > 0.0);
+    // Linearization about the hanging equilibrium needs the Jacobians: the error says why.
+    let linear = mbs_runtime::linearize(&model, &[0.0, 0.0], &[], &[], &[]).unwrap_err();
+    assert!(
+        matches!(linear, RuntimeError::Model(ModelError::NotGenerated { .. })),
+        "{linear:?}"
+    );
+    assert!(linear.to_string().contains("residual_jacobians"), "{linear}");
+    // So does the statics' Newton iteration.
+    let statics = mbs_runtime::equilibrium(
+        &model,
+        &[],
+        &[0.1, 0.1],
+        mbs_runtime::StaticsOptions::default(),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(statics, RuntimeError::Model(ModelError::NotGenerated { .. })),
+        "{statics:?}"
+    );
 }

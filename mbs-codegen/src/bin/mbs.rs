@@ -36,12 +36,20 @@ enum Command {
         /// Name of the user type (default: the model name in upper camel case).
         #[arg(long)]
         type_name: Option<String>,
+        /// How to emit the residual Jacobians: symbolic, tangents (default: code the size
+        /// of the residual) or none.
+        #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(mbs_codegen::JacobianMode::NAMES))]
+        jacobians: Option<String>,
     },
     /// Print, per generated function, the operation counts before and after CSE and the
     /// emitted line count.
     Stats {
         /// The spec file (TOML).
         spec: PathBuf,
+        /// How to emit the residual Jacobians: symbolic, tangents (default: code the size
+        /// of the residual) or none.
+        #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(mbs_codegen::JacobianMode::NAMES))]
+        jacobians: Option<String>,
     },
 }
 
@@ -49,9 +57,18 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Command::Check { spec } => check(&spec),
-        Command::Emit { spec, type_name } => emit(&spec, type_name.as_deref()),
-        Command::Stats { spec } => stats(&spec),
+        Command::Emit {
+            spec,
+            type_name,
+            jacobians,
+        } => emit(&spec, type_name.as_deref(), jacobian_mode(jacobians)),
+        Command::Stats { spec, jacobians } => stats(&spec, jacobian_mode(jacobians)),
     }
+}
+
+/// The mode named by `--jacobians` (clap has checked the name).
+fn jacobian_mode(name: Option<String>) -> Option<mbs_codegen::JacobianMode> {
+    name.and_then(|name| name.parse().ok())
 }
 
 /// `mbs check SPEC`: the summary on stdout, or the rendered diagnostics on stderr (exit 1).
@@ -156,7 +173,11 @@ fn summary(model: &Model) -> String {
 }
 
 /// Load and generate; errors are printed to stderr.
-fn generate(path: &Path, type_name: Option<&str>) -> Result<mbs_codegen::GeneratedCode, ExitCode> {
+fn generate(
+    path: &Path,
+    type_name: Option<&str>,
+    jacobians: Option<mbs_codegen::JacobianMode>,
+) -> Result<mbs_codegen::GeneratedCode, ExitCode> {
     let model = mbs_spec::load(path).map_err(|diagnostics| {
         eprint!("{}", diagnostics.render(std::io::stderr().is_terminal()));
         ExitCode::from(1)
@@ -167,15 +188,19 @@ fn generate(path: &Path, type_name: Option<&str>) -> Result<mbs_codegen::Generat
         eprintln!("error: {}: {e}", path.display());
         ExitCode::from(1)
     };
-    let equations = mbs_codegen::eom::Equations::derive(&model).map_err(fail)?;
+    let equations = mbs_codegen::eom::Equations::derive_with(&model, jacobians).map_err(fail)?;
     let code = mbs_codegen::generate::generate_from(&model, &equations, &type_name).map_err(fail);
     exit_without_freeing(equations);
     code
 }
 
 /// `mbs emit SPEC`: the formatted generated code on stdout.
-fn emit(path: &Path, type_name: Option<&str>) -> ExitCode {
-    match generate(path, type_name) {
+fn emit(
+    path: &Path,
+    type_name: Option<&str>,
+    jacobians: Option<mbs_codegen::JacobianMode>,
+) -> ExitCode {
+    match generate(path, type_name, jacobians) {
         Ok(code) => {
             print!("{}", code.source);
             exit_without_freeing(code);
@@ -186,7 +211,7 @@ fn emit(path: &Path, type_name: Option<&str>) -> ExitCode {
 }
 
 /// `mbs stats SPEC`: per function, operation counts before and after CSE and line counts.
-fn stats(path: &Path) -> ExitCode {
+fn stats(path: &Path, jacobians: Option<mbs_codegen::JacobianMode>) -> ExitCode {
     let model = match mbs_spec::load(path) {
         Ok(model) => model,
         Err(diagnostics) => {
@@ -195,7 +220,7 @@ fn stats(path: &Path) -> ExitCode {
         }
     };
     let started = std::time::Instant::now();
-    let equations = match mbs_codegen::eom::Equations::derive(&model) {
+    let equations = match mbs_codegen::eom::Equations::derive_with(&model, jacobians) {
         Ok(equations) => equations,
         Err(e) => {
             eprintln!("error: {}: {e}", path.display());
@@ -240,6 +265,7 @@ fn stats(path: &Path) -> ExitCode {
         elapsed.as_secs_f64()
     );
     println!("{}", mbs_codegen::eom::formulation_summary(&equations));
+    println!("residual Jacobians: {}", equations.jacobian_mode.name());
     exit_without_freeing(equations);
     exit_without_freeing(code);
     ExitCode::SUCCESS

@@ -58,23 +58,64 @@ impl Formulation {
 /// nodes, slow to derive: the 50-link spatial chain is 71 MB of source that way).
 pub const COMPARED_COORDINATES: usize = 20;
 
-/// How the Jacobians of the residual `r = M ÿ + k − q` are emitted.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// How the Jacobians of the residual `r = M ÿ + k − q` are emitted (the trait's
+/// `residual_jacobians`, which linearization, modes and statics call).
+///
+/// The default is [`JacobianMode::ByTangents`]: exact, and its code is the size of the
+/// residual, so compile time stays proportional to the model (the symbolic matrices are the
+/// residual's size times `2 f^b + inputs`: 10 536 of 16 460 lines of a 20-link pendulum on a
+/// cart, and 4× its compile time).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum JacobianMode {
-    /// As symbolic matrices, one CSE program: fastest to evaluate, but their size is the
-    /// residual's times `2 f^b + inputs`.
+    /// As symbolic matrices, one CSE program: fastest to evaluate (one pass), but their size
+    /// is the residual's times `2 f^b + inputs`. Name `"symbolic"`.
     Symbolic,
     /// Column by column at run time from the emitted residual tangent (exact forward-mode
     /// derivatives): code the size of the residual, `2 f^b + inputs` tangent evaluations per
-    /// call. Chosen when the symbolic matrices would exceed [`SYMBOLIC_JACOBIAN_BUDGET`].
+    /// call. Name `"tangents"`; the default.
+    #[default]
     ByTangents,
+    /// Not emitted at all, nor the residual tangent: the smallest code. The trait's
+    /// `residual_jacobians` returns `ModelError::NotGenerated`, so linearization, modes and
+    /// statics report that they need one of the other modes. Name `"none"`.
+    Omitted,
 }
 
-/// The largest estimated size (residual DAG nodes × Jacobian columns) for which the residual
-/// Jacobians are emitted symbolically. pts2d and the textbook specs are far below it (a few
-/// 10⁴); a spatial 10-link chain is above it, where the symbolic matrices would be ~90 % of
-/// the emitted code.
-pub const SYMBOLIC_JACOBIAN_BUDGET: usize = 200_000;
+impl JacobianMode {
+    /// Every mode, in the order of [`JacobianMode::NAMES`].
+    pub const ALL: [JacobianMode; 3] = [
+        JacobianMode::Symbolic,
+        JacobianMode::ByTangents,
+        JacobianMode::Omitted,
+    ];
+
+    /// The names the attribute, the builder and the CLI take.
+    pub const NAMES: [&'static str; 3] = ["symbolic", "tangents", "none"];
+
+    /// The mode's name: `"symbolic"`, `"tangents"` or `"none"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            JacobianMode::Symbolic => "symbolic",
+            JacobianMode::ByTangents => "tangents",
+            JacobianMode::Omitted => "none",
+        }
+    }
+}
+
+impl std::str::FromStr for JacobianMode {
+    type Err = String;
+
+    /// Parse a mode name; the error lists the valid ones.
+    fn from_str(name: &str) -> Result<Self, String> {
+        (Self::ALL.into_iter())
+            .find(|mode| mode.name() == name)
+            .ok_or_else(|| {
+                format!(
+                    "unknown Jacobian mode `{name}`; expected one of \"symbolic\", \"tangents\", \"none\""
+                )
+            })
+    }
+}
 
 /// The derived equations of one model, as expressions in one arena.
 ///
@@ -105,10 +146,11 @@ pub struct Equations {
     /// The residual `r = M ÿ + k − q` (n).
     pub residual: Vec<ExprId>,
     /// Its tangent `(∂r/∂y^b) δy + (∂r/∂ẏ^b) δẏ + (∂r/∂u) δu` (n), in the tangent symbols
-    /// of [`Symbols`]: one forward-mode pass, the size of the residual itself.
+    /// of [`Symbols`]: one forward-mode pass, the size of the residual itself. Empty in
+    /// [`JacobianMode::Omitted`].
     pub residual_tangent: Vec<ExprId>,
-    /// How the residual Jacobians are emitted; the three matrices below are empty in
-    /// [`JacobianMode::ByTangents`].
+    /// How the residual Jacobians are emitted; the three matrices below are empty unless
+    /// [`JacobianMode::Symbolic`].
     pub jacobian_mode: JacobianMode,
     /// The formulation the bodies and loads were derived in.
     pub formulation: Formulation,
@@ -140,8 +182,8 @@ impl Equations {
         Self::derive_with(model, None)
     }
 
-    /// Derive everything for `model`, with the residual Jacobians emitted as `mode` says, or
-    /// chosen by size ([`SYMBOLIC_JACOBIAN_BUDGET`]) when `mode` is `None`.
+    /// Derive everything for `model`, with the residual Jacobians emitted as `mode` says
+    /// (`None`: the default, [`JacobianMode::ByTangents`]).
     pub fn derive_with(model: &Model, mode: Option<JacobianMode>) -> Result<Self, CodegenError> {
         Self::derive_in(model, mode, None)
     }
@@ -405,17 +447,14 @@ impl<'m> Derivation<'m> {
                 seeds.push((s, arena.var(ds)));
             }
         }
-        let residual_tangent = arena.tangents(&residual, &seeds);
-        let columns = 2 * n + symbols.inputs.len();
-        let jacobian_mode = mode.unwrap_or_else(|| {
-            if arena.dag_size(&residual).saturating_mul(columns) <= SYMBOLIC_JACOBIAN_BUDGET {
-                JacobianMode::Symbolic
-            } else {
-                JacobianMode::ByTangents
-            }
-        });
+        let jacobian_mode = mode.unwrap_or_default();
+        let residual_tangent = if jacobian_mode == JacobianMode::Omitted {
+            Vec::new()
+        } else {
+            arena.tangents(&residual, &seeds)
+        };
         let jacobian = |arena: &mut Arena, wrt: &[crate::symbolic::SymbolId]| -> Vec<Vec<ExprId>> {
-            if jacobian_mode == JacobianMode::ByTangents {
+            if jacobian_mode != JacobianMode::Symbolic {
                 return Vec::new();
             }
             (residual.iter())

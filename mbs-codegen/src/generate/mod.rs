@@ -90,6 +90,8 @@ pub struct Context<'m> {
     pub nu: Literal,
     /// Number of output components as a literal.
     pub no: Literal,
+    /// How the residual Jacobians are emitted.
+    pub jacobian_mode: JacobianMode,
 }
 
 /// Generate the code of `model` for the user's type `type_name` (e.g. `Pts2d`).
@@ -97,8 +99,8 @@ pub fn generate(model: &Model, type_name: &str) -> Result<GeneratedCode, Codegen
     generate_with(model, type_name, None)
 }
 
-/// [`generate`] with the residual Jacobians emitted as `mode` says (`None`: chosen by size,
-/// see [`crate::eom::SYMBOLIC_JACOBIAN_BUDGET`]).
+/// [`generate`] with the residual Jacobians emitted as `mode` says (`None`: the default,
+/// [`JacobianMode::ByTangents`]).
 pub fn generate_with(
     model: &Model,
     type_name: &str,
@@ -127,6 +129,7 @@ pub fn generate_from(
         nc: index(model.constraint_count()),
         nu: index(model.inputs.len()),
         no: index(model.output_components()),
+        jacobian_mode: equations.jacobian_mode,
     };
     let compiled: Vec<Compiled> = plans::plans(equations, &context)
         .into_iter()
@@ -183,7 +186,7 @@ fn items(
     let consts = constants(context)?;
     let functions = emitted.iter().map(|f| &f.item);
     let by_tangents = match equations.jacobian_mode {
-        JacobianMode::Symbolic => TokenStream::new(),
+        JacobianMode::Symbolic | JacobianMode::Omitted => TokenStream::new(),
         JacobianMode::ByTangents => jacobians_by_tangents(context),
     };
     let ty = &context.type_ident;

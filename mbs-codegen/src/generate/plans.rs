@@ -258,6 +258,9 @@ pub fn plans(equations: &Equations, context: &Context<'_>) -> Vec<Plan> {
     ];
     let mut tangent_args = full_state.to_vec();
     tangent_args.extend([CoordinateTangents, VelocityTangents, InputTangents]);
+    if equations.jacobian_mode == JacobianMode::Omitted {
+        return plans;
+    }
     plans.push(Plan {
         name: "residual_tangent",
         docs: vec![

@@ -80,6 +80,54 @@ pub fn model_impl(context: &Context<'_>) -> TokenStream {
     let error = quote!(::mbs_runtime::ModelError);
     let matrix = quote!(::mbs_runtime::nalgebra::DMatrix<f64>);
     let vector = quote!(::mbs_runtime::nalgebra::DVector<f64>);
+    let residual_jacobians = if context.jacobian_mode == crate::eom::JacobianMode::Omitted {
+        quote! {
+            /// Not generated (`jacobians = "none"`): always
+            /// `ModelError::NotGenerated`.
+            fn residual_jacobians(
+                &self,
+                _y: &[f64],
+                _yd: &[f64],
+                _ydd: &[f64],
+                _u: &[f64],
+                _t: f64,
+                _out: &mut ::mbs_runtime::ResidualJacobians,
+            ) -> Result<(), #error> {
+                Err(::mbs_runtime::ModelError::NotGenerated {
+                    function: "residual_jacobians",
+                    reason: "the model was generated with jacobians = \"none\"; linearization, \
+                             modes and statics need them: generate it with jacobians = \
+                             \"tangents\" or \"symbolic\"",
+                })
+            }
+        }
+    } else {
+        quote! {
+            fn residual_jacobians(
+                &self,
+                y: &[f64],
+                yd: &[f64],
+                ydd: &[f64],
+                u: &[f64],
+                t: f64,
+                out: &mut ::mbs_runtime::ResidualJacobians,
+            ) -> Result<(), #error> {
+                let y = Self::array::<#n>("y", y)?;
+                let yd = Self::array::<#n>("yd", yd)?;
+                let ydd = Self::array::<#n>("ydd", ydd)?;
+                let u = Self::array::<#nu>("u", u)?;
+                ::mbs_runtime::check_matrix("out.d_coordinates", &out.d_coordinates, #n, #n)?;
+                ::mbs_runtime::check_matrix("out.d_velocities", &out.d_velocities, #n, #n)?;
+                ::mbs_runtime::check_matrix("out.d_inputs", &out.d_inputs, #n, #nu)?;
+                let mut result = #jacobians::ZERO;
+                #ty::residual_jacobians(&self.parameters, y, yd, ydd, u, t, &mut result);
+                Self::copy_matrix(&result.d_coordinates, &mut out.d_coordinates);
+                Self::copy_matrix(&result.d_velocities, &mut out.d_velocities);
+                Self::copy_matrix(&result.d_inputs, &mut out.d_inputs);
+                Ok(())
+            }
+        }
+    };
     quote! {
         #[doc = #doc]
         #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -279,29 +327,7 @@ pub fn model_impl(context: &Context<'_>) -> TokenStream {
                 Ok(#ty::potential_energy(&self.parameters, y))
             }
 
-            fn residual_jacobians(
-                &self,
-                y: &[f64],
-                yd: &[f64],
-                ydd: &[f64],
-                u: &[f64],
-                t: f64,
-                out: &mut ::mbs_runtime::ResidualJacobians,
-            ) -> Result<(), #error> {
-                let y = Self::array::<#n>("y", y)?;
-                let yd = Self::array::<#n>("yd", yd)?;
-                let ydd = Self::array::<#n>("ydd", ydd)?;
-                let u = Self::array::<#nu>("u", u)?;
-                ::mbs_runtime::check_matrix("out.d_coordinates", &out.d_coordinates, #n, #n)?;
-                ::mbs_runtime::check_matrix("out.d_velocities", &out.d_velocities, #n, #n)?;
-                ::mbs_runtime::check_matrix("out.d_inputs", &out.d_inputs, #n, #nu)?;
-                let mut result = #jacobians::ZERO;
-                #ty::residual_jacobians(&self.parameters, y, yd, ydd, u, t, &mut result);
-                Self::copy_matrix(&result.d_coordinates, &mut out.d_coordinates);
-                Self::copy_matrix(&result.d_velocities, &mut out.d_velocities);
-                Self::copy_matrix(&result.d_inputs, &mut out.d_inputs);
-                Ok(())
-            }
+            #residual_jacobians
         }
     }
 }
