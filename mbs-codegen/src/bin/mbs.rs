@@ -257,6 +257,9 @@ fn stats(path: &Path, jacobians: Option<mbs_codegen::JacobianMode>) -> ExitCode 
             f.lines
         );
     }
+    if let Some(line) = mbs_codegen::eom::jacobian_summary(&equations) {
+        println!("{line}");
+    }
     println!(
         "total: {} lines emitted, {} expression nodes; derived in {:.3} s, generated in {:.3} s",
         code.source.lines().count(),
@@ -265,7 +268,6 @@ fn stats(path: &Path, jacobians: Option<mbs_codegen::JacobianMode>) -> ExitCode 
         elapsed.as_secs_f64()
     );
     println!("{}", mbs_codegen::eom::formulation_summary(&equations));
-    println!("residual Jacobians: {}", equations.jacobian_mode.name());
     exit_without_freeing(equations);
     exit_without_freeing(code);
     ExitCode::SUCCESS

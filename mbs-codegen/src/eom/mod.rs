@@ -521,6 +521,24 @@ pub fn formulation_summary(equations: &Equations) -> String {
     line
 }
 
+/// The `residual_jacobians` row of `mbs stats` when they are not a program of their own:
+/// how they are computed instead (`None` for [`JacobianMode::Symbolic`], whose program has its
+/// own row of operation counts).
+pub fn jacobian_summary(equations: &Equations) -> Option<String> {
+    let columns = 2 * equations.open_dofs() + equations.symbols.inputs.len();
+    match equations.jacobian_mode {
+        JacobianMode::Symbolic => None,
+        JacobianMode::ByTangents => Some(format!(
+            "{:<20} by tangents (--jacobians tangents): {columns} calls of residual_tangent",
+            "residual_jacobians"
+        )),
+        JacobianMode::Omitted => Some(format!(
+            "{:<20} not generated (--jacobians none), nor residual_tangent",
+            "residual_jacobians"
+        )),
+    }
+}
+
 /// Names of the scalar output components: `<output>_x`, (`_y`,) `_z`, in order.
 pub fn output_component_names(model: &Model) -> Vec<String> {
     const AXES: [&str; 3] = ["x", "y", "z"];

@@ -396,56 +396,84 @@ impl DoublePendulum {
             - p.m2 * ydd[1] * (2.0 * t6 * t13 * t16 - 2.0 * t7 * t13 * t15)
             + p.l2 * p.g * p.m2 * t15;
     }
-    /// Jacobians of the residual `r = M^b ÿ^b + k^b − q^b` with respect to `y^b`, `ẏ^b` and `u`, into `out` (see [`DoublePendulumResidualJacobians`]).
-    /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `yd`: velocities `ẏ^b` (m/s, rad/s), `ydd`: accelerations `ÿ^b` (m/s², rad/s²), `u`: inputs (N, N m), `t`: time (s), `out`.
-    #[allow(
-        clippy::approx_constant,
-        clippy::excessive_precision,
-        clippy::too_many_arguments,
-        non_snake_case
-    )]
+    /// Jacobians of the residual `r = M^b ÿ^b + k^b − q^b` with respect to `y^b`, `ẏ^b` and `u`, into `out` (see [`DoublePendulumResidualJacobians`]), column by column from [`Self::residual_tangent`] with unit directions (exact forward-mode derivatives).
+    /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad),
+    /// `yd`: velocities `ẏ^b` (m/s, rad/s), `ydd`: accelerations `ÿ^b` (m/s², rad/s²),
+    /// `u`: inputs (N, N m), `t`: time (s), `out`.
     pub fn residual_jacobians(
         p: &DoublePendulumParameters,
         y: &[f64; 2],
         yd: &[f64; 2],
         ydd: &[f64; 2],
-        _u: &[f64; 0],
-        _t: f64,
+        u: &[f64; 0],
+        t: f64,
         out: &mut DoublePendulumResidualJacobians,
     ) {
-        // common subexpressions, then every entry (structural zeros as `0.0`)
-        let (t1, t0) = ::mbs_runtime::math::sin_cos(y[0]);
-        let (t3, t2) = ::mbs_runtime::math::sin_cos(y[1]);
-        let t4 = yd[0].powi(2);
-        let t5 = yd[0] + yd[1];
-        let t6 = t0 * t2 - t1 * t3;
-        let t7 = t0 * t3 + t1 * t2;
-        let t8 = t1 * p.l1 + t7 * p.l2;
-        let t9 = t5.powi(2);
-        let t10 = t0 * p.l1 + t6 * p.l2;
-        let t11 = p.l2.powi(2);
-        let t12 = t7 * p.l2 * (t1 * t4 * p.l1 + t9 * t7 * p.l2) * p.m2;
-        let t13 = t6 * p.l2 * (t0 * t4 * p.l1 + t9 * t6 * p.l2) * p.m2;
-        let t14 = t6 * p.l2 * p.g * p.m2;
-        let t15 = t7 * p.l2 * t10 - t6 * p.l2 * t8;
-        let t16 = 2.0 * t1 * yd[0] * p.l1 + 2.0 * t5 * t7 * p.l2;
-        let t17 = 2.0 * t0 * yd[0] * p.l1 + 2.0 * t5 * t6 * p.l2;
-        // ∂r/∂y row 0
-        out.d_coordinates[0][0] = t0 * p.l1 * p.g * p.m1 + p.g * p.m2 * t10;
-        out.d_coordinates[0][1] = t12 - t9 * t6 * p.l2 * p.m2 * t10 + t13
-            - t9 * t7 * p.l2 * t8 * p.m2 + t14
-            - p.m2 * ydd[0] * (2.0 * t7 * p.l2 * t10 - 2.0 * t6 * p.l2 * t8) - p.m2 * ydd[1] * t15;
-        // ∂r/∂y row 1
-        out.d_coordinates[1][0] = t14;
-        out.d_coordinates[1][1] = t12 + t13 + t14 - t9 * t6.powi(2) * t11 * p.m2
-            - t9 * t7.powi(2) * t11 * p.m2 - p.m2 * ydd[0] * t15;
-        // ∂r/∂ẏ row 0
-        out.d_velocities[0][0] = t8 * p.m2 * t17 - p.m2 * t10 * t16;
-        out.d_velocities[0][1] = 2.0 * t5 * t6 * p.l2 * t8 * p.m2
-            - 2.0 * t5 * t7 * p.l2 * p.m2 * t10;
-        // ∂r/∂ẏ row 1
-        out.d_velocities[1][0] = t7 * p.l2 * p.m2 * t17 - t6 * p.l2 * p.m2 * t16;
-        out.d_velocities[1][1] = 0.0;
+        fn set_column<const R: usize, const C: usize>(
+            matrix: &mut [[f64; C]; R],
+            j: usize,
+            column: &[f64; R],
+        ) {
+            for (row, &value) in matrix.iter_mut().zip(column.iter()) {
+                if let Some(entry) = row.get_mut(j) {
+                    *entry = value;
+                }
+            }
+        }
+        let zero = [0.0; 2];
+        let zero_inputs = [0.0; 0];
+        let mut column = [0.0; 2];
+        for j in 0..2 {
+            let mut direction = [0.0; 2];
+            if let Some(d) = direction.get_mut(j) {
+                *d = 1.0;
+            }
+            Self::residual_tangent(
+                p,
+                y,
+                yd,
+                ydd,
+                u,
+                t,
+                &direction,
+                &zero,
+                &zero_inputs,
+                &mut column,
+            );
+            set_column(&mut out.d_coordinates, j, &column);
+            Self::residual_tangent(
+                p,
+                y,
+                yd,
+                ydd,
+                u,
+                t,
+                &zero,
+                &direction,
+                &zero_inputs,
+                &mut column,
+            );
+            set_column(&mut out.d_velocities, j, &column);
+        }
+        for j in 0..0 {
+            let mut direction = [0.0; 0];
+            if let Some(d) = direction.get_mut(j) {
+                *d = 1.0;
+            }
+            Self::residual_tangent(
+                p,
+                y,
+                yd,
+                ydd,
+                u,
+                t,
+                &zero,
+                &zero,
+                &direction,
+                &mut column,
+            );
+            set_column(&mut out.d_inputs, j, &column);
+        }
     }
 }
 /// Model `double_pendulum` as a run-time object: its parameters plus the `mbs_runtime::Multibody` implementation over the generated `DoublePendulum` functions.

@@ -533,63 +533,84 @@ impl SliderCrank {
         // δr[x_s]
         out[2] = p.k_s * dy[2] + p.d_s * dyd[2];
     }
-    /// Jacobians of the residual `r = M^b ÿ^b + k^b − q^b` with respect to `y^b`, `ẏ^b` and `u`, into `out` (see [`SliderCrankResidualJacobians`]).
-    /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `yd`: velocities `ẏ^b` (m/s, rad/s), `ydd`: accelerations `ÿ^b` (m/s², rad/s²), `u`: inputs (N, N m), `t`: time (s), `out`.
-    #[allow(
-        clippy::approx_constant,
-        clippy::excessive_precision,
-        clippy::too_many_arguments,
-        non_snake_case
-    )]
+    /// Jacobians of the residual `r = M^b ÿ^b + k^b − q^b` with respect to `y^b`, `ẏ^b` and `u`, into `out` (see [`SliderCrankResidualJacobians`]), column by column from [`Self::residual_tangent`] with unit directions (exact forward-mode derivatives).
+    /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad),
+    /// `yd`: velocities `ẏ^b` (m/s, rad/s), `ydd`: accelerations `ÿ^b` (m/s², rad/s²),
+    /// `u`: inputs (N, N m), `t`: time (s), `out`.
     pub fn residual_jacobians(
         p: &SliderCrankParameters,
         y: &[f64; 3],
         yd: &[f64; 3],
         ydd: &[f64; 3],
-        _u: &[f64; 1],
-        _t: f64,
+        u: &[f64; 1],
+        t: f64,
         out: &mut SliderCrankResidualJacobians,
     ) {
-        *out = SliderCrankResidualJacobians::ZERO;
-        // common subexpressions, then the structurally non-zero entries
-        let (t1, t0) = ::mbs_runtime::math::sin_cos(y[0]);
-        let (t3, t2) = ::mbs_runtime::math::sin_cos(y[1]);
-        let t4 = yd[0].powi(2);
-        let t5 = yd[0] + yd[1];
-        let t6 = t0 * t2 - t1 * t3;
-        let t7 = t0 * t3 + t1 * t2;
-        let t8 = t5.powi(2);
-        let t9 = t0 * p.r + 0.5 * t6 * p.L;
-        let t10 = t1 * p.r + 0.5 * t7 * p.L;
-        let t11 = p.L.powi(2);
-        let t12 = 0.5 * t6 * p.L * t10 - 0.5 * t7 * p.L * t9;
-        let t13 = 0.5 * t6 * p.L * p.m_rod * (t0 * t4 * p.r + 0.5 * t8 * t6 * p.L);
-        let t14 = 0.5 * t7 * p.L * (t1 * t4 * p.r + 0.5 * t8 * t7 * p.L) * p.m_rod;
-        let t15 = 0.5 * t7 * p.L * p.g * p.m_rod;
-        let t16 = 2.0 * t1 * yd[0] * p.r + t5 * t7 * p.L;
-        let t17 = 2.0 * t0 * yd[0] * p.r + t5 * t6 * p.L;
-        // ∂r/∂y row 0
-        out.d_coordinates[0][0] = p.g * p.m_rod * t10 + 0.5 * t1 * p.r * p.g * p.m_crank;
-        out.d_coordinates[0][1] = t13 - 0.5 * t8 * t7 * p.L * p.m_rod * t10
-            - 0.5 * t8 * t6 * p.L * t9 * p.m_rod + t14
-            + p.m_rod * ydd[0] * (t6 * p.L * t10 - t7 * p.L * t9) + p.m_rod * ydd[1] * t12 + t15;
-        // ∂r/∂y row 1
-        out.d_coordinates[1][0] = t15;
-        out.d_coordinates[1][1] = t13 + t14 + t15 - 0.25 * t8 * t7.powi(2) * t11 * p.m_rod
-            - 0.25 * t8 * t6.powi(2) * t11 * p.m_rod + p.m_rod * ydd[0] * t12;
-        // ∂r/∂y row 2
-        out.d_coordinates[2][2] = p.k_s;
-        // ∂r/∂ẏ row 0
-        out.d_velocities[0][0] = p.m_rod * t10 * t17 - t9 * p.m_rod * t16;
-        out.d_velocities[0][1] = t5 * t6 * p.L * p.m_rod * t10 - t5 * t7 * p.L * t9 * p.m_rod;
-        // ∂r/∂ẏ row 1
-        out.d_velocities[1][0] = 0.5 * t7 * p.L * p.m_rod * t17 - 0.5 * t6 * p.L * p.m_rod * t16;
-        // ∂r/∂ẏ row 2
-        out.d_velocities[2][2] = p.d_s;
-        // ∂r/∂u row 0
-        out.d_inputs[0][0] = -1.0;
-        // ∂r/∂u row 1
-        // ∂r/∂u row 2
+        fn set_column<const R: usize, const C: usize>(
+            matrix: &mut [[f64; C]; R],
+            j: usize,
+            column: &[f64; R],
+        ) {
+            for (row, &value) in matrix.iter_mut().zip(column.iter()) {
+                if let Some(entry) = row.get_mut(j) {
+                    *entry = value;
+                }
+            }
+        }
+        let zero = [0.0; 3];
+        let zero_inputs = [0.0; 1];
+        let mut column = [0.0; 3];
+        for j in 0..3 {
+            let mut direction = [0.0; 3];
+            if let Some(d) = direction.get_mut(j) {
+                *d = 1.0;
+            }
+            Self::residual_tangent(
+                p,
+                y,
+                yd,
+                ydd,
+                u,
+                t,
+                &direction,
+                &zero,
+                &zero_inputs,
+                &mut column,
+            );
+            set_column(&mut out.d_coordinates, j, &column);
+            Self::residual_tangent(
+                p,
+                y,
+                yd,
+                ydd,
+                u,
+                t,
+                &zero,
+                &direction,
+                &zero_inputs,
+                &mut column,
+            );
+            set_column(&mut out.d_velocities, j, &column);
+        }
+        for j in 0..1 {
+            let mut direction = [0.0; 1];
+            if let Some(d) = direction.get_mut(j) {
+                *d = 1.0;
+            }
+            Self::residual_tangent(
+                p,
+                y,
+                yd,
+                ydd,
+                u,
+                t,
+                &zero,
+                &zero,
+                &direction,
+                &mut column,
+            );
+            set_column(&mut out.d_inputs, j, &column);
+        }
     }
 }
 /// Model `slider_crank` as a run-time object: its parameters plus the `mbs_runtime::Multibody` implementation over the generated `SliderCrank` functions.
