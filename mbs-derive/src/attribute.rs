@@ -61,11 +61,12 @@ pub fn parse(input: &DeriveInput) -> syn::Result<Attribute> {
     if let Some(errors) = errors {
         return Err(errors);
     }
-    spec.map(|spec| Attribute { spec, jacobians }).ok_or_else(|| {
-        syn::Error::new_spanned(
-            &input.ident,
-            "missing `#[mbs(spec = \"path/to/spec.toml\")]`: the spec to generate from, \
+    spec.map(|spec| Attribute { spec, jacobians })
+        .ok_or_else(|| {
+            syn::Error::new_spanned(
+                &input.ident,
+                "missing `#[mbs(spec = \"path/to/spec.toml\")]`: the spec to generate from, \
              relative to the package root",
-        )
-    })
+            )
+        })
 }

@@ -41,12 +41,9 @@ pub fn expand(input: &DeriveInput) -> syn::Result<TokenStream> {
             return Ok(quote!(#track #compile_errors));
         }
     };
-    let code = mbs_codegen::generate::generate_with(
-        &model,
-        &input.ident.to_string(),
-        attribute.jacobians,
-    )
-        .map_err(|e| syn::Error::new(literal.span(), format!("{relative}: {e}")))?;
+    let code =
+        mbs_codegen::generate::generate_with(&model, &input.ident.to_string(), attribute.jacobians)
+            .map_err(|e| syn::Error::new(literal.span(), format!("{relative}: {e}")))?;
     let tokens = code
         .tokens()
         .map_err(|e| syn::Error::new(literal.span(), format!("{relative}: {e}")))?;

@@ -9,7 +9,7 @@
 
 #[allow(dead_code)]
 mod symbolic {
-    use mbs_derive::Multibody;
+    use mbs_runtime::Multibody;
 
     /// pts2d with its residual Jacobians as symbolic matrices.
     #[derive(Debug, Multibody)]
@@ -19,7 +19,7 @@ mod symbolic {
 
 #[allow(dead_code)]
 mod omitted {
-    use mbs_derive::Multibody;
+    use mbs_runtime::Multibody;
 
     /// The double pendulum without residual Jacobians.
     #[derive(Debug, Multibody)]
@@ -143,7 +143,10 @@ fn without_jacobians_the_trait_linearization_and_statics_say_so() {
         matches!(linear, RuntimeError::Model(ModelError::NotGenerated { .. })),
         "{linear:?}"
     );
-    assert!(linear.to_string().contains("residual_jacobians"), "{linear}");
+    assert!(
+        linear.to_string().contains("residual_jacobians"),
+        "{linear}"
+    );
     // So does the statics' Newton iteration.
     let statics = mbs_runtime::equilibrium(
         &model,
@@ -153,7 +156,10 @@ fn without_jacobians_the_trait_linearization_and_statics_say_so() {
     )
     .unwrap_err();
     assert!(
-        matches!(statics, RuntimeError::Model(ModelError::NotGenerated { .. })),
+        matches!(
+            statics,
+            RuntimeError::Model(ModelError::NotGenerated { .. })
+        ),
         "{statics:?}"
     );
 }

@@ -13,6 +13,9 @@
 //! projection per entry of `M^b` (for a chain, `O(N²)` operations for `N²/2` entries, where
 //! the sum over bodies is `O(N³)`).
 
+// Index loops mirror the tensor formulas (entries `(i, j)`, frames by index).
+#![allow(clippy::needless_range_loop)]
+
 use super::Derivation;
 use super::newton_euler::{BodyInertia, Wrench, moving_coordinates};
 use super::vector::{self, Mat3, Vec3};
@@ -161,15 +164,11 @@ impl Derivation<'_> {
             let columns = &kinematics.frames[start].joint_columns;
             for (position, column_j) in columns.iter().enumerate() {
                 let j = column_j.coordinate;
-                let mut wrench = composite[start].wrench(
-                    arena,
-                    &column_j.translational,
-                    &column_j.rotational,
-                );
+                let mut wrench =
+                    composite[start].wrench(arena, &column_j.translational, &column_j.rotational);
                 // The joint's own frame: each unordered pair once.
                 for column_i in &columns[..=position] {
-                    let term =
-                        wrench.power(arena, &column_i.translational, &column_i.rotational);
+                    let term = wrench.power(arena, &column_i.translational, &column_i.rotational);
                     push(arena, column_i.coordinate, j, term);
                 }
                 // Up the ancestors.

@@ -175,17 +175,30 @@ fn time_derivative(arena: &mut Arena, symbols: &Symbols, v: &Vec3) -> Vec3 {
     v.map(|c| arena.time_derivative(c, &pairs))
 }
 
-/// `∂v/∂y_i` per coordinate, `None` where `v` does not depend on `y_i`.
+/// `∂v/∂y_i` per coordinate, `None` where `v` does not depend on `y_i`. Only the coordinates
+/// among the free symbols of `v` are differentiated, so a joint costs its own coordinates,
+/// not all of the model's.
 fn partials(arena: &mut Arena, symbols: &Symbols, v: &Vec3) -> Columns {
-    (symbols.coordinates.iter())
-        .map(|&y| {
-            if v.iter().any(|&c| arena.depends_on(c, y)) {
-                Some(v.map(|c| arena.diff(c, y)))
-            } else {
-                None
-            }
+    let mut columns: Columns = vec![None; symbols.coordinates.len()];
+    for i in coordinates_in(arena, symbols, v) {
+        let y = symbols.coordinates[i];
+        columns[i] = Some(v.map(|c| arena.diff(c, y)));
+    }
+    columns
+}
+
+/// The indices of the coordinates among the free symbols of `exprs`, sorted.
+fn coordinates_in(arena: &Arena, symbols: &Symbols, exprs: &[ExprId]) -> Vec<usize> {
+    let mut free: Vec<usize> = (exprs.iter())
+        .flat_map(|&c| arena.free_symbols(c).iter().copied())
+        .filter_map(|s| match symbols.role(s) {
+            Some(super::symbols::Role::Coordinate(i)) => Some(i),
+            _ => None,
         })
-        .collect()
+        .collect();
+    free.sort_unstable();
+    free.dedup();
+    free
 }
 
 fn add_columns(arena: &mut Arena, a: &Option<Vec3>, b: Option<Vec3>) -> Option<Vec3> {
@@ -228,8 +241,9 @@ fn child(
         let axis_index = rotation.axis.index();
         let angle = symbols.convert(arena, &rotation.angle);
         let axis = [q[0][axis_index], q[1][axis_index], q[2][axis_index]];
-        for (i, &y) in symbols.coordinates.iter().enumerate() {
-            if arena.depends_on(angle, y) {
+        for i in coordinates_in(arena, symbols, &[angle]) {
+            let y = symbols.coordinates[i];
+            {
                 let rate = arena.diff(angle, y);
                 let column = vector::scale(arena, rate, &axis);
                 w_columns[i] = add_columns(arena, &w_columns[i], Some(column));

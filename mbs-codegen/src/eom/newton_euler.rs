@@ -68,7 +68,12 @@ impl Wrench {
 
     /// The generalized force of this wrench on a coordinate whose joint columns are
     /// `(translational, rotational)` about the same point: `ΔJ_T · F + ΔJ_R · N`.
-    pub(crate) fn power(&self, arena: &mut Arena, translational: &Vec3, rotational: &Vec3) -> ExprId {
+    pub(crate) fn power(
+        &self,
+        arena: &mut Arena,
+        translational: &Vec3,
+        rotational: &Vec3,
+    ) -> ExprId {
         let f = vector::dot(arena, translational, &self.force);
         let n = vector::dot(arena, rotational, &self.moment);
         vector::add(arena, f, n)
@@ -144,9 +149,7 @@ pub(crate) fn moving_coordinates(model: &Model, kinematics: &Kinematics) -> Vec<
     let mut moving: Vec<Vec<usize>> = Vec::with_capacity(model.frames.len());
     for (f, frame) in model.frames.iter().enumerate() {
         let mut set = frame.parent.map_or_else(Vec::new, |p| moving[p.0].clone());
-        set.extend(
-            (kinematics.frames[f].joint_columns.iter()).map(|column| column.coordinate),
-        );
+        set.extend((kinematics.frames[f].joint_columns.iter()).map(|column| column.coordinate));
         set.sort_unstable();
         set.dedup();
         moving.push(set);

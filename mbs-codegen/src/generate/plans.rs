@@ -6,11 +6,20 @@ use super::functions::{Arg, Assignment, Output, Plan};
 use crate::eom::{Equations, JacobianMode};
 use crate::symbolic::ExprId;
 
+/// Comments list at most this many contributing elements in full; longer lists (an entry of
+/// `M^b` near the root of an N-link chain has N bodies, so listing them all is `O(N³)` text)
+/// are shortened to their first and last ones and the count.
+pub const LISTED_SOURCES: usize = 12;
+
 fn sources(label: String, elements: &[String]) -> Option<String> {
-    if elements.is_empty() {
-        Some(label)
-    } else {
-        Some(format!("{label}: {}", elements.join(", ")))
+    match elements {
+        [] => Some(label),
+        _ if elements.len() <= LISTED_SOURCES => Some(format!("{label}: {}", elements.join(", "))),
+        [first, second, .., last] => Some(format!(
+            "{label}: {first}, {second}, …, {last} ({} elements)",
+            elements.len()
+        )),
+        _ => Some(format!("{label}: {}", elements.join(", "))),
     }
 }
 
