@@ -26,6 +26,7 @@ const SECTIONS: &[&str] = &[
     "closures",
     "outputs",
     "joints",
+    "scenarios",
 ];
 
 /// Parse `source` as TOML and read every section. Returns `None` if the TOML itself is
@@ -60,6 +61,8 @@ pub(crate) fn read(checker: &mut Checker<'_>) -> Option<RawSpec> {
             }
             "parameters" => read_parameters(checker, value, &mut spec),
             "inputs" => read_inputs(checker, value, &mut spec),
+            // Read and checked by `scenario` (after the model is built).
+            "scenarios" => {}
             _ => match SECTIONS.iter().find(|s| **s == section) {
                 Some(_) => read_array(checker, section, value, &mut spec),
                 None => {

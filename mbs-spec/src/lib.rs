@@ -61,6 +61,7 @@ mod joints;
 pub mod model;
 pub mod names;
 mod raw;
+pub mod scenario;
 mod validate;
 
 /// The spec format, every section and field with its unit (the crate's `SPEC.md`).
