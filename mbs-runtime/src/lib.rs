@@ -24,7 +24,10 @@ pub mod math;
 pub mod modal;
 pub mod model;
 pub mod multipliers;
+pub mod names;
 mod reduced;
+pub mod run;
+pub mod signals;
 pub mod statics;
 pub mod system;
 
@@ -46,6 +49,9 @@ pub use model::{
 pub use multipliers::MultiplierSystem;
 pub use statics::{Equilibrium, HoldingInputs, StaticsOptions, equilibrium, holding_inputs};
 pub use system::{OdeSystem, PartitionedSystem};
+pub use names::{Units, coordinate_index, input_index, minimal_index, output_index, reference_minimal};
+pub use run::{Run, simulate_scenario};
+pub use signals::{SignalExcitation, signal_value};
 
 /// `#[derive(Multibody)] #[mbs(spec = "specs/model.toml")]`: generate a model's equations of
 /// motion at compile time (from `mbs-derive`; the trait and the derive share the name, as in
