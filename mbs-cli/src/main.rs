@@ -1,13 +1,27 @@
-//! `mbs`: check a spec, print the generated code, or its statistics.
+//! `mbs`: check a spec, print the generated code or its statistics, and run any model end to
+//! end without writing Rust: `simulate` (scenarios on the generic solver: CSV, figures, JSON
+//! summary), `equilibrium`, `modes` and `linearize`.
 //!
-//! Exit codes: 0 success, 1 the spec has errors, 2 usage errors (clap's convention).
+//! Exit codes: 0 success (also when the reader of standard output goes away), 1 the spec,
+//! scenario or run has errors, 2 usage errors (clap's convention).
 
+mod analysis;
+mod output;
+mod plot;
+mod scenarios;
+mod simulate;
+mod summary;
+
+use std::fmt::Write as _;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 use mbs_spec::{Dimension, Model};
+
+use crate::output::finish;
+use crate::scenarios::parse_assignment;
 
 /// Command-line interface of the multibody code generator.
 #[derive(Debug, Parser)]
@@ -43,6 +57,39 @@ enum Command {
         /// The spec file (TOML).
         spec: PathBuf,
     },
+    /// Run scenarios on the generic solver: CSV, PNG and SVG figures, JSON summary.
+    Simulate {
+        /// The spec file (TOML).
+        spec: PathBuf,
+        /// A scenario file (all its scenarios) or the name of one of the spec's
+        /// `[[scenarios]]` (default: all of the spec's).
+        #[arg(long)]
+        scenario: Option<String>,
+        /// Output directory.
+        #[arg(long, default_value = "results")]
+        out: PathBuf,
+        /// Print the summaries as JSON on stdout.
+        #[arg(long)]
+        json: bool,
+        /// Set a parameter (spec units), after the scenario's own; repeatable.
+        #[arg(long = "set", value_name = "NAME=VALUE", value_parser = parse_assignment)]
+        sets: Vec<(String, f64)>,
+        /// Skip the PNG and SVG figures.
+        #[arg(long)]
+        no_plots: bool,
+    },
+    /// The static equilibrium under the inputs of a scenario at t = 0 (default: all inputs 0).
+    Equilibrium(analysis::AnalysisArgs),
+    /// Modes about the equilibrium: frequencies, damping, shapes with kinetic-energy shares.
+    Modes(analysis::AnalysisArgs),
+    /// State-space model (A, B, C, D) about the equilibrium, as JSON, CSV and an Octave script.
+    Linearize {
+        #[command(flatten)]
+        args: analysis::AnalysisArgs,
+        /// Output directory for `<model>_linear.json`, `<model>_{A,B,C,D}.csv`, `<model>_linear.m`.
+        #[arg(long, default_value = "results")]
+        out: PathBuf,
+    },
 }
 
 fn main() -> ExitCode {
@@ -51,16 +98,31 @@ fn main() -> ExitCode {
         Command::Check { spec } => check(&spec),
         Command::Emit { spec, type_name } => emit(&spec, type_name.as_deref()),
         Command::Stats { spec } => stats(&spec),
+        Command::Simulate {
+            spec,
+            scenario,
+            out,
+            json,
+            sets,
+            no_plots,
+        } => finish(simulate::simulate(&simulate::SimulateOptions {
+            spec,
+            scenario,
+            out,
+            json,
+            sets,
+            no_plots,
+        })),
+        Command::Equilibrium(args) => finish(analysis::equilibrium_report(&args)),
+        Command::Modes(args) => finish(analysis::modes(&args)),
+        Command::Linearize { args, out } => finish(analysis::linearize(&args, &out)),
     }
 }
 
 /// `mbs check SPEC`: the summary on stdout, or the rendered diagnostics on stderr (exit 1).
 fn check(path: &Path) -> ExitCode {
     match mbs_spec::load(path) {
-        Ok(model) => {
-            print!("{}", summary(&model));
-            ExitCode::SUCCESS
-        }
+        Ok(model) => finish(output::stdout(&summary(&model))),
         Err(diagnostics) => {
             eprint!("{}", diagnostics.render(std::io::stderr().is_terminal()));
             let count = diagnostics.len();
@@ -177,9 +239,9 @@ fn generate(path: &Path, type_name: Option<&str>) -> Result<mbs_codegen::Generat
 fn emit(path: &Path, type_name: Option<&str>) -> ExitCode {
     match generate(path, type_name) {
         Ok(code) => {
-            print!("{}", code.source);
+            let written = output::stdout(&code.source);
             exit_without_freeing(code);
-            ExitCode::SUCCESS
+            finish(written)
         }
         Err(code) => code,
     }
@@ -218,13 +280,16 @@ fn stats(path: &Path) -> ExitCode {
             c.add, c.mul, c.div, c.sqrt, c.trig, c.other
         )
     };
-    println!("operation counts as `add mul div sqrt trig other`");
-    println!(
+    let mut text = String::new();
+    let _ = writeln!(text, "operation counts as `add mul div sqrt trig other`");
+    let _ = writeln!(
+        text,
         "{:<20} {:>32} {:>32} {:>7}",
         "function", "before CSE", "after CSE", "lines"
     );
     for f in &code.functions {
-        println!(
+        let _ = writeln!(
+            text,
             "{:<20} {:>32} {:>32} {:>7}",
             f.name,
             counts(&f.before),
@@ -232,7 +297,8 @@ fn stats(path: &Path) -> ExitCode {
             f.lines
         );
     }
-    println!(
+    let _ = writeln!(
+        text,
         "total: {} lines emitted, {} expression nodes; derived in {:.3} s, generated in {:.3} s",
         code.source.lines().count(),
         equations.arena.len(),
@@ -241,7 +307,7 @@ fn stats(path: &Path) -> ExitCode {
     );
     exit_without_freeing(equations);
     exit_without_freeing(code);
-    ExitCode::SUCCESS
+    finish(output::stdout(&text))
 }
 
 /// Leave `value` to the operating system at exit instead of freeing it: for large models the

@@ -12,6 +12,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod closed_loop;
+pub mod csv;
 mod dense;
 pub mod error;
 pub mod excitation;
@@ -50,7 +51,8 @@ pub use multipliers::MultiplierSystem;
 pub use statics::{Equilibrium, HoldingInputs, StaticsOptions, equilibrium, holding_inputs};
 pub use system::{OdeSystem, PartitionedSystem};
 pub use names::{Units, coordinate_index, input_index, minimal_index, output_index, reference_minimal};
-pub use run::{Run, simulate_scenario};
+pub use csv::{csv_header, write_csv};
+pub use run::{Run, apply_parameters, simulate_scenario, start_state};
 pub use signals::{SignalExcitation, signal_value};
 
 /// `#[derive(Multibody)] #[mbs(spec = "specs/model.toml")]`: generate a model's equations of

@@ -1,0 +1,267 @@
+//! `mbs simulate SPEC [--scenario FILE|NAME] [--out DIR] [--json] [--set NAME=VALUE]`: run
+//! scenarios on the generic solver (no compile step) and write, per scenario, into `DIR`:
+//! `<scenario>.csv` (header of names and units: time, minimal coordinates and velocities,
+//! inputs, outputs), `<scenario>_<output>.{png,svg}` (one figure per spec output) and
+//! `<scenario>_summary.json` (per output component and output magnitude: peak, time of peak,
+//! RMS over the run and the window). Every file is written under a temporary name and renamed.
+
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use indicatif::{ProgressBar, ProgressStyle};
+use mbs_runtime::names::Units;
+use mbs_runtime::run::{Run, apply_parameters, simulate_scenario};
+use mbs_runtime::{GenericModel, ModelNames, write_csv};
+use mbs_spec::{Dimension, Model};
+use mbs_spec::scenario::Scenario;
+use serde::Serialize;
+
+use crate::output::{CliError, commit, create_dir, stdout, temporary_path, write_file};
+use crate::plot::{Figure, write_png_and_svg};
+use crate::scenarios::{apply_sets, load_model, select};
+use crate::summary::SeriesSummary;
+
+/// Options of `mbs simulate`.
+#[derive(Debug, Clone)]
+pub struct SimulateOptions {
+    /// The spec file.
+    pub spec: PathBuf,
+    /// `--scenario FILE|NAME`.
+    pub scenario: Option<String>,
+    /// Output directory.
+    pub out: PathBuf,
+    /// Print the summaries as JSON on stdout.
+    pub json: bool,
+    /// Parameter overrides, applied after the scenario's own.
+    pub sets: Vec<(String, f64)>,
+    /// Skip the figures.
+    pub no_plots: bool,
+}
+
+/// The summary of one scenario run (`<scenario>_summary.json`).
+#[derive(Debug, Clone, Serialize)]
+pub struct RunSummary {
+    /// Scenario name.
+    pub scenario: String,
+    /// End time (s).
+    pub t_end: f64,
+    /// Samples written.
+    pub samples: usize,
+    /// The summary window (s), if any.
+    pub window: Option<[f64; 2]>,
+    /// Accepted steps (Dormand–Prince).
+    pub accepted_steps: Option<usize>,
+    /// Wall-clock time of the run (s).
+    pub wall_s: f64,
+    /// Per output component, then per output magnitude.
+    pub outputs: Vec<SeriesSummary>,
+    /// The files written.
+    pub files: Vec<String>,
+}
+
+/// Components per spec output.
+pub fn components(model: &Model) -> usize {
+    match model.dimension {
+        Dimension::Planar => 2,
+        Dimension::Spatial => 3,
+    }
+}
+
+/// Run `scenario` on a fresh generic model of `spec` with its and the command line's
+/// parameters set.
+pub fn run_one(
+    spec: &Model,
+    scenario: &Scenario,
+    sets: &[(String, f64)],
+    show_progress: bool,
+) -> Result<(GenericModel, Run, f64), CliError> {
+    let mut model = GenericModel::new(spec)
+        .map_err(|e| CliError::Failed(format!("model `{}`: {e}", spec.name)))?;
+    apply_parameters(&mut model, scenario)?;
+    apply_sets(&mut model, sets)?;
+    let bar = (show_progress && scenario.t_end > 30.0).then(|| {
+        let bar = ProgressBar::new((scenario.t_end * scenario.rate_hz).floor() as u64 + 1);
+        bar.set_style(
+            ProgressStyle::with_template("{bar:40} {pos}/{len} samples, {elapsed} ({eta} left)")
+                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+        bar
+    });
+    let started = Instant::now();
+    let run = simulate_scenario(&model, scenario, |_| {
+        if let Some(bar) = &bar {
+            bar.inc(1);
+        }
+    })
+    .map_err(|e| CliError::Failed(format!("scenario `{}`: {e}", scenario.name)))?;
+    if let Some(bar) = bar {
+        bar.finish_and_clear();
+    }
+    Ok((model, run, started.elapsed().as_secs_f64()))
+}
+
+/// The summaries of every output component and every output's magnitude.
+pub fn summarise(
+    spec: &Model,
+    model: &GenericModel,
+    run: &Run,
+    scenario: &Scenario,
+) -> Vec<SeriesSummary> {
+    let units = Units::of(spec);
+    let per = components(spec);
+    let mut out = Vec::new();
+    for k in 0..run.output_count {
+        out.push(SeriesSummary::new(
+            model.output_name(k),
+            units.outputs.get(k).copied().unwrap_or("-"),
+            &run.output_series(k),
+            scenario.t_end,
+            scenario.window,
+        ));
+    }
+    for (o, output) in spec.outputs.iter().enumerate() {
+        let magnitude: Vec<(f64, f64)> = (0..run.len())
+            .map(|i| {
+                let sq: f64 = (0..per).map(|c| run.output(i, o * per + c).powi(2)).sum();
+                (run.times[i], sq.sqrt())
+            })
+            .collect();
+        out.push(SeriesSummary::new(
+            &format!("|{}|", output.name),
+            units.outputs.get(o * per).copied().unwrap_or("-"),
+            &magnitude,
+            scenario.t_end,
+            scenario.window,
+        ));
+    }
+    out
+}
+
+fn write_run_csv(
+    path: &Path,
+    model: &GenericModel,
+    units: &Units,
+    run: &Run,
+) -> Result<(), CliError> {
+    let temporary = temporary_path(path);
+    let fail = |e: std::io::Error| {
+        std::fs::remove_file(&temporary).ok();
+        CliError::Failed(format!("cannot write `{}`: {e}", path.display()))
+    };
+    let file = std::fs::File::create(&temporary).map_err(fail)?;
+    let mut writer = BufWriter::new(file);
+    write_csv(model, units, run, &mut writer).map_err(fail)?;
+    writer
+        .into_inner()
+        .map_err(|e| fail(e.into_error()))?
+        .sync_all()
+        .map_err(fail)?;
+    commit(&temporary, path)
+}
+
+/// `mbs simulate`.
+pub fn simulate(options: &SimulateOptions) -> Result<(), CliError> {
+    let (spec, _) = load_model(&options.spec)?;
+    let scenarios = select(&options.spec, &spec, options.scenario.as_deref())?;
+    create_dir(&options.out)?;
+    let units = Units::of(&spec);
+    let per = components(&spec);
+    let mut summaries = Vec::new();
+    for scenario in &scenarios {
+        let (model, run, wall_s) = run_one(&spec, scenario, &options.sets, !options.json)?;
+        let mut files = Vec::new();
+        let csv = options.out.join(format!("{}.csv", scenario.name));
+        write_run_csv(&csv, &model, &units, &run)?;
+        files.push(csv.display().to_string());
+        if !options.no_plots {
+            for (o, output) in spec.outputs.iter().enumerate() {
+                let series = (0..per)
+                    .map(|c| {
+                        let k = o * per + c;
+                        (model.output_name(k).to_owned(), run.output_series(k))
+                    })
+                    .collect();
+                let unit = units.outputs.get(o * per).copied().unwrap_or("-");
+                let title = format!("{}: {}", scenario.name, output.name);
+                let y_label = format!("{} [{unit}]", output.name);
+                let figure = Figure {
+                    title: &title,
+                    y_label: &y_label,
+                    series,
+                };
+                let stem = format!("{}_{}", scenario.name, output.name);
+                for path in write_png_and_svg(&figure, &options.out, &stem)? {
+                    files.push(path.display().to_string());
+                }
+            }
+        }
+        let summary_path = options.out.join(format!("{}_summary.json", scenario.name));
+        files.push(summary_path.display().to_string());
+        let summary = RunSummary {
+            scenario: scenario.name.clone(),
+            t_end: scenario.t_end,
+            samples: run.len(),
+            window: scenario.window,
+            accepted_steps: run.statistics.map(|s| s.accepted),
+            wall_s,
+            outputs: summarise(&spec, &model, &run, scenario),
+            files,
+        };
+        let json = serde_json::to_string_pretty(&summary)
+            .map_err(|e| CliError::Failed(format!("cannot encode the summary: {e}")))?;
+        write_file(&summary_path, format!("{json}\n").as_bytes())?;
+        summaries.push(summary);
+    }
+    if options.json {
+        let json = serde_json::to_string_pretty(&summaries)
+            .map_err(|e| CliError::Failed(format!("cannot encode the summary: {e}")))?;
+        stdout(&format!("{json}\n"))
+    } else {
+        stdout(&report(&summaries))
+    }
+}
+
+/// The human-readable table of the summaries.
+fn report(summaries: &[RunSummary]) -> String {
+    let mut text = String::new();
+    for s in summaries {
+        let _ = writeln!(
+            text,
+            "scenario {}: {} samples over 0–{} s in {:.3} s",
+            s.scenario, s.samples, s.t_end, s.wall_s
+        );
+        let _ = writeln!(
+            text,
+            "{:<32} {:>14} {:>10} {:>14}{}",
+            "output",
+            "peak",
+            "at [s]",
+            "rms",
+            s.window
+                .map(|[a, b]| format!(" {:>14} {:>14}", format!("peak {a}–{b} s"), "rms window"))
+                .unwrap_or_default()
+        );
+        for o in &s.outputs {
+            let Some(run) = &o.run else { continue };
+            let name = format!("{} [{}]", o.name, o.unit);
+            let _ = writeln!(
+                text,
+                "{name:<32} {:>14.6e} {:>10.4} {:>14.6e}{}",
+                run.peak,
+                run.time_of_peak,
+                run.rms,
+                o.window
+                    .as_ref()
+                    .map(|w| format!(" {:>14.6e} {:>14.6e}", w.peak, w.rms))
+                    .unwrap_or_default()
+            );
+        }
+        for f in &s.files {
+            let _ = writeln!(text, "wrote {f}");
+        }
+    }
+    text
+}
+
+use std::fmt::Write as _;
