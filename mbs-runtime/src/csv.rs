@@ -1,7 +1,7 @@
 //! A [`Run`] as CSV, for any model: one header row of `name [unit]` columns — time, the
 //! minimal coordinates, their velocities (`name_dot`), the inputs and the output components —
 //! then one row per sample, every number in Rust's shortest round-trip form (reading it back
-//! gives the same `f64`).
+//! gives the same `f64`), with an exponent outside `1e-4 ≤ |v| < 1e15`.
 //!
 //! Written by hand rather than with the `csv` crate: the cells are plain numbers and names
 //! (identifiers, no quoting needed) and the header needs the model's names and units.
@@ -66,9 +66,38 @@ pub fn write_csv<M: Multibody + ?Sized, W: Write>(
             if k > 0 {
                 line.push(',');
             }
-            line.push_str(&v.to_string());
+            push_number(&mut line, v);
         }
         writeln!(out, "{line}")?;
     }
     Ok(())
+}
+
+/// `v` in the shortest form that reads back as the same `f64`: plain between 1e-4 and 1e15
+/// in magnitude (and for zero), with an exponent otherwise (`-2.27e-15`, not 0.000…).
+pub fn push_number(line: &mut String, v: f64) {
+    use std::fmt::Write as _;
+    let a = v.abs();
+    if v == 0.0 || (1e-4..1e15).contains(&a) || !v.is_finite() {
+        let _ = write!(line, "{v}");
+    } else {
+        let _ = write!(line, "{v:e}");
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_read_back_exactly() {
+        for v in [0.0, -2.2737367544323206e-15, 0.1, 1e-4, 123456.789, 3e20, -7.5] {
+            let mut s = String::new();
+            push_number(&mut s, v);
+            assert_eq!(s.parse::<f64>().unwrap(), v, "{s}");
+        }
+        let mut s = String::new();
+        push_number(&mut s, -2.2737367544323206e-15);
+        assert_eq!(s, "-2.2737367544323206e-15");
+    }
 }

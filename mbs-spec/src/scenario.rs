@@ -1142,3 +1142,229 @@ fn read_csv_series(
     }
     Ok(out)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const SPEC: &str = r#"
+[model]
+name = "spring_mass"
+dimension = "planar"
+gravity = [0, "-g"]
+
+[parameters]
+g = 9.81
+m = 2.0
+k = 800.0
+
+[[coordinates]]
+name = "z"
+kind = "translational"
+
+[[inputs]]
+name = "F"
+
+[[frames]]
+name = "carriage"
+translation = [0, "z"]
+
+[[bodies]]
+name = "mass"
+frame = "carriage"
+mass = "m"
+inertia = 0
+
+[[points]]
+name = "centre"
+frame = "carriage"
+
+[[loads]]
+type = "force"
+name = "push"
+at = "centre"
+components = [0, "F"]
+"#;
+
+    fn model() -> Model {
+        crate::parse_str(SPEC, "s.toml").unwrap()
+    }
+
+    fn parse(text: &str) -> Result<Vec<Scenario>, Diagnostics> {
+        parse_scenarios(text, "sc.toml", Path::new("."), &model(), true)
+    }
+
+    fn errors(text: &str) -> String {
+        parse(text).unwrap_err().one_line()
+    }
+
+    #[test]
+    fn a_full_scenario_reads_every_field() {
+        let s = parse(
+            r#"
+[[scenarios]]
+name = "run"
+t_end = 2.5
+rate = 50
+integrator = "rk4"
+step = 1e-3
+rtol = 1e-9
+atol = 1e-11
+formulation = "multipliers"
+start = "equilibrium"
+window = [1, 2.5]
+parameters = { k = 900 }
+initial = { z = 0.1 }
+initial_velocity = { z = -1 }
+
+[scenarios.inputs]
+F = { type = "delay", delay = 0.5, signal = { type = "table", points = [[0, 1], [1, 3]] }, filter = { numerator = [2], denominator = [1, 2] } }
+"#,
+        )
+        .unwrap();
+        let s = &s[0];
+        assert_eq!((s.name.as_str(), s.t_end, s.rate_hz), ("run", 2.5, 50.0));
+        assert_eq!((s.integrator, s.step), (Integrator::Rk4, Some(1e-3)));
+        assert_eq!((s.relative_tolerance, s.absolute_tolerance), (1e-9, 1e-11));
+        assert_eq!((s.formulation, s.start), (Formulation::Multipliers, Start::Equilibrium));
+        assert_eq!(s.window, Some([1.0, 2.5]));
+        assert_eq!(s.parameters, vec![("k".to_owned(), 900.0)]);
+        assert_eq!(s.initial_coordinates, vec![("z".to_owned(), 0.1)]);
+        assert_eq!(s.initial_velocities, vec![("z".to_owned(), -1.0)]);
+        assert_eq!(
+            s.inputs[0],
+            InputSignal {
+                input: "F".into(),
+                signal: Signal::Delay {
+                    delay: 0.5,
+                    before: 0.0,
+                    signal: Box::new(Signal::Table(vec![(0.0, 1.0), (1.0, 3.0)])),
+                },
+                filter: Some(TransferFunction {
+                    numerator: vec![2.0],
+                    denominator: vec![1.0, 2.0],
+                }),
+            }
+        );
+    }
+
+    #[test]
+    fn defaults_apply_and_a_number_is_a_constant() {
+        let s = parse("[[scenarios]]\nname = \"a\"\nt_end = 1\ninputs = { F = 3 }\n").unwrap();
+        let mut expected = Scenario::new("a", 1.0);
+        expected.inputs.push(InputSignal {
+            input: "F".into(),
+            signal: Signal::Constant(3.0),
+            filter: None,
+        });
+        assert_eq!(s, vec![expected]);
+    }
+
+    #[test]
+    fn unknown_names_are_located_with_a_hint() {
+        let text = "[[scenarios]]\nname = \"a\"\nt_end = 1\n[scenarios.inputs]\nFF = 3\n";
+        let d = parse(text).unwrap_err();
+        assert_eq!(d.one_line(), "sc.toml:5:1: error: unknown input `FF`");
+        assert_eq!(d.iter().next().unwrap().hint.as_deref(), Some("did you mean `F`?"));
+        assert_eq!(
+            errors("[[scenarios]]\nname = \"a\"\nt_end = 1\ninitial = { zz = 1 }\n"),
+            "sc.toml:4:13: error: unknown minimal coordinate `zz` in `initial`"
+        );
+        assert_eq!(
+            errors("[[scenarios]]\nname = \"a\"\nt_end = 1\nparameters = { kk = 1 }\n"),
+            "sc.toml:4:16: error: unknown parameter `kk` in `parameters`"
+        );
+        assert_eq!(
+            errors("[[scenarios]]\nname = \"a\"\nt_end = 1\nrtoll = 1\n"),
+            "sc.toml:4:1: error: unknown field `rtoll` in a scenario"
+        );
+    }
+
+    #[test]
+    fn malformed_signals_are_located() {
+        let case = |signal: &str| {
+            errors(&format!(
+                "[[scenarios]]\nname = \"a\"\nt_end = 1\n[scenarios.inputs]\nF = {signal}\n"
+            ))
+        };
+        assert_eq!(
+            case("{ type = \"sinus\", amplitude = 1, frequency = 1 }"),
+            "sc.toml:5:14: error: unknown signal type `sinus`"
+        );
+        assert_eq!(
+            case("{ type = \"sine\", amplitude = 1 }"),
+            "sc.toml:5:5: error: a `sine` signal needs `frequency`"
+        );
+        assert_eq!(
+            case("{ type = \"bump\", start = 0, duration = 0, height = 1 }"),
+            "sc.toml:5:44: error: a bump's `duration` must be positive, got 0 s"
+        );
+        assert_eq!(
+            case("{ type = \"table\", points = [[0, 1], [0, 2]] }"),
+            "sc.toml:5:38: error: table times must increase strictly: 0 s after 0 s"
+        );
+        assert_eq!(
+            case("{ type = \"sine\", amplitude = \"x\", frequency = 1 }"),
+            "sc.toml:5:30: error: `amplitude` of a `sine` signal must be a number, found a string"
+        );
+        assert_eq!(
+            case("{ type = \"constant\", value = 1, filter = { numerator = [1, 0, 0], denominator = [1, 1] } }"),
+            "sc.toml:5:42: error: the filter is improper: numerator degree 2 exceeds denominator degree 1"
+        );
+        assert_eq!(
+            case("{ type = \"sum\", terms = [{ type = \"constant\", value = 1, filter = { numerator = [1], denominator = [1, 1] } }] }"),
+            "sc.toml:5:68: error: a filter is allowed only on the signal of an input, not inside a sum or delay"
+        );
+        assert_eq!(
+            case("{ type = \"csv\", file = \"missing.csv\", column = \"F\" }"),
+            "sc.toml:5:24: error: cannot read `./missing.csv`: No such file or directory (os error 2)"
+        );
+    }
+
+    #[test]
+    fn run_settings_are_checked() {
+        assert_eq!(
+            errors("[[scenarios]]\nname = \"a\"\nt_end = -1\n"),
+            "sc.toml:3:9: error: `t_end` must be positive, got -1 s"
+        );
+        assert_eq!(
+            errors("[[scenarios]]\nname = \"a\"\nt_end = 1\nintegrator = \"euler\"\n"),
+            "sc.toml:4:14: error: unknown integrator `euler`"
+        );
+        assert_eq!(
+            errors("[[scenarios]]\nname = \"a\"\nt_end = 1\nwindow = [0.5, 2]\n"),
+            "sc.toml:4:10: error: `window` must be `[from, to]` in seconds with 0 ≤ from < to ≤ t_end"
+        );
+        assert_eq!(
+            errors("[[scenarios]]\nname = \"a\"\nt_end = 1\n[[scenarios]]\nname = \"a\"\nt_end = 2\n"),
+            "sc.toml:5:8: error: duplicate scenario name `a`"
+        );
+        assert_eq!(errors("x = 1\n"), "sc.toml:1:1: error: unknown section `x` in a scenario file");
+    }
+
+    #[test]
+    fn csv_series_are_read_and_checked() {
+        let points = read_csv_series("t, F\n0, 1\n0.5, 2\n", "t", "F", 10.0).ok().unwrap();
+        assert_eq!(points, vec![(0.0, 10.0), (0.5, 20.0)]);
+        assert!(matches!(
+            read_csv_series("t,F\n0,1\n0,2\n", "t", "F", 1.0),
+            Err(CsvError::Row(3, _))
+        ));
+        assert!(matches!(
+            read_csv_series("t,F\n0,x\n", "t", "F", 1.0),
+            Err(CsvError::Row(2, _))
+        ));
+        assert!(matches!(
+            read_csv_series("t,G\n0,1\n", "t", "F", 1.0),
+            Err(CsvError::Column(name, _)) if name == "F"
+        ));
+    }
+
+    #[test]
+    fn a_spec_may_carry_its_scenarios() {
+        let with = format!("{SPEC}\n[[scenarios]]\nname = \"push\"\nt_end = 1\ninputs = {{ F = 1 }}\n");
+        let model = crate::parse_str(&with, "s.toml").unwrap();
+        let s = parse_scenarios(&with, "s.toml", Path::new("."), &model, false).unwrap();
+        assert_eq!(s[0].name, "push");
+    }
+}
