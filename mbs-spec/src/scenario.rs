@@ -1301,23 +1301,23 @@ F = { type = "delay", delay = 0.5, signal = { type = "table", points = [[0, 1], 
         );
         assert_eq!(
             case("{ type = \"table\", points = [[0, 1], [0, 2]] }"),
-            "sc.toml:5:38: error: table times must increase strictly: 0 s after 0 s"
+            "sc.toml:5:42: error: table times must increase strictly: 0 s after 0 s"
         );
         assert_eq!(
             case("{ type = \"sine\", amplitude = \"x\", frequency = 1 }"),
-            "sc.toml:5:30: error: `amplitude` of a `sine` signal must be a number, found a string"
+            "sc.toml:5:34: error: `amplitude` of a `sine` signal must be a number, found a string"
         );
         assert_eq!(
             case("{ type = \"constant\", value = 1, filter = { numerator = [1, 0, 0], denominator = [1, 1] } }"),
-            "sc.toml:5:42: error: the filter is improper: numerator degree 2 exceeds denominator degree 1"
+            "sc.toml:5:46: error: the filter is improper: numerator degree 2 exceeds denominator degree 1"
         );
         assert_eq!(
             case("{ type = \"sum\", terms = [{ type = \"constant\", value = 1, filter = { numerator = [1], denominator = [1, 1] } }] }"),
-            "sc.toml:5:68: error: a filter is allowed only on the signal of an input, not inside a sum or delay"
+            "sc.toml:5:71: error: a filter is allowed only on the signal of an input, not inside a sum or delay"
         );
         assert_eq!(
             case("{ type = \"csv\", file = \"missing.csv\", column = \"F\" }"),
-            "sc.toml:5:24: error: cannot read `./missing.csv`: No such file or directory (os error 2)"
+            "sc.toml:5:28: error: cannot read `./missing.csv`: No such file or directory (os error 2)"
         );
     }
 
