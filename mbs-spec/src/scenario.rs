@@ -865,11 +865,9 @@ impl Reader<'_> {
             "table" => &["points"],
             _ => &["file", "column", "time_column", "scale"],
         };
-        let mut allowed = vec!["type"];
+        let mut allowed = vec!["type", "filter"];
         allowed.extend_from_slice(fields);
-        if top {
-            allowed.push("filter");
-        } else if let Some(f) = table.get("filter") {
+        if !top && let Some(f) = table.get("filter") {
             self.error(
                 f.span(),
                 "a filter is allowed only on the signal of an input, not inside a sum or delay",
