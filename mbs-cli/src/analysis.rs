@@ -12,8 +12,8 @@ use clap::Args;
 use mbs_runtime::names::{Units, minimal_names};
 use mbs_runtime::run::{apply_parameters, start_state};
 use mbs_runtime::{
-    Equilibrium, GenericModel, LinearModel, Mode, ModelNames, Multibody, SignalExcitation, StaticsOptions,
-    equilibrium, linearize as linearize_model, modes as modes_of,
+    Equilibrium, GenericModel, LinearModel, Mode, ModelNames, Multibody, SignalExcitation,
+    StaticsOptions, equilibrium, linearize as linearize_model, modes as modes_of,
 };
 use mbs_spec::Model;
 use nalgebra::{Complex, DMatrix};

@@ -74,10 +74,9 @@ pub fn finish(result: Result<(), CliError>) -> ExitCode {
 /// A temporary name beside `path` that keeps its extension (the PNG encoder picks the format
 /// from it): `dir/.name.tmp-PID.ext`.
 pub fn temporary_path(path: &Path) -> PathBuf {
-    let name = path.file_name().map_or_else(
-        || "output".into(),
-        |n| n.to_string_lossy().into_owned(),
-    );
+    let name = path
+        .file_name()
+        .map_or_else(|| "output".into(), |n| n.to_string_lossy().into_owned());
     let (stem, ext) = match name.rsplit_once('.') {
         Some((stem, ext)) => (stem.to_owned(), format!(".{ext}")),
         None => (name.clone(), String::new()),
@@ -118,6 +117,9 @@ mod tests {
         let t = temporary_path(Path::new("out/run.png"));
         assert_eq!(t.parent(), Some(Path::new("out")));
         let name = t.file_name().unwrap().to_string_lossy().into_owned();
-        assert!(name.starts_with(".run.tmp-") && name.ends_with(".png"), "{name}");
+        assert!(
+            name.starts_with(".run.tmp-") && name.ends_with(".png"),
+            "{name}"
+        );
     }
 }

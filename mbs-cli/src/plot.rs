@@ -59,7 +59,10 @@ pub fn write_png_and_svg(
     Ok([png, svg])
 }
 
-fn draw<DB: DrawingBackend>(figure: &Figure<'_>, root: &DrawingArea<DB, Shift>) -> Result<(), String>
+fn draw<DB: DrawingBackend>(
+    figure: &Figure<'_>,
+    root: &DrawingArea<DB, Shift>,
+) -> Result<(), String>
 where
     DB::ErrorType: 'static,
 {
@@ -93,7 +96,9 @@ where
             ))
             .map_err(|e| fail(&e))?
             .label(label.as_str())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
+            });
     }
     chart
         .configure_series_labels()

@@ -32,11 +32,7 @@ pub fn load_model(spec: &Path) -> Result<(Model, GenericModel), CliError> {
 }
 
 /// The scenarios `choice` selects (see the module docs).
-pub fn select(
-    spec: &Path,
-    model: &Model,
-    choice: Option<&str>,
-) -> Result<Vec<Scenario>, CliError> {
+pub fn select(spec: &Path, model: &Model, choice: Option<&str>) -> Result<Vec<Scenario>, CliError> {
     match choice {
         Some(file) if Path::new(file).is_file() => {
             load_scenarios(Path::new(file), model).map_err(|d| rendered(&d))
@@ -110,7 +106,11 @@ mod tests {
     fn assignments_parse_or_say_why_not() {
         assert_eq!(parse_assignment("k=2e3"), Ok(("k".into(), 2000.0)));
         assert!(parse_assignment("k").unwrap_err().contains("NAME=VALUE"));
-        assert!(parse_assignment("k=abc").unwrap_err().contains("not a number"));
+        assert!(
+            parse_assignment("k=abc")
+                .unwrap_err()
+                .contains("not a number")
+        );
         assert!(parse_assignment("k=inf").unwrap_err().contains("finite"));
     }
 }

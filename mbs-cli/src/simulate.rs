@@ -13,8 +13,8 @@ use indicatif::{ProgressBar, ProgressStyle};
 use mbs_runtime::names::Units;
 use mbs_runtime::run::{Run, apply_parameters, simulate_scenario};
 use mbs_runtime::{GenericModel, ModelNames, write_csv};
-use mbs_spec::{Dimension, Model};
 use mbs_spec::scenario::Scenario;
+use mbs_spec::{Dimension, Model};
 use serde::Serialize;
 
 use crate::output::{CliError, commit, create_dir, stdout, temporary_path, write_file};

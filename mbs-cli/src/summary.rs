@@ -90,7 +90,11 @@ mod tests {
             })
             .collect();
         let s = Statistics::of(&samples, 0.0, 1.0).unwrap();
-        assert!((s.rms - 3.0 * (500.0f64 / 1001.0).sqrt()).abs() < 1e-12, "{}", s.rms);
+        assert!(
+            (s.rms - 3.0 * (500.0f64 / 1001.0).sqrt()).abs() < 1e-12,
+            "{}",
+            s.rms
+        );
         assert!((s.peak - 3.0).abs() < 1e-15);
         assert_eq!(s.time_of_peak, 0.25);
         assert_eq!(s.samples, 1001);

@@ -91,7 +91,15 @@ mod tests {
 
     #[test]
     fn numbers_read_back_exactly() {
-        for v in [0.0, -2.2737367544323206e-15, 0.1, 1e-4, 123456.789, 3e20, -7.5] {
+        for v in [
+            0.0,
+            -2.2737367544323206e-15,
+            0.1,
+            1e-4,
+            123456.789,
+            3e20,
+            -7.5,
+        ] {
             let mut s = String::new();
             push_number(&mut s, v);
             assert_eq!(s.parse::<f64>().unwrap(), v, "{s}");

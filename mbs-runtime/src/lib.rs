@@ -33,6 +33,7 @@ pub mod statics;
 pub mod system;
 
 pub use closed_loop::{ClosureOptions, Partitioning};
+pub use csv::{csv_header, write_csv};
 pub use error::RuntimeError;
 pub use excitation::{ConstantInputs, Excitation, Feedback, LinearFilter, Scenario, Signal};
 pub use fixed::{FixedEvaluation, FixedMultibody, FixedPartitioning};
@@ -48,12 +49,13 @@ pub use model::{
     check_matrix,
 };
 pub use multipliers::MultiplierSystem;
-pub use statics::{Equilibrium, HoldingInputs, StaticsOptions, equilibrium, holding_inputs};
-pub use system::{OdeSystem, PartitionedSystem};
-pub use names::{Units, coordinate_index, input_index, minimal_index, output_index, reference_minimal};
-pub use csv::{csv_header, write_csv};
+pub use names::{
+    Units, coordinate_index, input_index, minimal_index, output_index, reference_minimal,
+};
 pub use run::{Run, apply_parameters, simulate_scenario, start_state};
 pub use signals::{SignalExcitation, signal_value};
+pub use statics::{Equilibrium, HoldingInputs, StaticsOptions, equilibrium, holding_inputs};
+pub use system::{OdeSystem, PartitionedSystem};
 
 /// `#[derive(Multibody)] #[mbs(spec = "specs/model.toml")]`: generate a model's equations of
 /// motion at compile time (from `mbs-derive`; the trait and the derive share the name, as in

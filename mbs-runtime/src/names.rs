@@ -130,7 +130,11 @@ impl Units {
                     if let Symbol::Input(id) = s
                         && let Some(slot) = inputs.get_mut(id.0)
                     {
-                        *slot = if *slot == "-" || *slot == unit { unit } else { "-" };
+                        *slot = if *slot == "-" || *slot == unit {
+                            unit
+                        } else {
+                            "-"
+                        };
                     }
                 });
             }

@@ -19,7 +19,9 @@ use mbs_spec::scenario::{Formulation, Integrator, Scenario, Start};
 
 use crate::closed_loop::Partitioning;
 use crate::error::RuntimeError;
-use crate::integrate::{DormandPrince, DormandPrinceOptions, Rk4, Sdirk3, SdirkOptions, Statistics};
+use crate::integrate::{
+    DormandPrince, DormandPrinceOptions, Rk4, Sdirk3, SdirkOptions, Statistics,
+};
 use crate::loop_closure::LoopClosure;
 use crate::model::Multibody;
 use crate::multipliers::MultiplierSystem;

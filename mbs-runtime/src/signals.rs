@@ -193,7 +193,11 @@ impl Excitation for SignalExcitation {
         for d in &self.driven {
             if let Some((filter, offset)) = &d.filter {
                 let range = *offset..offset + filter.order();
-                filter.derivative(&extra[range.clone()], signal_value(&d.signal, t), &mut dx[range]);
+                filter.derivative(
+                    &extra[range.clone()],
+                    signal_value(&d.signal, t),
+                    &mut dx[range],
+                );
             }
         }
     }
@@ -241,7 +245,10 @@ mod tests {
         };
         // A quarter in: 2 (1 − cos(π/2)) = 2; zero outside.
         assert!((signal_value(&bump, 1.5) - 2.0).abs() < 1e-15);
-        assert_eq!((signal_value(&bump, 0.5), signal_value(&bump, 3.5)), (0.0, 0.0));
+        assert_eq!(
+            (signal_value(&bump, 0.5), signal_value(&bump, 3.5)),
+            (0.0, 0.0)
+        );
         let table = Signal::Table(vec![(0.0, 0.0), (1.0, 10.0), (3.0, 0.0)]);
         assert_eq!(
             [-1.0, 0.5, 1.0, 2.0, 9.0].map(|t| signal_value(&table, t)),
@@ -254,6 +261,9 @@ mod tests {
             before: 7.0,
             signal: Box::new(table),
         };
-        assert_eq!((signal_value(&delay, 1.0), signal_value(&delay, 2.5)), (7.0, 5.0));
+        assert_eq!(
+            (signal_value(&delay, 1.0), signal_value(&delay, 2.5)),
+            (7.0, 5.0)
+        );
     }
 }

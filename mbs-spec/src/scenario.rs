@@ -320,13 +320,8 @@ fn list(items: &[&str]) -> String {
 
 impl Reader<'_> {
     fn error(&mut self, span: Range<usize>, message: impl Into<String>, hint: Option<String>) {
-        self.diagnostics.push(Diagnostic::new(
-            self.source,
-            self.file,
-            span,
-            message,
-            hint,
-        ));
+        self.diagnostics
+            .push(Diagnostic::new(self.source, self.file, span, message, hint));
     }
 
     fn document(&mut self, standalone: bool) -> Vec<Scenario> {
@@ -508,11 +503,7 @@ impl Reader<'_> {
         let hint = closest(text, names.iter().copied())
             .map(|s| format!("did you mean `{s}`?"))
             .unwrap_or_else(|| format!("choose one of {}", list(&names)));
-        self.error(
-            value.span(),
-            format!("unknown {key} `{text}`"),
-            Some(hint),
-        );
+        self.error(value.span(), format!("unknown {key} `{text}`"), Some(hint));
         None
     }
 
@@ -528,10 +519,7 @@ impl Reader<'_> {
                 None
             }
         };
-        let what = format!(
-            "scenario `{}`",
-            name.as_deref().unwrap_or("(unnamed)")
-        );
+        let what = format!("scenario `{}`", name.as_deref().unwrap_or("(unnamed)"));
         if let Some(v) = table.get("description") {
             self.string(v, "`description`");
         }
@@ -540,7 +528,12 @@ impl Reader<'_> {
         let step = self.field(table, "step", &what).flatten();
         let rtol = self.field(table, "rtol", &what).flatten();
         let atol = self.field(table, "atol", &what).flatten();
-        for (key, v) in [("rate", rate), ("step", step), ("rtol", rtol), ("atol", atol)] {
+        for (key, v) in [
+            ("rate", rate),
+            ("step", step),
+            ("rtol", rtol),
+            ("atol", atol),
+        ] {
             if let Some(v) = v
                 && !(v > 0.0)
             {
@@ -883,8 +876,11 @@ impl Reader<'_> {
         match kind_name {
             "constant" => req(self, "value").map(Signal::Constant),
             "step" => {
-                let (time, value, before) =
-                    (req(self, "time"), req(self, "value"), opt(self, "before", 0.0));
+                let (time, value, before) = (
+                    req(self, "time"),
+                    req(self, "value"),
+                    opt(self, "before", 0.0),
+                );
                 Some(Signal::Step {
                     time: time?,
                     before: before?,
@@ -929,7 +925,11 @@ impl Reader<'_> {
                 let duration = duration?;
                 if !(duration > 0.0) {
                     let at = table.get("duration").map_or(span, |d| d.span());
-                    self.error(at, format!("a bump's `duration` must be positive, got {duration} s"), None);
+                    self.error(
+                        at,
+                        format!("a bump's `duration` must be positive, got {duration} s"),
+                        None,
+                    );
                     return None;
                 }
                 Some(Signal::Bump {
@@ -950,7 +950,11 @@ impl Reader<'_> {
                 let delay = delay?;
                 if delay < 0.0 {
                     let at = table.get("delay").map_or(span, |d| d.span());
-                    self.error(at, format!("a delay must not be negative, got {delay} s"), None);
+                    self.error(
+                        at,
+                        format!("a delay must not be negative, got {delay} s"),
+                        None,
+                    );
                     return None;
                 }
                 Some(Signal::Delay {
@@ -970,7 +974,10 @@ impl Reader<'_> {
                 };
                 let parts: Vec<Option<Signal>> =
                     array.iter().map(|t| self.signal(t, false)).collect();
-                parts.into_iter().collect::<Option<Vec<_>>>().map(Signal::Sum)
+                parts
+                    .into_iter()
+                    .collect::<Option<Vec<_>>>()
+                    .map(Signal::Sum)
             }
             "table" => {
                 let Some(points) = table.get("points") else {
@@ -1032,7 +1039,9 @@ impl Reader<'_> {
             }
         };
         let time_column = match table.get("time_column") {
-            Some(c) => self.string(c, "`time_column`").map(|s| (s.to_owned(), c.span())),
+            Some(c) => self
+                .string(c, "`time_column`")
+                .map(|s| (s.to_owned(), c.span())),
             None => Some(("t".to_owned(), span.clone())),
         };
         let scale = self
@@ -1055,7 +1064,11 @@ impl Reader<'_> {
         match read_csv_series(&text, &time_column, &column, scale) {
             Ok(points) => Some(Signal::Table(points)),
             Err(CsvError::Column(name, available)) => {
-                let at = if name == column { column_span } else { time_span };
+                let at = if name == column {
+                    column_span
+                } else {
+                    time_span
+                };
                 self.error(
                     at,
                     format!("`{}` has no column `{name}`", path.display()),
@@ -1122,7 +1135,9 @@ fn read_csv_series(
             text.parse::<f64>()
                 .ok()
                 .filter(|v| v.is_finite())
-                .ok_or_else(|| CsvError::Row(number + 1, format!("`{text}` is not a finite number")))
+                .ok_or_else(|| {
+                    CsvError::Row(number + 1, format!("`{text}` is not a finite number"))
+                })
         };
         let (t, v) = (cell(ti)?, cell(vi)?);
         if let Some(&(last, _)) = out.last()
@@ -1224,7 +1239,10 @@ F = { type = "delay", delay = 0.5, signal = { type = "table", points = [[0, 1], 
         assert_eq!((s.name.as_str(), s.t_end, s.rate_hz), ("run", 2.5, 50.0));
         assert_eq!((s.integrator, s.step), (Integrator::Rk4, Some(1e-3)));
         assert_eq!((s.relative_tolerance, s.absolute_tolerance), (1e-9, 1e-11));
-        assert_eq!((s.formulation, s.start), (Formulation::Multipliers, Start::Equilibrium));
+        assert_eq!(
+            (s.formulation, s.start),
+            (Formulation::Multipliers, Start::Equilibrium)
+        );
         assert_eq!(s.window, Some([1.0, 2.5]));
         assert_eq!(s.parameters, vec![("k".to_owned(), 900.0)]);
         assert_eq!(s.initial_coordinates, vec![("z".to_owned(), 0.1)]);
@@ -1263,7 +1281,10 @@ F = { type = "delay", delay = 0.5, signal = { type = "table", points = [[0, 1], 
         let text = "[[scenarios]]\nname = \"a\"\nt_end = 1\n[scenarios.inputs]\nFF = 3\n";
         let d = parse(text).unwrap_err();
         assert_eq!(d.one_line(), "sc.toml:5:1: error: unknown input `FF`");
-        assert_eq!(d.iter().next().unwrap().hint.as_deref(), Some("did you mean `F`?"));
+        assert_eq!(
+            d.iter().next().unwrap().hint.as_deref(),
+            Some("did you mean `F`?")
+        );
         assert_eq!(
             errors("[[scenarios]]\nname = \"a\"\nt_end = 1\ninitial = { zz = 1 }\n"),
             "sc.toml:4:13: error: unknown minimal coordinate `zz` in `initial`"
@@ -1306,11 +1327,15 @@ F = { type = "delay", delay = 0.5, signal = { type = "table", points = [[0, 1], 
             "sc.toml:5:34: error: `amplitude` of a `sine` signal must be a number, found a string"
         );
         assert_eq!(
-            case("{ type = \"constant\", value = 1, filter = { numerator = [1, 0, 0], denominator = [1, 1] } }"),
+            case(
+                "{ type = \"constant\", value = 1, filter = { numerator = [1, 0, 0], denominator = [1, 1] } }"
+            ),
             "sc.toml:5:46: error: the filter is improper: numerator degree 2 exceeds denominator degree 1"
         );
         assert_eq!(
-            case("{ type = \"sum\", terms = [{ type = \"constant\", value = 1, filter = { numerator = [1], denominator = [1, 1] } }] }"),
+            case(
+                "{ type = \"sum\", terms = [{ type = \"constant\", value = 1, filter = { numerator = [1], denominator = [1, 1] } }] }"
+            ),
             "sc.toml:5:71: error: a filter is allowed only on the signal of an input, not inside a sum or delay"
         );
         assert_eq!(
@@ -1334,15 +1359,22 @@ F = { type = "delay", delay = 0.5, signal = { type = "table", points = [[0, 1], 
             "sc.toml:4:10: error: `window` must be `[from, to]` in seconds with 0 ≤ from < to ≤ t_end"
         );
         assert_eq!(
-            errors("[[scenarios]]\nname = \"a\"\nt_end = 1\n[[scenarios]]\nname = \"a\"\nt_end = 2\n"),
+            errors(
+                "[[scenarios]]\nname = \"a\"\nt_end = 1\n[[scenarios]]\nname = \"a\"\nt_end = 2\n"
+            ),
             "sc.toml:5:8: error: duplicate scenario name `a`"
         );
-        assert_eq!(errors("x = 1\n"), "sc.toml:1:1: error: unknown section `x` in a scenario file");
+        assert_eq!(
+            errors("x = 1\n"),
+            "sc.toml:1:1: error: unknown section `x` in a scenario file"
+        );
     }
 
     #[test]
     fn csv_series_are_read_and_checked() {
-        let points = read_csv_series("t, F\n0, 1\n0.5, 2\n", "t", "F", 10.0).ok().unwrap();
+        let points = read_csv_series("t, F\n0, 1\n0.5, 2\n", "t", "F", 10.0)
+            .ok()
+            .unwrap();
         assert_eq!(points, vec![(0.0, 10.0), (0.5, 20.0)]);
         assert!(matches!(
             read_csv_series("t,F\n0,1\n0,2\n", "t", "F", 1.0),
@@ -1360,7 +1392,8 @@ F = { type = "delay", delay = 0.5, signal = { type = "table", points = [[0, 1], 
 
     #[test]
     fn a_spec_may_carry_its_scenarios() {
-        let with = format!("{SPEC}\n[[scenarios]]\nname = \"push\"\nt_end = 1\ninputs = {{ F = 1 }}\n");
+        let with =
+            format!("{SPEC}\n[[scenarios]]\nname = \"push\"\nt_end = 1\ninputs = {{ F = 1 }}\n");
         let model = crate::parse_str(&with, "s.toml").unwrap();
         let s = parse_scenarios(&with, "s.toml", Path::new("."), &model, false).unwrap();
         assert_eq!(s[0].name, "push");

@@ -1,0 +1,75 @@
+//! The paper's chapter-5 run written as a scenario (`pts-model/specs/pts2d_chapter5.toml`)
+//! and run by the code of `mbs simulate` reproduces `pts simulate --solver generic`: the
+//! cabin acceleration and disturbance time series and the comfort numbers of the README.
+
+mod common;
+
+use common::workspace;
+use pts_model::simulation::{SimulationOptions, simulate};
+use pts_model::summary::{ComfortSummary, MILLI_G};
+
+#[test]
+fn the_chapter5_scenario_reproduces_pts_simulate() {
+    // The library run behind `mbs simulate` (tests/quarter_car.rs holds the binary's CSV to
+    // these library numbers bit for bit), so the 10 s generic run is done once per side.
+    let spec_path = workspace("pts-model/specs/pts2d.toml");
+    let spec = mbs_spec::load(&spec_path).unwrap();
+    let scenario = mbs_spec::scenario::load_scenarios(
+        &workspace("pts-model/specs/pts2d_chapter5.toml"),
+        &spec,
+    )
+    .unwrap()
+    .remove(0);
+    assert_eq!(scenario.window, Some([5.0, 10.0]));
+    let model = mbs_runtime::GenericModel::new(&spec).unwrap();
+    let run = mbs_runtime::simulate_scenario(&model, &scenario, |_| {}).unwrap();
+    let ax = mbs_runtime::output_index(&model, "cabin_acceleration_x").unwrap();
+    let az = mbs_runtime::output_index(&model, "cabin_acceleration_z").unwrap();
+    let td = mbs_runtime::input_index(&model, "T_d").unwrap();
+
+    let reference = simulate(&model, &SimulationOptions::default(), |_| {}).unwrap();
+    assert_eq!(run.len(), reference.samples.len());
+    let mut worst: f64 = 0.0;
+    let mut worst_torque: f64 = 0.0;
+    for (i, sample) in reference.samples.iter().enumerate() {
+        assert_eq!(run.times[i], sample.t);
+        worst = worst
+            .max((run.output(i, ax) - sample.cabin_acceleration[0]).abs())
+            .max((run.output(i, az) - sample.cabin_acceleration[1]).abs());
+        worst_torque = worst_torque
+            .max((run.inputs[i * run.input_count + td] - sample.disturbance_torque).abs());
+    }
+    // Both runs integrate the same equations with the same integrator, tolerances and input
+    // formulas (the scenario's sine and filter are evaluated as RailDisturbance does); the
+    // README holds pts's own solver variants to 1e-8, and that is the bound here (m/s², on
+    // accelerations of ~0.1 m/s²; N m on a filtered torque of ~1e3 N m).
+    assert!(worst < 1e-8, "largest deviation {worst} m/s²");
+    assert!(
+        worst_torque < 1e-8,
+        "largest torque deviation {worst_torque} N m"
+    );
+
+    let mg: Vec<(f64, f64)> = (0..run.len())
+        .map(|i| {
+            (
+                run.times[i],
+                run.output(i, ax).hypot(run.output(i, az)) / MILLI_G,
+            )
+        })
+        .collect();
+    let ours = ComfortSummary::from_samples(&mg, 0.0);
+    let theirs = ComfortSummary::from_samples(
+        &reference
+            .samples
+            .iter()
+            .map(|s| (s.t, s.abs_acc_mg()))
+            .collect::<Vec<_>>(),
+        0.0,
+    );
+    // The README's numbers, to the digits it prints.
+    assert_eq!(format!("{:.3}", ours.peak_abs_acc_mg), "70.223");
+    assert_eq!(format!("{:.3}", ours.peak_abs_acc_mg_5_10), "27.587");
+    assert_eq!(format!("{:.3}", ours.rms_abs_acc_mg_5_10), "14.115");
+    assert!((ours.peak_abs_acc_mg - theirs.peak_abs_acc_mg).abs() < 1e-6);
+    assert!((ours.rms_abs_acc_mg_5_10 - theirs.rms_abs_acc_mg_5_10).abs() < 1e-6);
+}
