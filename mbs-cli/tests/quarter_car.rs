@@ -77,10 +77,8 @@ fn linearized_transmissibility_peaks_as_the_closed_form() {
     let linear = |omega: f64| {
         let n = a.nrows();
         let m = DMatrix::from_fn(n, n, |i, j| {
-            Complex::new(
-                if i == j { 0.0 } else { 0.0 },
-                if i == j { omega } else { 0.0 },
-            ) - Complex::new(a[(i, j)], 0.0)
+            // jω I − A
+            Complex::new(-a[(i, j)], if i == j { omega } else { 0.0 })
         });
         let rhs = DVector::from_fn(n, |i, _| Complex::new(b[(i, 0)], 0.0));
         let x = m.lu().solve(&rhs).unwrap();

@@ -52,6 +52,9 @@
 //!   signal through the transfer function `num(s)/den(s)` (descending powers of `s`, proper),
 //!   its states zero at t = 0.
 
+// `!(x > 0.0)` is deliberate: it also rejects NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
