@@ -11,6 +11,7 @@ mod plot;
 mod scenarios;
 mod simulate;
 mod summary;
+mod sweep;
 
 use std::fmt::Write as _;
 use std::io::IsTerminal;
@@ -90,6 +91,9 @@ enum Command {
         #[arg(long, default_value = "results")]
         out: PathBuf,
     },
+    /// Run a scenario over a parameter grid and Monte-Carlo draws, in parallel or in shards;
+    /// `mbs sweep merge` joins the shards.
+    Sweep(sweep::SweepArgs),
 }
 
 fn main() -> ExitCode {
@@ -116,6 +120,7 @@ fn main() -> ExitCode {
         Command::Equilibrium(args) => finish(analysis::equilibrium_report(&args)),
         Command::Modes(args) => finish(analysis::modes(&args)),
         Command::Linearize { args, out } => finish(analysis::linearize(&args, &out)),
+        Command::Sweep(args) => finish(sweep::sweep(&args)),
     }
 }
 
