@@ -12,6 +12,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod closed_loop;
+pub mod csv;
 mod dense;
 pub mod error;
 pub mod excitation;
@@ -24,11 +25,15 @@ pub mod math;
 pub mod modal;
 pub mod model;
 pub mod multipliers;
+pub mod names;
 mod reduced;
+pub mod run;
+pub mod signals;
 pub mod statics;
 pub mod system;
 
 pub use closed_loop::{ClosureOptions, Partitioning};
+pub use csv::{csv_header, write_csv};
 pub use error::RuntimeError;
 pub use excitation::{ConstantInputs, Excitation, Feedback, LinearFilter, Scenario, Signal};
 pub use fixed::{FixedEvaluation, FixedMultibody, FixedPartitioning};
@@ -44,6 +49,11 @@ pub use model::{
     check_matrix,
 };
 pub use multipliers::MultiplierSystem;
+pub use names::{
+    Units, coordinate_index, input_index, minimal_index, output_index, reference_minimal,
+};
+pub use run::{Run, apply_parameters, simulate_scenario, start_state};
+pub use signals::{SignalExcitation, signal_value};
 pub use statics::{Equilibrium, HoldingInputs, StaticsOptions, equilibrium, holding_inputs};
 pub use system::{OdeSystem, PartitionedSystem};
 

@@ -61,6 +61,7 @@ mod joints;
 pub mod model;
 pub mod names;
 mod raw;
+pub mod scenario;
 mod usage;
 mod validate;
 

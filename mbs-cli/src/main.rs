@@ -1,13 +1,28 @@
-//! `mbs`: check a spec, print the generated code, or its statistics.
+//! `mbs`: check a spec, print the generated code or its statistics, and run any model end to
+//! end without writing Rust: `simulate` (scenarios on the generic solver: CSV, figures, JSON
+//! summary), `equilibrium`, `modes` and `linearize`.
 //!
-//! Exit codes: 0 success, 1 the spec has errors, 2 usage errors (clap's convention).
+//! Exit codes: 0 success (also when the reader of standard output goes away), 1 the spec,
+//! scenario or run has errors, 2 usage errors (clap's convention).
 
+mod analysis;
+mod output;
+mod plot;
+mod scenarios;
+mod simulate;
+mod summary;
+mod sweep;
+
+use std::fmt::Write as _;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 use mbs_spec::{Dimension, Model};
+
+use crate::output::finish;
+use crate::scenarios::parse_assignment;
 
 /// Command-line interface of the multibody code generator.
 #[derive(Debug, Parser)]
@@ -51,6 +66,42 @@ enum Command {
         #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(mbs_codegen::JacobianMode::NAMES))]
         jacobians: Option<String>,
     },
+    /// Run scenarios on the generic solver: CSV, PNG and SVG figures, JSON summary.
+    Simulate {
+        /// The spec file (TOML).
+        spec: PathBuf,
+        /// A scenario file (all its scenarios) or the name of one of the spec's
+        /// `[[scenarios]]` (default: all of the spec's).
+        #[arg(long)]
+        scenario: Option<String>,
+        /// Output directory.
+        #[arg(long, default_value = "results")]
+        out: PathBuf,
+        /// Print the summaries as JSON on stdout.
+        #[arg(long)]
+        json: bool,
+        /// Set a parameter (spec units), after the scenario's own; repeatable.
+        #[arg(long = "set", value_name = "NAME=VALUE", value_parser = parse_assignment)]
+        sets: Vec<(String, f64)>,
+        /// Skip the PNG and SVG figures.
+        #[arg(long)]
+        no_plots: bool,
+    },
+    /// The static equilibrium under the inputs of a scenario at t = 0 (default: all inputs 0).
+    Equilibrium(analysis::AnalysisArgs),
+    /// Modes about the equilibrium: frequencies, damping, shapes with kinetic-energy shares.
+    Modes(analysis::AnalysisArgs),
+    /// State-space model (A, B, C, D) about the equilibrium, as JSON, CSV and an Octave script.
+    Linearize {
+        #[command(flatten)]
+        args: analysis::AnalysisArgs,
+        /// Output directory for `<model>_linear.json`, `<model>_{A,B,C,D}.csv`, `<model>_linear.m`.
+        #[arg(long, default_value = "results")]
+        out: PathBuf,
+    },
+    /// Run a scenario over a parameter grid and Monte-Carlo draws, in parallel or in shards;
+    /// `mbs sweep merge` joins the shards.
+    Sweep(sweep::SweepArgs),
 }
 
 fn main() -> ExitCode {
@@ -63,6 +114,25 @@ fn main() -> ExitCode {
             jacobians,
         } => emit(&spec, type_name.as_deref(), jacobian_mode(jacobians)),
         Command::Stats { spec, jacobians } => stats(&spec, jacobian_mode(jacobians)),
+        Command::Simulate {
+            spec,
+            scenario,
+            out,
+            json,
+            sets,
+            no_plots,
+        } => finish(simulate::simulate(&simulate::SimulateOptions {
+            spec,
+            scenario,
+            out,
+            json,
+            sets,
+            no_plots,
+        })),
+        Command::Equilibrium(args) => finish(analysis::equilibrium_report(&args)),
+        Command::Modes(args) => finish(analysis::modes(&args)),
+        Command::Linearize { args, out } => finish(analysis::linearize(&args, &out)),
+        Command::Sweep(args) => finish(sweep::sweep(&args)),
     }
 }
 
@@ -80,10 +150,7 @@ fn check(path: &Path) -> ExitCode {
         checked.warnings.render(std::io::stderr().is_terminal())
     );
     match checked.model {
-        Ok(model) => {
-            print!("{}", summary(&model));
-            ExitCode::SUCCESS
-        }
+        Ok(model) => finish(output::stdout(&summary(&model))),
         Err(diagnostics) => {
             eprint!("{}", diagnostics.render(std::io::stderr().is_terminal()));
             let count = diagnostics.len();
@@ -208,9 +275,9 @@ fn emit(
 ) -> ExitCode {
     match generate(path, type_name, jacobians) {
         Ok(code) => {
-            print!("{}", code.source);
+            let written = output::stdout(&code.source);
             exit_without_freeing(code);
-            ExitCode::SUCCESS
+            finish(written)
         }
         Err(code) => code,
     }
@@ -249,13 +316,16 @@ fn stats(path: &Path, jacobians: Option<mbs_codegen::JacobianMode>) -> ExitCode 
             c.add, c.mul, c.div, c.sqrt, c.trig, c.other
         )
     };
-    println!("operation counts as `add mul div sqrt trig other`");
-    println!(
+    let mut text = String::new();
+    let _ = writeln!(text, "operation counts as `add mul div sqrt trig other`");
+    let _ = writeln!(
+        text,
         "{:<20} {:>32} {:>32} {:>7}",
         "function", "before CSE", "after CSE", "lines"
     );
     for f in &code.functions {
-        println!(
+        let _ = writeln!(
+            text,
             "{:<20} {:>32} {:>32} {:>7}",
             f.name,
             counts(&f.before),
@@ -264,19 +334,20 @@ fn stats(path: &Path, jacobians: Option<mbs_codegen::JacobianMode>) -> ExitCode 
         );
     }
     if let Some(line) = mbs_codegen::eom::jacobian_summary(&equations) {
-        println!("{line}");
+        let _ = writeln!(text, "{line}");
     }
-    println!(
+    let _ = writeln!(
+        text,
         "total: {} lines emitted, {} expression nodes; derived in {:.3} s, generated in {:.3} s",
         code.source.lines().count(),
         equations.arena.len(),
         derived.as_secs_f64(),
         elapsed.as_secs_f64()
     );
-    println!("{}", mbs_codegen::eom::formulation_summary(&equations));
+    let _ = writeln!(text, "{}", mbs_codegen::eom::formulation_summary(&equations));
     exit_without_freeing(equations);
     exit_without_freeing(code);
-    ExitCode::SUCCESS
+    finish(output::stdout(&text))
 }
 
 /// Leave `value` to the operating system at exit instead of freeing it: for large models the
