@@ -108,14 +108,29 @@ pub enum RuntimeError {
         step: f64,
     },
     /// A static (equilibrium or holding-input) solve did not converge.
-    #[error("{what} did not converge: residual {residual:e} after {iterations} iterations")]
+    #[error(
+        "{what} did not converge after {iterations} iterations: reduced residual {residual:e} N \
+         (N m on rotations) against the tolerance {tolerance:e} N (relative to the largest force \
+         {force_scale:e} N), last Newton step {step:e} {step_unit} against {step_tolerance:e} \
+         {step_unit}"
+    )]
     StaticsNotConverged {
-        /// Which problem.
+        /// Which problem, and in which unknowns.
         what: &'static str,
         /// Residual norm (N or N m).
         residual: f64,
         /// Iterations spent.
         iterations: usize,
+        /// The residual tolerance (N or N m).
+        tolerance: f64,
+        /// The largest force in play (N), which the residual tolerance is relative to.
+        force_scale: f64,
+        /// Largest component of the last Newton step (`step_unit`).
+        step: f64,
+        /// The step tolerance (`step_unit`).
+        step_tolerance: f64,
+        /// Unit of the unknowns (`m or rad`, `N or N m`).
+        step_unit: &'static str,
     },
     /// Linearization was asked for at a state that is not an equilibrium.
     #[error(

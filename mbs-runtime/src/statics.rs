@@ -24,19 +24,40 @@ use crate::model::{Multibody, check_len};
 use crate::reduced::reduced_at_rest;
 
 /// Settings of the static solvers.
+///
+/// # Convergence
+/// A Newton iterate is converged when either
+/// - the reduced residual is small against the forces in play:
+///   `max |R| ≤ relative_tolerance · F`, with `F` the largest |q^b|, |k^b| (at least 1 N); or
+/// - the configuration is resolved and the residual is down to rounding: the full Newton step
+///   `max |Δy| ≤ step_tolerance · L` with `L` the largest |y^b| (at least 1 m), and
+///   `max |R| ≤ ROUNDING_FLOOR · ε · (‖∂R/∂y‖ · L + F)`.
+///
+/// The second criterion is what a stiff coupling needs: with `k_A = 1e9 N/m` an elastic force
+/// `k (l − l₀)` cannot be evaluated better than `k · ε · l ≈ 1e-6 N`, which is above
+/// `1e-10 · 1e4 N`; the configuration is then known to far below a nanometre, and further
+/// Newton steps only move it by rounding.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StaticsOptions {
-    /// Converged when `max |R| ≤ relative_tolerance · force scale` (the largest |q^b|, |k^b|,
-    /// at least 1 N). Default `1e-10`.
+    /// Residual tolerance relative to the largest force `F` (see above). Default `1e-10`.
     pub relative_tolerance: f64,
+    /// Newton-step tolerance relative to the largest coordinate `L` (see above). Default
+    /// `1e-12`: a picometre on a 1 m structure.
+    pub step_tolerance: f64,
     /// Iterations before giving up. Default 50.
     pub max_iterations: usize,
 }
+
+/// How many rounding errors of the largest term the residual may carry when the Newton step
+/// says the configuration is resolved: the residual sums a few dozen products per row (body
+/// forces projected by `Jᵀ`), each with its own rounding.
+const ROUNDING_FLOOR: f64 = 64.0;
 
 impl Default for StaticsOptions {
     fn default() -> Self {
         StaticsOptions {
             relative_tolerance: 1e-10,
+            step_tolerance: 1e-12,
             max_iterations: 50,
         }
     }
@@ -74,7 +95,7 @@ fn min_norm_solve(a: &DMatrix<f64>, b: &DVector<f64>) -> Result<DVector<f64>, Ru
 }
 
 /// The equilibrium for inputs `u`, by Newton from the minimal coordinates `guess` (with
-/// step halving when the residual grows).
+/// step halving when the residual grows); converged as [`StaticsOptions`] describes.
 pub fn equilibrium<M: Multibody + ?Sized>(
     model: &M,
     u: &[f64],
@@ -87,22 +108,35 @@ pub fn equilibrium<M: Multibody + ?Sized>(
     let mut closure = Partitioning::new(model)?;
     let mut y = DVector::from_column_slice(guess);
     let mut at = reduced_at_rest(model, &mut closure, y.as_slice(), u, 0.0)?;
+    let mut last_step = f64::INFINITY;
+    let mut step_tolerance = f64::INFINITY;
     for iterations in 0..=options.max_iterations {
         let residual = at.residual.amax();
         let tolerance = options.relative_tolerance * at.force_scale;
-        if residual <= tolerance {
+        let length_scale = closure
+            .open_coordinates()
+            .iter()
+            .fold(1.0, |m: f64, v| m.max(v.abs()));
+        step_tolerance = options.step_tolerance * length_scale;
+        let step = min_norm_solve(&at.stiffness, &(-&at.residual))?;
+        last_step = step.amax();
+        let floor =
+            ROUNDING_FLOOR * f64::EPSILON * (at.stiffness.amax() * length_scale + at.force_scale);
+        let resolved = last_step <= step_tolerance && residual <= floor;
+        if residual <= tolerance || resolved {
             // One polishing Newton step: a small residual can still mean a visible error in y
             // where the stiffness is small; keep it if the residual stays within tolerance.
-            if let Ok(step) = min_norm_solve(&at.stiffness, &(-&at.residual)) {
-                let trial = &y + step;
-                if let Ok(next) = reduced_at_rest(model, &mut closure, trial.as_slice(), u, 0.0) {
-                    if next.residual.amax() <= tolerance {
-                        y = trial;
-                        at = next;
-                    } else {
-                        closure.close_positions(model, 0.0, y.as_slice())?;
-                    }
+            let accept = tolerance.max(if resolved { floor } else { 0.0 });
+            let trial = &y + step;
+            if let Ok(next) = reduced_at_rest(model, &mut closure, trial.as_slice(), u, 0.0) {
+                if next.residual.amax() <= accept {
+                    y = trial;
+                    at = next;
+                } else {
+                    closure.close_positions(model, 0.0, y.as_slice())?;
                 }
+            } else {
+                closure.close_positions(model, 0.0, y.as_slice())?;
             }
             let residual = at.residual.amax();
             return Ok(Equilibrium {
@@ -115,7 +149,6 @@ pub fn equilibrium<M: Multibody + ?Sized>(
         if iterations == options.max_iterations {
             break;
         }
-        let step = min_norm_solve(&at.stiffness, &(-&at.residual))?;
         let mut scale = 1.0;
         let mut accepted = false;
         for _ in 0..20 {
@@ -135,9 +168,14 @@ pub fn equilibrium<M: Multibody + ?Sized>(
         }
     }
     Err(RuntimeError::StaticsNotConverged {
-        what: "equilibrium",
+        what: "equilibrium (Newton in the minimal coordinates)",
         residual: at.residual.amax(),
         iterations: options.max_iterations,
+        tolerance: options.relative_tolerance * at.force_scale,
+        force_scale: at.force_scale,
+        step: last_step,
+        step_tolerance,
+        step_unit: "m (or rad)",
     })
 }
 
@@ -161,6 +199,7 @@ pub fn holding_inputs<M: Multibody + ?Sized>(
     let mut closure = Partitioning::new(model)?;
     let mut inputs = u.to_vec();
     let mut last = f64::INFINITY;
+    let mut last_delta = f64::INFINITY;
     for _ in 0..options.max_iterations {
         let at = reduced_at_rest(model, &mut closure, y, &inputs, 0.0)?;
         let residual = at.residual.amax();
@@ -168,6 +207,7 @@ pub fn holding_inputs<M: Multibody + ?Sized>(
             at.input[(i, free[j])]
         });
         let delta = min_norm_solve(&b, &(-&at.residual))?;
+        last_delta = delta.amax();
         let small =
             delta.amax() <= 1e-14 * (1.0 + inputs.iter().fold(0.0_f64, |m, v| m.max(v.abs())));
         if residual <= options.relative_tolerance * at.force_scale || small || residual >= last {
@@ -180,8 +220,13 @@ pub fn holding_inputs<M: Multibody + ?Sized>(
     }
     let at = reduced_at_rest(model, &mut closure, y, &inputs, 0.0)?;
     Err(RuntimeError::StaticsNotConverged {
-        what: "holding inputs",
+        what: "holding inputs (Gauss–Newton in the free inputs)",
         residual: at.residual.amax(),
         iterations: options.max_iterations,
+        tolerance: options.relative_tolerance * at.force_scale,
+        force_scale: at.force_scale,
+        step: last_delta,
+        step_tolerance: 1e-14 * (1.0 + inputs.iter().fold(0.0_f64, |m, v| m.max(v.abs()))),
+        step_unit: "N (or N m)",
     })
 }
