@@ -34,7 +34,8 @@ pub use excitation::{ConstantInputs, Excitation, Feedback, LinearFilter, Scenari
 pub use fixed::{FixedEvaluation, FixedMultibody, FixedPartitioning};
 pub use generic::{GenericError, GenericModel};
 pub use integrate::{
-    DormandPrince, DormandPrinceOptions, Observer, Rk4, Sdirk3, SdirkOptions, Statistics,
+    DormandPrince, DormandPrinceOptions, Observer, Radau5, Radau5Options, Rk4, Sdirk3,
+    SdirkOptions, Statistics,
 };
 pub use linearize::{LinearModel, linearize};
 pub use loop_closure::LoopClosure;

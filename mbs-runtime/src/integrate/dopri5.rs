@@ -89,8 +89,12 @@ pub struct Statistics {
     pub accepted: usize,
     /// Rejected steps.
     pub rejected: usize,
-    /// Right-hand-side evaluations.
+    /// Right-hand-side evaluations (including those of finite-difference Jacobians).
     pub evaluations: usize,
+    /// Jacobians formed (implicit integrators; 0 for the explicit ones).
+    pub jacobians: usize,
+    /// LU factorizations of the iteration matrices (implicit integrators).
+    pub factorizations: usize,
 }
 
 /// Adaptive Dormand–Prince 5(4) integrator with dense output; all buffers owned, so
@@ -469,7 +473,7 @@ impl DormandPrince {
 
 /// Errors of a trial stage that a smaller step can avoid: a loop that cannot be closed at the
 /// trial state, a singular closing Jacobian there, or a non-finite value.
-fn recoverable_in_a_trial(e: &RuntimeError) -> bool {
+pub(crate) fn recoverable_in_a_trial(e: &RuntimeError) -> bool {
     matches!(
         e,
         RuntimeError::ClosureNotConverged { .. }

@@ -1,6 +1,7 @@
 //! Time integrators over preallocated buffers: adaptive Dormand–Prince 5(4) with dense output
-//! ([`DormandPrince`]), fixed-step classical Runge–Kutta ([`Rk4`]) for real-time loops, and an
-//! L-stable implicit SDIRK method ([`Sdirk3`]) for stiff couplings.
+//! ([`DormandPrince`]), adaptive Radau IIA of order 5 with dense output ([`Radau5`]) for stiff
+//! couplings, fixed-step classical Runge–Kutta ([`Rk4`]) for real-time loops, and a fixed-step
+//! L-stable implicit SDIRK method ([`Sdirk3`]).
 //!
 //! # Why not a crate
 //! `differential-equations` (DoPri5, DOP853, Radau5) bounds its state type by `State<T>: Copy`
@@ -17,10 +18,12 @@
 //! observer returns `Err` to stop the run with that error.
 
 mod dopri5;
+mod radau5;
 mod rk4;
 mod sdirk;
 
 pub use dopri5::{DormandPrince, DormandPrinceOptions, Statistics};
+pub use radau5::{Radau5, Radau5Options};
 pub use rk4::Rk4;
 pub use sdirk::{Sdirk3, SdirkOptions};
 
