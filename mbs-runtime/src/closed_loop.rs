@@ -259,6 +259,19 @@ impl Partitioning {
         }
         self.newton(model, t)?;
         self.factor_dependent_jacobian(model, t)?;
+        // One more Newton correction with the factorization J needs anyway: within tolerance
+        // the iterate still carries the warm start's error (up to the tolerance, 1e-12 m);
+        // after it only rounding (Newton's quadratic convergence), so the dependent
+        // coordinates are a smooth function of `y`. A stiff coupling on a dependent coordinate
+        // would otherwise turn the left-over 1e-12 m into force noise (1 N at k = 1e12 N/m),
+        // which error control and difference Jacobians cannot tell from dynamics.
+        for (w, c) in self.work_q.iter_mut().zip(self.c.iter()) {
+            *w = -c;
+        }
+        self.cd.solve_in_place(&mut self.work_q);
+        for (k, &d) in self.dependent.iter().enumerate() {
+            self.yb[d] += self.work_q[k];
+        }
         // X = −C_d⁻¹ C_i, all columns in one solve, and the dependent rows of J.
         let (n, f, q) = (
             self.dims.open_coordinates,

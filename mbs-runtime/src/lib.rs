@@ -34,8 +34,8 @@ pub use excitation::{ConstantInputs, Excitation, Feedback, LinearFilter, Scenari
 pub use fixed::{FixedEvaluation, FixedMultibody, FixedPartitioning};
 pub use generic::{GenericError, GenericModel};
 pub use integrate::{
-    DormandPrince, DormandPrinceOptions, Observer, Radau5, Radau5Options, Rk4, Sdirk3,
-    SdirkOptions, Statistics,
+    DormandPrince, DormandPrinceOptions, IntegrationReport, IntegratorRun, Method, Observer,
+    Radau5, Radau5Options, Rk4, Sdirk3, SdirkOptions, Statistics, integrate_sampled,
 };
 pub use linearize::{LinearModel, linearize};
 pub use loop_closure::LoopClosure;

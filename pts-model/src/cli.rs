@@ -92,6 +92,27 @@ impl From<FormulationArg> for Formulation {
     }
 }
 
+/// `--integrator` values.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum IntegratorArg {
+    /// Dormand–Prince 5(4), switching to Radau IIA 5 when its stiffness test fires.
+    Auto,
+    /// Dormand–Prince 5(4) (explicit) throughout.
+    Dopri5,
+    /// Radau IIA 5 (implicit, L-stable) throughout.
+    Radau5,
+}
+
+impl From<IntegratorArg> for mbs_runtime::Method {
+    fn from(value: IntegratorArg) -> Self {
+        match value {
+            IntegratorArg::Auto => mbs_runtime::Method::Auto,
+            IntegratorArg::Dopri5 => mbs_runtime::Method::DormandPrince,
+            IntegratorArg::Radau5 => mbs_runtime::Method::Radau5,
+        }
+    }
+}
+
 /// Options of `pts simulate`.
 #[derive(Debug, Args)]
 pub struct SimulateArgs {
@@ -117,10 +138,15 @@ pub struct SimulateArgs {
     /// How the closed loops are handled.
     #[arg(long, value_enum, default_value_t = FormulationArg::Partitioned)]
     pub formulation: FormulationArg,
-    /// Relative tolerance of the DoPri5 error control, per state component.
+    /// The integrator: `auto` runs Dormand–Prince 5(4) and switches to Radau IIA 5 when the
+    /// step size is limited by stability (a stiff coupling, e.g. `--set k_A=1e12`).
+    #[arg(long, value_enum, default_value_t = IntegratorArg::Auto)]
+    pub integrator: IntegratorArg,
+    /// Relative tolerance of the integrator's error control, per state component.
     #[arg(long, default_value_t = 1e-10, allow_negative_numbers = true)]
     pub rtol: f64,
-    /// Absolute tolerance of the DoPri5 error control (m, rad, m/s, rad/s, filter states).
+    /// Absolute tolerance of the integrator's error control (m, rad, m/s, rad/s, filter
+    /// states).
     #[arg(long, default_value_t = 1e-12, allow_negative_numbers = true)]
     pub atol: f64,
     /// Print the summary as one JSON object.

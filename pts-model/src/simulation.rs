@@ -1,6 +1,7 @@
 //! The chapter-5 run: start from the static equilibrium of the Eq. 4 inputs, integrate the
-//! closed-loop model under the [`RailDisturbance`] with Dormand–Prince 5(4) and dense output,
-//! and record at every output sample the open-loop state, the disturbances, the cabin
+//! closed-loop model under the [`RailDisturbance`] with the chosen [`Method`] (by default
+//! `auto`: Dormand–Prince 5(4), switching to Radau IIA 5 if its stiffness test fires, as it
+//! does for practically rigid couplings such as `k_A = 1e12`) and dense output, and record at every output sample the open-loop state, the disturbances, the cabin
 //! acceleration and the closing residuals.
 //!
 //! # Tolerances
@@ -15,9 +16,9 @@
 use std::time::Instant;
 
 use mbs_runtime::{
-    DormandPrince, DormandPrinceOptions, Equilibrium, Excitation, LoopClosure, Multibody,
-    MultiplierSystem, OdeSystem, PartitionedSystem, Partitioning, RuntimeError, StaticsOptions,
-    Statistics, equilibrium,
+    Equilibrium, Excitation, IntegrationReport, LoopClosure, Method, Multibody, MultiplierSystem,
+    OdeSystem, PartitionedSystem, Partitioning, RuntimeError, StaticsOptions, Statistics,
+    equilibrium, integrate_sampled,
 };
 
 use crate::error::PtsError;
@@ -43,14 +44,17 @@ pub struct SimulationOptions {
     pub rate_hz: f64,
     /// Loop-closure formulation.
     pub formulation: Formulation,
-    /// Relative tolerance of DoPri5 per state component.
+    /// Relative tolerance of the integrator per state component.
     pub relative_tolerance: f64,
-    /// Absolute tolerance of DoPri5 per state component (state units).
+    /// Absolute tolerance of the integrator per state component (state units).
     pub absolute_tolerance: f64,
+    /// The integrator (default [`Method::Auto`]).
+    pub integrator: Method,
 }
 
 impl Default for SimulationOptions {
-    /// The paper's run: 0–10 s, 1 kHz, partitioned, `rtol = 1e-10`, `atol = 1e-12`.
+    /// The paper's run: 0–10 s, 1 kHz, partitioned, `rtol = 1e-10`, `atol = 1e-12`, the
+    /// integrator chosen automatically.
     fn default() -> Self {
         SimulationOptions {
             t_end: crate::paper::SCENARIO_DURATION_S,
@@ -58,6 +62,7 @@ impl Default for SimulationOptions {
             formulation: Formulation::Partitioned,
             relative_tolerance: 1e-10,
             absolute_tolerance: 1e-12,
+            integrator: Method::Auto,
         }
     }
 }
@@ -97,8 +102,10 @@ pub struct Trajectory {
     pub start: Equilibrium,
     /// Output samples at `t = i / rate`, `i = 0, 1, …`.
     pub samples: Vec<Sample>,
-    /// Integrator work.
+    /// Integrator work, all integrators added up.
     pub statistics: Statistics,
+    /// Which integrators ran, over which intervals, why, and their work.
+    pub integration: IntegrationReport,
     /// Wall-clock time of integration and output evaluation (s).
     pub wall_s: f64,
 }
@@ -242,7 +249,7 @@ pub fn simulate_with<M: Multibody + ?Sized, C: LoopClosure<M>>(
     let started = Instant::now();
     let start = eq4_equilibrium(model)?;
     let excitation = RailDisturbance::paper(model)?;
-    let (samples, statistics) = match options.formulation {
+    let (samples, integration) = match options.formulation {
         Formulation::Partitioned => {
             let mut system = PartitionedSystem::with_closure(model, excitation, closure()?)?;
             let rest = vec![0.0; start.minimal.len()];
@@ -260,7 +267,8 @@ pub fn simulate_with<M: Multibody + ?Sized, C: LoopClosure<M>>(
     Ok(Trajectory {
         start,
         samples,
-        statistics,
+        statistics: integration.total(),
+        integration,
         wall_s: started.elapsed().as_secs_f64(),
     })
 }
@@ -271,29 +279,25 @@ fn run<M: Multibody + ?Sized, S: OpenLoopView>(
     mut x: Vec<f64>,
     options: &SimulationOptions,
     mut progress: impl FnMut(f64),
-) -> Result<(Vec<Sample>, Statistics), PtsError> {
+) -> Result<(Vec<Sample>, IntegrationReport), PtsError> {
     let dims = model.dimensions();
     let torque = input_index(model, "T_d")?;
     let force = input_index(model, "F_dx")?;
     let acceleration = output_index(model, "cabin_acceleration")?;
     let n = x.len();
-    let mut dopri = DormandPrince::new(
-        n,
-        DormandPrinceOptions::with_tolerances(
-            options.relative_tolerance,
-            options.absolute_tolerance,
-        ),
-    );
     // The observer cannot borrow the system the integrator is driving, so it keeps the sampled
     // states and the outputs are evaluated afterwards.
     let mut times = Vec::new();
     let mut states = Vec::new();
-    let statistics = dopri.integrate(
+    let integration = integrate_sampled(
+        options.integrator,
         system,
         0.0,
         &mut x,
         options.t_end,
         1.0 / options.rate_hz,
+        options.relative_tolerance,
+        options.absolute_tolerance,
         |t, state| {
             times.push(t);
             states.extend_from_slice(state);
@@ -330,5 +334,5 @@ fn run<M: Multibody + ?Sized, S: OpenLoopView>(
             velocity_residual,
         });
     }
-    Ok((samples, statistics))
+    Ok((samples, integration))
 }

@@ -151,6 +151,13 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
         }
         self.newton(model, t)?;
         self.factor_dependent_jacobian(model, t)?;
+        // One more Newton correction with the factorization J needs anyway, as in
+        // `Partitioning::close_positions`: the dependent coordinates down to rounding.
+        let mut step = self.c.map(|c| -c);
+        self.cd.solve(&mut step);
+        for (&d, s) in self.dependent.iter().zip(step) {
+            self.yb[d] += s;
+        }
         for (row, cj) in self.x.iter_mut().zip(&self.cj) {
             for (v, &i) in row.iter_mut().zip(&minimal) {
                 *v = -cj[i];

@@ -57,6 +57,13 @@ pub struct DormandPrinceOptions {
     pub max_step: f64,
     /// Step budget per `integrate` call. Default 1 000 000.
     pub max_steps: usize,
+    /// Stop [`DormandPrince::integrate`] early (with `Ok`, at the end of the step) when
+    /// Hairer's stiffness test fires: `h |λ| > 3.25` (the estimate `‖k₇ − k₆‖ / ‖y₁ − y₆‖`
+    /// of the dominant eigenvalue, at the edge of the stability region along the negative axis)
+    /// on 15 accepted steps with fewer than 6 non-stiff ones in a row between them (HNW I,
+    /// IV.2 and the DOPRI5 code). [`DormandPrince::stiffness_detected`] then tells when.
+    /// Default `false`.
+    pub stop_when_stiff: bool,
 }
 
 impl Default for DormandPrinceOptions {
@@ -67,6 +74,7 @@ impl Default for DormandPrinceOptions {
             initial_step: None,
             max_step: f64::INFINITY,
             max_steps: 1_000_000,
+            stop_when_stiff: false,
         }
     }
 }
@@ -115,6 +123,12 @@ pub struct DormandPrince {
     last_rejected: bool,
     /// Why the last trial step failed, if it did (reported if the step then shrinks to nothing).
     trial_failure: Option<RuntimeError>,
+    /// Stiffness test: steps that looked stiff, non-stiff ones in a row, time it fired.
+    stiff_steps: usize,
+    nonstiff_steps: usize,
+    stiff_at: Option<f64>,
+    /// The last `h |λ|` estimate.
+    stiffness_ratio: f64,
     stats: Statistics,
 }
 
@@ -136,6 +150,10 @@ impl DormandPrince {
             h_old: 0.0,
             last_rejected: false,
             trial_failure: None,
+            stiff_steps: 0,
+            nonstiff_steps: 0,
+            stiff_at: None,
+            stiffness_ratio: 0.0,
             stats: Statistics::default(),
         }
     }
@@ -153,6 +171,12 @@ impl DormandPrince {
     /// Step size proposed for the next step (s).
     pub fn next_step(&self) -> f64 {
         self.h
+    }
+
+    /// When the stiffness test (see [`DormandPrinceOptions::stop_when_stiff`]) fired, with the
+    /// `h |λ|` estimate then; `None` if it has not since the last start.
+    pub fn stiffness_detected(&self) -> Option<(f64, f64)> {
+        self.stiff_at.map(|t| (t, self.stiffness_ratio))
     }
 
     /// Work counters since the last [`DormandPrince::start`].
@@ -183,6 +207,9 @@ impl DormandPrince {
         self.y.copy_from_slice(x0);
         system.project(t0, &mut self.y)?;
         self.stats = Statistics::default();
+        self.stiff_steps = 0;
+        self.nonstiff_steps = 0;
+        self.stiff_at = None;
         system.derivative(t0, &self.y, &mut self.k[0])?;
         self.stats.evaluations += 1;
         self.last_rejected = false;
@@ -358,6 +385,7 @@ impl DormandPrince {
                             + D6 * k[5][i]
                             + D7 * k[6][i]);
                 }
+                self.stiffness_test(h, t + h);
                 self.t_old = t;
                 self.h_old = h;
                 self.t = if h == remaining { t_limit } else { t + h };
@@ -388,6 +416,32 @@ impl DormandPrince {
         }
     }
 
+    /// Hairer's stiffness test on an accepted step (before `y_new` becomes `y`): `stage`
+    /// still holds the sixth stage's state, `k[5]` its slope, `k[6]` the slope at `y_new`.
+    fn stiffness_test(&mut self, h: f64, t_new: f64) {
+        let (mut num, mut den) = (0.0, 0.0);
+        for i in 0..self.y.len() {
+            num += (self.k[6][i] - self.k[5][i]).powi(2);
+            den += (self.y_new[i] - self.stage[i]).powi(2);
+        }
+        if !(den > 0.0) {
+            return;
+        }
+        self.stiffness_ratio = h * (num / den).sqrt();
+        if self.stiffness_ratio > 3.25 {
+            self.nonstiff_steps = 0;
+            self.stiff_steps += 1;
+            if self.stiff_steps >= 15 && self.stiff_at.is_none() {
+                self.stiff_at = Some(t_new);
+            }
+        } else {
+            self.nonstiff_steps += 1;
+            if self.nonstiff_steps == 6 {
+                self.stiff_steps = 0;
+            }
+        }
+    }
+
     /// The dense-output state at `t` within the last accepted step (`t_old ≤ t ≤ t_new`).
     pub fn dense_output(&self, t: f64, out: &mut [f64]) {
         if self.h_old == 0.0 {
@@ -405,7 +459,8 @@ impl DormandPrince {
 
     /// Integrate from `t0` to `t_end`, calling `observer` at `t0 + i·sample_interval` (dense
     /// output, projected) for every such time up to `t_end`. `x` starts at `t0` and ends at
-    /// `t_end`.
+    /// `t_end` (or, with [`DormandPrinceOptions::stop_when_stiff`], where the stiffness test
+    /// fired: [`DormandPrince::time`], every sample up to it written).
     pub fn integrate<S: OdeSystem + ?Sized>(
         &mut self,
         system: &mut S,
@@ -460,7 +515,7 @@ impl DormandPrince {
                 }
                 next += 1;
             }
-            if result.is_err() {
+            if result.is_err() || (self.options.stop_when_stiff && self.stiff_at.is_some()) {
                 break;
             }
         }

@@ -17,11 +17,13 @@
 //! (fixed-step); the sample state is projected by [`crate::OdeSystem::project`] first. The
 //! observer returns `Err` to stop the run with that error.
 
+mod auto;
 mod dopri5;
 mod radau5;
 mod rk4;
 mod sdirk;
 
+pub use auto::{IntegrationReport, IntegratorRun, Method, integrate_sampled};
 pub use dopri5::{DormandPrince, DormandPrinceOptions, Statistics};
 pub use radau5::{Radau5, Radau5Options};
 pub use rk4::Rk4;

@@ -543,8 +543,9 @@ impl Radau5 {
     }
 
     /// [`Radau5::integrate`] with the samples on the grid `origin + i·sample_interval`
-    /// (`i ≥ 0`, `origin ≤ t0`): the observer gets every grid time in `[t0, t_end]`, so that a
-    /// run continued from a time off the grid (the automatic switch) keeps the grid.
+    /// (`i ≥ 0`, `origin ≤ t0`) for a run that continues another one from `t0` (the automatic
+    /// switch): with `origin < t0` the observer gets every grid time in `(t0, t_end]` (the
+    /// earlier run wrote those up to `t0`), with `origin = t0` every one in `[t0, t_end]`.
     #[allow(clippy::too_many_arguments)]
     pub fn integrate_on_grid<S: OdeSystem + ?Sized>(
         &mut self,
@@ -567,13 +568,19 @@ impl Radau5 {
         self.start(system, t0, x)?;
         let slack = |t: f64| 1e-12 * t.abs().max(1.0);
         let last = ((t_end - origin) / sample_interval + 1e-9).floor() as usize;
-        let mut next = ((t0 - origin) / sample_interval - 1e-9).ceil().max(0.0) as usize;
         let mut sample = std::mem::take(&mut self.sample);
         let mut result = Ok(());
-        while next <= last && (origin + next as f64 * sample_interval - t0).abs() <= slack(t0) {
+        let mut next = if origin == t0 {
             result = observer(t0, &self.y);
-            next += 1;
-        }
+            1
+        } else {
+            // The first grid time after t0 (beyond rounding).
+            let mut i = ((t0 - origin) / sample_interval).floor().max(0.0) as usize;
+            while origin + i as f64 * sample_interval <= t0 + slack(t0) {
+                i += 1;
+            }
+            i
+        };
         while result.is_ok() && self.t < t_end {
             if self.stats.accepted >= self.options.max_steps {
                 result = Err(RuntimeError::TooManySteps {

@@ -32,6 +32,7 @@ pub fn run(args: &SimulateArgs) -> Result<(), PtsError> {
         formulation: args.formulation.into(),
         relative_tolerance: args.rtol,
         absolute_tolerance: args.atol,
+        integrator: args.integrator.into(),
     };
     check_options(&options)?;
     let model = build_model(&args.model)?;
@@ -165,6 +166,21 @@ fn render(
         stats.rejected,
         stats.evaluations,
     );
+    text += &format!("integrator           {}\n", trajectory.integration.reason);
+    for run in &trajectory.integration.runs {
+        let s = run.statistics;
+        text += &format!(
+            "  {:<7} {:>9.6}–{:<9.6} s: {} steps, {} rejected, {} right-hand sides, {} Jacobians, {} LU\n",
+            run.method.name(),
+            run.from,
+            run.to,
+            s.accepted,
+            s.rejected,
+            s.evaluations,
+            s.jacobians,
+            s.factorizations
+        );
+    }
     for path in written {
         text += &format!("wrote {}\n", path.display());
     }
