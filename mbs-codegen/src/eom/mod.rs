@@ -548,3 +548,67 @@ pub fn output_component_names(model: &Model) -> Vec<String> {
         })
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn load(relative: &str) -> Model {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(relative);
+        mbs_spec::load(&path).unwrap_or_else(|d| panic!("{relative}: {d}"))
+    }
+
+    #[test]
+    fn jacobian_mode_names_round_trip_and_unknown_ones_are_listed() {
+        for (mode, name) in JacobianMode::ALL.into_iter().zip(JacobianMode::NAMES) {
+            assert_eq!(mode.name(), name);
+            assert_eq!(name.parse::<JacobianMode>(), Ok(mode));
+        }
+        let error = "fast".parse::<JacobianMode>().unwrap_err();
+        assert!(
+            JacobianMode::NAMES.iter().all(|n| error.contains(n)),
+            "{error}"
+        );
+        assert_eq!(JacobianMode::default(), JacobianMode::ByTangents);
+    }
+
+    #[test]
+    fn each_jacobian_mode_derives_what_it_emits() {
+        let model = load("../tests/specs/double_pendulum.toml");
+        let n = model.coordinates.len();
+        let derive = |mode| Equations::derive_with(&model, mode).unwrap();
+        let default = derive(None);
+        assert_eq!(default.jacobian_mode, JacobianMode::ByTangents);
+        assert_eq!(default.residual_tangent.len(), n);
+        assert!(default.d_coordinates.is_empty() && default.d_velocities.is_empty());
+        let symbolic = derive(Some(JacobianMode::Symbolic));
+        assert_eq!(symbolic.d_coordinates.len(), n);
+        assert_eq!(symbolic.d_velocities.len(), n);
+        let omitted = derive(Some(JacobianMode::Omitted));
+        assert!(omitted.residual_tangent.is_empty() && omitted.d_coordinates.is_empty());
+        // The equations themselves do not depend on the mode.
+        assert_eq!(omitted.residual.len(), n);
+    }
+
+    #[test]
+    fn the_formulation_with_fewer_operations_is_kept_and_both_are_reported() {
+        let model = load("../tests/specs/double_pendulum.toml");
+        let equations = Equations::derive(&model).unwrap();
+        let counts = &equations.formulation_ops;
+        assert_eq!(
+            counts.iter().map(|(f, _)| *f).collect::<Vec<_>>(),
+            [Formulation::Projection, Formulation::Recursive]
+        );
+        let best = counts.iter().map(|(_, ops)| *ops).min().unwrap();
+        let kept = counts.iter().find(|(f, _)| *f == equations.formulation).unwrap();
+        assert_eq!(kept.1, best);
+        assert!(best > 0);
+        let line = formulation_summary(&equations);
+        assert!(line.contains("projection") && line.contains("recursive"), "{line}");
+        // Asked for one: only that one is derived.
+        let recursive =
+            Equations::derive_in(&model, None, Some(Formulation::Recursive)).unwrap();
+        assert_eq!(recursive.formulation, Formulation::Recursive);
+        assert_eq!(recursive.formulation_ops.len(), 1);
+    }
+}
