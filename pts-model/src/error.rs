@@ -44,7 +44,9 @@ impl From<ModelError> for PtsError {
     fn from(error: ModelError) -> Self {
         match error {
             ModelError::UnknownParameter { .. } => PtsError::Usage(error.to_string()),
-            ModelError::Dimension { .. } => PtsError::Runtime(RuntimeError::Model(error)),
+            ModelError::Dimension { .. } | ModelError::NotGenerated { .. } => {
+                PtsError::Runtime(RuntimeError::Model(error))
+            }
         }
     }
 }
