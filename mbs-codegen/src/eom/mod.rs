@@ -600,14 +600,19 @@ mod tests {
             [Formulation::Projection, Formulation::Recursive]
         );
         let best = counts.iter().map(|(_, ops)| *ops).min().unwrap();
-        let kept = counts.iter().find(|(f, _)| *f == equations.formulation).unwrap();
+        let kept = counts
+            .iter()
+            .find(|(f, _)| *f == equations.formulation)
+            .unwrap();
         assert_eq!(kept.1, best);
         assert!(best > 0);
         let line = formulation_summary(&equations);
-        assert!(line.contains("projection") && line.contains("recursive"), "{line}");
+        assert!(
+            line.contains("projection") && line.contains("recursive"),
+            "{line}"
+        );
         // Asked for one: only that one is derived.
-        let recursive =
-            Equations::derive_in(&model, None, Some(Formulation::Recursive)).unwrap();
+        let recursive = Equations::derive_in(&model, None, Some(Formulation::Recursive)).unwrap();
         assert_eq!(recursive.formulation, Formulation::Recursive);
         assert_eq!(recursive.formulation_ops.len(), 1);
     }
