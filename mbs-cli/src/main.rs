@@ -6,6 +6,7 @@
 //! scenario or run has errors, 2 usage errors (clap's convention).
 
 mod analysis;
+mod new;
 mod output;
 mod plot;
 mod scenarios;
@@ -94,6 +95,8 @@ enum Command {
     /// Run a scenario over a parameter grid and Monte-Carlo draws, in parallel or in shards;
     /// `mbs sweep merge` joins the shards.
     Sweep(sweep::SweepArgs),
+    /// Scaffold a Cargo crate around the model derived from a spec, running its scenarios.
+    New(new::NewArgs),
 }
 
 fn main() -> ExitCode {
@@ -121,6 +124,7 @@ fn main() -> ExitCode {
         Command::Modes(args) => finish(analysis::modes(&args)),
         Command::Linearize { args, out } => finish(analysis::linearize(&args, &out)),
         Command::Sweep(args) => finish(sweep::sweep(&args)),
+        Command::New(args) => finish(new::new(&args)),
     }
 }
 

@@ -1,0 +1,264 @@
+//! `mbs new NAME --spec SPEC [--scenario FILE …] [--dir PARENT] [--mbs PATH]`: scaffold a Cargo
+//! crate around the model derived from a spec, for speed once the generic solver's answers are
+//! right. The crate holds `specs/` (the spec, copied), `scenarios/` (the scenario files,
+//! copied), `src/lib.rs` (`#[derive(Multibody)]`), `src/main.rs` (every scenario of the spec and
+//! of `scenarios/` run on the generated model through `mbs_runtime::simulate_scenario` and
+//! `write_csv`, the library code of `mbs simulate`, into `results/<scenario>.csv`) and
+//! `tests/generated_vs_generic.rs` (the generated model against the generic solver on every
+//! scenario). The directory is written under a temporary name and renamed when complete.
+
+use std::path::{Path, PathBuf};
+
+use clap::Args;
+
+use crate::output::{CliError, stdout};
+use crate::scenarios::rendered;
+
+/// Options of `mbs new`.
+#[derive(Debug, Clone, Args)]
+pub struct NewArgs {
+    /// Crate name (lower case letters, digits, `_`, `-`).
+    pub name: String,
+    /// The spec file (TOML).
+    #[arg(long)]
+    pub spec: PathBuf,
+    /// Scenario files to copy into `scenarios/`; repeatable.
+    #[arg(long)]
+    pub scenario: Vec<PathBuf>,
+    /// Where to create the crate directory.
+    #[arg(long, default_value = ".")]
+    pub dir: PathBuf,
+    /// The mbs workspace whose `mbs-runtime` and `mbs-spec` the crate depends on by path
+    /// (default: the one this `mbs` was built from, if it still exists; else crates.io 0.1).
+    #[arg(long)]
+    pub mbs: Option<PathBuf>,
+}
+
+fn valid_name(name: &str) -> bool {
+    !name.is_empty()
+        && name.chars().next().is_some_and(|c| c.is_ascii_lowercase())
+        && name
+            .chars()
+            .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_' || c == '-')
+}
+
+/// The dependency lines of the scaffolded `Cargo.toml`.
+fn dependencies(mbs: Option<&Path>) -> String {
+    let built_from = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let root = mbs.map(Path::to_path_buf).or_else(|| {
+        built_from
+            .join("mbs-runtime/Cargo.toml")
+            .is_file()
+            .then_some(built_from)
+    });
+    match root.and_then(|r| r.canonicalize().ok()) {
+        Some(root) => format!(
+            "mbs-runtime = {{ path = {:?} }}\nmbs-spec = {{ path = {:?} }}\n",
+            root.join("mbs-runtime").display().to_string(),
+            root.join("mbs-spec").display().to_string()
+        ),
+        None => "mbs-runtime = \"0.1\"\nmbs-spec = \"0.1\"\n".to_owned(),
+    }
+}
+
+/// The files of the crate, `(relative path, contents)`.
+pub fn files(
+    name: &str,
+    spec_file: &str,
+    type_name: &str,
+    dependencies: &str,
+) -> Vec<(String, String)> {
+    let lib = name.replace('-', "_");
+    let model = format!("{type_name}Model");
+    let cargo = format!(
+        "[package]\nname = \"{name}\"\nversion = \"0.1.0\"\nedition = \"2024\"\n\n\
+         [dependencies]\n{dependencies}\n\
+         # A crate of its own, also when created inside another workspace.\n[workspace]\n\n\
+         # The generated model and the integrators are the hot path, also in `cargo run`.\n\
+         [profile.dev]\nopt-level = 2\n"
+    );
+    let lib_rs = format!(
+        "//! The model of `specs/{spec_file}`, derived at compile time: `{type_name}` (fixed-size\n\
+         //! functions), `{type_name}Parameters` (the spec's values as `Default`) and `{model}`,\n\
+         //! which implements `mbs_runtime::Multibody`.\n\n\
+         use mbs_runtime::Multibody;\n\n\
+         /// The model of `specs/{spec_file}`.\n\
+         #[derive(Clone, Copy, Debug, Default, Multibody)]\n\
+         #[mbs(spec = \"specs/{spec_file}\")]\n\
+         pub struct {type_name};\n"
+    );
+    let common = format!(
+        "/// The spec and every scenario: the spec's `[[scenarios]]`, then each file of\n\
+         /// `scenarios/` in name order.\n\
+         pub fn scenarios() -> Result<(mbs_spec::Model, Vec<mbs_spec::scenario::Scenario>), Box<dyn std::error::Error>> {{\n\
+         \x20   let root = std::path::Path::new(env!(\"CARGO_MANIFEST_DIR\"));\n\
+         \x20   let spec_path = root.join(\"specs/{spec_file}\");\n\
+         \x20   let spec = mbs_spec::load(&spec_path)?;\n\
+         \x20   let mut scenarios = mbs_spec::scenario::load_spec_scenarios(&spec_path, &spec)?;\n\
+         \x20   let mut files: Vec<_> = std::fs::read_dir(root.join(\"scenarios\"))?\n\
+         \x20       .map(|e| e.map(|e| e.path()))\n\
+         \x20       .collect::<Result<_, _>>()?;\n\
+         \x20   files.sort();\n\
+         \x20   for file in files.iter().filter(|f| f.extension().is_some_and(|e| e == \"toml\")) {{\n\
+         \x20       scenarios.extend(mbs_spec::scenario::load_scenarios(file, &spec)?);\n\
+         \x20   }}\n\
+         \x20   Ok((spec, scenarios))\n\
+         }}\n"
+    );
+    let main_rs = format!(
+        "//! Run every scenario (see `{lib}::scenarios`) on the generated model and write\n\
+         //! `results/<scenario>.csv`, the same table `mbs simulate` writes from the generic solver.\n\n\
+         use std::io::Write;\n\n\
+         use mbs_runtime::{{Units, apply_parameters, simulate_scenario, write_csv}};\n\
+         use {lib}::{model};\n\n\
+         fn main() -> Result<(), Box<dyn std::error::Error>> {{\n\
+         \x20   let (spec, scenarios) = {lib}::scenarios()?;\n\
+         \x20   let units = Units::of(&spec);\n\
+         \x20   let out = std::path::Path::new(\"results\");\n\
+         \x20   std::fs::create_dir_all(out)?;\n\
+         \x20   for scenario in &scenarios {{\n\
+         \x20       let mut model = {model}::new();\n\
+         \x20       apply_parameters(&mut model, scenario)?;\n\
+         \x20       let started = std::time::Instant::now();\n\
+         \x20       let run = simulate_scenario(&model, scenario, |_| {{}})?;\n\
+         \x20       let wall = started.elapsed().as_secs_f64();\n\
+         \x20       let path = out.join(format!(\"{{}}.csv\", scenario.name));\n\
+         \x20       let temporary = out.join(format!(\".{{}}.csv.tmp\", scenario.name));\n\
+         \x20       let mut file = std::io::BufWriter::new(std::fs::File::create(&temporary)?);\n\
+         \x20       write_csv(&model, &units, &run, &mut file)?;\n\
+         \x20       file.flush()?;\n\
+         \x20       drop(file);\n\
+         \x20       std::fs::rename(&temporary, &path)?;\n\
+         \x20       println!(\"{{}}: {{}} samples in {{wall:.3}} s -> {{}}\", scenario.name, run.len(), path.display());\n\
+         \x20   }}\n\
+         \x20   Ok(())\n\
+         }}\n"
+    );
+    let test_rs = format!(
+        "//! The generated model against the generic solver (`mbs simulate`'s) on every scenario:\n\
+         //! the recorded coordinates, velocities and outputs agree to 1e-8 (relative to each\n\
+         //! column's largest magnitude, at least 1): both evaluate the same equations, and the\n\
+         //! integrator's tolerances keep their different rounding far below that.\n\n\
+         use mbs_runtime::{{GenericModel, apply_parameters, simulate_scenario}};\n\
+         use {lib}::{model};\n\n\
+         fn close(a: &[f64], b: &[f64], width: usize, what: &str) {{\n\
+         \x20   for c in 0..width {{\n\
+         \x20       let column = |x: &[f64]| x.iter().skip(c).step_by(width).copied().collect::<Vec<f64>>();\n\
+         \x20       let (x, y) = (column(a), column(b));\n\
+         \x20       let scale = x.iter().fold(1.0f64, |m, v| m.max(v.abs()));\n\
+         \x20       let worst = x.iter().zip(&y).fold(0.0f64, |m, (p, q)| m.max((p - q).abs()));\n\
+         \x20       assert!(worst <= 1e-8 * scale, \"{{what}} column {{c}}: {{worst}} (scale {{scale}})\");\n\
+         \x20   }}\n\
+         }}\n\n\
+         #[test]\n\
+         fn generated_matches_generic_on_every_scenario() {{\n\
+         \x20   let (spec, scenarios) = {lib}::scenarios().unwrap();\n\
+         \x20   for scenario in &scenarios {{\n\
+         \x20       let mut generated = {model}::new();\n\
+         \x20       apply_parameters(&mut generated, scenario).unwrap();\n\
+         \x20       let mut generic = GenericModel::new(&spec).unwrap();\n\
+         \x20       apply_parameters(&mut generic, scenario).unwrap();\n\
+         \x20       let a = simulate_scenario(&generated, scenario, |_| {{}}).unwrap();\n\
+         \x20       let b = simulate_scenario(&generic, scenario, |_| {{}}).unwrap();\n\
+         \x20       assert_eq!(a.times, b.times);\n\
+         \x20       close(&a.coordinates, &b.coordinates, a.minimal, \"coordinates\");\n\
+         \x20       close(&a.velocities, &b.velocities, a.minimal, \"velocities\");\n\
+         \x20       close(&a.outputs, &b.outputs, a.output_count, \"outputs\");\n\
+         \x20   }}\n\
+         }}\n"
+    );
+    vec![
+        ("Cargo.toml".to_owned(), cargo),
+        ("src/lib.rs".to_owned(), format!("{lib_rs}\n{common}")),
+        ("src/main.rs".to_owned(), main_rs),
+        ("tests/generated_vs_generic.rs".to_owned(), test_rs),
+        (
+            "README.md".to_owned(),
+            format!(
+                "# {name}\n\nThe model of `specs/{spec_file}`, generated by `#[derive(Multibody)]`.\n\n\
+                 ```sh\ncargo run --release   # every scenario -> results/<scenario>.csv\n\
+                 cargo test            # generated vs generic solver on every scenario\n```\n\n\
+                 Scenarios: the spec's `[[scenarios]]` and the files in `scenarios/` (format:\n\
+                 `mbs_spec::scenario`). The CSV is the one `mbs simulate` writes from the generic solver.\n"
+            ),
+        ),
+    ]
+}
+
+/// `mbs new`.
+pub fn new(args: &NewArgs) -> Result<(), CliError> {
+    if !valid_name(&args.name) {
+        return Err(CliError::Usage(format!(
+            "`{}` is not a crate name: start with a lower-case letter, then letters, digits, `_`, `-`",
+            args.name
+        )));
+    }
+    let model = mbs_spec::load(&args.spec).map_err(|d| rendered(&d))?;
+    for file in &args.scenario {
+        mbs_spec::scenario::load_scenarios(file, &model).map_err(|d| rendered(&d))?;
+    }
+    let target = args.dir.join(&args.name);
+    if target.exists() {
+        return Err(CliError::Failed(format!(
+            "`{}` exists already; choose another name or --dir",
+            target.display()
+        )));
+    }
+    let spec_file = args
+        .spec
+        .file_name()
+        .map_or_else(|| "model.toml".into(), |n| n.to_string_lossy().into_owned());
+    let type_name = mbs_codegen::upper_camel_case(&model.name);
+    let temporary = args
+        .dir
+        .join(format!(".{}.tmp-{}", args.name, std::process::id()));
+    let fail = |e: std::io::Error, what: &Path| {
+        std::fs::remove_dir_all(&temporary).ok();
+        CliError::Failed(format!("cannot write `{}`: {e}", what.display()))
+    };
+    let mut all = files(
+        &args.name,
+        &spec_file,
+        &type_name,
+        &dependencies(args.mbs.as_deref()),
+    );
+    let spec_text = std::fs::read_to_string(&args.spec)
+        .map_err(|e| CliError::Failed(format!("cannot read `{}`: {e}", args.spec.display())))?;
+    all.push((format!("specs/{spec_file}"), spec_text));
+    for file in &args.scenario {
+        let text = std::fs::read_to_string(file)
+            .map_err(|e| CliError::Failed(format!("cannot read `{}`: {e}", file.display())))?;
+        let name = file
+            .file_name()
+            .map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+        all.push((format!("scenarios/{name}"), text));
+    }
+    std::fs::create_dir_all(temporary.join("scenarios")).map_err(|e| fail(e, &temporary))?;
+    for (relative, text) in &all {
+        let path = temporary.join(relative);
+        if let Some(parent) = path.parent() {
+            std::fs::create_dir_all(parent).map_err(|e| fail(e, parent))?;
+        }
+        std::fs::write(&path, text).map_err(|e| fail(e, &path))?;
+    }
+    std::fs::rename(&temporary, &target).map_err(|e| fail(e, &target))?;
+    stdout(&format!(
+        "created {} ({type_name}Model from {}); then: cd {} && cargo run --release && cargo test\n",
+        target.display(),
+        args.spec.display(),
+        target.display()
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn crate_names_are_checked() {
+        assert!(valid_name("quarter_car-fast2"));
+        for bad in ["", "Quarter", "2car", "a b", "a/b"] {
+            assert!(!valid_name(bad), "{bad}");
+        }
+    }
+}
