@@ -2,6 +2,9 @@
 
 use serde::Serialize;
 
+use crate::error::PtsError;
+use crate::ride_quality::{self, RideQuality};
+
 /// One milli-g in m/s² (g = 9.81 m/s², the value the paper and `MODEL.md` use).
 pub const MILLI_G: f64 = 9.81e-3;
 
@@ -47,6 +50,28 @@ impl ComfortSummary {
             wall_s,
         }
     }
+}
+
+/// The `pts simulate` summary: the unweighted figures above (same JSON fields) and, beside
+/// them, the ISO 18738-1 ride-quality figures (JSON field `iso_18738_1`).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ComfortReport {
+    /// The paper's unweighted figures.
+    #[serde(flatten)]
+    pub comfort: ComfortSummary,
+    /// Weighted peak-to-peak figures per axis over 5–10 s.
+    pub iso_18738_1: RideQuality,
+}
+
+/// [`ComfortReport`] of `comfort` and the cabin accelerations `(t [s], a_x, a_z [m/s²])`.
+pub fn comfort_report(
+    comfort: ComfortSummary,
+    accelerations: &[(f64, f64, f64)],
+) -> Result<ComfortReport, PtsError> {
+    Ok(ComfortReport {
+        comfort,
+        iso_18738_1: RideQuality::from_samples(accelerations, ride_quality::iso18738::WINDOW_S)?,
+    })
 }
 
 #[cfg(test)]

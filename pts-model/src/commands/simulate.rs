@@ -11,7 +11,7 @@ use crate::error::PtsError;
 use crate::plot::{Figure, write_png_and_svg};
 use crate::simulation::{SimulationOptions, Trajectory, check_options, simulate, simulate_fixed};
 use crate::solver::Solver;
-use crate::summary::{COMFORT_LIMIT_MG, ComfortSummary};
+use crate::summary::{COMFORT_LIMIT_MG, ComfortReport, ComfortSummary, comfort_report};
 
 /// Runs longer than this (simulated seconds) show a progress bar on stderr; the paper's 10 s
 /// take well under a second in a release build and show none.
@@ -69,13 +69,16 @@ pub fn run(args: &SimulateArgs) -> Result<(), PtsError> {
         .map(|s| (s.t, s.abs_acc_mg()))
         .collect();
     let summary = ComfortSummary::from_samples(&abs, trajectory.wall_s);
+    let accelerations: Vec<(f64, f64, f64)> = trajectory
+        .samples
+        .iter()
+        .map(|s| (s.t, s.cabin_acceleration[0], s.cabin_acceleration[1]))
+        .collect();
+    let report = comfort_report(summary, &accelerations)?;
     if args.json {
-        println!("{}", to_json(&summary));
+        println!("{}", to_json(&report));
     } else {
-        print!(
-            "{}",
-            render(&summary, &trajectory, &options, args, &written)
-        );
+        print!("{}", render(&report, &trajectory, &options, args, &written));
     }
     Ok(())
 }
@@ -137,12 +140,13 @@ fn value_name(value: impl clap::ValueEnum) -> String {
 }
 
 fn render(
-    summary: &ComfortSummary,
+    report: &ComfortReport,
     trajectory: &Trajectory,
     options: &SimulationOptions,
     args: &SimulateArgs,
     written: &[PathBuf],
 ) -> String {
+    let summary = &report.comfort;
     let stats = trajectory.statistics;
     let mut text = format!(
         "pts2d chapter-5 scenario ({} solver, {} formulation, rtol {:e}, atol {:e}): 0–{} s, {} samples at {} Hz\n",
@@ -165,6 +169,7 @@ fn render(
         stats.rejected,
         stats.evaluations,
     );
+    text += &report.iso_18738_1.render();
     for path in written {
         text += &format!("wrote {}\n", path.display());
     }
