@@ -32,6 +32,87 @@ pub enum Command {
     /// (medians of interleaved rounds): the six quantities, one closed-loop right-hand side,
     /// the whole scenario.
     Bench(BenchArgs),
+    /// Active cabin damping (issue 18): design a controller on the linearized model, or run it
+    /// on the nonlinear model beside the passive cabin.
+    Control(ControlArgs),
+}
+
+/// Options of `pts control`.
+#[derive(Debug, Args)]
+pub struct ControlArgs {
+    /// `design` or `simulate`.
+    #[command(subcommand)]
+    pub command: ControlCommand,
+}
+
+/// The subcommands of `pts control`.
+#[derive(Debug, Subcommand)]
+pub enum ControlCommand {
+    /// Gains, closed-loop poles and margins at each actuator input.
+    Design(ControlDesignArgs),
+    /// The chapter-5 scenario passive and active: CSV, one figure, the comfort summaries.
+    Simulate(ControlSimulateArgs),
+}
+
+/// `--controller` values.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ControllerArg {
+    /// Vertical skyhook damping on the measured cabin acceleration (both actuators alike).
+    Skyhook,
+}
+
+/// Options of `pts control design`.
+#[derive(Debug, Args)]
+pub struct ControlDesignArgs {
+    /// The controller.
+    #[arg(long, value_enum, default_value_t = ControllerArg::Skyhook)]
+    pub controller: ControllerArg,
+    /// Actuator bandwidth (Hz; default 20).
+    #[arg(long, value_name = "HZ", allow_negative_numbers = true)]
+    pub bandwidth: Option<f64>,
+    /// Also write the sampled law as Rust constants to this file.
+    #[arg(long, value_name = "FILE")]
+    pub emit_rust: Option<PathBuf>,
+    /// Print the report as one JSON object.
+    #[arg(long)]
+    pub json: bool,
+    /// The model.
+    #[command(flatten)]
+    pub model: ModelArgs,
+}
+
+/// Options of `pts control simulate`.
+#[derive(Debug, Args)]
+pub struct ControlSimulateArgs {
+    /// The controller (designed on the nominal model, run on the `--set` model).
+    #[arg(long, value_enum, default_value_t = ControllerArg::Skyhook)]
+    pub controller: ControllerArg,
+    /// End time (s).
+    #[arg(
+        long,
+        default_value_t = 10.0,
+        value_name = "SECONDS",
+        allow_negative_numbers = true
+    )]
+    pub t_end: f64,
+    /// Actuator bandwidth of the run (Hz; default 20, the design's).
+    #[arg(long, value_name = "HZ", allow_negative_numbers = true)]
+    pub bandwidth: Option<f64>,
+    /// Accelerometer noise, standard deviation per axis (mg).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub noise_mg: f64,
+    /// Seed of the sensor noise.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Directory for the CSV and the figure (created if missing).
+    #[arg(long, default_value = "results", value_name = "DIR")]
+    pub out: PathBuf,
+    /// Print the summaries as one JSON array.
+    #[arg(long)]
+    pub json: bool,
+    /// The model.
+    #[command(flatten)]
+    pub model: ModelArgs,
 }
 
 /// Options of `pts bench`.

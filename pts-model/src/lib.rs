@@ -8,6 +8,7 @@
 pub mod bench;
 pub mod cli;
 pub mod commands;
+pub mod control;
 pub mod csv;
 pub mod error;
 pub mod model;

@@ -1,6 +1,7 @@
 //! The subcommands of `pts`, one per file, and the model construction they share.
 
 mod bench;
+mod control;
 mod equilibrium;
 mod modes;
 mod simulate;
@@ -19,6 +20,7 @@ pub fn run(cli: Cli) -> Result<(), PtsError> {
         Command::Equilibrium(args) => equilibrium::run(&args),
         Command::Modes(args) => modes::run(&args),
         Command::Bench(args) => bench::run(&args),
+        Command::Control(args) => control::run(&args),
     }
 }
 

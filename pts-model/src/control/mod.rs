@@ -1,0 +1,22 @@
+//! Active cabin damping on the planar PTS model (issue 18): actuator dynamics as extra
+//! simulation states, sampled cabin accelerometers, a discrete-time controller with zero-order
+//! hold run inside the simulation, and its design and analysis on the model linearized about
+//! Eq. 4.
+//!
+//! - [`actuator`]: force lag, saturation and rate limit of the two linear actuators,
+//! - [`sensor`]: the accelerometers at the cabin CoG (sampling, optional seeded noise),
+//! - [`state_space`]: discrete-time linear systems (the controllers' form),
+//! - [`plant`]: the rail disturbance plus the actuator states as one [`mbs_runtime::Excitation`],
+//! - [`design`]: the linearized design model (plant + actuators, ZOH) and the skyhook design,
+//! - [`analysis`]: closed-loop poles and the loop-at-a-time margins at each actuator input,
+//! - [`simulation`]: the closed loop on the nonlinear model,
+//! - [`figure`]: the passive-vs-active figure.
+
+pub mod actuator;
+pub mod analysis;
+pub mod design;
+pub mod figure;
+pub mod plant;
+pub mod sensor;
+pub mod simulation;
+pub mod state_space;
