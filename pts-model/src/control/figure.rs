@@ -24,7 +24,8 @@ pub fn write_comparison(
     let mut written = Vec::new();
     for ext in ["png", "svg"] {
         let path = dir.join(format!("{stem}.{ext}"));
-        let tmp = dir.join(format!(".{stem}.{ext}.tmp"));
+        // The PNG encoder picks its format from the extension, so the extension stays last.
+        let tmp = dir.join(format!(".{stem}.tmp.{ext}"));
         let size = (1200, 700);
         let result = if ext == "png" {
             draw(
