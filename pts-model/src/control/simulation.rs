@@ -113,13 +113,13 @@ pub fn simulate_controlled<M: Multibody + ?Sized>(
             options.noise_std
         )));
     }
-    if let Some(k) = &controller {
-        if (k.period_s - options.period_s).abs() > 1e-12 * options.period_s {
-            return Err(PtsError::Usage(format!(
-                "the controller was designed for {} s, the run samples at {} s",
-                k.period_s, options.period_s
-            )));
-        }
+    if let Some(k) = &controller
+        && (k.period_s - options.period_s).abs() > 1e-12 * options.period_s
+    {
+        return Err(PtsError::Usage(format!(
+            "the controller was designed for {} s, the run samples at {} s",
+            k.period_s, options.period_s
+        )));
     }
     let started = Instant::now();
     let start = eq4_equilibrium(model)?;
