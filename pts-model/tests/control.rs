@@ -128,3 +128,28 @@ fn skyhook_runs_on_the_nonlinear_model_within_the_actuator_limits() {
     );
     assert!(run.samples.iter().all(|s| s.abs_acc_mg().is_finite()));
 }
+
+#[test]
+fn bandwidth_limit_is_where_the_design_loop_turns_unstable() {
+    use pts_model::control::analysis::bandwidth_stability_limit;
+    let d = design();
+    let sky = design_skyhook(&d).unwrap();
+    let stable_at = |b: f64| {
+        let mut a = d.actuator;
+        a.bandwidth_hz = b;
+        closed_loop_poles(&d.with_actuator(a).unwrap(), &sky.controller)
+            .unwrap()
+            .iter()
+            .all(|p| p.magnitude < 1.0)
+    };
+    // Half the design bandwidth is stable (issue 18's target).
+    assert!(stable_at(10.0));
+    match bandwidth_stability_limit(&d, &sky.controller).unwrap() {
+        // Unstable there, stable just above (the bisection's 0.1 % plus margin).
+        Some(b) => {
+            assert!(!stable_at(b), "{b}");
+            assert!(stable_at(b * 1.002), "{b}");
+        }
+        None => assert!(stable_at(0.01)),
+    }
+}

@@ -11,7 +11,9 @@ use crate::cli::{
     ControlArgs, ControlCommand, ControlDesignArgs, ControlSimulateArgs, ControllerArg,
 };
 use crate::control::actuator::ActuatorParameters;
-use crate::control::analysis::{Margins, Pole, closed_loop_poles, margins};
+use crate::control::analysis::{
+    Margins, Pole, bandwidth_stability_limit, closed_loop_poles, margins,
+};
 use crate::control::design::{DesignModel, SAMPLE_RATE_HZ, Skyhook, design_skyhook};
 use crate::control::figure::write_comparison;
 use crate::control::simulation::{ControlOptions, ControlTrajectory, simulate_controlled};
@@ -53,6 +55,9 @@ pub struct DesignReport {
     pub closed_loop_poles: Vec<Pole>,
     /// Loop-at-a-time margins at each actuator input.
     pub margins: Vec<Margins>,
+    /// Highest actuator bandwidth (Hz) at which this law leaves the design-model loop
+    /// unstable; `None`: stable down to 0.01 Hz.
+    pub unstable_at_bandwidth_hz: Option<f64>,
 }
 
 fn design(
@@ -87,6 +92,7 @@ fn run_design(args: &ControlDesignArgs) -> Result<(), PtsError> {
         law: law.controller.to_json(),
         closed_loop_poles: closed_loop_poles(&d, &law.controller)?,
         margins: margins(&d, &law.controller)?,
+        unstable_at_bandwidth_hz: bandwidth_stability_limit(&d, &law.controller)?,
     };
     if let Some(path) = &args.emit_rust {
         write_atomically(path, &rust_constants(&report))?;
@@ -132,6 +138,10 @@ fn render_design(r: &DesignReport) -> String {
             opt(m.gain_crossover_hz, "Hz"),
         );
     }
+    t += &match r.unstable_at_bandwidth_hz {
+        Some(b) => format!("with slower actuators, the loop is unstable at {b:.3} Hz bandwidth\n"),
+        None => "the loop stays stable for every actuator bandwidth down to 0.01 Hz\n".to_owned(),
+    };
     t
 }
 

@@ -192,3 +192,41 @@ pub fn margins(design: &DesignModel, k: &DiscreteLti) -> Result<Vec<Margins>, Pt
     }
     Ok(result)
 }
+
+/// The highest actuator bandwidth (Hz) at which `controller` (designed for `design`'s
+/// actuators) leaves the sampled design-model loop unstable, scanning 200 logarithmic values
+/// from the design bandwidth down to 0.01 Hz and refining the first unstable one by bisection
+/// to 0.1 %. `None`: stable over the whole range.
+pub fn bandwidth_stability_limit(
+    design: &DesignModel,
+    controller: &DiscreteLti,
+) -> Result<Option<f64>, PtsError> {
+    let stable = |bandwidth_hz: f64| -> Result<bool, PtsError> {
+        let mut actuator = design.actuator;
+        actuator.bandwidth_hz = bandwidth_hz;
+        let d = design.with_actuator(actuator)?;
+        Ok(closed_loop_poles(&d, controller)?
+            .iter()
+            .all(|p| p.magnitude < 1.0))
+    };
+    let top = design.actuator.bandwidth_hz;
+    let n = 200;
+    let mut previous = top;
+    for i in 0..n {
+        let b = top * (0.01 / top).powf(f64::from(i) / f64::from(n - 1));
+        if !stable(b)? {
+            let (mut lo, mut hi) = (b, previous);
+            while hi / lo > 1.001 {
+                let mid = (lo * hi).sqrt();
+                if stable(mid)? {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+            }
+            return Ok(Some(lo));
+        }
+        previous = b;
+    }
+    Ok(None)
+}

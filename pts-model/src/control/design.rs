@@ -74,6 +74,20 @@ impl DesignModel {
         let inputs = [input_index(model, "F_A1")?, input_index(model, "F_A2")?];
         let acc = output_index(model, "cabin_acceleration")?;
         let linear = linearize(model, &eq.minimal, &u, &inputs, &[acc, acc + 1])?;
+        Ok(Self::from_linear(linear, actuator, period_s))
+    }
+
+    /// The same linearization with other actuators (e.g. a lower bandwidth).
+    pub fn with_actuator(&self, actuator: ActuatorParameters) -> Result<Self, PtsError> {
+        actuator.check()?;
+        Ok(Self::from_linear(
+            self.linear.clone(),
+            actuator,
+            self.period_s,
+        ))
+    }
+
+    fn from_linear(linear: LinearModel, actuator: ActuatorParameters, period_s: f64) -> Self {
         let n = linear.a.nrows();
         let tau = actuator.time_constant_s();
         let mut a = DMatrix::zeros(n + 2, n + 2);
@@ -99,7 +113,7 @@ impl DesignModel {
         let e = block.exp();
         let phi = e.view((0, 0), (n + 2, n + 2)).into_owned();
         let gamma = e.view((0, n + 2), (n + 2, 2)).into_owned();
-        Ok(DesignModel {
+        DesignModel {
             linear,
             actuator,
             period_s,
@@ -108,7 +122,7 @@ impl DesignModel {
             phi,
             gamma,
             c,
-        })
+        }
     }
 
     /// `D = ∂a/∂F` (m/s² per N), the instantaneous acceleration per actuator force.
