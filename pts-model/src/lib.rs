@@ -8,12 +8,14 @@
 pub mod bench;
 pub mod cli;
 pub mod commands;
+pub mod control;
 pub mod csv;
 pub mod error;
 pub mod model;
 pub mod modes;
 pub mod paper;
 pub mod plot;
+pub mod ride_quality;
 pub mod scenario;
 pub mod simulation;
 pub mod solver;
