@@ -268,6 +268,10 @@ mod tests {
         (5.0, "1039", "409"),
         (6.3, "1054", "323"),
         (8.0, "1036", "253"),
+        // W_d at 10 Hz: recalled as 212 without a copy of the standard at hand; 202 is what the
+        // table's own 1/f trend above the a-v transition gives from its neighbours
+        // (253 · 8/10 = 202.4, 161 · 12.5/10 = 201.3), independent of the code under test. To be
+        // checked against a printed copy of ISO 2631-1.
         (10.0, "988", "202"),
         (12.5, "902", "161"),
         (16.0, "768", "125"),
