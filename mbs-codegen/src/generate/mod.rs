@@ -214,6 +214,21 @@ fn jacobians_by_tangents(context: &Context<'_>) -> TokenStream {
          and `u`, into `out` (see [`{jacobians}`]), column by column from \
          [`Self::residual_tangent`] with unit directions (exact forward-mode derivatives)."
     );
+    // Without inputs there is no `∂r/∂u` column (and `0..0` would be an empty-range lint).
+    let input_columns = if context.model.inputs.is_empty() {
+        TokenStream::new()
+    } else {
+        quote! {
+            for j in 0..#nu {
+                let mut direction = [0.0; #nu];
+                if let Some(d) = direction.get_mut(j) {
+                    *d = 1.0;
+                }
+                Self::residual_tangent(p, y, yd, ydd, u, t, &zero, &zero, &direction, &mut column);
+                set_column(&mut out.d_inputs, j, &column);
+            }
+        }
+    };
     quote! {
         #[doc = #doc]
         /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad),
@@ -253,14 +268,7 @@ fn jacobians_by_tangents(context: &Context<'_>) -> TokenStream {
                 Self::residual_tangent(p, y, yd, ydd, u, t, &zero, &direction, &zero_inputs, &mut column);
                 set_column(&mut out.d_velocities, j, &column);
             }
-            for j in 0..#nu {
-                let mut direction = [0.0; #nu];
-                if let Some(d) = direction.get_mut(j) {
-                    *d = 1.0;
-                }
-                Self::residual_tangent(p, y, yd, ydd, u, t, &zero, &zero, &direction, &mut column);
-                set_column(&mut out.d_inputs, j, &column);
-            }
+            #input_columns
         }
     }
 }

@@ -455,25 +455,6 @@ impl DoublePendulum {
             );
             set_column(&mut out.d_velocities, j, &column);
         }
-        for j in 0..0 {
-            let mut direction = [0.0; 0];
-            if let Some(d) = direction.get_mut(j) {
-                *d = 1.0;
-            }
-            Self::residual_tangent(
-                p,
-                y,
-                yd,
-                ydd,
-                u,
-                t,
-                &zero,
-                &zero,
-                &direction,
-                &mut column,
-            );
-            set_column(&mut out.d_inputs, j, &column);
-        }
     }
 }
 /// Model `double_pendulum` as a run-time object: its parameters plus the `mbs_runtime::Multibody` implementation over the generated `DoublePendulum` functions.
