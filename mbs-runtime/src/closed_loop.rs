@@ -171,6 +171,9 @@ pub struct Partitioning {
     work_fb: Vec<f64>,
     work_q: Vec<f64>,
     mr: Ldlt,
+    /// The dependent coordinates of the last successful closure, restored as the warm start
+    /// when Newton fails (a trial state out of reach must not spoil the next start).
+    dependent_saved: Vec<f64>,
 }
 
 impl Partitioning {
@@ -218,6 +221,7 @@ impl Partitioning {
             work_fb: vec![0.0; n],
             work_q: vec![0.0; q],
             mr: Ldlt::new(f),
+            dependent_saved: vec![0.0; q],
         })
     }
 
@@ -257,8 +261,18 @@ impl Partitioning {
         for (k, &i) in self.minimal.iter().enumerate() {
             self.yb[i] = y[k];
         }
-        self.newton(model, t)?;
-        self.factor_dependent_jacobian(model, t)?;
+        for (s, &d) in self.dependent_saved.iter_mut().zip(&self.dependent) {
+            *s = self.yb[d];
+        }
+        if let Err(e) = self
+            .newton(model, t)
+            .and_then(|()| self.factor_dependent_jacobian(model, t))
+        {
+            for (s, &d) in self.dependent_saved.iter().zip(&self.dependent) {
+                self.yb[d] = *s;
+            }
+            return Err(e);
+        }
         // One more Newton correction with the factorization J needs anyway: within tolerance
         // the iterate still carries the warm start's error (up to the tolerance, 1e-12 m);
         // after it only rounding (Newton's quadratic convergence), so the dependent

@@ -149,8 +149,18 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
         for (&i, &v) in minimal.iter().zip(y) {
             self.yb[i] = v;
         }
-        self.newton(model, t)?;
-        self.factor_dependent_jacobian(model, t)?;
+        // The warm start to restore if Newton fails (a trial state out of reach must not spoil
+        // the next start).
+        let saved = self.yb;
+        if let Err(e) = self
+            .newton(model, t)
+            .and_then(|()| self.factor_dependent_jacobian(model, t))
+        {
+            for &d in &self.dependent {
+                self.yb[d] = saved[d];
+            }
+            return Err(e);
+        }
         // One more Newton correction with the factorization J needs anyway, as in
         // `Partitioning::close_positions`: the dependent coordinates down to rounding.
         let mut step = self.c.map(|c| -c);

@@ -1,13 +1,19 @@
 //! The integrator a user does not have to choose: explicit Dormand–Prince 5(4) while the step
 //! size is limited by accuracy, Radau IIA 5 from the moment it is limited by stability.
 //!
-//! [`integrate_sampled`] runs the chosen [`Method`]; with [`Method::Auto`] it starts with
-//! [`DormandPrince`] and its stiffness test on (Hairer's: `h |λ| > 3.25` on 15 accepted steps,
-//! see [`DormandPrinceOptions::stop_when_stiff`]) and, when the test fires, continues from that
-//! state and time with [`Radau5`] on the same sample grid. The switch is one way: a model that
+//! [`integrate_sampled`] runs the chosen [`Method`]; with [`Method::Auto`] it estimates the
+//! spectral radius `ρ` of the Jacobian at the start (forward differences, `n + 1` right-hand
+//! sides, eigenvalues by Schur), starts with [`DormandPrince`] and its stiffness test on
+//! (Hairer's `h |λ| > 3.25`, or `h ρ > 2`, on 15 accepted steps, see
+//! [`DormandPrinceOptions::stop_when_stiff`]) and, when the test fires, continues from that
+//! state and time with [`Radau5`] on the same sample grid. If Dormand–Prince fails before
+//! the test fires (its step shrinking to nothing, a loop it cannot close at a trial state), the
+//! run continues with Radau5 from the last accepted step, and the report says why. The switch is one way: a model that
 //! is stiff once (a stiff coupling) stays stiff; switching back, as LSODA does, would pay off
 //! only for transients that are stiff for a while, which the models here do not have.
 //! The [`IntegrationReport`] says which integrator ran over which interval, why, and its work.
+
+use nalgebra::DMatrix;
 
 use super::{DormandPrince, DormandPrinceOptions, Observer, Radau5, Radau5Options, Statistics};
 use crate::error::RuntimeError;
@@ -76,6 +82,27 @@ impl IntegrationReport {
 /// Integrate `system` from `(t0, x)` to `t_end` with `method` at tolerances `rtol`, `atol`
 /// (state units), calling `observer` at `t0 + i·sample_interval` up to `t_end`; `x` ends at
 /// `t_end`.
+///
+/// # Example
+/// ```
+/// # use mbs_runtime::{Method, OdeSystem, RuntimeError, integrate_sampled};
+/// /// `ẋ = −1000 (x − cos t)`: stiff, the solution follows `cos t`.
+/// struct Relaxation;
+/// impl OdeSystem for Relaxation {
+///     fn dimension(&self) -> usize { 1 }
+///     fn derivative(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), RuntimeError> {
+///         dx[0] = -1000.0 * (x[0] - t.cos());
+///         Ok(())
+///     }
+/// }
+/// let mut x = [1.0];
+/// let report = integrate_sampled(
+///     Method::Auto, &mut Relaxation, 0.0, &mut x, 10.0, 0.1, 1e-8, 1e-10, |_, _| Ok(()),
+/// )?;
+/// println!("{}", report.reason); // which integrators ran, and why
+/// assert!((x[0] - 10.0_f64.cos()).abs() < 1e-2);
+/// # Ok::<(), RuntimeError>(())
+/// ```
 #[allow(clippy::too_many_arguments)]
 pub fn integrate_sampled<S: OdeSystem + ?Sized>(
     method: Method,
@@ -106,34 +133,122 @@ pub fn integrate_sampled<S: OdeSystem + ?Sized>(
             reason: "radau5 asked for".into(),
         }),
         Method::DormandPrince | Method::Auto => {
+            let auto = method == Method::Auto;
+            let (rho, probe) = if auto {
+                spectral_radius(system, t0, x)?
+            } else {
+                (0.0, 0)
+            };
             let options = DormandPrinceOptions {
-                stop_when_stiff: method == Method::Auto,
+                stop_when_stiff: auto,
+                spectral_radius: rho,
                 ..DormandPrinceOptions::with_tolerances(rtol, atol)
             };
             let mut dopri = DormandPrince::new(n, options);
-            let statistics =
-                dopri.integrate(system, t0, x, t_end, sample_interval, &mut observer)?;
+            // The last sample written, to continue from if Dormand–Prince fails.
+            let mut last_sample = (t0, x.to_vec());
+            let outcome = dopri.integrate(system, t0, x, t_end, sample_interval, |t, state| {
+                last_sample.0 = t;
+                last_sample.1.copy_from_slice(state);
+                observer(t, state)
+            });
+            let mut statistics = dopri.statistics();
+            statistics.evaluations += probe;
+            statistics.jacobians += usize::from(auto);
             let mut runs = vec![IntegratorRun {
                 method: Method::DormandPrince,
                 from: t0,
                 to: dopri.time(),
                 statistics,
             }];
+            if let Err(e) = outcome {
+                if !auto || dopri.statistics().accepted == 0 && !recoverable(&e) {
+                    return Err(e);
+                }
+                // Continue from the last sample written: the steps after it may already carry
+                // the instability that made Dormand–Prince fail.
+                let failed_at = dopri.time();
+                let t = last_sample.0;
+                x.copy_from_slice(&last_sample.1);
+                runs[0].to = t;
+                runs.push(radau(system, t, x, &mut observer)?);
+                return Ok(IntegrationReport {
+                    runs,
+                    reason: format!(
+                        "auto: dopri5 failed after t = {failed_at:.6} s ({e}); radau5 from the \
+                         last sample before, t = {t:.6} s (spectral radius at the start \
+                         {rho:.3e} 1/s)"
+                    ),
+                });
+            }
             let reason = match dopri.stiffness_detected() {
-                Some((t, ratio)) if method == Method::Auto && t < t_end => {
+                Some((_, ratio)) if auto && dopri.time() < t_end => {
+                    // Where the integration stopped (the end of the step after the test fired).
+                    let t = dopri.time();
                     runs.push(radau(system, t, x, &mut observer)?);
                     format!(
-                        "auto: dopri5's stiffness test fired at t = {t:.6} s (h·|λ| ≈ {ratio:.2} > \
-                         3.25 on 15 steps: the step is limited by stability, not accuracy), \
-                         radau5 from there"
+                        "auto: dopri5's stiffness test fired at t = {t:.6} s (h·|λ| ≈ {ratio:.2} \
+                         on 15 steps, with |λ| up to the spectral radius {rho:.3e} 1/s: the step \
+                         is limited by stability, not accuracy); radau5 from there"
                     )
                 }
-                _ if method == Method::Auto => {
-                    "auto: dopri5 throughout (the stiffness test did not fire)".into()
-                }
+                _ if auto => format!(
+                    "auto: dopri5 throughout (the stiffness test did not fire; spectral radius \
+                     at the start {rho:.3e} 1/s)"
+                ),
                 _ => "dopri5 asked for".into(),
             };
             Ok(IntegrationReport { runs, reason })
         }
     }
+}
+
+/// Failures of Dormand–Prince that an L-stable implicit method can get past: the step
+/// shrinking to nothing, a loop not closable (or a model not finite) at a trial state.
+fn recoverable(e: &RuntimeError) -> bool {
+    matches!(e, RuntimeError::StepSizeTooSmall { .. }) || super::dopri5::recoverable_in_a_trial(e)
+}
+
+/// `ρ(∂f/∂x)` at `(t, x)` (1/s) by forward differences (steps `√(ε max(1e-5, |x_j|))`) and
+/// the eigenvalues of the real Schur form; the row-sum norm (an upper bound) if the Schur
+/// iteration does not converge. Returns `ρ` and the right-hand sides spent.
+fn spectral_radius<S: OdeSystem + ?Sized>(
+    system: &mut S,
+    t: f64,
+    x: &[f64],
+) -> Result<(f64, usize), RuntimeError> {
+    let n = x.len();
+    let mut f0 = vec![0.0; n];
+    let mut f1 = vec![0.0; n];
+    let mut perturbed = x.to_vec();
+    system.derivative(t, x, &mut f0)?;
+    let mut jac = DMatrix::zeros(n, n);
+    if !system.jacobian(t, x, &mut jac)? {
+        for j in 0..n {
+            let delta = (f64::EPSILON * x[j].abs().max(1e-5)).sqrt();
+            perturbed[j] = x[j] + delta;
+            system.derivative(t, &perturbed, &mut f1)?;
+            perturbed[j] = x[j];
+            for i in 0..n {
+                jac[(i, j)] = (f1[i] - f0[i]) / delta;
+            }
+        }
+    }
+    let spent = n + 1;
+    if jac.iter().any(|v| !v.is_finite()) {
+        return Ok((0.0, spent));
+    }
+    let row_sum = (0..n)
+        .map(|i| jac.row(i).iter().map(|v| v.abs()).sum::<f64>())
+        .fold(0.0, f64::max);
+    let rho = nalgebra::linalg::Schur::try_new(jac, f64::EPSILON, 10_000)
+        .map(|schur| {
+            schur
+                .complex_eigenvalues()
+                .iter()
+                .map(|l| l.norm())
+                .fold(0.0, f64::max)
+        })
+        .unwrap_or(row_sum);
+    Ok((rho, spent))
 }

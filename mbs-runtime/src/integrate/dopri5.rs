@@ -64,6 +64,13 @@ pub struct DormandPrinceOptions {
     /// IV.2 and the DOPRI5 code). [`DormandPrince::stiffness_detected`] then tells when.
     /// Default `false`.
     pub stop_when_stiff: bool,
+    /// An estimate of the spectral radius `ρ` of `∂f/∂x` (1/s), 0 if unknown (the default).
+    /// With it the stiffness test also counts a step as stiff when `h ρ > 2`: 60 % of the
+    /// stability boundary (≈ 3.3 along the negative real axis), where no accuracy-limited
+    /// step of a mode that fast can be (resolving it takes `h ρ ≲ 0.5`), so the step is held
+    /// there by stability. Hairer's estimate alone misses a stiff mode that rejections keep
+    /// just inside the boundary on the accepted steps.
+    pub spectral_radius: f64,
 }
 
 impl Default for DormandPrinceOptions {
@@ -75,6 +82,7 @@ impl Default for DormandPrinceOptions {
             max_step: f64::INFINITY,
             max_steps: 1_000_000,
             stop_when_stiff: false,
+            spectral_radius: 0.0,
         }
     }
 }
@@ -385,7 +393,7 @@ impl DormandPrince {
                             + D6 * k[5][i]
                             + D7 * k[6][i]);
                 }
-                self.stiffness_test(h, t + h);
+                self.stiffness_test(h, t + h, true);
                 self.t_old = t;
                 self.h_old = h;
                 self.t = if h == remaining { t_limit } else { t + h };
@@ -412,13 +420,19 @@ impl DormandPrince {
             }
             self.stats.rejected += 1;
             self.last_rejected = true;
+            if self.options.stop_when_stiff {
+                // A trial rejected beyond the stability boundary is evidence of stiffness too
+                // (the accepted steps of a stability-limited run sit just inside it).
+                self.stiffness_test(h, t + h, false);
+            }
             self.h = h * (0.9 * err.powf(-0.2)).clamp(0.2, 1.0);
         }
     }
 
-    /// Hairer's stiffness test on an accepted step (before `y_new` becomes `y`): `stage`
+    /// Hairer's stiffness test on a trial step (before `y_new` becomes `y`; a rejected trial
+    /// counts only as stiff evidence, never as non-stiff): `stage`
     /// still holds the sixth stage's state, `k[5]` its slope, `k[6]` the slope at `y_new`.
-    fn stiffness_test(&mut self, h: f64, t_new: f64) {
+    fn stiffness_test(&mut self, h: f64, t_new: f64, accepted: bool) {
         let (mut num, mut den) = (0.0, 0.0);
         for i in 0..self.y.len() {
             num += (self.k[6][i] - self.k[5][i]).powi(2);
@@ -427,14 +441,16 @@ impl DormandPrince {
         if !(den > 0.0) {
             return;
         }
-        self.stiffness_ratio = h * (num / den).sqrt();
-        if self.stiffness_ratio > 3.25 {
+        let hairer = h * (num / den).sqrt();
+        let bound = h * self.options.spectral_radius;
+        self.stiffness_ratio = hairer.max(bound);
+        if hairer > 3.25 || bound > 2.0 {
             self.nonstiff_steps = 0;
             self.stiff_steps += 1;
             if self.stiff_steps >= 15 && self.stiff_at.is_none() {
                 self.stiff_at = Some(t_new);
             }
-        } else {
+        } else if accepted {
             self.nonstiff_steps += 1;
             if self.nonstiff_steps == 6 {
                 self.stiff_steps = 0;

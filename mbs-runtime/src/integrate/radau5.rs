@@ -518,8 +518,15 @@ impl Radau5 {
             self.complex_rhs[i] = self.y[i] + self.perturbed[i];
         }
         let (state, rest) = self.complex_rhs.split_at_mut(n);
-        system.derivative(self.t, state, &mut rest[..n])?;
+        let evaluated = system.derivative(self.t, state, &mut rest[..n]);
         self.stats.evaluations += 1;
+        match evaluated {
+            Ok(()) => {}
+            // The first estimate was ≥ 1 and its state is out of reach (a loop that cannot be
+            // closed there): keep the unrefined estimate, the step is rejected.
+            Err(e) if recoverable_in_a_trial(&e) => return Ok(err),
+            Err(e) => return Err(e),
+        }
         for i in 0..n {
             self.perturbed[i] = self.complex_rhs[n + i] + self.work[i];
         }
@@ -646,6 +653,7 @@ impl Radau5 {
             jacobian_fresh = true;
         }
         let mut rejected = false;
+        let mut singular_retries = 0;
         let mut theta = 1.0;
         let mut faccon = 1.0;
         loop {
@@ -659,14 +667,22 @@ impl Radau5 {
             if h != self.factored_h {
                 self.factored_h = 0.0;
                 if let Err(e) = self.factor(h) {
-                    // A singular iteration matrix at this h: a smaller h usually is not.
-                    if !rejected {
-                        rejected = true;
-                        self.stats.rejected += 1;
-                        h *= 0.5;
-                        continue;
+                    // A singular iteration matrix: a Jacobian from an earlier step may be out of
+                    // date, and a smaller h shifts the spectrum (γ/h grows); give up only when
+                    // neither helps (the step shrinking to nothing reports the time).
+                    singular_retries += 1;
+                    if singular_retries > 8 {
+                        return Err(e);
                     }
-                    return Err(e);
+                    rejected = true;
+                    self.stats.rejected += 1;
+                    if !jacobian_fresh {
+                        self.jacobian(system)?;
+                        jacobian_fresh = true;
+                    } else {
+                        h *= 0.5;
+                    }
+                    continue;
                 }
                 self.factored_h = h;
             }
