@@ -47,6 +47,19 @@ pub enum ModelError {
         /// The name asked for.
         name: String,
     },
+    /// A parameter value the model cannot run with, rejected by
+    /// [`Multibody::set_parameter`] (which then leaves every parameter as it was): not finite,
+    /// or making a value the physics constrains invalid (a mass or an inertia that is not
+    /// positive), directly or through a derived parameter that follows it.
+    #[error("parameter `{name}` = {value} rejected: {reason}")]
+    InvalidParameter {
+        /// The parameter that was set.
+        name: String,
+        /// The value it was given.
+        value: f64,
+        /// What became invalid, by spec name (e.g. "d_A, derived from k_A, became NaN").
+        reason: String,
+    },
 }
 
 /// The combined open-loop evaluation at one state: everything the dynamics need.

@@ -7,9 +7,7 @@
 //! columns span 1e-29 to 1e4.
 
 use std::io::Write;
-use std::path::Path;
 
-use crate::error::PtsError;
 use crate::simulation::Sample;
 
 /// The open-loop coordinates in the column order of the CSV.
@@ -23,7 +21,7 @@ pub const HEADER: &str =
 
 /// Write `samples` to `writer`; `coordinate_names` are the model's names of `y^b`, used to put
 /// the coordinates in the CSV's column order.
-pub fn write_samples<W: Write>(
+pub fn write_samples<W: Write + ?Sized>(
     writer: &mut W,
     samples: &[Sample],
     coordinate_names: &[&str],
@@ -59,18 +57,6 @@ pub fn write_samples<W: Write>(
         )?;
     }
     Ok(())
-}
-
-/// Write `samples` to the file `path`.
-pub fn write_file(
-    path: &Path,
-    samples: &[Sample],
-    coordinate_names: &[&str],
-) -> Result<(), PtsError> {
-    let file = std::fs::File::create(path).map_err(|e| PtsError::io(path, e))?;
-    let mut writer = std::io::BufWriter::new(file);
-    write_samples(&mut writer, samples, coordinate_names).map_err(|e| PtsError::io(path, e))?;
-    writer.flush().map_err(|e| PtsError::io(path, e))
 }
 
 #[cfg(test)]

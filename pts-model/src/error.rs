@@ -8,6 +8,10 @@ use crate::plot::PlotError;
 pub const EXIT_USAGE: u8 = 2;
 /// Exit code of a failed run (solver, I/O).
 pub const EXIT_FAILURE: u8 = 1;
+/// Exit code when the reader of standard output went away: 128 + SIGPIPE, what a shell reports
+/// for a program that a broken pipe ends, so `set -o pipefail` scripts see what they see for
+/// `cat`. Nothing is printed.
+pub const EXIT_BROKEN_PIPE: u8 = 141;
 
 /// Everything that can go wrong in `pts`.
 #[derive(Debug, thiserror::Error)]
@@ -35,6 +39,12 @@ pub enum PtsError {
         /// The I/O error.
         source: std::io::Error,
     },
+    /// Standard output could not be written (a full disk, a device error).
+    #[error("cannot write to standard output: {0}")]
+    Stdout(std::io::Error),
+    /// The reader of standard output closed it (`pts … | head -1`): the run ends quietly.
+    #[error("standard output was closed by its reader")]
+    BrokenPipe,
     /// Drawing a figure failed.
     #[error(transparent)]
     Plot(#[from] PlotError),
@@ -43,18 +53,31 @@ pub enum PtsError {
 impl From<ModelError> for PtsError {
     fn from(error: ModelError) -> Self {
         match error {
-            ModelError::UnknownParameter { .. } => PtsError::Usage(error.to_string()),
+            ModelError::UnknownParameter { .. } | ModelError::InvalidParameter { .. } => {
+                PtsError::Usage(error.to_string())
+            }
             ModelError::Dimension { .. } => PtsError::Runtime(RuntimeError::Model(error)),
         }
     }
 }
 
 impl PtsError {
-    /// The process exit code for this error: 2 for usage errors, 1 otherwise.
+    /// The process exit code for this error: 2 for usage errors, 141 for a closed standard
+    /// output, 1 otherwise.
     pub fn exit_code(&self) -> u8 {
         match self {
             PtsError::Usage(_) => EXIT_USAGE,
+            PtsError::BrokenPipe => EXIT_BROKEN_PIPE,
             _ => EXIT_FAILURE,
+        }
+    }
+
+    /// An error writing standard output: [`PtsError::BrokenPipe`] if its reader went away.
+    pub fn stdout(source: std::io::Error) -> Self {
+        if source.kind() == std::io::ErrorKind::BrokenPipe {
+            PtsError::BrokenPipe
+        } else {
+            PtsError::Stdout(source)
         }
     }
 

@@ -14,6 +14,7 @@ pub mod model;
 pub mod modes;
 pub mod paper;
 pub mod plot;
+pub mod results;
 pub mod scenario;
 pub mod simulation;
 pub mod solver;

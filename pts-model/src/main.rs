@@ -1,9 +1,12 @@
-//! `pts`: simulate and analyse the PTS cabin model. Exit codes: 0 success, 1 a failed run,
-//! 2 a usage error (malformed option, unknown parameter).
+//! `pts`: simulate and analyse the PTS cabin model. Exit codes: 0 success, 1 a failed run
+//! (solver, I/O, a full disk), 2 a usage error (malformed option, unknown or invalid
+//! parameter), 141 when the reader of standard output closed it (nothing is printed then).
 
+use std::io::Write;
 use std::process::ExitCode;
 
 use clap::Parser;
+use pts_model::PtsError;
 use pts_model::cli::Cli;
 
 fn main() -> ExitCode {
@@ -11,8 +14,10 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match pts_model::commands::run(cli) {
         Ok(()) => ExitCode::SUCCESS,
+        Err(PtsError::BrokenPipe) => ExitCode::from(PtsError::BrokenPipe.exit_code()),
         Err(e) => {
-            eprintln!("error: {e}");
+            // Not `eprintln!`, which panics if stderr cannot be written either.
+            let _ = writeln!(std::io::stderr(), "error: {e}");
             ExitCode::from(e.exit_code())
         }
     }

@@ -8,6 +8,9 @@ use std::path::Path;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+use crate::error::PtsError;
+use crate::results::ResultDir;
+
 /// Errors from drawing a figure.
 #[derive(Debug, thiserror::Error)]
 pub enum PlotError {
@@ -51,25 +54,38 @@ fn register_font() -> Result<(), PlotError> {
         .map_err(|_| PlotError::Font)
 }
 
-/// Write `figure` as `<stem>.png` (1200×700) and `<stem>.svg` into `dir`; returns both paths.
+/// Write `figure` as `<stem>.png` (1200×700) and `<stem>.svg` into `results` (each under a
+/// temporary name, renamed when complete); returns both paths.
+///
+/// # Errors
+/// [`PtsError::Plot`] if drawing fails, [`PtsError::Io`] if a file cannot be written.
 pub fn write_png_and_svg(
     figure: &Figure<'_>,
-    dir: &Path,
+    results: &mut ResultDir,
     stem: &str,
-) -> Result<[std::path::PathBuf; 2], PlotError> {
+) -> Result<[std::path::PathBuf; 2], PtsError> {
     register_font()?;
-    let png = dir.join(format!("{stem}.png"));
-    let svg = dir.join(format!("{stem}.svg"));
+    if figure.samples.is_empty() {
+        return Err(PlotError::Empty.into());
+    }
     let size = (1200, 700);
-    {
-        let root = BitMapBackend::new(&png, size).into_drawing_area();
-        draw(figure, &root, &png)?;
-    }
-    {
-        let root = SVGBackend::new(&svg, size).into_drawing_area();
-        draw(figure, &root, &svg)?;
-    }
+    let png_name = format!("{stem}.png");
+    let svg_name = format!("{stem}.svg");
+    // The temporary name keeps the extension, from which plotters picks the PNG encoder.
+    let png = results.write(&png_name, |path| {
+        let root = BitMapBackend::new(path, size).into_drawing_area();
+        Ok(draw(figure, &root, &results_name(path, &png_name))?)
+    })?;
+    let svg = results.write(&svg_name, |path| {
+        let root = SVGBackend::new(path, size).into_drawing_area();
+        Ok(draw(figure, &root, &results_name(path, &svg_name))?)
+    })?;
     Ok([png, svg])
+}
+
+/// The final path of a file being written at the temporary `path` (for error messages).
+fn results_name(path: &Path, name: &str) -> std::path::PathBuf {
+    path.with_file_name(name)
 }
 
 fn draw<DB: DrawingBackend>(
@@ -160,7 +176,7 @@ mod tests {
     #[test]
     fn writes_valid_png_and_svg() {
         let dir = std::env::temp_dir().join(format!("pts-plot-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
+        let mut results = ResultDir::prepare(&dir).unwrap();
         let samples: Vec<(f64, f64)> = (0..200)
             .map(|i| {
                 let t = f64::from(i) * 0.01;
@@ -175,7 +191,7 @@ mod tests {
             series_label: "sin",
             limit: Some((0.5, "limit")),
         };
-        let [png, svg] = write_png_and_svg(&figure, &dir, "fig").unwrap();
+        let [png, svg] = write_png_and_svg(&figure, &mut results, "fig").unwrap();
         let png = std::fs::read(png).unwrap();
         assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
         let svg = std::fs::read_to_string(svg).unwrap();
@@ -193,8 +209,12 @@ mod tests {
             series_label: "s",
             limit: None,
         };
-        let err = write_png_and_svg(&figure, &std::env::temp_dir(), "never").unwrap_err();
-        assert!(matches!(err, PlotError::Empty));
+        let dir = std::env::temp_dir().join(format!("pts-plot-empty-{}", std::process::id()));
+        let mut results = ResultDir::prepare(&dir).unwrap();
+        let err = write_png_and_svg(&figure, &mut results, "never").unwrap_err();
+        assert!(matches!(err, PtsError::Plot(PlotError::Empty)), "{err}");
+        // Nothing was written, not even a temporary file.
+        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
     }
 
     #[test]

@@ -1,7 +1,8 @@
 //! The chapter-5 run: start from the static equilibrium of the Eq. 4 inputs, integrate the
 //! closed-loop model under the [`RailDisturbance`] with Dormand–Prince 5(4) and dense output,
 //! and record at every output sample the open-loop state, the disturbances, the cabin
-//! acceleration and the closing residuals.
+//! acceleration and the closing residuals. The comfort summary ([`ComfortSummary`]) is taken
+//! over every accepted step, not from the samples, so it does not depend on `--rate`.
 //!
 //! # Tolerances
 //! The default `rtol = 1e-10`, `atol = 1e-12` (state units: m, rad, m/s, rad/s, filter
@@ -23,7 +24,7 @@ use mbs_runtime::{
 use crate::error::PtsError;
 use crate::model::{FixedClosure, Pts2dModel};
 use crate::scenario::{RailDisturbance, eq4_inputs, input_index};
-use crate::summary::MILLI_G;
+use crate::summary::{ComfortIntegrator, ComfortSummary, MILLI_G};
 
 /// How the closed loops are handled.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -101,6 +102,8 @@ pub struct Trajectory {
     pub statistics: Statistics,
     /// Wall-clock time of integration and output evaluation (s).
     pub wall_s: f64,
+    /// Peak and RMS of `|a|` over every integrator step (independent of the sample rate).
+    pub comfort: ComfortSummary,
 }
 
 /// The static equilibrium under the Eq. 4 inputs, from the reference configuration.
@@ -242,7 +245,7 @@ pub fn simulate_with<M: Multibody + ?Sized, C: LoopClosure<M>>(
     let started = Instant::now();
     let start = eq4_equilibrium(model)?;
     let excitation = RailDisturbance::paper(model)?;
-    let (samples, statistics) = match options.formulation {
+    let (samples, statistics, comfort) = match options.formulation {
         Formulation::Partitioned => {
             let mut system = PartitionedSystem::with_closure(model, excitation, closure()?)?;
             let rest = vec![0.0; start.minimal.len()];
@@ -257,11 +260,13 @@ pub fn simulate_with<M: Multibody + ?Sized, C: LoopClosure<M>>(
             run(model, &mut system, x0, options, progress)?
         }
     };
+    let wall_s = started.elapsed().as_secs_f64();
     Ok(Trajectory {
         start,
         samples,
         statistics,
-        wall_s: started.elapsed().as_secs_f64(),
+        wall_s,
+        comfort: comfort.finish(wall_s),
     })
 }
 
@@ -271,37 +276,75 @@ fn run<M: Multibody + ?Sized, S: OpenLoopView>(
     mut x: Vec<f64>,
     options: &SimulationOptions,
     mut progress: impl FnMut(f64),
-) -> Result<(Vec<Sample>, Statistics), PtsError> {
+) -> Result<(Vec<Sample>, Statistics, ComfortIntegrator), PtsError> {
     let dims = model.dimensions();
     let torque = input_index(model, "T_d")?;
     let force = input_index(model, "F_dx")?;
     let acceleration = output_index(model, "cabin_acceleration")?;
     let n = x.len();
-    let mut dopri = DormandPrince::new(
-        n,
-        DormandPrinceOptions::with_tolerances(
-            options.relative_tolerance,
-            options.absolute_tolerance,
-        ),
+    let dopri_options = DormandPrinceOptions::with_tolerances(
+        options.relative_tolerance,
+        options.absolute_tolerance,
     );
-    // The observer cannot borrow the system the integrator is driving, so it keeps the sampled
-    // states and the outputs are evaluated afterwards.
-    let mut times = Vec::new();
-    let mut states = Vec::new();
-    let statistics = dopri.integrate(
-        system,
-        0.0,
-        &mut x,
-        options.t_end,
-        1.0 / options.rate_hz,
-        |t, state| {
-            times.push(t);
-            states.extend_from_slice(state);
-            progress(t);
-            Ok(())
-        },
-    )?;
+    let mut dopri = DormandPrince::new(n, dopri_options);
     let mut outputs = vec![0.0; dims.outputs];
+    // |a| (mg) at a state of the run; the system's outputs close the loop there.
+    let mut abs_acc = |system: &mut S, t: f64, state: &[f64]| -> Result<f64, PtsError> {
+        system.open_state(t, state, &mut outputs)?;
+        Ok(outputs[acceleration].hypot(outputs[acceleration + 1]) / MILLI_G)
+    };
+    let near = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs().max(1.0);
+    // The integrator is stepped here rather than through `DormandPrince::integrate`, so that
+    // the comfort numbers see every step (not only the output samples); the samples are the
+    // same dense-output points `integrate` would give.
+    dopri.start(system, 0.0, &x)?;
+    let interval = 1.0 / options.rate_hz;
+    let sample_count = (options.t_end / interval + 1e-9).floor() as usize;
+    let mut times = vec![0.0];
+    let mut states = dopri.state().to_vec();
+    progress(0.0);
+    let a0 = abs_acc(system, 0.0, dopri.state())?;
+    let mut comfort = ComfortIntegrator::new(0.0, a0);
+    let mut point = vec![0.0; n];
+    let mut next = 1;
+    while dopri.time() < options.t_end {
+        if dopri.statistics().accepted >= dopri_options.max_steps {
+            return Err(RuntimeError::TooManySteps {
+                time: dopri.time(),
+                steps: dopri_options.max_steps,
+            }
+            .into());
+        }
+        let t_new = dopri.step(system, options.t_end)?;
+        comfort.step(t_new, |t| {
+            if near(t, t_new) {
+                point.copy_from_slice(dopri.state());
+            } else {
+                dopri.dense_output(t, &mut point);
+                system.project(t, &mut point)?;
+            }
+            abs_acc(system, t, &point)
+        })?;
+        while next <= sample_count {
+            let ts = next as f64 * interval;
+            if ts > t_new + 1e-12 * t_new.abs().max(1.0) {
+                break;
+            }
+            if near(ts, t_new) {
+                point.copy_from_slice(dopri.state());
+            } else {
+                dopri.dense_output(ts, &mut point);
+                system.project(ts, &mut point)?;
+            }
+            times.push(ts);
+            states.extend_from_slice(&point);
+            progress(ts);
+            next += 1;
+        }
+    }
+    let statistics = dopri.statistics();
+    x.copy_from_slice(dopri.state());
+    drop(abs_acc);
     let mut c = vec![0.0; dims.constraints];
     let mut cj = nalgebra::DMatrix::zeros(dims.constraints, dims.open_coordinates);
     let mut samples = Vec::with_capacity(times.len());
@@ -330,5 +373,5 @@ fn run<M: Multibody + ?Sized, S: OpenLoopView>(
             velocity_residual,
         });
     }
-    Ok((samples, statistics))
+    Ok((samples, statistics, comfort))
 }

@@ -1,6 +1,6 @@
 //! `pts bench [--json]`: the side-by-side timing report of [`crate::bench`].
 
-use super::to_json;
+use super::{print_stdout, to_json};
 use crate::bench::{BenchOptions, run_bench};
 use crate::cli::BenchArgs;
 use crate::error::PtsError;
@@ -13,9 +13,9 @@ pub fn run(args: &BenchArgs) -> Result<(), PtsError> {
     }
     let report = run_bench(&options).map_err(|e| PtsError::Bench(e.to_string()))?;
     if args.json {
-        println!("{}", to_json(&report));
+        print_stdout(&to_json(&report))?;
     } else {
-        print!("{}", report.table());
+        print_stdout(&report.table())?;
     }
     Ok(())
 }

@@ -1,6 +1,6 @@
 //! `pts equilibrium [--json]`.
 
-use super::{build_model, to_json};
+use super::{build_model, print_stdout, to_json};
 use crate::cli::AnalysisArgs;
 use crate::error::PtsError;
 use crate::statics::{equilibrium_report, render};
@@ -10,9 +10,9 @@ pub fn run(args: &AnalysisArgs) -> Result<(), PtsError> {
     let model = build_model(&args.model)?;
     let report = equilibrium_report(model.as_ref())?;
     if args.json {
-        println!("{}", to_json(&report));
+        print_stdout(&to_json(&report))?;
     } else {
-        print!("{}", render(&report));
+        print_stdout(&render(&report))?;
     }
     Ok(())
 }

@@ -5,6 +5,8 @@ mod equilibrium;
 mod modes;
 mod simulate;
 
+use std::io::Write;
+
 use mbs_runtime::Multibody;
 
 use crate::cli::{Cli, Command, ModelArgs};
@@ -39,8 +41,26 @@ pub fn build_model(args: &ModelArgs) -> Result<Box<dyn Multibody>, PtsError> {
     Ok(model)
 }
 
-/// Serialize a report as one line of JSON.
+/// Serialize a report as one line of JSON, newline-terminated.
 fn to_json<T: serde::Serialize>(value: &T) -> String {
     // Serializing plain structs of numbers, strings and vectors cannot fail; a NaN becomes null.
-    serde_json::to_string(value).unwrap_or_else(|e| format!("{{\"error\":\"{e}\"}}"))
+    let mut text =
+        serde_json::to_string(value).unwrap_or_else(|e| format!("{{\"error\":\"{e}\"}}"));
+    text.push('\n');
+    text
+}
+
+/// Write `text` to standard output and flush it. A reader that went away
+/// (`pts modes | head -1`) is [`PtsError::BrokenPipe`], which ends the run quietly; any other
+/// failure (`> /dev/full`) is a one-line error. (`print!` would panic on both.)
+fn print_stdout(text: &str) -> Result<(), PtsError> {
+    let mut out = std::io::stdout().lock();
+    out.write_all(text.as_bytes())
+        .and_then(|()| out.flush())
+        .map_err(PtsError::stdout)
+}
+
+/// Write a warning line to standard error (ignored if standard error cannot be written).
+fn warn(message: &str) {
+    let _ = writeln!(std::io::stderr(), "warning: {message}");
 }

@@ -4,11 +4,14 @@ use std::path::PathBuf;
 
 use indicatif::{ProgressBar, ProgressStyle};
 
-use super::{build_generated, build_model, to_json};
+use serde::Serialize;
+
+use super::{build_generated, build_model, print_stdout, to_json, warn};
 use crate::cli::SimulateArgs;
 use crate::csv;
 use crate::error::PtsError;
 use crate::plot::{Figure, write_png_and_svg};
+use crate::results::ResultDir;
 use crate::simulation::{SimulationOptions, Trajectory, check_options, simulate, simulate_fixed};
 use crate::solver::Solver;
 use crate::summary::{COMFORT_LIMIT_MG, ComfortSummary};
@@ -24,7 +27,38 @@ pub const FIG5_STEM: &str = "fig5_disturbance";
 /// Stem of Fig. 6 (`.png`, `.svg`).
 pub const FIG6_STEM: &str = "fig6_cabin_acceleration";
 
-/// Simulate, write the files, print the summary.
+/// What `manifest.json` records about the run besides the command line and the files.
+#[derive(Debug, Serialize)]
+pub struct SimulateRecord<'a> {
+    /// `generated` or `generic`.
+    pub solver: String,
+    /// `partitioned` or `multipliers`.
+    pub formulation: String,
+    /// End time (s).
+    pub t_end_s: f64,
+    /// Output sample rate (Hz).
+    pub rate_hz: f64,
+    /// Relative tolerance of DoPri5.
+    pub rtol: f64,
+    /// Absolute tolerance of DoPri5 (state units).
+    pub atol: f64,
+    /// Every spec parameter at the value the run used (`--set` applied), spec order, SI units.
+    pub parameters: Vec<ParameterValue>,
+    /// The comfort summary the command printed.
+    pub summary: &'a ComfortSummary,
+}
+
+/// One parameter and its value (SI units).
+#[derive(Debug, Serialize)]
+pub struct ParameterValue {
+    /// Spec name.
+    pub name: String,
+    /// Value used.
+    pub value: f64,
+}
+
+/// Simulate, write the files, print the summary. The `--out` directory is checked (and
+/// created) before the simulation starts.
 pub fn run(args: &SimulateArgs) -> Result<(), PtsError> {
     let options = SimulationOptions {
         t_end: args.t_end,
@@ -35,6 +69,7 @@ pub fn run(args: &SimulateArgs) -> Result<(), PtsError> {
     };
     check_options(&options)?;
     let model = build_model(&args.model)?;
+    let mut results = ResultDir::prepare(&args.out)?;
     let progress = if options.t_end > PROGRESS_THRESHOLD_S {
         let samples = (options.t_end * options.rate_hz).floor() as u64 + 1;
         let bar = ProgressBar::new(samples);
@@ -62,33 +97,45 @@ pub fn run(args: &SimulateArgs) -> Result<(), PtsError> {
     let names: Vec<&str> = (0..model.dimensions().open_coordinates)
         .map(|i| model.coordinate_name(i))
         .collect();
-    let written = write_results(&args.out, &trajectory, &names)?;
-    let abs: Vec<(f64, f64)> = trajectory
-        .samples
-        .iter()
-        .map(|s| (s.t, s.abs_acc_mg()))
-        .collect();
-    let summary = ComfortSummary::from_samples(&abs, trajectory.wall_s);
-    if args.json {
-        println!("{}", to_json(&summary));
-    } else {
-        print!(
-            "{}",
-            render(&summary, &trajectory, &options, args, &written)
-        );
+    write_results(&mut results, &trajectory, &names)?;
+    let summary = &trajectory.comfort;
+    for warning in &summary.warnings {
+        warn(warning);
     }
-    Ok(())
+    let record = SimulateRecord {
+        solver: value_name(args.model.solver),
+        formulation: value_name(args.formulation),
+        t_end_s: options.t_end,
+        rate_hz: options.rate_hz,
+        rtol: options.relative_tolerance,
+        atol: options.absolute_tolerance,
+        parameters: (0..model.parameter_count())
+            .map(|i| {
+                let name = model.parameter_name(i).to_owned();
+                let value = model.parameter(&name).unwrap_or(f64::NAN);
+                ParameterValue { name, value }
+            })
+            .collect(),
+        summary,
+    };
+    let written = results.finish(std::env::args().collect(), &record)?;
+    if args.json {
+        print_stdout(&to_json(summary))
+    } else {
+        print_stdout(&render(summary, &trajectory, &options, args, &written))
+    }
 }
 
-/// Write the CSV and both figures into `dir`; returns the paths written.
+/// Write the CSV and both figures into `results` (each complete or absent); returns the paths
+/// written.
 pub fn write_results(
-    dir: &std::path::Path,
+    results: &mut ResultDir,
     trajectory: &Trajectory,
     coordinate_names: &[&str],
 ) -> Result<Vec<PathBuf>, PtsError> {
-    std::fs::create_dir_all(dir).map_err(|e| PtsError::io(dir, e))?;
-    let csv_path = dir.join(CSV_NAME);
-    csv::write_file(&csv_path, &trajectory.samples, coordinate_names)?;
+    let csv_path = results.write_with(CSV_NAME, |w| {
+        csv::write_samples(w, &trajectory.samples, coordinate_names)
+    })?;
     let torque: Vec<(f64, f64)> = trajectory
         .samples
         .iter()
@@ -108,7 +155,7 @@ pub fn write_results(
             series_label: "T_d",
             limit: None,
         },
-        dir,
+        results,
         FIG5_STEM,
     )?;
     let fig6 = write_png_and_svg(
@@ -120,7 +167,7 @@ pub fn write_results(
             series_label: "|a| at C_c",
             limit: Some((COMFORT_LIMIT_MG, "10 mg comfort limit")),
         },
-        dir,
+        results,
         FIG6_STEM,
     )?;
     let mut written = vec![csv_path];
@@ -154,11 +201,15 @@ fn render(
         trajectory.samples.len(),
         options.rate_hz
     );
+    let window = |value: Option<f64>| {
+        value.map_or_else(|| "     n/a (the run ends before 5 s)".to_owned(), |v| format!("{v:8.3} mg"))
+    };
     text += &format!(
-        "peak |a|             {:8.3} mg\npeak |a| 5–10 s      {:8.3} mg\nRMS |a| 5–10 s       {:8.3} mg\nexceeds 10 mg        {}\nwall time            {:8.3} s ({} steps, {} rejected, {} evaluations)\n",
+        "peak |a|             {:8.3} mg (at {:.4} s)\npeak |a| 5–10 s      {}\nRMS |a| 5–10 s       {}\nexceeds 10 mg        {}\nwall time            {:8.3} s ({} steps, {} rejected, {} evaluations)\n",
         summary.peak_abs_acc_mg,
-        summary.peak_abs_acc_mg_5_10,
-        summary.rms_abs_acc_mg_5_10,
+        summary.peak_time_s,
+        window(summary.peak_abs_acc_mg_5_10),
+        window(summary.rms_abs_acc_mg_5_10),
         if summary.exceeds_10mg { "yes" } else { "no" },
         summary.wall_s,
         stats.accepted,
