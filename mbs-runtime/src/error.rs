@@ -128,6 +128,17 @@ pub enum RuntimeError {
         /// The reduced residual norm (N or N m) or velocity norm.
         residual: f64,
     },
+    /// The linearization has eigenvalues with a positive real part: the equilibrium is
+    /// unstable, and its eigenvalues are not modes.
+    #[error(
+        "the equilibrium is unstable: {count} eigenvalue(s) with a positive real part: {details}"
+    )]
+    UnstableEquilibrium {
+        /// Number of growing eigenvalues (one per conjugate pair).
+        count: usize,
+        /// Each one, with the coordinates it moves (by name, with their shares).
+        details: String,
+    },
     /// An eigenvalue problem could not be solved.
     #[error("eigen-analysis failed: {message}")]
     Eigen {

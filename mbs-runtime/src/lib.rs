@@ -38,7 +38,10 @@ pub use integrate::{
 };
 pub use linearize::{LinearModel, linearize};
 pub use loop_closure::LoopClosure;
-pub use modal::{Mode, NormalMode, modes, undamped_modes};
+pub use modal::{
+    Mode, ModeKind, NormalMode, describe_shape, eigenvalue_scale, mode_kind, modes, require_stable,
+    shape_shares, undamped_modes,
+};
 pub use model::{
     Dimensions, Evaluation, ModelError, ModelNames, Multibody, ResidualJacobians, check_len,
     check_matrix,

@@ -124,6 +124,116 @@ pub fn modes(a: &DMatrix<f64>) -> Result<Vec<Mode>, RuntimeError> {
     Ok(out)
 }
 
+/// What an eigenvalue of the linearized system says about the equilibrium.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ModeKind {
+    /// A decaying oscillation (`Re λ < 0`, `Im λ ≠ 0`): a mode with a frequency and a damping
+    /// ratio.
+    Oscillatory,
+    /// A real negative eigenvalue: a motion that creeps back without oscillating (overdamped);
+    /// it has a time constant `−1/λ`, not a frequency.
+    Overdamped,
+    /// `λ ≈ 0`: a direction in which the equilibrium is neutral (a free motion, or a spring
+    /// set to zero); small disturbances neither grow nor return.
+    Neutral,
+    /// `Re λ > 0`: a disturbance in this direction grows; the equilibrium is unstable.
+    Unstable,
+}
+
+/// Below this `|λ|`, relative to the largest `|λ|` of the system, an eigenvalue counts as zero
+/// (and a real part as zero): the eigenvalues of a `2f × 2f` state matrix carry an absolute
+/// error of about `ε · max |λ|`, far below `1e-9` of it.
+pub const NEGLIGIBLE_EIGENVALUE: f64 = 1e-9;
+
+/// Classify `mode` within a system whose largest `|λ|` is `scale` (1/s).
+pub fn mode_kind(mode: &Mode, scale: f64) -> ModeKind {
+    let tiny = NEGLIGIBLE_EIGENVALUE * scale.max(f64::MIN_POSITIVE);
+    let lambda = mode.eigenvalue;
+    if lambda.norm() <= tiny {
+        ModeKind::Neutral
+    } else if lambda.re > tiny {
+        ModeKind::Unstable
+    } else if lambda.im == 0.0 {
+        ModeKind::Overdamped
+    } else {
+        ModeKind::Oscillatory
+    }
+}
+
+/// The largest `|λ|` of `modes` (1/s), the scale [`mode_kind`] judges against.
+pub fn eigenvalue_scale(modes: &[Mode]) -> f64 {
+    modes.iter().fold(0.0, |m, mode| m.max(mode.eigenvalue.norm()))
+}
+
+/// The share of each coordinate in `mode`'s shape, `|φ_i|² / Σ |φ_j|²` (sums to 1).
+pub fn shape_shares(mode: &Mode) -> Vec<f64> {
+    let total: f64 = mode.shape.iter().map(|c| c.norm_sqr()).sum();
+    mode.shape
+        .iter()
+        .map(|c| if total > 0.0 { c.norm_sqr() / total } else { 0.0 })
+        .collect()
+}
+
+/// The coordinates that make up at least 5 % of `mode`, largest first, as
+/// "`beta_1` 48 %, `beta_2` 48 %"; `names[i]` names shape component `i` (a minimal
+/// coordinate).
+pub fn describe_shape(mode: &Mode, names: &[&str]) -> String {
+    let shares = shape_shares(mode);
+    let mut order: Vec<usize> = (0..shares.len()).collect();
+    order.sort_by(|&a, &b| shares[b].total_cmp(&shares[a]));
+    let parts: Vec<String> = order
+        .iter()
+        .filter(|&&i| shares[i] >= 0.05)
+        .map(|&i| {
+            let name = names.get(i).copied().unwrap_or("?");
+            format!("`{name}` {:.0} %", 100.0 * shares[i])
+        })
+        .collect();
+    parts.join(", ")
+}
+
+/// `Ok` if no eigenvalue of `modes` has a positive real part; otherwise
+/// [`RuntimeError::UnstableEquilibrium`] listing each growing eigenvalue with the coordinates
+/// it moves (`names[i]` names shape component `i`), so that the eigenvalues are not mistaken
+/// for modes.
+///
+/// # Errors
+/// [`RuntimeError::UnstableEquilibrium`].
+pub fn require_stable(modes: &[Mode], names: &[&str]) -> Result<(), RuntimeError> {
+    let scale = eigenvalue_scale(modes);
+    let unstable: Vec<String> = modes
+        .iter()
+        .filter(|m| mode_kind(m, scale) == ModeKind::Unstable)
+        .map(|m| {
+            let growth = if m.eigenvalue.im == 0.0 {
+                format!(
+                    "λ = {:.4e} 1/s (real: grows e-fold every {:.3e} s without oscillating)",
+                    m.eigenvalue.re,
+                    1.0 / m.eigenvalue.re
+                )
+            } else {
+                format!(
+                    "λ = {:.4e} ± {:.4e}i 1/s (an oscillation at {:.4} Hz that grows e-fold \
+                     every {:.3e} s)",
+                    m.eigenvalue.re,
+                    m.eigenvalue.im,
+                    m.damped_frequency_hz,
+                    1.0 / m.eigenvalue.re
+                )
+            };
+            format!("{growth}, moving {}", describe_shape(m, names))
+        })
+        .collect();
+    if unstable.is_empty() {
+        Ok(())
+    } else {
+        Err(RuntimeError::UnstableEquilibrium {
+            count: unstable.len(),
+            details: unstable.join("; "),
+        })
+    }
+}
+
 /// Undamped modes `K φ = ω² M φ`, lowest first. `K` must be symmetric to `1e-8` relative.
 pub fn undamped_modes(
     mass: &DMatrix<f64>,

@@ -60,6 +60,7 @@ mod inertia;
 mod joints;
 pub mod model;
 pub mod names;
+pub mod physical;
 mod raw;
 mod validate;
 
@@ -72,6 +73,7 @@ use std::path::Path;
 pub use diagnostic::{Diagnostic, Diagnostics};
 pub use expr::{BinaryOp, CoordinateId, Expr, Function, InputId, ParameterId, Symbol};
 pub use model::*;
+pub use physical::SignConstraint;
 
 /// Parse and validate a spec given as text; `file_name` is used in the diagnostics.
 pub fn parse_str(source: &str, file_name: &str) -> Result<Model, Diagnostics> {

@@ -210,20 +210,25 @@ mod tests {
         // g = 3 + 2 sin(ωt), ω = 2π·1.3: peak 5 at ωt = π/2 + 2πk, whatever the steps.
         let w = 2.0 * PI * 1.3;
         let g = |t: f64| 3.0 + 2.0 * (w * t).sin();
-        // Steps of ~0.05 s (15 per period), none landing on a maximum.
-        let s = feed(g, 10.0, 0.05);
-        // Parabolic refinement: |peak error| ≲ |g'''| h³ ~ 2 ω³ (0.035)³ ≈ 1.4e-1 × … ; measured
-        // well below 1e-4 at this step; 1e-4 is 2e-5 relative.
+        // Steps of ~0.01 s (about 77 per period), almost none landing on a maximum.
+        let s = feed(g, 10.0, 0.01);
+        // The refinement evaluates g at the vertex of the parabola through three points h/2
+        // apart; the vertex is off the maximum by ~ g''' h² / g'' ~ ω h² ≈ 1e-3 s, which costs
+        // ½ |g''| (1e-3 s)² ≈ ½ · 2ω² · 1e-6 ≈ 7e-5 at most; 1e-4 allows for that.
         assert!((s.peak_abs_acc_mg - 5.0).abs() < 1e-4, "{}", s.peak_abs_acc_mg);
+        assert!(s.peak_abs_acc_mg <= 5.0);
         assert!((s.peak_abs_acc_mg_5_10.unwrap() - 5.0).abs() < 1e-4);
         // ∫₅¹⁰ (3 + 2 sin ωt)² dt = 45 + 12 ∫ sin ωt + 4 ∫ sin² ωt, in closed form.
         let int_sin = ((w * 5.0).cos() - (w * 10.0).cos()) / w;
         let int_sin2 = 2.5 - ((2.0 * w * 10.0).sin() - (2.0 * w * 5.0).sin()) / (4.0 * w);
         let rms = ((45.0 + 12.0 * int_sin + 4.0 * int_sin2) / 5.0).sqrt();
-        // Simpson per step: error ≤ h⁴/2880 · max|(g²)⁗| ≈ (0.065)⁴/2880 · 8·ω⁴·… ≈ 1e-6.
-        assert!((s.rms_abs_acc_mg_5_10.unwrap() - rms).abs() < 1e-6);
-        assert_eq!(s.window_s, Some([5.0, 10.0]));
-        assert!(s.exceeds_10mg == false && s.warnings.is_empty());
+        // Simpson per step of h ≤ 0.013 s: error ≤ h⁵/2880 · max|(g²)⁗| ≈ 3.7e-10/2880 · 2e5
+        // ≈ 2.6e-8 per step, ≤ 1.3e-5 over the 500 steps of the window in the integral, so
+        // ≤ 1.3e-5 / (2 · 5 s · 3.3) ≈ 4e-7 in the RMS.
+        assert!((s.rms_abs_acc_mg_5_10.unwrap() - rms).abs() < 1e-6, "{s:?} vs {rms}");
+        let [from, to] = s.window_s.unwrap();
+        assert!((from - 5.0).abs() < 1e-12 && to == 10.0);
+        assert!(!s.exceeds_10mg && s.warnings.is_empty());
         assert_eq!(s.wall_s, 1.5);
     }
 
@@ -259,7 +264,9 @@ mod tests {
     fn a_cut_window_says_so() {
         // |a| = 2 constant: RMS 2 over whatever part of the window is covered.
         let s = feed(|_| 2.0, 7.0, 0.1);
-        assert_eq!(s.window_s, Some([5.0, 7.0]));
+        // The window starts where the step sums reach 5 s (to rounding) and ends at t_end.
+        let [from, to] = s.window_s.unwrap();
+        assert!((from - 5.0).abs() < 1e-12 && to == 7.0, "{from} {to}");
         assert!((s.rms_abs_acc_mg_5_10.unwrap() - 2.0).abs() < 1e-12);
         assert!(s.warnings[0].contains("cover 5–7 s only"), "{:?}", s.warnings);
     }

@@ -106,7 +106,15 @@ fn simulate_writes_the_csv_the_figures_and_the_summary() {
         assert!((row[15] - row[13].hypot(row[14]) / 9.81e-3).abs() < 1e-9);
         peak = peak.max(row[15]);
     }
-    assert_eq!(peak, summary["peak_abs_acc_mg"].as_f64().unwrap());
+    // The summary's peak is taken over every integrator step (refined between steps), so it is
+    // at least the largest 1 kHz sample and above it by no more than the curvature of |a|
+    // over half a sample interval allows: |a''| ≲ 70 mg·(2π·10 Hz)² ≈ 3e5 mg/s² gives
+    // ½·3e5·(5e-4 s)² ≈ 0.04 mg.
+    let step_peak = summary["peak_abs_acc_mg"].as_f64().unwrap();
+    assert!(
+        step_peak >= peak - 1e-9 && step_peak - peak < 0.05,
+        "{step_peak} vs the samples' {peak}"
+    );
     // Starts from rest in the Eq. 4 equilibrium: no disturbance, no acceleration, and the
     // loops closed with both actuators at about their 0.3 m length.
     assert_eq!((rows[0][11], rows[0][12]), (0.0, 0.0));

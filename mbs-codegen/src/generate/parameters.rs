@@ -24,11 +24,22 @@ pub fn parameters(context: &Context<'_>) -> Result<TokenStream, CodegenError> {
     let mut updates = Vec::new();
     let mut getters = Vec::new();
     let mut setters = Vec::new();
+    let mut checks = Vec::new();
     let mut derived_count = 0usize;
     for parameter in &model.parameters {
         let name = parameter.name.as_str();
         let field = ident(name);
         getters.push(quote!(#name => Some(self.#field),));
+        let derived_message = format!("{name}, derived from {{changed}}, became {{}}");
+        checks.push(quote! {
+            if !self.#field.is_finite() {
+                return ::core::result::Result::Err(if changed == #name {
+                    ::std::format!("the value is not finite")
+                } else {
+                    ::std::format!(#derived_message, self.#field)
+                });
+            }
+        });
         match &parameter.definition {
             ParameterDefinition::Literal(value) => {
                 let value_tokens = number(*value, &format!("parameter `{name}`"))?;
@@ -62,6 +73,28 @@ pub fn parameters(context: &Context<'_>) -> Result<TokenStream, CodegenError> {
             }
         }
     }
+    for constraint in model.sign_constraints() {
+        let body = parameter_expr(model, &constraint.expr)?;
+        let message = format!(
+            "{} {}, found {{}} {}",
+            constraint.quantity,
+            constraint.rule(),
+            constraint.unit
+        );
+        let bad = if constraint.allow_zero {
+            quote!(value.is_nan() || value < 0.0)
+        } else {
+            quote!(value.is_nan() || value <= 0.0)
+        };
+        checks.push(quote! {
+            {
+                let value: f64 = #body;
+                if #bad {
+                    return ::core::result::Result::Err(::std::format!(#message, value));
+                }
+            }
+        });
+    }
     let unknown = quote! {
         return Err(::mbs_runtime::ModelError::UnknownParameter {
             name: ::core::convert::From::from(name),
@@ -76,11 +109,20 @@ pub fn parameters(context: &Context<'_>) -> Result<TokenStream, CodegenError> {
         quote!(let _ = value; #unknown)
     } else {
         quote! {
+            let before = *self;
             match name {
                 #(#setters)*
                 _ => #unknown,
             }
             self.update_derived();
+            if let ::core::result::Result::Err(reason) = self.validate(name) {
+                *self = before;
+                return Err(::mbs_runtime::ModelError::InvalidParameter {
+                    name: ::core::convert::From::from(name),
+                    value,
+                    reason,
+                });
+            }
             Ok(())
         }
     };
@@ -140,11 +182,27 @@ pub fn parameters(context: &Context<'_>) -> Result<TokenStream, CodegenError> {
                 #get_body
             }
 
-            /// Set parameter `name`. Derived parameters that depend on it follow; setting a
-            /// derived parameter overrides its definition from then on.
+            /// Check the parameters after `changed` was set: every value finite (a derived one
+            /// is reported as derived from `changed`), and every quantity whose sign physics
+            /// fixes (masses positive; inertias, stiffness and damping not negative) right.
             ///
             /// # Errors
-            /// [`::mbs_runtime::ModelError::UnknownParameter`] for an unknown name.
+            /// What is wrong, by spec names, e.g. "the mass of body `cabin` must be positive,
+            /// found -1 kg".
+            #[allow(clippy::approx_constant, clippy::excessive_precision)]
+            pub fn validate(&self, changed: &str) -> ::core::result::Result<(), ::std::string::String> {
+                let _ = changed;
+                #(#checks)*
+                ::core::result::Result::Ok(())
+            }
+
+            /// Set parameter `name`. Derived parameters that depend on it follow; setting a
+            /// derived parameter overrides its definition from then on. A value that
+            /// [`Self::validate`] rejects leaves every parameter as it was.
+            ///
+            /// # Errors
+            /// [`::mbs_runtime::ModelError::UnknownParameter`] for an unknown name,
+            /// [`::mbs_runtime::ModelError::InvalidParameter`] for a rejected value.
             pub fn set(&mut self, name: &str, value: f64) -> Result<(), ::mbs_runtime::ModelError> {
                 #set_body
             }

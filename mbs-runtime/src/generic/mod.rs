@@ -39,7 +39,7 @@ mod tape;
 
 use std::sync::{Mutex, MutexGuard, PoisonError};
 
-use mbs_spec::{Dimension, Model, ParameterDefinition};
+use mbs_spec::{Dimension, Model, ParameterDefinition, ParameterId, SignConstraint, Symbol};
 use nalgebra::DMatrix;
 
 use crate::model::{
@@ -123,6 +123,9 @@ pub struct GenericModel {
     literals: Vec<f64>,
     /// The parameter tape's values: the folded constants.
     folded: Vec<f64>,
+    /// The quantities whose sign physics fixes (masses, inertias, stiffness, damping), checked
+    /// on every `set_parameter`.
+    sign_constraints: Vec<SignConstraint>,
     workspace: Mutex<Workspace<f64>>,
     dual_workspace: Mutex<Workspace<Dual>>,
 }
@@ -181,6 +184,7 @@ impl GenericModel {
                 .map(|p| matches!(p.definition, ParameterDefinition::Literal(_)))
                 .collect(),
             literals,
+            sign_constraints: model.sign_constraints(),
             workspace,
             dual_workspace,
         };
@@ -200,6 +204,41 @@ impl GenericModel {
             &self.overridden,
             &mut self.folded,
         );
+    }
+
+    /// The folded value of parameter `i`.
+    fn parameter_value(&self, i: usize) -> f64 {
+        self.folded[self.plan.tapes.parameter_slots[i]]
+    }
+
+    /// Check the parameters after `changed` was set: every value finite, every sign-constrained
+    /// quantity right (the same rules, and messages, as the generated `validate`).
+    fn validate(&self, changed: &str) -> Result<(), String> {
+        for (i, name) in self.parameter_names.iter().enumerate() {
+            let value = self.parameter_value(i);
+            if !value.is_finite() {
+                return Err(if name == changed {
+                    "the value is not finite".to_owned()
+                } else {
+                    format!("{name}, derived from {changed}, became {value}")
+                });
+            }
+        }
+        for constraint in &self.sign_constraints {
+            let value = constraint.expr.eval(&|s| match s {
+                Symbol::Parameter(ParameterId(i)) => self.parameter_value(i),
+                _ => f64::NAN,
+            });
+            if constraint.is_violated_by(value) {
+                return Err(format!(
+                    "{} {}, found {value} {}",
+                    constraint.quantity,
+                    constraint.rule(),
+                    constraint.unit
+                ));
+            }
+        }
+        Ok(())
     }
 
     fn check_state(&self, y: &[f64], yd: &[f64]) -> Result<(), ModelError> {
@@ -259,7 +298,7 @@ impl Multibody for GenericModel {
 
     fn parameter(&self, name: &str) -> Option<f64> {
         let i = self.parameter_names.iter().position(|p| p == name)?;
-        Some(self.folded[self.plan.tapes.parameter_slots[i]])
+        Some(self.parameter_value(i))
     }
 
     fn set_parameter(&mut self, name: &str, value: f64) -> Result<(), ModelError> {
@@ -269,9 +308,19 @@ impl Multibody for GenericModel {
             });
         };
         // Setting a derived parameter overrides its definition from then on.
+        let before = (self.literals[i], self.overridden[i]);
         self.overridden[i] = true;
         self.literals[i] = value;
         self.refold();
+        if let Err(reason) = self.validate(name) {
+            (self.literals[i], self.overridden[i]) = before;
+            self.refold();
+            return Err(ModelError::InvalidParameter {
+                name: name.to_string(),
+                value,
+                reason,
+            });
+        }
         Ok(())
     }
 
