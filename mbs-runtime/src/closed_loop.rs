@@ -27,7 +27,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::dense::{Ldlt, Lu, axpy};
-use crate::error::{RuntimeError, check_finite};
+use crate::error::{RuntimeError, check_finite, conditioning, mass_matrix_error};
 use crate::model::{Dimensions, Evaluation, Multibody, check_len};
 
 /// Settings of the Newton iteration on the closing conditions.
@@ -99,6 +99,7 @@ pub(crate) fn newton_converged(
     }
     if iterations >= options.max_iterations || !residual.is_finite() {
         return Err(RuntimeError::ClosureNotConverged {
+            jacobian_conditioning: None,
             time,
             constraint: worst,
             residual,
@@ -171,6 +172,8 @@ pub struct Partitioning {
     work_fb: Vec<f64>,
     work_q: Vec<f64>,
     mr: Ldlt,
+    /// Names of the minimal coordinates, for errors.
+    minimal_names: Vec<String>,
 }
 
 impl Partitioning {
@@ -218,6 +221,10 @@ impl Partitioning {
             work_fb: vec![0.0; n],
             work_q: vec![0.0; q],
             mr: Ldlt::new(f),
+            minimal_names: minimal
+                .iter()
+                .map(|&i| model.coordinate_name(i).to_owned())
+                .collect(),
         })
     }
 
@@ -293,7 +300,18 @@ impl Partitioning {
         let mut iterations = 0;
         loop {
             model.closing_conditions(self.yb.as_slice(), self.c.as_mut_slice())?;
-            if newton_converged(self.c.as_slice(), &self.options, iterations, t)? {
+            let converged = newton_converged(self.c.as_slice(), &self.options, iterations, t)
+                .map_err(|e| {
+                    e.with_conditioning(|| {
+                        let q = self.dims.constraints;
+                        let mut cj = DMatrix::zeros(q, self.dims.open_coordinates);
+                        match model.closing_jacobian(self.yb.as_slice(), &mut cj) {
+                            Ok(()) => conditioning(cj.select_columns(&self.dependent)),
+                            Err(_) => f64::NAN,
+                        }
+                    })
+                })?;
+            if converged {
                 return Ok(());
             }
             self.factor_dependent_jacobian(model, t)?;
@@ -447,11 +465,12 @@ impl Partitioning {
         check_len("ydd", ydd, self.dims.minimal_coordinates)?;
         // Jᵀ M^b J is symmetric positive definite (M^b is, J has full column rank): LDLᵀ.
         self.mr.matrix_mut().copy_from_slice(self.m_red.as_slice());
-        self.mr.factor().map_err(|s| RuntimeError::SingularMatrix {
-            what: "reduced mass matrix",
-            time: t,
-            row: s.row,
-            pivot: s.pivot,
+        self.mr.factor().map_err(|s| {
+            let at = self
+                .minimal_names
+                .get(s.row)
+                .map_or_else(|| format!("row {}", s.row), |n| format!("coordinate `{n}`"));
+            mass_matrix_error("reduced mass matrix", t, s, at)
         })?;
         ydd.copy_from_slice(self.rhs.as_slice());
         self.mr.solve_in_place(ydd);

@@ -69,8 +69,11 @@ pub(crate) struct Lu {
 pub(crate) struct Singular {
     /// Elimination step (row/column) at which the pivot vanished.
     pub row: usize,
-    /// The pivot magnitude found.
+    /// The pivot found (LU: its magnitude; LDLᵀ: signed, negative if the matrix is not
+    /// positive definite).
     pub pivot: f64,
+    /// The matrix scale the pivot was judged against (LU: `max |a_ij|`; LDLᵀ: `max a_kk`).
+    pub scale: f64,
 }
 
 impl Lu {
@@ -149,6 +152,7 @@ fn lu_factor(n: usize, a: &mut [f64], swaps: &mut [usize]) -> Result<(), Singula
         return Err(Singular {
             row: 0,
             pivot: f64::NAN,
+            scale,
         });
     }
     let tiny = 1e-13 * scale.max(f64::MIN_POSITIVE);
@@ -166,6 +170,7 @@ fn lu_factor(n: usize, a: &mut [f64], swaps: &mut [usize]) -> Result<(), Singula
             return Err(Singular {
                 row: k,
                 pivot: best,
+                scale,
             });
         }
         swaps[k] = p;
@@ -314,6 +319,7 @@ fn ldlt_factor(n: usize, a: &mut [f64], inverse_diagonal: &mut [f64]) -> Result<
         return Err(Singular {
             row: 0,
             pivot: f64::NAN,
+            scale,
         });
     }
     let tiny = 1e-13 * scale.max(f64::MIN_POSITIVE);
@@ -332,7 +338,11 @@ fn ldlt_factor(n: usize, a: &mut [f64], inverse_diagonal: &mut [f64]) -> Result<
         }
         let pivot = column_j[j];
         if !(pivot > tiny) {
-            return Err(Singular { row: j, pivot });
+            return Err(Singular {
+                row: j,
+                pivot,
+                scale,
+            });
         }
         let inverse = 1.0 / pivot;
         inverse_diagonal[j] = inverse;

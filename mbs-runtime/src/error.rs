@@ -1,7 +1,39 @@
 //! The runtime's error type: everything that can go wrong while closing loops, integrating,
 //! solving statics or linearizing, with the time and the constraint involved where there is one.
 
+use crate::dense::Singular;
 use crate::model::ModelError;
+
+/// Why a mass matrix could not be factored.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MatrixProblem {
+    /// A pivot vanished relative to the matrix scale.
+    Singular,
+    /// A pivot of the LDLᵀ factorization came out clearly negative: the matrix is indefinite.
+    NotPositiveDefinite,
+}
+
+impl MatrixProblem {
+    /// The likely cause, for the message.
+    pub fn hint(self) -> &'static str {
+        match self {
+            MatrixProblem::Singular => {
+                "a coordinate that moves no mass or inertia, or minimal coordinates that do not \
+                 determine the configuration (a dead centre)"
+            }
+            MatrixProblem::NotPositiveDefinite => "a negative mass or moment of inertia",
+        }
+    }
+}
+
+impl std::fmt::Display for MatrixProblem {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            MatrixProblem::Singular => "singular",
+            MatrixProblem::NotPositiveDefinite => "not positive definite",
+        })
+    }
+}
 
 /// An error from the simulation runtime.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -33,9 +65,14 @@ pub enum RuntimeError {
     /// Newton on the closing conditions did not reach the tolerance.
     #[error(
         "loop closure did not converge at t = {time} s: closing condition {constraint} has \
-         residual {residual:e} after {iterations} Newton iterations"
+         residual {residual:e} after {iterations} Newton iterations{note}",
+        note = conditioning_note(.jacobian_conditioning)
     )]
     ClosureNotConverged {
+        /// `σ_min / σ_max` of the closing Jacobian Newton solves with (its dependent columns,
+        /// or `C` itself for the multiplier projection) at the last iterate, where computed.
+        /// Near zero, the loop is at or near a dead centre.
+        jacobian_conditioning: Option<f64>,
         /// Simulation time (s).
         time: f64,
         /// Index of the closing condition with the largest residual.
@@ -61,7 +98,31 @@ pub enum RuntimeError {
         /// Largest |c| at that moment (m or rad).
         residual: f64,
     },
-    /// The (reduced or augmented) mass matrix is singular.
+    /// A mass matrix (the reduced `Jᵀ M^b J`, or the augmented `[M Cᵀ; C 0]`) cannot be
+    /// factored: singular relative to its scale, or not positive definite.
+    #[error(
+        "{what} is {problem} at t = {time} s: pivot {pivot:.4e} at {at}, against {scale:.4e}, \
+         the largest entry of the matrix; likely cause: {hint}",
+        hint = .problem.hint()
+    )]
+    MassMatrix {
+        /// Which matrix.
+        what: &'static str,
+        /// Singular or indefinite.
+        problem: MatrixProblem,
+        /// Simulation time (s).
+        time: f64,
+        /// Row of the failing pivot.
+        row: usize,
+        /// What that row is, by name ("coordinate `x_c`", "closing condition 2"), or "row 2"
+        /// where the names are not at hand.
+        at: String,
+        /// The pivot (kg, kg m, kg m²; signed for the reduced matrix).
+        pivot: f64,
+        /// The matrix scale it was judged against (same units).
+        scale: f64,
+    },
+    /// A matrix other than a mass matrix (a Newton or linearization matrix) is singular.
     #[error("{what} is singular at t = {time} s (pivot {pivot:e} in row {row})")]
     SingularMatrix {
         /// Which matrix.
@@ -90,6 +151,24 @@ pub enum RuntimeError {
         time: f64,
         /// The rejected step (s).
         step: f64,
+    },
+    /// The adaptive step size of an error-controlled integrator collapsed: the error estimate
+    /// of one state component kept rejecting steps.
+    #[error(
+        "step size {step:e} s fell below the minimum at t = {time} s: the error estimate of \
+         {component} forced it down. Likely causes: a stiffness or damping too high for an \
+         explicit method at this tolerance (loosen --rtol/--atol or use an implicit \
+         integrator), a dead centre of a closed loop where the dependent coordinates run off, \
+         or a jump in the inputs"
+    )]
+    StepSizeCollapsed {
+        /// Simulation time (s).
+        time: f64,
+        /// The rejected step (s).
+        step: f64,
+        /// The state component with the largest weighted error in the last rejected step,
+        /// by name (`OdeSystem::state_name`).
+        component: String,
     },
     /// The integrator hit its step budget.
     #[error("more than {steps} steps needed; stopped at t = {time} s")]
@@ -145,6 +224,109 @@ pub enum RuntimeError {
         /// What failed.
         message: String,
     },
+}
+
+/// Below this `σ_min / σ_max` a closing Jacobian counts as nearly singular in messages: Newton
+/// steps then amplify rounding by more than 1e8 and stall around 1e-12 residuals.
+pub const NEARLY_SINGULAR_CONDITIONING: f64 = 1e-8;
+
+fn conditioning_note(conditioning: &Option<f64>) -> String {
+    match *conditioning {
+        Some(r) if !(r >= NEARLY_SINGULAR_CONDITIONING) => format!(
+            "; the closing Jacobian is (nearly) singular there (σ_min/σ_max = {r:.2e}): the loop \
+             is at or near a dead centre (toggle position), where the minimal coordinates no \
+             longer determine the dependent ones"
+        ),
+        _ => String::new(),
+    }
+}
+
+/// `σ_min / σ_max` of a matrix (0 for a zero matrix), for [`RuntimeError::ClosureNotConverged`].
+pub(crate) fn conditioning(matrix: nalgebra::DMatrix<f64>) -> f64 {
+    if matrix.iter().any(|v| !v.is_finite()) {
+        return f64::NAN;
+    }
+    let sigma = matrix.singular_values();
+    let (lo, hi) = sigma
+        .iter()
+        .fold((f64::INFINITY, 0.0_f64), |(lo, hi), &s| (lo.min(s), hi.max(s)));
+    if hi > 0.0 { lo / hi } else { 0.0 }
+}
+
+impl RuntimeError {
+    /// Attach the conditioning `ratio()` of the closing Jacobian to a
+    /// [`RuntimeError::ClosureNotConverged`]; other errors pass unchanged.
+    pub(crate) fn with_conditioning(self, ratio: impl FnOnce() -> f64) -> Self {
+        match self {
+            RuntimeError::ClosureNotConverged {
+                time,
+                constraint,
+                residual,
+                iterations,
+                ..
+            } => RuntimeError::ClosureNotConverged {
+                jacobian_conditioning: Some(ratio()),
+                time,
+                constraint,
+                residual,
+                iterations,
+            },
+            other => other,
+        }
+    }
+}
+
+/// The error for a mass matrix whose factorization failed with `s`; `at` names row `s.row`.
+/// A negative pivot beyond the singularity threshold (`1e-13` of the scale) means the matrix
+/// is indefinite, anything else that it is singular.
+pub(crate) fn mass_matrix_error(what: &'static str, time: f64, s: Singular, at: String) -> RuntimeError {
+    let problem = if s.pivot < -1e-13 * s.scale {
+        MatrixProblem::NotPositiveDefinite
+    } else {
+        MatrixProblem::Singular
+    };
+    RuntimeError::MassMatrix {
+        what,
+        problem,
+        time,
+        row: s.row,
+        at,
+        pivot: s.pivot,
+        scale: s.scale,
+    }
+}
+
+impl RuntimeError {
+    /// Name the row of a reduced-mass-matrix error that only knows its index, with the name of
+    /// minimal coordinate `row` of `model`.
+    pub(crate) fn with_minimal_name<M: crate::model::Multibody + ?Sized>(self, model: &M) -> Self {
+        match self {
+            RuntimeError::MassMatrix {
+                what,
+                problem,
+                time,
+                row,
+                at,
+                pivot,
+                scale,
+            } if at.starts_with("row ") => {
+                let name = (0..model.dimensions().open_coordinates)
+                    .filter(|&i| model.is_minimal(i))
+                    .nth(row)
+                    .map_or(at, |i| format!("coordinate `{}`", model.coordinate_name(i)));
+                RuntimeError::MassMatrix {
+                    what,
+                    problem,
+                    time,
+                    row,
+                    at: name,
+                    pivot,
+                    scale,
+                }
+            }
+            other => other,
+        }
+    }
 }
 
 /// Return the first index of a non-finite entry, if any.

@@ -29,7 +29,7 @@ pub mod statics;
 pub mod system;
 
 pub use closed_loop::{ClosureOptions, Partitioning};
-pub use error::RuntimeError;
+pub use error::{MatrixProblem, RuntimeError};
 pub use excitation::{ConstantInputs, Excitation, Feedback, LinearFilter, Scenario, Signal};
 pub use fixed::{FixedEvaluation, FixedMultibody, FixedPartitioning};
 pub use generic::{GenericError, GenericModel};

@@ -16,7 +16,7 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::closed_loop::{ClosureOptions, max_abs, newton_converged};
 use crate::dense::Lu;
-use crate::error::{RuntimeError, check_finite};
+use crate::error::{RuntimeError, check_finite, conditioning, mass_matrix_error};
 use crate::excitation::Excitation;
 use crate::model::{Evaluation, Multibody, check_len};
 use crate::system::{OdeSystem, kinetic_energy};
@@ -166,11 +166,13 @@ impl<'a, M: Multibody + ?Sized, E: Excitation> MultiplierSystem<'a, M, E> {
         }
         self.augmented
             .factor()
-            .map_err(|s| RuntimeError::SingularMatrix {
-                what: "augmented system [M Cᵀ; C 0]",
-                time: t,
-                row: s.row,
-                pivot: s.pivot,
+            .map_err(|s| {
+                let at = if s.row < n {
+                    format!("coordinate `{}`", self.model.coordinate_name(s.row))
+                } else {
+                    format!("closing condition {}", s.row - n)
+                };
+                mass_matrix_error("augmented system [M Cᵀ; C 0]", t, s, at)
             })?;
         for i in 0..n {
             self.rhs[i] = self.eval.q[i] - self.eval.k[i];
@@ -209,6 +211,18 @@ impl<M: Multibody + ?Sized, E: Excitation> OdeSystem for MultiplierSystem<'_, M,
         2 * self.n + self.excitation.extra_states()
     }
 
+    /// `[y^b, ẏ^b, extra]`: "coordinate `l_1`", "velocity of `l_1`", "excitation state k".
+    fn state_name(&self, i: usize) -> String {
+        let n = self.n;
+        if i < n {
+            format!("coordinate `{}`", self.model.coordinate_name(i))
+        } else if i < 2 * n {
+            format!("velocity of `{}`", self.model.coordinate_name(i - n))
+        } else {
+            format!("excitation (filter) state {}", i - 2 * n)
+        }
+    }
+
     fn derivative(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), RuntimeError> {
         check_len("dx", dx, self.dimension())?;
         self.solve(t, x)?;
@@ -236,7 +250,17 @@ impl<M: Multibody + ?Sized, E: Excitation> OdeSystem for MultiplierSystem<'_, M,
         loop {
             self.model
                 .closing_conditions(&x[..n], self.c.as_mut_slice())?;
-            if newton_converged(self.c.as_slice(), &self.options, iterations, t)? {
+            let converged = newton_converged(self.c.as_slice(), &self.options, iterations, t)
+                .map_err(|e| {
+                    e.with_conditioning(|| {
+                        let mut cj = self.cj.clone();
+                        match self.model.closing_jacobian(&x[..n], &mut cj) {
+                            Ok(()) => conditioning(cj),
+                            Err(_) => f64::NAN,
+                        }
+                    })
+                })?;
+            if converged {
                 break;
             }
             // Minimum-norm Newton step Δy = −Cᵀ (C Cᵀ)⁻¹ c.

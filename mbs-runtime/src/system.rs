@@ -29,6 +29,12 @@ pub trait OdeSystem {
         Ok(false)
     }
 
+    /// What state component `i` is, for error messages ("velocity of `beta_1`"). Default:
+    /// "state component i".
+    fn state_name(&self, i: usize) -> String {
+        format!("state component {i}")
+    }
+
     /// Write `∂f/∂x` into `jac` and return `true`, or return `false` (the default) to let the
     /// implicit integrator use finite differences.
     fn jacobian(
@@ -188,12 +194,32 @@ impl<M: Multibody + ?Sized, E: Excitation, C: LoopClosure<M>> OdeSystem
         2 * self.minimal() + self.excitation.extra_states()
     }
 
+    /// `[y, ẏ, extra]`: "coordinate `x_c`", "velocity of `x_c`", "excitation state k".
+    fn state_name(&self, i: usize) -> String {
+        let f = self.minimal();
+        let name = |k: usize| {
+            (0..self.model.dimensions().open_coordinates)
+                .filter(|&j| self.model.is_minimal(j))
+                .nth(k)
+                .map_or("?", |j| self.model.coordinate_name(j))
+        };
+        if i < f {
+            format!("coordinate `{}`", name(i))
+        } else if i < 2 * f {
+            format!("velocity of `{}`", name(i - f))
+        } else {
+            format!("excitation (filter) state {}", i - 2 * f)
+        }
+    }
+
     fn derivative(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), RuntimeError> {
         check_len("dx", dx, self.dimension())?;
         self.close_and_evaluate(t, x)?;
         let f = self.minimal();
         dx[..f].copy_from_slice(&x[f..2 * f]);
-        self.closure.solve_accelerations(t, &mut dx[f..2 * f])?;
+        self.closure
+            .solve_accelerations(t, &mut dx[f..2 * f])
+            .map_err(|e| e.with_minimal_name(self.model))?;
         self.excitation.extra_derivatives(
             t,
             self.closure.open_coordinates(),

@@ -56,6 +56,7 @@ impl<const K: usize> Lu<K> {
             return Err(Singular {
                 row: 0,
                 pivot: f64::NAN,
+                scale,
             });
         }
         let tiny = 1e-13 * scale.max(f64::MIN_POSITIVE);
@@ -76,6 +77,7 @@ impl<const K: usize> Lu<K> {
                 return Err(Singular {
                     row: k,
                     pivot: best,
+                    scale,
                 });
             }
             self.swaps[k] = p;
@@ -183,6 +185,7 @@ impl<const K: usize> Ldlt<K> {
             return Err(Singular {
                 row: 0,
                 pivot: f64::NAN,
+                scale,
             });
         }
         let tiny = 1e-13 * scale.max(f64::MIN_POSITIVE);
@@ -205,7 +208,11 @@ impl<const K: usize> Ldlt<K> {
                 }
             }
             if !(pivot > tiny) {
-                return Err(Singular { row: j, pivot });
+                return Err(Singular {
+                    row: j,
+                    pivot,
+                    scale,
+                });
             }
             d[j] = pivot;
             let inverse = 1.0 / pivot;

@@ -2,7 +2,7 @@
 //! on compile-time sizes `N = f^b`, `F = f`, `Q = q` and `U` inputs.
 
 use crate::closed_loop::{ClosureOptions, all_finite, ensure_finite, max_abs, newton_converged};
-use crate::error::{RuntimeError, check_finite};
+use crate::error::{RuntimeError, check_finite, conditioning, mass_matrix_error};
 use crate::model::check_len;
 
 use super::dense::{Ldlt, Lu};
@@ -192,7 +192,17 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
         let mut iterations = 0;
         loop {
             model.closing_conditions_fixed(&self.yb, &mut self.c);
-            if newton_converged(&self.c, &self.options, iterations, t)? {
+            let converged =
+                newton_converged(&self.c, &self.options, iterations, t).map_err(|e| {
+                    e.with_conditioning(|| {
+                        let mut cj = [[0.0; N]; Q];
+                        model.closing_jacobian_fixed(&self.yb, &mut cj);
+                        conditioning(nalgebra::DMatrix::from_fn(Q, Q, |r, k| {
+                            cj[r][dependent[k]]
+                        }))
+                    })
+                })?;
+            if converged {
                 return Ok(());
             }
             self.factor_dependent_jacobian(model, t)?;
@@ -334,17 +344,13 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
     /// [`FixedPartitioning::evaluate_reduced`].
     ///
     /// # Errors
-    /// A wrong length of `ydd`; [`RuntimeError::SingularMatrix`]; non-finite accelerations.
+    /// A wrong length of `ydd`; [`RuntimeError::MassMatrix`] (the row by index:
+    /// [`crate::PartitionedSystem`] names it); non-finite accelerations.
     pub fn solve_accelerations(&mut self, t: f64, ydd: &mut [f64]) -> Result<(), RuntimeError> {
         check_len("ydd", ydd, F)?;
         self.mr
             .factor(&self.m_red)
-            .map_err(|s| RuntimeError::SingularMatrix {
-                what: "reduced mass matrix",
-                time: t,
-                row: s.row,
-                pivot: s.pivot,
-            })?;
+            .map_err(|s| mass_matrix_error("reduced mass matrix", t, s, format!("row {}", s.row)))?;
         let mut solution = self.rhs;
         self.mr.solve(&mut solution);
         ensure_finite("minimal accelerations", &solution, t)?;

@@ -111,6 +111,9 @@ pub struct DormandPrince {
     last_rejected: bool,
     /// Why the last trial step failed, if it did (reported if the step then shrinks to nothing).
     trial_failure: Option<RuntimeError>,
+    /// The state component with the largest weighted error in the last rejected step (named
+    /// if the step then shrinks to nothing).
+    worst_component: Option<usize>,
     stats: Statistics,
 }
 
@@ -132,6 +135,7 @@ impl DormandPrince {
             h_old: 0.0,
             last_rejected: false,
             trial_failure: None,
+            worst_component: None,
             stats: Statistics::default(),
         }
     }
@@ -298,13 +302,20 @@ impl DormandPrince {
             let h = self.h.min(remaining);
             let h_min = 1e-14 * self.t.abs().max(1.0);
             if !(h > h_min) {
-                return Err(self
-                    .trial_failure
-                    .take()
-                    .unwrap_or(RuntimeError::StepSizeTooSmall {
-                        time: self.t,
-                        step: h,
-                    }));
+                let worst = self.worst_component;
+                return Err(self.trial_failure.take().unwrap_or_else(|| {
+                    match worst {
+                        Some(i) => RuntimeError::StepSizeCollapsed {
+                            time: self.t,
+                            step: h,
+                            component: system.state_name(i),
+                        },
+                        None => RuntimeError::StepSizeTooSmall {
+                            time: self.t,
+                            step: h,
+                        },
+                    }
+                }));
             }
             let t = self.t;
             match self.trial(system, t, h) {
@@ -324,6 +335,7 @@ impl DormandPrince {
             }
             self.stats.evaluations += 1;
             let mut err = 0.0;
+            let (mut worst, mut worst_err) = (0, -1.0);
             for i in 0..n {
                 let k = &self.k;
                 let e = h
@@ -334,7 +346,12 @@ impl DormandPrince {
                         + E6 * k[5][i]
                         + E7 * k[6][i]);
                 let sk = self.error_weight(self.y[i], self.y_new[i]);
-                err += (e / sk).powi(2);
+                let weighted = (e / sk).powi(2);
+                // `!(≤)` so that a NaN error names its component.
+                if !(weighted <= worst_err) {
+                    (worst, worst_err) = (i, weighted);
+                }
+                err += weighted;
             }
             let err = (err / n.max(1) as f64).sqrt();
             if err <= 1.0 {
@@ -366,6 +383,7 @@ impl DormandPrince {
                 }
                 self.stats.accepted += 1;
                 self.trial_failure = None;
+                self.worst_component = None;
                 let mut fac = if err == 0.0 {
                     10.0
                 } else {
@@ -380,6 +398,7 @@ impl DormandPrince {
             }
             self.stats.rejected += 1;
             self.last_rejected = true;
+            self.worst_component = Some(worst);
             self.h = h * (0.9 * err.powf(-0.2)).clamp(0.2, 1.0);
         }
     }
