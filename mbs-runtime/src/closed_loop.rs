@@ -200,6 +200,10 @@ impl Partitioning {
         for (k, &i) in minimal.iter().enumerate() {
             jac[(i, k)] = 1.0;
         }
+        let minimal_names = minimal
+            .iter()
+            .map(|&i| model.coordinate_name(i).to_owned())
+            .collect();
         Ok(Partitioning {
             dims,
             minimal,
@@ -221,10 +225,7 @@ impl Partitioning {
             work_fb: vec![0.0; n],
             work_q: vec![0.0; q],
             mr: Ldlt::new(f),
-            minimal_names: minimal
-                .iter()
-                .map(|&i| model.coordinate_name(i).to_owned())
-                .collect(),
+            minimal_names,
         })
     }
 

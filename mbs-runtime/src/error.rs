@@ -226,9 +226,10 @@ pub enum RuntimeError {
     },
 }
 
-/// Below this `σ_min / σ_max` a closing Jacobian counts as nearly singular in messages: Newton
-/// steps then amplify rounding by more than 1e8 and stall around 1e-12 residuals.
-pub const NEARLY_SINGULAR_CONDITIONING: f64 = 1e-8;
+/// Below this `σ_min / σ_max` a closing Jacobian counts as nearly singular in messages: a
+/// Newton step then amplifies the residual's rounding and the coordinates' sensitivity by more
+/// than 1e4, and at a dead centre the ratio goes to zero like the distance to it.
+pub const NEARLY_SINGULAR_CONDITIONING: f64 = 1e-4;
 
 fn conditioning_note(conditioning: &Option<f64>) -> String {
     match *conditioning {
@@ -237,7 +238,12 @@ fn conditioning_note(conditioning: &Option<f64>) -> String {
              is at or near a dead centre (toggle position), where the minimal coordinates no \
              longer determine the dependent ones"
         ),
-        _ => String::new(),
+        Some(r) => format!(
+            "; the closing Jacobian is regular there (σ_min/σ_max = {r:.2e}): the minimal \
+             coordinates are probably outside the range in which the loop can be closed, or \
+             the warm start is too far from the solution"
+        ),
+        None => String::new(),
     }
 }
 

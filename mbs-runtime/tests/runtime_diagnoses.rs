@@ -133,11 +133,13 @@ fn the_state_of_a_closed_loop_system_is_named_by_coordinate() {
 
 #[test]
 fn a_loop_at_its_dead_centre_reports_a_singular_closing_jacobian() {
-    // Crank and coupler of equal length: at θ = 90° the coupler stands vertical (ψ = 90°) and
-    // ∂c/∂(ψ, s) = [[−L sin ψ, −1], [−L cos ψ, 0]] has determinant −L cos ψ = 0.
+    // A crank a hair longer than the coupler (r = L (1 + 1e-9)) driven to θ = 90°: the coupler
+    // would have to stand vertical (ψ = 90°), where ∂c/∂(ψ, s) = [[−L sin ψ, −1],
+    // [−L cos ψ, 0]] has determinant −L cos ψ = 0, and even there the loop misses closing by
+    // r − L = 3e-10 m, above the 1e-12 tolerance: Newton stalls at the toggle position.
     let mut model = SliderCrank::standard();
-    model.crank = 0.3;
     model.rod = 0.3;
+    model.crank = 0.3 * (1.0 + 1e-9);
     let mut closure = Partitioning::new(&model).unwrap();
     let err = closure
         .close_positions(&model, 0.0, &[std::f64::consts::FRAC_PI_2])
@@ -148,7 +150,9 @@ fn a_loop_at_its_dead_centre_reports_a_singular_closing_jacobian() {
             jacobian_conditioning: Some(r),
             ..
         } => {
-            assert!(r < 1e-8, "{text}");
+            // Newton stalls with ψ about √(2 · 5e-10 / L) ≈ 6e-5 rad from vertical, so
+            // σ_min/σ_max ≈ cos ψ ~ 1e-5.
+            assert!(r < 1e-4, "{text}");
             assert!(text.contains("dead centre"), "{text}");
         }
         RuntimeError::SingularClosingJacobian { .. } => {

@@ -5,7 +5,7 @@
 //! generated model and of the generic solver refuse a value that breaks them.
 
 use crate::expr::Expr;
-use crate::model::{Coupling, Model};
+use crate::model::{CoordinateKind, Coupling, Model};
 
 /// One quantity whose sign physics fixes.
 #[derive(Clone, Debug, PartialEq)]
@@ -78,20 +78,22 @@ impl Model {
                     push(format!("the damping of `{name}`"), "N s/m", damping, true);
                 }
                 Coupling::OnCoordinate {
-                    stiffness, damping, ..
+                    coordinate,
+                    stiffness,
+                    damping,
+                    ..
                 } => {
-                    push(
-                        format!("the stiffness of `{name}`"),
-                        "N/m or N m/rad",
-                        stiffness,
-                        true,
-                    );
-                    push(
-                        format!("the damping of `{name}`"),
-                        "N s/m or N m s/rad",
-                        damping,
-                        true,
-                    );
+                    let rotational = self
+                        .coordinates
+                        .get(coordinate.0)
+                        .is_some_and(|c| c.kind == CoordinateKind::Rotational);
+                    let (k_unit, d_unit) = if rotational {
+                        ("N m/rad", "N m s/rad")
+                    } else {
+                        ("N/m", "N s/m")
+                    };
+                    push(format!("the stiffness of `{name}`"), k_unit, stiffness, true);
+                    push(format!("the damping of `{name}`"), d_unit, damping, true);
                 }
                 Coupling::Bushing {
                     translational_stiffness,

@@ -196,3 +196,50 @@ fn a_full_disk_is_a_one_line_error() {
         "{stderr}"
     );
 }
+
+#[test]
+fn invalid_parameters_are_rejected_by_name_on_both_solvers() {
+    for solver in ["generated", "generic"] {
+        for (setting, message) in [
+            (
+                "m_c=-1",
+                "parameter `m_c` = -1 rejected: the mass of body `cabin_body` must be positive, found -1 kg",
+            ),
+            (
+                "m_c=0",
+                "parameter `m_c` = 0 rejected: the mass of body `cabin_body` must be positive, found 0 kg",
+            ),
+            // The derived damping d_A = sqrt(k_A) is where the NaN appears.
+            (
+                "k_A=-1e6",
+                "parameter `k_A` = -1000000 rejected: d_A, derived from k_A, became NaN",
+            ),
+            // Set directly, the damper itself must not be negative.
+            (
+                "d_A=-5",
+                "the damping of `stroke_spring_1` must not be negative, found -5 N s/m",
+            ),
+            // I_A = m_A L_A² / 12 follows m_A.
+            ("m_A=-10", "the mass of body `rod_body_1` must be positive"),
+            ("k_betaB=1e400", "`1e400`: the value must be finite"),
+        ] {
+            let out = pts(&["equilibrium", "--solver", solver, "--set", setting]);
+            let stderr = String::from_utf8_lossy(&out.stderr);
+            assert_eq!(out.status.code(), Some(2), "{solver} {setting}: {stderr}");
+            assert!(stderr.contains(message), "{solver} {setting}: {stderr}");
+            assert!(out.stdout.is_empty(), "{solver} {setting}");
+        }
+    }
+}
+
+#[test]
+fn an_unstable_equilibrium_is_not_listed_as_modes() {
+    // Without the pivot springs k_betaA the actuators stand upright like inverted pendulums.
+    let out = pts(&["modes", "--set", "k_betaA=0"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(out.stdout.is_empty(), "{}", String::from_utf8_lossy(&out.stdout));
+    assert!(stderr.contains("the equilibrium is unstable"), "{stderr}");
+    assert!(stderr.contains("1/s (real: grows e-fold every"), "{stderr}");
+    assert!(stderr.contains("moving `"), "{stderr}");
+}

@@ -25,21 +25,13 @@ pub fn parameters(context: &Context<'_>) -> Result<TokenStream, CodegenError> {
     let mut getters = Vec::new();
     let mut setters = Vec::new();
     let mut checks = Vec::new();
+    let mut values = Vec::new();
     let mut derived_count = 0usize;
     for parameter in &model.parameters {
         let name = parameter.name.as_str();
         let field = ident(name);
         getters.push(quote!(#name => Some(self.#field),));
-        let derived_message = format!("{name}, derived from {{changed}}, became {{}}");
-        checks.push(quote! {
-            if !self.#field.is_finite() {
-                return ::core::result::Result::Err(if changed == #name {
-                    ::std::format!("the value is not finite")
-                } else {
-                    ::std::format!(#derived_message, self.#field)
-                });
-            }
-        });
+        values.push(quote!((#name, self.#field),));
         match &parameter.definition {
             ParameterDefinition::Literal(value) => {
                 let value_tokens = number(*value, &format!("parameter `{name}`"))?;
@@ -191,7 +183,16 @@ pub fn parameters(context: &Context<'_>) -> Result<TokenStream, CodegenError> {
             /// found -1 kg".
             #[allow(clippy::approx_constant, clippy::excessive_precision)]
             pub fn validate(&self, changed: &str) -> ::core::result::Result<(), ::std::string::String> {
-                let _ = changed;
+                let values: [(&str, f64); #count] = [#(#values)*];
+                for (name, value) in values {
+                    if !value.is_finite() {
+                        return ::core::result::Result::Err(if name == changed {
+                            ::std::format!("the value is not finite")
+                        } else {
+                            ::std::format!("{name}, derived from {changed}, became {value}")
+                        });
+                    }
+                }
                 #(#checks)*
                 ::core::result::Result::Ok(())
             }

@@ -55,16 +55,71 @@ impl DoublePendulumParameters {
             _ => None,
         }
     }
-    /// Set parameter `name`. Derived parameters that depend on it follow; setting a
-    /// derived parameter overrides its definition from then on.
+    /// Check the parameters after `changed` was set: every value finite (a derived one
+    /// is reported as derived from `changed`), and every quantity whose sign physics
+    /// fixes (masses positive; inertias, stiffness and damping not negative) right.
     ///
     /// # Errors
-    /// [`::mbs_runtime::ModelError::UnknownParameter`] for an unknown name.
+    /// What is wrong, by spec names, e.g. "the mass of body `cabin` must be positive,
+    /// found -1 kg".
+    #[allow(clippy::approx_constant, clippy::excessive_precision)]
+    pub fn validate(
+        &self,
+        changed: &str,
+    ) -> ::core::result::Result<(), ::std::string::String> {
+        let values: [(&str, f64); 5] = [
+            ("g", self.g),
+            ("m1", self.m1),
+            ("m2", self.m2),
+            ("l1", self.l1),
+            ("l2", self.l2),
+        ];
+        for (name, value) in values {
+            if !value.is_finite() {
+                return ::core::result::Result::Err(
+                    if name == changed {
+                        ::std::format!("the value is not finite")
+                    } else {
+                        ::std::format!("{name}, derived from {changed}, became {value}")
+                    },
+                );
+            }
+        }
+        {
+            let value: f64 = self.m1;
+            if value.is_nan() || value <= 0.0 {
+                return ::core::result::Result::Err(
+                    ::std::format!(
+                        "the mass of body `mass1` must be positive, found {} kg", value
+                    ),
+                );
+            }
+        }
+        {
+            let value: f64 = self.m2;
+            if value.is_nan() || value <= 0.0 {
+                return ::core::result::Result::Err(
+                    ::std::format!(
+                        "the mass of body `mass2` must be positive, found {} kg", value
+                    ),
+                );
+            }
+        }
+        ::core::result::Result::Ok(())
+    }
+    /// Set parameter `name`. Derived parameters that depend on it follow; setting a
+    /// derived parameter overrides its definition from then on. A value that
+    /// [`Self::validate`] rejects leaves every parameter as it was.
+    ///
+    /// # Errors
+    /// [`::mbs_runtime::ModelError::UnknownParameter`] for an unknown name,
+    /// [`::mbs_runtime::ModelError::InvalidParameter`] for a rejected value.
     pub fn set(
         &mut self,
         name: &str,
         value: f64,
     ) -> Result<(), ::mbs_runtime::ModelError> {
+        let before = *self;
         match name {
             "g" => self.g = value,
             "m1" => self.m1 = value,
@@ -78,6 +133,14 @@ impl DoublePendulumParameters {
             }
         }
         self.update_derived();
+        if let ::core::result::Result::Err(reason) = self.validate(name) {
+            *self = before;
+            return Err(::mbs_runtime::ModelError::InvalidParameter {
+                name: ::core::convert::From::from(name),
+                value,
+                reason,
+            });
+        }
         Ok(())
     }
 }

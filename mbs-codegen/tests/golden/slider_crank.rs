@@ -101,16 +101,134 @@ impl SliderCrankParameters {
             _ => None,
         }
     }
-    /// Set parameter `name`. Derived parameters that depend on it follow; setting a
-    /// derived parameter overrides its definition from then on.
+    /// Check the parameters after `changed` was set: every value finite (a derived one
+    /// is reported as derived from `changed`), and every quantity whose sign physics
+    /// fixes (masses positive; inertias, stiffness and damping not negative) right.
     ///
     /// # Errors
-    /// [`::mbs_runtime::ModelError::UnknownParameter`] for an unknown name.
+    /// What is wrong, by spec names, e.g. "the mass of body `cabin` must be positive,
+    /// found -1 kg".
+    #[allow(clippy::approx_constant, clippy::excessive_precision)]
+    pub fn validate(
+        &self,
+        changed: &str,
+    ) -> ::core::result::Result<(), ::std::string::String> {
+        let values: [(&str, f64); 11] = [
+            ("g", self.g),
+            ("r", self.r),
+            ("L", self.L),
+            ("m_crank", self.m_crank),
+            ("m_rod", self.m_rod),
+            ("m_slider", self.m_slider),
+            ("I_crank", self.I_crank),
+            ("I_rod", self.I_rod),
+            ("k_s", self.k_s),
+            ("d_s", self.d_s),
+            ("x_0", self.x_0),
+        ];
+        for (name, value) in values {
+            if !value.is_finite() {
+                return ::core::result::Result::Err(
+                    if name == changed {
+                        ::std::format!("the value is not finite")
+                    } else {
+                        ::std::format!("{name}, derived from {changed}, became {value}")
+                    },
+                );
+            }
+        }
+        {
+            let value: f64 = self.m_crank;
+            if value.is_nan() || value <= 0.0 {
+                return ::core::result::Result::Err(
+                    ::std::format!(
+                        "the mass of body `crank_body` must be positive, found {} kg",
+                        value
+                    ),
+                );
+            }
+        }
+        {
+            let value: f64 = self.I_crank;
+            if value.is_nan() || value < 0.0 {
+                return ::core::result::Result::Err(
+                    ::std::format!(
+                        "the moment of inertia I_yy of body `crank_body` must not be negative, found {} kg m²",
+                        value
+                    ),
+                );
+            }
+        }
+        {
+            let value: f64 = self.m_rod;
+            if value.is_nan() || value <= 0.0 {
+                return ::core::result::Result::Err(
+                    ::std::format!(
+                        "the mass of body `rod_body` must be positive, found {} kg",
+                        value
+                    ),
+                );
+            }
+        }
+        {
+            let value: f64 = self.I_rod;
+            if value.is_nan() || value < 0.0 {
+                return ::core::result::Result::Err(
+                    ::std::format!(
+                        "the moment of inertia I_yy of body `rod_body` must not be negative, found {} kg m²",
+                        value
+                    ),
+                );
+            }
+        }
+        {
+            let value: f64 = self.m_slider;
+            if value.is_nan() || value <= 0.0 {
+                return ::core::result::Result::Err(
+                    ::std::format!(
+                        "the mass of body `slider_body` must be positive, found {} kg",
+                        value
+                    ),
+                );
+            }
+        }
+        {
+            let value: f64 = self.k_s;
+            if value.is_nan() || value < 0.0 {
+                return ::core::result::Result::Err(
+                    ::std::format!(
+                        "the stiffness of `slider_spring` must not be negative, found {} N/m or N m/rad",
+                        value
+                    ),
+                );
+            }
+        }
+        {
+            let value: f64 = self.d_s;
+            if value.is_nan() || value < 0.0 {
+                return ::core::result::Result::Err(
+                    ::std::format!(
+                        "the damping of `slider_spring` must not be negative, found {} N s/m or N m s/rad",
+                        value
+                    ),
+                );
+            }
+        }
+        ::core::result::Result::Ok(())
+    }
+    /// Set parameter `name`. Derived parameters that depend on it follow; setting a
+    /// derived parameter overrides its definition from then on. A value that
+    /// [`Self::validate`] rejects leaves every parameter as it was.
+    ///
+    /// # Errors
+    /// [`::mbs_runtime::ModelError::UnknownParameter`] for an unknown name,
+    /// [`::mbs_runtime::ModelError::InvalidParameter`] for a rejected value.
     pub fn set(
         &mut self,
         name: &str,
         value: f64,
     ) -> Result<(), ::mbs_runtime::ModelError> {
+        let before = *self;
         match name {
             "g" => self.g = value,
             "r" => self.r = value,
@@ -139,6 +257,14 @@ impl SliderCrankParameters {
             }
         }
         self.update_derived();
+        if let ::core::result::Result::Err(reason) = self.validate(name) {
+            *self = before;
+            return Err(::mbs_runtime::ModelError::InvalidParameter {
+                name: ::core::convert::From::from(name),
+                value,
+                reason,
+            });
+        }
         Ok(())
     }
 }

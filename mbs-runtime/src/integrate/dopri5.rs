@@ -111,8 +111,8 @@ pub struct DormandPrince {
     last_rejected: bool,
     /// Why the last trial step failed, if it did (reported if the step then shrinks to nothing).
     trial_failure: Option<RuntimeError>,
-    /// The state component with the largest weighted error in the last rejected step (named
-    /// if the step then shrinks to nothing).
+    /// The state component with the largest weighted error in the last trial step: the one
+    /// that limits the step size (named if the step shrinks to nothing).
     worst_component: Option<usize>,
     stats: Statistics,
 }
@@ -353,6 +353,8 @@ impl DormandPrince {
                 }
                 err += weighted;
             }
+            // The component that limits the step size, named if the step collapses.
+            self.worst_component = Some(worst);
             let err = (err / n.max(1) as f64).sqrt();
             if err <= 1.0 {
                 for i in 0..n {
@@ -383,7 +385,6 @@ impl DormandPrince {
                 }
                 self.stats.accepted += 1;
                 self.trial_failure = None;
-                self.worst_component = None;
                 let mut fac = if err == 0.0 {
                     10.0
                 } else {
@@ -398,7 +399,6 @@ impl DormandPrince {
             }
             self.stats.rejected += 1;
             self.last_rejected = true;
-            self.worst_component = Some(worst);
             self.h = h * (0.9 * err.powf(-0.2)).clamp(0.2, 1.0);
         }
     }
