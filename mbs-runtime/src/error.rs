@@ -253,9 +253,9 @@ pub(crate) fn conditioning(matrix: nalgebra::DMatrix<f64>) -> f64 {
         return f64::NAN;
     }
     let sigma = matrix.singular_values();
-    let (lo, hi) = sigma
-        .iter()
-        .fold((f64::INFINITY, 0.0_f64), |(lo, hi), &s| (lo.min(s), hi.max(s)));
+    let (lo, hi) = sigma.iter().fold((f64::INFINITY, 0.0_f64), |(lo, hi), &s| {
+        (lo.min(s), hi.max(s))
+    });
     if hi > 0.0 { lo / hi } else { 0.0 }
 }
 
@@ -285,7 +285,12 @@ impl RuntimeError {
 /// The error for a mass matrix whose factorization failed with `s`; `at` names row `s.row`.
 /// A negative pivot beyond the singularity threshold (`1e-13` of the scale) means the matrix
 /// is indefinite, anything else that it is singular.
-pub(crate) fn mass_matrix_error(what: &'static str, time: f64, s: Singular, at: String) -> RuntimeError {
+pub(crate) fn mass_matrix_error(
+    what: &'static str,
+    time: f64,
+    s: Singular,
+    at: String,
+) -> RuntimeError {
     let problem = if s.pivot < -1e-13 * s.scale {
         MatrixProblem::NotPositiveDefinite
     } else {

@@ -162,7 +162,9 @@ pub fn mode_kind(mode: &Mode, scale: f64) -> ModeKind {
 
 /// The largest `|λ|` of `modes` (1/s), the scale [`mode_kind`] judges against.
 pub fn eigenvalue_scale(modes: &[Mode]) -> f64 {
-    modes.iter().fold(0.0, |m, mode| m.max(mode.eigenvalue.norm()))
+    modes
+        .iter()
+        .fold(0.0, |m, mode| m.max(mode.eigenvalue.norm()))
 }
 
 /// The share of each coordinate in `mode`'s shape, `|φ_i|² / Σ |φ_j|²` (sums to 1).
@@ -170,7 +172,13 @@ pub fn shape_shares(mode: &Mode) -> Vec<f64> {
     let total: f64 = mode.shape.iter().map(|c| c.norm_sqr()).sum();
     mode.shape
         .iter()
-        .map(|c| if total > 0.0 { c.norm_sqr() / total } else { 0.0 })
+        .map(|c| {
+            if total > 0.0 {
+                c.norm_sqr() / total
+            } else {
+                0.0
+            }
+        })
         .collect()
 }
 

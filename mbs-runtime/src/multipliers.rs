@@ -164,16 +164,14 @@ impl<'a, M: Multibody + ?Sized, E: Excitation> MultiplierSystem<'a, M, E> {
                 a[(j, n + i)] = cij;
             }
         }
-        self.augmented
-            .factor()
-            .map_err(|s| {
-                let at = if s.row < n {
-                    format!("coordinate `{}`", self.model.coordinate_name(s.row))
-                } else {
-                    format!("closing condition {}", s.row - n)
-                };
-                mass_matrix_error("augmented system [M Cᵀ; C 0]", t, s, at)
-            })?;
+        self.augmented.factor().map_err(|s| {
+            let at = if s.row < n {
+                format!("coordinate `{}`", self.model.coordinate_name(s.row))
+            } else {
+                format!("closing condition {}", s.row - n)
+            };
+            mass_matrix_error("augmented system [M Cᵀ; C 0]", t, s, at)
+        })?;
         for i in 0..n {
             self.rhs[i] = self.eval.q[i] - self.eval.k[i];
         }

@@ -28,7 +28,10 @@ fn an_upright_pendulum_is_reported_unstable_with_its_eigenvalue_and_coordinate()
     // The eigenvalue printed with 5 significant digits, and the coordinate with its share.
     assert!(details.contains(&format!("λ = {lambda:.4e} 1/s")), "{err}");
     assert!(details.contains("`phi` 100 %"), "{err}");
-    assert!(err.to_string().starts_with("the equilibrium is unstable"), "{err}");
+    assert!(
+        err.to_string().starts_with("the equilibrium is unstable"),
+        "{err}"
+    );
     // Hanging, φ = 0: stable.
     let linear = linearize(&model, &[0.0], &[0.0], &[], &[]).unwrap();
     require_stable(&modes(&linear.a).unwrap(), &["phi"]).unwrap();
@@ -59,7 +62,10 @@ fn a_negative_mass_is_not_positive_definite_and_a_zero_mass_singular_by_name() {
         other => panic!("{other}"),
     }
     let text = err.to_string();
-    assert!(text.contains("reduced mass matrix is not positive definite"), "{text}");
+    assert!(
+        text.contains("reduced mass matrix is not positive definite"),
+        "{text}"
+    );
     assert!(text.contains("pivot -2.0000e0 at coordinate `z`"), "{text}");
     assert!(text.contains("negative mass"), "{text}");
 
@@ -120,7 +126,11 @@ fn a_collapsing_step_names_the_component_that_forced_it() {
         }
         other => panic!("{other}"),
     }
-    assert!(err.to_string().contains("the error estimate of `b` forced it"), "{err}");
+    assert!(
+        err.to_string()
+            .contains("the error estimate of `b` forced it"),
+        "{err}"
+    );
 }
 
 #[test]

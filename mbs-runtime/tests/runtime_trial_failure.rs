@@ -20,6 +20,7 @@ impl OdeSystem for Bounded {
         if x[0] > 1.0 {
             self.refusals += 1;
             return Err(RuntimeError::ClosureNotConverged {
+                jacobian_conditioning: None,
                 time: t,
                 constraint: 0,
                 residual: x[0] - 1.0,
@@ -69,6 +70,7 @@ impl OdeSystem for Refuses {
     fn derivative(&mut self, t: f64, _x: &[f64], dx: &mut [f64]) -> Result<(), RuntimeError> {
         if t > 0.5 {
             return Err(RuntimeError::ClosureNotConverged {
+                jacobian_conditioning: None,
                 time: t,
                 constraint: 1,
                 residual: 0.25,

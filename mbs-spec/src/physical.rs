@@ -92,7 +92,12 @@ impl Model {
                     } else {
                         ("N/m", "N s/m")
                     };
-                    push(format!("the stiffness of `{name}`"), k_unit, stiffness, true);
+                    push(
+                        format!("the stiffness of `{name}`"),
+                        k_unit,
+                        stiffness,
+                        true,
+                    );
                     push(format!("the damping of `{name}`"), d_unit, damping, true);
                 }
                 Coupling::Bushing {
@@ -122,7 +127,6 @@ impl Model {
 
 #[cfg(test)]
 mod tests {
-    use super::*;
 
     const SPEC: &str = r#"
 [model]

@@ -97,10 +97,8 @@ impl ResultDir {
 
     /// The temporary name of `name`: same directory, same extension.
     fn temporary(&self, name: &str) -> PathBuf {
-        self.dir.join(format!(
-            "{TEMPORARY_PREFIX}{}-{name}",
-            std::process::id()
-        ))
+        self.dir
+            .join(format!("{TEMPORARY_PREFIX}{}-{name}", std::process::id()))
     }
 
     /// Write file `name`: `write(path)` writes it at a temporary path, which is then synced
@@ -180,14 +178,17 @@ impl ResultDir {
             run,
             files: self.written.clone(),
         };
-        let text = serde_json::to_string_pretty(&manifest).map_err(|e| {
-            PtsError::io(&self.dir.join(MANIFEST_NAME), std::io::Error::other(e))
-        })?;
+        let text = serde_json::to_string_pretty(&manifest)
+            .map_err(|e| PtsError::io(&self.dir.join(MANIFEST_NAME), std::io::Error::other(e)))?;
         self.write_with(MANIFEST_NAME, |w| {
             w.write_all(text.as_bytes())?;
             w.write_all(b"\n")
         })?;
-        Ok(self.written.iter().map(|f| self.dir.join(&f.name)).collect())
+        Ok(self
+            .written
+            .iter()
+            .map(|f| self.dir.join(&f.name))
+            .collect())
     }
 }
 
@@ -220,7 +221,10 @@ mod tests {
             .unwrap()
             .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
             .collect();
-        assert!(names.iter().all(|n| !n.starts_with(TEMPORARY_PREFIX)), "{names:?}");
+        assert!(
+            names.iter().all(|n| !n.starts_with(TEMPORARY_PREFIX)),
+            "{names:?}"
+        );
     }
 
     #[test]

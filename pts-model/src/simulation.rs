@@ -344,7 +344,6 @@ fn run<M: Multibody + ?Sized, S: OpenLoopView>(
     }
     let statistics = dopri.statistics();
     x.copy_from_slice(dopri.state());
-    drop(abs_acc);
     let mut c = vec![0.0; dims.constraints];
     let mut cj = nalgebra::DMatrix::zeros(dims.constraints, dims.open_coordinates);
     let mut samples = Vec::with_capacity(times.len());

@@ -118,7 +118,10 @@ impl ComfortIntegrator {
         }
         self.peak = self.peak.max_by_value(piece_peak);
         if in_window(mid) {
-            self.window_peak = Some(self.window_peak.map_or(piece_peak.0, |p| p.max(piece_peak.0)));
+            self.window_peak = Some(
+                self.window_peak
+                    .map_or(piece_peak.0, |p| p.max(piece_peak.0)),
+            );
             // Simpson's rule on |a|²: exact for cubics, error O(h⁵) per step.
             self.window_square_integral += (b - a) / 6.0 * (ga * ga + 4.0 * gm * gm + gb * gb);
             let start = self.window_covered.map_or(a, |w| w[0]);
@@ -215,7 +218,11 @@ mod tests {
         // The refinement evaluates g at the vertex of the parabola through three points h/2
         // apart; the vertex is off the maximum by ~ g''' h² / g'' ~ ω h² ≈ 1e-3 s, which costs
         // ½ |g''| (1e-3 s)² ≈ ½ · 2ω² · 1e-6 ≈ 7e-5 at most; 1e-4 allows for that.
-        assert!((s.peak_abs_acc_mg - 5.0).abs() < 1e-4, "{}", s.peak_abs_acc_mg);
+        assert!(
+            (s.peak_abs_acc_mg - 5.0).abs() < 1e-4,
+            "{}",
+            s.peak_abs_acc_mg
+        );
         assert!(s.peak_abs_acc_mg <= 5.0);
         assert!((s.peak_abs_acc_mg_5_10.unwrap() - 5.0).abs() < 1e-4);
         // ∫₅¹⁰ (3 + 2 sin ωt)² dt = 45 + 12 ∫ sin ωt + 4 ∫ sin² ωt, in closed form.
@@ -225,7 +232,10 @@ mod tests {
         // Simpson per step of h ≤ 0.013 s: error ≤ h⁵/2880 · max|(g²)⁗| ≈ 3.7e-10/2880 · 2e5
         // ≈ 2.6e-8 per step, ≤ 1.3e-5 over the 500 steps of the window in the integral, so
         // ≤ 1.3e-5 / (2 · 5 s · 3.3) ≈ 4e-7 in the RMS.
-        assert!((s.rms_abs_acc_mg_5_10.unwrap() - rms).abs() < 1e-6, "{s:?} vs {rms}");
+        assert!(
+            (s.rms_abs_acc_mg_5_10.unwrap() - rms).abs() < 1e-6,
+            "{s:?} vs {rms}"
+        );
         let [from, to] = s.window_s.unwrap();
         assert!((from - 5.0).abs() < 1e-12 && to == 10.0);
         assert!(!s.exceeds_10mg && s.warnings.is_empty());
@@ -241,7 +251,11 @@ mod tests {
         let t_peak = (20.0 * PI).atan() / (2.0 * PI);
         let exact = g(t_peak);
         for s in [&coarse, &fine] {
-            assert!((s.peak_abs_acc_mg - exact).abs() < 1e-6, "{}", s.peak_abs_acc_mg);
+            assert!(
+                (s.peak_abs_acc_mg - exact).abs() < 1e-6,
+                "{}",
+                s.peak_abs_acc_mg
+            );
             assert!((s.peak_time_s - t_peak).abs() < 1e-3);
             assert!(s.exceeds_10mg);
         }
@@ -255,7 +269,11 @@ mod tests {
         assert_eq!(s.window_s, None);
         assert_eq!(s.peak_abs_acc_mg, 4.0);
         assert_eq!(s.warnings.len(), 1);
-        assert!(s.warnings[0].contains("before the 5–10 s window"), "{:?}", s.warnings);
+        assert!(
+            s.warnings[0].contains("before the 5–10 s window"),
+            "{:?}",
+            s.warnings
+        );
         let json = serde_json::to_value(&s).unwrap();
         assert!(json["peak_abs_acc_mg_5_10"].is_null() && json["rms_abs_acc_mg_5_10"].is_null());
     }
@@ -268,6 +286,10 @@ mod tests {
         let [from, to] = s.window_s.unwrap();
         assert!((from - 5.0).abs() < 1e-12 && to == 7.0, "{from} {to}");
         assert!((s.rms_abs_acc_mg_5_10.unwrap() - 2.0).abs() < 1e-12);
-        assert!(s.warnings[0].contains("cover 5–7 s only"), "{:?}", s.warnings);
+        assert!(
+            s.warnings[0].contains("cover 5–7 s only"),
+            "{:?}",
+            s.warnings
+        );
     }
 }

@@ -57,7 +57,10 @@ fn the_peak_does_not_depend_on_the_output_rate_and_the_manifest_lists_the_files(
         // The integrator's steps do not depend on the sample rate (samples come from the dense
         // output), so the numbers agree to rounding; 1e-9 relative leaves room for none else.
         let (a, b) = (peak(&sparse, field), peak(&dense, field));
-        assert!((a - b).abs() <= 1e-9 * b, "{field}: {a} at 0.1 Hz, {b} at 1 kHz");
+        assert!(
+            (a - b).abs() <= 1e-9 * b,
+            "{field}: {a} at 0.1 Hz, {b} at 1 kHz"
+        );
     }
     assert_eq!(sparse["exceeds_10mg"], true);
     // Independent of the summary code: the largest |a| among the 10 001 CSV samples of the
@@ -77,8 +80,7 @@ fn the_peak_does_not_depend_on_the_output_rate_and_the_manifest_lists_the_files(
 
     // The manifest: written last, lists exactly this run's files with their sizes.
     let manifest: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(dense_dir.join("manifest.json")).unwrap())
-            .unwrap();
+        serde_json::from_slice(&std::fs::read(dense_dir.join("manifest.json")).unwrap()).unwrap();
     assert_eq!(manifest["program"], "pts");
     assert_eq!(manifest["version"], env!("CARGO_PKG_VERSION"));
     assert!(
@@ -114,7 +116,10 @@ fn the_peak_does_not_depend_on_the_output_rate_and_the_manifest_lists_the_files(
         .unwrap();
     assert_eq!(m_c["value"], 1000.0);
     assert_eq!(manifest["run"]["rate_hz"], 1000.0);
-    assert_eq!(manifest["run"]["summary"]["peak_abs_acc_mg"], dense["peak_abs_acc_mg"]);
+    assert_eq!(
+        manifest["run"]["summary"]["peak_abs_acc_mg"],
+        dense["peak_abs_acc_mg"]
+    );
     // The stale file is still there, but not in the manifest; no temporary file is left.
     assert!(dense_dir.join("old_figure.png").exists());
     for entry in std::fs::read_dir(&dense_dir).unwrap() {
@@ -150,7 +155,15 @@ fn an_out_path_that_is_a_file_is_rejected_before_simulating() {
     let file = temp_dir("out-file");
     std::fs::write(&file, b"not a directory").unwrap();
     // 1000 s of simulated time would take minutes in a debug build: the check comes first.
-    let out = pts(&["simulate", "--t-end", "1000", "--rate", "1", "--out", file.to_str().unwrap()]);
+    let out = pts(&[
+        "simulate",
+        "--t-end",
+        "1000",
+        "--rate",
+        "1",
+        "--out",
+        file.to_str().unwrap(),
+    ]);
     assert_eq!(out.status.code(), Some(2));
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("exists and is not a directory"), "{stderr}");
@@ -221,7 +234,7 @@ fn invalid_parameters_are_rejected_by_name_on_both_solvers() {
             ),
             // I_A = m_A L_A² / 12 follows m_A.
             ("m_A=-10", "the mass of body `rod_body_1` must be positive"),
-            ("k_betaB=1e400", "`1e400`: the value must be finite"),
+            ("k_betaB=1e400", "`k_betaB=1e400`: the value must be finite"),
         ] {
             let out = pts(&["equilibrium", "--solver", solver, "--set", setting]);
             let stderr = String::from_utf8_lossy(&out.stderr);
@@ -238,7 +251,11 @@ fn an_unstable_equilibrium_is_not_listed_as_modes() {
     let out = pts(&["modes", "--set", "k_betaA=0"]);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{stderr}");
-    assert!(out.stdout.is_empty(), "{}", String::from_utf8_lossy(&out.stdout));
+    assert!(
+        out.stdout.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
     assert!(stderr.contains("the equilibrium is unstable"), "{stderr}");
     assert!(stderr.contains("1/s (real: grows e-fold every"), "{stderr}");
     assert!(stderr.contains("moving `"), "{stderr}");

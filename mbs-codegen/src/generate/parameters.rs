@@ -187,7 +187,7 @@ pub fn parameters(context: &Context<'_>) -> Result<TokenStream, CodegenError> {
                 for (name, value) in values {
                     if !value.is_finite() {
                         return ::core::result::Result::Err(if name == changed {
-                            ::std::format!("the value is not finite")
+                            ::std::string::String::from("the value is not finite")
                         } else {
                             ::std::format!("{name}, derived from {changed}, became {value}")
                         });

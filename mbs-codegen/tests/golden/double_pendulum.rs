@@ -78,7 +78,7 @@ impl DoublePendulumParameters {
             if !value.is_finite() {
                 return ::core::result::Result::Err(
                     if name == changed {
-                        ::std::format!("the value is not finite")
+                        ::std::string::String::from("the value is not finite")
                     } else {
                         ::std::format!("{name}, derived from {changed}, became {value}")
                     },

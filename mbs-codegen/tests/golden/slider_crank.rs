@@ -130,7 +130,7 @@ impl SliderCrankParameters {
             if !value.is_finite() {
                 return ::core::result::Result::Err(
                     if name == changed {
-                        ::std::format!("the value is not finite")
+                        ::std::string::String::from("the value is not finite")
                     } else {
                         ::std::format!("{name}, derived from {changed}, became {value}")
                     },
@@ -197,7 +197,7 @@ impl SliderCrankParameters {
             if value.is_nan() || value < 0.0 {
                 return ::core::result::Result::Err(
                     ::std::format!(
-                        "the stiffness of `slider_spring` must not be negative, found {} N/m or N m/rad",
+                        "the stiffness of `slider_spring` must not be negative, found {} N/m",
                         value
                     ),
                 );
@@ -208,7 +208,7 @@ impl SliderCrankParameters {
             if value.is_nan() || value < 0.0 {
                 return ::core::result::Result::Err(
                     ::std::format!(
-                        "the damping of `slider_spring` must not be negative, found {} N s/m or N m s/rad",
+                        "the damping of `slider_spring` must not be negative, found {} N s/m",
                         value
                     ),
                 );

@@ -197,9 +197,7 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
                     e.with_conditioning(|| {
                         let mut cj = [[0.0; N]; Q];
                         model.closing_jacobian_fixed(&self.yb, &mut cj);
-                        conditioning(nalgebra::DMatrix::from_fn(Q, Q, |r, k| {
-                            cj[r][dependent[k]]
-                        }))
+                        conditioning(nalgebra::DMatrix::from_fn(Q, Q, |r, k| cj[r][dependent[k]]))
                     })
                 })?;
             if converged {
@@ -348,9 +346,9 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
     /// [`crate::PartitionedSystem`] names it); non-finite accelerations.
     pub fn solve_accelerations(&mut self, t: f64, ydd: &mut [f64]) -> Result<(), RuntimeError> {
         check_len("ydd", ydd, F)?;
-        self.mr
-            .factor(&self.m_red)
-            .map_err(|s| mass_matrix_error("reduced mass matrix", t, s, format!("row {}", s.row)))?;
+        self.mr.factor(&self.m_red).map_err(|s| {
+            mass_matrix_error("reduced mass matrix", t, s, format!("row {}", s.row))
+        })?;
         let mut solution = self.rhs;
         self.mr.solve(&mut solution);
         ensure_finite("minimal accelerations", &solution, t)?;

@@ -303,18 +303,16 @@ impl DormandPrince {
             let h_min = 1e-14 * self.t.abs().max(1.0);
             if !(h > h_min) {
                 let worst = self.worst_component;
-                return Err(self.trial_failure.take().unwrap_or_else(|| {
-                    match worst {
-                        Some(i) => RuntimeError::StepSizeCollapsed {
-                            time: self.t,
-                            step: h,
-                            component: system.state_name(i),
-                        },
-                        None => RuntimeError::StepSizeTooSmall {
-                            time: self.t,
-                            step: h,
-                        },
-                    }
+                return Err(self.trial_failure.take().unwrap_or_else(|| match worst {
+                    Some(i) => RuntimeError::StepSizeCollapsed {
+                        time: self.t,
+                        step: h,
+                        component: system.state_name(i),
+                    },
+                    None => RuntimeError::StepSizeTooSmall {
+                        time: self.t,
+                        step: h,
+                    },
                 }));
             }
             let t = self.t;

@@ -202,7 +202,10 @@ fn render(
         options.rate_hz
     );
     let window = |value: Option<f64>| {
-        value.map_or_else(|| "     n/a (the run ends before 5 s)".to_owned(), |v| format!("{v:8.3} mg"))
+        value.map_or_else(
+            || "     n/a (the run ends before 5 s)".to_owned(),
+            |v| format!("{v:8.3} mg"),
+        )
     };
     text += &format!(
         "peak |a|             {:8.3} mg (at {:.4} s)\npeak |a| 5–10 s      {}\nRMS |a| 5–10 s       {}\nexceeds 10 mg        {}\nwall time            {:8.3} s ({} steps, {} rejected, {} evaluations)\n",
