@@ -34,17 +34,21 @@ pub mod system;
 
 pub use closed_loop::{ClosureOptions, Partitioning};
 pub use csv::{csv_header, write_csv};
-pub use error::RuntimeError;
+pub use error::{MatrixProblem, RuntimeError};
 pub use excitation::{ConstantInputs, Excitation, Feedback, LinearFilter, Scenario, Signal};
 pub use fixed::{FixedEvaluation, FixedMultibody, FixedPartitioning};
 pub use generic::{GenericError, GenericModel};
 pub use integrate::{
     DormandPrince, DormandPrinceOptions, IntegrationReport, IntegratorRun, Method, Observer,
-    Radau5, Radau5Options, Rk4, Sdirk3, SdirkOptions, Statistics, integrate_sampled,
+    Radau5, Radau5Options, Rk4, Sdirk3, SdirkOptions, Statistics, StepHook, integrate_sampled,
+    integrate_sampled_with_steps,
 };
 pub use linearize::{LinearModel, linearize};
 pub use loop_closure::LoopClosure;
-pub use modal::{Mode, NormalMode, modes, undamped_modes};
+pub use modal::{
+    Mode, ModeKind, NormalMode, describe_shape, eigenvalue_scale, mode_kind, modes, require_stable,
+    shape_shares, undamped_modes,
+};
 pub use model::{
     Dimensions, Evaluation, ModelError, ModelNames, Multibody, ResidualJacobians, check_len,
     check_matrix,

@@ -60,6 +60,7 @@ mod inertia;
 mod joints;
 pub mod model;
 pub mod names;
+pub mod physical;
 mod raw;
 pub mod scenario;
 mod usage;
@@ -75,6 +76,7 @@ pub use diagnostic::{Diagnostic, Diagnostics, Severity};
 pub use expr::{BinaryOp, CoordinateId, Expr, Function, InputId, ParameterId, Symbol};
 pub use expr_parse::MAX_HEIGHT;
 pub use model::*;
+pub use physical::SignConstraint;
 
 /// Parse and validate a spec given as text; `file_name` is used in the diagnostics.
 /// Warnings are dropped; [`check_str`] returns them as well.

@@ -15,6 +15,7 @@ pub mod model;
 pub mod modes;
 pub mod paper;
 pub mod plot;
+pub mod results;
 pub mod ride_quality;
 pub mod scenario;
 pub mod simulation;

@@ -1,8 +1,10 @@
 //! The chapter-5 run: start from the static equilibrium of the Eq. 4 inputs, integrate the
 //! closed-loop model under the [`RailDisturbance`] with the chosen [`Method`] (by default
 //! `auto`: Dormand–Prince 5(4), switching to Radau IIA 5 if its stiffness test fires, as it
-//! does for practically rigid couplings such as `k_A = 1e12`) and dense output, and record at every output sample the open-loop state, the disturbances, the cabin
-//! acceleration and the closing residuals.
+//! does for practically rigid couplings such as `k_A = 1e12`) and dense output, and record at
+//! every output sample the open-loop state, the disturbances, the cabin acceleration and the
+//! closing residuals. The comfort summary ([`ComfortSummary`]) is taken over every accepted
+//! step of the integrator that ran, not from the samples, so it does not depend on `--rate`.
 //!
 //! # Tolerances
 //! The default `rtol = 1e-10`, `atol = 1e-12` (state units: m, rad, m/s, rad/s, filter
@@ -18,13 +20,13 @@ use std::time::Instant;
 use mbs_runtime::{
     Equilibrium, Excitation, IntegrationReport, LoopClosure, Method, Multibody, MultiplierSystem,
     OdeSystem, PartitionedSystem, Partitioning, RuntimeError, StaticsOptions, Statistics,
-    equilibrium, integrate_sampled,
+    equilibrium, integrate_sampled_with_steps,
 };
 
 use crate::error::PtsError;
 use crate::model::{FixedClosure, Pts2dModel};
 use crate::scenario::{RailDisturbance, eq4_inputs, input_index};
-use crate::summary::MILLI_G;
+use crate::summary::{ComfortIntegrator, ComfortSummary, MILLI_G};
 
 /// How the closed loops are handled.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -108,6 +110,8 @@ pub struct Trajectory {
     pub integration: IntegrationReport,
     /// Wall-clock time of integration and output evaluation (s).
     pub wall_s: f64,
+    /// Peak and RMS of `|a|` over every integrator step (independent of the sample rate).
+    pub comfort: ComfortSummary,
 }
 
 /// The static equilibrium under the Eq. 4 inputs, from the reference configuration.
@@ -181,7 +185,7 @@ trait OpenLoopView: OdeSystem {
         t: f64,
         x: &'s [f64],
         outputs: &mut [f64],
-    ) -> Result<OpenState<'s>, PtsError>;
+    ) -> Result<OpenState<'s>, RuntimeError>;
 }
 
 impl<M: Multibody + ?Sized, E: Excitation, C: LoopClosure<M>> OpenLoopView
@@ -192,7 +196,7 @@ impl<M: Multibody + ?Sized, E: Excitation, C: LoopClosure<M>> OpenLoopView
         t: f64,
         x: &'s [f64],
         outputs: &mut [f64],
-    ) -> Result<OpenState<'s>, PtsError> {
+    ) -> Result<OpenState<'s>, RuntimeError> {
         self.outputs(t, x, outputs)?;
         let closure = self.closure();
         Ok((
@@ -209,7 +213,7 @@ impl<M: Multibody + ?Sized, E: Excitation> OpenLoopView for MultiplierSystem<'_,
         t: f64,
         x: &'s [f64],
         outputs: &mut [f64],
-    ) -> Result<OpenState<'s>, PtsError> {
+    ) -> Result<OpenState<'s>, RuntimeError> {
         self.outputs(t, x, outputs)?;
         let n = self.model().dimensions().open_coordinates;
         Ok((&x[..n], &x[n..2 * n], self.inputs()))
@@ -249,7 +253,7 @@ pub fn simulate_with<M: Multibody + ?Sized, C: LoopClosure<M>>(
     let started = Instant::now();
     let start = eq4_equilibrium(model)?;
     let excitation = RailDisturbance::paper(model)?;
-    let (samples, integration) = match options.formulation {
+    let (samples, integration, comfort) = match options.formulation {
         Formulation::Partitioned => {
             let mut system = PartitionedSystem::with_closure(model, excitation, closure()?)?;
             let rest = vec![0.0; start.minimal.len()];
@@ -264,12 +268,14 @@ pub fn simulate_with<M: Multibody + ?Sized, C: LoopClosure<M>>(
             run(model, &mut system, x0, options, progress)?
         }
     };
+    let wall_s = started.elapsed().as_secs_f64();
     Ok(Trajectory {
         start,
         samples,
         statistics: integration.total(),
         integration,
-        wall_s: started.elapsed().as_secs_f64(),
+        wall_s,
+        comfort: comfort.finish(wall_s),
     })
 }
 
@@ -279,17 +285,37 @@ fn run<M: Multibody + ?Sized, S: OpenLoopView>(
     mut x: Vec<f64>,
     options: &SimulationOptions,
     mut progress: impl FnMut(f64),
-) -> Result<(Vec<Sample>, IntegrationReport), PtsError> {
+) -> Result<(Vec<Sample>, IntegrationReport, ComfortIntegrator), PtsError> {
     let dims = model.dimensions();
     let torque = input_index(model, "T_d")?;
     let force = input_index(model, "F_dx")?;
     let acceleration = output_index(model, "cabin_acceleration")?;
     let n = x.len();
+    let mut outputs = vec![0.0; dims.outputs];
+    // |a| (mg) at a state of the run; the system's outputs close the loop there.
+    let abs_acc = |system: &mut S, t: f64, state: &[f64], outputs: &mut [f64]| {
+        system.open_state(t, state, outputs)?;
+        Ok::<f64, RuntimeError>(outputs[acceleration].hypot(outputs[acceleration + 1]) / MILLI_G)
+    };
+    let a0 = abs_acc(system, 0.0, &x, &mut outputs)?;
+    let mut comfort = ComfortIntegrator::new(0.0, a0);
+    // The comfort numbers see every accepted step (not only the output samples): `|a|` on the
+    // step's dense output, projected onto the closing conditions.
+    let mut point = vec![0.0; n];
+    let mut step_outputs = vec![0.0; dims.outputs];
+    let mut comfort_hook =
+        |system: &mut S, t_new: f64, dense: &dyn Fn(f64, &mut [f64])| -> Result<(), RuntimeError> {
+            comfort.step(t_new, |t| {
+                dense(t, &mut point);
+                system.project(t, &mut point)?;
+                abs_acc(system, t, &point, &mut step_outputs)
+            })
+        };
     // The observer cannot borrow the system the integrator is driving, so it keeps the sampled
     // states and the outputs are evaluated afterwards.
     let mut times = Vec::new();
     let mut states = Vec::new();
-    let integration = integrate_sampled(
+    let integration = integrate_sampled_with_steps(
         options.integrator,
         system,
         0.0,
@@ -304,8 +330,8 @@ fn run<M: Multibody + ?Sized, S: OpenLoopView>(
             progress(t);
             Ok(())
         },
+        &mut comfort_hook,
     )?;
-    let mut outputs = vec![0.0; dims.outputs];
     let mut c = vec![0.0; dims.constraints];
     let mut cj = nalgebra::DMatrix::zeros(dims.constraints, dims.open_coordinates);
     let mut samples = Vec::with_capacity(times.len());
@@ -334,5 +360,5 @@ fn run<M: Multibody + ?Sized, S: OpenLoopView>(
             velocity_residual,
         });
     }
-    Ok((samples, integration))
+    Ok((samples, integration, comfort))
 }

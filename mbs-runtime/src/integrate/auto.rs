@@ -113,13 +113,56 @@ pub fn integrate_sampled<S: OdeSystem + ?Sized>(
     sample_interval: f64,
     rtol: f64,
     atol: f64,
+    observer: impl Observer,
+) -> Result<IntegrationReport, RuntimeError> {
+    let mut hook = super::no_step_hook::<S>;
+    integrate_sampled_with_steps(
+        method,
+        system,
+        t0,
+        x,
+        t_end,
+        sample_interval,
+        rtol,
+        atol,
+        observer,
+        &mut hook,
+    )
+}
+
+/// [`integrate_sampled`], also calling `step_hook` after every accepted step of whichever
+/// integrator runs, with that step's dense output (see [`super::StepHook`]; after a switch the
+/// second integrator may restart before the first one's last reported step).
+#[allow(clippy::too_many_arguments)]
+pub fn integrate_sampled_with_steps<S: OdeSystem + ?Sized>(
+    method: Method,
+    system: &mut S,
+    t0: f64,
+    x: &mut [f64],
+    t_end: f64,
+    sample_interval: f64,
+    rtol: f64,
+    atol: f64,
     mut observer: impl Observer,
+    step_hook: &mut super::StepHook<'_, S>,
 ) -> Result<IntegrationReport, RuntimeError> {
     let n = x.len();
-    let radau = |system: &mut S, from: f64, x: &mut [f64], observer: &mut dyn Observer| {
+    let radau = |system: &mut S,
+                 from: f64,
+                 x: &mut [f64],
+                 observer: &mut dyn Observer,
+                 step_hook: &mut super::StepHook<'_, S>| {
         let mut radau = Radau5::new(n, Radau5Options::with_tolerances(rtol, atol));
-        let statistics =
-            radau.integrate_on_grid(system, from, x, t_end, t0, sample_interval, observer)?;
+        let statistics = radau.integrate_on_grid_with_steps(
+            system,
+            from,
+            x,
+            t_end,
+            t0,
+            sample_interval,
+            observer,
+            step_hook,
+        )?;
         Ok::<_, RuntimeError>(IntegratorRun {
             method: Method::Radau5,
             from,
@@ -129,7 +172,7 @@ pub fn integrate_sampled<S: OdeSystem + ?Sized>(
     };
     match method {
         Method::Radau5 => Ok(IntegrationReport {
-            runs: vec![radau(system, t0, x, &mut observer)?],
+            runs: vec![radau(system, t0, x, &mut observer, step_hook)?],
             reason: "radau5 asked for".into(),
         }),
         Method::DormandPrince | Method::Auto => {
@@ -147,11 +190,19 @@ pub fn integrate_sampled<S: OdeSystem + ?Sized>(
             let mut dopri = DormandPrince::new(n, options);
             // The last sample written, to continue from if Dormand–Prince fails.
             let mut last_sample = (t0, x.to_vec());
-            let outcome = dopri.integrate(system, t0, x, t_end, sample_interval, |t, state| {
-                last_sample.0 = t;
-                last_sample.1.copy_from_slice(state);
-                observer(t, state)
-            });
+            let outcome = dopri.integrate_with_steps(
+                system,
+                t0,
+                x,
+                t_end,
+                sample_interval,
+                |t, state| {
+                    last_sample.0 = t;
+                    last_sample.1.copy_from_slice(state);
+                    observer(t, state)
+                },
+                step_hook,
+            );
             let mut statistics = dopri.statistics();
             statistics.evaluations += probe;
             statistics.jacobians += usize::from(auto);
@@ -171,7 +222,7 @@ pub fn integrate_sampled<S: OdeSystem + ?Sized>(
                 let t = last_sample.0;
                 x.copy_from_slice(&last_sample.1);
                 runs[0].to = t;
-                runs.push(radau(system, t, x, &mut observer)?);
+                runs.push(radau(system, t, x, &mut observer, step_hook)?);
                 return Ok(IntegrationReport {
                     runs,
                     reason: format!(
@@ -185,7 +236,7 @@ pub fn integrate_sampled<S: OdeSystem + ?Sized>(
                 Some((_, ratio)) if auto && dopri.time() < t_end => {
                     // Where the integration stopped (the end of the step after the test fired).
                     let t = dopri.time();
-                    runs.push(radau(system, t, x, &mut observer)?);
+                    runs.push(radau(system, t, x, &mut observer, step_hook)?);
                     format!(
                         "auto: dopri5's stiffness test fired at t = {t:.6} s (h·|λ| ≈ {ratio:.2} \
                          on 15 steps, with |λ| up to the spectral radius {rho:.3e} 1/s: the step \

@@ -137,6 +137,9 @@ pub struct DormandPrince {
     stiff_at: Option<f64>,
     /// The last `h |λ|` estimate.
     stiffness_ratio: f64,
+    /// The state component with the largest weighted error in the last trial step: the one
+    /// that limits the step size (named if the step shrinks to nothing).
+    worst_component: Option<usize>,
     stats: Statistics,
 }
 
@@ -162,6 +165,7 @@ impl DormandPrince {
             nonstiff_steps: 0,
             stiff_at: None,
             stiffness_ratio: 0.0,
+            worst_component: None,
             stats: Statistics::default(),
         }
     }
@@ -337,13 +341,18 @@ impl DormandPrince {
             let h = self.h.min(remaining);
             let h_min = 1e-14 * self.t.abs().max(1.0);
             if !(h > h_min) {
-                return Err(self
-                    .trial_failure
-                    .take()
-                    .unwrap_or(RuntimeError::StepSizeTooSmall {
+                let worst = self.worst_component;
+                return Err(self.trial_failure.take().unwrap_or_else(|| match worst {
+                    Some(i) => RuntimeError::StepSizeCollapsed {
                         time: self.t,
                         step: h,
-                    }));
+                        component: system.state_name(i),
+                    },
+                    None => RuntimeError::StepSizeTooSmall {
+                        time: self.t,
+                        step: h,
+                    },
+                }));
             }
             let t = self.t;
             match self.trial(system, t, h) {
@@ -363,6 +372,7 @@ impl DormandPrince {
             }
             self.stats.evaluations += 1;
             let mut err = 0.0;
+            let (mut worst, mut worst_err) = (0, -1.0);
             for i in 0..n {
                 let k = &self.k;
                 let e = h
@@ -373,8 +383,15 @@ impl DormandPrince {
                         + E6 * k[5][i]
                         + E7 * k[6][i]);
                 let sk = self.error_weight(self.y[i], self.y_new[i]);
-                err += (e / sk).powi(2);
+                let weighted = (e / sk).powi(2);
+                // `!(≤)` so that a NaN error names its component.
+                if !(weighted <= worst_err) {
+                    (worst, worst_err) = (i, weighted);
+                }
+                err += weighted;
             }
+            // The component that limits the step size, named if the step collapses.
+            self.worst_component = Some(worst);
             let err = (err / n.max(1) as f64).sqrt();
             if err <= 1.0 {
                 for i in 0..n {
@@ -484,7 +501,24 @@ impl DormandPrince {
         x: &mut [f64],
         t_end: f64,
         sample_interval: f64,
+        observer: impl Observer,
+    ) -> Result<Statistics, RuntimeError> {
+        let mut hook = super::no_step_hook::<S>;
+        self.integrate_with_steps(system, t0, x, t_end, sample_interval, observer, &mut hook)
+    }
+
+    /// [`DormandPrince::integrate`], also calling `step_hook` after every accepted step with
+    /// the step's dense output (see [`super::StepHook`]).
+    #[allow(clippy::too_many_arguments)]
+    pub fn integrate_with_steps<S: OdeSystem + ?Sized>(
+        &mut self,
+        system: &mut S,
+        t0: f64,
+        x: &mut [f64],
+        t_end: f64,
+        sample_interval: f64,
         mut observer: impl Observer,
+        step_hook: &mut super::StepHook<'_, S>,
     ) -> Result<Statistics, RuntimeError> {
         if !(sample_interval > 0.0) || !(t_end >= t0) || !t_end.is_finite() {
             return Err(RuntimeError::InvalidArgument {
@@ -508,6 +542,18 @@ impl DormandPrince {
                 break;
             }
             if let Err(e) = self.step(system, t_end) {
+                result = Err(e);
+                break;
+            }
+            let (t_new, this) = (self.t, &*self);
+            let dense = |t: f64, out: &mut [f64]| {
+                if (t - t_new).abs() <= 1e-12 * t_new.abs().max(1.0) {
+                    out.copy_from_slice(&this.y);
+                } else {
+                    this.dense_output(t, out);
+                }
+            };
+            if let Err(e) = step_hook(system, t_new, &dense) {
                 result = Err(e);
                 break;
             }

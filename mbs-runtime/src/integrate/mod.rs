@@ -23,7 +23,9 @@ mod radau5;
 mod rk4;
 mod sdirk;
 
-pub use auto::{IntegrationReport, IntegratorRun, Method, integrate_sampled};
+pub use auto::{
+    IntegrationReport, IntegratorRun, Method, integrate_sampled, integrate_sampled_with_steps,
+};
 pub use dopri5::{DormandPrince, DormandPrinceOptions, Statistics};
 pub use radau5::{Radau5, Radau5Options};
 pub use rk4::Rk4;
@@ -34,6 +36,27 @@ use crate::error::RuntimeError;
 /// Called with `(t, x)` at output times; return `Err` to abort the integration.
 pub trait Observer: FnMut(f64, &[f64]) -> Result<(), RuntimeError> {}
 impl<F: FnMut(f64, &[f64]) -> Result<(), RuntimeError>> Observer for F {}
+
+/// Called after every accepted step with the system, the step's end time `t_new` and the
+/// step's dense output `state(t, out)` (the integrator's interpolant, valid on the step's
+/// interval, not projected onto the constraints): for quantities that must see every step,
+/// not only the output samples (extrema and integrals that may not depend on the sample
+/// rate). Return `Err` to abort the integration.
+///
+/// After an automatic switch of integrator ([`integrate_sampled_with_steps`]) the second
+/// integrator may restart before the last step the first one reported; a hook that
+/// accumulates over time should ignore what lies before the time it has already reached.
+pub type StepHook<'a, S> =
+    dyn FnMut(&mut S, f64, &dyn Fn(f64, &mut [f64])) -> Result<(), RuntimeError> + 'a;
+
+/// The hook that does nothing (for the plain sampled integrations).
+pub(crate) fn no_step_hook<S: ?Sized>(
+    _: &mut S,
+    _: f64,
+    _: &dyn Fn(f64, &mut [f64]),
+) -> Result<(), RuntimeError> {
+    Ok(())
+}
 
 /// Number of equal fixed steps of about `h` covering `[t0, t_end]`, and their exact size.
 pub(crate) fn fixed_steps(t0: f64, t_end: f64, h: f64) -> Result<(usize, f64), RuntimeError> {

@@ -562,7 +562,34 @@ impl Radau5 {
         t_end: f64,
         origin: f64,
         sample_interval: f64,
+        observer: impl Observer,
+    ) -> Result<Statistics, RuntimeError> {
+        let mut hook = super::no_step_hook::<S>;
+        self.integrate_on_grid_with_steps(
+            system,
+            t0,
+            x,
+            t_end,
+            origin,
+            sample_interval,
+            observer,
+            &mut hook,
+        )
+    }
+
+    /// [`Radau5::integrate_on_grid`], also calling `step_hook` after every accepted step with
+    /// the step's dense output (see [`super::StepHook`]).
+    #[allow(clippy::too_many_arguments)]
+    pub fn integrate_on_grid_with_steps<S: OdeSystem + ?Sized>(
+        &mut self,
+        system: &mut S,
+        t0: f64,
+        x: &mut [f64],
+        t_end: f64,
+        origin: f64,
+        sample_interval: f64,
         mut observer: impl Observer,
+        step_hook: &mut super::StepHook<'_, S>,
     ) -> Result<Statistics, RuntimeError> {
         if !(sample_interval > 0.0) || !(t_end >= t0) || !t_end.is_finite() || !(origin <= t0) {
             return Err(RuntimeError::InvalidArgument {
@@ -597,6 +624,18 @@ impl Radau5 {
                 break;
             }
             if let Err(e) = self.advance(system, t_end) {
+                result = Err(e);
+                break;
+            }
+            let (t_new, this) = (self.t, &*self);
+            let dense = |t: f64, out: &mut [f64]| {
+                if (t - t_new).abs() <= slack(t_new) {
+                    out.copy_from_slice(&this.y);
+                } else {
+                    this.dense_output(t, out);
+                }
+            };
+            if let Err(e) = step_hook(system, t_new, &dense) {
                 result = Err(e);
                 break;
             }
