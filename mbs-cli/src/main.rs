@@ -348,7 +348,11 @@ fn stats(path: &Path, jacobians: Option<mbs_codegen::JacobianMode>) -> ExitCode 
         derived.as_secs_f64(),
         elapsed.as_secs_f64()
     );
-    let _ = writeln!(text, "{}", mbs_codegen::eom::formulation_summary(&equations));
+    let _ = writeln!(
+        text,
+        "{}",
+        mbs_codegen::eom::formulation_summary(&equations)
+    );
     exit_without_freeing(equations);
     exit_without_freeing(code);
     finish(output::stdout(&text))

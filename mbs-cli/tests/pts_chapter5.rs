@@ -6,7 +6,7 @@ mod common;
 
 use common::workspace;
 use pts_model::simulation::{SimulationOptions, simulate};
-use pts_model::summary::{ComfortSummary, MILLI_G};
+use pts_model::summary::MILLI_G;
 
 #[test]
 fn the_chapter5_scenario_reproduces_pts_simulate() {
@@ -57,19 +57,29 @@ fn the_chapter5_scenario_reproduces_pts_simulate() {
             )
         })
         .collect();
-    let ours = ComfortSummary::from_samples(&mg, 0.0);
-    let theirs = ComfortSummary::from_samples(
-        &reference
-            .samples
-            .iter()
-            .map(|s| (s.t, s.abs_acc_mg()))
-            .collect::<Vec<_>>(),
-        0.0,
+    // The sampled figures, as `mbs simulate` reports them (peak of the samples, RMS as the
+    // mean square of the window's samples).
+    let peak = mg.iter().map(|s| s.1).fold(0.0, f64::max);
+    let window: Vec<f64> = mg
+        .iter()
+        .filter(|s| (5.0..=10.0).contains(&s.0))
+        .map(|s| s.1)
+        .collect();
+    let peak_window = window.iter().copied().fold(0.0, f64::max);
+    let rms_window = (window.iter().map(|a| a * a).sum::<f64>() / window.len() as f64).sqrt();
+    // The 1 kHz samples' figures, to the digits the README printed for them.
+    assert_eq!(format!("{peak:.3}"), "70.223");
+    assert_eq!(format!("{peak_window:.3}"), "27.587");
+    assert_eq!(format!("{rms_window:.3}"), "14.115");
+    // `pts simulate` takes its figures over every integrator step (tests/hardening.rs in
+    // pts-model): its peak can only lie above the samples' (between two of them), by less than
+    // the change of |a| over one 1 ms sample interval (~0.05 mg at the start-up transient),
+    // and its RMS integral differs from the sample mean by the quadrature error.
+    let steps = &reference.comfort;
+    assert!(steps.peak_abs_acc_mg >= peak - 1e-9 && steps.peak_abs_acc_mg - peak < 0.05);
+    let steps_rms = steps.rms_abs_acc_mg_5_10.unwrap();
+    assert!(
+        (steps_rms - rms_window).abs() < 5e-3,
+        "{steps_rms} vs {rms_window}"
     );
-    // The README's numbers, to the digits it prints.
-    assert_eq!(format!("{:.3}", ours.peak_abs_acc_mg), "70.223");
-    assert_eq!(format!("{:.3}", ours.peak_abs_acc_mg_5_10), "27.587");
-    assert_eq!(format!("{:.3}", ours.rms_abs_acc_mg_5_10), "14.115");
-    assert!((ours.peak_abs_acc_mg - theirs.peak_abs_acc_mg).abs() < 1e-6);
-    assert!((ours.rms_abs_acc_mg_5_10 - theirs.rms_abs_acc_mg_5_10).abs() < 1e-6);
 }

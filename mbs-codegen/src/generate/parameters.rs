@@ -168,7 +168,7 @@ pub fn parameters(context: &Context<'_>) -> Result<TokenStream, CodegenError> {
                 #update_body
             }
 
-            /// The value of parameter `name`, `::core::option::Option::None` if there is none.
+            /// The value of parameter `name`, `None` if there is none.
             #[must_use]
             pub fn get(&self, name: &str) -> ::core::option::Option<f64> {
                 #get_body

@@ -3,7 +3,12 @@
 // planar: f^b = 2 open-loop coordinates, q = 0 closing conditions, f = 2, 0 inputs, 2 output components.
 
 /// Parameters of model `double_pendulum`, settable at run time; `Default` holds the spec values. Derived parameters are fields too: they follow their definitions ([`Self::update_derived`]) unless set explicitly with [`Self::set`].
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(
+    ::core::clone::Clone,
+    ::core::marker::Copy,
+    ::core::fmt::Debug,
+    ::core::cmp::PartialEq
+)]
 #[allow(non_snake_case)]
 pub struct DoublePendulumParameters {
     /// `g`, spec value 9.81 (SI units).
@@ -45,14 +50,14 @@ impl DoublePendulumParameters {
     pub fn update_derived(&mut self) {}
     /// The value of parameter `name`, `None` if there is none.
     #[must_use]
-    pub fn get(&self, name: &str) -> Option<f64> {
+    pub fn get(&self, name: &str) -> ::core::option::Option<f64> {
         match name {
-            "g" => Some(self.g),
-            "m1" => Some(self.m1),
-            "m2" => Some(self.m2),
-            "l1" => Some(self.l1),
-            "l2" => Some(self.l2),
-            _ => None,
+            "g" => ::core::option::Option::Some(self.g),
+            "m1" => ::core::option::Option::Some(self.m1),
+            "m2" => ::core::option::Option::Some(self.m2),
+            "l1" => ::core::option::Option::Some(self.l1),
+            "l2" => ::core::option::Option::Some(self.l2),
+            _ => ::core::option::Option::None,
         }
     }
     /// Check the parameters after `changed` was set: every value finite (a derived one
@@ -118,7 +123,7 @@ impl DoublePendulumParameters {
         &mut self,
         name: &str,
         value: f64,
-    ) -> Result<(), ::mbs_runtime::ModelError> {
+    ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
         let before = *self;
         match name {
             "g" => self.g = value,
@@ -127,7 +132,7 @@ impl DoublePendulumParameters {
             "l1" => self.l1 = value,
             "l2" => self.l2 = value,
             _ => {
-                return Err(::mbs_runtime::ModelError::UnknownParameter {
+                return ::core::result::Result::Err(::mbs_runtime::ModelError::UnknownParameter {
                     name: ::core::convert::From::from(name),
                 });
             }
@@ -135,13 +140,13 @@ impl DoublePendulumParameters {
         self.update_derived();
         if let ::core::result::Result::Err(reason) = self.validate(name) {
             *self = before;
-            return Err(::mbs_runtime::ModelError::InvalidParameter {
+            return ::core::result::Result::Err(::mbs_runtime::ModelError::InvalidParameter {
                 name: ::core::convert::From::from(name),
                 value,
                 reason,
             });
         }
-        Ok(())
+        ::core::result::Result::Ok(())
     }
 }
 /// Everything the dynamics of model `double_pendulum` need at one state, from one shared evaluation (see `DoublePendulum::evaluate`).
@@ -150,7 +155,12 @@ impl DoublePendulumParameters {
 /// fixed-size loop closure reads them without a copy.
 pub type DoublePendulumEvaluation = ::mbs_runtime::FixedEvaluation<2, 0>;
 /// Jacobians of the open-loop residual `M^b ÿ^b + k^b − q^b` of model `double_pendulum` (see `DoublePendulum::residual_jacobians`).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(
+    ::core::clone::Clone,
+    ::core::marker::Copy,
+    ::core::fmt::Debug,
+    ::core::cmp::PartialEq
+)]
 pub struct DoublePendulumResidualJacobians {
     /// `∂r/∂y^b`, row-major.
     pub d_coordinates: [[f64; 2]; 2],
@@ -459,60 +469,75 @@ impl DoublePendulum {
             - p.m2 * ydd[1] * (2.0 * t6 * t13 * t16 - 2.0 * t7 * t13 * t15)
             + p.l2 * p.g * p.m2 * t15;
     }
-    /// Jacobians of the residual `r = M^b ÿ^b + k^b − q^b` with respect to `y^b`, `ẏ^b` and `u`, into `out` (see [`DoublePendulumResidualJacobians`]).
-    /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `yd`: velocities `ẏ^b` (m/s, rad/s), `ydd`: accelerations `ÿ^b` (m/s², rad/s²), `u`: inputs (N, N m), `t`: time (s), `out`.
-    #[allow(
-        clippy::approx_constant,
-        clippy::excessive_precision,
-        clippy::too_many_arguments,
-        non_snake_case
-    )]
+    /// Jacobians of the residual `r = M^b ÿ^b + k^b − q^b` with respect to `y^b`, `ẏ^b` and `u`, into `out` (see [`DoublePendulumResidualJacobians`]), column by column from [`Self::residual_tangent`] with unit directions (exact forward-mode derivatives).
+    /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad),
+    /// `yd`: velocities `ẏ^b` (m/s, rad/s), `ydd`: accelerations `ÿ^b` (m/s², rad/s²),
+    /// `u`: inputs (N, N m), `t`: time (s), `out`.
     pub fn residual_jacobians(
         p: &DoublePendulumParameters,
         y: &[f64; 2],
         yd: &[f64; 2],
         ydd: &[f64; 2],
-        _u: &[f64; 0],
-        _t: f64,
+        u: &[f64; 0],
+        t: f64,
         out: &mut DoublePendulumResidualJacobians,
     ) {
-        // common subexpressions, then every entry (structural zeros as `0.0`)
-        let (t1, t0) = ::mbs_runtime::math::sin_cos(y[0]);
-        let (t3, t2) = ::mbs_runtime::math::sin_cos(y[1]);
-        let t4 = yd[0].powi(2);
-        let t5 = yd[0] + yd[1];
-        let t6 = t0 * t2 - t1 * t3;
-        let t7 = t0 * t3 + t1 * t2;
-        let t8 = t1 * p.l1 + t7 * p.l2;
-        let t9 = t5.powi(2);
-        let t10 = t0 * p.l1 + t6 * p.l2;
-        let t11 = p.l2.powi(2);
-        let t12 = t7 * p.l2 * (t1 * t4 * p.l1 + t9 * t7 * p.l2) * p.m2;
-        let t13 = t6 * p.l2 * (t0 * t4 * p.l1 + t9 * t6 * p.l2) * p.m2;
-        let t14 = t6 * p.l2 * p.g * p.m2;
-        let t15 = t7 * p.l2 * t10 - t6 * p.l2 * t8;
-        let t16 = 2.0 * t1 * yd[0] * p.l1 + 2.0 * t5 * t7 * p.l2;
-        let t17 = 2.0 * t0 * yd[0] * p.l1 + 2.0 * t5 * t6 * p.l2;
-        // ∂r/∂y row 0
-        out.d_coordinates[0][0] = t0 * p.l1 * p.g * p.m1 + p.g * p.m2 * t10;
-        out.d_coordinates[0][1] = t12 - t9 * t6 * p.l2 * p.m2 * t10 + t13
-            - t9 * t7 * p.l2 * t8 * p.m2 + t14
-            - p.m2 * ydd[0] * (2.0 * t7 * p.l2 * t10 - 2.0 * t6 * p.l2 * t8) - p.m2 * ydd[1] * t15;
-        // ∂r/∂y row 1
-        out.d_coordinates[1][0] = t14;
-        out.d_coordinates[1][1] = t12 + t13 + t14 - t9 * t6.powi(2) * t11 * p.m2
-            - t9 * t7.powi(2) * t11 * p.m2 - p.m2 * ydd[0] * t15;
-        // ∂r/∂ẏ row 0
-        out.d_velocities[0][0] = t8 * p.m2 * t17 - p.m2 * t10 * t16;
-        out.d_velocities[0][1] = 2.0 * t5 * t6 * p.l2 * t8 * p.m2
-            - 2.0 * t5 * t7 * p.l2 * p.m2 * t10;
-        // ∂r/∂ẏ row 1
-        out.d_velocities[1][0] = t7 * p.l2 * p.m2 * t17 - t6 * p.l2 * p.m2 * t16;
-        out.d_velocities[1][1] = 0.0;
+        fn set_column<const R: usize, const C: usize>(
+            matrix: &mut [[f64; C]; R],
+            j: usize,
+            column: &[f64; R],
+        ) {
+            for (row, &value) in matrix.iter_mut().zip(column.iter()) {
+                if let ::core::option::Option::Some(entry) = row.get_mut(j) {
+                    *entry = value;
+                }
+            }
+        }
+        let zero = [0.0; 2];
+        let zero_inputs = [0.0; 0];
+        let mut column = [0.0; 2];
+        for j in 0..2 {
+            let mut direction = [0.0; 2];
+            if let ::core::option::Option::Some(d) = direction.get_mut(j) {
+                *d = 1.0;
+            }
+            Self::residual_tangent(
+                p,
+                y,
+                yd,
+                ydd,
+                u,
+                t,
+                &direction,
+                &zero,
+                &zero_inputs,
+                &mut column,
+            );
+            set_column(&mut out.d_coordinates, j, &column);
+            Self::residual_tangent(
+                p,
+                y,
+                yd,
+                ydd,
+                u,
+                t,
+                &zero,
+                &direction,
+                &zero_inputs,
+                &mut column,
+            );
+            set_column(&mut out.d_velocities, j, &column);
+        }
     }
 }
 /// Model `double_pendulum` as a run-time object: its parameters plus the `mbs_runtime::Multibody` implementation over the generated `DoublePendulum` functions.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(
+    ::core::clone::Clone,
+    ::core::marker::Copy,
+    ::core::fmt::Debug,
+    ::core::default::Default,
+    ::core::cmp::PartialEq
+)]
 pub struct DoublePendulumModel {
     /// The parameters every evaluation uses.
     pub parameters: DoublePendulumParameters,
@@ -527,7 +552,7 @@ impl DoublePendulumModel {
     fn array<'a, const L: usize>(
         argument: &'static str,
         slice: &'a [f64],
-    ) -> Result<&'a [f64; L], ::mbs_runtime::ModelError> {
+    ) -> ::core::result::Result<&'a [f64; L], ::mbs_runtime::ModelError> {
         ::mbs_runtime::check_len(argument, slice, L)?;
         slice
             .try_into()
@@ -547,7 +572,7 @@ impl DoublePendulumModel {
     ) {
         for (j, column) in target.as_mut_slice().chunks_exact_mut(R.max(1)).enumerate() {
             for (t, source_row) in column.iter_mut().zip(source.iter()) {
-                if let Some(s) = source_row.get(j) {
+                if let ::core::option::Option::Some(s) = source_row.get(j) {
                     *t = *s;
                 }
             }
@@ -615,7 +640,7 @@ impl ::mbs_runtime::Multibody for DoublePendulumModel {
     fn reference_coordinates(
         &self,
         y: &mut [f64],
-    ) -> Result<(), ::mbs_runtime::ModelError> {
+    ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
         ::mbs_runtime::check_len("y", y, 2)?;
         for (target, source) in y
             .iter_mut()
@@ -623,16 +648,16 @@ impl ::mbs_runtime::Multibody for DoublePendulumModel {
         {
             *target = *source;
         }
-        Ok(())
+        ::core::result::Result::Ok(())
     }
-    fn parameter(&self, name: &str) -> Option<f64> {
+    fn parameter(&self, name: &str) -> ::core::option::Option<f64> {
         self.parameters.get(name)
     }
     fn set_parameter(
         &mut self,
         name: &str,
         value: f64,
-    ) -> Result<(), ::mbs_runtime::ModelError> {
+    ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
         self.parameters.set(name, value)
     }
     fn evaluate(
@@ -642,7 +667,7 @@ impl ::mbs_runtime::Multibody for DoublePendulumModel {
         u: &[f64],
         t: f64,
         out: &mut ::mbs_runtime::Evaluation,
-    ) -> Result<(), ::mbs_runtime::ModelError> {
+    ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
         let y = Self::array::<2>("y", y)?;
         let yd = Self::array::<2>("yd", yd)?;
         let u = Self::array::<0>("u", u)?;
@@ -672,13 +697,13 @@ impl ::mbs_runtime::Multibody for DoublePendulumModel {
         Self::copy_vector(&result.c, &mut out.c);
         Self::copy_matrix(&result.closing_jacobian, &mut out.closing_jacobian);
         Self::copy_vector(&result.gamma, &mut out.gamma);
-        Ok(())
+        ::core::result::Result::Ok(())
     }
     fn closing_conditions(
         &self,
         y: &[f64],
         c: &mut [f64],
-    ) -> Result<(), ::mbs_runtime::ModelError> {
+    ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
         let y = Self::array::<2>("y", y)?;
         ::mbs_runtime::check_len("c", c, 0)?;
         let mut result = [0.0; 0];
@@ -686,19 +711,19 @@ impl ::mbs_runtime::Multibody for DoublePendulumModel {
         for (target, source) in c.iter_mut().zip(result.iter()) {
             *target = *source;
         }
-        Ok(())
+        ::core::result::Result::Ok(())
     }
     fn closing_jacobian(
         &self,
         y: &[f64],
         cj: &mut ::mbs_runtime::nalgebra::DMatrix<f64>,
-    ) -> Result<(), ::mbs_runtime::ModelError> {
+    ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
         let y = Self::array::<2>("y", y)?;
         ::mbs_runtime::check_matrix("cj", cj, 0, 2)?;
         let mut result = [[0.0; 2]; 0];
         DoublePendulum::closing_jacobian(&self.parameters, y, &mut result);
         Self::copy_matrix(&result, cj);
-        Ok(())
+        ::core::result::Result::Ok(())
     }
     fn outputs(
         &self,
@@ -706,7 +731,7 @@ impl ::mbs_runtime::Multibody for DoublePendulumModel {
         yd: &[f64],
         ydd: &[f64],
         out: &mut [f64],
-    ) -> Result<(), ::mbs_runtime::ModelError> {
+    ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
         let y = Self::array::<2>("y", y)?;
         let yd = Self::array::<2>("yd", yd)?;
         let ydd = Self::array::<2>("ydd", ydd)?;
@@ -716,11 +741,14 @@ impl ::mbs_runtime::Multibody for DoublePendulumModel {
         for (target, source) in out.iter_mut().zip(result.iter()) {
             *target = *source;
         }
-        Ok(())
+        ::core::result::Result::Ok(())
     }
-    fn potential_energy(&self, y: &[f64]) -> Result<f64, ::mbs_runtime::ModelError> {
+    fn potential_energy(
+        &self,
+        y: &[f64],
+    ) -> ::core::result::Result<f64, ::mbs_runtime::ModelError> {
         let y = Self::array::<2>("y", y)?;
-        Ok(DoublePendulum::potential_energy(&self.parameters, y))
+        ::core::result::Result::Ok(DoublePendulum::potential_energy(&self.parameters, y))
     }
     fn residual_jacobians(
         &self,
@@ -730,7 +758,7 @@ impl ::mbs_runtime::Multibody for DoublePendulumModel {
         u: &[f64],
         t: f64,
         out: &mut ::mbs_runtime::ResidualJacobians,
-    ) -> Result<(), ::mbs_runtime::ModelError> {
+    ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
         let y = Self::array::<2>("y", y)?;
         let yd = Self::array::<2>("yd", yd)?;
         let ydd = Self::array::<2>("ydd", ydd)?;
@@ -751,6 +779,6 @@ impl ::mbs_runtime::Multibody for DoublePendulumModel {
         Self::copy_matrix(&result.d_coordinates, &mut out.d_coordinates);
         Self::copy_matrix(&result.d_velocities, &mut out.d_velocities);
         Self::copy_matrix(&result.d_inputs, &mut out.d_inputs);
-        Ok(())
+        ::core::result::Result::Ok(())
     }
 }

@@ -3,7 +3,12 @@
 // planar: f^b = 3 open-loop coordinates, q = 2 closing conditions, f = 1, 1 inputs, 4 output components.
 
 /// Parameters of model `slider_crank`, settable at run time; `Default` holds the spec values. Derived parameters are fields too: they follow their definitions ([`Self::update_derived`]) unless set explicitly with [`Self::set`].
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(
+    ::core::clone::Clone,
+    ::core::marker::Copy,
+    ::core::fmt::Debug,
+    ::core::cmp::PartialEq
+)]
 #[allow(non_snake_case)]
 pub struct SliderCrankParameters {
     /// `g`, spec value 9.81 (SI units).
@@ -85,20 +90,20 @@ impl SliderCrankParameters {
     }
     /// The value of parameter `name`, `None` if there is none.
     #[must_use]
-    pub fn get(&self, name: &str) -> Option<f64> {
+    pub fn get(&self, name: &str) -> ::core::option::Option<f64> {
         match name {
-            "g" => Some(self.g),
-            "r" => Some(self.r),
-            "L" => Some(self.L),
-            "m_crank" => Some(self.m_crank),
-            "m_rod" => Some(self.m_rod),
-            "m_slider" => Some(self.m_slider),
-            "I_crank" => Some(self.I_crank),
-            "I_rod" => Some(self.I_rod),
-            "k_s" => Some(self.k_s),
-            "d_s" => Some(self.d_s),
-            "x_0" => Some(self.x_0),
-            _ => None,
+            "g" => ::core::option::Option::Some(self.g),
+            "r" => ::core::option::Option::Some(self.r),
+            "L" => ::core::option::Option::Some(self.L),
+            "m_crank" => ::core::option::Option::Some(self.m_crank),
+            "m_rod" => ::core::option::Option::Some(self.m_rod),
+            "m_slider" => ::core::option::Option::Some(self.m_slider),
+            "I_crank" => ::core::option::Option::Some(self.I_crank),
+            "I_rod" => ::core::option::Option::Some(self.I_rod),
+            "k_s" => ::core::option::Option::Some(self.k_s),
+            "d_s" => ::core::option::Option::Some(self.d_s),
+            "x_0" => ::core::option::Option::Some(self.x_0),
+            _ => ::core::option::Option::None,
         }
     }
     /// Check the parameters after `changed` was set: every value finite (a derived one
@@ -227,7 +232,7 @@ impl SliderCrankParameters {
         &mut self,
         name: &str,
         value: f64,
-    ) -> Result<(), ::mbs_runtime::ModelError> {
+    ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
         let before = *self;
         match name {
             "g" => self.g = value,
@@ -251,7 +256,7 @@ impl SliderCrankParameters {
                 self.overridden[2] = true;
             }
             _ => {
-                return Err(::mbs_runtime::ModelError::UnknownParameter {
+                return ::core::result::Result::Err(::mbs_runtime::ModelError::UnknownParameter {
                     name: ::core::convert::From::from(name),
                 });
             }
@@ -259,13 +264,13 @@ impl SliderCrankParameters {
         self.update_derived();
         if let ::core::result::Result::Err(reason) = self.validate(name) {
             *self = before;
-            return Err(::mbs_runtime::ModelError::InvalidParameter {
+            return ::core::result::Result::Err(::mbs_runtime::ModelError::InvalidParameter {
                 name: ::core::convert::From::from(name),
                 value,
                 reason,
             });
         }
-        Ok(())
+        ::core::result::Result::Ok(())
     }
 }
 /// Everything the dynamics of model `slider_crank` need at one state, from one shared evaluation (see `SliderCrank::evaluate`).
@@ -274,7 +279,12 @@ impl SliderCrankParameters {
 /// fixed-size loop closure reads them without a copy.
 pub type SliderCrankEvaluation = ::mbs_runtime::FixedEvaluation<3, 2>;
 /// Jacobians of the open-loop residual `M^b ÿ^b + k^b − q^b` of model `slider_crank` (see `SliderCrank::residual_jacobians`).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(
+    ::core::clone::Clone,
+    ::core::marker::Copy,
+    ::core::fmt::Debug,
+    ::core::cmp::PartialEq
+)]
 pub struct SliderCrankResidualJacobians {
     /// `∂r/∂y^b`, row-major.
     pub d_coordinates: [[f64; 3]; 3],
@@ -659,67 +669,94 @@ impl SliderCrank {
         // δr[x_s]
         out[2] = p.k_s * dy[2] + p.d_s * dyd[2];
     }
-    /// Jacobians of the residual `r = M^b ÿ^b + k^b − q^b` with respect to `y^b`, `ẏ^b` and `u`, into `out` (see [`SliderCrankResidualJacobians`]).
-    /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `yd`: velocities `ẏ^b` (m/s, rad/s), `ydd`: accelerations `ÿ^b` (m/s², rad/s²), `u`: inputs (N, N m), `t`: time (s), `out`.
-    #[allow(
-        clippy::approx_constant,
-        clippy::excessive_precision,
-        clippy::too_many_arguments,
-        non_snake_case
-    )]
+    /// Jacobians of the residual `r = M^b ÿ^b + k^b − q^b` with respect to `y^b`, `ẏ^b` and `u`, into `out` (see [`SliderCrankResidualJacobians`]), column by column from [`Self::residual_tangent`] with unit directions (exact forward-mode derivatives).
+    /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad),
+    /// `yd`: velocities `ẏ^b` (m/s, rad/s), `ydd`: accelerations `ÿ^b` (m/s², rad/s²),
+    /// `u`: inputs (N, N m), `t`: time (s), `out`.
     pub fn residual_jacobians(
         p: &SliderCrankParameters,
         y: &[f64; 3],
         yd: &[f64; 3],
         ydd: &[f64; 3],
-        _u: &[f64; 1],
-        _t: f64,
+        u: &[f64; 1],
+        t: f64,
         out: &mut SliderCrankResidualJacobians,
     ) {
-        *out = SliderCrankResidualJacobians::ZERO;
-        // common subexpressions, then the structurally non-zero entries
-        let (t1, t0) = ::mbs_runtime::math::sin_cos(y[0]);
-        let (t3, t2) = ::mbs_runtime::math::sin_cos(y[1]);
-        let t4 = yd[0].powi(2);
-        let t5 = yd[0] + yd[1];
-        let t6 = t0 * t2 - t1 * t3;
-        let t7 = t0 * t3 + t1 * t2;
-        let t8 = t5.powi(2);
-        let t9 = t0 * p.r + 0.5 * t6 * p.L;
-        let t10 = t1 * p.r + 0.5 * t7 * p.L;
-        let t11 = p.L.powi(2);
-        let t12 = 0.5 * t6 * p.L * t10 - 0.5 * t7 * p.L * t9;
-        let t13 = 0.5 * t6 * p.L * p.m_rod * (t0 * t4 * p.r + 0.5 * t8 * t6 * p.L);
-        let t14 = 0.5 * t7 * p.L * (t1 * t4 * p.r + 0.5 * t8 * t7 * p.L) * p.m_rod;
-        let t15 = 0.5 * t7 * p.L * p.g * p.m_rod;
-        let t16 = 2.0 * t1 * yd[0] * p.r + t5 * t7 * p.L;
-        let t17 = 2.0 * t0 * yd[0] * p.r + t5 * t6 * p.L;
-        // ∂r/∂y row 0
-        out.d_coordinates[0][0] = p.g * p.m_rod * t10 + 0.5 * t1 * p.r * p.g * p.m_crank;
-        out.d_coordinates[0][1] = t13 - 0.5 * t8 * t7 * p.L * p.m_rod * t10
-            - 0.5 * t8 * t6 * p.L * t9 * p.m_rod + t14
-            + p.m_rod * ydd[0] * (t6 * p.L * t10 - t7 * p.L * t9) + p.m_rod * ydd[1] * t12 + t15;
-        // ∂r/∂y row 1
-        out.d_coordinates[1][0] = t15;
-        out.d_coordinates[1][1] = t13 + t14 + t15 - 0.25 * t8 * t7.powi(2) * t11 * p.m_rod
-            - 0.25 * t8 * t6.powi(2) * t11 * p.m_rod + p.m_rod * ydd[0] * t12;
-        // ∂r/∂y row 2
-        out.d_coordinates[2][2] = p.k_s;
-        // ∂r/∂ẏ row 0
-        out.d_velocities[0][0] = p.m_rod * t10 * t17 - t9 * p.m_rod * t16;
-        out.d_velocities[0][1] = t5 * t6 * p.L * p.m_rod * t10 - t5 * t7 * p.L * t9 * p.m_rod;
-        // ∂r/∂ẏ row 1
-        out.d_velocities[1][0] = 0.5 * t7 * p.L * p.m_rod * t17 - 0.5 * t6 * p.L * p.m_rod * t16;
-        // ∂r/∂ẏ row 2
-        out.d_velocities[2][2] = p.d_s;
-        // ∂r/∂u row 0
-        out.d_inputs[0][0] = -1.0;
-        // ∂r/∂u row 1
-        // ∂r/∂u row 2
+        fn set_column<const R: usize, const C: usize>(
+            matrix: &mut [[f64; C]; R],
+            j: usize,
+            column: &[f64; R],
+        ) {
+            for (row, &value) in matrix.iter_mut().zip(column.iter()) {
+                if let ::core::option::Option::Some(entry) = row.get_mut(j) {
+                    *entry = value;
+                }
+            }
+        }
+        let zero = [0.0; 3];
+        let zero_inputs = [0.0; 1];
+        let mut column = [0.0; 3];
+        for j in 0..3 {
+            let mut direction = [0.0; 3];
+            if let ::core::option::Option::Some(d) = direction.get_mut(j) {
+                *d = 1.0;
+            }
+            Self::residual_tangent(
+                p,
+                y,
+                yd,
+                ydd,
+                u,
+                t,
+                &direction,
+                &zero,
+                &zero_inputs,
+                &mut column,
+            );
+            set_column(&mut out.d_coordinates, j, &column);
+            Self::residual_tangent(
+                p,
+                y,
+                yd,
+                ydd,
+                u,
+                t,
+                &zero,
+                &direction,
+                &zero_inputs,
+                &mut column,
+            );
+            set_column(&mut out.d_velocities, j, &column);
+        }
+        for j in 0..1 {
+            let mut direction = [0.0; 1];
+            if let ::core::option::Option::Some(d) = direction.get_mut(j) {
+                *d = 1.0;
+            }
+            Self::residual_tangent(
+                p,
+                y,
+                yd,
+                ydd,
+                u,
+                t,
+                &zero,
+                &zero,
+                &direction,
+                &mut column,
+            );
+            set_column(&mut out.d_inputs, j, &column);
+        }
     }
 }
 /// Model `slider_crank` as a run-time object: its parameters plus the `mbs_runtime::Multibody` implementation over the generated `SliderCrank` functions.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(
+    ::core::clone::Clone,
+    ::core::marker::Copy,
+    ::core::fmt::Debug,
+    ::core::default::Default,
+    ::core::cmp::PartialEq
+)]
 pub struct SliderCrankModel {
     /// The parameters every evaluation uses.
     pub parameters: SliderCrankParameters,
@@ -734,7 +771,7 @@ impl SliderCrankModel {
     fn array<'a, const L: usize>(
         argument: &'static str,
         slice: &'a [f64],
-    ) -> Result<&'a [f64; L], ::mbs_runtime::ModelError> {
+    ) -> ::core::result::Result<&'a [f64; L], ::mbs_runtime::ModelError> {
         ::mbs_runtime::check_len(argument, slice, L)?;
         slice
             .try_into()
@@ -754,7 +791,7 @@ impl SliderCrankModel {
     ) {
         for (j, column) in target.as_mut_slice().chunks_exact_mut(R.max(1)).enumerate() {
             for (t, source_row) in column.iter_mut().zip(source.iter()) {
-                if let Some(s) = source_row.get(j) {
+                if let ::core::option::Option::Some(s) = source_row.get(j) {
                     *t = *s;
                 }
             }
@@ -822,7 +859,7 @@ impl ::mbs_runtime::Multibody for SliderCrankModel {
     fn reference_coordinates(
         &self,
         y: &mut [f64],
-    ) -> Result<(), ::mbs_runtime::ModelError> {
+    ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
         ::mbs_runtime::check_len("y", y, 3)?;
         for (target, source) in y
             .iter_mut()
@@ -830,16 +867,16 @@ impl ::mbs_runtime::Multibody for SliderCrankModel {
         {
             *target = *source;
         }
-        Ok(())
+        ::core::result::Result::Ok(())
     }
-    fn parameter(&self, name: &str) -> Option<f64> {
+    fn parameter(&self, name: &str) -> ::core::option::Option<f64> {
         self.parameters.get(name)
     }
     fn set_parameter(
         &mut self,
         name: &str,
         value: f64,
-    ) -> Result<(), ::mbs_runtime::ModelError> {
+    ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
         self.parameters.set(name, value)
     }
     fn evaluate(
@@ -849,7 +886,7 @@ impl ::mbs_runtime::Multibody for SliderCrankModel {
         u: &[f64],
         t: f64,
         out: &mut ::mbs_runtime::Evaluation,
-    ) -> Result<(), ::mbs_runtime::ModelError> {
+    ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
         let y = Self::array::<3>("y", y)?;
         let yd = Self::array::<3>("yd", yd)?;
         let u = Self::array::<1>("u", u)?;
@@ -879,13 +916,13 @@ impl ::mbs_runtime::Multibody for SliderCrankModel {
         Self::copy_vector(&result.c, &mut out.c);
         Self::copy_matrix(&result.closing_jacobian, &mut out.closing_jacobian);
         Self::copy_vector(&result.gamma, &mut out.gamma);
-        Ok(())
+        ::core::result::Result::Ok(())
     }
     fn closing_conditions(
         &self,
         y: &[f64],
         c: &mut [f64],
-    ) -> Result<(), ::mbs_runtime::ModelError> {
+    ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
         let y = Self::array::<3>("y", y)?;
         ::mbs_runtime::check_len("c", c, 2)?;
         let mut result = [0.0; 2];
@@ -893,19 +930,19 @@ impl ::mbs_runtime::Multibody for SliderCrankModel {
         for (target, source) in c.iter_mut().zip(result.iter()) {
             *target = *source;
         }
-        Ok(())
+        ::core::result::Result::Ok(())
     }
     fn closing_jacobian(
         &self,
         y: &[f64],
         cj: &mut ::mbs_runtime::nalgebra::DMatrix<f64>,
-    ) -> Result<(), ::mbs_runtime::ModelError> {
+    ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
         let y = Self::array::<3>("y", y)?;
         ::mbs_runtime::check_matrix("cj", cj, 2, 3)?;
         let mut result = [[0.0; 3]; 2];
         SliderCrank::closing_jacobian(&self.parameters, y, &mut result);
         Self::copy_matrix(&result, cj);
-        Ok(())
+        ::core::result::Result::Ok(())
     }
     fn outputs(
         &self,
@@ -913,7 +950,7 @@ impl ::mbs_runtime::Multibody for SliderCrankModel {
         yd: &[f64],
         ydd: &[f64],
         out: &mut [f64],
-    ) -> Result<(), ::mbs_runtime::ModelError> {
+    ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
         let y = Self::array::<3>("y", y)?;
         let yd = Self::array::<3>("yd", yd)?;
         let ydd = Self::array::<3>("ydd", ydd)?;
@@ -923,11 +960,14 @@ impl ::mbs_runtime::Multibody for SliderCrankModel {
         for (target, source) in out.iter_mut().zip(result.iter()) {
             *target = *source;
         }
-        Ok(())
+        ::core::result::Result::Ok(())
     }
-    fn potential_energy(&self, y: &[f64]) -> Result<f64, ::mbs_runtime::ModelError> {
+    fn potential_energy(
+        &self,
+        y: &[f64],
+    ) -> ::core::result::Result<f64, ::mbs_runtime::ModelError> {
         let y = Self::array::<3>("y", y)?;
-        Ok(SliderCrank::potential_energy(&self.parameters, y))
+        ::core::result::Result::Ok(SliderCrank::potential_energy(&self.parameters, y))
     }
     fn residual_jacobians(
         &self,
@@ -937,7 +977,7 @@ impl ::mbs_runtime::Multibody for SliderCrankModel {
         u: &[f64],
         t: f64,
         out: &mut ::mbs_runtime::ResidualJacobians,
-    ) -> Result<(), ::mbs_runtime::ModelError> {
+    ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
         let y = Self::array::<3>("y", y)?;
         let yd = Self::array::<3>("yd", yd)?;
         let ydd = Self::array::<3>("ydd", ydd)?;
@@ -950,6 +990,6 @@ impl ::mbs_runtime::Multibody for SliderCrankModel {
         Self::copy_matrix(&result.d_coordinates, &mut out.d_coordinates);
         Self::copy_matrix(&result.d_velocities, &mut out.d_velocities);
         Self::copy_matrix(&result.d_inputs, &mut out.d_inputs);
-        Ok(())
+        ::core::result::Result::Ok(())
     }
 }

@@ -19,7 +19,7 @@ use crate::control::figure::write_comparison;
 use crate::control::simulation::{ControlOptions, ControlTrajectory, simulate_controlled};
 use crate::control::state_space::{LtiJson, rows};
 use crate::error::PtsError;
-use crate::summary::{ComfortReport, ComfortSummary, MILLI_G, comfort_report};
+use crate::summary::{ComfortIntegrator, ComfortReport, ComfortSummary, MILLI_G, comfort_report};
 
 /// The CSV of `pts control simulate`.
 pub const CSV_NAME: &str = "pts2d_control.csv";
@@ -205,6 +205,29 @@ pub struct RunSummary {
     pub forces_within_limits: bool,
 }
 
+/// The comfort figures of a controlled run from its samples `(t [s], |a| [mg])`. The run
+/// restarts its integration at every controller sample (the command held between samples
+/// jumps there), so the samples are the ends of its integration intervals; `|a|` between two
+/// is taken as linear (the peak is the largest sample, the RMS the trapezoidal integral).
+fn comfort_of_samples(abs: &[(f64, f64)], wall_s: f64) -> ComfortSummary {
+    let (t0, a0) = abs.first().copied().unwrap_or((0.0, 0.0));
+    let mut comfort = ComfortIntegrator::new(t0, a0);
+    for pair in abs.windows(2) {
+        let ((ta, aa), (tb, ab)) = (pair[0], pair[1]);
+        let span = tb - ta;
+        let linear = |t: f64| {
+            Ok::<f64, std::convert::Infallible>(if span > 0.0 {
+                aa + (ab - aa) * (t - ta) / span
+            } else {
+                ab
+            })
+        };
+        // Infallible: the interpolation cannot fail.
+        let _ = comfort.step(tb, linear);
+    }
+    comfort.finish(wall_s)
+}
+
 fn summarize(
     name: &str,
     run: &ControlTrajectory,
@@ -223,7 +246,7 @@ fn summarize(
     });
     Ok(RunSummary {
         controller: name.to_owned(),
-        comfort: comfort_report(ComfortSummary::from_samples(&abs, run.wall_s), &acc)?,
+        comfort: comfort_report(comfort_of_samples(&abs, run.wall_s), &acc)?,
         force_range_n: [lo, hi],
         max_dynamic_force_n: (hi - share).abs().max((share - lo).abs()),
         forces_within_limits: lo >= actuator.force_min_n && hi <= actuator.force_max_n,
@@ -263,13 +286,14 @@ fn run_simulate(args: &ControlSimulateArgs) -> Result<(), PtsError> {
             "chapter-5 scenario, planar nonlinear model, skyhook c = {:.3} 1/s at {} Hz, actuators {} Hz\n",
             law.gain_per_s, SAMPLE_RATE_HZ, actuator.bandwidth_hz
         );
+        let window = |v: Option<f64>| v.map_or_else(|| "n/a".to_owned(), |v| format!("{v:8.3}"));
         for s in &summaries {
             let c = &s.comfort.comfort;
             t += &format!(
-                "{:8}: peak |a| 5–10 s {:8.3} mg, RMS 5–10 s {:8.3} mg, forces {:.0}…{:.0} N (within limits: {})\n",
+                "{:8}: peak |a| 5–10 s {:>8} mg, RMS 5–10 s {:>8} mg, forces {:.0}…{:.0} N (within limits: {})\n",
                 s.controller,
-                c.peak_abs_acc_mg_5_10,
-                c.rms_abs_acc_mg_5_10,
+                window(c.peak_abs_acc_mg_5_10),
+                window(c.rms_abs_acc_mg_5_10),
                 s.force_range_n[0],
                 s.force_range_n[1],
                 if s.forces_within_limits { "yes" } else { "no" }
