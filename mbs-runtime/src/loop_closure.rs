@@ -49,6 +49,14 @@ pub trait LoopClosure<M: ?Sized> {
 
     /// Kinetic energy `½ ẏ^bᵀ M^b ẏ^b` (J) at the last evaluation.
     fn kinetic_energy(&self) -> f64;
+
+    /// Replace the warm start of the dependent coordinates (the Newton start of the next
+    /// [`LoopClosure::close_positions`]) by those of `yb` (all `f^b` open coordinates given;
+    /// the minimal ones are ignored).
+    ///
+    /// # Errors
+    /// A wrong length of `yb`.
+    fn set_warm_start(&mut self, yb: &[f64]) -> Result<(), RuntimeError>;
 }
 
 impl<M: Multibody + ?Sized> LoopClosure<M> for Partitioning {
@@ -89,6 +97,10 @@ impl<M: Multibody + ?Sized> LoopClosure<M> for Partitioning {
             &self.evaluation().mass_matrix,
             Partitioning::open_velocities(self),
         )
+    }
+
+    fn set_warm_start(&mut self, yb: &[f64]) -> Result<(), RuntimeError> {
+        Partitioning::set_warm_start(self, yb)
     }
 }
 
@@ -137,5 +149,13 @@ where
             e += ydi * row.iter().zip(yd).map(|(m, v)| m * v).sum::<f64>();
         }
         0.5 * e
+    }
+
+    fn set_warm_start(&mut self, yb: &[f64]) -> Result<(), RuntimeError> {
+        let yb: &[f64; N] = yb.try_into().map_err(|_| RuntimeError::InvalidArgument {
+            message: format!("yb has length {}, the model needs {N}", yb.len()),
+        })?;
+        FixedPartitioning::set_warm_start(self, yb);
+        Ok(())
     }
 }

@@ -29,6 +29,17 @@ pub trait OdeSystem {
         Ok(false)
     }
 
+    /// Remember the system's internal iteration state (a loop closure's warm start: the
+    /// dependent coordinates at the last evaluation) as the one to come back to with
+    /// [`OdeSystem::restore_checkpoint`]. The automatic integrator choice calls it after every
+    /// accepted step. Default: nothing to remember.
+    fn checkpoint(&mut self) {}
+
+    /// Return to the state of the last [`OdeSystem::checkpoint`] (before another integrator
+    /// continues a run whose trial states, rejected or failed, moved the warm start away from
+    /// the solution). Default: nothing to restore.
+    fn restore_checkpoint(&mut self) {}
+
     /// What state component `i` is, for error messages ("velocity of `beta_1`"). Default:
     /// "state component i".
     fn state_name(&self, i: usize) -> String {
@@ -68,6 +79,8 @@ pub struct PartitionedSystem<'a, M: Multibody + ?Sized, E: Excitation, C = Parti
     closure: C,
     u: Vec<f64>,
     scratch: Vec<f64>,
+    /// The open coordinates at the last [`OdeSystem::checkpoint`] (empty before the first).
+    checkpoint: Vec<f64>,
 }
 
 impl<'a, M: Multibody + ?Sized, E: Excitation> PartitionedSystem<'a, M, E> {
@@ -100,6 +113,7 @@ impl<'a, M: Multibody + ?Sized, E: Excitation, C: LoopClosure<M>> PartitionedSys
             closure,
             u: vec![0.0; dims.inputs],
             scratch: vec![0.0; n],
+            checkpoint: Vec::new(),
         })
     }
 
@@ -209,6 +223,19 @@ impl<M: Multibody + ?Sized, E: Excitation, C: LoopClosure<M>> OdeSystem
             format!("velocity of `{}`", name(i - f))
         } else {
             format!("excitation (filter) state {}", i - 2 * f)
+        }
+    }
+
+    fn checkpoint(&mut self) {
+        self.checkpoint.clear();
+        self.checkpoint
+            .extend_from_slice(self.closure.open_coordinates());
+    }
+
+    fn restore_checkpoint(&mut self) {
+        if !self.checkpoint.is_empty() {
+            // Same length by construction (the closure's own open coordinates).
+            let _ = self.closure.set_warm_start(&self.checkpoint);
         }
     }
 

@@ -35,6 +35,9 @@ pub enum Command {
     /// Active cabin damping (issue 18): design a controller on the linearized model, or run it
     /// on the nonlinear model beside the passive cabin.
     Control(ControlArgs),
+    /// Work–precision diagram of the chapter-5 scenario: error of the end state against a
+    /// tight reference vs. wall time, per integrator and formulation (CSV, PNG, SVG, table).
+    WorkPrecision(WorkPrecisionArgs),
 }
 
 /// Options of `pts control`.
@@ -124,6 +127,29 @@ pub struct BenchArgs {
     /// Seed of the random states (default: the report's fixed seed).
     #[arg(long)]
     pub seed: Option<u64>,
+}
+
+/// Options of `pts work-precision`.
+#[derive(Debug, Args)]
+pub struct WorkPrecisionArgs {
+    /// End time of every run (s).
+    #[arg(long, value_name = "SECONDS", default_value_t = 10.0)]
+    pub t_end: f64,
+    /// Loosest relative tolerance of the ladder (10^-k down to `--tightest`).
+    #[arg(long, value_name = "RTOL", default_value_t = 1e-4)]
+    pub loosest: f64,
+    /// Tightest relative tolerance of the ladder.
+    #[arg(long, value_name = "RTOL", default_value_t = 1e-12)]
+    pub tightest: f64,
+    /// Directory for `work_precision.csv`, `.png`, `.svg` and `manifest.json`.
+    #[arg(long, value_name = "DIR", default_value = "results")]
+    pub out: std::path::PathBuf,
+    /// Print the result as one JSON object instead of the table.
+    #[arg(long)]
+    pub json: bool,
+    /// Override a spec parameter of the generated model (repeatable), e.g. `--set k_A=1e9`.
+    #[arg(long = "set", value_name = "NAME=VALUE", value_parser = parse_setting)]
+    pub set: Vec<(String, f64)>,
 }
 
 /// Which model to build.

@@ -22,5 +22,6 @@ pub mod simulation;
 pub mod solver;
 pub mod statics;
 pub mod summary;
+pub mod work_precision;
 
 pub use error::PtsError;

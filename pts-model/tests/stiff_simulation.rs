@@ -112,3 +112,27 @@ fn auto_switches_to_radau5_for_rigid_actuators_and_says_why() {
     );
     assert_eq!(nominal.integration.runs[0].method, Method::DormandPrince);
 }
+
+#[test]
+fn auto_finishes_a_practically_rigid_bushing_after_dopri5_fails() {
+    // k_xB = 1e10: Dormand–Prince's trial steps go unstable before its stiffness test can
+    // fire; the fallback to Radau5 must start from the last accepted state's loop closure, not
+    // from where the failed trials left the closure's warm start (which made it fail too).
+    let auto = run(("k_xB", 1e10), Method::Auto);
+    let methods: Vec<Method> = auto.integration.runs.iter().map(|r| r.method).collect();
+    assert_eq!(
+        methods.last(),
+        Some(&Method::Radau5),
+        "{}",
+        auto.integration.reason
+    );
+    assert_eq!(auto.samples.len(), 51);
+    // Against Radau5 alone: both at rtol 1e-10 on the same samples; the bushing's stiffness
+    // turns 1e-15 m of coordinate rounding into (k_xB / m) · δy ≈ 1e-4 mg, as for k_A above.
+    let radau = run(("k_xB", 1e10), Method::Radau5);
+    let diff = max_difference_mg(&auto, &radau);
+    assert!(diff < 1e-3, "auto vs radau5: {diff:e} mg");
+    for s in &auto.samples {
+        assert!(s.closing_residual <= 1e-10, "closing residual at {}", s.t);
+    }
+}

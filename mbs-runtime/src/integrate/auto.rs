@@ -149,17 +149,21 @@ pub fn integrate_sampled_with_steps<S: OdeSystem + ?Sized>(
     let n = x.len();
     let radau = |system: &mut S,
                  from: f64,
+                 write_start: bool,
                  x: &mut [f64],
                  observer: &mut dyn Observer,
                  step_hook: &mut super::StepHook<'_, S>| {
         let mut radau = Radau5::new(n, Radau5Options::with_tolerances(rtol, atol));
-        let statistics = radau.integrate_on_grid_with_steps(
+        // From the start it writes the first sample; continuing a run it does not, even
+        // when that run got no further than its start.
+        let statistics = radau.continue_on_grid(
             system,
             from,
             x,
             t_end,
             t0,
             sample_interval,
+            write_start,
             observer,
             step_hook,
         )?;
@@ -172,7 +176,7 @@ pub fn integrate_sampled_with_steps<S: OdeSystem + ?Sized>(
     };
     match method {
         Method::Radau5 => Ok(IntegrationReport {
-            runs: vec![radau(system, t0, x, &mut observer, step_hook)?],
+            runs: vec![radau(system, t0, true, x, &mut observer, step_hook)?],
             reason: "radau5 asked for".into(),
         }),
         Method::DormandPrince | Method::Auto => {
@@ -190,6 +194,17 @@ pub fn integrate_sampled_with_steps<S: OdeSystem + ?Sized>(
             let mut dopri = DormandPrince::new(n, options);
             // The last sample written, to continue from if Dormand–Prince fails.
             let mut last_sample = (t0, x.to_vec());
+            // After every accepted step the system's warm start (a loop closure's dependent
+            // coordinates) is at the accepted state: remember it, so that a fallback does not
+            // start from where rejected or failed trial states left it.
+            let mut checkpointing_hook =
+                |system: &mut S, t: f64, dense: &dyn Fn(f64, &mut [f64])| {
+                    system.checkpoint();
+                    step_hook(system, t, dense)
+                };
+            if auto {
+                system.checkpoint();
+            }
             let outcome = dopri.integrate_with_steps(
                 system,
                 t0,
@@ -201,7 +216,11 @@ pub fn integrate_sampled_with_steps<S: OdeSystem + ?Sized>(
                     last_sample.1.copy_from_slice(state);
                     observer(t, state)
                 },
-                step_hook,
+                if auto {
+                    &mut checkpointing_hook
+                } else {
+                    step_hook
+                },
             );
             let mut statistics = dopri.statistics();
             statistics.evaluations += probe;
@@ -221,8 +240,9 @@ pub fn integrate_sampled_with_steps<S: OdeSystem + ?Sized>(
                 let failed_at = dopri.time();
                 let t = last_sample.0;
                 x.copy_from_slice(&last_sample.1);
+                system.restore_checkpoint();
                 runs[0].to = t;
-                runs.push(radau(system, t, x, &mut observer, step_hook)?);
+                runs.push(radau(system, t, false, x, &mut observer, step_hook)?);
                 return Ok(IntegrationReport {
                     runs,
                     reason: format!(
@@ -236,7 +256,7 @@ pub fn integrate_sampled_with_steps<S: OdeSystem + ?Sized>(
                 Some((_, ratio)) if auto && dopri.time() < t_end => {
                     // Where the integration stopped (the end of the step after the test fired).
                     let t = dopri.time();
-                    runs.push(radau(system, t, x, &mut observer, step_hook)?);
+                    runs.push(radau(system, t, false, x, &mut observer, step_hook)?);
                     format!(
                         "auto: dopri5's stiffness test fired at t = {t:.6} s (h·|λ| ≈ {ratio:.2} \
                          on 15 steps, with |λ| up to the spectral radius {rho:.3e} 1/s: the step \

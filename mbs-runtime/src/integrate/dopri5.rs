@@ -528,63 +528,57 @@ impl DormandPrince {
             });
         }
         self.start(system, t0, x)?;
-        let samples = ((t_end - t0) / sample_interval + 1e-9).floor() as usize;
-        observer(t0, &self.y)?;
-        let mut next = 1;
         let mut sample = std::mem::take(&mut self.sample);
-        let mut result = Ok(());
-        while self.t < t_end {
-            if self.stats.accepted >= self.options.max_steps {
-                result = Err(RuntimeError::TooManySteps {
-                    time: self.t,
-                    steps: self.options.max_steps,
-                });
-                break;
-            }
-            if let Err(e) = self.step(system, t_end) {
-                result = Err(e);
-                break;
-            }
-            let (t_new, this) = (self.t, &*self);
-            let dense = |t: f64, out: &mut [f64]| {
-                if (t - t_new).abs() <= 1e-12 * t_new.abs().max(1.0) {
-                    out.copy_from_slice(&this.y);
-                } else {
-                    this.dense_output(t, out);
-                }
-            };
-            if let Err(e) = step_hook(system, t_new, &dense) {
-                result = Err(e);
-                break;
-            }
-            while next <= samples {
-                let ts = t0 + next as f64 * sample_interval;
-                if ts > self.t + 1e-12 * self.t.abs().max(1.0) {
-                    break;
-                }
-                if (ts - self.t).abs() <= 1e-12 * self.t.abs().max(1.0) {
-                    sample.copy_from_slice(&self.y);
-                } else {
-                    self.dense_output(ts, &mut sample);
-                    if let Err(e) = system.project(ts, &mut sample) {
-                        result = Err(e);
-                        break;
-                    }
-                }
-                if let Err(e) = observer(ts, &sample) {
-                    result = Err(e);
-                    break;
-                }
-                next += 1;
-            }
-            if result.is_err() || (self.options.stop_when_stiff && self.stiff_at.is_some()) {
-                break;
-            }
-        }
+        let result = super::integrate_on_grid(
+            self,
+            system,
+            t0,
+            t_end,
+            t0,
+            sample_interval,
+            true,
+            &mut sample,
+            &mut observer,
+            step_hook,
+        );
         self.sample = sample;
         result?;
         x.copy_from_slice(&self.y);
         Ok(self.stats)
+    }
+}
+
+impl super::Stepper for DormandPrince {
+    fn time(&self) -> f64 {
+        self.t
+    }
+
+    fn state(&self) -> &[f64] {
+        &self.y
+    }
+
+    fn dense_output(&self, t: f64, out: &mut [f64]) {
+        DormandPrince::dense_output(self, t, out);
+    }
+
+    fn accepted_steps(&self) -> usize {
+        self.stats.accepted
+    }
+
+    fn max_steps(&self) -> usize {
+        self.options.max_steps
+    }
+
+    fn advance<S: OdeSystem + ?Sized>(
+        &mut self,
+        system: &mut S,
+        t_limit: f64,
+    ) -> Result<(), RuntimeError> {
+        self.step(system, t_limit).map(|_| ())
+    }
+
+    fn should_stop(&self) -> bool {
+        self.options.stop_when_stiff && self.stiff_at.is_some()
     }
 }
 

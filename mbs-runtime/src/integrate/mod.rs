@@ -32,6 +32,7 @@ pub use rk4::Rk4;
 pub use sdirk::{Sdirk3, SdirkOptions};
 
 use crate::error::RuntimeError;
+use crate::system::OdeSystem;
 
 /// Called with `(t, x)` at output times; return `Err` to abort the integration.
 pub trait Observer: FnMut(f64, &[f64]) -> Result<(), RuntimeError> {}
@@ -55,6 +56,103 @@ pub(crate) fn no_step_hook<S: ?Sized>(
     _: f64,
     _: &dyn Fn(f64, &mut [f64]),
 ) -> Result<(), RuntimeError> {
+    Ok(())
+}
+
+/// An adaptive integrator with dense output, as the shared sampling loop
+/// ([`integrate_on_grid`]) drives it.
+pub(crate) trait Stepper {
+    /// Time of the last accepted step (s).
+    fn time(&self) -> f64;
+    /// State at [`Stepper::time`].
+    fn state(&self) -> &[f64];
+    /// The last accepted step's interpolant at `t` (not projected).
+    fn dense_output(&self, t: f64, out: &mut [f64]);
+    /// Accepted steps since the start.
+    fn accepted_steps(&self) -> usize;
+    /// The step budget.
+    fn max_steps(&self) -> usize;
+    /// Take one accepted step, not beyond `t_limit`.
+    fn advance<S: OdeSystem + ?Sized>(
+        &mut self,
+        system: &mut S,
+        t_limit: f64,
+    ) -> Result<(), RuntimeError>;
+    /// Whether to end the run after the current step (Dormand–Prince's stiffness test).
+    fn should_stop(&self) -> bool {
+        false
+    }
+}
+
+/// Slack within which two times are the same instant (s): rounding of `t + h` sums.
+fn same_time_slack(t: f64) -> f64 {
+    1e-12 * t.abs().max(1.0)
+}
+
+/// The sampling loop both adaptive integrators share: from a started `integrator` at `t0`
+/// (its state already projected), step to `t_end`, call `step_hook` after every accepted step
+/// with that step's dense output, and `observer` at every grid time `origin + i·interval` in
+/// `[t0, t_end]`, or in `(t0, t_end]` without `write_start` (a run that continues another
+/// one, which wrote the samples up to `t0`), the dense output projected by
+/// [`OdeSystem::project`]; `origin ≤ t0`.
+/// `sample` is the integrator's scratch buffer of the state's length.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn integrate_on_grid<I: Stepper, S: OdeSystem + ?Sized>(
+    integrator: &mut I,
+    system: &mut S,
+    t0: f64,
+    t_end: f64,
+    origin: f64,
+    interval: f64,
+    write_start: bool,
+    sample: &mut [f64],
+    observer: &mut dyn Observer,
+    step_hook: &mut StepHook<'_, S>,
+) -> Result<(), RuntimeError> {
+    let last = ((t_end - origin) / interval + 1e-9).floor() as usize;
+    if write_start {
+        observer(t0, integrator.state())?;
+    }
+    // The first grid time after t0 (beyond rounding).
+    let mut next = ((t0 - origin) / interval).floor().max(0.0) as usize;
+    while origin + next as f64 * interval <= t0 + same_time_slack(t0) {
+        next += 1;
+    }
+    while integrator.time() < t_end {
+        if integrator.accepted_steps() >= integrator.max_steps() {
+            return Err(RuntimeError::TooManySteps {
+                time: integrator.time(),
+                steps: integrator.max_steps(),
+            });
+        }
+        integrator.advance(system, t_end)?;
+        let (t_new, this) = (integrator.time(), &*integrator);
+        let dense = |t: f64, out: &mut [f64]| {
+            if (t - t_new).abs() <= same_time_slack(t_new) {
+                out.copy_from_slice(this.state());
+            } else {
+                this.dense_output(t, out);
+            }
+        };
+        step_hook(system, t_new, &dense)?;
+        while next <= last {
+            let ts = origin + next as f64 * interval;
+            if ts > t_new + same_time_slack(t_new) {
+                break;
+            }
+            if (ts - t_new).abs() <= same_time_slack(t_new) {
+                sample.copy_from_slice(integrator.state());
+            } else {
+                integrator.dense_output(ts, sample);
+                system.project(ts, sample)?;
+            }
+            observer(ts, sample)?;
+            next += 1;
+        }
+        if integrator.should_stop() {
+            break;
+        }
+    }
     Ok(())
 }
 

@@ -588,6 +588,36 @@ impl Radau5 {
         t_end: f64,
         origin: f64,
         sample_interval: f64,
+        observer: impl Observer,
+        step_hook: &mut super::StepHook<'_, S>,
+    ) -> Result<Statistics, RuntimeError> {
+        let write_start = origin == t0;
+        self.continue_on_grid(
+            system,
+            t0,
+            x,
+            t_end,
+            origin,
+            sample_interval,
+            write_start,
+            observer,
+            step_hook,
+        )
+    }
+
+    /// [`Radau5::integrate_on_grid_with_steps`], writing the sample at `t0` only with
+    /// `write_start` (the automatic switch continues a run that already wrote it, even when
+    /// `t0` is the grid's origin).
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn continue_on_grid<S: OdeSystem + ?Sized>(
+        &mut self,
+        system: &mut S,
+        t0: f64,
+        x: &mut [f64],
+        t_end: f64,
+        origin: f64,
+        sample_interval: f64,
+        write_start: bool,
         mut observer: impl Observer,
         step_hook: &mut super::StepHook<'_, S>,
     ) -> Result<Statistics, RuntimeError> {
@@ -600,66 +630,19 @@ impl Radau5 {
             });
         }
         self.start(system, t0, x)?;
-        let slack = |t: f64| 1e-12 * t.abs().max(1.0);
-        let last = ((t_end - origin) / sample_interval + 1e-9).floor() as usize;
         let mut sample = std::mem::take(&mut self.sample);
-        let mut result = Ok(());
-        let mut next = if origin == t0 {
-            result = observer(t0, &self.y);
-            1
-        } else {
-            // The first grid time after t0 (beyond rounding).
-            let mut i = ((t0 - origin) / sample_interval).floor().max(0.0) as usize;
-            while origin + i as f64 * sample_interval <= t0 + slack(t0) {
-                i += 1;
-            }
-            i
-        };
-        while result.is_ok() && self.t < t_end {
-            if self.stats.accepted >= self.options.max_steps {
-                result = Err(RuntimeError::TooManySteps {
-                    time: self.t,
-                    steps: self.options.max_steps,
-                });
-                break;
-            }
-            if let Err(e) = self.advance(system, t_end) {
-                result = Err(e);
-                break;
-            }
-            let (t_new, this) = (self.t, &*self);
-            let dense = |t: f64, out: &mut [f64]| {
-                if (t - t_new).abs() <= slack(t_new) {
-                    out.copy_from_slice(&this.y);
-                } else {
-                    this.dense_output(t, out);
-                }
-            };
-            if let Err(e) = step_hook(system, t_new, &dense) {
-                result = Err(e);
-                break;
-            }
-            while next <= last {
-                let ts = origin + next as f64 * sample_interval;
-                if ts > self.t + slack(self.t) {
-                    break;
-                }
-                if (ts - self.t).abs() <= slack(self.t) {
-                    sample.copy_from_slice(&self.y);
-                } else {
-                    self.dense_output(ts, &mut sample);
-                    if let Err(e) = system.project(ts, &mut sample) {
-                        result = Err(e);
-                        break;
-                    }
-                }
-                if let Err(e) = observer(ts, &sample) {
-                    result = Err(e);
-                    break;
-                }
-                next += 1;
-            }
-        }
+        let result = super::integrate_on_grid(
+            self,
+            system,
+            t0,
+            t_end,
+            origin,
+            sample_interval,
+            write_start,
+            &mut sample,
+            &mut observer,
+            step_hook,
+        );
         self.sample = sample;
         result?;
         x.copy_from_slice(&self.y);
@@ -816,5 +799,35 @@ impl Radau5 {
         for (i, o) in out.iter_mut().enumerate() {
             *o = c[0][i] + s * (c[1][i] + (s - C2M1) * (c[2][i] + (s - C1M1) * c[3][i]));
         }
+    }
+}
+
+impl super::Stepper for Radau5 {
+    fn time(&self) -> f64 {
+        self.t
+    }
+
+    fn state(&self) -> &[f64] {
+        &self.y
+    }
+
+    fn dense_output(&self, t: f64, out: &mut [f64]) {
+        Radau5::dense_output(self, t, out);
+    }
+
+    fn accepted_steps(&self) -> usize {
+        self.stats.accepted
+    }
+
+    fn max_steps(&self) -> usize {
+        self.options.max_steps
+    }
+
+    fn advance<S: OdeSystem + ?Sized>(
+        &mut self,
+        system: &mut S,
+        t_limit: f64,
+    ) -> Result<(), RuntimeError> {
+        Radau5::advance(self, system, t_limit).map(|_| ())
     }
 }

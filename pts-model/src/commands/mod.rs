@@ -5,6 +5,7 @@ mod control;
 mod equilibrium;
 mod modes;
 mod simulate;
+mod work_precision;
 
 use std::io::Write;
 
@@ -23,6 +24,7 @@ pub fn run(cli: Cli) -> Result<(), PtsError> {
         Command::Modes(args) => modes::run(&args),
         Command::Bench(args) => bench::run(&args),
         Command::Control(args) => control::run(&args),
+        Command::WorkPrecision(args) => work_precision::run(&args),
     }
 }
 
