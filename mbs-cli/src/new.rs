@@ -1,4 +1,5 @@
-//! `mbs new NAME --spec SPEC [--scenario FILE …] [--dir PARENT] [--mbs PATH]`: scaffold a Cargo
+//! `mbs new NAME --spec SPEC [--scenario FILE …] [--dir PARENT] [--source auto|path|registry]
+//! [--mbs PATH]`: scaffold a Cargo
 //! crate around the model derived from a spec, for speed once the generic solver's answers are
 //! right. The crate holds `specs/` (the spec, copied), `scenarios/` (the scenario files,
 //! copied), `src/lib.rs` (`#[derive(Multibody)]`), `src/main.rs` (every scenario of the spec and
@@ -6,6 +7,21 @@
 //! `write_csv`, the library code of `mbs simulate`, into `results/<scenario>.csv`) and
 //! `tests/generated_vs_generic.rs` (the generated model against the generic solver on every
 //! scenario). The directory is written under a temporary name and renamed when complete.
+//!
+//! How the crate depends on `mbs-runtime` and `mbs-spec` (`--source`):
+//! - `path`: by path into an mbs workspace (`--mbs PATH`, by default the one this `mbs` was
+//!   built from), for a checkout of the repository: the crate builds offline against exactly
+//!   that code;
+//! - `registry`: by version from crates.io (`mbs-runtime = "0.1.0"`, this `mbs`'s version), for
+//!   a user with an installed `mbs` and no checkout;
+//! - `auto` (the default): `path` when `--mbs` is given or the workspace this `mbs` was built
+//!   from still exists, else `registry`.
+//!
+//! ```sh
+//! mbs new quarter_car_fast --spec examples/quarter_car/quarter_car.toml \
+//!     --scenario examples/quarter_car/bump.toml
+//! cd quarter_car_fast && cargo run --release && cargo test
+//! ```
 
 use std::path::{Path, PathBuf};
 
@@ -28,10 +44,26 @@ pub struct NewArgs {
     /// Where to create the crate directory.
     #[arg(long, default_value = ".")]
     pub dir: PathBuf,
-    /// The mbs workspace whose `mbs-runtime` and `mbs-spec` the crate depends on by path
-    /// (default: the one this `mbs` was built from, if it still exists; else crates.io 0.1).
+    /// How the crate depends on `mbs-runtime` and `mbs-spec`: `path` (into an mbs workspace),
+    /// `registry` (crates.io, this `mbs`'s version) or `auto` (`path` if `--mbs` is given or the
+    /// workspace this `mbs` was built from exists, else `registry`).
+    #[arg(long, value_enum, default_value_t = Source::Auto)]
+    pub source: Source,
+    /// The mbs workspace the path dependencies point into (default: the one this `mbs` was
+    /// built from).
     #[arg(long)]
     pub mbs: Option<PathBuf>,
+}
+
+/// Where the scaffolded crate takes `mbs-runtime` and `mbs-spec` from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Source {
+    /// `path` when a workspace is known, else `registry`.
+    Auto,
+    /// By path into an mbs workspace.
+    Path,
+    /// By version from crates.io.
+    Registry,
 }
 
 fn valid_name(name: &str) -> bool {
@@ -42,23 +74,49 @@ fn valid_name(name: &str) -> bool {
             .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_' || c == '-')
 }
 
-/// The dependency lines of the scaffolded `Cargo.toml`.
-fn dependencies(mbs: Option<&Path>) -> String {
+/// The dependency lines of the scaffolded `Cargo.toml` (see the module docs for `source`).
+fn dependencies(source: Source, mbs: Option<&Path>) -> Result<String, CliError> {
+    let registry = || {
+        let version = env!("CARGO_PKG_VERSION");
+        format!("mbs-runtime = \"{version}\"\nmbs-spec = \"{version}\"\n")
+    };
+    if source == Source::Registry {
+        return Ok(registry());
+    }
     let built_from = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    let root = mbs.map(Path::to_path_buf).or_else(|| {
-        built_from
+    let root = match mbs {
+        Some(root) => Some(root.to_path_buf()),
+        None => built_from
             .join("mbs-runtime/Cargo.toml")
             .is_file()
-            .then_some(built_from)
+            .then_some(built_from),
+    };
+    let root = match root {
+        Some(root) => root,
+        None if source == Source::Auto => return Ok(registry()),
+        None => {
+            return Err(CliError::Usage(
+                "--source path needs an mbs workspace: the one this `mbs` was built from is gone; \
+                 give --mbs PATH"
+                    .into(),
+            ));
+        }
+    };
+    let found = root.canonicalize().ok().filter(|r| {
+        r.join("mbs-runtime/Cargo.toml").is_file() && r.join("mbs-spec/Cargo.toml").is_file()
     });
-    match root.and_then(|r| r.canonicalize().ok()) {
-        Some(root) => format!(
-            "mbs-runtime = {{ path = {:?} }}\nmbs-spec = {{ path = {:?} }}\n",
-            root.join("mbs-runtime").display().to_string(),
-            root.join("mbs-spec").display().to_string()
-        ),
-        None => "mbs-runtime = \"0.1\"\nmbs-spec = \"0.1\"\n".to_owned(),
-    }
+    let Some(root) = found else {
+        return Err(CliError::Usage(format!(
+            "`{}` is not an mbs workspace (no mbs-runtime/Cargo.toml and mbs-spec/Cargo.toml in it)",
+            root.display()
+        )));
+    };
+    // TOML basic strings: Rust's `{:?}` escapes `\` and `"` the same way.
+    Ok(format!(
+        "mbs-runtime = {{ path = {:?} }}\nmbs-spec = {{ path = {:?} }}\n",
+        root.join("mbs-runtime").display().to_string(),
+        root.join("mbs-spec").display().to_string()
+    ))
 }
 
 /// The files of the crate, `(relative path, contents)`.
@@ -74,8 +132,13 @@ pub fn files(
         "[package]\nname = \"{name}\"\nversion = \"0.1.0\"\nedition = \"2024\"\n\n\
          [dependencies]\n{dependencies}\n\
          # A crate of its own, also when created inside another workspace.\n[workspace]\n\n\
-         # The generated model and the integrators are the hot path, also in `cargo run`.\n\
-         [profile.dev]\nopt-level = 2\n"
+         # The generated model (this crate), the closure and integrators (mbs-runtime) and the\n\
+         # linear algebra are the hot path, optimised also in the dev profile (`cargo test`);\n\
+         # the rest (spec reader, derive) builds unoptimised, which compiles faster.\n\
+         [profile.dev]\nopt-level = 2\n\n\
+         [profile.dev.package.\"*\"]\nopt-level = 0\n\n\
+         [profile.dev.package.mbs-runtime]\nopt-level = 2\n\n\
+         [profile.dev.package.nalgebra]\nopt-level = 2\n"
     );
     let lib_rs = format!(
         "//! The model of `specs/{spec_file}`, derived at compile time: `{type_name}` (fixed-size\n\
@@ -220,7 +283,7 @@ pub fn new(args: &NewArgs) -> Result<(), CliError> {
         &args.name,
         &spec_file,
         &type_name,
-        &dependencies(args.mbs.as_deref()),
+        &dependencies(args.source, args.mbs.as_deref())?,
     );
     let spec_text = std::fs::read_to_string(&args.spec)
         .map_err(|e| CliError::Failed(format!("cannot read `{}`: {e}", args.spec.display())))?;

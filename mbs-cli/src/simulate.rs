@@ -50,14 +50,62 @@ pub struct RunSummary {
     pub samples: usize,
     /// The summary window (s), if any.
     pub window: Option<[f64; 2]>,
-    /// Accepted steps (Dormand–Prince).
+    /// Accepted steps (the adaptive integrators, all of them together).
     pub accepted_steps: Option<usize>,
+    /// The integrators that ran, in order, with the interval each covered.
+    pub integrators: Vec<IntegratorSpan>,
+    /// Why these integrators ran (the choice asked for, or where the stiffness test fired).
+    pub integration: String,
     /// Wall-clock time of the run (s).
     pub wall_s: f64,
     /// Per output component, then per output magnitude.
     pub outputs: Vec<SeriesSummary>,
     /// The files written.
     pub files: Vec<String>,
+}
+
+/// One integrator's share of a run.
+#[derive(Debug, Clone, Serialize)]
+pub struct IntegratorSpan {
+    /// `dopri5`, `radau5`, `rk4` or `sdirk3`.
+    pub method: String,
+    /// Start of the interval it covered (s).
+    pub from: f64,
+    /// End of the interval (s).
+    pub to: f64,
+    /// Accepted steps (adaptive integrators).
+    pub accepted_steps: Option<usize>,
+}
+
+/// The integrators of a run and why they ran.
+pub fn integrators(run: &Run, scenario: &Scenario) -> (Vec<IntegratorSpan>, String) {
+    match &run.integration {
+        Some(report) => (
+            report
+                .runs
+                .iter()
+                .map(|r| IntegratorSpan {
+                    method: r.method.name().to_owned(),
+                    from: r.from,
+                    to: r.to,
+                    accepted_steps: Some(r.statistics.accepted),
+                })
+                .collect(),
+            report.reason.clone(),
+        ),
+        None => {
+            let name = mbs_runtime::integrator_name(scenario.integrator);
+            (
+                vec![IntegratorSpan {
+                    method: name.to_owned(),
+                    from: 0.0,
+                    to: scenario.t_end,
+                    accepted_steps: None,
+                }],
+                format!("{name} asked for (fixed steps)"),
+            )
+        }
+    }
 }
 
 /// Components per spec output.
@@ -68,16 +116,16 @@ pub fn components(model: &Model) -> usize {
     }
 }
 
-/// Run `scenario` on a fresh generic model of `spec` with its and the command line's
-/// parameters set.
+/// Run `scenario` on a copy of `prototype` (a generic model with the spec's own parameter
+/// values) with the scenario's and the command line's parameters set. The copy shares no
+/// buffers with the prototype and costs a fraction of compiling the plan again.
 pub fn run_one(
-    spec: &Model,
+    prototype: &GenericModel,
     scenario: &Scenario,
     sets: &[(String, f64)],
     show_progress: bool,
 ) -> Result<(GenericModel, Run, f64), CliError> {
-    let mut model = GenericModel::new(spec)
-        .map_err(|e| CliError::Failed(format!("model `{}`: {e}", spec.name)))?;
+    let mut model = prototype.clone();
     apply_parameters(&mut model, scenario)?;
     apply_sets(&mut model, sets)?;
     let bar = (show_progress && scenario.t_end > 30.0).then(|| {
@@ -162,14 +210,14 @@ fn write_run_csv(
 
 /// `mbs simulate`.
 pub fn simulate(options: &SimulateOptions) -> Result<(), CliError> {
-    let (spec, _) = load_model(&options.spec)?;
+    let (spec, prototype) = load_model(&options.spec)?;
     let scenarios = select(&options.spec, &spec, options.scenario.as_deref())?;
     create_dir(&options.out)?;
     let units = Units::of(&spec);
     let per = components(&spec);
     let mut summaries = Vec::new();
     for scenario in &scenarios {
-        let (model, run, wall_s) = run_one(&spec, scenario, &options.sets, !options.json)?;
+        let (model, run, wall_s) = run_one(&prototype, scenario, &options.sets, !options.json)?;
         let mut files = Vec::new();
         let csv = options.out.join(format!("{}.csv", scenario.name));
         write_run_csv(&csv, &model, &units, &run)?;
@@ -198,12 +246,15 @@ pub fn simulate(options: &SimulateOptions) -> Result<(), CliError> {
         }
         let summary_path = options.out.join(format!("{}_summary.json", scenario.name));
         files.push(summary_path.display().to_string());
+        let (integrators, integration) = integrators(&run, scenario);
         let summary = RunSummary {
             scenario: scenario.name.clone(),
             t_end: scenario.t_end,
             samples: run.len(),
             window: scenario.window,
             accepted_steps: run.statistics.map(|s| s.accepted),
+            integrators,
+            integration,
             wall_s,
             outputs: summarise(&spec, &model, &run, scenario),
             files,
@@ -230,6 +281,23 @@ fn report(summaries: &[RunSummary]) -> String {
             text,
             "scenario {}: {} samples over 0–{} s in {:.3} s",
             s.scenario, s.samples, s.t_end, s.wall_s
+        );
+        let spans: Vec<String> = s
+            .integrators
+            .iter()
+            .map(|r| {
+                let steps = r
+                    .accepted_steps
+                    .map(|n| format!(", {n} steps"))
+                    .unwrap_or_default();
+                format!("{} {}–{} s{steps}", r.method, r.from, r.to)
+            })
+            .collect();
+        let _ = writeln!(
+            text,
+            "integrators: {} ({})",
+            spans.join(", then "),
+            s.integration
         );
         let _ = writeln!(
             text,

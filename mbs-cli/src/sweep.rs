@@ -382,7 +382,7 @@ pub fn sweep(args: &SweepArgs) -> Result<(), CliError> {
                 .chain(args.random.iter().map(|r| r.name.clone()))
                 .zip(parameters.iter().copied())
                 .collect();
-            let result = run_one(&spec, &scenario, &sets, false).and_then(|(model, run, _)| {
+            let result = run_one(&model, &scenario, &sets, false).and_then(|(model, run, _)| {
                 let summaries = summarise(&spec, &model, &run, &scenario);
                 args.metrics
                     .iter()

@@ -1,12 +1,13 @@
 //! `mbs new`: the scaffolded crate for the quarter-car has every file, its Rust parses (syn),
 //! its manifest is a standalone crate depending on this workspace by path, the spec and the
-//! scenarios are copied verbatim, and an existing directory is never overwritten. Building the
-//! crate takes minutes (it compiles the derive and the runtime), so the test does not; the
-//! manual step is `cd DIR && cargo test` (README, CLI section).
+//! scenarios are copied verbatim, and an existing directory is never overwritten; and the crate
+//! really builds (offline, path dependencies on this workspace, into a persistent target
+//! directory under `target/tmp` so that its dependencies are compiled once), its `main` writes
+//! the CSV `mbs simulate` writes from the generic solver (to 1e-8), and its own test passes.
 
 mod common;
 
-use common::{fresh_dir, mbs, mbs_ok, workspace};
+use common::{fresh_dir, mbs, mbs_ok, read_csv, workspace};
 
 #[test]
 fn scaffolds_a_crate_that_parses() {
@@ -61,4 +62,91 @@ fn scaffolds_a_crate_that_parses() {
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
     assert_eq!(names, ["qc_fast"]);
+}
+
+/// Run `cargo ARGS --offline` in the scaffolded crate `root`, into the persistent target
+/// directory `target` (under this workspace's `target/`, so that the crate's dependencies are
+/// compiled once, not on every test run).
+fn cargo(root: &std::path::Path, target: &std::path::Path, args: &[&str]) -> String {
+    let out = std::process::Command::new(env!("CARGO"))
+        .args(args)
+        .arg("--offline")
+        .current_dir(root)
+        .env("CARGO_TARGET_DIR", target)
+        .output()
+        .expect("run cargo");
+    assert!(
+        out.status.success(),
+        "cargo {args:?} failed:\n{}\n{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+#[test]
+fn the_scaffolded_crate_builds_runs_and_writes_the_csv_of_mbs_simulate() {
+    let dir = fresh_dir("new_crate_build");
+    let spec = workspace("examples/quarter_car/quarter_car.toml");
+    let scenario = workspace("examples/quarter_car/bump.toml");
+    let root_of_workspace = workspace("");
+    mbs_ok(&[
+        "new".as_ref(),
+        "qc_build".as_ref(),
+        "--spec".as_ref(),
+        spec.as_os_str(),
+        "--scenario".as_ref(),
+        scenario.as_os_str(),
+        "--dir".as_ref(),
+        dir.as_os_str(),
+        "--source".as_ref(),
+        "path".as_ref(),
+        "--mbs".as_ref(),
+        root_of_workspace.as_os_str(),
+    ]);
+    let root = dir.join("qc_build");
+    // The workspace's lock file pins the crate's dependencies to the versions already in the
+    // local registry cache (the build is offline); Cargo drops the entries it does not need.
+    std::fs::copy(workspace("Cargo.lock"), root.join("Cargo.lock")).unwrap();
+    let target = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("mbs-new-target");
+    let ran = cargo(&root, &target, &["run", "--quiet"]);
+    assert!(
+        ran.contains("bump: 4001 samples") && ran.contains("undulation: 2001 samples"),
+        "{ran}"
+    );
+    // The crate's own test: generated against generic on both scenarios.
+    cargo(&root, &target, &["test", "--quiet"]);
+
+    let generic = dir.join("generic");
+    mbs_ok(&[
+        "simulate".as_ref(),
+        spec.as_os_str(),
+        "--scenario".as_ref(),
+        scenario.as_os_str(),
+        "--out".as_ref(),
+        generic.as_os_str(),
+        "--no-plots".as_ref(),
+    ]);
+    for name in ["bump", "undulation"] {
+        let (header, generated) = read_csv(&root.join(format!("results/{name}.csv")));
+        let (generic_header, generic) = read_csv(&generic.join(format!("{name}.csv")));
+        assert_eq!(header, generic_header);
+        assert_eq!(generated.len(), generic.len(), "{name}: samples");
+        // The generated and the generic model evaluate the same equations in a different
+        // order of operations; at rtol 1e-8/1e-9 the integrators' step sequences stay the same
+        // and the rounding differences stay far below 1e-8 of each column's largest magnitude
+        // (at least 1, for columns that stay near zero).
+        for c in 0..header.len() {
+            let scale = generic.iter().fold(1.0f64, |m, r| m.max(r[c].abs()));
+            let worst = generated
+                .iter()
+                .zip(&generic)
+                .fold(0.0f64, |m, (a, b)| m.max((a[c] - b[c]).abs()));
+            assert!(
+                worst <= 1e-8 * scale,
+                "{name}, column {}: {worst} (scale {scale})",
+                header[c]
+            );
+        }
+    }
 }

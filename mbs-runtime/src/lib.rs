@@ -57,7 +57,10 @@ pub use multipliers::MultiplierSystem;
 pub use names::{
     Units, coordinate_index, input_index, minimal_index, output_index, reference_minimal,
 };
-pub use run::{Run, apply_parameters, simulate_scenario, start_state};
+pub use run::{
+    FinalState, Integration, Run, Sample, apply_parameters, integrator_name, observe_scenario,
+    simulate_scenario, simulate_scenario_to_end, start_state,
+};
 pub use signals::{SignalExcitation, signal_value};
 pub use statics::{Equilibrium, HoldingInputs, StaticsOptions, equilibrium, holding_inputs};
 pub use system::{OdeSystem, PartitionedSystem};

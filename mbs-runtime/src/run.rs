@@ -20,7 +20,7 @@ use mbs_spec::scenario::{Formulation, Integrator, Scenario, Start};
 use crate::closed_loop::Partitioning;
 use crate::error::RuntimeError;
 use crate::integrate::{
-    DormandPrince, DormandPrinceOptions, Rk4, Sdirk3, SdirkOptions, Statistics,
+    IntegrationReport, Method, Rk4, Sdirk3, SdirkOptions, Statistics, integrate_sampled,
 };
 use crate::loop_closure::LoopClosure;
 use crate::model::Multibody;
@@ -49,8 +49,11 @@ pub struct Run {
     pub input_count: usize,
     /// Output components per sample.
     pub output_count: usize,
-    /// Accepted and rejected steps, right-hand sides (Dormand–Prince only).
+    /// Accepted and rejected steps, right-hand sides (the adaptive integrators only).
     pub statistics: Option<Statistics>,
+    /// Which adaptive integrators ran over which interval, and why (`None` for `rk4`,
+    /// `sdirk3`).
+    pub integration: Option<IntegrationReport>,
 }
 
 impl Run {
@@ -202,21 +205,227 @@ impl<M: Multibody + ?Sized> Recorded for MultiplierSystem<'_, M, SignalExcitatio
     }
 }
 
-/// Run `scenario` on `model` (parameters as they are set; see [`apply_parameters`]).
-/// `progress(t)` is called at every output sample while integrating.
+/// One output sample, as an observer of [`observe_scenario`] sees it while the integration
+/// runs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sample<'a> {
+    /// Time (s).
+    pub t: f64,
+    /// The integrator's state at `t` (the formulation's: minimal or open-loop coordinates and
+    /// velocities, then the filters' states).
+    pub state: &'a [f64],
+    /// Minimal coordinates `y` (m, rad).
+    pub coordinates: &'a [f64],
+    /// Minimal velocities `ẏ` (m/s, rad/s).
+    pub velocities: &'a [f64],
+    /// Inputs `u` (N, N m).
+    pub inputs: &'a [f64],
+    /// Output components (m, m/s, m/s²), in the order of `Multibody::output_name`.
+    pub outputs: &'a [f64],
+}
+
+/// What integrated a scenario.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Integration {
+    /// Which adaptive integrators ran over which interval, and why (`auto`, `dopri5`,
+    /// `radau5`); `None` for the fixed-step ones (`rk4`, `sdirk3`).
+    pub report: Option<IntegrationReport>,
+    /// The work of the adaptive integrators added up (steps, right-hand sides, Jacobians).
+    pub statistics: Option<Statistics>,
+}
+
+impl Integration {
+    /// One line: the integrators that ran and why, or the fixed-step method.
+    pub fn describe(&self, scenario: &Scenario) -> String {
+        match &self.report {
+            Some(report) => {
+                let runs: Vec<String> = report
+                    .runs
+                    .iter()
+                    .map(|r| {
+                        format!(
+                            "{} {}–{} s ({} steps)",
+                            r.method.name(),
+                            r.from,
+                            r.to,
+                            r.statistics.accepted
+                        )
+                    })
+                    .collect();
+                format!("{}; {}", runs.join(", then "), report.reason)
+            }
+            None => format!(
+                "{} with fixed steps of at most {} s",
+                integrator_name(scenario.integrator),
+                fixed_step(scenario)
+            ),
+        }
+    }
+}
+
+/// The name of a scenario integrator as the scenario format spells it.
+pub fn integrator_name(integrator: Integrator) -> &'static str {
+    match integrator {
+        Integrator::Auto => "auto",
+        Integrator::DormandPrince => "dopri5",
+        Integrator::Radau5 => "radau5",
+        Integrator::Rk4 => "rk4",
+        Integrator::Sdirk3 => "sdirk3",
+    }
+}
+
+/// The state at the end of a scenario ([`simulate_scenario_to_end`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct FinalState {
+    /// The end time (s), the scenario's `t_end`.
+    pub t: f64,
+    /// Minimal coordinates `y` (m, rad).
+    pub coordinates: Vec<f64>,
+    /// Minimal velocities `ẏ` (m/s, rad/s).
+    pub velocities: Vec<f64>,
+    /// Inputs `u` at `t`.
+    pub inputs: Vec<f64>,
+    /// Output components at `t`.
+    pub outputs: Vec<f64>,
+    /// What integrated it.
+    pub integration: Integration,
+}
+
+/// Run `scenario` on `model` (parameters as they are set; see [`apply_parameters`]) and
+/// record every output sample. `progress(t)` is called at every output sample while
+/// integrating.
 pub fn simulate_scenario<M: Multibody + ?Sized>(
     model: &M,
     scenario: &Scenario,
-    progress: impl FnMut(f64),
+    mut progress: impl FnMut(f64),
 ) -> Result<Run, RuntimeError> {
+    let dims = model.dimensions();
+    let mut run = Run {
+        times: Vec::new(),
+        coordinates: Vec::new(),
+        velocities: Vec::new(),
+        inputs: Vec::new(),
+        outputs: Vec::new(),
+        minimal: dims.minimal_coordinates,
+        input_count: dims.inputs,
+        output_count: dims.outputs,
+        statistics: None,
+        integration: None,
+    };
+    let integration = observe_scenario(model, scenario, |sample| {
+        run.times.push(sample.t);
+        run.coordinates.extend_from_slice(sample.coordinates);
+        run.velocities.extend_from_slice(sample.velocities);
+        run.inputs.extend_from_slice(sample.inputs);
+        run.outputs.extend_from_slice(sample.outputs);
+        progress(sample.t);
+        Ok(())
+    })?;
+    run.statistics = integration.statistics;
+    run.integration = integration.report;
+    Ok(run)
+}
+
+/// Run `scenario` on `model` and hand every output sample (`i / rate` up to `t_end`), with
+/// the inputs and outputs evaluated at it, to `observer` while the integration runs; nothing
+/// is recorded, so a long run needs no memory for its samples. `observer` returns `Err` to stop
+/// the run with that error.
+///
+/// # Example
+/// ```
+/// # fn demo(model: &dyn mbs_runtime::Multibody, scenario: &mbs_spec::scenario::Scenario)
+/// # -> Result<(), mbs_runtime::RuntimeError> {
+/// use mbs_runtime::{observe_scenario, output_index};
+/// let k = output_index(model, "body_acceleration_z")?;
+/// let mut peak = 0.0_f64; // m/s²
+/// let integration = observe_scenario(model, scenario, |sample| {
+///     peak = peak.max(sample.outputs[k].abs());
+///     Ok(())
+/// })?;
+/// println!("peak {peak} m/s²; {}", integration.describe(scenario));
+/// # Ok(()) }
+/// ```
+pub fn observe_scenario<M: Multibody + ?Sized>(
+    model: &M,
+    scenario: &Scenario,
+    observer: impl FnMut(&Sample<'_>) -> Result<(), RuntimeError>,
+) -> Result<Integration, RuntimeError> {
     check(scenario)?;
+    drive(model, scenario, 1.0 / scenario.rate_hz, observer)
+}
+
+/// Run `scenario` on `model` to its end time without sampling on the way (the adaptive
+/// integrators take the steps their tolerances allow, the scenario's `rate` is ignored except
+/// for the default fixed step of `rk4`/`sdirk3`) and return the final state.
+///
+/// # Example
+/// ```
+/// # fn demo(model: &dyn mbs_runtime::Multibody, scenario: &mbs_spec::scenario::Scenario)
+/// # -> Result<(), mbs_runtime::RuntimeError> {
+/// use mbs_runtime::{minimal_index, simulate_scenario_to_end};
+/// let end = simulate_scenario_to_end(model, scenario)?;
+/// let z = minimal_index(model, "z_s")?;
+/// println!("z_s({} s) = {} m", end.t, end.coordinates[z]);
+/// # Ok(()) }
+/// ```
+pub fn simulate_scenario_to_end<M: Multibody + ?Sized>(
+    model: &M,
+    scenario: &Scenario,
+) -> Result<FinalState, RuntimeError> {
+    check(scenario)?;
+    let mut last = None;
+    let integration = drive(model, scenario, scenario.t_end, |sample| {
+        last = Some(FinalState {
+            t: sample.t,
+            coordinates: sample.coordinates.to_vec(),
+            velocities: sample.velocities.to_vec(),
+            inputs: sample.inputs.to_vec(),
+            outputs: sample.outputs.to_vec(),
+            integration: Integration {
+                report: None,
+                statistics: None,
+            },
+        });
+        Ok(())
+    })?;
+    let mut last = last.ok_or_else(|| RuntimeError::InvalidArgument {
+        message: format!("scenario `{}`: no final sample", scenario.name),
+    })?;
+    last.integration = integration;
+    Ok(last)
+}
+
+/// The fixed step of `rk4` and `sdirk3` (s): the scenario's `step`, by default a tenth of
+/// the sample interval, at most the sample interval.
+fn fixed_step(scenario: &Scenario) -> f64 {
+    let interval = 1.0 / scenario.rate_hz;
+    scenario.step.unwrap_or(interval / 10.0).min(interval)
+}
+
+/// Start, build the formulation's system (and a second one that evaluates the recorded
+/// quantities while the first one is driven), integrate with samples every `interval` (s).
+fn drive<M: Multibody + ?Sized>(
+    model: &M,
+    scenario: &Scenario,
+    interval: f64,
+    observer: impl FnMut(&Sample<'_>) -> Result<(), RuntimeError>,
+) -> Result<Integration, RuntimeError> {
     let excitation = SignalExcitation::new(model, &scenario.inputs)?;
     let (y0, yd0) = start_state(model, scenario, &excitation)?;
     match scenario.formulation {
         Formulation::Partitioned => {
+            let mut recorder = PartitionedSystem::new(model, excitation.clone())?;
             let mut system = PartitionedSystem::new(model, excitation)?;
             let x0 = system.initial_state(&y0, &yd0)?;
-            integrate(model, &mut system, x0, scenario, progress)
+            integrate(
+                model,
+                &mut system,
+                &mut recorder,
+                x0,
+                scenario,
+                interval,
+                observer,
+            )
         }
         Formulation::Multipliers => {
             let mut closure = Partitioning::new(model)?;
@@ -226,10 +435,19 @@ pub fn simulate_scenario<M: Multibody + ?Sized>(
                 closure.open_coordinates().to_vec(),
                 closure.open_velocities().to_vec(),
             );
+            let mut recorder = MultiplierSystem::new(model, excitation.clone())?;
             let mut system = MultiplierSystem::new(model, excitation)?;
             let mut x0 = system.initial_state(&open, &open_velocity)?;
             system.project(0.0, &mut x0)?;
-            integrate(model, &mut system, x0, scenario, progress)
+            integrate(
+                model,
+                &mut system,
+                &mut recorder,
+                x0,
+                scenario,
+                interval,
+                observer,
+            )
         }
     }
 }
@@ -237,77 +455,186 @@ pub fn simulate_scenario<M: Multibody + ?Sized>(
 fn integrate<M: Multibody + ?Sized, S: Recorded>(
     model: &M,
     system: &mut S,
+    recorder: &mut S,
     mut x: Vec<f64>,
     scenario: &Scenario,
-    mut progress: impl FnMut(f64),
-) -> Result<Run, RuntimeError> {
+    interval: f64,
+    mut observer: impl FnMut(&Sample<'_>) -> Result<(), RuntimeError>,
+) -> Result<Integration, RuntimeError> {
     let dims = model.dimensions();
-    let n = x.len();
-    let interval = 1.0 / scenario.rate_hz;
-    // The observer cannot borrow the system the integrator drives, so it keeps the sampled
-    // states; the outputs are evaluated afterwards.
-    let mut times = Vec::new();
-    let mut states = Vec::new();
-    let mut observe = |t: f64, state: &[f64]| {
-        times.push(t);
-        states.extend_from_slice(state);
-        progress(t);
-        Ok(())
-    };
-    let statistics = match scenario.integrator {
-        Integrator::DormandPrince => {
-            let mut dopri = DormandPrince::new(
-                n,
-                DormandPrinceOptions::with_tolerances(
-                    scenario.relative_tolerance,
-                    scenario.absolute_tolerance,
-                ),
-            );
-            Some(dopri.integrate(system, 0.0, &mut x, scenario.t_end, interval, observe)?)
-        }
-        fixed => {
-            // Fixed steps of at most `step` (default a tenth of the sample interval), from
-            // sample to sample, so that every sample falls on a step.
-            let step = scenario.step.unwrap_or(interval / 10.0).min(interval);
-            let samples = (scenario.t_end * scenario.rate_hz * (1.0 + 1e-12)).floor() as usize;
-            let mut rk4 = Rk4::new(n);
-            let mut sdirk = Sdirk3::new(n, SdirkOptions::default());
-            system.project(0.0, &mut x)?;
-            observe(0.0, &x)?;
-            for i in 0..samples {
-                let (from, to) = (i as f64 * interval, (i + 1) as f64 * interval);
-                let quiet = |_: f64, _: &[f64]| Ok(());
-                match fixed {
-                    Integrator::Rk4 => rk4.integrate(system, from, &mut x, to, step, quiet)?,
-                    _ => sdirk.integrate(system, from, &mut x, to, step, quiet)?,
-                }
-                observe(to, &x)?;
-            }
-            None
-        }
-    };
     let f = dims.minimal_coordinates;
-    let samples = times.len();
-    let mut run = Run {
-        coordinates: vec![0.0; samples * f],
-        velocities: vec![0.0; samples * f],
-        inputs: vec![0.0; samples * dims.inputs],
-        outputs: vec![0.0; samples * dims.outputs],
-        times,
-        minimal: f,
-        input_count: dims.inputs,
-        output_count: dims.outputs,
-        statistics,
-    };
-    for (i, state) in states.chunks_exact(n).enumerate() {
-        system.record(
-            run.times[i],
+    // The sample's buffers, allocated once.
+    let (mut y, mut yd) = (vec![0.0; f], vec![0.0; f]);
+    let (mut u, mut out) = (vec![0.0; dims.inputs], vec![0.0; dims.outputs]);
+    let mut observe = |t: f64, state: &[f64]| {
+        recorder.record(t, state, &mut y, &mut yd, &mut u, &mut out)?;
+        observer(&Sample {
+            t,
             state,
-            &mut run.coordinates[i * f..(i + 1) * f],
-            &mut run.velocities[i * f..(i + 1) * f],
-            &mut run.inputs[i * dims.inputs..(i + 1) * dims.inputs],
-            &mut run.outputs[i * dims.outputs..(i + 1) * dims.outputs],
+            coordinates: &y,
+            velocities: &yd,
+            inputs: &u,
+            outputs: &out,
+        })
+    };
+    let method = match scenario.integrator {
+        Integrator::Auto => Some(Method::Auto),
+        Integrator::DormandPrince => Some(Method::DormandPrince),
+        Integrator::Radau5 => Some(Method::Radau5),
+        Integrator::Rk4 | Integrator::Sdirk3 => None,
+    };
+    if let Some(method) = method {
+        let report = integrate_sampled(
+            method,
+            system,
+            0.0,
+            &mut x,
+            scenario.t_end,
+            interval,
+            scenario.relative_tolerance,
+            scenario.absolute_tolerance,
+            observe,
         )?;
+        return Ok(Integration {
+            statistics: Some(report.total()),
+            report: Some(report),
+        });
     }
-    Ok(run)
+    // Fixed steps of at most `step`, from sample to sample, so that every sample falls on a
+    // step.
+    let step = fixed_step(scenario).min(interval);
+    let samples = (scenario.t_end / interval * (1.0 + 1e-12)).floor() as usize;
+    let n = x.len();
+    let mut rk4 = Rk4::new(n);
+    let mut sdirk = Sdirk3::new(n, SdirkOptions::default());
+    system.project(0.0, &mut x)?;
+    observe(0.0, &x)?;
+    for i in 0..samples {
+        let (from, to) = (i as f64 * interval, (i + 1) as f64 * interval);
+        let quiet = |_: f64, _: &[f64]| Ok(());
+        match scenario.integrator {
+            Integrator::Rk4 => rk4.integrate(system, from, &mut x, to, step, quiet)?,
+            _ => sdirk.integrate(system, from, &mut x, to, step, quiet)?,
+        }
+        observe(to, &x)?;
+    }
+    Ok(Integration {
+        report: None,
+        statistics: None,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::GenericModel;
+    use crate::names::output_index;
+
+    /// `tests/specs/spring_mass.toml`: `m z̈ = −k z − d ż − m g + F`, m = 2 kg, k = 800 N/m,
+    /// d = 4 N s/m (ω = 20 rad/s, ζ = 0.05).
+    fn spring_mass() -> GenericModel {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../tests/specs/spring_mass.toml");
+        GenericModel::new(&mbs_spec::load(&path).unwrap()).unwrap()
+    }
+
+    /// The closed form from rest at `z = 0` under gravity and a constant force `F` (N):
+    /// `z(t) = z_e (1 − e^{−ζωt} (cos ω_d t + ζ/√(1−ζ²) sin ω_d t))`, `z_e = (F − m g)/k`.
+    fn closed_form(t: f64, force: f64) -> (f64, f64) {
+        let (m, k, d, g): (f64, f64, f64, f64) = (2.0, 800.0, 4.0, 9.81);
+        let omega = (k / m).sqrt();
+        let zeta = d / (2.0 * (k * m).sqrt());
+        let wd = omega * (1.0 - zeta * zeta).sqrt();
+        let ze = (force - m * g) / k;
+        let decay = (-zeta * omega * t).exp();
+        let s = zeta / (1.0 - zeta * zeta).sqrt();
+        let z = ze * (1.0 - decay * ((wd * t).cos() + s * (wd * t).sin()));
+        // ż = z_e e^{−ζωt} (ω/√(1−ζ²)) sin ω_d t
+        let zd = ze * decay * omega / (1.0 - zeta * zeta).sqrt() * (wd * t).sin();
+        (z, zd)
+    }
+
+    fn scenario(integrator: Integrator) -> Scenario {
+        let mut scenario = Scenario::new("step", 1.3);
+        scenario.integrator = integrator;
+        scenario.relative_tolerance = 1e-10;
+        scenario.absolute_tolerance = 1e-12;
+        scenario.inputs.push(mbs_spec::scenario::InputSignal {
+            input: "F".into(),
+            signal: mbs_spec::scenario::Signal::Constant(5.0),
+            filter: None,
+        });
+        scenario
+    }
+
+    #[test]
+    fn the_final_state_matches_the_closed_form_for_every_integrator() {
+        let model = spring_mass();
+        let (z, zd) = closed_form(1.3, 5.0);
+        // Adaptive methods at rtol 1e-10, atol 1e-12 on |z| ≈ 0.02 m, |ż| ≈ 0.2 m/s over 4
+        // periods: the global error is a few tolerances, far below 1e-8. RK4 at h = 1 ms has
+        // error ~ (ωh)⁴/120 per radian ≈ 1e-9 relative per step, ~1e-7 m over 1.3 s; SDIRK3
+        // (third order, L-stable) at the same step damps more: 1e-5 m.
+        for (integrator, tolerance) in [
+            (Integrator::Auto, 1e-8),
+            (Integrator::DormandPrince, 1e-8),
+            (Integrator::Radau5, 1e-8),
+            (Integrator::Rk4, 1e-6),
+            (Integrator::Sdirk3, 1e-4),
+        ] {
+            let end = simulate_scenario_to_end(&model, &scenario(integrator)).unwrap();
+            assert_eq!(end.t, 1.3);
+            assert!(
+                (end.coordinates[0] - z).abs() < tolerance
+                    && (end.velocities[0] - zd).abs() < 20.0 * tolerance,
+                "{integrator:?}: {:?} vs {z}, {zd}",
+                (end.coordinates[0], end.velocities[0])
+            );
+            assert_eq!(end.inputs, [5.0]);
+            // The output is the attachment point's position: (x, z) = (0, z).
+            assert!((end.outputs[1] - end.coordinates[0]).abs() < 1e-15);
+            assert_eq!(end.integration.report.is_some(), tolerance == 1e-8);
+        }
+    }
+
+    #[test]
+    fn the_observer_sees_every_sample_with_its_outputs() {
+        let model = spring_mass();
+        let scenario = scenario(Integrator::Auto);
+        let k = output_index(&model, "mass_position_z").unwrap();
+        let mut seen = Vec::new();
+        let integration = observe_scenario(&model, &scenario, |sample| {
+            let (z, _) = closed_form(sample.t, 5.0);
+            // The output at the sample is the coordinate (same point), and both follow the
+            // closed form to the tolerances (see above).
+            assert!((sample.outputs[k] - sample.coordinates[0]).abs() < 1e-15);
+            assert!((sample.coordinates[0] - z).abs() < 1e-8, "t = {}", sample.t);
+            assert_eq!(sample.state[0], sample.coordinates[0]);
+            seen.push(sample.t);
+            Ok(())
+        })
+        .unwrap();
+        // 1.3 s at 100 Hz: samples 0, 0.01, …, 1.3.
+        assert_eq!(seen.len(), 131);
+        assert!(
+            seen.iter()
+                .enumerate()
+                .all(|(i, &t)| (t - i as f64 / 100.0).abs() < 1e-12)
+        );
+        let report = integration.report.unwrap();
+        assert_eq!(report.runs.len(), 1, "{}", report.reason);
+        assert_eq!(report.runs[0].method, Method::DormandPrince);
+        assert!(report.reason.contains("did not fire"), "{}", report.reason);
+        // An observer's error stops the run.
+        let stopped = observe_scenario(&model, &scenario, |sample| {
+            if sample.t > 0.5 {
+                Err(RuntimeError::InvalidArgument {
+                    message: "enough".into(),
+                })
+            } else {
+                Ok(())
+            }
+        });
+        assert!(stopped.unwrap_err().to_string().contains("enough"));
+    }
 }

@@ -13,8 +13,9 @@
 //! name = "bump"                 # required, unique
 //! t_end = 2.0                   # s, required
 //! rate = 1000.0                 # output samples per second (Hz), default 100
-//! integrator = "dopri5"         # "dopri5" (default, adaptive, dense output) | "rk4" | "sdirk3"
-//! step = 1e-4                   # s, the fixed step of "rk4" (default: a tenth of 1/rate)
+//! integrator = "auto"           # "auto" (default: dopri5, radau5 once the stiffness test
+//!                               # fires) | "dopri5" | "radau5" | "rk4" | "sdirk3"
+//! step = 1e-4                   # s, the fixed step of "rk4", "sdirk3" (default: 1/(10 rate))
 //! rtol = 1e-10                  # relative tolerance (default 1e-8)
 //! atol = 1e-12                  # absolute tolerance, state units (default 1e-10)
 //! formulation = "partitioned"   # "partitioned" (default) | "multipliers"
@@ -70,8 +71,13 @@ use crate::names::closest;
 /// The integration method of a scenario.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Integrator {
+    /// Dormand–Prince 5(4) until its stiffness test fires, then Radau IIA 5 (both adaptive,
+    /// dense output at the sample times); the default.
+    Auto,
     /// Dormand–Prince 5(4), adaptive, with dense output at the sample times.
     DormandPrince,
+    /// Radau IIA 5, adaptive, implicit (stiff couplings), dense output at the sample times.
+    Radau5,
     /// Classical Runge–Kutta 4 with a fixed step.
     Rk4,
     /// L-stable SDIRK3, adaptive (stiff couplings).
@@ -212,13 +218,14 @@ pub struct Scenario {
 
 impl Scenario {
     /// A scenario with the defaults: from the reference configuration, all inputs zero,
-    /// `t_end` seconds at 100 Hz, Dormand–Prince at `rtol = 1e-8`, `atol = 1e-10`, partitioned.
+    /// `t_end` seconds at 100 Hz, the automatic integrator choice at `rtol = 1e-8`,
+    /// `atol = 1e-10`, partitioned.
     pub fn new(name: &str, t_end: f64) -> Scenario {
         Scenario {
             name: name.to_owned(),
             t_end,
             rate_hz: 100.0,
-            integrator: Integrator::DormandPrince,
+            integrator: Integrator::Auto,
             step: None,
             relative_tolerance: 1e-8,
             absolute_tolerance: 1e-10,
@@ -548,11 +555,13 @@ impl Reader<'_> {
             table,
             "integrator",
             &[
+                ("auto", Integrator::Auto),
                 ("dopri5", Integrator::DormandPrince),
+                ("radau5", Integrator::Radau5),
                 ("rk4", Integrator::Rk4),
                 ("sdirk3", Integrator::Sdirk3),
             ],
-            Integrator::DormandPrince,
+            Integrator::Auto,
         );
         let formulation = self.choice(
             table,

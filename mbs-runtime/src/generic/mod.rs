@@ -130,6 +130,35 @@ pub struct GenericModel {
     dual_workspace: Mutex<Workspace<Dual>>,
 }
 
+/// A copy with the same plan, parameter values and names, and buffers of its own: far cheaper
+/// than [`GenericModel::new`], which compiles the plan again (a parameter sweep clones one
+/// model per point).
+impl Clone for GenericModel {
+    fn clone(&self) -> GenericModel {
+        let d = self.dims;
+        let (n, m, inputs) = (d.open_coordinates, d.constraints, d.inputs);
+        GenericModel {
+            name: self.name.clone(),
+            plan: self.plan.clone(),
+            dims: self.dims,
+            minimal: self.minimal.clone(),
+            reference: self.reference.clone(),
+            coordinate_names: self.coordinate_names.clone(),
+            input_names: self.input_names.clone(),
+            output_names: self.output_names.clone(),
+            parameter_names: self.parameter_names.clone(),
+            overridden: self.overridden.clone(),
+            literals: self.literals.clone(),
+            folded: self.folded.clone(),
+            sign_constraints: self.sign_constraints.clone(),
+            // Fresh buffers: they hold nothing between calls (every call overwrites what it
+            // reads), and copies made on several threads at once then never wait for the lock.
+            workspace: Mutex::new(Workspace::new(&self.plan, n, m, inputs)),
+            dual_workspace: Mutex::new(Workspace::new(&self.plan, n, m, inputs)),
+        }
+    }
+}
+
 fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
     // A panic while holding the lock cannot leave the buffers inconsistent in a way that
     // matters: every call overwrites what it reads.
