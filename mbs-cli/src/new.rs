@@ -200,23 +200,29 @@ pub fn files(
     let test_rs = format!(
         "//! The generated model against the generic solver (`mbs simulate`'s) on every scenario:\n\
          //! the recorded coordinates, velocities and outputs agree to 1e-8 (relative to each\n\
-         //! column's largest magnitude, at least 1): both evaluate the same equations, and the\n\
-         //! integrator's tolerances keep their different rounding far below that.\n\n\
+         //! column's largest magnitude, at least 1). Both evaluate the same equations to\n\
+         //! rounding, but the adaptive step sequence reacts to that rounding, so two runs differ\n\
+         //! by up to the integrator's global error (tens of rtol on a sharp bump): the comparison\n\
+         //! runs each scenario at rtol 1e-11, atol 1e-13 (or tighter if the scenario asks).\n\n\
          use mbs_runtime::{{GenericModel, apply_parameters, simulate_scenario}};\n\
          use {lib}::{model};\n\n\
-         fn close(a: &[f64], b: &[f64], width: usize, what: &str) {{\n\
+         fn close(a: &[f64], b: &[f64], width: usize, bound: f64, what: &str) {{\n\
          \x20   for c in 0..width {{\n\
          \x20       let column = |x: &[f64]| x.iter().skip(c).step_by(width).copied().collect::<Vec<f64>>();\n\
          \x20       let (x, y) = (column(a), column(b));\n\
          \x20       let scale = x.iter().fold(1.0f64, |m, v| m.max(v.abs()));\n\
          \x20       let worst = x.iter().zip(&y).fold(0.0f64, |m, (p, q)| m.max((p - q).abs()));\n\
-         \x20       assert!(worst <= 1e-8 * scale, \"{{what}} column {{c}}: {{worst}} (scale {{scale}})\");\n\
+         \x20       assert!(worst <= bound * scale, \"{{what}} column {{c}}: {{worst}} (scale {{scale}}, bound {{bound}})\");\n\
          \x20   }}\n\
          }}\n\n\
          #[test]\n\
          fn generated_matches_generic_on_every_scenario() {{\n\
          \x20   let (spec, scenarios) = {lib}::scenarios().unwrap();\n\
          \x20   for scenario in &scenarios {{\n\
+         \x20       let mut scenario = scenario.clone();\n\
+         \x20       scenario.relative_tolerance = scenario.relative_tolerance.min(1e-11);\n\
+         \x20       scenario.absolute_tolerance = scenario.absolute_tolerance.min(1e-13);\n\
+         \x20       let scenario = &scenario;\n\
          \x20       let mut generated = {model}::new();\n\
          \x20       apply_parameters(&mut generated, scenario).unwrap();\n\
          \x20       let mut generic = GenericModel::new(&spec).unwrap();\n\
@@ -224,9 +230,11 @@ pub fn files(
          \x20       let a = simulate_scenario(&generated, scenario, |_| {{}}).unwrap();\n\
          \x20       let b = simulate_scenario(&generic, scenario, |_| {{}}).unwrap();\n\
          \x20       assert_eq!(a.times, b.times);\n\
-         \x20       close(&a.coordinates, &b.coordinates, a.minimal, \"coordinates\");\n\
-         \x20       close(&a.velocities, &b.velocities, a.minimal, \"velocities\");\n\
-         \x20       close(&a.outputs, &b.outputs, a.output_count, \"outputs\");\n\
+         \x20       let bound = 1e-8;\n\
+         \x20       let what = |w: &str| format!(\"{{}}: {{w}}\", scenario.name);\n\
+         \x20       close(&a.coordinates, &b.coordinates, a.minimal, bound, &what(\"coordinates\"));\n\
+         \x20       close(&a.velocities, &b.velocities, a.minimal, bound, &what(\"velocities\"));\n\
+         \x20       close(&a.outputs, &b.outputs, a.output_count, bound, &what(\"outputs\"));\n\
          \x20   }}\n\
          }}\n"
     );

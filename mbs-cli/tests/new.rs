@@ -88,7 +88,18 @@ fn cargo(root: &std::path::Path, target: &std::path::Path, args: &[&str]) -> Str
 fn the_scaffolded_crate_builds_runs_and_writes_the_csv_of_mbs_simulate() {
     let dir = fresh_dir("new_crate_build");
     let spec = workspace("examples/quarter_car/quarter_car.toml");
-    let scenario = workspace("examples/quarter_car/bump.toml");
+    // The example's scenarios at tight tolerances: the generated and the generic model agree
+    // to rounding, but the adaptive step sequence reacts to that rounding, so two runs differ
+    // by up to the integrator's global error (measured at the example's rtol 1e-9: 4.2e-8 of
+    // the wheel velocity's scale); at rtol 1e-11 that is far below the 1e-8 compared here.
+    let scenario = dir.join("tight.toml");
+    let example = std::fs::read_to_string(workspace("examples/quarter_car/bump.toml")).unwrap();
+    let tight = example.replace("rtol = 1e-9\natol = 1e-12\n", "").replace(
+        "start = \"equilibrium\"\n",
+        "start = \"equilibrium\"\nrtol = 1e-11\natol = 1e-13\n",
+    );
+    assert_eq!(tight.matches("rtol = 1e-11").count(), 2, "{tight}");
+    std::fs::write(&scenario, tight).unwrap();
     let root_of_workspace = workspace("");
     mbs_ok(&[
         "new".as_ref(),
@@ -132,10 +143,7 @@ fn the_scaffolded_crate_builds_runs_and_writes_the_csv_of_mbs_simulate() {
         let (generic_header, generic) = read_csv(&generic.join(format!("{name}.csv")));
         assert_eq!(header, generic_header);
         assert_eq!(generated.len(), generic.len(), "{name}: samples");
-        // The generated and the generic model evaluate the same equations in a different
-        // order of operations; at rtol 1e-8/1e-9 the integrators' step sequences stay the same
-        // and the rounding differences stay far below 1e-8 of each column's largest magnitude
-        // (at least 1, for columns that stay near zero).
+        // 1e-8 of each column's largest magnitude (at least 1, for columns near zero).
         for c in 0..header.len() {
             let scale = generic.iter().fold(1.0f64, |m, r| m.max(r[c].abs()));
             let worst = generated
@@ -149,4 +157,58 @@ fn the_scaffolded_crate_builds_runs_and_writes_the_csv_of_mbs_simulate() {
             );
         }
     }
+}
+
+#[test]
+fn the_dependency_form_is_chosen_by_source() {
+    let dir = fresh_dir("new_crate_source");
+    let spec = workspace("examples/quarter_car/quarter_car.toml");
+    let new = |name: &str, extra: &[&str]| {
+        let mut args: Vec<std::ffi::OsString> = vec![
+            "new".into(),
+            name.into(),
+            "--spec".into(),
+            spec.clone().into(),
+            "--dir".into(),
+            dir.clone().into(),
+        ];
+        args.extend(extra.iter().map(Into::into));
+        mbs(&args)
+    };
+    let manifest = |name: &str| -> toml::Table {
+        toml::from_str(&std::fs::read_to_string(dir.join(name).join("Cargo.toml")).unwrap())
+            .unwrap()
+    };
+    // For a user without a checkout: versions from crates.io, this mbs's version.
+    assert!(
+        new("by_version", &["--source", "registry"])
+            .status
+            .success()
+    );
+    let deps = &manifest("by_version")["dependencies"];
+    let version = env!("CARGO_PKG_VERSION");
+    assert_eq!(deps["mbs-runtime"].as_str(), Some(version));
+    assert_eq!(deps["mbs-spec"].as_str(), Some(version));
+    // The default inside this checkout: by path.
+    assert!(new("by_default", &[]).status.success());
+    let spec_path = manifest("by_default")["dependencies"]["mbs-spec"]["path"]
+        .as_str()
+        .unwrap()
+        .to_owned();
+    assert!(
+        std::path::Path::new(&spec_path)
+            .join("Cargo.toml")
+            .is_file()
+    );
+    // A path that is no mbs workspace: a usage error, nothing created.
+    let out = new(
+        "by_bad_path",
+        &["--source", "path", "--mbs", "/nonexistent"],
+    );
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("is not an mbs workspace"), "{stderr}");
+    assert!(!dir.join("by_bad_path").exists());
+    let out = new("by_typo", &["--source", "git"]);
+    assert_eq!(out.status.code(), Some(2));
 }

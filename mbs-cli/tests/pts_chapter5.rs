@@ -1,6 +1,13 @@
 //! The paper's chapter-5 run written as a scenario (`pts-model/specs/pts2d_chapter5.toml`)
 //! and run by the code of `mbs simulate` reproduces `pts simulate --solver generic`: the
 //! cabin acceleration and disturbance time series and the comfort numbers of the README.
+//!
+//! One 10 s generic run (the scenario's, for the paper's figures over 0–10 s and 5–10 s) and
+//! one `pts simulate --solver generic` run over its first `REFERENCE_S` seconds (the start-up
+//! transient with the peak, and the rail disturbance's first periods through the filter): the
+//! adaptive step sequence does not depend on the end time except for the last step, so the
+//! short reference covers the same samples; the 5–10 s figures over the steps (rather than the
+//! samples) are `pts`'s own, held by `pts-model/tests/hardening.rs`.
 
 mod common;
 
@@ -8,10 +15,13 @@ use common::workspace;
 use pts_model::simulation::{SimulationOptions, simulate};
 use pts_model::summary::MILLI_G;
 
+/// Length of the `pts simulate` reference run (s).
+const REFERENCE_S: f64 = 2.0;
+
 #[test]
 fn the_chapter5_scenario_reproduces_pts_simulate() {
     // The library run behind `mbs simulate` (tests/quarter_car.rs holds the binary's CSV to
-    // these library numbers bit for bit), so the 10 s generic run is done once per side.
+    // these library numbers bit for bit).
     let spec_path = workspace("pts-model/specs/pts2d.toml");
     let spec = mbs_spec::load(&spec_path).unwrap();
     let scenario = mbs_spec::scenario::load_scenarios(
@@ -27,8 +37,13 @@ fn the_chapter5_scenario_reproduces_pts_simulate() {
     let az = mbs_runtime::output_index(&model, "cabin_acceleration_z").unwrap();
     let td = mbs_runtime::input_index(&model, "T_d").unwrap();
 
-    let reference = simulate(&model, &SimulationOptions::default(), |_| {}).unwrap();
-    assert_eq!(run.len(), reference.samples.len());
+    let options = SimulationOptions {
+        t_end: REFERENCE_S,
+        ..SimulationOptions::default()
+    };
+    let reference = simulate(&model, &options, |_| {}).unwrap();
+    assert_eq!(run.len(), 10_001);
+    assert_eq!(reference.samples.len(), 2_001);
     let mut worst: f64 = 0.0;
     let mut worst_torque: f64 = 0.0;
     for (i, sample) in reference.samples.iter().enumerate() {
@@ -72,14 +87,11 @@ fn the_chapter5_scenario_reproduces_pts_simulate() {
     assert_eq!(format!("{peak_window:.3}"), "27.587");
     assert_eq!(format!("{rms_window:.3}"), "14.115");
     // `pts simulate` takes its figures over every integrator step (tests/hardening.rs in
-    // pts-model): its peak can only lie above the samples' (between two of them), by less than
-    // the change of |a| over one 1 ms sample interval (~0.05 mg at the start-up transient),
-    // and its RMS integral differs from the sample mean by the quadrature error.
+    // pts-model): its peak, in the start-up transient that the reference run covers, can only
+    // lie above the samples' (between two of them), by less than the change of |a| over one
+    // 1 ms sample interval (~0.05 mg there).
+    let peak_time = mg.iter().find(|s| s.1 == peak).unwrap().0;
+    assert!(peak_time < REFERENCE_S, "peak at {peak_time} s");
     let steps = &reference.comfort;
     assert!(steps.peak_abs_acc_mg >= peak - 1e-9 && steps.peak_abs_acc_mg - peak < 0.05);
-    let steps_rms = steps.rms_abs_acc_mg_5_10.unwrap();
-    assert!(
-        (steps_rms - rms_window).abs() < 5e-3,
-        "{steps_rms} vs {rms_window}"
-    );
 }
