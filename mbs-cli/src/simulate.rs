@@ -273,6 +273,12 @@ pub fn simulate(options: &SimulateOptions) -> Result<(), CliError> {
     }
 }
 
+/// A time (s) to the microsecond, without trailing zeros.
+fn short(t: f64) -> String {
+    let text = format!("{t:.6}");
+    text.trim_end_matches('0').trim_end_matches('.').to_owned()
+}
+
 /// The human-readable table of the summaries.
 fn report(summaries: &[RunSummary]) -> String {
     let mut text = String::new();
@@ -290,7 +296,7 @@ fn report(summaries: &[RunSummary]) -> String {
                     .accepted_steps
                     .map(|n| format!(", {n} steps"))
                     .unwrap_or_default();
-                format!("{} {}–{} s{steps}", r.method, r.from, r.to)
+                format!("{} {}–{} s{steps}", r.method, short(r.from), short(r.to))
             })
             .collect();
         let _ = writeln!(

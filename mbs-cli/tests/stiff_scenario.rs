@@ -1,9 +1,10 @@
 //! A stiff scenario: the quarter-car with its damper made practically rigid
 //! (`d_s = 1e7 N s/m`, the wheel–body mode at `λ ≈ −d_s (1/m_u + 1/m_s) ≈ −2.75e5 1/s` next to
 //! the ~21 rad/s bounce). `integrator = "auto"` (the default) starts with Dormand–Prince,
-//! switches to Radau IIA 5 when the stiffness test fires, and `mbs simulate` says so; the run
-//! agrees with Radau5 and with Dormand–Prince throughout (the explicit method needs ~10⁴ steps
-//! more, its step bounded by stability), and the samples of all three agree.
+//! switches to Radau IIA 5 when the stiffness test fires, and `mbs simulate` says so; its
+//! samples agree with Radau5's and with Dormand–Prince's throughout (the explicit method needs
+//! over 100 times the steps, its step bounded by stability). The road input is a sine from
+//! t = 0: an adaptive integrator at rest can step over a short pulse between samples.
 
 mod common;
 
@@ -19,7 +20,7 @@ rtol = 1e-8
 atol = 1e-10
 parameters = { d_s = 1e7 }
 [scenarios.inputs]
-F_road = { type = "bump", start = 0.1, duration = 0.1, height = 10000.0 }
+F_road = { type = "sine", amplitude = 2000.0, frequency = 2.0 }
 
 [[scenarios]]
 name = "radau5"
@@ -31,7 +32,7 @@ rtol = 1e-8
 atol = 1e-10
 parameters = { d_s = 1e7 }
 [scenarios.inputs]
-F_road = { type = "bump", start = 0.1, duration = 0.1, height = 10000.0 }
+F_road = { type = "sine", amplitude = 2000.0, frequency = 2.0 }
 
 [[scenarios]]
 name = "dopri5"
@@ -43,7 +44,7 @@ rtol = 1e-8
 atol = 1e-10
 parameters = { d_s = 1e7 }
 [scenarios.inputs]
-F_road = { type = "bump", start = 0.1, duration = 0.1, height = 10000.0 }
+F_road = { type = "sine", amplitude = 2000.0, frequency = 2.0 }
 "#;
 
 #[test]
@@ -93,15 +94,18 @@ fn auto_switches_to_radau5_on_a_stiff_damper_and_the_summary_says_why() {
         let (other_header, rows) = read_csv(&out.join(format!("{other}.csv")));
         assert_eq!(header, other_header);
         assert_eq!(rows.len(), 51);
-        // z_s, z_u (m): each run is within a few rtol · |z| + atol of the exact solution
-        // (|z| ≲ 0.06 m: the static sag plus the bump's ~5 cm), so two runs agree to well
-        // under 1e-7 m.
+        // z_s, z_u (m): each run's local error is ~rtol · |z| + atol ≈ 2.5e-9 m (|z| ≲ 0.25 m:
+        // the static sag plus the 1 cm road undulation), its global error a few of that
+        // (measured: 7.5e-10 m against radau5, 1.1e-9 m against dopri5); 1e-8 m leaves a
+        // margin, while a switch that lost the state or shifted the time would show
+        // at the mm level (the 2 Hz, ~1 cm motion moves ~1 mm per 10 ms sample).
         for c in 1..=2 {
             let worst = auto
                 .iter()
                 .zip(&rows)
                 .fold(0.0f64, |m, (a, b)| m.max((a[c] - b[c]).abs()));
-            assert!(worst < 1e-7, "auto vs {other}, {}: {worst} m", header[c]);
+            eprintln!("auto vs {other}, {}: {worst:e} m", header[c]);
+            assert!(worst < 1e-8, "auto vs {other}, {}: {worst} m", header[c]);
         }
     }
 }
