@@ -583,6 +583,11 @@ mod tests {
             (Integrator::Sdirk3, 1e-4),
         ] {
             let end = simulate_scenario_to_end(&model, &scenario(integrator)).unwrap();
+            eprintln!(
+                "{integrator:?}: z error {:e} m, ż error {:e} m/s",
+                end.coordinates[0] - z,
+                end.velocities[0] - zd
+            );
             assert_eq!(end.t, 1.3);
             assert!(
                 (end.coordinates[0] - z).abs() < tolerance

@@ -1224,6 +1224,23 @@ components = [0, "F"]
     }
 
     #[test]
+    fn the_integrator_defaults_to_auto_and_names_every_method() {
+        let text =
+            |integrator: &str| format!("[[scenarios]]\nname = \"a\"\nt_end = 1\n{integrator}");
+        assert_eq!(parse(&text("")).unwrap()[0].integrator, Integrator::Auto);
+        for (name, integrator) in [
+            ("auto", Integrator::Auto),
+            ("dopri5", Integrator::DormandPrince),
+            ("radau5", Integrator::Radau5),
+            ("rk4", Integrator::Rk4),
+            ("sdirk3", Integrator::Sdirk3),
+        ] {
+            let line = format!("integrator = \"{name}\"\n");
+            assert_eq!(parse(&text(&line)).unwrap()[0].integrator, integrator);
+        }
+    }
+
+    #[test]
     fn a_full_scenario_reads_every_field() {
         let s = parse(
             r#"
