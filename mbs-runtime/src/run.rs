@@ -571,23 +571,20 @@ mod tests {
     fn the_final_state_matches_the_closed_form_for_every_integrator() {
         let model = spring_mass();
         let (z, zd) = closed_form(1.3, 5.0);
-        // Adaptive methods at rtol 1e-10, atol 1e-12 on |z| ≈ 0.02 m, |ż| ≈ 0.2 m/s over 4
-        // periods: the global error is a few tolerances, far below 1e-8. RK4 at h = 1 ms has
-        // error ~ (ωh)⁴/120 per radian ≈ 1e-9 relative per step, ~1e-7 m over 1.3 s; SDIRK3
-        // (third order, L-stable) at the same step damps more: 1e-5 m.
-        for (integrator, tolerance) in [
-            (Integrator::Auto, 1e-8),
-            (Integrator::DormandPrince, 1e-8),
-            (Integrator::Radau5, 1e-8),
-            (Integrator::Rk4, 1e-6),
-            (Integrator::Sdirk3, 1e-4),
+        // Bounds on the error of z (m); ż's is 20 times (ω = 20 rad/s). Measured: the
+        // adaptive methods at rtol 1e-10, atol 1e-12 (|z| ≈ 0.02 m over 4 periods) 2.5e-12 m
+        // (DOPRI5) and 9.7e-13 m (Radau5), ż 8.1e-11 m/s; RK4 at h = 1 ms (fourth order, error
+        // ∝ (ωh)⁴) 1.5e-10 m, 1.7e-9 m/s; SDIRK3 (third order, L-stable, damps more) 1.5e-8 m,
+        // 4.6e-7 m/s. Each bound is a few times the measured error, below what the next
+        // lower order would give.
+        for (integrator, tolerance, adaptive) in [
+            (Integrator::Auto, 1e-10, true),
+            (Integrator::DormandPrince, 1e-10, true),
+            (Integrator::Radau5, 1e-10, true),
+            (Integrator::Rk4, 1e-9, false),
+            (Integrator::Sdirk3, 1e-7, false),
         ] {
             let end = simulate_scenario_to_end(&model, &scenario(integrator)).unwrap();
-            eprintln!(
-                "{integrator:?}: z error {:e} m, ż error {:e} m/s",
-                end.coordinates[0] - z,
-                end.velocities[0] - zd
-            );
             assert_eq!(end.t, 1.3);
             assert!(
                 (end.coordinates[0] - z).abs() < tolerance
@@ -598,7 +595,7 @@ mod tests {
             assert_eq!(end.inputs, [5.0]);
             // The output is the attachment point's position: (x, z) = (0, z).
             assert!((end.outputs[1] - end.coordinates[0]).abs() < 1e-15);
-            assert_eq!(end.integration.report.is_some(), tolerance == 1e-8);
+            assert_eq!(end.integration.report.is_some(), adaptive);
         }
     }
 
