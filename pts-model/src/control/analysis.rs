@@ -21,6 +21,7 @@ use nalgebra::{Complex, DMatrix, DVector};
 use serde::Serialize;
 
 use super::design::DesignModel;
+use super::eigen::eigenvalues;
 use super::state_space::DiscreteLti;
 use crate::error::PtsError;
 
@@ -71,8 +72,7 @@ pub fn closed_loop_poles(
     check_period(design, controller)?;
     let a = closed_loop_matrix(design, controller);
     let t = design.period_s;
-    let mut poles: Vec<Pole> = a
-        .complex_eigenvalues()
+    let mut poles: Vec<Pole> = eigenvalues(&a)?
         .iter()
         .filter(|z| z.im >= 0.0)
         .map(|z| {

@@ -8,6 +8,9 @@
 //! - [`state_space`]: discrete-time linear systems (the controllers' form),
 //! - [`plant`]: the rail disturbance plus the actuator states as one [`mbs_runtime::Excitation`],
 //! - [`design`]: the linearized design model (plant + actuators, ZOH) and the skyhook design,
+//! - [`eigen`]: eigenvalues of badly scaled matrices (balancing, real Schur form),
+//! - [`riccati`]: the discrete algebraic Riccati equation (structured doubling) and the LQR gain,
+//! - [`lqg`]: the LQG controller with an internal model of the 1 Hz excitation,
 //! - [`analysis`]: closed-loop poles and the loop-at-a-time margins at each actuator input,
 //! - [`simulation`]: the closed loop on the nonlinear model,
 //! - [`figure`]: the passive-vs-active figure.
@@ -15,8 +18,11 @@
 pub mod actuator;
 pub mod analysis;
 pub mod design;
+pub mod eigen;
 pub mod figure;
+pub mod lqg;
 pub mod plant;
+pub mod riccati;
 pub mod sensor;
 pub mod simulation;
 pub mod state_space;
