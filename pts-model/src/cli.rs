@@ -52,6 +52,28 @@ pub enum ControlCommand {
     Design(ControlDesignArgs),
     /// The chapter-5 scenario passive and active: CSV, one figure, the comfort summaries.
     Simulate(ControlSimulateArgs),
+    /// The controller designed on the nominal model, run with the cabin mass and the
+    /// stiffnesses at ±20 % (peak and RMS over 5–10 s per grid point), and the actuator
+    /// bandwidth at which the loop fails.
+    Robustness(ControlRobustnessArgs),
+}
+
+/// Options of `pts control robustness`.
+#[derive(Debug, Args)]
+pub struct ControlRobustnessArgs {
+    /// The controller.
+    #[arg(long, value_enum, default_value_t = ControllerArg::Lqg)]
+    pub controller: ControllerArg,
+    /// Vary the mass and each stiffness independently (2⁶ corners) instead of the mass and
+    /// one common stiffness factor (3 × 3).
+    #[arg(long)]
+    pub corners: bool,
+    /// Print the report as one JSON object.
+    #[arg(long)]
+    pub json: bool,
+    /// The solver (the `--set` values are the grid's; any given are applied first).
+    #[command(flatten)]
+    pub model: ModelArgs,
 }
 
 /// `--controller` values.
@@ -59,6 +81,9 @@ pub enum ControlCommand {
 pub enum ControllerArg {
     /// Vertical skyhook damping on the measured cabin acceleration (both actuators alike).
     Skyhook,
+    /// LQG with an internal model of the 1 Hz rail excitation (Kalman filter on the
+    /// accelerometers, resonators at 1 Hz, DARE solved in the project).
+    Lqg,
 }
 
 /// Options of `pts control design`.
@@ -84,7 +109,8 @@ pub struct ControlDesignArgs {
 /// Options of `pts control simulate`.
 #[derive(Debug, Args)]
 pub struct ControlSimulateArgs {
-    /// The controller (designed on the nominal model, run on the `--set` model).
+    /// The controller (designed on the nominal model, run on the `--set` model); `lqg` also
+    /// runs the skyhook, so that the figure and the summaries show all three.
     #[arg(long, value_enum, default_value_t = ControllerArg::Skyhook)]
     pub controller: ControllerArg,
     /// End time (s).

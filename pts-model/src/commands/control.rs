@@ -8,7 +8,8 @@ use serde::Serialize;
 
 use super::{build_model, to_json};
 use crate::cli::{
-    ControlArgs, ControlCommand, ControlDesignArgs, ControlSimulateArgs, ControllerArg,
+    ControlArgs, ControlCommand, ControlDesignArgs, ControlRobustnessArgs, ControlSimulateArgs,
+    ControllerArg,
 };
 use crate::control::actuator::ActuatorParameters;
 use crate::control::analysis::{
@@ -16,10 +17,13 @@ use crate::control::analysis::{
 };
 use crate::control::design::{DesignModel, SAMPLE_RATE_HZ, Skyhook, design_skyhook};
 use crate::control::figure::write_comparison;
+use crate::control::lqg::{Lqg, LqgWeights, design_lqg};
+use crate::control::robustness::{Grid, GridPoint, run_grid};
+use crate::control::state_space::DiscreteLti;
 use crate::control::simulation::{ControlOptions, ControlTrajectory, simulate_controlled};
 use crate::control::state_space::{LtiJson, rows};
 use crate::error::PtsError;
-use crate::summary::{ComfortIntegrator, ComfortReport, ComfortSummary, MILLI_G, comfort_report};
+use crate::summary::{ComfortReport, MILLI_G, comfort_report};
 
 /// The CSV of `pts control simulate`.
 pub const CSV_NAME: &str = "pts2d_control.csv";
@@ -31,6 +35,7 @@ pub fn run(args: &ControlArgs) -> Result<(), PtsError> {
     match &args.command {
         ControlCommand::Design(a) => run_design(a),
         ControlCommand::Simulate(a) => run_simulate(a),
+        ControlCommand::Robustness(a) => run_robustness(a),
     }
 }
 
@@ -45,10 +50,15 @@ pub struct DesignReport {
     pub actuator: ActuatorParameters,
     /// `D = ∂[a_x, a_z]/∂[F_A1, F_A2]` (m/s² per N).
     pub force_to_acceleration: Vec<Vec<f64>>,
-    /// Skyhook damping per unit mass `c` (1/s).
-    pub skyhook_gain_per_s: f64,
-    /// Leak corner of the velocity estimate (Hz).
-    pub skyhook_leak_hz: f64,
+    /// Skyhook damping per unit mass `c` (1/s); skyhook only.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub skyhook_gain_per_s: Option<f64>,
+    /// Leak corner of the velocity estimate (Hz); skyhook only.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub skyhook_leak_hz: Option<f64>,
+    /// The LQG design; LQG only.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub lqg: Option<LqgReport>,
     /// The sampled law: input measured `[a_x, a_z]` (m/s²), output command offsets (N).
     pub law: LtiJson,
     /// Closed-loop poles of the sampled design model.
@@ -60,12 +70,67 @@ pub struct DesignReport {
     pub unstable_at_bandwidth_hz: Option<f64>,
 }
 
+/// The LQG part of the design report.
+#[derive(Debug, Serialize)]
+pub struct LqgReport {
+    /// Weights and noise levels.
+    pub weights: LqgWeights,
+    /// Doublings of the regulator's and the estimator's DARE.
+    pub doublings: [usize; 2],
+    /// Relative residuals of the two DARE solutions.
+    pub relative_residuals: [f64; 2],
+    /// `K_x` (N per plant state unit; states `[δy, δẏ, δF_1, δF_2]`).
+    pub state_gain: Vec<Vec<f64>>,
+    /// `K_ξ` (N per m/s; resonator states of `a_x`, then `a_z`).
+    pub resonator_gain: Vec<Vec<f64>>,
+    /// Kalman predictor gain `L` (state units per m/s²).
+    pub estimator_gain: Vec<Vec<f64>>,
+}
+
+impl LqgReport {
+    fn of(l: &Lqg) -> Self {
+        LqgReport {
+            weights: l.weights,
+            doublings: [l.regulator.doublings, l.estimator.doublings],
+            relative_residuals: [l.regulator.relative_residual, l.estimator.relative_residual],
+            state_gain: rows(&l.state_gain),
+            resonator_gain: rows(&l.resonator_gain),
+            estimator_gain: rows(&l.estimator_gain),
+        }
+    }
+}
+
+/// A designed law.
+enum Law {
+    Skyhook(Skyhook),
+    Lqg(Box<Lqg>),
+}
+
+impl Law {
+    fn controller(&self) -> &DiscreteLti {
+        match self {
+            Law::Skyhook(s) => &s.controller,
+            Law::Lqg(l) => &l.controller,
+        }
+    }
+    fn name(&self) -> &'static str {
+        match self {
+            Law::Skyhook(_) => "skyhook",
+            Law::Lqg(_) => "lqg",
+        }
+    }
+}
+
 fn design(
     model: &dyn mbs_runtime::Multibody,
     actuator: ActuatorParameters,
-) -> Result<(DesignModel, Skyhook), PtsError> {
+    controller: ControllerArg,
+) -> Result<(DesignModel, Law), PtsError> {
     let d = DesignModel::new(model, actuator, 1.0 / SAMPLE_RATE_HZ)?;
-    let law = design_skyhook(&d)?;
+    let law = match controller {
+        ControllerArg::Skyhook => Law::Skyhook(design_skyhook(&d)?),
+        ControllerArg::Lqg => Law::Lqg(Box::new(design_lqg(&d, &LqgWeights::default())?)),
+    };
     Ok((d, law))
 }
 
@@ -78,21 +143,31 @@ fn actuator_of(bandwidth_hz: Option<f64>) -> ActuatorParameters {
 }
 
 fn run_design(args: &ControlDesignArgs) -> Result<(), PtsError> {
-    let ControllerArg::Skyhook = args.controller;
     let model = build_model(&args.model)?;
     let actuator = actuator_of(args.bandwidth);
-    let (d, law) = design(model.as_ref(), actuator)?;
+    let (d, law) = design(model.as_ref(), actuator, args.controller)?;
+    let k = law.controller();
     let report = DesignReport {
-        controller: "skyhook",
+        controller: law.name(),
         sample_rate_hz: SAMPLE_RATE_HZ,
         actuator,
         force_to_acceleration: rows(d.force_to_acceleration()),
-        skyhook_gain_per_s: law.gain_per_s,
-        skyhook_leak_hz: law.leak_hz,
-        law: law.controller.to_json(),
-        closed_loop_poles: closed_loop_poles(&d, &law.controller)?,
-        margins: margins(&d, &law.controller)?,
-        unstable_at_bandwidth_hz: bandwidth_stability_limit(&d, &law.controller)?,
+        skyhook_gain_per_s: match &law {
+            Law::Skyhook(s) => Some(s.gain_per_s),
+            Law::Lqg(_) => None,
+        },
+        skyhook_leak_hz: match &law {
+            Law::Skyhook(s) => Some(s.leak_hz),
+            Law::Lqg(_) => None,
+        },
+        lqg: match &law {
+            Law::Skyhook(_) => None,
+            Law::Lqg(l) => Some(LqgReport::of(l)),
+        },
+        law: k.to_json(),
+        closed_loop_poles: closed_loop_poles(&d, k)?,
+        margins: margins(&d, k)?,
+        unstable_at_bandwidth_hz: bandwidth_stability_limit(&d, k)?,
     };
     if let Some(path) = &args.emit_rust {
         write_atomically(path, &rust_constants(&report))?;
@@ -115,10 +190,27 @@ fn render_design(r: &DesignReport) -> String {
         r.actuator.force_max_n,
         r.actuator.rate_limit_n_per_s
     );
-    t += &format!(
-        "skyhook gain c = {:.4} 1/s, velocity leak {} Hz\nD = dA/dF [m/s² per N] = {:?}\n",
-        r.skyhook_gain_per_s, r.skyhook_leak_hz, r.force_to_acceleration
-    );
+    if let (Some(c), Some(leak)) = (r.skyhook_gain_per_s, r.skyhook_leak_hz) {
+        t += &format!("skyhook gain c = {c:.4} 1/s, velocity leak {leak} Hz\n");
+    }
+    if let Some(l) = &r.lqg {
+        let w = &l.weights;
+        t += &format!(
+            "LQG: internal model at {} Hz; weights q_a = {:e} per (m/s²)², q_ξ = {:e} per (m/s)², r = {:e} per N²; \
+             Kalman noise σ_u = {} N, σ_y = {:e} m/s²; DARE doublings {:?}, relative residuals {:.1e} / {:.1e}\n",
+            w.excitation_hz,
+            w.acceleration_weight,
+            w.resonator_weight,
+            w.force_weight,
+            w.process_noise_n,
+            w.sensor_noise_mps2,
+            l.doublings,
+            l.relative_residuals[0],
+            l.relative_residuals[1]
+        );
+        t += &format!("K_ξ [N per m/s] = {:?}\n", l.resonator_gain);
+    }
+    t += &format!("D = dA/dF [m/s² per N] = {:?}\n", r.force_to_acceleration);
     t += "closed-loop poles (|z|, f [Hz], ζ):\n";
     for p in &r.closed_loop_poles {
         t += &format!(
@@ -199,33 +291,12 @@ pub struct RunSummary {
     pub comfort: ComfortReport,
     /// Smallest and largest actuator force over the run (N).
     pub force_range_n: [f64; 2],
-    /// Largest `|F − 5003 N|`-type excursion from the static share (N).
+    /// Largest excursion from the static share `max |F − F_static|` (N).
     pub max_dynamic_force_n: f64,
-    /// Whether every force stayed inside the actuator's limits.
+    /// Largest force rate between consecutive samples (N/s).
+    pub max_force_rate_n_per_s: f64,
+    /// Whether every force stayed inside the actuator's force limits.
     pub forces_within_limits: bool,
-}
-
-/// The comfort figures of a controlled run from its samples `(t [s], |a| [mg])`. The run
-/// restarts its integration at every controller sample (the command held between samples
-/// jumps there), so the samples are the ends of its integration intervals; `|a|` between two
-/// is taken as linear (the peak is the largest sample, the RMS the trapezoidal integral).
-fn comfort_of_samples(abs: &[(f64, f64)], wall_s: f64) -> ComfortSummary {
-    let (t0, a0) = abs.first().copied().unwrap_or((0.0, 0.0));
-    let mut comfort = ComfortIntegrator::new(t0, a0);
-    for pair in abs.windows(2) {
-        let ((ta, aa), (tb, ab)) = (pair[0], pair[1]);
-        let span = tb - ta;
-        let linear = |t: f64| {
-            Ok::<f64, std::convert::Infallible>(if span > 0.0 {
-                aa + (ab - aa) * (t - ta) / span
-            } else {
-                ab
-            })
-        };
-        // Infallible: the interpolation cannot fail.
-        let _ = comfort.step(tb, linear);
-    }
-    comfort.finish(wall_s)
 }
 
 fn summarize(
@@ -234,36 +305,41 @@ fn summarize(
     actuator: &ActuatorParameters,
     share: f64,
 ) -> Result<RunSummary, PtsError> {
-    let abs: Vec<(f64, f64)> = run.samples.iter().map(|s| (s.t, s.abs_acc_mg())).collect();
     let acc: Vec<(f64, f64, f64)> = run
         .samples
         .iter()
         .map(|s| (s.t, s.cabin_acceleration[0], s.cabin_acceleration[1]))
         .collect();
-    let forces = run.samples.iter().flat_map(|s| s.forces);
-    let (lo, hi) = forces.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), f| {
-        (lo.min(f), hi.max(f))
-    });
+    let [lo, hi] = run.force_range_n();
     Ok(RunSummary {
         controller: name.to_owned(),
-        comfort: comfort_report(comfort_of_samples(&abs, run.wall_s), &acc)?,
+        comfort: comfort_report(run.comfort(), &acc)?,
         force_range_n: [lo, hi],
         max_dynamic_force_n: (hi - share).abs().max((share - lo).abs()),
+        max_force_rate_n_per_s: run.max_force_rate_n_per_s(),
         forces_within_limits: lo >= actuator.force_min_n && hi <= actuator.force_max_n,
     })
 }
 
+/// The nominal model (Table 2) with the solver of `model`: controllers are designed on it.
+fn nominal_of(model: &crate::cli::ModelArgs) -> Result<Box<dyn mbs_runtime::Multibody>, PtsError> {
+    build_model(&crate::cli::ModelArgs {
+        set: Vec::new(),
+        solver: model.solver,
+    })
+}
+
 fn run_simulate(args: &ControlSimulateArgs) -> Result<(), PtsError> {
-    let ControllerArg::Skyhook = args.controller;
     let model = build_model(&args.model)?;
     let actuator = actuator_of(args.bandwidth);
-    // Designed on the nominal model (Table 2), run on the model with the `--set` values:
-    // the robustness check of issue 18.
-    let nominal = build_model(&crate::cli::ModelArgs {
-        set: Vec::new(),
-        solver: args.model.solver,
-    })?;
-    let (_, law) = design(nominal.as_ref(), ActuatorParameters::default())?;
+    // Designed on the nominal model (Table 2) with the nominal actuators, run on the model
+    // with the `--set` values and the `--bandwidth` actuators: the robustness check of
+    // issue 18.
+    let nominal = nominal_of(&args.model)?;
+    let mut laws = vec![design(nominal.as_ref(), ActuatorParameters::default(), ControllerArg::Skyhook)?.1];
+    if args.controller == ControllerArg::Lqg {
+        laws.push(design(nominal.as_ref(), ActuatorParameters::default(), ControllerArg::Lqg)?.1);
+    }
     let options = ControlOptions {
         t_end: args.t_end,
         actuator,
@@ -271,31 +347,42 @@ fn run_simulate(args: &ControlSimulateArgs) -> Result<(), PtsError> {
         seed: args.seed,
         ..ControlOptions::default()
     };
-    let passive = simulate_controlled(model.as_ref(), None, &options)?;
-    let active = simulate_controlled(model.as_ref(), Some(law.controller.clone()), &options)?;
-    let share = passive.samples.first().map_or(0.0, |s| s.forces[0]);
-    let summaries = [
-        summarize("passive", &passive, &actuator, share)?,
-        summarize("skyhook", &active, &actuator, share)?,
-    ];
-    let written = write_files(&args.out, &passive, &active)?;
+    let mut runs = vec![("passive", simulate_controlled(model.as_ref(), None, &options)?)];
+    for law in &laws {
+        runs.push((
+            law.name(),
+            simulate_controlled(model.as_ref(), Some(law.controller().clone()), &options)?,
+        ));
+    }
+    let share = runs[0].1.samples.first().map_or(0.0, |s| s.forces[0]);
+    let summaries = runs
+        .iter()
+        .map(|(name, run)| summarize(name, run, &actuator, share))
+        .collect::<Result<Vec<_>, _>>()?;
+    let written = write_files(&args.out, &runs)?;
     if args.json {
         println!("{}", to_json(&summaries));
     } else {
         let mut t = format!(
-            "chapter-5 scenario, planar nonlinear model, skyhook c = {:.3} 1/s at {} Hz, actuators {} Hz\n",
-            law.gain_per_s, SAMPLE_RATE_HZ, actuator.bandwidth_hz
+            "chapter-5 scenario, planar nonlinear model, controllers at {} Hz (designed on the nominal model, 20 Hz actuators), actuators of the run {} Hz\n",
+            SAMPLE_RATE_HZ, actuator.bandwidth_hz
         );
+        for law in &laws {
+            if let Law::Skyhook(s) = law {
+                t += &format!("skyhook c = {:.3} 1/s\n", s.gain_per_s);
+            }
+        }
         let window = |v: Option<f64>| v.map_or_else(|| "n/a".to_owned(), |v| format!("{v:8.3}"));
         for s in &summaries {
             let c = &s.comfort.comfort;
             t += &format!(
-                "{:8}: peak |a| 5–10 s {:>8} mg, RMS 5–10 s {:>8} mg, forces {:.0}…{:.0} N (within limits: {})\n",
+                "{:8}: peak |a| 5–10 s {:>8} mg, RMS 5–10 s {:>8} mg, forces {:.0}…{:.0} N, max rate {:.0} N/s (within limits: {})\n",
                 s.controller,
                 window(c.peak_abs_acc_mg_5_10),
                 window(c.rms_abs_acc_mg_5_10),
                 s.force_range_n[0],
                 s.force_range_n[1],
+                s.max_force_rate_n_per_s,
                 if s.forces_within_limits { "yes" } else { "no" }
             );
             t += &s.comfort.iso_18738_1.render();
@@ -308,48 +395,124 @@ fn run_simulate(args: &ControlSimulateArgs) -> Result<(), PtsError> {
     Ok(())
 }
 
+/// `pts control robustness --json`.
+#[derive(Debug, Serialize)]
+pub struct RobustnessReport {
+    /// The controller.
+    pub controller: &'static str,
+    /// `common` (mass × one stiffness factor) or `corners` (2⁶).
+    pub grid: &'static str,
+    /// One entry per grid point.
+    pub points: Vec<GridPoint>,
+    /// The largest peak over the grid (mg).
+    pub worst_peak_mg: f64,
+    /// Design-model bandwidth (Hz) below which the loop is unstable (`None`: none found down
+    /// to 0.01 Hz).
+    pub unstable_at_bandwidth_hz: Option<f64>,
+    /// Peak and RMS over 5–10 s of the nominal nonlinear run with 10 Hz actuators (mg).
+    pub half_bandwidth_peak_rms_mg: [f64; 2],
+}
+
+fn run_robustness(args: &ControlRobustnessArgs) -> Result<(), PtsError> {
+    let nominal = nominal_of(&args.model)?;
+    let (d, law) = design(nominal.as_ref(), ActuatorParameters::default(), args.controller)?;
+    let grid = if args.corners { Grid::Corners } else { Grid::Common };
+    let build = || build_model(&args.model);
+    let options = ControlOptions::default();
+    let points = run_grid(&build, law.controller(), grid, &options)?;
+    let half = ControlOptions {
+        actuator: actuator_of(Some(10.0)),
+        ..options
+    };
+    let run = simulate_controlled(build()?.as_ref(), Some(law.controller().clone()), &half)?;
+    let c = run.comfort();
+    let report = RobustnessReport {
+        controller: law.name(),
+        grid: if args.corners { "corners" } else { "common" },
+        worst_peak_mg: points.iter().map(|p| p.peak_mg).fold(0.0, f64::max),
+        points,
+        unstable_at_bandwidth_hz: bandwidth_stability_limit(&d, law.controller())?,
+        half_bandwidth_peak_rms_mg: [
+            c.peak_abs_acc_mg_5_10.unwrap_or(f64::NAN),
+            c.rms_abs_acc_mg_5_10.unwrap_or(f64::NAN),
+        ],
+    };
+    if args.json {
+        println!("{}", to_json(&report));
+        return Ok(());
+    }
+    let mut t = format!(
+        "{} designed on the nominal model, chapter-5 scenario on the nonlinear model, grid {} (m_c, then {}):\n",
+        report.controller,
+        report.grid,
+        crate::control::robustness::STIFFNESSES.join(", ")
+    );
+    for p in &report.points {
+        t += &format!(
+            "  m×{:.1} k×{:?}: peak {:7.3} mg, RMS {:7.3} mg, forces {:.0}…{:.0} N\n",
+            p.mass_factor, p.stiffness_factors, p.peak_mg, p.rms_mg, p.force_range_n[0], p.force_range_n[1]
+        );
+    }
+    t += &format!("worst peak over the grid: {:.3} mg\n", report.worst_peak_mg);
+    t += &format!(
+        "10 Hz actuators (half the design's): peak {:.3} mg, RMS {:.3} mg\n",
+        report.half_bandwidth_peak_rms_mg[0], report.half_bandwidth_peak_rms_mg[1]
+    );
+    t += &match report.unstable_at_bandwidth_hz {
+        Some(b) => format!("design model: unstable below {b:.3} Hz actuator bandwidth\n"),
+        None => "design model: stable for every actuator bandwidth down to 0.01 Hz\n".to_owned(),
+    };
+    print!("{t}");
+    Ok(())
+}
+
 fn write_files(
     dir: &Path,
-    passive: &ControlTrajectory,
-    active: &ControlTrajectory,
+    runs: &[(&str, ControlTrajectory)],
 ) -> Result<Vec<PathBuf>, PtsError> {
     std::fs::create_dir_all(dir).map_err(|e| PtsError::io(dir, e))?;
-    let mut csv = String::from(
-        "t_s,passive_a_x_mps2,passive_a_z_mps2,passive_abs_a_mg,active_a_x_mps2,active_a_z_mps2,active_abs_a_mg,F_A1_N,F_A2_N,command_1_N,command_2_N\n",
-    );
-    for (p, a) in passive.samples.iter().zip(&active.samples) {
-        csv += &format!(
-            "{},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e}\n",
-            p.t,
-            p.cabin_acceleration[0],
-            p.cabin_acceleration[1],
-            p.abs_acc_mg(),
-            a.cabin_acceleration[0],
-            a.cabin_acceleration[1],
-            a.abs_acc_mg(),
-            a.forces[0],
-            a.forces[1],
-            a.commands[0],
-            a.commands[1]
-        );
+    let mut csv = String::from("t_s");
+    for (name, _) in runs {
+        csv += &format!(",{name}_a_x_mps2,{name}_a_z_mps2,{name}_abs_a_mg");
+    }
+    for (name, _) in &runs[1..] {
+        csv += &format!(",{name}_F_A1_N,{name}_F_A2_N,{name}_command_1_N,{name}_command_2_N");
+    }
+    csv.push('\n');
+    let steps = runs.iter().map(|r| r.1.samples.len()).min().unwrap_or(0);
+    for k in 0..steps {
+        csv += &format!("{}", runs[0].1.samples[k].t);
+        for (_, run) in runs {
+            let s = &run.samples[k];
+            csv += &format!(
+                ",{:e},{:e},{:e}",
+                s.cabin_acceleration[0],
+                s.cabin_acceleration[1],
+                s.abs_acc_mg()
+            );
+        }
+        for (_, run) in &runs[1..] {
+            let s = &run.samples[k];
+            csv += &format!(
+                ",{:e},{:e},{:e},{:e}",
+                s.forces[0], s.forces[1], s.commands[0], s.commands[1]
+            );
+        }
+        csv.push('\n');
     }
     let csv_path = dir.join(CSV_NAME);
     write_atomically(&csv_path, &csv)?;
-    let p: Vec<(f64, f64)> = passive
-        .samples
+    let series: Vec<(&str, Vec<(f64, f64)>)> = runs
         .iter()
-        .map(|s| (s.t, s.abs_acc_mg()))
+        .map(|(name, run)| {
+            (
+                *name,
+                run.samples.iter().map(|s| (s.t, s.abs_acc_mg())).collect(),
+            )
+        })
         .collect();
-    let a: Vec<(f64, f64)> = active
-        .samples
-        .iter()
-        .map(|s| (s.t, s.abs_acc_mg()))
-        .collect();
+    let refs: Vec<(&str, &[(f64, f64)])> = series.iter().map(|(n, v)| (*n, v.as_slice())).collect();
     let mut written = vec![csv_path];
-    written.extend(write_comparison(
-        dir,
-        FIGURE_STEM,
-        &[("passive", &p), ("skyhook", &a)],
-    )?);
+    written.extend(write_comparison(dir, FIGURE_STEM, &refs)?);
     Ok(written)
 }

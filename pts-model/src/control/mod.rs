@@ -12,6 +12,7 @@
 //! - [`riccati`]: the discrete algebraic Riccati equation (structured doubling) and the LQR gain,
 //! - [`lqg`]: the LQG controller with an internal model of the 1 Hz excitation,
 //! - [`analysis`]: closed-loop poles and the loop-at-a-time margins at each actuator input,
+//! - [`robustness`]: the run on a grid of masses and stiffnesses off their nominal values,
 //! - [`simulation`]: the closed loop on the nonlinear model,
 //! - [`figure`]: the passive-vs-active figure.
 
@@ -23,6 +24,7 @@ pub mod figure;
 pub mod lqg;
 pub mod plant;
 pub mod riccati;
+pub mod robustness;
 pub mod sensor;
 pub mod simulation;
 pub mod state_space;

@@ -21,6 +21,7 @@ use super::state_space::DiscreteLti;
 use crate::error::PtsError;
 use crate::scenario::{RailDisturbance, input_index};
 use crate::simulation::{eq4_equilibrium, output_index};
+use crate::summary::{ComfortIntegrator, ComfortSummary};
 
 /// Settings of a closed-loop run.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -87,6 +88,55 @@ pub struct ControlTrajectory {
     pub samples: Vec<ControlSample>,
     /// Wall-clock time (s).
     pub wall_s: f64,
+}
+
+impl ControlTrajectory {
+    /// The comfort figures of the run. The run restarts its integration at every controller
+    /// sample (the command held between samples jumps there), so the samples are the ends of
+    /// its integration intervals; `|a|` between two is taken as linear (the peak is the
+    /// largest sample, the RMS the integral of the interpolant's square).
+    pub fn comfort(&self) -> ComfortSummary {
+        let abs: Vec<(f64, f64)> = self.samples.iter().map(|s| (s.t, s.abs_acc_mg())).collect();
+        let (t0, a0) = abs.first().copied().unwrap_or((0.0, 0.0));
+        let mut comfort = ComfortIntegrator::new(t0, a0);
+        for pair in abs.windows(2) {
+            let ((ta, aa), (tb, ab)) = (pair[0], pair[1]);
+            let span = tb - ta;
+            let linear = |t: f64| {
+                Ok::<f64, std::convert::Infallible>(if span > 0.0 {
+                    aa + (ab - aa) * (t - ta) / span
+                } else {
+                    ab
+                })
+            };
+            // Infallible: the interpolation cannot fail.
+            let _ = comfort.step(tb, linear);
+        }
+        comfort.finish(self.wall_s)
+    }
+
+    /// Smallest and largest actuator force over the run `[min, max]` (N).
+    pub fn force_range_n(&self) -> [f64; 2] {
+        self.samples
+            .iter()
+            .flat_map(|s| s.forces)
+            .fold([f64::INFINITY, f64::NEG_INFINITY], |[lo, hi], f| {
+                [lo.min(f), hi.max(f)]
+            })
+    }
+
+    /// Largest `|ΔF|/Δt` between consecutive samples over both actuators (N/s): the mean rate
+    /// over a sample period, a lower bound of the largest instantaneous rate (which the
+    /// actuator model clamps to its rate limit).
+    pub fn max_force_rate_n_per_s(&self) -> f64 {
+        self.samples
+            .windows(2)
+            .flat_map(|w| {
+                let dt = w[1].t - w[0].t;
+                (0..2).map(move |i| (w[1].forces[i] - w[0].forces[i]).abs() / dt)
+            })
+            .fold(0.0, f64::max)
+    }
 }
 
 /// Run the chapter-5 scenario on `model` with `controller` (`None`: passive).
