@@ -63,15 +63,26 @@ pub struct LqgWeights {
 }
 
 impl Default for LqgWeights {
-    /// The tuned design (see README, "Active damping").
+    /// The tuned design, picked from a grid of `q_a ∈ {0, 1, 1e2}`, `r ∈ {1e-7 … 1e-4}`,
+    /// `q_ξ ∈ {1e3, 1e4, 1e5}`, `σ_u ∈ {10 … 1e4}` N, `σ_y ∈ {1e-3, 1e-2, 1e-1}` m/s², for the
+    /// loop-at-a-time margins, the nonlinear chapter-5 peak, and stability of the design
+    /// model with the cabin mass and all stiffnesses at ±20 %:
+    /// - `q_ξ/r = 1e10` sets how fast the resonators cancel the 1 Hz response (the slowest
+    ///   resonator pole of the closed loop has `|z| = 0.99858`, a time constant of 0.7 s);
+    /// - `q_a = 0`: weighting the broadband acceleration as well (`q_a = 1e2`) lowered the
+    ///   gain margin (21 → 17 dB) and the robustness without lowering the peak;
+    /// - `σ_y = 1e-2 m/s²` (≈ 1 mg, a MEMS accelerometer), `σ_u = 100 N`: a filter that trusts
+    ///   the measurements less than `σ_u/σ_y = 1e6` would (GM 24 dB, PM 59° nominal) but keeps
+    ///   the loop stable with every stiffness at +20 %, which the faster filter does not
+    ///   (spectral radius 1.003 there).
     fn default() -> Self {
         LqgWeights {
             excitation_hz: EXCITATION_HZ,
-            acceleration_weight: 1.0e2,
-            resonator_weight: 4.0e4,
-            force_weight: 1.0e-7,
+            acceleration_weight: 0.0,
+            resonator_weight: 1.0e5,
+            force_weight: 1.0e-5,
             process_noise_n: 100.0,
-            sensor_noise_mps2: 1.0e-3,
+            sensor_noise_mps2: 1.0e-2,
         }
     }
 }
