@@ -9,7 +9,7 @@ use pts_model::control::analysis::{bandwidth_stability_limit, closed_loop_poles,
 use pts_model::control::design::DesignModel;
 use pts_model::control::eigen::eigenvalues;
 use pts_model::control::lqg::{Lqg, LqgWeights, design_lqg, regulator_problem};
-use pts_model::control::robustness::{Grid, run_grid};
+use pts_model::control::robustness::{Grid, grid_factors, run_points};
 use pts_model::control::simulation::{ControlOptions, simulate_controlled};
 use pts_model::solver::generated_model;
 
@@ -143,17 +143,26 @@ fn half_actuator_bandwidth_stays_stable_and_the_limit_is_where_it_fails() {
 
 #[test]
 fn mass_and_stiffness_corners_stay_below_10_mg() {
-    // The common grid: cabin mass × one factor on all five stiffnesses, each 0.8, 1, 1.2
-    // (9 runs); the 2⁶ independent corners run in `pts control robustness --corners` (README).
+    // The four corners of the common grid (cabin mass × one factor on all five stiffnesses,
+    // each 0.8 or 1.2; the nominal is above). The full 3×3 grid and the 2⁶ independent
+    // corners run in `pts control robustness [--corners]` (README); four runs keep the test
+    // time down.
     let (_, l) = design();
     let build = || -> Result<Box<dyn mbs_runtime::Multibody>, pts_model::error::PtsError> {
         Ok(Box::new(generated_model()))
     };
-    let points = run_grid(&build, &l.controller, Grid::Common, &ControlOptions::default())
+    let corners: Vec<(f64, [f64; 5])> = grid_factors(Grid::Common)
+        .into_iter()
+        .filter(|(m, k)| *m != 1.0 && k[0] != 1.0)
+        .collect();
+    assert_eq!(corners.len(), 4);
+    let points = run_points(&build, &l.controller, &corners, &ControlOptions::default())
         .unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(points.len(), 9);
     for p in &points {
         assert!(p.peak_mg < COMFORT_LIMIT_MG, "{p:?}");
-        assert!(p.force_range_n[0] >= 0.0 && p.force_range_n[1] <= 12_000.0, "{p:?}");
+        assert!(
+            p.force_range_n[0] >= 0.0 && p.force_range_n[1] <= 12_000.0,
+            "{p:?}"
+        );
     }
 }

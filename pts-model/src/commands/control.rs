@@ -19,8 +19,8 @@ use crate::control::design::{DesignModel, SAMPLE_RATE_HZ, Skyhook, design_skyhoo
 use crate::control::figure::write_comparison;
 use crate::control::lqg::{Lqg, LqgWeights, design_lqg};
 use crate::control::robustness::{Grid, GridPoint, run_grid};
-use crate::control::state_space::DiscreteLti;
 use crate::control::simulation::{ControlOptions, ControlTrajectory, simulate_controlled};
+use crate::control::state_space::DiscreteLti;
 use crate::control::state_space::{LtiJson, rows};
 use crate::error::PtsError;
 use crate::summary::{ComfortReport, MILLI_G, comfort_report};
@@ -102,7 +102,7 @@ impl LqgReport {
 
 /// A designed law.
 enum Law {
-    Skyhook(Skyhook),
+    Skyhook(Box<Skyhook>),
     Lqg(Box<Lqg>),
 }
 
@@ -128,7 +128,7 @@ fn design(
 ) -> Result<(DesignModel, Law), PtsError> {
     let d = DesignModel::new(model, actuator, 1.0 / SAMPLE_RATE_HZ)?;
     let law = match controller {
-        ControllerArg::Skyhook => Law::Skyhook(design_skyhook(&d)?),
+        ControllerArg::Skyhook => Law::Skyhook(Box::new(design_skyhook(&d)?)),
         ControllerArg::Lqg => Law::Lqg(Box::new(design_lqg(&d, &LqgWeights::default())?)),
     };
     Ok((d, law))
@@ -336,9 +336,23 @@ fn run_simulate(args: &ControlSimulateArgs) -> Result<(), PtsError> {
     // with the `--set` values and the `--bandwidth` actuators: the robustness check of
     // issue 18.
     let nominal = nominal_of(&args.model)?;
-    let mut laws = vec![design(nominal.as_ref(), ActuatorParameters::default(), ControllerArg::Skyhook)?.1];
+    let mut laws = vec![
+        design(
+            nominal.as_ref(),
+            ActuatorParameters::default(),
+            ControllerArg::Skyhook,
+        )?
+        .1,
+    ];
     if args.controller == ControllerArg::Lqg {
-        laws.push(design(nominal.as_ref(), ActuatorParameters::default(), ControllerArg::Lqg)?.1);
+        laws.push(
+            design(
+                nominal.as_ref(),
+                ActuatorParameters::default(),
+                ControllerArg::Lqg,
+            )?
+            .1,
+        );
     }
     let options = ControlOptions {
         t_end: args.t_end,
@@ -347,7 +361,10 @@ fn run_simulate(args: &ControlSimulateArgs) -> Result<(), PtsError> {
         seed: args.seed,
         ..ControlOptions::default()
     };
-    let mut runs = vec![("passive", simulate_controlled(model.as_ref(), None, &options)?)];
+    let mut runs = vec![(
+        "passive",
+        simulate_controlled(model.as_ref(), None, &options)?,
+    )];
     for law in &laws {
         runs.push((
             law.name(),
@@ -415,8 +432,16 @@ pub struct RobustnessReport {
 
 fn run_robustness(args: &ControlRobustnessArgs) -> Result<(), PtsError> {
     let nominal = nominal_of(&args.model)?;
-    let (d, law) = design(nominal.as_ref(), ActuatorParameters::default(), args.controller)?;
-    let grid = if args.corners { Grid::Corners } else { Grid::Common };
+    let (d, law) = design(
+        nominal.as_ref(),
+        ActuatorParameters::default(),
+        args.controller,
+    )?;
+    let grid = if args.corners {
+        Grid::Corners
+    } else {
+        Grid::Common
+    };
     let build = || build_model(&args.model);
     let options = ControlOptions::default();
     let points = run_grid(&build, law.controller(), grid, &options)?;
@@ -450,7 +475,12 @@ fn run_robustness(args: &ControlRobustnessArgs) -> Result<(), PtsError> {
     for p in &report.points {
         t += &format!(
             "  m×{:.1} k×{:?}: peak {:7.3} mg, RMS {:7.3} mg, forces {:.0}…{:.0} N\n",
-            p.mass_factor, p.stiffness_factors, p.peak_mg, p.rms_mg, p.force_range_n[0], p.force_range_n[1]
+            p.mass_factor,
+            p.stiffness_factors,
+            p.peak_mg,
+            p.rms_mg,
+            p.force_range_n[0],
+            p.force_range_n[1]
         );
     }
     t += &format!("worst peak over the grid: {:.3} mg\n", report.worst_peak_mg);
@@ -466,10 +496,7 @@ fn run_robustness(args: &ControlRobustnessArgs) -> Result<(), PtsError> {
     Ok(())
 }
 
-fn write_files(
-    dir: &Path,
-    runs: &[(&str, ControlTrajectory)],
-) -> Result<Vec<PathBuf>, PtsError> {
+fn write_files(dir: &Path, runs: &[(&str, ControlTrajectory)]) -> Result<Vec<PathBuf>, PtsError> {
     std::fs::create_dir_all(dir).map_err(|e| PtsError::io(dir, e))?;
     let mut csv = String::from("t_s");
     for (name, _) in runs {

@@ -138,12 +138,8 @@ pub fn solve_dare(
         }
         let w = (&eye + &gk * &hk).lu();
         // W⁻¹ A and W⁻¹ G.
-        let wa = w
-            .solve(&ak)
-            .ok_or_else(|| fail("I + G H is singular"))?;
-        let wg = w
-            .solve(&gk)
-            .ok_or_else(|| fail("I + G H is singular"))?;
+        let wa = w.solve(&ak).ok_or_else(|| fail("I + G H is singular"))?;
+        let wg = w.solve(&gk).ok_or_else(|| fail("I + G H is singular"))?;
         let h_next = symmetrize(&(&hk + ak.transpose() * &hk * &wa));
         let g_next = symmetrize(&(&gk + &ak * &wg * ak.transpose()));
         ak = &ak * &wa;

@@ -80,6 +80,16 @@ pub fn run_grid(
     grid: Grid,
     options: &ControlOptions,
 ) -> Result<Vec<GridPoint>, PtsError> {
+    run_points(build, law, &grid_factors(grid), options)
+}
+
+/// Run `law` with the factor sets `(mass, [stiffnesses])` of `factors`.
+pub fn run_points(
+    build: &dyn Fn() -> Result<Box<dyn Multibody>, PtsError>,
+    law: &DiscreteLti,
+    factors: &[(f64, [f64; 5])],
+    options: &ControlOptions,
+) -> Result<Vec<GridPoint>, PtsError> {
     let nominal = build()?;
     let value = |name: &str| {
         nominal
@@ -92,7 +102,7 @@ pub fn run_grid(
         .map(|n| value(n))
         .collect::<Result<_, _>>()?;
     let mut points = Vec::new();
-    for (mf, kf) in grid_factors(grid) {
+    for &(mf, kf) in factors {
         let mut settings = vec![(CABIN_MASS.to_owned(), mass * mf)];
         for (i, name) in STIFFNESSES.iter().enumerate() {
             settings.push(((*name).to_owned(), stiffness[i] * kf[i]));
