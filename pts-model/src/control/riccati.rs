@@ -91,7 +91,8 @@ pub fn dare_residual(
 
 /// Solve `X = A'XA − A'XB (R + B'XB)⁻¹ B'XA + Q` for its stabilizing solution (see the
 /// module docs). `q` must be symmetric positive semi-definite, `r` symmetric positive definite;
-/// `(A, B)` stabilizable and `(Q, A)` without unobservable modes on the unit circle.
+/// `(A, B)` stabilizable and `(Q, A)` detectable (the doubling starts from `H_0 = Q`: an
+/// unstable mode that `Q` does not see is an error, never a non-stabilizing `X`).
 ///
 /// ```
 /// # use nalgebra::DMatrix;
@@ -189,13 +190,11 @@ mod tests {
 
     #[test]
     fn scalar_cases_match_the_closed_form() {
-        // Stable, unstable and nearly marginal a; q = 0 with unstable a (X > 0 from the
-        // stabilization alone: x = r(a² − 1)/b²).
+        // Stable, unstable and nearly marginal a.
         for &(a, b, q, r) in &[
             (0.5, 1.0, 1.0, 1.0),
             (2.0, 0.5, 3.0, 0.1),
             (0.999, 1e-3, 1.0, 1e-6),
-            (1.5, 1.0, 0.0, 2.0),
         ] {
             let m = |v: f64| DMatrix::from_element(1, 1, v);
             let s = solve_dare(&m(a), &m(b), &m(q), &m(r)).unwrap();
@@ -208,7 +207,13 @@ mod tests {
             );
             assert!(s.closed_loop_radius < 1.0);
         }
+        // q = 0 with unstable a: the stabilizing solution x = r(a² − 1)/b² = 2.5 exists, but
+        // (Q, A) is not detectable and the doubling from H_0 = Q = 0 stays at the
+        // non-stabilizing X = 0; the check reports that instead of returning it.
         assert!((scalar(1.5, 1.0, 0.0, 2.0) - 2.5).abs() < 1e-14);
+        let m = |v: f64| DMatrix::from_element(1, 1, v);
+        let err = solve_dare(&m(1.5), &m(1.0), &m(0.0), &m(2.0)).unwrap_err();
+        assert!(err.to_string().contains("does not stabilize"), "{err}");
     }
 
     #[test]
