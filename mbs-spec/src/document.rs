@@ -308,6 +308,18 @@ fn read_array(
                 Some(t @ ("planar_free" | "spatial_free")) => element(checker, item, "joint")
                     .map(|j| spec.joints.push(RawJoint::Free(j, t == "spatial_free")))
                     .is_some(),
+                Some("translation") => element(checker, item, "joint")
+                    .map(|j| spec.joints.push(RawJoint::Translation(j)))
+                    .is_some(),
+                Some("spherical") => element(checker, item, "joint")
+                    .map(|j| spec.joints.push(RawJoint::Spherical(j)))
+                    .is_some(),
+                Some("universal") => element(checker, item, "joint")
+                    .map(|j| spec.joints.push(RawJoint::Universal(j)))
+                    .is_some(),
+                Some("cylindrical") => element(checker, item, "joint")
+                    .map(|j| spec.joints.push(RawJoint::Cylindrical(j)))
+                    .is_some(),
                 Some(_) => element(checker, item, "joint")
                     .map(|j| spec.joints.push(RawJoint::Clamp(j)))
                     .is_some(),

@@ -1,7 +1,19 @@
 //! Joint shorthands (`[[joints]]`): the paper's Table 1 elements — revolute, prismatic, planar
-//! free, spatial free and rigid clamping — written as such and expanded into a frame plus the
-//! coordinates it moves by. A joint's coordinates are declared by the joint unless they are
-//! already listed in `[[coordinates]]` (which then fixes their order in `y^b`).
+//! free, spatial free and rigid clamping — and the compound joints translation (planar and
+//! spatial), spherical, universal and cylindrical, written as such and expanded into a frame
+//! plus the coordinates it moves by. A joint's coordinates are declared by the joint unless they
+//! are already listed in `[[coordinates]]` (which then fixes their order in `y^b`).
+//!
+//! Every compound joint is one frame whose translation is `at` plus its sliding coordinates
+//! along the parent's axes and whose rotations are elementary rotations by its angles, in the
+//! order its coordinates are listed:
+//!
+//! | type | coordinates | frame |
+//! |---|---|---|
+//! | `translation` | planar `[x, z]`, spatial `[x, y, z]` (m) | slides along the parent's axes, no rotation |
+//! | `spherical` | `[α, β, γ]` (rad), spatial only | `R = R_x(α) R_y(β) R_z(γ)` (Cardan); singular at `β = ±π/2`, where the x and z turns share an axis |
+//! | `universal` | `[θ₁, θ₂]` (rad), spatial only | `R = R_a₁(θ₁) R_a₂(θ₂)` about `axes = [a₁, a₂]` (default `["x", "y"]`, distinct) |
+//! | `cylindrical` | `[θ, s]` (rad, m), spatial only | slides by `s` along `axis` (default `z`) and turns by `θ` about it |
 
 use serde::Deserialize;
 use serde::de::IgnoredAny;
@@ -68,6 +80,46 @@ pub(crate) struct RawFree {
     pub minimal: Option<Spanned<bool>>,
 }
 
+/// `type = "universal"`: two rotations about two distinct axes (`axes`, default `["x", "y"]`).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawUniversal {
+    #[serde(rename = "type")]
+    pub _type: IgnoredAny,
+    pub name: Name,
+    #[serde(default)]
+    pub parent: Option<Name>,
+    #[serde(default)]
+    pub at: Option<Value>,
+    #[serde(default)]
+    pub axes: Option<Spanned<Vec<Name>>>,
+    pub coordinates: Spanned<Vec<Name>>,
+    #[serde(default)]
+    pub reference: Option<Value>,
+    #[serde(default)]
+    pub minimal: Option<Spanned<bool>>,
+}
+
+/// `type = "cylindrical"`: a turn about and a slide along one axis (`axis`, default `z`).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawCylindrical {
+    #[serde(rename = "type")]
+    pub _type: IgnoredAny,
+    pub name: Name,
+    #[serde(default)]
+    pub parent: Option<Name>,
+    #[serde(default)]
+    pub at: Option<Value>,
+    #[serde(default)]
+    pub axis: Option<Name>,
+    pub coordinates: Spanned<Vec<Name>>,
+    #[serde(default)]
+    pub reference: Option<Value>,
+    #[serde(default)]
+    pub minimal: Option<Spanned<bool>>,
+}
+
 /// `type = "clamp"`: a frame rigidly fixed to its parent.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -90,6 +142,12 @@ pub(crate) enum RawJoint {
     Prismatic(RawPrismatic),
     /// `true` for `spatial_free`.
     Free(RawFree, bool),
+    /// `translation`: slides only.
+    Translation(RawFree),
+    /// `spherical`: three Cardan angles.
+    Spherical(RawFree),
+    Universal(RawUniversal),
+    Cylindrical(RawCylindrical),
     Clamp(RawClamp),
 }
 
@@ -99,6 +157,10 @@ pub(crate) const JOINT_TYPES: &[&str] = &[
     "prismatic",
     "planar_free",
     "spatial_free",
+    "translation",
+    "spherical",
+    "universal",
+    "cylindrical",
     "clamp",
 ];
 
@@ -165,6 +227,81 @@ pub(crate) fn expand(c: &mut Checker<'_>, raw: &mut RawSpec) {
                     continue;
                 };
                 expanded
+            }
+            RawJoint::Translation(j) => {
+                let slides: &[&str] = if planar == Some(true) {
+                    &["x", "z"]
+                } else {
+                    &["x", "y", "z"]
+                };
+                let motions = slides
+                    .iter()
+                    .map(|a| Motion::Slide(fixed(a, &j.name)))
+                    .collect();
+                let shape = Shape {
+                    kind: "translation",
+                    list: if planar == Some(true) {
+                        "[x, z]"
+                    } else {
+                        "[x, y, z]"
+                    },
+                    spatial_only: false,
+                    motions,
+                };
+                let Some(expanded) = compound(c, j, shape, planar) else {
+                    raw.broken.push(("frame", j.name.get_ref().clone()));
+                    continue;
+                };
+                expanded
+            }
+            RawJoint::Spherical(j) => {
+                let motions = ["x", "y", "z"]
+                    .iter()
+                    .map(|a| Motion::Turn(fixed(a, &j.name)))
+                    .collect();
+                let shape = Shape {
+                    kind: "spherical",
+                    list: "[α, β, γ]",
+                    spatial_only: true,
+                    motions,
+                };
+                let Some(expanded) = compound(c, j, shape, planar) else {
+                    raw.broken.push(("frame", j.name.get_ref().clone()));
+                    continue;
+                };
+                expanded
+            }
+            RawJoint::Universal(j) => {
+                let Some(expanded) = universal(c, j, planar) else {
+                    raw.broken.push(("frame", j.name.get_ref().clone()));
+                    continue;
+                };
+                expanded
+            }
+            RawJoint::Cylindrical(j) => {
+                let axis = j.axis.clone().unwrap_or_else(|| fixed("z", &j.name));
+                let shape = Shape {
+                    kind: "cylindrical",
+                    list: "[θ, s]",
+                    spatial_only: true,
+                    motions: vec![Motion::Turn(axis.clone()), Motion::Slide(axis)],
+                };
+                let free = RawFree {
+                    _type: IgnoredAny,
+                    name: j.name.clone(),
+                    parent: j.parent.clone(),
+                    at: j.at.clone(),
+                    coordinates: j.coordinates.clone(),
+                    reference: j.reference.clone(),
+                    minimal: j.minimal.clone(),
+                };
+                let Some((frame, coordinates)) = compound(c, &free, shape, planar) else {
+                    raw.broken.push(("frame", j.name.get_ref().clone()));
+                    continue;
+                };
+                // The coordinates borrow from `free`; re-borrow them from the joint itself.
+                let coordinates = rebind(coordinates, &j.coordinates);
+                (frame, coordinates)
             }
             RawJoint::Clamp(j) => (
                 frame(&j.name, &j.parent, &j.at, j.rotations.clone(), vec![]),
@@ -300,6 +437,186 @@ fn free<'j>(
         frame(&j.name, &j.parent, &j.at, rotations, slides),
         coordinates,
     ))
+}
+
+/// One coordinate's motion in a compound joint: a slide along, or a turn about, an axis.
+enum Motion {
+    Slide(Name),
+    Turn(Name),
+}
+
+/// A compound joint's type: its name and coordinate list for messages, and its motions in the
+/// order of its coordinates.
+struct Shape {
+    kind: &'static str,
+    list: &'static str,
+    spatial_only: bool,
+    motions: Vec<Motion>,
+}
+
+/// An axis name the joint type fixes, located at the joint's name.
+fn fixed(axis: &str, at: &Name) -> Name {
+    Spanned::new(at.span(), axis.to_owned())
+}
+
+/// The same coordinates, named by `names` (equal to the ones they were made from).
+fn rebind<'j>(
+    coordinates: Vec<JointCoordinate<'_>>,
+    names: &'j Spanned<Vec<Name>>,
+) -> Vec<JointCoordinate<'j>> {
+    coordinates
+        .into_iter()
+        .zip(names.get_ref())
+        .map(|(q, name)| JointCoordinate {
+            name,
+            kind: q.kind,
+            reference: q.reference,
+            minimal: q.minimal,
+        })
+        .collect()
+}
+
+/// A universal joint: two turns about two distinct axes.
+fn universal<'j>(
+    c: &mut Checker<'_>,
+    j: &'j RawUniversal,
+    planar: Option<bool>,
+) -> Option<(RawFrame, Vec<JointCoordinate<'j>>)> {
+    let axes = match &j.axes {
+        None => vec![fixed("x", &j.name), fixed("y", &j.name)],
+        Some(list) => {
+            let axes = list.get_ref();
+            if axes.len() != 2 {
+                c.error(
+                    list.span(),
+                    format!("a universal joint turns about 2 axes, found {}", axes.len()),
+                    Some("e.g. `axes = [\"x\", \"y\"]`".into()),
+                );
+                return None;
+            }
+            if axes[0].get_ref() == axes[1].get_ref() {
+                c.error(
+                    axes[1].span(),
+                    format!(
+                        "the two axes of universal joint `{}` must differ",
+                        j.name.get_ref()
+                    ),
+                    Some("two turns about one axis are one revolute joint".into()),
+                );
+                return None;
+            }
+            axes.clone()
+        }
+    };
+    let shape = Shape {
+        kind: "universal",
+        list: "[θ₁, θ₂]",
+        spatial_only: true,
+        motions: axes.into_iter().map(Motion::Turn).collect(),
+    };
+    let free = RawFree {
+        _type: IgnoredAny,
+        name: j.name.clone(),
+        parent: j.parent.clone(),
+        at: j.at.clone(),
+        coordinates: j.coordinates.clone(),
+        reference: j.reference.clone(),
+        minimal: j.minimal.clone(),
+    };
+    let (frame, coordinates) = compound(c, &free, shape, planar)?;
+    Some((frame, rebind(coordinates, &j.coordinates)))
+}
+
+/// A compound joint: one frame with a slide or a turn per coordinate, in order.
+fn compound<'j>(
+    c: &mut Checker<'_>,
+    j: &'j RawFree,
+    shape: Shape,
+    planar: Option<bool>,
+) -> Option<(RawFrame, Vec<JointCoordinate<'j>>)> {
+    let kind = shape.kind;
+    if shape.spatial_only && planar == Some(true) {
+        c.error(
+            j.name.span(),
+            format!(
+                "joint `{}` is {kind}, which does not exist in a planar model",
+                j.name.get_ref()
+            ),
+            Some("use `dimension = \"spatial\"`".into()),
+        );
+        return None;
+    }
+    let names = j.coordinates.get_ref();
+    let count = shape.motions.len();
+    if names.len() != count {
+        c.error(
+            j.coordinates.span(),
+            format!(
+                "a {kind} joint has {count} coordinates {}, found {}",
+                shape.list,
+                names.len()
+            ),
+            None,
+        );
+        return None;
+    }
+    let references = references(c, j, kind, count)?;
+    let mut slides = Vec::new();
+    let mut rotations = Vec::new();
+    let mut coordinates = Vec::with_capacity(count);
+    for ((motion, name), reference) in shape.motions.into_iter().zip(names).zip(references) {
+        let kind = match motion {
+            Motion::Slide(axis) => {
+                slides.push((axis, name.clone()));
+                "translational"
+            }
+            Motion::Turn(axis) => {
+                rotations.push(Spanned::new(
+                    name.span(),
+                    RawRotation {
+                        axis,
+                        angle: Spanned::new(name.span(), RawValue::Text(name.get_ref().clone())),
+                    },
+                ));
+                "rotational"
+            }
+        };
+        coordinates.push(JointCoordinate {
+            name,
+            kind,
+            reference,
+            minimal: j.minimal.clone(),
+        });
+    }
+    Some((
+        frame(&j.name, &j.parent, &j.at, rotations, slides),
+        coordinates,
+    ))
+}
+
+/// The per-coordinate references of a joint with a coordinate list.
+fn references(
+    c: &mut Checker<'_>,
+    j: &RawFree,
+    kind: &str,
+    count: usize,
+) -> Option<Vec<Option<Value>>> {
+    match &j.reference {
+        None => Some(vec![None; count]),
+        Some(value) => match value.get_ref() {
+            RawValue::List(items) if items.len() == count => {
+                Some(items.iter().cloned().map(Some).collect())
+            }
+            _ => {
+                c.error(
+                    value.span(),
+                    format!("`reference` of a {kind} joint must be an array of {count} values"),
+                    None,
+                );
+                None
+            }
+        },
+    }
 }
 
 fn slides_len(spatial: bool) -> usize {
