@@ -325,9 +325,12 @@ fn read_array(
                     .is_some(),
                 None => false,
             },
-            _ => match typed(checker, item, "closure", &["point", "rotation"]) {
+            _ => match typed(checker, item, "closure", &["point", "rotation", "distance"]) {
                 Some("point") => element(checker, item, "closure")
                     .map(|c| spec.closures.push(RawClosure::Point(c)))
+                    .is_some(),
+                Some("distance") => element(checker, item, "closure")
+                    .map(|c| spec.closures.push(RawClosure::Distance(c)))
                     .is_some(),
                 Some(_) => element(checker, item, "closure")
                     .map(|c| spec.closures.push(RawClosure::Rotation(c)))

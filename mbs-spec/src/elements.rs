@@ -138,6 +138,7 @@ fn closure_name(k: &RawClosure) -> &Name {
     match k {
         RawClosure::Point(k) => &k.name,
         RawClosure::Rotation(k) => &k.name,
+        RawClosure::Distance(k) => &k.name,
     }
 }
 
@@ -400,10 +401,41 @@ fn closure(c: &mut Checker<'_>, lookup: &Lookup<'_>, k: &RawClosure) -> Option<C
                 k.b.span(),
                 &format!("closure `{}`", k.name.get_ref()),
             );
-            Some(Closure::Point {
+            if k.axes.is_none() && k.frame.is_none() {
+                return Some(Closure::Point {
+                    name: k.name.get_ref().clone(),
+                    a: a?,
+                    b: b?,
+                });
+            }
+            let frame = match &k.frame {
+                Some(f) => lookup.frame(c, f),
+                None => Some(FrameId::WORLD),
+            };
+            let axes = crate::closures::point_axes(c, k);
+            Some(Closure::PointAlong {
                 name: k.name.get_ref().clone(),
                 a: a?,
                 b: b?,
+                frame: frame?,
+                axes: axes?,
+            })
+        }
+        RawClosure::Distance(k) => {
+            let (a, b) = (lookup.point(c, &k.a), lookup.point(c, &k.b));
+            distinct(
+                c,
+                a,
+                b,
+                k.b.span(),
+                &format!("closure `{}`", k.name.get_ref()),
+            );
+            let length = crate::closures::distance_length(c, k);
+            Some(Closure::Distance {
+                name: k.name.get_ref().clone(),
+                a: a?,
+                b: b?,
+                length: length?,
             })
         }
         RawClosure::Rotation(k) => {

@@ -51,6 +51,7 @@
 #![warn(missing_docs)]
 
 mod check;
+mod closures;
 pub mod diagnostic;
 mod document;
 mod elements;

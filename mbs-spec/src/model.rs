@@ -331,6 +331,37 @@ pub enum Closure {
         /// Point on the other side.
         b: PointId,
     },
+    /// Points `a` and `b` coincide along the listed axes of frame `frame` only:
+    /// `c_i = (R_frameᵀ (r_b − r_a))_i` (m), one equation per listed axis (in the plane only
+    /// x and z). A point sliding in a slot is closed across the slot and free along it.
+    PointAlong {
+        /// A validated Rust identifier.
+        name: String,
+        /// Point on one side of the cut.
+        a: PointId,
+        /// Point on the other side.
+        b: PointId,
+        /// The frame whose axes the directions are (the world for fixed directions).
+        frame: FrameId,
+        /// The closed directions, axes of `frame`, without repetition.
+        axes: Vec<Axis>,
+    },
+    /// Points `a` and `b` keep the distance `length` (m), a massless rigid rod between them;
+    /// one equation `c = (|r_b − r_a|² − L²) / (2 L)` (m). This form is smooth everywhere
+    /// (no square root, defined where the points meet), equals `|r_b − r_a| − L` to second
+    /// order near the constraint, so it is in metres like the point closures (the Newton
+    /// tolerance means the same), and its Jacobian row `(r_b − r_a)ᵀ (J_b − J_a) / L` has unit
+    /// scale. `L` is an expression in parameters and must be positive.
+    Distance {
+        /// A validated Rust identifier.
+        name: String,
+        /// One end.
+        a: PointId,
+        /// The other end.
+        b: PointId,
+        /// The kept distance `L` (m); an expression in parameters.
+        length: Expr,
+    },
     /// Frames `a` and `b` keep their relative orientation about the listed axes (rad): in the
     /// plane one equation `φ_b − φ_a = 0` (only [`Axis::Y`]); in space, per listed axis
     /// `i`, `(½ vee(R_aᵀ R_b − R_bᵀ R_a))_i = 0`.
@@ -350,7 +381,10 @@ impl Closure {
     /// The element's name.
     pub fn name(&self) -> &str {
         match self {
-            Closure::Point { name, .. } | Closure::Rotation { name, .. } => name,
+            Closure::Point { name, .. }
+            | Closure::PointAlong { name, .. }
+            | Closure::Distance { name, .. }
+            | Closure::Rotation { name, .. } => name,
         }
     }
 
@@ -358,7 +392,8 @@ impl Closure {
     pub fn equations(&self, dimension: Dimension) -> usize {
         match self {
             Closure::Point { .. } => dimension.components().len(),
-            Closure::Rotation { axes, .. } => axes.len(),
+            Closure::PointAlong { axes, .. } | Closure::Rotation { axes, .. } => axes.len(),
+            Closure::Distance { .. } => 1,
         }
     }
 }

@@ -1,11 +1,12 @@
 //! The signs physics asks of a model's parameter expressions (a body's mass positive, its
-//! moments of inertia, every stiffness and damping constant not negative), as a list that a
+//! moments of inertia, every stiffness and damping constant not negative, a distance closure's
+//! length positive), as a list that a
 //! run-time parameter change is checked against. `check` enforces the same rules at the spec
 //! values (`elements.rs`, `inertia.rs`); this list lets `Multibody::set_parameter` of the
 //! generated model and of the generic solver refuse a value that breaks them.
 
 use crate::expr::Expr;
-use crate::model::{CoordinateKind, Coupling, Model};
+use crate::model::{Closure, CoordinateKind, Coupling, Model};
 
 /// One quantity whose sign physics fixes.
 #[derive(Clone, Debug, PartialEq)]
@@ -119,6 +120,16 @@ impl Model {
                         }
                     }
                 }
+            }
+        }
+        for closure in &self.closures {
+            if let Closure::Distance { name, length, .. } = closure {
+                push(
+                    format!("the length of closure `{name}`"),
+                    "m",
+                    length,
+                    false,
+                );
             }
         }
         list

@@ -257,6 +257,24 @@ pub(crate) struct RawPointClosure {
     pub name: Name,
     pub a: Name,
     pub b: Name,
+    /// Only these directions are closed (axes of `frame`); all of the dimension if absent.
+    #[serde(default)]
+    pub axes: Option<Spanned<Vec<Name>>>,
+    /// The frame whose axes `axes` refers to; the world if absent.
+    #[serde(default)]
+    pub frame: Option<Name>,
+}
+
+/// `[[closures]]` with `type = "distance"`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawDistanceClosure {
+    #[serde(rename = "type")]
+    pub _type: IgnoredAny,
+    pub name: Name,
+    pub a: Name,
+    pub b: Name,
+    pub length: Value,
 }
 
 /// `[[closures]]` with `type = "rotation"`.
@@ -302,6 +320,7 @@ pub(crate) enum RawLoad {
 pub(crate) enum RawClosure {
     Point(RawPointClosure),
     Rotation(RawRotationClosure),
+    Distance(RawDistanceClosure),
 }
 
 /// A parameter `name = value` from `[parameters]`.

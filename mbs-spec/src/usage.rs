@@ -71,6 +71,11 @@ fn model_expressions(model: &Model) -> Vec<&Expr> {
             }
         }
     }
+    for k in &model.closures {
+        if let Closure::Distance { length, .. } = k {
+            all.push(length);
+        }
+    }
     all
 }
 

@@ -25,6 +25,8 @@ generated!(slider_crank, "agree_slider_crank.rs");
 generated!(spatial_double_pendulum, "agree_spatial_double_pendulum.rs");
 generated!(spring_mass, "agree_spring_mass.rs");
 generated!(spatial_bushings, "agree_spatial_bushings.rs");
+generated!(distance_pendulum, "agree_distance_pendulum.rs");
+generated!(spatial_joints, "agree_spatial_joints.rs");
 
 const STATES: usize = 1000;
 
@@ -164,5 +166,26 @@ fn spatial_bushings_agree() {
         "specs/spatial_bushings.toml",
         &spatial_bushings::AgreeSpatialBushingsModel::new(),
         7,
+    );
+}
+
+/// A point mass kept at a distance from a pivot (translation joint, distance closure).
+#[test]
+fn distance_pendulum_agrees() {
+    agree(
+        "specs/distance_pendulum.toml",
+        &distance_pendulum::AgreeDistancePendulumModel::new(),
+        8,
+    );
+}
+
+/// Spherical, universal, cylindrical and translation joints; a distance closure and a point
+/// closure along one axis of a moving frame.
+#[test]
+fn spatial_joints_agree() {
+    agree(
+        "specs/spatial_joints.toml",
+        &spatial_joints::AgreeSpatialJointsModel::new(),
+        9,
     );
 }

@@ -2,14 +2,17 @@
 //! (so that `C ÿ^b + γ = 0`), and the outputs (point positions, velocities, accelerations).
 //!
 //! A point closure reuses the point kinematics: `C = J_T,b − J_T,a` and `γ` is the difference
-//! of the local accelerations. A rotation closure is differentiated symbolically.
+//! of the local accelerations. A distance closure `c = (d·d − L²)/(2L)`, `d = r_b − r_a`, does
+//! too: `C = dᵀ (J_T,b − J_T,a) / L` and `γ = (ḋ·ḋ + d·(a_b − a_a)) / L` with the local
+//! accelerations `a`. A rotation closure and a point closure along the axes of a moving frame
+//! are differentiated symbolically (`C = ∂c/∂y^b`, `γ = d(C ẏ^b)/dt` at `ÿ^b = 0`).
 
 use mbs_spec::{Axis, Closure, Dimension, Quantity};
 
 use super::Derivation;
 use super::vector;
 use crate::CodegenError;
-use crate::symbolic::ExprId;
+use crate::symbolic::{ExprId, SymbolId};
 
 const AXIS_NAMES: [&str; 3] = ["x", "y", "z"];
 
@@ -38,6 +41,66 @@ impl Derivation<'_> {
                         self.gamma.push(local[c]);
                         self.c_names
                             .push(format!("closure `{name}` ({})", AXIS_NAMES[c]));
+                    }
+                }
+                Closure::Distance { name, a, b, length } => {
+                    let (pa, pb) = (self.kinematics.point(*a), self.kinematics.point(*b));
+                    let length = self.symbols.convert(arena, length);
+                    let d = vector::vsub(arena, &pb.position, &pa.position);
+                    let d_rate = vector::vsub(arena, &pb.velocity, &pa.velocity);
+                    let local = vector::vsub(arena, &pb.acceleration, &pa.acceleration);
+                    let dd = vector::dot(arena, &d, &d);
+                    let l2 = arena.mul(length, length);
+                    let excess = arena.sub(dd, l2);
+                    let two = arena.num(2.0);
+                    let two_l = arena.mul(two, length);
+                    let condition = arena.div(excess, two_l);
+                    let row: Vec<ExprId> = (0..n)
+                        .map(|i| {
+                            let jb = pb.translational[i];
+                            let ja = pa.translational[i];
+                            let column = match (jb, ja) {
+                                (None, None) => return arena.zero(),
+                                (Some(jb), None) => jb,
+                                (None, Some(ja)) => {
+                                    let z = vector::zero(arena);
+                                    vector::vsub(arena, &z, &ja)
+                                }
+                                (Some(jb), Some(ja)) => vector::vsub(arena, &jb, &ja),
+                            };
+                            let projected = vector::dot(arena, &d, &column);
+                            arena.div(projected, length)
+                        })
+                        .collect();
+                    let rate2 = vector::dot(arena, &d_rate, &d_rate);
+                    let curvature = vector::dot(arena, &d, &local);
+                    let sum = arena.add(rate2, curvature);
+                    self.c.push(condition);
+                    self.closing_jacobian.push(row);
+                    self.gamma.push(arena.div(sum, length));
+                    self.c_names.push(format!("closure `{name}` (distance)"));
+                }
+                Closure::PointAlong {
+                    name,
+                    a,
+                    b,
+                    frame,
+                    axes,
+                } => {
+                    let (pa, pb) = (self.kinematics.point(*a), self.kinematics.point(*b));
+                    let rotation = self.kinematics.frame(*frame).rotation;
+                    let d = vector::vsub(arena, &pb.position, &pa.position);
+                    let local = vector::mat_t_vec(arena, &rotation, &d);
+                    let conditions: Vec<(usize, ExprId)> =
+                        axes.iter().map(|x| (x.index(), local[x.index()])).collect();
+                    let pairs = self.symbols.coordinate_velocity_pairs();
+                    for (axis, condition) in conditions {
+                        let (row, gamma) = self.differentiated_row(condition, &pairs);
+                        self.c.push(condition);
+                        self.closing_jacobian.push(row);
+                        self.gamma.push(gamma);
+                        self.c_names
+                            .push(format!("closure `{name}` ({})", AXIS_NAMES[axis]));
                     }
                 }
                 Closure::Rotation { name, a, b, axes } => {
@@ -76,23 +139,7 @@ impl Derivation<'_> {
                     }
                     let pairs = self.symbols.coordinate_velocity_pairs();
                     for (axis, condition) in conditions {
-                        let row: Vec<ExprId> = (self.symbols.coordinates.iter())
-                            .map(|&y| {
-                                if arena.depends_on(condition, y) {
-                                    arena.diff(condition, y)
-                                } else {
-                                    arena.zero()
-                                }
-                            })
-                            .collect();
-                        let rate_terms: Vec<ExprId> = (row.iter().enumerate())
-                            .map(|(i, &g)| {
-                                let yd = arena.var(self.symbols.velocities[i]);
-                                vector::mul(arena, g, yd)
-                            })
-                            .collect();
-                        let rate = vector::sum(arena, &rate_terms);
-                        let gamma = arena.time_derivative(rate, &pairs);
+                        let (row, gamma) = self.differentiated_row(condition, &pairs);
                         self.c.push(condition);
                         self.closing_jacobian.push(row);
                         self.gamma.push(gamma);
@@ -103,6 +150,33 @@ impl Derivation<'_> {
             }
         }
         Ok(())
+    }
+
+    /// `C = ∂c/∂y^b` of one condition and `γ = d(C ẏ^b)/dt` (at `ÿ^b = 0`), symbolically.
+    fn differentiated_row(
+        &mut self,
+        condition: ExprId,
+        pairs: &[(SymbolId, SymbolId)],
+    ) -> (Vec<ExprId>, ExprId) {
+        let arena = &mut self.arena;
+        let row: Vec<ExprId> = (self.symbols.coordinates.iter())
+            .map(|&y| {
+                if arena.depends_on(condition, y) {
+                    arena.diff(condition, y)
+                } else {
+                    arena.zero()
+                }
+            })
+            .collect();
+        let rate_terms: Vec<ExprId> = (row.iter().enumerate())
+            .map(|(i, &g)| {
+                let yd = arena.var(self.symbols.velocities[i]);
+                vector::mul(arena, g, yd)
+            })
+            .collect();
+        let rate = vector::sum(arena, &rate_terms);
+        let gamma = arena.time_derivative(rate, pairs);
+        (row, gamma)
     }
 
     /// Derive every output component, in order.

@@ -11,6 +11,11 @@
 //!   plane `c = φ_b − φ_a` with the y-rows of `J_R` and `J̇_R ẏ`; in space
 //!   `c = ½ vee(E − Eᵀ)`, `E = R_aᵀ R_b`, with `Ė = R_aᵀ w̃ R_b` (`w = ω_b − ω_a`) and, at `ÿ = 0`,
 //!   `Ë = R_aᵀ (−ω̃_a w̃ + (α_b − α_a)~ + w̃ ω̃_b) R_b`.
+//! - Point closure along the axes of frame `f` (`d = r_b − r_a`, `ω`, `α` of `f`):
+//!   `c = R_fᵀ d`, column `i` of `C` is `R_fᵀ (ΔJ_T,i − J_R,f,i × d)` (as `∂R_f/∂y_i =
+//!   (J_R,f,i)~ R_f`), and `γ = R_fᵀ (Δa − α × d − 2 ω × ḋ + ω × (ω × d))` with the local
+//!   accelerations (the second time derivative of `R_fᵀ d` at `ÿ = 0`).
+//! - Distance closure: `c = (d·d − L²) / (2L)`, `C = dᵀ ΔJ_T / L`, `γ = (ḋ·ḋ + d·Δa) / L`.
 
 use mbs_spec::{Dimension, Quantity};
 
@@ -317,7 +322,7 @@ impl<S: Real> Workspace<S> {
     }
 
     /// `c`, `C`, `γ`; needs [`Self::kinematics`] first.
-    pub fn constraints(&mut self, plan: &Plan) {
+    pub fn constraints(&mut self, plan: &Plan, folded: &[f64]) {
         let (n, m) = (self.n, self.m);
         let kin = &self.kin;
         let mut row = 0;
@@ -334,6 +339,52 @@ impl<S: Real> Workspace<S> {
                         }
                         row += 1;
                     }
+                }
+                ClosurePlan::PointAlong { a, b, frame, axes } => {
+                    let (pa, pb) = (&kin.points[*a], &kin.points[*b]);
+                    let rf = kin.rotation[*frame];
+                    let (w, al) = (
+                        kin.angular_velocity[*frame],
+                        kin.angular_acceleration[*frame],
+                    );
+                    let d = sub(pb.position, pa.position);
+                    let d_rate = sub(pb.velocity, pa.velocity);
+                    let value = mat_t_vec(&rf, d);
+                    let second = add(
+                        sub(
+                            sub(sub(pb.acceleration, pa.acceleration), cross(al, d)),
+                            scale(S::constant(2.0), cross(w, d_rate)),
+                        ),
+                        cross(w, cross(w, d)),
+                    );
+                    let gamma = mat_t_vec(&rf, second);
+                    for (r, &axis) in axes.iter().enumerate() {
+                        self.c[row + r] = value[axis];
+                        self.gamma[row + r] = gamma[axis];
+                    }
+                    for i in 0..n {
+                        let dj = sub(kin.point_column(*b, i), kin.point_column(*a, i));
+                        let column =
+                            mat_t_vec(&rf, sub(dj, cross(kin.rotational_column(*frame, i), d)));
+                        for (r, &axis) in axes.iter().enumerate() {
+                            self.cj[i * m + row + r] = column[axis];
+                        }
+                    }
+                    row += axes.len();
+                }
+                ClosurePlan::Distance { a, b, length } => {
+                    let (pa, pb) = (&kin.points[*a], &kin.points[*b]);
+                    let l = S::constant(folded[*length]);
+                    let d = sub(pb.position, pa.position);
+                    let d_rate = sub(pb.velocity, pa.velocity);
+                    let local = sub(pb.acceleration, pa.acceleration);
+                    self.c[row] = (dot(d, d) - l * l) / (S::constant(2.0) * l);
+                    self.gamma[row] = (dot(d_rate, d_rate) + dot(d, local)) / l;
+                    for i in 0..n {
+                        let dj = sub(kin.point_column(*b, i), kin.point_column(*a, i));
+                        self.cj[i * m + row] = dot(d, dj) / l;
+                    }
+                    row += 1;
                 }
                 ClosurePlan::Rotation { a, b, axes } if plan.dimension == Dimension::Planar => {
                     // Planar plans only admit y axes.

@@ -344,7 +344,7 @@ impl Multibody for GenericModel {
         let mut ws = self.kinematics_at(y, Some(yd));
         ws.u.copy_from_slice(u);
         ws.dynamics(&self.plan, &self.folded, t);
-        ws.constraints(&self.plan);
+        ws.constraints(&self.plan, &self.folded);
         out.mass_matrix.as_mut_slice().copy_from_slice(&ws.mass);
         out.k.as_mut_slice().copy_from_slice(&ws.k);
         out.q.as_mut_slice().copy_from_slice(&ws.q);
@@ -358,7 +358,7 @@ impl Multibody for GenericModel {
         check_len("y", y, self.dims.open_coordinates)?;
         check_len("c", c, self.dims.constraints)?;
         let mut ws = self.kinematics_at(y, None);
-        ws.constraints(&self.plan);
+        ws.constraints(&self.plan, &self.folded);
         c.copy_from_slice(&ws.c);
         Ok(())
     }
@@ -368,7 +368,7 @@ impl Multibody for GenericModel {
         let (n, m) = (self.dims.open_coordinates, self.dims.constraints);
         check_matrix("cj", cj, m, n)?;
         let mut ws = self.kinematics_at(y, None);
-        ws.constraints(&self.plan);
+        ws.constraints(&self.plan, &self.folded);
         cj.as_mut_slice().copy_from_slice(&ws.cj);
         Ok(())
     }

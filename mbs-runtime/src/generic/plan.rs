@@ -119,6 +119,26 @@ pub(crate) enum ClosurePlan {
         /// Point indices.
         b: usize,
     },
+    /// `(R_fᵀ (r_b − r_a))_i = 0` for the listed axes `i` of frame `frame`.
+    PointAlong {
+        /// Point indices.
+        a: usize,
+        /// Point indices.
+        b: usize,
+        /// Frame index of the axes.
+        frame: usize,
+        /// Axis indices.
+        axes: Vec<usize>,
+    },
+    /// `(|r_b − r_a|² − L²) / (2 L) = 0`.
+    Distance {
+        /// Point indices.
+        a: usize,
+        /// Point indices.
+        b: usize,
+        /// Parameter-tape slot of `L` (m).
+        length: usize,
+    },
     /// Relative orientation about the listed axes of frame `a`.
     Rotation {
         /// Frame indices.
@@ -388,6 +408,19 @@ impl Plan {
                 Closure::Point { a, b, .. } => ClosurePlan::Point {
                     a: index(name, "point", a.0, n_points)?,
                     b: index(name, "point", b.0, n_points)?,
+                },
+                Closure::PointAlong {
+                    a, b, frame, axes, ..
+                } => ClosurePlan::PointAlong {
+                    a: index(name, "point", a.0, n_points)?,
+                    b: index(name, "point", b.0, n_points)?,
+                    frame: index(name, "frame", frame.0, n_frames)?,
+                    axes: axes.iter().map(|x| x.index()).collect(),
+                },
+                Closure::Distance { a, b, length, .. } => ClosurePlan::Distance {
+                    a: index(name, "point", a.0, n_points)?,
+                    b: index(name, "point", b.0, n_points)?,
+                    length: tapes.constant(length, name)?,
                 },
                 Closure::Rotation { a, b, axes, .. } => {
                     if planar && axes.iter().any(|&x| x != Axis::Y) {
