@@ -173,7 +173,10 @@ struct JointCoordinate<'a> {
 }
 
 /// Replace every joint by its frame and the coordinates it declares.
-pub(crate) fn expand(c: &mut Checker<'_>, raw: &mut RawSpec) {
+///
+/// In an x–y model (`xy`) the joints use the spec's axes (slides along x and y, turns about
+/// z); `plane::to_xz` translates them with the rest of the spec afterwards.
+pub(crate) fn expand(c: &mut Checker<'_>, raw: &mut RawSpec, xy: bool) {
     let joints = std::mem::take(&mut raw.joints);
     let mut new_coordinates = Vec::new();
     let planar = raw
@@ -183,10 +186,11 @@ pub(crate) fn expand(c: &mut Checker<'_>, raw: &mut RawSpec) {
     for joint in &joints {
         let (frame, coordinates) = match joint {
             RawJoint::Revolute(j) => {
+                let default = if xy { "z" } else { "y" };
                 let axis = j
                     .axis
                     .clone()
-                    .unwrap_or_else(|| Spanned::new(j.name.span(), "y".to_owned()));
+                    .unwrap_or_else(|| Spanned::new(j.name.span(), default.to_owned()));
                 let angle = Spanned::new(
                     j.coordinate.span(),
                     RawValue::Text(j.coordinate.get_ref().clone()),
@@ -222,7 +226,7 @@ pub(crate) fn expand(c: &mut Checker<'_>, raw: &mut RawSpec) {
                 )
             }
             RawJoint::Free(j, spatial) => {
-                let Some(expanded) = free(c, j, *spatial, planar) else {
+                let Some(expanded) = free(c, j, *spatial, planar, xy) else {
                     raw.broken.push(("frame", j.name.get_ref().clone()));
                     continue;
                 };
@@ -230,7 +234,7 @@ pub(crate) fn expand(c: &mut Checker<'_>, raw: &mut RawSpec) {
             }
             RawJoint::Translation(j) => {
                 let slides: &[&str] = if planar == Some(true) {
-                    &["x", "z"]
+                    if xy { &["x", "y"] } else { &["x", "z"] }
                 } else {
                     &["x", "y", "z"]
                 };
@@ -241,7 +245,7 @@ pub(crate) fn expand(c: &mut Checker<'_>, raw: &mut RawSpec) {
                 let shape = Shape {
                     kind: "translation",
                     list: if planar == Some(true) {
-                        "[x, z]"
+                        if xy { "[x, y]" } else { "[x, z]" }
                     } else {
                         "[x, y, z]"
                     },
@@ -342,6 +346,7 @@ fn free<'j>(
     j: &'j RawFree,
     spatial: bool,
     planar: Option<bool>,
+    xy: bool,
 ) -> Option<(RawFrame, Vec<JointCoordinate<'j>>)> {
     let kind = if spatial {
         "spatial_free"
@@ -362,6 +367,8 @@ fn free<'j>(
     }
     let (slides, turns): (&[&str], &[&str]) = if spatial {
         (&["x", "y", "z"], &["x", "y", "z"])
+    } else if xy {
+        (&["x", "y"], &["z"])
     } else {
         (&["x", "z"], &["y"])
     };

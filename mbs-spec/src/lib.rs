@@ -62,6 +62,7 @@ mod joints;
 pub mod model;
 pub mod names;
 pub mod physical;
+mod plane;
 mod raw;
 pub mod scenario;
 mod usage;
@@ -137,7 +138,11 @@ pub struct Checked {
 pub fn check_str(source: &str, file_name: &str) -> Checked {
     let mut checker = check::Checker::new(source, file_name);
     let model = document::read(&mut checker).and_then(|mut raw| {
-        joints::expand(&mut checker, &mut raw);
+        let xy = plane::is_xy(&mut checker, &raw);
+        joints::expand(&mut checker, &mut raw, xy);
+        if xy {
+            plane::to_xz(&mut checker, &mut raw);
+        }
         validate::validate(&mut checker, &raw)
     });
     let warnings = Diagnostics::new(file_name, source, std::mem::take(&mut checker.warnings));

@@ -72,6 +72,9 @@ pub(crate) type Value = Spanned<RawValue>;
 pub(crate) struct RawModel {
     pub name: Name,
     pub dimension: Name,
+    /// The plane of a planar model, `"xz"` (default) or `"xy"` (see `plane.rs`).
+    #[serde(default)]
+    pub plane: Option<Name>,
     pub gravity: Value,
     /// Free text for the reader; not used.
     #[serde(default, rename = "description")]
