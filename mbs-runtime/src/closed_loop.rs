@@ -190,8 +190,43 @@ impl Partitioning {
         model: &M,
         options: ClosureOptions,
     ) -> Result<Self, RuntimeError> {
-        let dims = model.dimensions();
         let (minimal, dependent) = split_coordinates(model)?;
+        Self::with_partition(model, minimal, dependent, options)
+    }
+
+    /// As [`Partitioning::with_options`], with the minimal coordinates chosen from the closing
+    /// Jacobian at the reference configuration instead of the model's flags
+    /// ([`crate::choose_partition`]: QR with column pivoting). The choice is reported by
+    /// [`Partitioning::minimal_indices`]; `y` and `ẏ` of every later call are those
+    /// coordinates, in ascending `y^b` order.
+    pub fn automatic<M: Multibody + ?Sized>(
+        model: &M,
+        options: ClosureOptions,
+    ) -> Result<Self, RuntimeError> {
+        let dims = model.dimensions();
+        let mut yb = vec![0.0; dims.open_coordinates];
+        model.reference_coordinates(&mut yb)?;
+        let mut cj = DMatrix::zeros(dims.constraints, dims.open_coordinates);
+        model.closing_jacobian(&yb, &mut cj)?;
+        let choice = crate::partition_choice::choose_partition(&cj)?;
+        Self::with_partition(model, choice.minimal, choice.dependent, options)
+    }
+
+    fn with_partition<M: Multibody + ?Sized>(
+        model: &M,
+        minimal: Vec<usize>,
+        dependent: Vec<usize>,
+        options: ClosureOptions,
+    ) -> Result<Self, RuntimeError> {
+        let dims = model.dimensions();
+        if minimal.len() != dims.minimal_coordinates || dependent.len() != dims.constraints {
+            return Err(RuntimeError::Partition {
+                marked: minimal.len(),
+                expected: dims.minimal_coordinates,
+                open: dims.open_coordinates,
+                constraints: dims.constraints,
+            });
+        }
         let (n, f, q) = (
             dims.open_coordinates,
             dims.minimal_coordinates,

@@ -26,6 +26,7 @@ pub mod modal;
 pub mod model;
 pub mod multipliers;
 pub mod names;
+pub mod partition_choice;
 mod reduced;
 pub mod run;
 pub mod signals;
@@ -57,6 +58,7 @@ pub use multipliers::MultiplierSystem;
 pub use names::{
     Units, coordinate_index, input_index, minimal_index, output_index, reference_minimal,
 };
+pub use partition_choice::{PartitionChoice, choose_partition};
 pub use run::{Run, apply_parameters, simulate_scenario, start_state};
 pub use signals::{SignalExcitation, signal_value};
 pub use statics::{Equilibrium, HoldingInputs, StaticsOptions, equilibrium, holding_inputs};
