@@ -308,14 +308,29 @@ fn read_array(
                 Some(t @ ("planar_free" | "spatial_free")) => element(checker, item, "joint")
                     .map(|j| spec.joints.push(RawJoint::Free(j, t == "spatial_free")))
                     .is_some(),
+                Some("translation") => element(checker, item, "joint")
+                    .map(|j| spec.joints.push(RawJoint::Translation(j)))
+                    .is_some(),
+                Some("spherical") => element(checker, item, "joint")
+                    .map(|j| spec.joints.push(RawJoint::Spherical(j)))
+                    .is_some(),
+                Some("universal") => element(checker, item, "joint")
+                    .map(|j| spec.joints.push(RawJoint::Universal(j)))
+                    .is_some(),
+                Some("cylindrical") => element(checker, item, "joint")
+                    .map(|j| spec.joints.push(RawJoint::Cylindrical(j)))
+                    .is_some(),
                 Some(_) => element(checker, item, "joint")
                     .map(|j| spec.joints.push(RawJoint::Clamp(j)))
                     .is_some(),
                 None => false,
             },
-            _ => match typed(checker, item, "closure", &["point", "rotation"]) {
+            _ => match typed(checker, item, "closure", &["point", "rotation", "distance"]) {
                 Some("point") => element(checker, item, "closure")
                     .map(|c| spec.closures.push(RawClosure::Point(c)))
+                    .is_some(),
+                Some("distance") => element(checker, item, "closure")
+                    .map(|c| spec.closures.push(RawClosure::Distance(c)))
                     .is_some(),
                 Some(_) => element(checker, item, "closure")
                     .map(|c| spec.closures.push(RawClosure::Rotation(c)))
