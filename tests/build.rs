@@ -3,7 +3,7 @@
 
 /// Every spec file in the repository, generated for `tests/generated_vs_generic.rs` as
 /// `agree_<stem>.rs` with type `Agree<Stem>`.
-const AGREEMENT_SPECS: [(&str, &str); 7] = [
+const AGREEMENT_SPECS: [(&str, &str); 8] = [
     ("../pts-model/specs/pts2d.toml", "Pts2d"),
     ("specs/pts2d_frames.toml", "Pts2dFrames"),
     ("specs/double_pendulum.toml", "DoublePendulum"),
@@ -14,6 +14,7 @@ const AGREEMENT_SPECS: [(&str, &str); 7] = [
     ),
     ("specs/spring_mass.toml", "SpringMass"),
     ("specs/spatial_bushings.toml", "SpatialBushings"),
+    ("specs/force_laws.toml", "ForceLaws"),
 ];
 
 fn main() {

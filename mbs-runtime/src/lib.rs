@@ -25,6 +25,7 @@ pub mod math;
 pub mod modal;
 pub mod model;
 pub mod multipliers;
+pub mod piecewise;
 pub mod names;
 mod reduced;
 pub mod run;

@@ -18,7 +18,8 @@ pub(crate) enum Allowed {
     Parameters,
     /// Parameters and coordinates: frame placements.
     Kinematic,
-    /// Parameters, inputs and time `t`: load components.
+    /// Parameters, inputs, time `t`, coordinates and their velocities `der(y)`: load
+    /// components (force laws of the state).
     Load,
 }
 
@@ -27,7 +28,7 @@ impl Allowed {
         match self {
             Allowed::Parameters => "parameters",
             Allowed::Kinematic => "parameters and coordinates",
-            Allowed::Load => "parameters, inputs and `t`",
+            Allowed::Load => "parameters, inputs, `t`, coordinates and `der(coordinate)`",
         }
     }
 }
@@ -410,6 +411,7 @@ impl<'a> Checker<'a> {
                 let b = self.resolve(b, field, allowed, at);
                 Some(Expr::Binary(*op, Box::new(a?), Box::new(b?)))
             }
+            AstKind::Call(name, _, args) if name == "der" => self.resolve_velocity(ast, args, field, allowed, at),
             AstKind::Call(name, name_span, args) => {
                 let resolved: Vec<Option<Expr>> = args
                     .iter()
@@ -448,6 +450,48 @@ impl<'a> Checker<'a> {
         }
     }
 
+    /// `der(y)`: the velocity of coordinate `y`, allowed where loads are.
+    fn resolve_velocity(
+        &mut self,
+        ast: &Ast,
+        args: &[Ast],
+        field: &str,
+        allowed: Allowed,
+        at: &dyn Fn(Range<usize>) -> Range<usize>,
+    ) -> Option<Expr> {
+        let coordinate = match args {
+            [arg] => match &arg.kind {
+                AstKind::Name(name) => match self.symbols.get(name) {
+                    Some(SymbolRef::Coordinate(i)) => Some(i),
+                    Some(SymbolRef::Broken) => return None,
+                    _ => None,
+                },
+                _ => None,
+            },
+            _ => None,
+        };
+        let Some(i) = coordinate else {
+            self.error(
+                at(ast.span.clone()),
+                "`der` takes one argument, the name of a coordinate".to_string(),
+                Some("write e.g. `der(x)` for the velocity of coordinate `x`".into()),
+            );
+            return None;
+        };
+        if allowed != Allowed::Load {
+            self.error(
+                at(ast.span.clone()),
+                format!(
+                    "`der(...)` is a velocity, but {field} may only depend on {}",
+                    allowed.describe()
+                ),
+                None,
+            );
+            return None;
+        }
+        Some(Expr::Symbol(Symbol::Velocity(CoordinateId(i))))
+    }
+
     fn resolve_name(
         &mut self,
         name: &str,
@@ -474,7 +518,9 @@ impl<'a> Checker<'a> {
                     self.parameter_order[i],
                 ))));
             }
-            (_, Some(SymbolRef::Coordinate(i))) if allowed == Allowed::Kinematic => {
+            (_, Some(SymbolRef::Coordinate(i)))
+                if matches!(allowed, Allowed::Kinematic | Allowed::Load) =>
+            {
                 return Some(Expr::Symbol(Symbol::Coordinate(CoordinateId(i))));
             }
             (_, Some(SymbolRef::Input(i))) if allowed == Allowed::Load => {
@@ -672,7 +718,21 @@ fn describe_non_finite(v: f64) -> &'static str {
 }
 
 /// The function names, for hints.
-const FUNCTIONS: &[&str] = &["sqrt", "sin", "cos", "tan", "atan2", "exp", "ln", "abs"];
+const FUNCTIONS: &[&str] = &[
+    "sqrt",
+    "sin",
+    "cos",
+    "tan",
+    "atan2",
+    "exp",
+    "ln",
+    "abs",
+    "sign",
+    "min",
+    "max",
+    "smoothstep",
+    "der",
+];
 
 fn describe_components(components: &[usize], axis_names: &[&str]) -> String {
     let names: Vec<&str> = components.iter().map(|&c| axis_names[c]).collect();

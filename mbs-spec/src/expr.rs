@@ -8,6 +8,8 @@
 
 use std::fmt;
 
+use crate::piecewise;
+
 /// Index of a parameter in [`crate::Model::parameters`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub struct ParameterId(pub usize);
@@ -27,6 +29,9 @@ pub enum Symbol {
     Parameter(ParameterId),
     /// A generalized coordinate of the open loop (metres or radians).
     Coordinate(CoordinateId),
+    /// The velocity `ẏ_i` of a generalized coordinate (m/s or rad/s), written `der(name)`;
+    /// only load components may use it.
+    Velocity(CoordinateId),
     /// A named input `u_i` (SI unit of whatever it drives: N, N m, ...).
     Input(InputId),
     /// Time `t` in seconds.
@@ -65,8 +70,22 @@ pub enum Function {
     Exp,
     /// `ln(x)`, natural logarithm
     Ln,
-    /// `abs(x)`
+    /// `abs(x)`; its derivative is `sign(x)`, 0 at the kink `x = 0`.
     Abs,
+    /// `sign(x)`: −1, 0 or +1 (`sign(0) = 0`, NaN stays NaN); derivative 0 (also at the jump,
+    /// by convention).
+    Sign,
+    /// `min(a, b)`; NaN if either is NaN. Derivative: that of the smaller operand; at a tie
+    /// `a = b` the mean of the two (`(a' + b')/2`).
+    Min,
+    /// `max(a, b)`; NaN if either is NaN. Derivative: that of the larger operand; at a tie
+    /// the mean of the two.
+    Max,
+    /// `smoothstep(x, x0, x1)`: 0 for `x ≤ x0`, 1 for `x ≥ x1`, and `s²(3 − 2s)` with
+    /// `s = (x − x0)/(x1 − x0)` in between (the cubic Hermite step, continuously
+    /// differentiable: its derivative `6 s (1 − s)/(x1 − x0)` is 0 at both ends). Needs
+    /// `x0 < x1`; evaluated as `s = min(max(s, 0), 1)`.
+    SmoothStep,
 }
 
 impl Function {
@@ -81,13 +100,18 @@ impl Function {
             Function::Exp => "exp",
             Function::Ln => "ln",
             Function::Abs => "abs",
+            Function::Sign => "sign",
+            Function::Min => "min",
+            Function::Max => "max",
+            Function::SmoothStep => "smoothstep",
         }
     }
 
     /// Number of arguments the function takes.
     pub fn arity(self) -> usize {
         match self {
-            Function::Atan2 => 2,
+            Function::Atan2 | Function::Min | Function::Max => 2,
+            Function::SmoothStep => 3,
             _ => 1,
         }
     }
@@ -103,6 +127,10 @@ impl Function {
             "exp" => Function::Exp,
             "ln" => Function::Ln,
             "abs" => Function::Abs,
+            "sign" => Function::Sign,
+            "min" => Function::Min,
+            "max" => Function::Max,
+            "smoothstep" => Function::SmoothStep,
             _ => return None,
         })
     }
@@ -145,6 +173,7 @@ impl Expr {
             }
             Expr::Call(f, args) => {
                 let x = args.first().map_or(f64::NAN, |a| a.eval(value));
+                let arg = |i: usize| args.get(i).map_or(f64::NAN, |a| a.eval(value));
                 match f {
                     Function::Sqrt => x.sqrt(),
                     Function::Sin => x.sin(),
@@ -158,6 +187,10 @@ impl Expr {
                     Function::Exp => x.exp(),
                     Function::Ln => x.ln(),
                     Function::Abs => x.abs(),
+                    Function::Sign => piecewise::sign(x),
+                    Function::Min => piecewise::min(x, arg(1)),
+                    Function::Max => piecewise::max(x, arg(1)),
+                    Function::SmoothStep => piecewise::smoothstep(x, arg(1), arg(2)),
                 }
             }
         }

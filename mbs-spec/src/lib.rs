@@ -61,6 +61,7 @@ mod joints;
 pub mod model;
 pub mod names;
 pub mod physical;
+pub mod piecewise;
 mod raw;
 pub mod scenario;
 mod usage;

@@ -85,7 +85,7 @@ fn unused_symbols(c: &mut Checker<'_>, raw: &RawSpec, model: &Model) {
         Symbol::Input(u) => {
             used_inputs.insert(u.0);
         }
-        Symbol::Coordinate(_) | Symbol::Time => {}
+        Symbol::Coordinate(_) | Symbol::Velocity(_) | Symbol::Time => {}
     };
     for e in model_expressions(model) {
         e.for_each_symbol(&mut |s| note(s, &mut used_parameters));

@@ -25,6 +25,7 @@ generated!(slider_crank, "agree_slider_crank.rs");
 generated!(spatial_double_pendulum, "agree_spatial_double_pendulum.rs");
 generated!(spring_mass, "agree_spring_mass.rs");
 generated!(spatial_bushings, "agree_spatial_bushings.rs");
+generated!(force_laws, "agree_force_laws.rs");
 
 const STATES: usize = 1000;
 
@@ -165,4 +166,59 @@ fn spatial_bushings_agree() {
         &spatial_bushings::AgreeSpatialBushingsModel::new(),
         7,
     );
+}
+
+/// Force laws of the state (loads in coordinates and `der(...)` velocities, with `min`, `max`,
+/// `abs`, `sign`, `smoothstep`): the equations, and also the residual Jacobians, which here
+/// carry the laws' derivatives (symbolic in the generated code, dual numbers in the generic
+/// solver). Random states never sit on a kink (a set of measure zero), where the two
+/// conventions agree anyway (the mean of the one-sided derivatives).
+#[test]
+fn force_laws_agree_with_their_jacobians() {
+    let spec = "specs/force_laws.toml";
+    let generated = force_laws::AgreeForceLawsModel::new();
+    agree(spec, &generated, 8);
+    let generic = generic(spec);
+    let dims = generated.dimensions();
+    let (n, nu) = (dims.open_coordinates, dims.inputs);
+    let mut reference = vec![0.0; n];
+    generated.reference_coordinates(&mut reference).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(9);
+    let mut a = mbs_runtime::ResidualJacobians::new(dims);
+    let mut b = mbs_runtime::ResidualJacobians::new(dims);
+    // Inputs: road heights within ±0.5 m of the wheel (so the tyre is in contact about half the
+    // time) and drive targets within ±0.5 rad (so the torque saturates part of the time).
+    for state in 0..STATES {
+        let y: Vec<f64> = reference
+            .iter()
+            .map(|r| r + rng.random_range(-0.5..0.5))
+            .collect();
+        let yd: Vec<f64> = (0..n).map(|_| rng.random_range(-2.0..2.0)).collect();
+        let ydd: Vec<f64> = (0..n).map(|_| rng.random_range(-10.0..10.0)).collect();
+        let u: Vec<f64> = (0..nu)
+            .map(|_| reference[1] + rng.random_range(-0.5..0.5))
+            .collect();
+        let t = rng.random_range(0.0..10.0);
+        generated
+            .residual_jacobians(&y, &yd, &ydd, &u, t, &mut a)
+            .unwrap();
+        generic
+            .residual_jacobians(&y, &yd, &ydd, &u, t, &mut b)
+            .unwrap();
+        assert_close(
+            spec,
+            "dr/dy",
+            state,
+            a.d_coordinates.as_slice(),
+            b.d_coordinates.as_slice(),
+        );
+        assert_close(
+            spec,
+            "dr/dyd",
+            state,
+            a.d_velocities.as_slice(),
+            b.d_velocities.as_slice(),
+        );
+        assert_close(spec, "dr/du", state, a.d_inputs.as_slice(), b.d_inputs.as_slice());
+    }
 }

@@ -120,6 +120,7 @@ impl Symbols {
                 let id = match s {
                     Symbol::Parameter(p) => self.parameters[p.0],
                     Symbol::Coordinate(c) => self.coordinates[c.0],
+                    Symbol::Velocity(c) => self.velocities[c.0],
                     Symbol::Input(u) => self.inputs[u.0],
                     Symbol::Time => self.time,
                 };
@@ -162,6 +163,20 @@ impl Symbols {
                     Function::Exp => arena.exp(x),
                     Function::Ln => arena.ln(x),
                     Function::Abs => arena.abs(x),
+                    Function::Sign => arena.sign(x),
+                    Function::Min | Function::Max | Function::SmoothStep => {
+                        let arg = |i: usize| converted.get(i).copied();
+                        let (Some(second), third) = (arg(1), arg(2)) else {
+                            return arena.zero();
+                        };
+                        match (f, third) {
+                            (Function::Min, _) => arena.min(x, second),
+                            (Function::Max, _) => arena.max(x, second),
+                            (_, Some(x1)) => smoothstep(arena, x, second, x1),
+                            // Validation checks the arity; a missing argument is NaN there.
+                            (_, None) => arena.zero(),
+                        }
+                    }
                     Function::Atan2 => {
                         let second = match converted.get(1) {
                             Some(&x) => x,
@@ -178,6 +193,25 @@ impl Symbols {
     pub fn convert3(&self, arena: &mut Arena, e: &[Expr; 3]) -> [ExprId; 3] {
         [0, 1, 2].map(|i| self.convert(arena, &e[i]))
     }
+}
+
+/// `smoothstep(x, x0, x1) = s²(3 − 2s)` with `s = min(max((x − x0)/(x1 − x0), 0), 1)`, built
+/// from `min`/`max` so that its derivative (`6 s (1 − s) s'`) is exact everywhere: 0 on the
+/// flat parts and at both ends, whatever convention the kinks of `min`/`max` use (the factor
+/// `s (1 − s)` vanishes there).
+fn smoothstep(arena: &mut Arena, x: ExprId, x0: ExprId, x1: ExprId) -> ExprId {
+    let (zero, one) = (arena.zero(), arena.one());
+    let rise = arena.sub(x, x0);
+    let width = arena.sub(x1, x0);
+    let ratio = arena.div(rise, width);
+    let lower = arena.max(ratio, zero);
+    let s = arena.min(lower, one);
+    let three = arena.num(3.0);
+    let two = arena.num(2.0);
+    let two_s = arena.mul(two, s);
+    let rest = arena.sub(three, two_s);
+    let s2 = arena.powi(s, 2);
+    arena.mul(s2, rest)
 }
 
 /// Numeric values for every symbol: what the in-process evaluation and the tests bind.

@@ -124,6 +124,9 @@ fn emit(model: &Model, expr: &Expr) -> Result<(TokenStream, u8), CodegenError> {
                 Function::Exp => quote!(#x.exp()),
                 Function::Ln => quote!(#x.ln()),
                 Function::Abs => quote!(#x.abs()),
+                Function::Sign | Function::Min | Function::Max | Function::SmoothStep => {
+                    piecewise_call(model, *f, args)?
+                }
                 Function::Atan2 => {
                     let second = args.get(1).map(|e| emit(model, e)).transpose()?;
                     let Some((second, _)) = second else {
@@ -151,4 +154,26 @@ fn receiver(model: &Model, expr: &Expr) -> Result<TokenStream, CodegenError> {
     }
     let (tokens, level) = emit(model, expr)?;
     Ok(paren(tokens, level, ATOM))
+}
+
+/// A piecewise function of a derived parameter as a call of `mbs_runtime::piecewise` (the
+/// path the symbolic emitter uses, `PIECEWISE_PATH`): their `f64` methods drop NaN operands.
+fn piecewise_call(model: &Model, f: Function, args: &[Expr]) -> Result<TokenStream, CodegenError> {
+    if args.len() != f.arity() {
+        return Err(CodegenError::Unsupported {
+            element: "parameter definition".to_owned(),
+            reason: format!("`{}` needs {} arguments", f.name(), f.arity()),
+        });
+    }
+    let mut emitted = Vec::with_capacity(args.len());
+    for a in args {
+        emitted.push(emit(model, a)?.0);
+    }
+    let path: TokenStream = format!("{}::{}", crate::symbolic::PIECEWISE_PATH, f.name())
+        .parse()
+        .map_err(|_| CodegenError::Unsupported {
+            element: "parameter definition".to_owned(),
+            reason: format!("no path for `{}`", f.name()),
+        })?;
+    Ok(quote!(#path(#(#emitted),*)))
 }

@@ -273,6 +273,11 @@ impl Arena {
                         nonnegative: true,
                         positive: positive(a),
                     },
+                    Func::Sign => Domain {
+                        total: total(a),
+                        nonnegative: nonneg(a),
+                        positive: positive(a),
+                    },
                     Func::Exp => Domain {
                         total: total(a),
                         nonnegative: true,
@@ -295,6 +300,17 @@ impl Arena {
                 total: all(ab, &total),
                 nonnegative: false,
                 positive: false,
+            },
+            // Finite operands give a finite result; the larger is ≥ 0 if either is.
+            Node::Max(ab) => Domain {
+                total: all(ab, &total),
+                nonnegative: ab.iter().any(|&c| nonneg(c)),
+                positive: ab.iter().any(|&c| positive(c)),
+            },
+            Node::Min(ab) => Domain {
+                total: all(ab, &total),
+                nonnegative: all(ab, &nonneg),
+                positive: all(ab, &positive),
             },
         }
     }
@@ -492,6 +508,8 @@ impl Arena {
             Node::Pow([a, b]) => child(*a).powf(child(*b)),
             Node::Call(f, a) => f.apply(child(*a)),
             Node::Atan2([y, x]) => child(*y).atan2(child(*x)),
+            Node::Max([a, b]) => mbs_spec::piecewise::max(child(*a), child(*b)),
+            Node::Min([a, b]) => mbs_spec::piecewise::min(child(*a), child(*b)),
         }
     }
 
@@ -536,6 +554,8 @@ impl Arena {
             Node::Pow([a, b]) => self.pow(child(*a), child(*b)),
             Node::Call(f, a) => self.call(*f, child(*a)),
             Node::Atan2([y, x]) => self.atan2(child(*y), child(*x)),
+            Node::Max([a, b]) => self.max(child(*a), child(*b)),
+            Node::Min([a, b]) => self.min(child(*a), child(*b)),
         }
     }
 
@@ -600,6 +620,8 @@ impl fmt::Display for Display<'_> {
                 Node::Pow([b, x]) => (format!("{}^{}", wrap(*b, 4), wrap(*x, 4)), 3),
                 Node::Call(func, x) => (format!("{}({})", func.method_name(), text[x].0), 4),
                 Node::Atan2([y, x]) => (format!("atan2({}, {})", text[y].0, text[x].0), 4),
+                Node::Max([a, b]) => (format!("max({}, {})", text[a].0, text[b].0), 4),
+                Node::Min([a, b]) => (format!("min({}, {})", text[a].0, text[b].0), 4),
             };
             text.insert(n, entry);
         }

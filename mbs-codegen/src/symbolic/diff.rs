@@ -151,11 +151,11 @@ impl Arena {
                     }
                     Func::Exp => n,
                     Func::Ln => self.powi(a, -1),
-                    // d|a| = a/|a| da (undefined at 0, like the derivative)
-                    Func::Abs => {
-                        let inv = self.powi(n, -1);
-                        self.product(&[a, inv])
-                    }
+                    // d|a| = sign(a) da: 0 at the kink a = 0 (the mean of the one-sided
+                    // derivatives), NaN where a is NaN.
+                    Func::Abs => self.sign(a),
+                    // d sign(a) = 0, also at the jump (by convention).
+                    Func::Sign => self.zero(),
                 };
                 self.product(&[outer, da])
             }
@@ -170,7 +170,34 @@ impl Arena {
                 let den = self.add(x2, y2);
                 self.div(num, den)
             }
+            // d max(a, b) = ½(da + db) + ½ sign(a − b)(da − db): the larger operand's
+            // derivative, the mean of both at a tie; d min the same with − before the sign.
+            &Node::Max([a, b]) => self.select_derivative(a, b, d_children, 1.0),
+            &Node::Min([a, b]) => self.select_derivative(a, b, d_children, -1.0),
         }
+    }
+
+    /// `½(da + db) + side · ½ sign(a − b)(da − db)` (`side` +1 for max, −1 for min).
+    fn select_derivative(
+        &mut self,
+        a: ExprId,
+        b: ExprId,
+        d_children: &[ExprId],
+        side: f64,
+    ) -> ExprId {
+        let (da, db) = (d_children[0], d_children[1]);
+        if self.is_zero(da) && self.is_zero(db) {
+            return self.zero();
+        }
+        let half = self.num(0.5);
+        let sum = self.add(da, db);
+        let mean = self.mul(half, sum);
+        let gap = self.sub(a, b);
+        let sign = self.sign(gap);
+        let diff = self.sub(da, db);
+        let factor = self.num(0.5 * side);
+        let jump = self.product(&[factor, sign, diff]);
+        self.add(mean, jump)
     }
 
     /// Forward-mode directional derivatives (tangents) of `outputs`: for each output `e`,

@@ -19,7 +19,7 @@ use std::fmt::Write as _;
 use proc_macro2::TokenStream;
 
 use super::arena::Arena;
-use super::node::SymbolId;
+use super::node::{PIECEWISE_PATH, SymbolId};
 use super::program::{PExpr, Program};
 
 /// Lines longer than this many columns are wrapped (rustfmt's default `max_width`).
@@ -173,7 +173,9 @@ impl<'b> TextEmitter<'b> {
             | PExpr::Powi(..)
             | PExpr::Call(..)
             | PExpr::Pow(..)
-            | PExpr::Atan2(..) => Prec::Postfix,
+            | PExpr::Atan2(..)
+            | PExpr::Max(..)
+            | PExpr::Min(..) => Prec::Postfix,
             PExpr::Sum(_) => Prec::Sum,
             PExpr::Prod { neg, num, den } => Self::product_prec(*neg, num, den),
         }
@@ -341,10 +343,31 @@ impl<'b> TextEmitter<'b> {
             }
             PExpr::Prod { neg, num, den } => self.product(*neg, num, den, out),
             PExpr::Powi(b, k) => self.call(b, "powi", &[CallArg::Int(*k)], out),
-            PExpr::Call(f, a) => self.call(a, f.method_name(), &[], out),
+            PExpr::Call(f, a) => match f.free_function() {
+                Some(name) => self.free_call(name, &[a], out),
+                None => self.call(a, f.method_name(), &[], out),
+            },
             PExpr::Pow(a, b) => self.call(a, "powf", &[CallArg::Expr(b)], out),
             PExpr::Atan2(y, x) => self.call(y, "atan2", &[CallArg::Expr(x)], out),
+            PExpr::Max(a, b) => self.free_call("max", &[a, b], out),
+            PExpr::Min(a, b) => self.free_call("min", &[a, b], out),
         }
+    }
+
+    /// `{PIECEWISE_PATH}::name(args)`: the piecewise functions, whose `f64` methods would
+    /// drop a NaN operand (`f64::max`) or give ±1 at ±0 (`f64::signum`).
+    fn free_call(&mut self, name: &str, args: &[&PExpr], out: &mut String) {
+        out.push_str(PIECEWISE_PATH);
+        out.push_str("::");
+        out.push_str(name);
+        Self::open(out);
+        for (i, arg) in args.iter().enumerate() {
+            if i > 0 {
+                out.push_str(", ");
+            }
+            self.operand(arg, Prec::Sum, out);
+        }
+        Self::close(out);
     }
 }
 

@@ -104,5 +104,5 @@ pub mod simplify;
 
 pub use arena::{Arena, Display};
 pub use emit::{LINE_WIDTH, NonFiniteLiteral, float_literal, write_float};
-pub use node::{ExprId, Func, Node, SymbolId};
+pub use node::{ExprId, Func, Node, PIECEWISE_PATH, SymbolId};
 pub use program::{MAX_INLINE_DEPTH, OpCounts, Program};

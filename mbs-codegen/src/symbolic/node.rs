@@ -44,6 +44,8 @@ pub enum Func {
     Ln,
     /// Absolute value.
     Abs,
+    /// `sign(x)`: −1, 0, +1 (0 at `±0`, NaN stays NaN), `mbs_spec::piecewise::sign`.
+    Sign,
 }
 
 impl Func {
@@ -58,6 +60,18 @@ impl Func {
             Func::Exp => "exp",
             Func::Ln => "ln",
             Func::Abs => "abs",
+            Func::Sign => "sign",
+        }
+    }
+
+    /// The free function (a path under [`PIECEWISE_PATH`]) the emitted code calls instead of
+    /// an `f64` method, for functions whose `f64` method has other semantics (`f64::signum`
+    /// is ±1 at ±0).
+    #[must_use]
+    pub fn free_function(self) -> Option<&'static str> {
+        match self {
+            Func::Sign => Some("sign"),
+            _ => None,
         }
     }
 
@@ -72,6 +86,7 @@ impl Func {
             Func::Exp => x.exp(),
             Func::Ln => x.ln(),
             Func::Abs => x.abs(),
+            Func::Sign => mbs_spec::piecewise::sign(x),
         }
     }
 }
@@ -99,7 +114,16 @@ pub enum Node {
     Call(Func, ExprId),
     /// The four-quadrant arctangent of `[y, x]`: `atan2(y, x)` (`f64::atan2`).
     Atan2([ExprId; 2]),
+    /// The larger of two operands (sorted; NaN if either is), `mbs_spec::piecewise::max`.
+    Max([ExprId; 2]),
+    /// The smaller of two operands (sorted; NaN if either is), `mbs_spec::piecewise::min`.
+    Min([ExprId; 2]),
 }
+
+/// The module of the emitted code's piecewise functions (`sign`, `min`, `max`): the one place
+/// that names it. It re-exports `mbs_spec::piecewise`, the functions [`Func::apply`] and
+/// [`super::Arena::eval`] use, so generated code and in-process evaluation agree bit for bit.
+pub const PIECEWISE_PATH: &str = "::mbs_runtime::piecewise";
 
 impl Node {
     /// The children of the node, in order.
@@ -109,7 +133,7 @@ impl Node {
             Node::Num(_) | Node::Var(_) => &[],
             Node::Add(c) | Node::Mul(c) => c,
             Node::Powi(b, _) | Node::Call(_, b) => std::slice::from_ref(b),
-            Node::Pow(ab) | Node::Atan2(ab) => ab,
+            Node::Pow(ab) | Node::Atan2(ab) | Node::Max(ab) | Node::Min(ab) => ab,
         }
     }
 }
@@ -121,7 +145,10 @@ impl PartialEq for Node {
             (Node::Var(a), Node::Var(b)) => a == b,
             (Node::Add(a), Node::Add(b)) | (Node::Mul(a), Node::Mul(b)) => a == b,
             (Node::Powi(a, n), Node::Powi(b, m)) => a == b && n == m,
-            (Node::Pow(a), Node::Pow(b)) | (Node::Atan2(a), Node::Atan2(b)) => a == b,
+            (Node::Pow(a), Node::Pow(b))
+            | (Node::Atan2(a), Node::Atan2(b))
+            | (Node::Max(a), Node::Max(b))
+            | (Node::Min(a), Node::Min(b)) => a == b,
             (Node::Call(f, a), Node::Call(g, b)) => f == g && a == b,
             _ => false,
         }
@@ -141,7 +168,7 @@ impl Hash for Node {
                 b.hash(state);
                 n.hash(state);
             }
-            Node::Pow(ab) | Node::Atan2(ab) => ab.hash(state),
+            Node::Pow(ab) | Node::Atan2(ab) | Node::Max(ab) | Node::Min(ab) => ab.hash(state),
             Node::Call(f, a) => {
                 f.hash(state);
                 a.hash(state);

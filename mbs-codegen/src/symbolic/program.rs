@@ -63,7 +63,7 @@ impl OpCounts {
         match f {
             Func::Sqrt => self.sqrt += 1,
             Func::Sin | Func::Cos | Func::Tan => self.trig += 1,
-            Func::Exp | Func::Ln | Func::Abs => self.other += 1,
+            Func::Exp | Func::Ln | Func::Abs | Func::Sign => self.other += 1,
         }
     }
 }
@@ -111,6 +111,10 @@ pub(crate) enum PExpr {
     Pow(Box<PExpr>, Box<PExpr>),
     /// `y.atan2(x)`.
     Atan2(Box<PExpr>, Box<PExpr>),
+    /// `max(a, b)` (a free function under `PIECEWISE_PATH`).
+    Max(Box<PExpr>, Box<PExpr>),
+    /// `min(a, b)` (a free function under `PIECEWISE_PATH`).
+    Min(Box<PExpr>, Box<PExpr>),
 }
 
 impl PExpr {
@@ -122,7 +126,9 @@ impl PExpr {
                 1 + num.iter().chain(den).map(PExpr::depth).max().unwrap_or(0)
             }
             PExpr::Powi(a, _) | PExpr::Call(_, a) => 1 + a.depth(),
-            PExpr::Pow(a, b) | PExpr::Atan2(a, b) => 1 + a.depth().max(b.depth()),
+            PExpr::Pow(a, b) | PExpr::Atan2(a, b) | PExpr::Max(a, b) | PExpr::Min(a, b) => {
+                1 + a.depth().max(b.depth())
+            }
         }
     }
 
@@ -169,6 +175,8 @@ impl PExpr {
             PExpr::Call(f, a) => f.apply(a.eval(temps, value)),
             PExpr::Pow(a, b) => a.eval(temps, value).powf(b.eval(temps, value)),
             PExpr::Atan2(y, x) => y.eval(temps, value).atan2(x.eval(temps, value)),
+            PExpr::Max(a, b) => mbs_spec::piecewise::max(a.eval(temps, value), b.eval(temps, value)),
+            PExpr::Min(a, b) => mbs_spec::piecewise::min(a.eval(temps, value), b.eval(temps, value)),
         }
     }
 
@@ -194,7 +202,7 @@ impl PExpr {
                 c.count_func(*f);
                 a.count(c);
             }
-            PExpr::Pow(a, b) => {
+            PExpr::Pow(a, b) | PExpr::Max(a, b) | PExpr::Min(a, b) => {
                 c.other += 1;
                 a.count(c);
                 b.count(c);
@@ -239,7 +247,7 @@ fn node_ops(arena: &Arena, n: ExprId) -> OpCounts {
                 c.other = 1;
             }
         }
-        Node::Pow(_) => c.other = 1,
+        Node::Pow(_) | Node::Max(_) | Node::Min(_) => c.other = 1,
         Node::Call(f, _) => c.count_func(*f),
         Node::Atan2(_) => c.trig = 1,
     }
@@ -538,6 +546,14 @@ fn build(arena: &Arena, n: ExprId, child: &mut dyn FnMut(ExprId) -> PExpr) -> PE
         Node::Atan2([y, x]) => {
             let y = child(*y);
             PExpr::Atan2(Box::new(y), Box::new(child(*x)))
+        }
+        Node::Max([a, b]) => {
+            let a = child(*a);
+            PExpr::Max(Box::new(a), Box::new(child(*b)))
+        }
+        Node::Min([a, b]) => {
+            let a = child(*a);
+            PExpr::Min(Box::new(a), Box::new(child(*b)))
         }
     }
 }

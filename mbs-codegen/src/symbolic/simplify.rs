@@ -482,7 +482,7 @@ impl Arena {
             // Each sign rule recurses only if the negated argument is not negative again
             // (always the case except for sums whose negation re-sorts opaque terms), so
             // construction terminates.
-            Func::Sin | Func::Tan if self.is_negative(a) => {
+            Func::Sin | Func::Tan | Func::Sign if self.is_negative(a) => {
                 let p = self.neg(a);
                 if self.is_negative(p) {
                     return self.intern(Node::Call(f, a));
@@ -547,5 +547,34 @@ impl Arena {
             return self.num(a.atan2(b));
         }
         self.intern(Node::Atan2([y, x]))
+    }
+
+    /// `sign(a)`: −1, 0 or +1; 0 at `±0`, NaN for NaN.
+    pub fn sign(&mut self, a: ExprId) -> ExprId {
+        self.call(Func::Sign, a)
+    }
+
+    /// `max(a, b)`, NaN if either operand is. Rules: two numbers fold (finite operands give
+    /// a finite result); `max(a, a) → a` (also for NaN: both are NaN then). Nothing else, so
+    /// no operand that can be NaN is ever dropped.
+    pub fn max(&mut self, a: ExprId, b: ExprId) -> ExprId {
+        if let (Some(x), Some(y)) = (self.as_number(a), self.as_number(b)) {
+            return self.num(mbs_spec::piecewise::max(x, y));
+        }
+        if a == b {
+            return a;
+        }
+        self.intern(Node::Max([a.min(b), a.max(b)]))
+    }
+
+    /// `min(a, b)`, NaN if either operand is; the rules of [`Arena::max`].
+    pub fn min(&mut self, a: ExprId, b: ExprId) -> ExprId {
+        if let (Some(x), Some(y)) = (self.as_number(a), self.as_number(b)) {
+            return self.num(mbs_spec::piecewise::min(x, y));
+        }
+        if a == b {
+            return a;
+        }
+        self.intern(Node::Min([a.min(b), a.max(b)]))
     }
 }

@@ -136,7 +136,7 @@ impl<S: Real> Workspace<S> {
         self.couplings(plan, folded, true);
         plan.tapes
             .loads
-            .evaluate_values(folded, &self.u, t, &mut self.loads);
+            .evaluate_values(folded, (&self.y, &self.yd), &self.u, t, &mut self.loads);
         for load in &plan.loads {
             match *load {
                 LoadPlan::Force {

@@ -188,12 +188,46 @@ impl Tape {
                             S::constant(super::real::sign(x.value())),
                             S::zero(),
                         ),
-                        Function::Atan2 => (S::constant(f64::NAN), S::zero(), S::zero()),
+                        // Derivative 0, also at the jump (the convention of the spec).
+                        Function::Sign => (x.sign(), S::zero(), S::zero()),
+                        // Lowered to binary operations; never a one-argument call.
+                        Function::Atan2
+                        | Function::Max
+                        | Function::Min
+                        | Function::SmoothStep => (S::constant(f64::NAN), S::zero(), S::zero()),
                     };
                     jets.unary(k, a, f0, f1, f2);
                 }
+                Op::Max(a, b) | Op::Min(a, b) => {
+                    // The selected operand's jet; at a tie the mean of both (the spec's
+                    // derivative convention at the kink); NaN if either value is.
+                    let (va, vb) = (jets.v[a], jets.v[b]);
+                    let v = if matches!(op, Op::Max(..)) {
+                        va.max(vb)
+                    } else {
+                        va.min(vb)
+                    };
+                    let (wa, wb) = if v.value().is_nan() {
+                        (S::constant(f64::NAN), S::constant(f64::NAN))
+                    } else if va.value() == vb.value() {
+                        (S::constant(0.5), S::constant(0.5))
+                    } else if v.value() == va.value() {
+                        (one, S::zero())
+                    } else {
+                        (S::zero(), one)
+                    };
+                    jets.v[k] = v;
+                    jets.d1[k] = wa * jets.d1[a] + wb * jets.d1[b];
+                    jets.d2[k] = wa * jets.d2[a] + wb * jets.d2[b];
+                    jets.combine(k, a, wa, b, wb);
+                }
                 // Parameter-tape and load-tape leaves never appear on the kinematic tape.
-                Op::Literal(_) | Op::Number(_) | Op::Derived(..) | Op::Input(_) | Op::Time => {
+                Op::Literal(_)
+                | Op::Number(_)
+                | Op::Derived(..)
+                | Op::Input(_)
+                | Op::Velocity(_)
+                | Op::Time => {
                     jets.constant(k, S::constant(f64::NAN))
                 }
             }

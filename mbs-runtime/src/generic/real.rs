@@ -47,6 +47,12 @@ pub(crate) trait Real:
     fn powc(self, p: f64) -> Self;
     /// self^e with a variable exponent (through exp(e ln self) where e varies).
     fn powf(self, e: Self) -> Self;
+    /// sign(x) (`crate::piecewise::sign`): derivative 0.
+    fn sign(self) -> Self;
+    /// max(self, o), NaN if either is; at a tie the mean of the two derivatives.
+    fn max(self, o: Self) -> Self;
+    /// min(self, o), NaN if either is; at a tie the mean of the two derivatives.
+    fn min(self, o: Self) -> Self;
     /// Zero.
     fn zero() -> Self {
         Self::constant(0.0)
@@ -92,6 +98,15 @@ impl Real for f64 {
     }
     fn powf(self, e: Self) -> Self {
         f64::powf(self, e)
+    }
+    fn sign(self) -> Self {
+        crate::piecewise::sign(self)
+    }
+    fn max(self, o: Self) -> Self {
+        crate::piecewise::max(self, o)
+    }
+    fn min(self, o: Self) -> Self {
+        crate::piecewise::min(self, o)
     }
 }
 
@@ -219,6 +234,30 @@ impl Real for Dual {
         };
         Dual::new(v, from_base + from_exponent)
     }
+    fn sign(self) -> Self {
+        Dual::new(crate::piecewise::sign(self.v), 0.0)
+    }
+    fn max(self, o: Self) -> Self {
+        select(self, o, crate::piecewise::max(self.v, o.v))
+    }
+    fn min(self, o: Self) -> Self {
+        select(self, o, crate::piecewise::min(self.v, o.v))
+    }
+}
+
+/// The dual of `min`/`max` with value `v`: the derivative of the operand whose value was
+/// selected, the mean of both at a tie, NaN when the value is NaN.
+fn select(a: Dual, b: Dual, v: f64) -> Dual {
+    let e = if v.is_nan() {
+        v
+    } else if a.v == b.v {
+        0.5 * (a.e + b.e)
+    } else if v == a.v {
+        a.e
+    } else {
+        b.e
+    };
+    Dual::new(v, e)
 }
 
 /// The derivative of `|x|`: its sign, zero at zero.

@@ -9,8 +9,8 @@
 //!   angles). It is evaluated with second-order forward jets along the velocity: per slot the
 //!   value `v`, the gradient `∂v/∂y^b`, the first directional derivative `d1 = ∇v·ẏ` and the
 //!   second `d2 = ẏᵀ ∇²v ẏ` (so `d2` is the velocity-product part of `v̈`).
-//! - The *load tape* holds the load components (expressions in inputs and time), evaluated as
-//!   plain values.
+//! - The *load tape* holds the load components (expressions in inputs, time, coordinates and
+//!   velocities: force laws of the state), evaluated as plain values (duals for Jacobians).
 //!
 //! Parameter subtrees inside the other tapes appear as [`Op::Folded`] leaves that read a folded
 //! constant, so a parameter change never touches the other tapes.
@@ -34,6 +34,8 @@ pub(crate) enum Op {
     Folded(usize),
     /// (kinematic tape) coordinate `y_i`.
     Coordinate(usize),
+    /// (load tape) velocity `ẏ_i`.
+    Velocity(usize),
     /// (load tape) input `u_i`.
     Input(usize),
     /// (load tape) time `t`.
@@ -56,6 +58,10 @@ pub(crate) enum Op {
     Call(Function, usize),
     /// `atan2(a, b)`
     Atan2(usize, usize),
+    /// `max(a, b)` (NaN if either is)
+    Max(usize, usize),
+    /// `min(a, b)` (NaN if either is)
+    Min(usize, usize),
 }
 
 /// A flat list of operations; slot `k` is the result of `ops[k]`.
@@ -86,7 +92,9 @@ fn children(op: Op) -> [Option<usize>; 2] {
         | Op::Mul(a, b)
         | Op::Div(a, b)
         | Op::Pow(a, b)
-        | Op::Atan2(a, b) => [Some(a), Some(b)],
+        | Op::Atan2(a, b)
+        | Op::Max(a, b)
+        | Op::Min(a, b) => [Some(a), Some(b)],
         _ => [None, None],
     }
 }
@@ -98,7 +106,7 @@ pub(crate) enum Target {
     Parameters,
     /// Also coordinates.
     Kinematics,
-    /// Also inputs and time.
+    /// Also inputs, time, coordinates and velocities.
     Loads,
 }
 
@@ -185,10 +193,16 @@ impl Tapes {
                 None => return Err(unexpected(format!("parameter #{}", id.0))),
             },
             Expr::Symbol(Symbol::Coordinate(id)) => {
-                if target != Target::Kinematics || id.0 >= self.coordinates {
+                if target == Target::Parameters || id.0 >= self.coordinates {
                     return Err(unexpected(format!("coordinate #{}", id.0)));
                 }
-                Operand::Main(self.kinematics.push(Op::Coordinate(id.0)))
+                Operand::Main(self.tape(target).push(Op::Coordinate(id.0)))
+            }
+            Expr::Symbol(Symbol::Velocity(id)) => {
+                if target != Target::Loads || id.0 >= self.coordinates {
+                    return Err(unexpected(format!("velocity of coordinate #{}", id.0)));
+                }
+                Operand::Main(self.loads.push(Op::Velocity(id.0)))
             }
             Expr::Symbol(Symbol::Input(id)) => {
                 if target != Target::Loads || id.0 >= self.inputs {
@@ -232,12 +246,21 @@ impl Tapes {
                         function: f.name(),
                     });
                 }
+                if *f == Function::SmoothStep {
+                    return self.lower(&smoothstep(args), target, element);
+                }
                 let a = self.lower(&args[0], target, element)?;
-                if *f == Function::Atan2 {
-                    let b = self.lower(&args[1], target, element)?;
-                    self.binary(a, b, target, Op::Atan2)
-                } else {
-                    self.unary(a, target, |a| Op::Call(*f, a))
+                match f {
+                    Function::Atan2 | Function::Max | Function::Min => {
+                        let b = self.lower(&args[1], target, element)?;
+                        let make = match f {
+                            Function::Atan2 => Op::Atan2,
+                            Function::Max => Op::Max,
+                            _ => Op::Min,
+                        };
+                        self.binary(a, b, target, make)
+                    }
+                    _ => self.unary(a, target, |a| Op::Call(*f, a)),
                 }
             }
         })
@@ -275,6 +298,8 @@ fn value<S: Real>(op: Op, slots: &[S], leaf: impl Fn(Op) -> S) -> S {
         Op::Div(a, b) => slots[a] / slots[b],
         Op::Pow(a, b) => slots[a].powf(slots[b]),
         Op::Atan2(a, b) => slots[a].atan2(slots[b]),
+        Op::Max(a, b) => slots[a].max(slots[b]),
+        Op::Min(a, b) => slots[a].min(slots[b]),
         Op::Call(f, a) => call(f, slots[a]),
         leaf_op => leaf(leaf_op),
     }
@@ -289,9 +314,37 @@ fn call<S: Real>(f: Function, x: S) -> S {
         Function::Exp => x.exp(),
         Function::Ln => x.ln(),
         Function::Abs => x.abs(),
-        // Lowered to `Op::Atan2`; a one-argument atan2 never reaches a tape.
-        Function::Atan2 => S::constant(f64::NAN),
+        Function::Sign => x.sign(),
+        // Lowered to `Op::Atan2`, `Op::Max`, `Op::Min` and min/max/arithmetic (smoothstep):
+        // never a one-argument call on a tape.
+        Function::Atan2 | Function::Max | Function::Min | Function::SmoothStep => {
+            S::constant(f64::NAN)
+        }
     }
+}
+
+/// `smoothstep(x, x0, x1)` as the spec defines it (`mbs_spec::piecewise::smoothstep`), written
+/// out in operations the tapes have: `s²(3 − 2s)`, `s = min(max((x − x0)/(x1 − x0), 0), 1)`.
+fn smoothstep(args: &[Expr]) -> Expr {
+    let bin = |op, a: Expr, b: Expr| Expr::Binary(op, Box::new(a), Box::new(b));
+    let call = |f, a: Expr, b: Expr| Expr::Call(f, vec![a, b]);
+    let (x, x0, x1) = (args[0].clone(), args[1].clone(), args[2].clone());
+    let ratio = bin(
+        BinaryOp::Div,
+        bin(BinaryOp::Sub, x, x0.clone()),
+        bin(BinaryOp::Sub, x1, x0),
+    );
+    let s = call(
+        Function::Min,
+        call(Function::Max, ratio, Expr::Number(0.0)),
+        Expr::Number(1.0),
+    );
+    let rest = bin(
+        BinaryOp::Sub,
+        Expr::Number(3.0),
+        bin(BinaryOp::Mul, Expr::Number(2.0), s.clone()),
+    );
+    bin(BinaryOp::Mul, bin(BinaryOp::Mul, s.clone(), s), rest)
 }
 
 impl Tape {
@@ -312,16 +365,27 @@ impl Tape {
         }
     }
 
-    /// Evaluate the load tape at inputs `u` and time `t` into `out` (one entry per slot).
-    pub fn evaluate_values<S: Real>(&self, folded: &[f64], u: &[S], t: S, out: &mut [S]) {
+    /// Evaluate the load tape at the state `(y, ẏ)`, inputs `u` and time `t` into `out` (one
+    /// entry per slot).
+    pub fn evaluate_values<S: Real>(
+        &self,
+        folded: &[f64],
+        state: (&[S], &[S]),
+        u: &[S],
+        t: S,
+        out: &mut [S],
+    ) {
+        let (y, yd) = state;
         for (k, &op) in self.ops.iter().enumerate() {
             let (done, rest) = out.split_at_mut(k);
             rest[0] = value(op, done, |leaf| match leaf {
                 Op::Folded(p) => S::constant(folded[p]),
+                Op::Coordinate(i) => y[i],
+                Op::Velocity(i) => yd[i],
                 Op::Input(i) => u[i],
                 Op::Time => t,
                 Op::PowFolded(a, p) => done[a].powc(folded[p]),
-                // Coordinates are rejected in load expressions at build time.
+                // Parameter-tape leaves never appear on the load tape.
                 _ => S::constant(f64::NAN),
             });
         }
