@@ -72,6 +72,9 @@ enum Tree {
     Abs(Box<Tree>),
     Atan2(Box<Tree>, Box<Tree>),
     Pow(Box<Tree>, Box<Tree>),
+    Sign(Box<Tree>),
+    Max(Box<Tree>, Box<Tree>),
+    Min(Box<Tree>, Box<Tree>),
 }
 
 fn tree(with_abs: bool) -> impl Strategy<Value = Tree> {
@@ -96,6 +99,12 @@ fn tree(with_abs: bool) -> impl Strategy<Value = Tree> {
             } else {
                 Tree::Neg(b(a))
             }),
+            // Kinks and jumps only where finite differences are not taken.
+            inner.clone().prop_map(move |a| if with_abs {
+                Tree::Sign(b(a))
+            } else {
+                Tree::Neg(b(a))
+            }),
         ];
         let binary = prop_oneof![
             (inner.clone(), inner.clone()).prop_map(move |(x, y)| Tree::Add(b(x), b(y))),
@@ -104,6 +113,16 @@ fn tree(with_abs: bool) -> impl Strategy<Value = Tree> {
             (inner.clone(), inner.clone()).prop_map(move |(x, y)| Tree::Div(b(x), b(y))),
             (inner.clone(), inner.clone()).prop_map(move |(x, y)| Tree::Atan2(b(x), b(y))),
             (inner.clone(), inner.clone()).prop_map(move |(x, y)| Tree::Pow(b(x), b(y))),
+            (inner.clone(), inner.clone()).prop_map(move |(x, y)| if with_abs {
+                Tree::Max(b(x), b(y))
+            } else {
+                Tree::Add(b(x), b(y))
+            }),
+            (inner.clone(), inner.clone()).prop_map(move |(x, y)| if with_abs {
+                Tree::Min(b(x), b(y))
+            } else {
+                Tree::Sub(b(x), b(y))
+            }),
         ];
         prop_oneof![2 => binary, 1 => unary]
     })
@@ -173,6 +192,18 @@ fn build(a: &mut Arena, t: &Tree, syms: &[SymbolId; 3]) -> ExprId {
         Tree::Pow(x, y) => {
             let (x, y) = (build(a, x, syms), build(a, y, syms));
             a.pow(x, y)
+        }
+        Tree::Sign(x) => {
+            let x = build(a, x, syms);
+            a.sign(x)
+        }
+        Tree::Max(x, y) => {
+            let (x, y) = (build(a, x, syms), build(a, y, syms));
+            a.max(x, y)
+        }
+        Tree::Min(x, y) => {
+            let (x, y) = (build(a, x, syms), build(a, y, syms));
+            a.min(x, y)
         }
     }
 }
@@ -401,6 +432,9 @@ fn overflowed(t: &Tree, x: &[f64; 3]) -> (f64, bool) {
                 let singular = (a < 0.0 && b.fract() != 0.0) || (a == 0.0 && b < 0.0);
                 out(over, a.powf(b), &[a, b], singular)
             }
+            Tree::Sign(a) => mbs_spec::piecewise::sign(go(a, x, over)),
+            Tree::Max(a, b) => mbs_spec::piecewise::max(go(a, x, over), go(b, x, over)),
+            Tree::Min(a, b) => mbs_spec::piecewise::min(go(a, x, over), go(b, x, over)),
         }
     }
     let mut over = false;
@@ -448,6 +482,9 @@ fn tree_with_zeros() -> impl Strategy<Value = Tree> {
             inner.clone().prop_map(move |a| Tree::Sqrt(b(a))),
             inner.clone().prop_map(move |a| Tree::Sin(b(a))),
             inner.clone().prop_map(move |a| Tree::Neg(b(a))),
+            inner.clone().prop_map(move |a| Tree::Sign(b(a))),
+            (inner.clone(), inner.clone()).prop_map(move |(x, y)| Tree::Max(b(x), b(y))),
+            (inner.clone(), inner.clone()).prop_map(move |(x, y)| Tree::Min(b(x), b(y))),
         ]
     })
 }

@@ -115,7 +115,8 @@ fn differentiation_rules() {
         ("d x^y = y x^(y−1)",       |a, x, y, _| { let p = a.pow(x, y); dx(a, p) },
                                     |a, x, y, _| { let m = a.num(-1.0); let e = a.add(y, m); let p = a.pow(x, e); a.mul(y, p) }, true),
         ("d y^x = y^x ln y",        |a, x, y, _| { let p = a.pow(y, x); dx(a, p) }, |a, x, y, _| { let p = a.pow(y, x); let l = a.ln(y); a.mul(p, l) }, true),
-        ("d |x| = x |x|⁻¹",         |a, x, _, _| { let p = a.abs(x); dx(a, p) }, |a, x, _, _| { let p = a.abs(x); let i = a.powi(p, -1); a.mul(x, i) }, true),
+        // sign(x), not x/|x|: 0 at the kink instead of 0/0.
+        ("d |x| = sign(x)",         |a, x, _, _| { let p = a.abs(x); dx(a, p) }, |a, x, _, _| a.sign(x), true),
         ("d (y + z) = 0",           |a, _, y, z| { let p = a.add(y, z); dx(a, p) }, |a, _, _, _| a.zero(), true),
         ("d sin(xy) = y cos(xy)",   |a, x, y, _| { let p = a.mul(x, y); let s = a.sin(p); dx(a, s) }, |a, x, y, _| { let p = a.mul(x, y); let c = a.cos(p); a.mul(y, c) }, true),
     ];
@@ -156,4 +157,65 @@ fn symbols_are_interned_and_free_form() {
     let (v1, v2) = (a.var(s), a.var(s));
     assert_eq!(v1, v2);
     assert_eq!(a.len(), n + 1);
+}
+
+/// The piecewise functions: their simplification rules (two numbers fold, `max(x, x) = x`,
+/// operands sorted, `sign(−x) = −sign(x)`), and their derivatives at hand-picked points on
+/// both sides of each kink and at the kink itself, where the convention is the mean of the
+/// one-sided derivatives (`d|x| = sign(x) = 0` at 0, `d max(x, y) = (dx + dy)/2` at x = y).
+#[test]
+fn piecewise_rules_and_derivative_conventions() {
+    let mut c = ctx();
+    let (x, y) = (c.x, c.y);
+    let a = &mut c.a;
+    assert_eq!(a.max(x, x), x);
+    assert_eq!(a.max(x, y), a.max(y, x));
+    assert_eq!(a.min(x, y), a.min(y, x));
+    assert_ne!(a.min(x, y), a.max(x, y));
+    let (two, three) = (a.num(2.0), a.num(-3.0));
+    assert_eq!(a.max(two, three), two);
+    assert_eq!(a.min(two, three), three);
+    let sx = a.sign(x);
+    let neg_x = a.neg(x);
+    let s_neg = a.sign(neg_x);
+    assert_eq!(s_neg, a.neg(sx));
+    // A number next to a symbol is not dropped: max(x, 0) stays a max.
+    let zero = a.zero();
+    let relu = a.max(x, zero);
+    assert_ne!(relu, x);
+
+    let (sym_x, sym_y) = (a.symbol("x"), a.symbol("y"));
+    let max = a.max(x, y);
+    let prod = a.mul(x, y);
+    let max_xy2 = a.max(prod, y); // max(x·y, y): d/dx is y where x·y > y, else 0
+    let min = a.min(x, y);
+    let abs = a.abs(x);
+    let d_max = a.diff(max, sym_x);
+    let d_min = a.diff(min, sym_x);
+    let d_abs = a.diff(abs, sym_x);
+    let d_sign = a.diff(sx, sym_x);
+    let d_max2 = a.diff(max_xy2, sym_x);
+    assert!(a.is_zero(d_sign), "d sign = 0");
+    let at = |xv: f64, yv: f64| move |s: mbs_codegen::symbolic::SymbolId| {
+        if s == sym_x { xv } else if s == sym_y { yv } else { f64::NAN }
+    };
+    for (xv, yv, want_max, want_min) in [
+        (2.0, 1.0, 1.0, 0.0),
+        (-1.0, 1.0, 0.0, 1.0),
+        (1.0, 1.0, 0.5, 0.5),
+    ] {
+        assert_eq!(a.eval(d_max, &at(xv, yv)), want_max, "d max at ({xv}, {yv})");
+        assert_eq!(a.eval(d_min, &at(xv, yv)), want_min, "d min at ({xv}, {yv})");
+    }
+    assert_eq!(a.eval(d_abs, &at(-2.0, 0.0)), -1.0);
+    assert_eq!(a.eval(d_abs, &at(0.0, 0.0)), 0.0);
+    assert_eq!(a.eval(d_abs, &at(3.0, 0.0)), 1.0);
+    // max(x·y, y) with y = 2: x = 3 gives x·y = 6 > 2, so d/dx = y = 2; x = 0.5 gives 1 < 2: 0.
+    assert_eq!(a.eval(d_max2, &at(3.0, 2.0)), 2.0);
+    assert_eq!(a.eval(d_max2, &at(0.5, 2.0)), 0.0);
+    // NaN stays NaN in value and derivative.
+    assert!(a.eval(max, &at(f64::NAN, 1.0)).is_nan());
+    assert!(a.eval(d_max, &at(f64::NAN, 1.0)).is_nan());
+    assert!(a.eval(sx, &at(f64::NAN, 1.0)).is_nan());
+    assert_eq!(a.eval(sx, &at(0.0, 1.0)), 0.0);
 }

@@ -107,8 +107,28 @@ impl Rounding {
                 self.mark_singular(a);
                 1.0
             }
+            // A jump at 0: where rounding alone can flip the argument's sign, the two
+            // evaluations may legitimately differ by up to 2, so the point is off the domain.
+            Func::Sign => {
+                self.mark_singular(a);
+                self.near_jump(a, ma);
+                0.0
+            }
         };
         self.out((v, slope * ma + v.abs()))
+    }
+
+    /// The value of `a` is within its rounding sensitivity of 0 (a jump or branch switch).
+    fn near_jump(&mut self, a: f64, ma: f64) {
+        if a.abs() <= 1e3 * f64::EPSILON * ma {
+            self.off_domain = true;
+        }
+    }
+
+    /// `max`/`min`: continuous, the selected operand's value, as sensitive as either.
+    fn select(&mut self, v: f64, (a, ma): Vm, (b, mb): Vm) -> Vm {
+        self.near_jump(a - b, ma + mb);
+        self.out((v, ma.max(mb)))
     }
 
     fn pow(&mut self, (a, ma): Vm, (b, mb): Vm) -> Vm {
@@ -197,6 +217,18 @@ fn direct_eval(r: &mut Rounding, t: &Tree, x: &[f64; 3]) -> Vm {
             let (a, b) = (ev(a), ev(b));
             r.pow(a, b)
         }
+        Tree::Sign(a) => {
+            let a = ev(a);
+            r.call(Func::Sign, a)
+        }
+        Tree::Max(a, b) => {
+            let (a, b) = (ev(a), ev(b));
+            r.select(mbs_spec::piecewise::max(a.0, b.0), a, b)
+        }
+        Tree::Min(a, b) => {
+            let (a, b) = (ev(a), ev(b));
+            r.select(mbs_spec::piecewise::min(a.0, b.0), a, b)
+        }
     }
 }
 
@@ -241,6 +273,8 @@ pub fn arena_reference(a: &Arena, e: ExprId, x: &dyn Fn(SymbolId) -> f64) -> Opt
             Node::Pow([b, p]) => r.pow(at[b], at[p]),
             Node::Call(f, c) => r.call(*f, at[c]),
             Node::Atan2([y, xx]) => r.atan2(at[y], at[xx]),
+            Node::Max([p, q]) => r.select(mbs_spec::piecewise::max(at[p].0, at[q].0), at[p], at[q]),
+            Node::Min([p, q]) => r.select(mbs_spec::piecewise::min(at[p].0, at[q].0), at[p], at[q]),
         };
         at.insert(n, vm);
     }
