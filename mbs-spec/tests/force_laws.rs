@@ -1,0 +1,119 @@
+//! Force laws of the state in the spec: load components may read coordinates and their
+//! velocities `der(q)` and call `sign`, `min`, `max`, `smoothstep`; every other field still
+//! may not, and misuse is a located error.
+
+use mbs_spec::{Expr, Function, Load, Symbol};
+
+fn spec(load: &str) -> String {
+    format!(
+        r#"[model]
+name = "m"
+dimension = "planar"
+gravity = [0, -9.81]
+[parameters]
+k = 10.0
+[[coordinates]]
+name = "q"
+kind = "translational"
+[[frames]]
+name = "f"
+translation = [0, "q"]
+[[bodies]]
+name = "b"
+frame = "f"
+mass = 1
+inertia = 0
+[[points]]
+name = "c"
+frame = "f"
+[[loads]]
+type = "force"
+name = "law"
+at = "c"
+components = [0, "{load}"]
+"#
+    )
+}
+
+fn errors(source: &str) -> Vec<String> {
+    match mbs_spec::parse_str(source, "m.toml") {
+        Ok(_) => Vec::new(),
+        Err(d) => d.one_line().lines().map(str::to_owned).collect(),
+    }
+}
+
+#[test]
+fn loads_read_coordinates_and_velocities() {
+    let model = mbs_spec::parse_str(&spec("-k * max(0, q) - sign(der(q))"), "m.toml").unwrap();
+    let Load::Force { components, .. } = &model.loads[0] else {
+        panic!("a force")
+    };
+    let mut symbols = Vec::new();
+    components[2].for_each_symbol(&mut |s| symbols.push(s));
+    assert!(symbols.contains(&Symbol::Coordinate(mbs_spec::CoordinateId(0))));
+    assert!(symbols.contains(&Symbol::Velocity(mbs_spec::CoordinateId(0))));
+    // −k·max(0, q) − sign(q̇) at q = 0.2, q̇ = −3, k = 10: −2 + 1 = −1.
+    let v = components[2].eval(&|s| match s {
+        Symbol::Parameter(_) => 10.0,
+        Symbol::Coordinate(_) => 0.2,
+        Symbol::Velocity(_) => -3.0,
+        _ => f64::NAN,
+    });
+    assert_eq!(v, -1.0);
+}
+
+#[test]
+fn piecewise_functions_evaluate_as_documented() {
+    let call = |f: Function, args: &[f64]| {
+        Expr::Call(f, args.iter().map(|&a| Expr::Number(a)).collect()).eval(&|_| f64::NAN)
+    };
+    assert_eq!(call(Function::Min, &[2.0, -1.0]), -1.0);
+    assert_eq!(call(Function::Max, &[2.0, -1.0]), 2.0);
+    assert_eq!(call(Function::Sign, &[0.0]), 0.0);
+    assert_eq!(call(Function::Sign, &[-0.1]), -1.0);
+    // s = 0.25: s²(3 − 2s) = 5/32.
+    assert_eq!(call(Function::SmoothStep, &[1.0, 0.0, 4.0]), 5.0 / 32.0);
+    assert!(call(Function::Max, &[f64::NAN, 1.0]).is_nan());
+}
+
+#[test]
+fn misuse_is_a_located_error() {
+    let cases: &[(&str, &str)] = &[
+        ("der(k)", "`der` takes one argument, the name of a coordinate"),
+        ("der(q, q)", "`der` takes one argument, the name of a coordinate"),
+        ("der(2 * q)", "`der` takes one argument, the name of a coordinate"),
+        ("max(q)", "`max` takes 2 arguments, found 1"),
+        ("smoothstep(q, 0)", "`smoothstep` takes 3 arguments, found 2"),
+        ("maxi(q, 1)", "unknown function `maxi`"),
+    ];
+    for (law, message) in cases {
+        let errors = errors(&spec(law));
+        assert_eq!(errors.len(), 1, "{law}: {errors:?}");
+        assert!(
+            errors[0].starts_with("m.toml:25:") && errors[0].contains(message),
+            "{law}: {errors:?}"
+        );
+    }
+    // A velocity or a coordinate in a field that may only use parameters.
+    let source = spec("0").replace("mass = 1", "mass = \"1 + der(q)\"");
+    let found = errors(&source);
+    assert!(
+        found.len() == 1
+            && found[0].contains("`der(...)` is a velocity, but `mass` may only depend on parameters"),
+        "{found:?}"
+    );
+    // A velocity in a frame placement (kinematics may use coordinates, not velocities).
+    let source = spec("0").replace("translation = [0, \"q\"]", "translation = [0, \"q + der(q)\"]");
+    let found = errors(&source);
+    assert!(
+        found.len() == 1 && found[0].contains("`der(...)` is a velocity"),
+        "{found:?}"
+    );
+    // `der` is reserved: no parameter may be called so.
+    let source = spec("0").replace("k = 10.0", "k = 10.0\nder = 1.0");
+    assert!(errors_contain(&source, "`der` is reserved"));
+}
+
+fn errors_contain(source: &str, text: &str) -> bool {
+    errors(source).iter().any(|e| e.contains(text))
+}
