@@ -245,6 +245,15 @@ fn summary(model: &Model) -> String {
             model.couplings.len(),
             model.loads.len()
         ),
+        {
+            let laws = model.state_dependent_loads();
+            format!(
+                "state laws   {} of {} loads read the state: {}",
+                laws.len(),
+                model.loads.len(),
+                names(laws.iter().map(|l| l.name()).collect())
+            )
+        },
     ];
     lines.map(|l| l + "\n").concat()
 }

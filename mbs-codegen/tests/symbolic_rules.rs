@@ -196,16 +196,32 @@ fn piecewise_rules_and_derivative_conventions() {
     let d_sign = a.diff(sx, sym_x);
     let d_max2 = a.diff(max_xy2, sym_x);
     assert!(a.is_zero(d_sign), "d sign = 0");
-    let at = |xv: f64, yv: f64| move |s: mbs_codegen::symbolic::SymbolId| {
-        if s == sym_x { xv } else if s == sym_y { yv } else { f64::NAN }
+    let at = |xv: f64, yv: f64| {
+        move |s: mbs_codegen::symbolic::SymbolId| {
+            if s == sym_x {
+                xv
+            } else if s == sym_y {
+                yv
+            } else {
+                f64::NAN
+            }
+        }
     };
     for (xv, yv, want_max, want_min) in [
         (2.0, 1.0, 1.0, 0.0),
         (-1.0, 1.0, 0.0, 1.0),
         (1.0, 1.0, 0.5, 0.5),
     ] {
-        assert_eq!(a.eval(d_max, &at(xv, yv)), want_max, "d max at ({xv}, {yv})");
-        assert_eq!(a.eval(d_min, &at(xv, yv)), want_min, "d min at ({xv}, {yv})");
+        assert_eq!(
+            a.eval(d_max, &at(xv, yv)),
+            want_max,
+            "d max at ({xv}, {yv})"
+        );
+        assert_eq!(
+            a.eval(d_min, &at(xv, yv)),
+            want_min,
+            "d min at ({xv}, {yv})"
+        );
     }
     assert_eq!(a.eval(d_abs, &at(-2.0, 0.0)), -1.0);
     assert_eq!(a.eval(d_abs, &at(0.0, 0.0)), 0.0);

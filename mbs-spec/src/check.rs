@@ -411,7 +411,9 @@ impl<'a> Checker<'a> {
                 let b = self.resolve(b, field, allowed, at);
                 Some(Expr::Binary(*op, Box::new(a?), Box::new(b?)))
             }
-            AstKind::Call(name, _, args) if name == "der" => self.resolve_velocity(ast, args, field, allowed, at),
+            AstKind::Call(name, _, args) if name == "der" => {
+                self.resolve_velocity(ast, args, field, allowed, at)
+            }
             AstKind::Call(name, name_span, args) => {
                 let resolved: Vec<Option<Expr>> = args
                     .iter()

@@ -276,7 +276,9 @@ impl Coupling {
     }
 }
 
-/// An applied force or torque. Components are expressions in parameters, inputs and time `t`.
+/// An applied force or torque. Components are expressions in parameters, inputs, time `t`,
+/// coordinates and velocities ([`crate::Symbol::Velocity`]): force laws of the state, which may
+/// use the piecewise functions of [`crate::piecewise`].
 #[derive(Clone, Debug, PartialEq)]
 pub enum Load {
     /// Force (N) at a point, components in the axes of frame `axes` (so it turns with that frame).
@@ -459,6 +461,25 @@ impl Model {
     /// Number of scalar output components.
     pub fn output_components(&self) -> usize {
         self.outputs.len() * self.dimension.components().len()
+    }
+
+    /// The loads whose components read the state (coordinates or velocities): the force laws
+    /// of the state, in spec order.
+    pub fn state_dependent_loads(&self) -> Vec<&Load> {
+        self.loads
+            .iter()
+            .filter(|load| {
+                let (Load::Force { components, .. } | Load::Torque { components, .. }) = load;
+                let mut reads_state = false;
+                for c in components {
+                    c.for_each_symbol(&mut |s| {
+                        reads_state |=
+                            matches!(s, crate::Symbol::Coordinate(_) | crate::Symbol::Velocity(_));
+                    });
+                }
+                reads_state
+            })
+            .collect()
     }
 
     /// Look a parameter up by name.

@@ -17,7 +17,18 @@ pub const RUST_KEYWORDS: &[&str] = &[
 /// Names the expression language or the generated code gives a meaning of its own: time `t`,
 /// the constant `pi`, the world frame, and the state/input/parameter slices of generated
 /// functions (`y`, `yd`, `ydd`, `u`, `p`). Names starting with `__` are reserved as well.
-pub const RESERVED_NAMES: &[&str] = &["t", "pi", "world", "y", "yd", "ydd", "u", "p", "overridden", "der"];
+pub const RESERVED_NAMES: &[&str] = &[
+    "t",
+    "pi",
+    "world",
+    "y",
+    "yd",
+    "ydd",
+    "u",
+    "p",
+    "overridden",
+    "der",
+];
 
 /// Why a name is not acceptable, or `None` if it is. The message names the offending text.
 pub fn name_problem(name: &str) -> Option<(String, String)> {

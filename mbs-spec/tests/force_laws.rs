@@ -79,11 +79,23 @@ fn piecewise_functions_evaluate_as_documented() {
 #[test]
 fn misuse_is_a_located_error() {
     let cases: &[(&str, &str)] = &[
-        ("der(k)", "`der` takes one argument, the name of a coordinate"),
-        ("der(q, q)", "`der` takes one argument, the name of a coordinate"),
-        ("der(2 * q)", "`der` takes one argument, the name of a coordinate"),
+        (
+            "der(k)",
+            "`der` takes one argument, the name of a coordinate",
+        ),
+        (
+            "der(q, q)",
+            "`der` takes one argument, the name of a coordinate",
+        ),
+        (
+            "der(2 * q)",
+            "`der` takes one argument, the name of a coordinate",
+        ),
         ("max(q)", "`max` takes 2 arguments, found 1"),
-        ("smoothstep(q, 0)", "`smoothstep` takes 3 arguments, found 2"),
+        (
+            "smoothstep(q, 0)",
+            "`smoothstep` takes 3 arguments, found 2",
+        ),
         ("maxi(q, 1)", "unknown function `maxi`"),
     ];
     for (law, message) in cases {
@@ -99,11 +111,15 @@ fn misuse_is_a_located_error() {
     let found = errors(&source);
     assert!(
         found.len() == 1
-            && found[0].contains("`der(...)` is a velocity, but `mass` may only depend on parameters"),
+            && found[0]
+                .contains("`der(...)` is a velocity, but `mass` may only depend on parameters"),
         "{found:?}"
     );
     // A velocity in a frame placement (kinematics may use coordinates, not velocities).
-    let source = spec("0").replace("translation = [0, \"q\"]", "translation = [0, \"q + der(q)\"]");
+    let source = spec("0").replace(
+        "translation = [0, \"q\"]",
+        "translation = [0, \"q + der(q)\"]",
+    );
     let found = errors(&source);
     assert!(
         found.len() == 1 && found[0].contains("`der(...)` is a velocity"),

@@ -53,6 +53,8 @@ impl Evaluator<'_> {
             Symbol::Coordinate(q) => y[q.0],
             Symbol::Input(u) => self.inputs[u.0],
             Symbol::Time => 0.0,
+            // The shipped specs' loads do not read velocities; NaN would show if one did.
+            Symbol::Velocity(_) => f64::NAN,
         })
     }
 

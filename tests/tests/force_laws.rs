@@ -161,7 +161,11 @@ fn bump_stop_and_progressive_spring_match_the_hand_force() {
         let y = [0.55, 0.3, 0.0, 0.0];
         let (q, _) = forces(model, &y, &[0.0; 4], &[0.0, 0.0]);
         let delta: f64 = 0.55 - 0.3 - H_W;
-        close("q_b free", q[0], -(M_B + M_RIDING) * G - K1 * delta - K3 * delta.powi(3));
+        close(
+            "q_b free",
+            q[0],
+            -(M_B + M_RIDING) * G - K1 * delta - K3 * delta.powi(3),
+        );
     }
 }
 

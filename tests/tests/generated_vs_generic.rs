@@ -219,6 +219,12 @@ fn force_laws_agree_with_their_jacobians() {
             a.d_velocities.as_slice(),
             b.d_velocities.as_slice(),
         );
-        assert_close(spec, "dr/du", state, a.d_inputs.as_slice(), b.d_inputs.as_slice());
+        assert_close(
+            spec,
+            "dr/du",
+            state,
+            a.d_inputs.as_slice(),
+            b.d_inputs.as_slice(),
+        );
     }
 }

@@ -175,8 +175,12 @@ impl PExpr {
             PExpr::Call(f, a) => f.apply(a.eval(temps, value)),
             PExpr::Pow(a, b) => a.eval(temps, value).powf(b.eval(temps, value)),
             PExpr::Atan2(y, x) => y.eval(temps, value).atan2(x.eval(temps, value)),
-            PExpr::Max(a, b) => mbs_spec::piecewise::max(a.eval(temps, value), b.eval(temps, value)),
-            PExpr::Min(a, b) => mbs_spec::piecewise::min(a.eval(temps, value), b.eval(temps, value)),
+            PExpr::Max(a, b) => {
+                mbs_spec::piecewise::max(a.eval(temps, value), b.eval(temps, value))
+            }
+            PExpr::Min(a, b) => {
+                mbs_spec::piecewise::min(a.eval(temps, value), b.eval(temps, value))
+            }
         }
     }
 

@@ -191,10 +191,9 @@ impl Tape {
                         // Derivative 0, also at the jump (the convention of the spec).
                         Function::Sign => (x.sign(), S::zero(), S::zero()),
                         // Lowered to binary operations; never a one-argument call.
-                        Function::Atan2
-                        | Function::Max
-                        | Function::Min
-                        | Function::SmoothStep => (S::constant(f64::NAN), S::zero(), S::zero()),
+                        Function::Atan2 | Function::Max | Function::Min | Function::SmoothStep => {
+                            (S::constant(f64::NAN), S::zero(), S::zero())
+                        }
                     };
                     jets.unary(k, a, f0, f1, f2);
                 }
@@ -227,9 +226,7 @@ impl Tape {
                 | Op::Derived(..)
                 | Op::Input(_)
                 | Op::Velocity(_)
-                | Op::Time => {
-                    jets.constant(k, S::constant(f64::NAN))
-                }
+                | Op::Time => jets.constant(k, S::constant(f64::NAN)),
             }
         }
     }
