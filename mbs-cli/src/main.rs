@@ -399,6 +399,18 @@ mod tests {
     }
 
     #[test]
+    fn summary_names_the_force_laws_of_the_state() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/specs/force_laws.toml");
+        let text = summary(&mbs_spec::load(&path).unwrap());
+        let expected = "state laws   6 of 6 loads read the state: suspension_spring, damper, \
+                        bump_stop, tyre, friction, drive\n";
+        assert!(text.contains(expected), "missing {expected:?} in\n{text}");
+        // pts2d's loads are inputs only.
+        let text = summary(&pts2d());
+        assert!(text.contains("state laws   0 of "), "{text}");
+    }
+
+    #[test]
     fn usage_errors_exit_with_2() {
         for args in [
             &["mbs"][..],

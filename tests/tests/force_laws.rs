@@ -14,6 +14,17 @@ mod force_laws {
     include!(concat!(env!("OUT_DIR"), "/agree_force_laws.rs"));
 }
 
+#[allow(dead_code)]
+mod symbolic {
+    use mbs_runtime::Multibody;
+
+    /// The quarter car with its residual Jacobians as symbolic matrices (entry-wise `diff`
+    /// through `min`, `max`, `sign`, `abs`), where the default emits them as tangents.
+    #[derive(Debug, Multibody)]
+    #[mbs(spec = "specs/force_laws.toml", jacobians = "symbolic")]
+    pub struct ForceLawsSymbolic;
+}
+
 const CUBIC_SPRING: &str = r#"
 [model]
 name = "cubic_spring"
@@ -207,6 +218,66 @@ fn stiffness_of_the_laws_matches_finite_differences() {
                     ["y", "yd"][which]
                 );
             }
+        }
+    }
+}
+
+#[test]
+fn symbolic_jacobian_matrices_agree_with_the_generic_solver() {
+    // The generic solver's dual numbers against the symbolic matrices at states spread over
+    // the kinks' both sides (seeded, reproducible); 1e-9 relative in the max-norm of each
+    // matrix: both are exact derivatives, so only rounding of entries up to ~1e7 remains.
+    let (_, generic) = both();
+    let symbolic = symbolic::ForceLawsSymbolicModel::new();
+    let dims = symbolic.dimensions();
+    let (mut a, mut b) = (ResidualJacobians::new(dims), ResidualJacobians::new(dims));
+    let mut seed: u64 = 0x5eed;
+    let mut next = |lo: f64, hi: f64| {
+        // SplitMix64: a fixed, dependency-free sequence.
+        seed = seed.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = seed;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^= z >> 31;
+        lo + (hi - lo) * (z >> 11) as f64 / (1u64 << 53) as f64
+    };
+    for state in 0..200 {
+        let y = [
+            0.5 + next(-0.2, 0.2),
+            0.3 + next(-0.1, 0.1),
+            next(-0.5, 0.5),
+            next(-1.0, 1.0),
+        ];
+        let yd = [
+            next(-1.0, 1.0),
+            next(-1.0, 1.0),
+            next(-0.02, 0.02),
+            next(-2.0, 2.0),
+        ];
+        let ydd = [
+            next(-5.0, 5.0),
+            next(-5.0, 5.0),
+            next(-5.0, 5.0),
+            next(-5.0, 5.0),
+        ];
+        let u = [0.3 + next(-0.05, 0.05), next(-0.5, 0.5)];
+        symbolic
+            .residual_jacobians(&y, &yd, &ydd, &u, 0.0, &mut a)
+            .unwrap();
+        generic
+            .residual_jacobians(&y, &yd, &ydd, &u, 0.0, &mut b)
+            .unwrap();
+        for (what, x, z) in [
+            ("dr/dy", &a.d_coordinates, &b.d_coordinates),
+            ("dr/dyd", &a.d_velocities, &b.d_velocities),
+            ("dr/du", &a.d_inputs, &b.d_inputs),
+        ] {
+            let scale = x.iter().chain(z.iter()).fold(0.0f64, |m, v| m.max(v.abs()));
+            let error = (x - z).amax();
+            assert!(
+                error <= 1e-9 * scale,
+                "state {state}: {what} differs by {error:e}"
+            );
         }
     }
 }
