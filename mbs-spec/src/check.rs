@@ -472,6 +472,25 @@ impl<'a> Checker<'a> {
             },
             _ => None,
         };
+        if let [
+            Ast {
+                kind: AstKind::Name(name),
+                span,
+                ..
+            },
+        ] = args
+            && coordinate.is_none()
+        {
+            let hint = names::closest(name, self.symbols.names())
+                .map(|c| format!("did you mean `{c}`?"))
+                .unwrap_or_else(|| "`der` takes the name of a coordinate".into());
+            self.error(
+                at(span.clone()),
+                format!("`der({name})`: `{name}` is not a coordinate"),
+                Some(hint),
+            );
+            return None;
+        }
         let Some(i) = coordinate else {
             self.error(
                 at(ast.span.clone()),
