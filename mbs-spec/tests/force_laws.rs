@@ -79,10 +79,8 @@ fn piecewise_functions_evaluate_as_documented() {
 #[test]
 fn misuse_is_a_located_error() {
     let cases: &[(&str, &str)] = &[
-        (
-            "der(k)",
-            "`der` takes one argument, the name of a coordinate",
-        ),
+        ("der(k)", "`der(k)`: `k` is not a coordinate"),
+        ("der(qq)", "`der(qq)`: `qq` is not a coordinate"),
         (
             "der(q, q)",
             "`der` takes one argument, the name of a coordinate",

@@ -32,7 +32,7 @@ const DEFAULT_CASES: u64 = 60;
 const TIME_LIMIT: Duration = Duration::from_secs(60);
 
 /// The seed corpus: every spec in the repository.
-const CORPUS: [&str; 7] = [
+const CORPUS: [&str; 8] = [
     include_str!("../../pts-model/specs/pts2d.toml"),
     include_str!("../specs/pts2d_frames.toml"),
     include_str!("../specs/double_pendulum.toml"),
@@ -40,6 +40,7 @@ const CORPUS: [&str; 7] = [
     include_str!("../specs/spatial_double_pendulum.toml"),
     include_str!("../specs/spring_mass.toml"),
     include_str!("../specs/spatial_bushings.toml"),
+    include_str!("../specs/force_laws.toml"),
 ];
 
 /// Replacements for a number.
