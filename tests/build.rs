@@ -3,7 +3,7 @@
 
 /// Every spec file in the repository, generated for `tests/generated_vs_generic.rs` as
 /// `agree_<stem>.rs` with type `Agree<Stem>`.
-const AGREEMENT_SPECS: [(&str, &str); 9] = [
+const AGREEMENT_SPECS: [(&str, &str); 10] = [
     ("../pts-model/specs/pts2d.toml", "Pts2d"),
     ("specs/pts2d_frames.toml", "Pts2dFrames"),
     ("specs/double_pendulum.toml", "DoublePendulum"),
@@ -16,6 +16,7 @@ const AGREEMENT_SPECS: [(&str, &str); 9] = [
     ("specs/spatial_bushings.toml", "SpatialBushings"),
     ("specs/distance_pendulum.toml", "DistancePendulum"),
     ("specs/spatial_joints.toml", "SpatialJoints"),
+    ("specs/force_laws.toml", "ForceLaws"),
 ];
 
 fn main() {

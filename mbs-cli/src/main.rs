@@ -245,6 +245,15 @@ fn summary(model: &Model) -> String {
             model.couplings.len(),
             model.loads.len()
         ),
+        {
+            let laws = model.state_dependent_loads();
+            format!(
+                "state laws   {} of {} loads read the state: {}",
+                laws.len(),
+                model.loads.len(),
+                names(laws.iter().map(|l| l.name()).collect())
+            )
+        },
     ];
     lines.map(|l| l + "\n").concat()
 }
@@ -387,6 +396,18 @@ mod tests {
         ] {
             assert!(text.contains(expected), "missing {expected:?} in\n{text}");
         }
+    }
+
+    #[test]
+    fn summary_names_the_force_laws_of_the_state() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/specs/force_laws.toml");
+        let text = summary(&mbs_spec::load(&path).unwrap());
+        let expected = "state laws   6 of 6 loads read the state: suspension_spring, damper, \
+                        bump_stop, tyre, friction, drive\n";
+        assert!(text.contains(expected), "missing {expected:?} in\n{text}");
+        // pts2d's loads are inputs only.
+        let text = summary(&pts2d());
+        assert!(text.contains("state laws   0 of "), "{text}");
     }
 
     #[test]

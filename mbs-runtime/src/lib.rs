@@ -27,6 +27,7 @@ pub mod model;
 pub mod multipliers;
 pub mod names;
 pub mod partition_choice;
+pub mod piecewise;
 mod reduced;
 pub mod run;
 pub mod signals;

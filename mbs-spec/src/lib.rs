@@ -63,6 +63,7 @@ pub mod model;
 pub mod names;
 pub mod physical;
 mod plane;
+pub mod piecewise;
 mod raw;
 pub mod scenario;
 mod usage;
