@@ -97,11 +97,8 @@ fn eval(e: &syn::Expr, env: &[(String, f64)]) -> f64 {
                 _ => panic!("operator"),
             }
         }
-        Expr::MethodCall(m) => {
-            let recv = eval(&m.receiver, env);
-            let args: Vec<f64> = m.args.iter().map(|a| eval(a, env)).collect();
-            apply(&m.method.to_string(), recv, &args)
-        }
+        // `x.sin()` and friends need `std`; the emitted code must not call them.
+        Expr::MethodCall(m) => panic!("an f64 method call: {}", quote!(#m)),
         Expr::Call(c) => {
             let Expr::Path(p) = &*c.func else {
                 panic!("call")
@@ -112,26 +109,30 @@ fn eval(e: &syn::Expr, env: &[(String, f64)]) -> f64 {
                 .iter()
                 .map(|s| s.ident.to_string())
                 .collect();
-            assert_eq!(segs[0], "f64");
+            // Every function is called through `::mbs_runtime::math` (core-only, libm).
+            assert_eq!(segs[..2], ["mbs_runtime", "math"], "{segs:?}");
             let args: Vec<f64> = c.args.iter().map(|a| eval(a, env)).collect();
-            apply(&segs[1], args[0], &args[1..])
+            apply(&segs[2], args[0], &args[1..])
         }
         other => panic!("expression {}", quote!(#other)),
     }
 }
 
+/// The functions of `mbs_runtime::math`, called directly (the interpreter checks which
+/// function is called with which arguments; `mbs_runtime::math` is what the emitted code runs).
 fn apply(method: &str, r: f64, args: &[f64]) -> f64 {
+    use mbs_runtime::math;
     match method {
-        "sin" => r.sin(),
-        "cos" => r.cos(),
-        "tan" => r.tan(),
-        "exp" => r.exp(),
-        "ln" => r.ln(),
-        "sqrt" => r.sqrt(),
-        "abs" => r.abs(),
-        "powi" => r.powi(args[0] as i32),
-        "powf" => r.powf(args[0]),
-        "atan2" => r.atan2(args[0]),
+        "sin" => math::sin(r),
+        "cos" => math::cos(r),
+        "tan" => math::tan(r),
+        "exp" => math::exp(r),
+        "ln" => math::ln(r),
+        "sqrt" => math::sqrt(r),
+        "abs" => math::abs(r),
+        "powi" => math::powi(r, args[0] as i32),
+        "powf" => math::powf(r, args[0]),
+        "atan2" => math::atan2(r, args[0]),
         other => panic!("method {other}"),
     }
 }

@@ -34,7 +34,7 @@ pub fn ident(name: &str) -> Ident {
     Ident::new(name, Span::call_site())
 }
 
-// Precedence levels: 1 additive, 2 multiplicative, 3 unary minus, 4 atoms and method calls.
+// Precedence levels: 1 additive, 2 multiplicative, 3 unary minus, 4 atoms and function calls.
 const ADDITIVE: u8 = 1;
 const MULTIPLICATIVE: u8 = 2;
 const UNARY: u8 = 3;
@@ -77,7 +77,7 @@ fn emit(model: &Model, expr: &Expr) -> Result<(TokenStream, u8), CodegenError> {
             (quote!(-#a), UNARY)
         }
         Expr::Binary(BinaryOp::Pow, base, exponent) => {
-            let base = receiver(model, base)?;
+            let base = argument(model, base)?;
             if let Expr::Number(n) = exponent.as_ref()
                 && n.fract() == 0.0
                 && n.abs() <= 64.0
@@ -85,10 +85,10 @@ fn emit(model: &Model, expr: &Expr) -> Result<(TokenStream, u8), CodegenError> {
                 // Exact: a small integer.
                 #[allow(clippy::cast_possible_truncation)]
                 let n = Literal::i32_unsuffixed(*n as i32);
-                (quote!(#base.powi(#n)), ATOM)
+                (quote!(::mbs_runtime::math::powi(#base, #n)), ATOM)
             } else {
-                let (e, _) = emit(model, exponent)?;
-                (quote!(#base.powf(#e)), ATOM)
+                let e = argument(model, exponent)?;
+                (quote!(::mbs_runtime::math::powf(#base, #e)), ATOM)
             }
         }
         Expr::Binary(op, a, b) => {
@@ -115,24 +115,26 @@ fn emit(model: &Model, expr: &Expr) -> Result<(TokenStream, u8), CodegenError> {
                     reason: format!("`{}` without arguments", f.name()),
                 });
             };
-            let x = receiver(model, first)?;
+            let x = argument(model, first)?;
+            // The core-only functions of `mbs_runtime::math` (libm), not the `f64` methods,
+            // which need `std`.
             let tokens = match f {
-                Function::Sqrt => quote!(#x.sqrt()),
-                Function::Sin => quote!(#x.sin()),
-                Function::Cos => quote!(#x.cos()),
-                Function::Tan => quote!(#x.tan()),
-                Function::Exp => quote!(#x.exp()),
-                Function::Ln => quote!(#x.ln()),
-                Function::Abs => quote!(#x.abs()),
+                Function::Sqrt => quote!(::mbs_runtime::math::sqrt(#x)),
+                Function::Sin => quote!(::mbs_runtime::math::sin(#x)),
+                Function::Cos => quote!(::mbs_runtime::math::cos(#x)),
+                Function::Tan => quote!(::mbs_runtime::math::tan(#x)),
+                Function::Exp => quote!(::mbs_runtime::math::exp(#x)),
+                Function::Ln => quote!(::mbs_runtime::math::ln(#x)),
+                Function::Abs => quote!(::mbs_runtime::math::abs(#x)),
                 Function::Atan2 => {
-                    let second = args.get(1).map(|e| emit(model, e)).transpose()?;
-                    let Some((second, _)) = second else {
+                    let Some(second) = args.get(1) else {
                         return Err(CodegenError::Unsupported {
                             element: "parameter definition".to_owned(),
                             reason: "`atan2` needs two arguments".to_owned(),
                         });
                     };
-                    quote!(#x.atan2(#second))
+                    let second = argument(model, second)?;
+                    quote!(::mbs_runtime::math::atan2(#x, #second))
                 }
             };
             (tokens, ATOM)
@@ -140,15 +142,7 @@ fn emit(model: &Model, expr: &Expr) -> Result<(TokenStream, u8), CodegenError> {
     })
 }
 
-/// A method-call receiver: parenthesized unless atomic; a bare number gets an `f64` suffix.
-fn receiver(model: &Model, expr: &Expr) -> Result<TokenStream, CodegenError> {
-    if let Expr::Number(v) = expr
-        && *v >= 0.0
-    {
-        number(*v, "a number in a parameter definition")?;
-        let lit = Literal::f64_suffixed(*v);
-        return Ok(quote!(#lit));
-    }
-    let (tokens, level) = emit(model, expr)?;
-    Ok(paren(tokens, level, ATOM))
+/// A function argument: a whole expression (the call's parentheses delimit it).
+fn argument(model: &Model, expr: &Expr) -> Result<TokenStream, CodegenError> {
+    Ok(emit(model, expr)?.0)
 }

@@ -141,9 +141,10 @@ pub fn generate_from(
         .enumerate()
         .map(|(i, f)| f.emit(equations, &context, i, BODY_INDENT))
         .collect::<Result<Vec<_>, _>>()?;
-    let skeleton = items(equations, &context, &emitted)?;
+    let (skeleton, std_items) = items(equations, &context, &emitted)?;
     let mut source = header(model);
     format_into(&mut source, skeleton, &emitted)?;
+    std_only_into(&mut source, std_items, &emitted)?;
 
     // Line counts from the formatted source: from `pub fn name(` to the closing brace at the
     // same indentation.
@@ -174,15 +175,17 @@ pub fn generate_from(
     Ok(GeneratedCode { source, functions })
 }
 
-/// The skeleton: every item, the function bodies as `__mbs_body!(i);` markers.
+/// The skeleton: every item, the function bodies as `__mbs_body!(i);` markers; then the items
+/// that need `std` (see [`std_only_into`]).
 fn items(
     equations: &Equations,
     context: &Context<'_>,
     emitted: &[Emitted],
-) -> Result<TokenStream, CodegenError> {
+) -> Result<(TokenStream, TokenStream), CodegenError> {
     let parameters = parameters::parameters(context)?;
+    let std_parameters = parameters::std_parameters(context);
     let results = runtime::result_structs(context);
-    let model_impl = runtime::model_impl(context);
+    let (model_impl, std_model_impl) = runtime::model_impl(context);
     let consts = constants(context)?;
     let functions = emitted.iter().map(|f| &f.item);
     let by_tangents = match equations.jacobian_mode {
@@ -190,16 +193,50 @@ fn items(
         JacobianMode::ByTangents => jacobians_by_tangents(context),
     };
     let ty = &context.type_ident;
-    Ok(quote! {
-        #parameters
-        #results
-        impl #ty {
-            #consts
-            #(#functions)*
-            #by_tangents
+    Ok((
+        quote! {
+            #parameters
+            #results
+            impl #ty {
+                #consts
+                #(#functions)*
+                #by_tangents
+            }
+            #model_impl
+        },
+        quote! {
+            #std_parameters
+            #std_model_impl
+        },
+    ))
+}
+
+/// Append the items that need `std` (the `Multibody` impl, `…Parameters::set`), formatted as
+/// [`format_into`] does, inside `::mbs_runtime::std_only! { … }`: that macro keeps them when
+/// mbs-runtime is built with its `std` feature and drops them without it, so one generated
+/// source serves a std and a `#![no_std]` crate. (A `#[cfg(feature = "std")]` here would test
+/// the user crate's features, not mbs-runtime's.)
+fn std_only_into(
+    out: &mut String,
+    std_items: TokenStream,
+    emitted: &[Emitted],
+) -> Result<(), CodegenError> {
+    let mut inner = String::new();
+    format_into(&mut inner, std_items, emitted)?;
+    out.push_str(
+        "// The items below need `std`: `::mbs_runtime::std_only!` keeps them when mbs-runtime\n\
+         // has its `std` feature (the default) and drops them in a `#![no_std]` build.\n\
+         ::mbs_runtime::std_only! {\n",
+    );
+    for line in inner.lines() {
+        if !line.is_empty() {
+            out.push_str("    ");
+            out.push_str(line);
         }
-        #model_impl
-    })
+        out.push('\n');
+    }
+    out.push_str("}\n");
+    Ok(())
 }
 
 /// `residual_jacobians` for [`JacobianMode::ByTangents`]: one call of the emitted

@@ -67,12 +67,9 @@ pub fn parameters(context: &Context<'_>) -> Result<TokenStream, CodegenError> {
     }
     for constraint in model.sign_constraints() {
         let body = parameter_expr(model, &constraint.expr)?;
-        let message = format!(
-            "{} {}, found {{}} {}",
-            constraint.quantity,
-            constraint.rule(),
-            constraint.unit
-        );
+        let quantity = constraint.quantity.as_str();
+        let rule = constraint.rule();
+        let unit = constraint.unit;
         let bad = if constraint.allow_zero {
             quote!(value.is_nan() || value < 0.0)
         } else {
@@ -82,16 +79,18 @@ pub fn parameters(context: &Context<'_>) -> Result<TokenStream, CodegenError> {
             {
                 let value: f64 = #body;
                 if #bad {
-                    return ::core::result::Result::Err(::std::format!(#message, value));
+                    return ::core::result::Result::Err(::mbs_runtime::ParameterProblem::Sign {
+                        quantity: #quantity,
+                        rule: #rule,
+                        value,
+                        unit: #unit,
+                    });
                 }
             }
         });
     }
-    let unknown = quote! {
-        return ::core::result::Result::Err(::mbs_runtime::ModelError::UnknownParameter {
-            name: ::core::convert::From::from(name),
-        })
-    };
+    let unknown =
+        quote!(return ::core::result::Result::Err(::mbs_runtime::ParameterError::Unknown));
     let get_body = if getters.is_empty() {
         quote!(let _ = name; ::core::option::Option::None)
     } else {
@@ -107,13 +106,9 @@ pub fn parameters(context: &Context<'_>) -> Result<TokenStream, CodegenError> {
                 _ => #unknown,
             }
             self.update_derived();
-            if let ::core::result::Result::Err(reason) = self.validate(name) {
+            if let ::core::result::Result::Err(problem) = self.validate(name) {
                 *self = before;
-                return ::core::result::Result::Err(::mbs_runtime::ModelError::InvalidParameter {
-                    name: ::core::convert::From::from(name),
-                    value,
-                    reason,
-                });
+                return ::core::result::Result::Err(::mbs_runtime::ParameterError::Invalid(problem));
             }
             ::core::result::Result::Ok(())
         }
@@ -129,7 +124,7 @@ pub fn parameters(context: &Context<'_>) -> Result<TokenStream, CodegenError> {
     let struct_doc = format!(
         " Parameters of model `{}`, settable at run time; `Default` holds the spec values. \
          Derived parameters are fields too: they follow their definitions \
-         ([`Self::update_derived`]) unless set explicitly with [`Self::set`].",
+         ([`Self::update_derived`]) unless set explicitly with [`Self::try_set`].",
         model.name
     );
     Ok(quote! {
@@ -162,7 +157,7 @@ pub fn parameters(context: &Context<'_>) -> Result<TokenStream, CodegenError> {
 
             /// Recompute the derived parameters that were not set explicitly from their
             /// definitions, in dependency order. Call it after assigning fields directly;
-            /// [`Self::set`] does it for you.
+            /// [`Self::try_set`] does it for you.
             #[allow(clippy::approx_constant, clippy::excessive_precision)]
             pub fn update_derived(&mut self) {
                 #update_body
@@ -182,14 +177,14 @@ pub fn parameters(context: &Context<'_>) -> Result<TokenStream, CodegenError> {
             /// What is wrong, by spec names, e.g. "the mass of body `cabin` must be positive,
             /// found -1 kg".
             #[allow(clippy::approx_constant, clippy::excessive_precision)]
-            pub fn validate(&self, changed: &str) -> ::core::result::Result<(), ::std::string::String> {
-                let values: [(&str, f64); #count] = [#(#values)*];
+            pub fn validate<'a>(&self, changed: &'a str) -> ::core::result::Result<(), ::mbs_runtime::ParameterProblem<'a>> {
+                let values: [(&'static str, f64); #count] = [#(#values)*];
                 for (name, value) in values {
                     if !value.is_finite() {
                         return ::core::result::Result::Err(if name == changed {
-                            ::std::string::String::from("the value is not finite")
+                            ::mbs_runtime::ParameterProblem::NotFinite
                         } else {
-                            ::std::format!("{name}, derived from {changed}, became {value}")
+                            ::mbs_runtime::ParameterProblem::DerivedNotFinite { derived: name, changed, value }
                         });
                     }
                 }
@@ -199,14 +194,34 @@ pub fn parameters(context: &Context<'_>) -> Result<TokenStream, CodegenError> {
 
             /// Set parameter `name`. Derived parameters that depend on it follow; setting a
             /// derived parameter overrides its definition from then on. A value that
-            /// [`Self::validate`] rejects leaves every parameter as it was.
+            /// [`Self::validate`] rejects leaves every parameter as it was. Core-only (no
+            /// allocation); with `std`, `set` returns the same as a `ModelError`.
+            ///
+            /// # Errors
+            /// [`::mbs_runtime::ParameterError::Unknown`] for an unknown name,
+            /// [`::mbs_runtime::ParameterError::Invalid`] for a rejected value.
+            pub fn try_set<'a>(&mut self, name: &'a str, value: f64) -> ::core::result::Result<(), ::mbs_runtime::ParameterError<'a>> {
+                #set_body
+            }
+        }
+    })
+}
+
+/// `set` with the run-time error type (`std` only: `ModelError` holds `String`s), inside
+/// `::mbs_runtime::std_only!`.
+pub fn std_parameters(context: &Context<'_>) -> TokenStream {
+    let ty = &context.parameters_type;
+    quote! {
+        impl #ty {
+            /// Set parameter `name`: [`Self::try_set`] with the error as a
+            /// [`::mbs_runtime::ModelError`].
             ///
             /// # Errors
             /// [`::mbs_runtime::ModelError::UnknownParameter`] for an unknown name,
             /// [`::mbs_runtime::ModelError::InvalidParameter`] for a rejected value.
             pub fn set(&mut self, name: &str, value: f64) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
-                #set_body
+                self.try_set(name, value).map_err(|e| e.into_model_error(name, value))
             }
         }
-    })
+    }
 }

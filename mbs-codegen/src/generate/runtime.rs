@@ -59,8 +59,10 @@ pub fn result_structs(context: &Context<'_>) -> TokenStream {
     }
 }
 
-/// `XModel` and its `mbs_runtime` trait impls.
-pub fn model_impl(context: &Context<'_>) -> TokenStream {
+/// `XModel` and its `mbs_runtime` trait impls: the core part (the struct, `new`, the
+/// `FixedDynamics` impl), then the part that needs `std` (`Multibody`, `FixedMultibody`,
+/// `ModelNames` and their helpers), which the caller wraps in `::mbs_runtime::std_only!`.
+pub fn model_impl(context: &Context<'_>) -> (TokenStream, TokenStream) {
     let ty = &context.type_ident;
     let model_ty = &context.model_type;
     let params = &context.parameters_type;
@@ -128,7 +130,7 @@ pub fn model_impl(context: &Context<'_>) -> TokenStream {
             }
         }
     };
-    quote! {
+    let core = quote! {
         #[doc = #doc]
         #[derive(::core::clone::Clone, ::core::marker::Copy, ::core::fmt::Debug, ::core::default::Default, ::core::cmp::PartialEq)]
         pub struct #model_ty {
@@ -142,7 +144,37 @@ pub fn model_impl(context: &Context<'_>) -> TokenStream {
             pub fn new() -> Self {
                 Self::default()
             }
+        }
 
+        impl ::mbs_runtime::FixedDynamics<#n, #nc, #nu, #no> for #model_ty {
+            const IS_MINIMAL: [bool; #n] = #ty::MINIMAL;
+
+            fn dynamics(
+                &self,
+                y: &[f64; #n],
+                yd: &[f64; #n],
+                u: &[f64; #nu],
+                t: f64,
+                out: &mut #evaluation,
+            ) {
+                #ty::evaluate(&self.parameters, y, yd, u, t, out);
+            }
+
+            fn constraints(&self, y: &[f64; #n], c: &mut [f64; #nc]) {
+                #ty::closing_conditions(&self.parameters, y, c);
+            }
+
+            fn constraint_jacobian(&self, y: &[f64; #n], cj: &mut [[f64; #n]; #nc]) {
+                #ty::closing_jacobian(&self.parameters, y, cj);
+            }
+
+            fn output_values(&self, y: &[f64; #n], yd: &[f64; #n], ydd: &[f64; #n], out: &mut [f64; #no]) {
+                #ty::outputs(&self.parameters, y, yd, ydd, out);
+            }
+        }
+    };
+    let std = quote! {
+        impl #model_ty {
             /// `slice` as a fixed-size array, or a dimension error naming `argument`.
             fn array<'a, const L: usize>(argument: &'static str, slice: &'a [f64]) -> ::core::result::Result<&'a [f64; L], #error> {
                 ::mbs_runtime::check_len(argument, slice, L)?;
@@ -329,5 +361,6 @@ pub fn model_impl(context: &Context<'_>) -> TokenStream {
 
             #residual_jacobians
         }
-    }
+    };
+    (core, std)
 }

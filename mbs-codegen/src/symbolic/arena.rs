@@ -489,9 +489,9 @@ impl Arena {
                     child(*b).powi(*k)
                 }
             }
-            Node::Pow([a, b]) => child(*a).powf(child(*b)),
+            Node::Pow([a, b]) => libm::pow(child(*a), child(*b)),
             Node::Call(f, a) => f.apply(child(*a)),
-            Node::Atan2([y, x]) => child(*y).atan2(child(*x)),
+            Node::Atan2([y, x]) => libm::atan2(child(*y), child(*x)),
         }
     }
 

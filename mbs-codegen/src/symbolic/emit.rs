@@ -28,6 +28,10 @@ pub const LINE_WIDTH: usize = 100;
 /// One indentation level.
 const INDENT: &str = "    ";
 
+/// The module of the elementary functions the emitted code calls (`sin`, `powi`, …; see
+/// `mbs_runtime::math`).
+pub const MATH_PATH: &str = "::mbs_runtime::math::";
+
 /// Binding strength of an emitted expression.
 #[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 enum Prec {
@@ -225,24 +229,16 @@ impl<'b> TextEmitter<'b> {
         }
     }
 
-    /// `recv.method(args)`; literal receivers use the `f64::method(x, …)` form instead.
-    fn call(&mut self, recv: &PExpr, method: &str, args: &[CallArg<'_>], out: &mut String) {
-        let literal = matches!(recv, PExpr::Num(_));
-        if literal {
-            out.push_str("f64::");
-            out.push_str(method);
-            Self::open(out);
-            self.operand(recv, Prec::Sum, out);
-        } else {
-            self.operand(recv, Prec::Postfix, out);
-            out.push('.');
-            out.push_str(method);
-            Self::open(out);
-        }
-        for (i, arg) in args.iter().enumerate() {
-            if literal || i > 0 {
-                out.push_str(", ");
-            }
+    /// `::mbs_runtime::math::function(first, args…)`: the core-only functions of
+    /// `mbs_runtime::math` (libm), not the `f64` methods, which need `std`; the same functions
+    /// run in a std and a `#![no_std]` build, so both compute the same bits.
+    fn call(&mut self, first: &PExpr, function: &str, args: &[CallArg<'_>], out: &mut String) {
+        out.push_str(MATH_PATH);
+        out.push_str(function);
+        Self::open(out);
+        self.operand(first, Prec::Sum, out);
+        for arg in args {
+            out.push_str(", ");
             match arg {
                 CallArg::Int(k) => {
                     let _ = write!(out, "{k}");

@@ -47,7 +47,8 @@ pub enum Func {
 }
 
 impl Func {
-    /// The name of the inherent `f64` method that computes this function.
+    /// The name of the function that computes this one, in `mbs_runtime::math` (the same as
+    /// the `f64` method's).
     #[must_use]
     pub fn method_name(self) -> &'static str {
         match self {
@@ -61,16 +62,18 @@ impl Func {
         }
     }
 
-    /// Evaluates the function with the inherent `f64` method.
+    /// Evaluates the function with the implementation the emitted code calls
+    /// (`mbs_runtime::math`, i.e. the `libm` crate), so that constant folding and
+    /// [`Program::eval`](super::Program::eval) give exactly the bits the generated code computes.
     #[must_use]
     pub fn apply(self, x: f64) -> f64 {
         match self {
-            Func::Sqrt => x.sqrt(),
-            Func::Sin => x.sin(),
-            Func::Cos => x.cos(),
-            Func::Tan => x.tan(),
-            Func::Exp => x.exp(),
-            Func::Ln => x.ln(),
+            Func::Sqrt => libm::sqrt(x),
+            Func::Sin => libm::sin(x),
+            Func::Cos => libm::cos(x),
+            Func::Tan => libm::tan(x),
+            Func::Exp => libm::exp(x),
+            Func::Ln => libm::log(x),
             Func::Abs => x.abs(),
         }
     }

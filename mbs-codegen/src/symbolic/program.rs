@@ -167,8 +167,8 @@ impl PExpr {
             }
             PExpr::Powi(a, k) => a.eval(temps, value).powi(*k),
             PExpr::Call(f, a) => f.apply(a.eval(temps, value)),
-            PExpr::Pow(a, b) => a.eval(temps, value).powf(b.eval(temps, value)),
-            PExpr::Atan2(y, x) => y.eval(temps, value).atan2(x.eval(temps, value)),
+            PExpr::Pow(a, b) => libm::pow(a.eval(temps, value), b.eval(temps, value)),
+            PExpr::Atan2(y, x) => libm::atan2(y.eval(temps, value), x.eval(temps, value)),
         }
     }
 

@@ -9,6 +9,9 @@
 //! settings, same errors; results agree with [`crate::Partitioning`] to rounding (tested in
 //! `tests/fixed_partitioning.rs`).
 //!
+//! Without the `std` feature only [`FixedEvaluation`] and the core trait [`FixedDynamics`]
+//! are here (the closure needs `std` for its errors).
+//!
 //! ```
 //! # use mbs_runtime::fixed::{FixedMultibody, FixedPartitioning};
 //! # fn demo<M: FixedMultibody<10, 4, 7>>(model: &M) -> Result<(), mbs_runtime::RuntimeError> {
@@ -20,9 +23,16 @@
 //! # Ok(()) }
 //! ```
 
+#[cfg(feature = "std")]
 mod dense;
+mod dynamics;
 mod model;
+#[cfg(feature = "std")]
 mod partitioning;
 
-pub use model::{FixedEvaluation, FixedMultibody};
+pub use dynamics::FixedDynamics;
+pub use model::FixedEvaluation;
+#[cfg(feature = "std")]
+pub use model::FixedMultibody;
+#[cfg(feature = "std")]
 pub use partitioning::FixedPartitioning;

@@ -1,6 +1,8 @@
 //! The fixed-size model interface: what a generated model offers besides [`Multibody`] when
-//! its sizes are compile-time constants.
+//! its sizes are compile-time constants. [`FixedEvaluation`] is core-only; [`FixedMultibody`]
+//! (a [`Multibody`]) needs the `std` feature.
 
+#[cfg(feature = "std")]
 use crate::model::Multibody;
 
 /// The combined open-loop evaluation at one state in fixed-size arrays (`N = f^b`, `Q = q`);
@@ -39,6 +41,7 @@ impl<const N: usize, const Q: usize> Default for FixedEvaluation<N, Q> {
     }
 }
 
+#[cfg(feature = "std")]
 /// A [`Multibody`] with `N = f^b` open-loop coordinates, `Q = q` closing conditions and `U`
 /// inputs fixed at compile time, evaluated on arrays. The generated code implements it by
 /// calling its fixed-size functions directly; the results equal those of the [`Multibody`]

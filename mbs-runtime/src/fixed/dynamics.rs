@@ -1,0 +1,37 @@
+//! The core-only model interface: what a generated model offers without `std` (no
+//! allocation, no `nalgebra` buffers, no errors: arrays cannot have the wrong length), for an
+//! observer or a controller on a microcontroller. With `std`, the same model also implements
+//! [`crate::Multibody`] and [`crate::FixedMultibody`], whose results are these.
+
+use super::model::FixedEvaluation;
+
+/// A model with `N = f^b` open-loop coordinates, `Q = q` closing conditions, `U` inputs and
+/// `O` scalar output components, evaluated on arrays. The generated `…Model` implements it in
+/// every build, `#![no_std]` included.
+///
+/// Method names differ from [`crate::Multibody`]'s so that both traits can be in scope.
+pub trait FixedDynamics<const N: usize, const Q: usize, const U: usize, const O: usize> {
+    /// For each open-loop coordinate, whether it is minimal (independent).
+    const IS_MINIMAL: [bool; N];
+
+    /// `M^b`, `k^b`, `q^b`, `c`, `C`, `γ` at `(y^b, ẏ^b)` (m, rad; m/s, rad/s), inputs `u`
+    /// (N, N m) and time `t` (s), into `out`.
+    fn dynamics(
+        &self,
+        y: &[f64; N],
+        yd: &[f64; N],
+        u: &[f64; U],
+        t: f64,
+        out: &mut FixedEvaluation<N, Q>,
+    );
+
+    /// `c(y^b)` (m, rad) into `c`.
+    fn constraints(&self, y: &[f64; N], c: &mut [f64; Q]);
+
+    /// `C = ∂c/∂y^b` (row-major) into `cj`.
+    fn constraint_jacobian(&self, y: &[f64; N], cj: &mut [[f64; N]; Q]);
+
+    /// The outputs (world components of point positions, velocities, accelerations: m, m/s,
+    /// m/s²) given `ÿ^b` (m/s², rad/s²), into `out`.
+    fn output_values(&self, y: &[f64; N], yd: &[f64; N], ydd: &[f64; N], out: &mut [f64; O]);
+}
