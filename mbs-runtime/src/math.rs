@@ -113,7 +113,8 @@ pub fn powi(x: f64, n: i32) -> f64 {
     if n < 0 { 1.0 / r } else { r }
 }
 
-#[cfg(test)]
+// The tests compare with the `f64` methods of std.
+#[cfg(all(test, feature = "std"))]
 mod tests {
     use super::*;
 
@@ -211,12 +212,10 @@ mod tests {
             // x² is one rounding, as x * x.
             assert!(same(powi(x, 2), x * x), "x² at {x}");
             for n in -6..=9 {
-                // One rounding per multiplication: within n ulp of std's (same algorithm where
-                // std calls compiler-rt, constant-folded chains otherwise).
-                assert!(
-                    close(powi(x, n), x.powi(n), 2.0 * f64::from(n.unsigned_abs())),
-                    "{x}^{n}"
-                );
+                // With an exponent unknown at compile time `f64::powi` calls compiler-builtins'
+                // `__powidf2`, the same algorithm in the same order: identical bits.
+                let std = x.powi(std::hint::black_box(n));
+                assert!(same(powi(x, n), std), "{x}^{n}: {} vs {std}", powi(x, n));
             }
         }
     }
