@@ -2,7 +2,7 @@
 // `mbs emit`, `mbs_codegen::Builder` or `#[derive(Multibody)]`.
 // planar: f^b = 2 open-loop coordinates, q = 0 closing conditions, f = 2, 0 inputs, 2 output components.
 
-/// Parameters of model `double_pendulum`, settable at run time; `Default` holds the spec values. Derived parameters are fields too: they follow their definitions ([`Self::update_derived`]) unless set explicitly with [`Self::set`].
+/// Parameters of model `double_pendulum`, settable at run time; `Default` holds the spec values. Derived parameters are fields too: they follow their definitions ([`Self::update_derived`]) unless set explicitly with [`Self::try_set`].
 #[derive(
     ::core::clone::Clone,
     ::core::marker::Copy,
@@ -45,7 +45,7 @@ impl DoublePendulumParameters {
     pub const NAMES: [&'static str; 5] = ["g", "m1", "m2", "l1", "l2"];
     /// Recompute the derived parameters that were not set explicitly from their
     /// definitions, in dependency order. Call it after assigning fields directly;
-    /// [`Self::set`] does it for you.
+    /// [`Self::try_set`] does it for you.
     #[allow(clippy::approx_constant, clippy::excessive_precision)]
     pub fn update_derived(&mut self) {}
     /// The value of parameter `name`, `None` if there is none.
@@ -68,11 +68,11 @@ impl DoublePendulumParameters {
     /// What is wrong, by spec names, e.g. "the mass of body `cabin` must be positive,
     /// found -1 kg".
     #[allow(clippy::approx_constant, clippy::excessive_precision)]
-    pub fn validate(
+    pub fn validate<'a>(
         &self,
-        changed: &str,
-    ) -> ::core::result::Result<(), ::std::string::String> {
-        let values: [(&str, f64); 5] = [
+        changed: &'a str,
+    ) -> ::core::result::Result<(), ::mbs_runtime::ParameterProblem<'a>> {
+        let values: [(&'static str, f64); 5] = [
             ("g", self.g),
             ("m1", self.m1),
             ("m2", self.m2),
@@ -83,9 +83,13 @@ impl DoublePendulumParameters {
             if !value.is_finite() {
                 return ::core::result::Result::Err(
                     if name == changed {
-                        ::std::string::String::from("the value is not finite")
+                        ::mbs_runtime::ParameterProblem::NotFinite
                     } else {
-                        ::std::format!("{name}, derived from {changed}, became {value}")
+                        ::mbs_runtime::ParameterProblem::DerivedNotFinite {
+                            derived: name,
+                            changed,
+                            value,
+                        }
                     },
                 );
             }
@@ -93,37 +97,40 @@ impl DoublePendulumParameters {
         {
             let value: f64 = self.m1;
             if value.is_nan() || value <= 0.0 {
-                return ::core::result::Result::Err(
-                    ::std::format!(
-                        "the mass of body `mass1` must be positive, found {} kg", value
-                    ),
-                );
+                return ::core::result::Result::Err(::mbs_runtime::ParameterProblem::Sign {
+                    quantity: "the mass of body `mass1`",
+                    rule: "must be positive",
+                    value,
+                    unit: "kg",
+                });
             }
         }
         {
             let value: f64 = self.m2;
             if value.is_nan() || value <= 0.0 {
-                return ::core::result::Result::Err(
-                    ::std::format!(
-                        "the mass of body `mass2` must be positive, found {} kg", value
-                    ),
-                );
+                return ::core::result::Result::Err(::mbs_runtime::ParameterProblem::Sign {
+                    quantity: "the mass of body `mass2`",
+                    rule: "must be positive",
+                    value,
+                    unit: "kg",
+                });
             }
         }
         ::core::result::Result::Ok(())
     }
     /// Set parameter `name`. Derived parameters that depend on it follow; setting a
     /// derived parameter overrides its definition from then on. A value that
-    /// [`Self::validate`] rejects leaves every parameter as it was.
+    /// [`Self::validate`] rejects leaves every parameter as it was. Core-only (no
+    /// allocation); with `std`, `set` returns the same as a `ModelError`.
     ///
     /// # Errors
-    /// [`::mbs_runtime::ModelError::UnknownParameter`] for an unknown name,
-    /// [`::mbs_runtime::ModelError::InvalidParameter`] for a rejected value.
-    pub fn set(
+    /// [`::mbs_runtime::ParameterError::Unknown`] for an unknown name,
+    /// [`::mbs_runtime::ParameterError::Invalid`] for a rejected value.
+    pub fn try_set<'a>(
         &mut self,
-        name: &str,
+        name: &'a str,
         value: f64,
-    ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
+    ) -> ::core::result::Result<(), ::mbs_runtime::ParameterError<'a>> {
         let before = *self;
         match name {
             "g" => self.g = value,
@@ -132,19 +139,17 @@ impl DoublePendulumParameters {
             "l1" => self.l1 = value,
             "l2" => self.l2 = value,
             _ => {
-                return ::core::result::Result::Err(::mbs_runtime::ModelError::UnknownParameter {
-                    name: ::core::convert::From::from(name),
-                });
+                return ::core::result::Result::Err(
+                    ::mbs_runtime::ParameterError::Unknown,
+                );
             }
         }
         self.update_derived();
-        if let ::core::result::Result::Err(reason) = self.validate(name) {
+        if let ::core::result::Result::Err(problem) = self.validate(name) {
             *self = before;
-            return ::core::result::Result::Err(::mbs_runtime::ModelError::InvalidParameter {
-                name: ::core::convert::From::from(name),
-                value,
-                reason,
-            });
+            return ::core::result::Result::Err(
+                ::mbs_runtime::ParameterError::Invalid(problem),
+            );
         }
         ::core::result::Result::Ok(())
     }
@@ -225,15 +230,18 @@ impl DoublePendulum {
         let t4 = t0 * t2 - t1 * t3;
         let t5 = t0 * t3 + t1 * t2;
         let t6 = t1 * p.l1 + t5 * p.l2;
-        let t7 = p.l1.powi(2);
+        let t7 = ::mbs_runtime::math::powi(p.l1, 2);
         let t8 = t0 * p.l1 + t4 * p.l2;
-        let t9 = p.l2.powi(2);
+        let t9 = ::mbs_runtime::math::powi(p.l2, 2);
         // M[phi1, phi1]: body `mass1`, body `mass2`
-        m[0][0] = p.m1 * (t0.powi(2) * t7 + t1.powi(2) * t7) + p.m2 * (t8.powi(2) + t6.powi(2));
+        m[0][0] = p.m1
+                * (::mbs_runtime::math::powi(t0, 2) * t7 + ::mbs_runtime::math::powi(t1, 2) * t7)
+            + p.m2 * (::mbs_runtime::math::powi(t8, 2) + ::mbs_runtime::math::powi(t6, 2));
         // M[phi1, phi2]: body `mass2`
         m[0][1] = p.m2 * (t4 * p.l2 * t8 + t5 * p.l2 * t6);
         // M[phi2, phi2]: body `mass2`
-        m[1][1] = p.m2 * (t4.powi(2) * t9 + t5.powi(2) * t9);
+        m[1][1] = p.m2
+            * (::mbs_runtime::math::powi(t4, 2) * t9 + ::mbs_runtime::math::powi(t5, 2) * t9);
         m[1][0] = m[0][1];
     }
     /// `k^b(y^b, ẏ^b)`: Coriolis, centrifugal and gyroscopic forces plus the spring and damper forces of the couplings (N, N m), into `k`.
@@ -253,10 +261,10 @@ impl DoublePendulum {
         // common subexpressions, then every entry (structural zeros as `0.0`)
         let (t1, t0) = ::mbs_runtime::math::sin_cos(y[0]);
         let (t3, t2) = ::mbs_runtime::math::sin_cos(y[1]);
-        let t4 = yd[0].powi(2);
+        let t4 = ::mbs_runtime::math::powi(yd[0], 2);
         let t5 = t0 * t2 - t1 * t3;
         let t6 = t0 * t3 + t1 * t2;
-        let t7 = (yd[0] + yd[1]).powi(2);
+        let t7 = ::mbs_runtime::math::powi(yd[0] + yd[1], 2);
         let t8 = t1 * t4 * p.l1 + t7 * t6 * p.l2;
         let t9 = t0 * t4 * p.l1 + t7 * t5 * p.l2;
         // k[phi1]: body `mass2`
@@ -281,8 +289,9 @@ impl DoublePendulum {
         q: &mut [f64; 2],
     ) {
         // common subexpressions, then every entry (structural zeros as `0.0`)
-        let t0 = y[0].sin();
-        let t1 = y[0].cos() * y[1].sin() + t0 * y[1].cos();
+        let t0 = ::mbs_runtime::math::sin(y[0]);
+        let t1 = ::mbs_runtime::math::cos(y[0]) * ::mbs_runtime::math::sin(y[1])
+            + t0 * ::mbs_runtime::math::cos(y[1]);
         // q[phi1]: gravity on body `mass1`, gravity on body `mass2`
         q[0] = -t0 * p.l1 * p.g * p.m1 - (t0 * p.l1 + t1 * p.l2) * p.g * p.m2;
         // q[phi2]: gravity on body `mass2`
@@ -350,23 +359,25 @@ impl DoublePendulum {
         // common subexpressions, then every entry (structural zeros as `0.0`)
         let (t1, t0) = ::mbs_runtime::math::sin_cos(y[0]);
         let (t3, t2) = ::mbs_runtime::math::sin_cos(y[1]);
-        let t4 = yd[0].powi(2);
+        let t4 = ::mbs_runtime::math::powi(yd[0], 2);
         let t5 = t0 * t2 - t1 * t3;
         let t6 = t0 * t3 + t1 * t2;
         let t7 = t1 * p.l1 + t6 * p.l2;
-        let t8 = (yd[0] + yd[1]).powi(2);
+        let t8 = ::mbs_runtime::math::powi(yd[0] + yd[1], 2);
         let t9 = t1 * t4 * p.l1 + t8 * t6 * p.l2;
         let t10 = t0 * t4 * p.l1 + t8 * t5 * p.l2;
-        let t11 = p.l1.powi(2);
+        let t11 = ::mbs_runtime::math::powi(p.l1, 2);
         let t12 = t0 * p.l1 + t5 * p.l2;
-        let t13 = p.l2.powi(2);
+        let t13 = ::mbs_runtime::math::powi(p.l2, 2);
         // M[phi1, phi1]: body `mass1`, body `mass2`
-        out.mass_matrix[0][0] = p.m1 * (t0.powi(2) * t11 + t1.powi(2) * t11)
-            + p.m2 * (t12.powi(2) + t7.powi(2));
+        out.mass_matrix[0][0] = p.m1
+                * (::mbs_runtime::math::powi(t0, 2) * t11 + ::mbs_runtime::math::powi(t1, 2) * t11)
+            + p.m2 * (::mbs_runtime::math::powi(t12, 2) + ::mbs_runtime::math::powi(t7, 2));
         // M[phi1, phi2]: body `mass2`
         out.mass_matrix[0][1] = p.m2 * (t5 * p.l2 * t12 + t6 * p.l2 * t7);
         // M[phi2, phi2]: body `mass2`
-        out.mass_matrix[1][1] = p.m2 * (t5.powi(2) * t13 + t6.powi(2) * t13);
+        out.mass_matrix[1][1] = p.m2
+            * (::mbs_runtime::math::powi(t5, 2) * t13 + ::mbs_runtime::math::powi(t6, 2) * t13);
         // k[phi1]: body `mass2`
         out.k[0] = t7 * t10 * p.m2 - t9 * p.m2 * t12;
         // k[phi2]: body `mass2`
@@ -411,10 +422,14 @@ impl DoublePendulum {
     #[must_use]
     pub fn potential_energy(p: &DoublePendulumParameters, y: &[f64; 2]) -> f64 {
         // common subexpressions, then every entry (structural zeros as `0.0`)
-        let t0 = y[0].cos();
+        let t0 = ::mbs_runtime::math::cos(y[0]);
         // gravity of every body and every coupling spring
         -t0 * p.l1 * p.g * p.m1
-            - p.g * p.m2 * (t0 * p.l1 + (t0 * y[1].cos() - y[0].sin() * y[1].sin()) * p.l2)
+            - p.g * p.m2
+                * (t0 * p.l1
+                    + (t0 * ::mbs_runtime::math::cos(y[1])
+                            - ::mbs_runtime::math::sin(y[0]) * ::mbs_runtime::math::sin(y[1]))
+                        * p.l2)
     }
     /// Directional derivative of the residual `r = M^b ÿ^b + k^b − q^b`: `(∂r/∂y^b) dy + (∂r/∂ẏ^b) dyd + (∂r/∂u) du` (N, N m per unit of the direction), exact (forward mode), into `out`.
     /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `yd`: velocities `ẏ^b` (m/s, rad/s), `ydd`: accelerations `ÿ^b` (m/s², rad/s²), `u`: inputs (N, N m), `t`: time (s), `dy`: direction in `y^b`, `dyd`: direction in `ẏ^b`, `du`: direction in `u`, `out` (f^b).
@@ -439,16 +454,16 @@ impl DoublePendulum {
         // common subexpressions, then every entry (structural zeros as `0.0`)
         let (t1, t0) = ::mbs_runtime::math::sin_cos(y[0]);
         let (t3, t2) = ::mbs_runtime::math::sin_cos(y[1]);
-        let t4 = yd[0].powi(2);
+        let t4 = ::mbs_runtime::math::powi(yd[0], 2);
         let t5 = yd[0] + yd[1];
         let t6 = t0 * t2 - t1 * t3;
         let t7 = t0 * t3 + t1 * t2;
         let t8 = t1 * p.l1 + t7 * p.l2;
-        let t9 = t5.powi(2);
+        let t9 = ::mbs_runtime::math::powi(t5, 2);
         let t10 = t1 * t4 * p.l1 + t9 * t7 * p.l2;
         let t11 = t0 * t4 * p.l1 + t9 * t6 * p.l2;
         let t12 = t0 * p.l1 + t6 * p.l2;
-        let t13 = p.l2.powi(2);
+        let t13 = ::mbs_runtime::math::powi(p.l2, 2);
         let t14 = dyd[0] + dyd[1];
         let t15 = t0 * t2 * dy[1] - t1 * t3 * dy[0] + t0 * t2 * dy[0] - t1 * t3 * dy[1];
         let t16 = t1 * t2 * dy[0] + t0 * t3 * dy[1] + t0 * t3 * dy[0] + t1 * t2 * dy[1];
@@ -548,55 +563,10 @@ impl DoublePendulumModel {
     pub fn new() -> Self {
         Self::default()
     }
-    /// `slice` as a fixed-size array, or a dimension error naming `argument`.
-    fn array<'a, const L: usize>(
-        argument: &'static str,
-        slice: &'a [f64],
-    ) -> ::core::result::Result<&'a [f64; L], ::mbs_runtime::ModelError> {
-        ::mbs_runtime::check_len(argument, slice, L)?;
-        slice
-            .try_into()
-            .map_err(|_| ::mbs_runtime::ModelError::Dimension {
-                argument,
-                expected: L,
-                actual: slice.len(),
-            })
-    }
-    /// Copy a row-major array into a matrix of the same (checked) shape.
-    /// Walks the column-major storage contiguously (strided row views cost more than
-    /// the evaluation of a small model). With `R = 0` the storage is empty; chunks of
-    /// `R.max(1)` keep `chunks_exact_mut` from panicking on a zero size.
-    fn copy_matrix<const R: usize, const C: usize>(
-        source: &[[f64; C]; R],
-        target: &mut ::mbs_runtime::nalgebra::DMatrix<f64>,
-    ) {
-        for (j, column) in target.as_mut_slice().chunks_exact_mut(R.max(1)).enumerate() {
-            for (t, source_row) in column.iter_mut().zip(source.iter()) {
-                if let ::core::option::Option::Some(s) = source_row.get(j) {
-                    *t = *s;
-                }
-            }
-        }
-    }
-    /// Copy an array into a vector of the same (checked) length.
-    fn copy_vector<const L: usize>(
-        source: &[f64; L],
-        target: &mut ::mbs_runtime::nalgebra::DVector<f64>,
-    ) {
-        for (t, s) in target.iter_mut().zip(source.iter()) {
-            *t = *s;
-        }
-    }
 }
-impl ::mbs_runtime::FixedMultibody<2, 0, 0> for DoublePendulumModel {
-    const MINIMAL: [bool; 2] = DoublePendulum::MINIMAL;
-    fn closing_conditions_fixed(&self, y: &[f64; 2], c: &mut [f64; 0]) {
-        DoublePendulum::closing_conditions(&self.parameters, y, c);
-    }
-    fn closing_jacobian_fixed(&self, y: &[f64; 2], cj: &mut [[f64; 2]; 0]) {
-        DoublePendulum::closing_jacobian(&self.parameters, y, cj);
-    }
-    fn evaluate_fixed(
+impl ::mbs_runtime::FixedDynamics<2, 0, 0, 2> for DoublePendulumModel {
+    const IS_MINIMAL: [bool; 2] = DoublePendulum::MINIMAL;
+    fn dynamics(
         &self,
         y: &[f64; 2],
         yd: &[f64; 2],
@@ -606,179 +576,273 @@ impl ::mbs_runtime::FixedMultibody<2, 0, 0> for DoublePendulumModel {
     ) {
         DoublePendulum::evaluate(&self.parameters, y, yd, u, t, out);
     }
-}
-impl ::mbs_runtime::ModelNames for DoublePendulumModel {
-    fn coordinate_name(&self, i: usize) -> &str {
-        DoublePendulum::COORDINATE_NAMES.get(i).copied().unwrap_or("")
+    fn constraints(&self, y: &[f64; 2], c: &mut [f64; 0]) {
+        DoublePendulum::closing_conditions(&self.parameters, y, c);
     }
-    fn input_name(&self, i: usize) -> &str {
-        DoublePendulum::INPUT_NAMES.get(i).copied().unwrap_or("")
+    fn constraint_jacobian(&self, y: &[f64; 2], cj: &mut [[f64; 2]; 0]) {
+        DoublePendulum::closing_jacobian(&self.parameters, y, cj);
     }
-    fn output_name(&self, i: usize) -> &str {
-        DoublePendulum::OUTPUT_NAMES.get(i).copied().unwrap_or("")
-    }
-    fn parameter_count(&self) -> usize {
-        DoublePendulumParameters::NAMES.len()
-    }
-    fn parameter_name(&self, i: usize) -> &str {
-        DoublePendulumParameters::NAMES.get(i).copied().unwrap_or("")
+    fn output_values(
+        &self,
+        y: &[f64; 2],
+        yd: &[f64; 2],
+        ydd: &[f64; 2],
+        out: &mut [f64; 2],
+    ) {
+        DoublePendulum::outputs(&self.parameters, y, yd, ydd, out);
     }
 }
-impl ::mbs_runtime::Multibody for DoublePendulumModel {
-    fn dimensions(&self) -> ::mbs_runtime::Dimensions {
-        ::mbs_runtime::Dimensions {
-            open_coordinates: DoublePendulum::OPEN_COORDINATES,
-            minimal_coordinates: DoublePendulum::MINIMAL_COORDINATES,
-            constraints: DoublePendulum::CONSTRAINTS,
-            inputs: DoublePendulum::INPUTS,
-            outputs: DoublePendulum::OUTPUTS,
+// The items below need `std`: `::mbs_runtime::std_only!` keeps them when mbs-runtime
+// has its `std` feature (the default) and drops them in a `#![no_std]` build.
+::mbs_runtime::std_only! {
+    impl DoublePendulumParameters {
+        /// Set parameter `name`: [`Self::try_set`] with the error as a
+        /// [`::mbs_runtime::ModelError`].
+        ///
+        /// # Errors
+        /// [`::mbs_runtime::ModelError::UnknownParameter`] for an unknown name,
+        /// [`::mbs_runtime::ModelError::InvalidParameter`] for a rejected value.
+        pub fn set(
+            &mut self,
+            name: &str,
+            value: f64,
+        ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
+            self.try_set(name, value).map_err(|e| e.into_model_error(name, value))
         }
     }
-    fn is_minimal(&self, i: usize) -> bool {
-        DoublePendulum::MINIMAL.get(i).copied().unwrap_or(false)
-    }
-    fn reference_coordinates(
-        &self,
-        y: &mut [f64],
-    ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
-        ::mbs_runtime::check_len("y", y, 2)?;
-        for (target, source) in y
-            .iter_mut()
-            .zip(DoublePendulum::REFERENCE_COORDINATES.iter())
-        {
-            *target = *source;
+    impl DoublePendulumModel {
+        /// `slice` as a fixed-size array, or a dimension error naming `argument`.
+        fn array<'a, const L: usize>(
+            argument: &'static str,
+            slice: &'a [f64],
+        ) -> ::core::result::Result<&'a [f64; L], ::mbs_runtime::ModelError> {
+            ::mbs_runtime::check_len(argument, slice, L)?;
+            slice
+                .try_into()
+                .map_err(|_| ::mbs_runtime::ModelError::Dimension {
+                    argument,
+                    expected: L,
+                    actual: slice.len(),
+                })
         }
-        ::core::result::Result::Ok(())
-    }
-    fn parameter(&self, name: &str) -> ::core::option::Option<f64> {
-        self.parameters.get(name)
-    }
-    fn set_parameter(
-        &mut self,
-        name: &str,
-        value: f64,
-    ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
-        self.parameters.set(name, value)
-    }
-    fn evaluate(
-        &self,
-        y: &[f64],
-        yd: &[f64],
-        u: &[f64],
-        t: f64,
-        out: &mut ::mbs_runtime::Evaluation,
-    ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
-        let y = Self::array::<2>("y", y)?;
-        let yd = Self::array::<2>("yd", yd)?;
-        let u = Self::array::<0>("u", u)?;
-        ::mbs_runtime::check_matrix("out.mass_matrix", &out.mass_matrix, 2, 2)?;
-        ::mbs_runtime::check_len("out.k", out.k.as_slice(), 2)?;
-        ::mbs_runtime::check_len("out.q", out.q.as_slice(), 2)?;
-        ::mbs_runtime::check_len("out.c", out.c.as_slice(), 0)?;
-        ::mbs_runtime::check_matrix(
-            "out.closing_jacobian",
-            &out.closing_jacobian,
-            0,
-            2,
-        )?;
-        ::mbs_runtime::check_len("out.gamma", out.gamma.as_slice(), 0)?;
-        let mut result = DoublePendulumEvaluation::ZERO;
-        DoublePendulum::evaluate(&self.parameters, y, yd, u, t, &mut result);
-        for (target, source) in out
-            .mass_matrix
-            .as_mut_slice()
-            .iter_mut()
-            .zip(result.mass_matrix.as_flattened())
-        {
-            *target = *source;
+        /// Copy a row-major array into a matrix of the same (checked) shape.
+        /// Walks the column-major storage contiguously (strided row views cost more than
+        /// the evaluation of a small model). With `R = 0` the storage is empty; chunks of
+        /// `R.max(1)` keep `chunks_exact_mut` from panicking on a zero size.
+        fn copy_matrix<const R: usize, const C: usize>(
+            source: &[[f64; C]; R],
+            target: &mut ::mbs_runtime::nalgebra::DMatrix<f64>,
+        ) {
+            for (j, column) in target.as_mut_slice().chunks_exact_mut(R.max(1)).enumerate() {
+                for (t, source_row) in column.iter_mut().zip(source.iter()) {
+                    if let ::core::option::Option::Some(s) = source_row.get(j) {
+                        *t = *s;
+                    }
+                }
+            }
         }
-        Self::copy_vector(&result.k, &mut out.k);
-        Self::copy_vector(&result.q, &mut out.q);
-        Self::copy_vector(&result.c, &mut out.c);
-        Self::copy_matrix(&result.closing_jacobian, &mut out.closing_jacobian);
-        Self::copy_vector(&result.gamma, &mut out.gamma);
-        ::core::result::Result::Ok(())
-    }
-    fn closing_conditions(
-        &self,
-        y: &[f64],
-        c: &mut [f64],
-    ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
-        let y = Self::array::<2>("y", y)?;
-        ::mbs_runtime::check_len("c", c, 0)?;
-        let mut result = [0.0; 0];
-        DoublePendulum::closing_conditions(&self.parameters, y, &mut result);
-        for (target, source) in c.iter_mut().zip(result.iter()) {
-            *target = *source;
+        /// Copy an array into a vector of the same (checked) length.
+        fn copy_vector<const L: usize>(
+            source: &[f64; L],
+            target: &mut ::mbs_runtime::nalgebra::DVector<f64>,
+        ) {
+            for (t, s) in target.iter_mut().zip(source.iter()) {
+                *t = *s;
+            }
         }
-        ::core::result::Result::Ok(())
     }
-    fn closing_jacobian(
-        &self,
-        y: &[f64],
-        cj: &mut ::mbs_runtime::nalgebra::DMatrix<f64>,
-    ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
-        let y = Self::array::<2>("y", y)?;
-        ::mbs_runtime::check_matrix("cj", cj, 0, 2)?;
-        let mut result = [[0.0; 2]; 0];
-        DoublePendulum::closing_jacobian(&self.parameters, y, &mut result);
-        Self::copy_matrix(&result, cj);
-        ::core::result::Result::Ok(())
-    }
-    fn outputs(
-        &self,
-        y: &[f64],
-        yd: &[f64],
-        ydd: &[f64],
-        out: &mut [f64],
-    ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
-        let y = Self::array::<2>("y", y)?;
-        let yd = Self::array::<2>("yd", yd)?;
-        let ydd = Self::array::<2>("ydd", ydd)?;
-        ::mbs_runtime::check_len("out", out, 2)?;
-        let mut result = [0.0; 2];
-        DoublePendulum::outputs(&self.parameters, y, yd, ydd, &mut result);
-        for (target, source) in out.iter_mut().zip(result.iter()) {
-            *target = *source;
+    impl ::mbs_runtime::FixedMultibody<2, 0, 0> for DoublePendulumModel {
+        const MINIMAL: [bool; 2] = DoublePendulum::MINIMAL;
+        fn closing_conditions_fixed(&self, y: &[f64; 2], c: &mut [f64; 0]) {
+            DoublePendulum::closing_conditions(&self.parameters, y, c);
         }
-        ::core::result::Result::Ok(())
+        fn closing_jacobian_fixed(&self, y: &[f64; 2], cj: &mut [[f64; 2]; 0]) {
+            DoublePendulum::closing_jacobian(&self.parameters, y, cj);
+        }
+        fn evaluate_fixed(
+            &self,
+            y: &[f64; 2],
+            yd: &[f64; 2],
+            u: &[f64; 0],
+            t: f64,
+            out: &mut DoublePendulumEvaluation,
+        ) {
+            DoublePendulum::evaluate(&self.parameters, y, yd, u, t, out);
+        }
     }
-    fn potential_energy(
-        &self,
-        y: &[f64],
-    ) -> ::core::result::Result<f64, ::mbs_runtime::ModelError> {
-        let y = Self::array::<2>("y", y)?;
-        ::core::result::Result::Ok(DoublePendulum::potential_energy(&self.parameters, y))
+    impl ::mbs_runtime::ModelNames for DoublePendulumModel {
+        fn coordinate_name(&self, i: usize) -> &str {
+            DoublePendulum::COORDINATE_NAMES.get(i).copied().unwrap_or("")
+        }
+        fn input_name(&self, i: usize) -> &str {
+            DoublePendulum::INPUT_NAMES.get(i).copied().unwrap_or("")
+        }
+        fn output_name(&self, i: usize) -> &str {
+            DoublePendulum::OUTPUT_NAMES.get(i).copied().unwrap_or("")
+        }
+        fn parameter_count(&self) -> usize {
+            DoublePendulumParameters::NAMES.len()
+        }
+        fn parameter_name(&self, i: usize) -> &str {
+            DoublePendulumParameters::NAMES.get(i).copied().unwrap_or("")
+        }
     }
-    fn residual_jacobians(
-        &self,
-        y: &[f64],
-        yd: &[f64],
-        ydd: &[f64],
-        u: &[f64],
-        t: f64,
-        out: &mut ::mbs_runtime::ResidualJacobians,
-    ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
-        let y = Self::array::<2>("y", y)?;
-        let yd = Self::array::<2>("yd", yd)?;
-        let ydd = Self::array::<2>("ydd", ydd)?;
-        let u = Self::array::<0>("u", u)?;
-        ::mbs_runtime::check_matrix("out.d_coordinates", &out.d_coordinates, 2, 2)?;
-        ::mbs_runtime::check_matrix("out.d_velocities", &out.d_velocities, 2, 2)?;
-        ::mbs_runtime::check_matrix("out.d_inputs", &out.d_inputs, 2, 0)?;
-        let mut result = DoublePendulumResidualJacobians::ZERO;
-        DoublePendulum::residual_jacobians(
-            &self.parameters,
-            y,
-            yd,
-            ydd,
-            u,
-            t,
-            &mut result,
-        );
-        Self::copy_matrix(&result.d_coordinates, &mut out.d_coordinates);
-        Self::copy_matrix(&result.d_velocities, &mut out.d_velocities);
-        Self::copy_matrix(&result.d_inputs, &mut out.d_inputs);
-        ::core::result::Result::Ok(())
+    impl ::mbs_runtime::Multibody for DoublePendulumModel {
+        fn dimensions(&self) -> ::mbs_runtime::Dimensions {
+            ::mbs_runtime::Dimensions {
+                open_coordinates: DoublePendulum::OPEN_COORDINATES,
+                minimal_coordinates: DoublePendulum::MINIMAL_COORDINATES,
+                constraints: DoublePendulum::CONSTRAINTS,
+                inputs: DoublePendulum::INPUTS,
+                outputs: DoublePendulum::OUTPUTS,
+            }
+        }
+        fn is_minimal(&self, i: usize) -> bool {
+            DoublePendulum::MINIMAL.get(i).copied().unwrap_or(false)
+        }
+        fn reference_coordinates(
+            &self,
+            y: &mut [f64],
+        ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
+            ::mbs_runtime::check_len("y", y, 2)?;
+            for (target, source) in y
+                .iter_mut()
+                .zip(DoublePendulum::REFERENCE_COORDINATES.iter())
+            {
+                *target = *source;
+            }
+            ::core::result::Result::Ok(())
+        }
+        fn parameter(&self, name: &str) -> ::core::option::Option<f64> {
+            self.parameters.get(name)
+        }
+        fn set_parameter(
+            &mut self,
+            name: &str,
+            value: f64,
+        ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
+            self.parameters.set(name, value)
+        }
+        fn evaluate(
+            &self,
+            y: &[f64],
+            yd: &[f64],
+            u: &[f64],
+            t: f64,
+            out: &mut ::mbs_runtime::Evaluation,
+        ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
+            let y = Self::array::<2>("y", y)?;
+            let yd = Self::array::<2>("yd", yd)?;
+            let u = Self::array::<0>("u", u)?;
+            ::mbs_runtime::check_matrix("out.mass_matrix", &out.mass_matrix, 2, 2)?;
+            ::mbs_runtime::check_len("out.k", out.k.as_slice(), 2)?;
+            ::mbs_runtime::check_len("out.q", out.q.as_slice(), 2)?;
+            ::mbs_runtime::check_len("out.c", out.c.as_slice(), 0)?;
+            ::mbs_runtime::check_matrix(
+                "out.closing_jacobian",
+                &out.closing_jacobian,
+                0,
+                2,
+            )?;
+            ::mbs_runtime::check_len("out.gamma", out.gamma.as_slice(), 0)?;
+            let mut result = DoublePendulumEvaluation::ZERO;
+            DoublePendulum::evaluate(&self.parameters, y, yd, u, t, &mut result);
+            for (target, source) in out
+                .mass_matrix
+                .as_mut_slice()
+                .iter_mut()
+                .zip(result.mass_matrix.as_flattened())
+            {
+                *target = *source;
+            }
+            Self::copy_vector(&result.k, &mut out.k);
+            Self::copy_vector(&result.q, &mut out.q);
+            Self::copy_vector(&result.c, &mut out.c);
+            Self::copy_matrix(&result.closing_jacobian, &mut out.closing_jacobian);
+            Self::copy_vector(&result.gamma, &mut out.gamma);
+            ::core::result::Result::Ok(())
+        }
+        fn closing_conditions(
+            &self,
+            y: &[f64],
+            c: &mut [f64],
+        ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
+            let y = Self::array::<2>("y", y)?;
+            ::mbs_runtime::check_len("c", c, 0)?;
+            let mut result = [0.0; 0];
+            DoublePendulum::closing_conditions(&self.parameters, y, &mut result);
+            for (target, source) in c.iter_mut().zip(result.iter()) {
+                *target = *source;
+            }
+            ::core::result::Result::Ok(())
+        }
+        fn closing_jacobian(
+            &self,
+            y: &[f64],
+            cj: &mut ::mbs_runtime::nalgebra::DMatrix<f64>,
+        ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
+            let y = Self::array::<2>("y", y)?;
+            ::mbs_runtime::check_matrix("cj", cj, 0, 2)?;
+            let mut result = [[0.0; 2]; 0];
+            DoublePendulum::closing_jacobian(&self.parameters, y, &mut result);
+            Self::copy_matrix(&result, cj);
+            ::core::result::Result::Ok(())
+        }
+        fn outputs(
+            &self,
+            y: &[f64],
+            yd: &[f64],
+            ydd: &[f64],
+            out: &mut [f64],
+        ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
+            let y = Self::array::<2>("y", y)?;
+            let yd = Self::array::<2>("yd", yd)?;
+            let ydd = Self::array::<2>("ydd", ydd)?;
+            ::mbs_runtime::check_len("out", out, 2)?;
+            let mut result = [0.0; 2];
+            DoublePendulum::outputs(&self.parameters, y, yd, ydd, &mut result);
+            for (target, source) in out.iter_mut().zip(result.iter()) {
+                *target = *source;
+            }
+            ::core::result::Result::Ok(())
+        }
+        fn potential_energy(
+            &self,
+            y: &[f64],
+        ) -> ::core::result::Result<f64, ::mbs_runtime::ModelError> {
+            let y = Self::array::<2>("y", y)?;
+            ::core::result::Result::Ok(DoublePendulum::potential_energy(&self.parameters, y))
+        }
+        fn residual_jacobians(
+            &self,
+            y: &[f64],
+            yd: &[f64],
+            ydd: &[f64],
+            u: &[f64],
+            t: f64,
+            out: &mut ::mbs_runtime::ResidualJacobians,
+        ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
+            let y = Self::array::<2>("y", y)?;
+            let yd = Self::array::<2>("yd", yd)?;
+            let ydd = Self::array::<2>("ydd", ydd)?;
+            let u = Self::array::<0>("u", u)?;
+            ::mbs_runtime::check_matrix("out.d_coordinates", &out.d_coordinates, 2, 2)?;
+            ::mbs_runtime::check_matrix("out.d_velocities", &out.d_velocities, 2, 2)?;
+            ::mbs_runtime::check_matrix("out.d_inputs", &out.d_inputs, 2, 0)?;
+            let mut result = DoublePendulumResidualJacobians::ZERO;
+            DoublePendulum::residual_jacobians(
+                &self.parameters,
+                y,
+                yd,
+                ydd,
+                u,
+                t,
+                &mut result,
+            );
+            Self::copy_matrix(&result.d_coordinates, &mut out.d_coordinates);
+            Self::copy_matrix(&result.d_velocities, &mut out.d_velocities);
+            Self::copy_matrix(&result.d_inputs, &mut out.d_inputs);
+            ::core::result::Result::Ok(())
+        }
     }
 }

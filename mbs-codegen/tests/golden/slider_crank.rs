@@ -2,7 +2,7 @@
 // `mbs emit`, `mbs_codegen::Builder` or `#[derive(Multibody)]`.
 // planar: f^b = 3 open-loop coordinates, q = 2 closing conditions, f = 1, 1 inputs, 4 output components.
 
-/// Parameters of model `slider_crank`, settable at run time; `Default` holds the spec values. Derived parameters are fields too: they follow their definitions ([`Self::update_derived`]) unless set explicitly with [`Self::set`].
+/// Parameters of model `slider_crank`, settable at run time; `Default` holds the spec values. Derived parameters are fields too: they follow their definitions ([`Self::update_derived`]) unless set explicitly with [`Self::try_set`].
 #[derive(
     ::core::clone::Clone,
     ::core::marker::Copy,
@@ -75,14 +75,14 @@ impl SliderCrankParameters {
     ];
     /// Recompute the derived parameters that were not set explicitly from their
     /// definitions, in dependency order. Call it after assigning fields directly;
-    /// [`Self::set`] does it for you.
+    /// [`Self::try_set`] does it for you.
     #[allow(clippy::approx_constant, clippy::excessive_precision)]
     pub fn update_derived(&mut self) {
         if !self.overridden[0] {
-            self.I_crank = self.m_crank * self.r.powi(2) / 12.0;
+            self.I_crank = self.m_crank * ::mbs_runtime::math::powi(self.r, 2) / 12.0;
         }
         if !self.overridden[1] {
-            self.I_rod = self.m_rod * self.L.powi(2) / 12.0;
+            self.I_rod = self.m_rod * ::mbs_runtime::math::powi(self.L, 2) / 12.0;
         }
         if !self.overridden[2] {
             self.x_0 = self.r + self.L;
@@ -114,11 +114,11 @@ impl SliderCrankParameters {
     /// What is wrong, by spec names, e.g. "the mass of body `cabin` must be positive,
     /// found -1 kg".
     #[allow(clippy::approx_constant, clippy::excessive_precision)]
-    pub fn validate(
+    pub fn validate<'a>(
         &self,
-        changed: &str,
-    ) -> ::core::result::Result<(), ::std::string::String> {
-        let values: [(&str, f64); 11] = [
+        changed: &'a str,
+    ) -> ::core::result::Result<(), ::mbs_runtime::ParameterProblem<'a>> {
+        let values: [(&'static str, f64); 11] = [
             ("g", self.g),
             ("r", self.r),
             ("L", self.L),
@@ -135,9 +135,13 @@ impl SliderCrankParameters {
             if !value.is_finite() {
                 return ::core::result::Result::Err(
                     if name == changed {
-                        ::std::string::String::from("the value is not finite")
+                        ::mbs_runtime::ParameterProblem::NotFinite
                     } else {
-                        ::std::format!("{name}, derived from {changed}, became {value}")
+                        ::mbs_runtime::ParameterProblem::DerivedNotFinite {
+                            derived: name,
+                            changed,
+                            value,
+                        }
                     },
                 );
             }
@@ -145,94 +149,95 @@ impl SliderCrankParameters {
         {
             let value: f64 = self.m_crank;
             if value.is_nan() || value <= 0.0 {
-                return ::core::result::Result::Err(
-                    ::std::format!(
-                        "the mass of body `crank_body` must be positive, found {} kg",
-                        value
-                    ),
-                );
+                return ::core::result::Result::Err(::mbs_runtime::ParameterProblem::Sign {
+                    quantity: "the mass of body `crank_body`",
+                    rule: "must be positive",
+                    value,
+                    unit: "kg",
+                });
             }
         }
         {
             let value: f64 = self.I_crank;
             if value.is_nan() || value < 0.0 {
-                return ::core::result::Result::Err(
-                    ::std::format!(
-                        "the moment of inertia I_yy of body `crank_body` must not be negative, found {} kg m²",
-                        value
-                    ),
-                );
+                return ::core::result::Result::Err(::mbs_runtime::ParameterProblem::Sign {
+                    quantity: "the moment of inertia I_yy of body `crank_body`",
+                    rule: "must not be negative",
+                    value,
+                    unit: "kg m²",
+                });
             }
         }
         {
             let value: f64 = self.m_rod;
             if value.is_nan() || value <= 0.0 {
-                return ::core::result::Result::Err(
-                    ::std::format!(
-                        "the mass of body `rod_body` must be positive, found {} kg",
-                        value
-                    ),
-                );
+                return ::core::result::Result::Err(::mbs_runtime::ParameterProblem::Sign {
+                    quantity: "the mass of body `rod_body`",
+                    rule: "must be positive",
+                    value,
+                    unit: "kg",
+                });
             }
         }
         {
             let value: f64 = self.I_rod;
             if value.is_nan() || value < 0.0 {
-                return ::core::result::Result::Err(
-                    ::std::format!(
-                        "the moment of inertia I_yy of body `rod_body` must not be negative, found {} kg m²",
-                        value
-                    ),
-                );
+                return ::core::result::Result::Err(::mbs_runtime::ParameterProblem::Sign {
+                    quantity: "the moment of inertia I_yy of body `rod_body`",
+                    rule: "must not be negative",
+                    value,
+                    unit: "kg m²",
+                });
             }
         }
         {
             let value: f64 = self.m_slider;
             if value.is_nan() || value <= 0.0 {
-                return ::core::result::Result::Err(
-                    ::std::format!(
-                        "the mass of body `slider_body` must be positive, found {} kg",
-                        value
-                    ),
-                );
+                return ::core::result::Result::Err(::mbs_runtime::ParameterProblem::Sign {
+                    quantity: "the mass of body `slider_body`",
+                    rule: "must be positive",
+                    value,
+                    unit: "kg",
+                });
             }
         }
         {
             let value: f64 = self.k_s;
             if value.is_nan() || value < 0.0 {
-                return ::core::result::Result::Err(
-                    ::std::format!(
-                        "the stiffness of `slider_spring` must not be negative, found {} N/m",
-                        value
-                    ),
-                );
+                return ::core::result::Result::Err(::mbs_runtime::ParameterProblem::Sign {
+                    quantity: "the stiffness of `slider_spring`",
+                    rule: "must not be negative",
+                    value,
+                    unit: "N/m",
+                });
             }
         }
         {
             let value: f64 = self.d_s;
             if value.is_nan() || value < 0.0 {
-                return ::core::result::Result::Err(
-                    ::std::format!(
-                        "the damping of `slider_spring` must not be negative, found {} N s/m",
-                        value
-                    ),
-                );
+                return ::core::result::Result::Err(::mbs_runtime::ParameterProblem::Sign {
+                    quantity: "the damping of `slider_spring`",
+                    rule: "must not be negative",
+                    value,
+                    unit: "N s/m",
+                });
             }
         }
         ::core::result::Result::Ok(())
     }
     /// Set parameter `name`. Derived parameters that depend on it follow; setting a
     /// derived parameter overrides its definition from then on. A value that
-    /// [`Self::validate`] rejects leaves every parameter as it was.
+    /// [`Self::validate`] rejects leaves every parameter as it was. Core-only (no
+    /// allocation); with `std`, `set` returns the same as a `ModelError`.
     ///
     /// # Errors
-    /// [`::mbs_runtime::ModelError::UnknownParameter`] for an unknown name,
-    /// [`::mbs_runtime::ModelError::InvalidParameter`] for a rejected value.
-    pub fn set(
+    /// [`::mbs_runtime::ParameterError::Unknown`] for an unknown name,
+    /// [`::mbs_runtime::ParameterError::Invalid`] for a rejected value.
+    pub fn try_set<'a>(
         &mut self,
-        name: &str,
+        name: &'a str,
         value: f64,
-    ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
+    ) -> ::core::result::Result<(), ::mbs_runtime::ParameterError<'a>> {
         let before = *self;
         match name {
             "g" => self.g = value,
@@ -256,19 +261,17 @@ impl SliderCrankParameters {
                 self.overridden[2] = true;
             }
             _ => {
-                return ::core::result::Result::Err(::mbs_runtime::ModelError::UnknownParameter {
-                    name: ::core::convert::From::from(name),
-                });
+                return ::core::result::Result::Err(
+                    ::mbs_runtime::ParameterError::Unknown,
+                );
             }
         }
         self.update_derived();
-        if let ::core::result::Result::Err(reason) = self.validate(name) {
+        if let ::core::result::Result::Err(problem) = self.validate(name) {
             *self = before;
-            return ::core::result::Result::Err(::mbs_runtime::ModelError::InvalidParameter {
-                name: ::core::convert::From::from(name),
-                value,
-                reason,
-            });
+            return ::core::result::Result::Err(
+                ::mbs_runtime::ParameterError::Invalid(problem),
+            );
         }
         ::core::result::Result::Ok(())
     }
@@ -349,19 +352,26 @@ impl SliderCrank {
         let (t3, t2) = ::mbs_runtime::math::sin_cos(y[1]);
         let t4 = t0 * t2 - t1 * t3;
         let t5 = t0 * t3 + t1 * t2;
-        let t6 = p.r.powi(2);
+        let t6 = ::mbs_runtime::math::powi(p.r, 2);
         let t7 = t0 * p.r + 0.5 * t4 * p.L;
         let t8 = t1 * p.r + 0.5 * t5 * p.L;
-        let t9 = p.L.powi(2);
+        let t9 = ::mbs_runtime::math::powi(p.L, 2);
         // M[phi, phi]: body `crank_body`, body `rod_body`
-        m[0][0] = p.I_crank + p.m_crank * (0.25 * t1.powi(2) * t6 + 0.25 * t0.powi(2) * t6)
-            + p.I_rod + p.m_rod * (t8.powi(2) + t7.powi(2));
+        m[0][0] = p.I_crank
+            + p.m_crank
+                * (0.25 * ::mbs_runtime::math::powi(t1, 2) * t6
+                    + 0.25 * ::mbs_runtime::math::powi(t0, 2) * t6)
+            + p.I_rod
+            + p.m_rod * (::mbs_runtime::math::powi(t8, 2) + ::mbs_runtime::math::powi(t7, 2));
         // M[phi, psi]: body `rod_body`
         m[0][1] = p.I_rod + p.m_rod * (0.5 * t5 * p.L * t8 + 0.5 * t4 * p.L * t7);
         m[0][2] = 0.0;
         m[2][0] = 0.0;
         // M[psi, psi]: body `rod_body`
-        m[1][1] = p.I_rod + p.m_rod * (0.25 * t5.powi(2) * t9 + 0.25 * t4.powi(2) * t9);
+        m[1][1] = p.I_rod
+            + p.m_rod
+                * (0.25 * ::mbs_runtime::math::powi(t5, 2) * t9
+                    + 0.25 * ::mbs_runtime::math::powi(t4, 2) * t9);
         m[1][2] = 0.0;
         m[2][1] = 0.0;
         // M[x_s, x_s]: body `slider_body`
@@ -380,10 +390,10 @@ impl SliderCrank {
         // common subexpressions, then every entry (structural zeros as `0.0`)
         let (t1, t0) = ::mbs_runtime::math::sin_cos(y[0]);
         let (t3, t2) = ::mbs_runtime::math::sin_cos(y[1]);
-        let t4 = yd[0].powi(2);
+        let t4 = ::mbs_runtime::math::powi(yd[0], 2);
         let t5 = t0 * t2 - t1 * t3;
         let t6 = t0 * t3 + t1 * t2;
-        let t7 = (yd[0] + yd[1]).powi(2);
+        let t7 = ::mbs_runtime::math::powi(yd[0] + yd[1], 2);
         let t8 = t1 * t4 * p.r + 0.5 * t7 * t6 * p.L;
         let t9 = t0 * t4 * p.r + 0.5 * t7 * t5 * p.L;
         // k[phi]: body `rod_body`
@@ -411,8 +421,9 @@ impl SliderCrank {
         q: &mut [f64; 3],
     ) {
         // common subexpressions, then every entry (structural zeros as `0.0`)
-        let t0 = y[0].cos();
-        let t1 = t0 * y[1].cos() - y[0].sin() * y[1].sin();
+        let t0 = ::mbs_runtime::math::cos(y[0]);
+        let t1 = t0 * ::mbs_runtime::math::cos(y[1])
+            - ::mbs_runtime::math::sin(y[0]) * ::mbs_runtime::math::sin(y[1]);
         // q[phi]: gravity on body `crank_body`, gravity on body `rod_body`, load `drive`
         q[0] = p.g * (t0 * p.r + 0.5 * t1 * p.L) * p.m_rod + u[0]
             + 0.5 * t0 * p.r * p.g * p.m_crank;
@@ -485,8 +496,8 @@ impl SliderCrank {
         // common subexpressions, then every entry (structural zeros as `0.0`)
         let (t1, t0) = ::mbs_runtime::math::sin_cos(y[0]);
         let (t3, t2) = ::mbs_runtime::math::sin_cos(y[1]);
-        let t4 = yd[0].powi(2);
-        let t5 = (yd[0] + yd[1]).powi(2);
+        let t4 = ::mbs_runtime::math::powi(yd[0], 2);
+        let t5 = ::mbs_runtime::math::powi(yd[0] + yd[1], 2);
         // closure `slider_joint` (x)
         gamma[0] = t0 * t4 * p.r + t5 * (t0 * t2 - t1 * t3) * p.L;
         // closure `slider_joint` (z)
@@ -512,32 +523,37 @@ impl SliderCrank {
         let (t1, t0) = ::mbs_runtime::math::sin_cos(y[0]);
         let t2 = t0 * p.r;
         let (t4, t3) = ::mbs_runtime::math::sin_cos(y[1]);
-        let t5 = yd[0].powi(2);
+        let t5 = ::mbs_runtime::math::powi(yd[0], 2);
         let t6 = t0 * t3 - t1 * t4;
         let t7 = t0 * t4 + t1 * t3;
         let t8 = t6 * p.L;
         let t9 = t1 * p.r;
         let t10 = t7 * p.L;
-        let t11 = (yd[0] + yd[1]).powi(2);
+        let t11 = ::mbs_runtime::math::powi(yd[0] + yd[1], 2);
         let t12 = t0 * t5 * p.r;
-        let t13 = p.r.powi(2);
+        let t13 = ::mbs_runtime::math::powi(p.r, 2);
         let t14 = t1 * t5 * p.r + 0.5 * t11 * t7 * p.L;
         let t15 = t2 + 0.5 * t6 * p.L;
         let t16 = t12 + 0.5 * t11 * t6 * p.L;
         let t17 = t9 + 0.5 * t7 * p.L;
-        let t18 = p.L.powi(2);
+        let t18 = ::mbs_runtime::math::powi(p.L, 2);
         let t19 = t9 + t10;
         // M[phi, phi]: body `crank_body`, body `rod_body`
         out.mass_matrix[0][0] = p.I_crank
-            + p.m_crank * (0.25 * t1.powi(2) * t13 + 0.25 * t0.powi(2) * t13) + p.I_rod
-            + p.m_rod * (t17.powi(2) + t15.powi(2));
+            + p.m_crank
+                * (0.25 * ::mbs_runtime::math::powi(t1, 2) * t13
+                    + 0.25 * ::mbs_runtime::math::powi(t0, 2) * t13)
+            + p.I_rod
+            + p.m_rod * (::mbs_runtime::math::powi(t17, 2) + ::mbs_runtime::math::powi(t15, 2));
         // M[phi, psi]: body `rod_body`
         out.mass_matrix[0][1] = p.I_rod + p.m_rod * (0.5 * t7 * p.L * t17 + 0.5 * t6 * p.L * t15);
         out.mass_matrix[0][2] = 0.0;
         out.mass_matrix[2][0] = 0.0;
         // M[psi, psi]: body `rod_body`
         out.mass_matrix[1][1] = p.I_rod
-            + p.m_rod * (0.25 * t7.powi(2) * t18 + 0.25 * t6.powi(2) * t18);
+            + p.m_rod
+                * (0.25 * ::mbs_runtime::math::powi(t7, 2) * t18
+                    + 0.25 * ::mbs_runtime::math::powi(t6, 2) * t18);
         out.mass_matrix[1][2] = 0.0;
         out.mass_matrix[2][1] = 0.0;
         // M[x_s, x_s]: body `slider_body`
@@ -605,10 +621,15 @@ impl SliderCrank {
     #[must_use]
     pub fn potential_energy(p: &SliderCrankParameters, y: &[f64; 3]) -> f64 {
         // common subexpressions, then every entry (structural zeros as `0.0`)
-        let t0 = y[0].sin();
+        let t0 = ::mbs_runtime::math::sin(y[0]);
         // gravity of every body and every coupling spring
-        0.5 * (y[2] - p.x_0).powi(2) * p.k_s
-            - p.g * p.m_rod * (t0 * p.r + 0.5 * (y[0].cos() * y[1].sin() + t0 * y[1].cos()) * p.L)
+        0.5 * ::mbs_runtime::math::powi(y[2] - p.x_0, 2) * p.k_s
+            - p.g * p.m_rod
+                * (t0 * p.r
+                    + 0.5
+                        * (::mbs_runtime::math::cos(y[0]) * ::mbs_runtime::math::sin(y[1])
+                            + t0 * ::mbs_runtime::math::cos(y[1]))
+                        * p.L)
             - 0.5 * t0 * p.r * p.g * p.m_crank
     }
     /// Directional derivative of the residual `r = M^b ÿ^b + k^b − q^b`: `(∂r/∂y^b) dy + (∂r/∂ẏ^b) dyd + (∂r/∂u) du` (N, N m per unit of the direction), exact (forward mode), into `out`.
@@ -634,16 +655,16 @@ impl SliderCrank {
         // common subexpressions, then every entry (structural zeros as `0.0`)
         let (t1, t0) = ::mbs_runtime::math::sin_cos(y[0]);
         let (t3, t2) = ::mbs_runtime::math::sin_cos(y[1]);
-        let t4 = yd[0].powi(2);
+        let t4 = ::mbs_runtime::math::powi(yd[0], 2);
         let t5 = yd[0] + yd[1];
         let t6 = t0 * t2 - t1 * t3;
         let t7 = t0 * t3 + t1 * t2;
-        let t8 = t5.powi(2);
+        let t8 = ::mbs_runtime::math::powi(t5, 2);
         let t9 = t1 * t4 * p.r + 0.5 * t8 * t7 * p.L;
         let t10 = t0 * p.r + 0.5 * t6 * p.L;
         let t11 = t0 * t4 * p.r + 0.5 * t8 * t6 * p.L;
         let t12 = t1 * p.r + 0.5 * t7 * p.L;
-        let t13 = p.L.powi(2);
+        let t13 = ::mbs_runtime::math::powi(p.L, 2);
         let t14 = dyd[0] + dyd[1];
         let t15 = t0 * t2 * dy[1] - t1 * t3 * dy[0] + t0 * t2 * dy[0] - t1 * t3 * dy[1];
         let t16 = t1 * t2 * dy[0] + t0 * t3 * dy[1] + t0 * t3 * dy[0] + t1 * t2 * dy[1];
@@ -767,55 +788,10 @@ impl SliderCrankModel {
     pub fn new() -> Self {
         Self::default()
     }
-    /// `slice` as a fixed-size array, or a dimension error naming `argument`.
-    fn array<'a, const L: usize>(
-        argument: &'static str,
-        slice: &'a [f64],
-    ) -> ::core::result::Result<&'a [f64; L], ::mbs_runtime::ModelError> {
-        ::mbs_runtime::check_len(argument, slice, L)?;
-        slice
-            .try_into()
-            .map_err(|_| ::mbs_runtime::ModelError::Dimension {
-                argument,
-                expected: L,
-                actual: slice.len(),
-            })
-    }
-    /// Copy a row-major array into a matrix of the same (checked) shape.
-    /// Walks the column-major storage contiguously (strided row views cost more than
-    /// the evaluation of a small model). With `R = 0` the storage is empty; chunks of
-    /// `R.max(1)` keep `chunks_exact_mut` from panicking on a zero size.
-    fn copy_matrix<const R: usize, const C: usize>(
-        source: &[[f64; C]; R],
-        target: &mut ::mbs_runtime::nalgebra::DMatrix<f64>,
-    ) {
-        for (j, column) in target.as_mut_slice().chunks_exact_mut(R.max(1)).enumerate() {
-            for (t, source_row) in column.iter_mut().zip(source.iter()) {
-                if let ::core::option::Option::Some(s) = source_row.get(j) {
-                    *t = *s;
-                }
-            }
-        }
-    }
-    /// Copy an array into a vector of the same (checked) length.
-    fn copy_vector<const L: usize>(
-        source: &[f64; L],
-        target: &mut ::mbs_runtime::nalgebra::DVector<f64>,
-    ) {
-        for (t, s) in target.iter_mut().zip(source.iter()) {
-            *t = *s;
-        }
-    }
 }
-impl ::mbs_runtime::FixedMultibody<3, 2, 1> for SliderCrankModel {
-    const MINIMAL: [bool; 3] = SliderCrank::MINIMAL;
-    fn closing_conditions_fixed(&self, y: &[f64; 3], c: &mut [f64; 2]) {
-        SliderCrank::closing_conditions(&self.parameters, y, c);
-    }
-    fn closing_jacobian_fixed(&self, y: &[f64; 3], cj: &mut [[f64; 3]; 2]) {
-        SliderCrank::closing_jacobian(&self.parameters, y, cj);
-    }
-    fn evaluate_fixed(
+impl ::mbs_runtime::FixedDynamics<3, 2, 1, 4> for SliderCrankModel {
+    const IS_MINIMAL: [bool; 3] = SliderCrank::MINIMAL;
+    fn dynamics(
         &self,
         y: &[f64; 3],
         yd: &[f64; 3],
@@ -825,171 +801,265 @@ impl ::mbs_runtime::FixedMultibody<3, 2, 1> for SliderCrankModel {
     ) {
         SliderCrank::evaluate(&self.parameters, y, yd, u, t, out);
     }
-}
-impl ::mbs_runtime::ModelNames for SliderCrankModel {
-    fn coordinate_name(&self, i: usize) -> &str {
-        SliderCrank::COORDINATE_NAMES.get(i).copied().unwrap_or("")
+    fn constraints(&self, y: &[f64; 3], c: &mut [f64; 2]) {
+        SliderCrank::closing_conditions(&self.parameters, y, c);
     }
-    fn input_name(&self, i: usize) -> &str {
-        SliderCrank::INPUT_NAMES.get(i).copied().unwrap_or("")
+    fn constraint_jacobian(&self, y: &[f64; 3], cj: &mut [[f64; 3]; 2]) {
+        SliderCrank::closing_jacobian(&self.parameters, y, cj);
     }
-    fn output_name(&self, i: usize) -> &str {
-        SliderCrank::OUTPUT_NAMES.get(i).copied().unwrap_or("")
-    }
-    fn parameter_count(&self) -> usize {
-        SliderCrankParameters::NAMES.len()
-    }
-    fn parameter_name(&self, i: usize) -> &str {
-        SliderCrankParameters::NAMES.get(i).copied().unwrap_or("")
+    fn output_values(
+        &self,
+        y: &[f64; 3],
+        yd: &[f64; 3],
+        ydd: &[f64; 3],
+        out: &mut [f64; 4],
+    ) {
+        SliderCrank::outputs(&self.parameters, y, yd, ydd, out);
     }
 }
-impl ::mbs_runtime::Multibody for SliderCrankModel {
-    fn dimensions(&self) -> ::mbs_runtime::Dimensions {
-        ::mbs_runtime::Dimensions {
-            open_coordinates: SliderCrank::OPEN_COORDINATES,
-            minimal_coordinates: SliderCrank::MINIMAL_COORDINATES,
-            constraints: SliderCrank::CONSTRAINTS,
-            inputs: SliderCrank::INPUTS,
-            outputs: SliderCrank::OUTPUTS,
+// The items below need `std`: `::mbs_runtime::std_only!` keeps them when mbs-runtime
+// has its `std` feature (the default) and drops them in a `#![no_std]` build.
+::mbs_runtime::std_only! {
+    impl SliderCrankParameters {
+        /// Set parameter `name`: [`Self::try_set`] with the error as a
+        /// [`::mbs_runtime::ModelError`].
+        ///
+        /// # Errors
+        /// [`::mbs_runtime::ModelError::UnknownParameter`] for an unknown name,
+        /// [`::mbs_runtime::ModelError::InvalidParameter`] for a rejected value.
+        pub fn set(
+            &mut self,
+            name: &str,
+            value: f64,
+        ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
+            self.try_set(name, value).map_err(|e| e.into_model_error(name, value))
         }
     }
-    fn is_minimal(&self, i: usize) -> bool {
-        SliderCrank::MINIMAL.get(i).copied().unwrap_or(false)
-    }
-    fn reference_coordinates(
-        &self,
-        y: &mut [f64],
-    ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
-        ::mbs_runtime::check_len("y", y, 3)?;
-        for (target, source) in y
-            .iter_mut()
-            .zip(SliderCrank::REFERENCE_COORDINATES.iter())
-        {
-            *target = *source;
+    impl SliderCrankModel {
+        /// `slice` as a fixed-size array, or a dimension error naming `argument`.
+        fn array<'a, const L: usize>(
+            argument: &'static str,
+            slice: &'a [f64],
+        ) -> ::core::result::Result<&'a [f64; L], ::mbs_runtime::ModelError> {
+            ::mbs_runtime::check_len(argument, slice, L)?;
+            slice
+                .try_into()
+                .map_err(|_| ::mbs_runtime::ModelError::Dimension {
+                    argument,
+                    expected: L,
+                    actual: slice.len(),
+                })
         }
-        ::core::result::Result::Ok(())
-    }
-    fn parameter(&self, name: &str) -> ::core::option::Option<f64> {
-        self.parameters.get(name)
-    }
-    fn set_parameter(
-        &mut self,
-        name: &str,
-        value: f64,
-    ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
-        self.parameters.set(name, value)
-    }
-    fn evaluate(
-        &self,
-        y: &[f64],
-        yd: &[f64],
-        u: &[f64],
-        t: f64,
-        out: &mut ::mbs_runtime::Evaluation,
-    ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
-        let y = Self::array::<3>("y", y)?;
-        let yd = Self::array::<3>("yd", yd)?;
-        let u = Self::array::<1>("u", u)?;
-        ::mbs_runtime::check_matrix("out.mass_matrix", &out.mass_matrix, 3, 3)?;
-        ::mbs_runtime::check_len("out.k", out.k.as_slice(), 3)?;
-        ::mbs_runtime::check_len("out.q", out.q.as_slice(), 3)?;
-        ::mbs_runtime::check_len("out.c", out.c.as_slice(), 2)?;
-        ::mbs_runtime::check_matrix(
-            "out.closing_jacobian",
-            &out.closing_jacobian,
-            2,
-            3,
-        )?;
-        ::mbs_runtime::check_len("out.gamma", out.gamma.as_slice(), 2)?;
-        let mut result = SliderCrankEvaluation::ZERO;
-        SliderCrank::evaluate(&self.parameters, y, yd, u, t, &mut result);
-        for (target, source) in out
-            .mass_matrix
-            .as_mut_slice()
-            .iter_mut()
-            .zip(result.mass_matrix.as_flattened())
-        {
-            *target = *source;
+        /// Copy a row-major array into a matrix of the same (checked) shape.
+        /// Walks the column-major storage contiguously (strided row views cost more than
+        /// the evaluation of a small model). With `R = 0` the storage is empty; chunks of
+        /// `R.max(1)` keep `chunks_exact_mut` from panicking on a zero size.
+        fn copy_matrix<const R: usize, const C: usize>(
+            source: &[[f64; C]; R],
+            target: &mut ::mbs_runtime::nalgebra::DMatrix<f64>,
+        ) {
+            for (j, column) in target.as_mut_slice().chunks_exact_mut(R.max(1)).enumerate() {
+                for (t, source_row) in column.iter_mut().zip(source.iter()) {
+                    if let ::core::option::Option::Some(s) = source_row.get(j) {
+                        *t = *s;
+                    }
+                }
+            }
         }
-        Self::copy_vector(&result.k, &mut out.k);
-        Self::copy_vector(&result.q, &mut out.q);
-        Self::copy_vector(&result.c, &mut out.c);
-        Self::copy_matrix(&result.closing_jacobian, &mut out.closing_jacobian);
-        Self::copy_vector(&result.gamma, &mut out.gamma);
-        ::core::result::Result::Ok(())
-    }
-    fn closing_conditions(
-        &self,
-        y: &[f64],
-        c: &mut [f64],
-    ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
-        let y = Self::array::<3>("y", y)?;
-        ::mbs_runtime::check_len("c", c, 2)?;
-        let mut result = [0.0; 2];
-        SliderCrank::closing_conditions(&self.parameters, y, &mut result);
-        for (target, source) in c.iter_mut().zip(result.iter()) {
-            *target = *source;
+        /// Copy an array into a vector of the same (checked) length.
+        fn copy_vector<const L: usize>(
+            source: &[f64; L],
+            target: &mut ::mbs_runtime::nalgebra::DVector<f64>,
+        ) {
+            for (t, s) in target.iter_mut().zip(source.iter()) {
+                *t = *s;
+            }
         }
-        ::core::result::Result::Ok(())
     }
-    fn closing_jacobian(
-        &self,
-        y: &[f64],
-        cj: &mut ::mbs_runtime::nalgebra::DMatrix<f64>,
-    ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
-        let y = Self::array::<3>("y", y)?;
-        ::mbs_runtime::check_matrix("cj", cj, 2, 3)?;
-        let mut result = [[0.0; 3]; 2];
-        SliderCrank::closing_jacobian(&self.parameters, y, &mut result);
-        Self::copy_matrix(&result, cj);
-        ::core::result::Result::Ok(())
-    }
-    fn outputs(
-        &self,
-        y: &[f64],
-        yd: &[f64],
-        ydd: &[f64],
-        out: &mut [f64],
-    ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
-        let y = Self::array::<3>("y", y)?;
-        let yd = Self::array::<3>("yd", yd)?;
-        let ydd = Self::array::<3>("ydd", ydd)?;
-        ::mbs_runtime::check_len("out", out, 4)?;
-        let mut result = [0.0; 4];
-        SliderCrank::outputs(&self.parameters, y, yd, ydd, &mut result);
-        for (target, source) in out.iter_mut().zip(result.iter()) {
-            *target = *source;
+    impl ::mbs_runtime::FixedMultibody<3, 2, 1> for SliderCrankModel {
+        const MINIMAL: [bool; 3] = SliderCrank::MINIMAL;
+        fn closing_conditions_fixed(&self, y: &[f64; 3], c: &mut [f64; 2]) {
+            SliderCrank::closing_conditions(&self.parameters, y, c);
         }
-        ::core::result::Result::Ok(())
+        fn closing_jacobian_fixed(&self, y: &[f64; 3], cj: &mut [[f64; 3]; 2]) {
+            SliderCrank::closing_jacobian(&self.parameters, y, cj);
+        }
+        fn evaluate_fixed(
+            &self,
+            y: &[f64; 3],
+            yd: &[f64; 3],
+            u: &[f64; 1],
+            t: f64,
+            out: &mut SliderCrankEvaluation,
+        ) {
+            SliderCrank::evaluate(&self.parameters, y, yd, u, t, out);
+        }
     }
-    fn potential_energy(
-        &self,
-        y: &[f64],
-    ) -> ::core::result::Result<f64, ::mbs_runtime::ModelError> {
-        let y = Self::array::<3>("y", y)?;
-        ::core::result::Result::Ok(SliderCrank::potential_energy(&self.parameters, y))
+    impl ::mbs_runtime::ModelNames for SliderCrankModel {
+        fn coordinate_name(&self, i: usize) -> &str {
+            SliderCrank::COORDINATE_NAMES.get(i).copied().unwrap_or("")
+        }
+        fn input_name(&self, i: usize) -> &str {
+            SliderCrank::INPUT_NAMES.get(i).copied().unwrap_or("")
+        }
+        fn output_name(&self, i: usize) -> &str {
+            SliderCrank::OUTPUT_NAMES.get(i).copied().unwrap_or("")
+        }
+        fn parameter_count(&self) -> usize {
+            SliderCrankParameters::NAMES.len()
+        }
+        fn parameter_name(&self, i: usize) -> &str {
+            SliderCrankParameters::NAMES.get(i).copied().unwrap_or("")
+        }
     }
-    fn residual_jacobians(
-        &self,
-        y: &[f64],
-        yd: &[f64],
-        ydd: &[f64],
-        u: &[f64],
-        t: f64,
-        out: &mut ::mbs_runtime::ResidualJacobians,
-    ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
-        let y = Self::array::<3>("y", y)?;
-        let yd = Self::array::<3>("yd", yd)?;
-        let ydd = Self::array::<3>("ydd", ydd)?;
-        let u = Self::array::<1>("u", u)?;
-        ::mbs_runtime::check_matrix("out.d_coordinates", &out.d_coordinates, 3, 3)?;
-        ::mbs_runtime::check_matrix("out.d_velocities", &out.d_velocities, 3, 3)?;
-        ::mbs_runtime::check_matrix("out.d_inputs", &out.d_inputs, 3, 1)?;
-        let mut result = SliderCrankResidualJacobians::ZERO;
-        SliderCrank::residual_jacobians(&self.parameters, y, yd, ydd, u, t, &mut result);
-        Self::copy_matrix(&result.d_coordinates, &mut out.d_coordinates);
-        Self::copy_matrix(&result.d_velocities, &mut out.d_velocities);
-        Self::copy_matrix(&result.d_inputs, &mut out.d_inputs);
-        ::core::result::Result::Ok(())
+    impl ::mbs_runtime::Multibody for SliderCrankModel {
+        fn dimensions(&self) -> ::mbs_runtime::Dimensions {
+            ::mbs_runtime::Dimensions {
+                open_coordinates: SliderCrank::OPEN_COORDINATES,
+                minimal_coordinates: SliderCrank::MINIMAL_COORDINATES,
+                constraints: SliderCrank::CONSTRAINTS,
+                inputs: SliderCrank::INPUTS,
+                outputs: SliderCrank::OUTPUTS,
+            }
+        }
+        fn is_minimal(&self, i: usize) -> bool {
+            SliderCrank::MINIMAL.get(i).copied().unwrap_or(false)
+        }
+        fn reference_coordinates(
+            &self,
+            y: &mut [f64],
+        ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
+            ::mbs_runtime::check_len("y", y, 3)?;
+            for (target, source) in y
+                .iter_mut()
+                .zip(SliderCrank::REFERENCE_COORDINATES.iter())
+            {
+                *target = *source;
+            }
+            ::core::result::Result::Ok(())
+        }
+        fn parameter(&self, name: &str) -> ::core::option::Option<f64> {
+            self.parameters.get(name)
+        }
+        fn set_parameter(
+            &mut self,
+            name: &str,
+            value: f64,
+        ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
+            self.parameters.set(name, value)
+        }
+        fn evaluate(
+            &self,
+            y: &[f64],
+            yd: &[f64],
+            u: &[f64],
+            t: f64,
+            out: &mut ::mbs_runtime::Evaluation,
+        ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
+            let y = Self::array::<3>("y", y)?;
+            let yd = Self::array::<3>("yd", yd)?;
+            let u = Self::array::<1>("u", u)?;
+            ::mbs_runtime::check_matrix("out.mass_matrix", &out.mass_matrix, 3, 3)?;
+            ::mbs_runtime::check_len("out.k", out.k.as_slice(), 3)?;
+            ::mbs_runtime::check_len("out.q", out.q.as_slice(), 3)?;
+            ::mbs_runtime::check_len("out.c", out.c.as_slice(), 2)?;
+            ::mbs_runtime::check_matrix(
+                "out.closing_jacobian",
+                &out.closing_jacobian,
+                2,
+                3,
+            )?;
+            ::mbs_runtime::check_len("out.gamma", out.gamma.as_slice(), 2)?;
+            let mut result = SliderCrankEvaluation::ZERO;
+            SliderCrank::evaluate(&self.parameters, y, yd, u, t, &mut result);
+            for (target, source) in out
+                .mass_matrix
+                .as_mut_slice()
+                .iter_mut()
+                .zip(result.mass_matrix.as_flattened())
+            {
+                *target = *source;
+            }
+            Self::copy_vector(&result.k, &mut out.k);
+            Self::copy_vector(&result.q, &mut out.q);
+            Self::copy_vector(&result.c, &mut out.c);
+            Self::copy_matrix(&result.closing_jacobian, &mut out.closing_jacobian);
+            Self::copy_vector(&result.gamma, &mut out.gamma);
+            ::core::result::Result::Ok(())
+        }
+        fn closing_conditions(
+            &self,
+            y: &[f64],
+            c: &mut [f64],
+        ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
+            let y = Self::array::<3>("y", y)?;
+            ::mbs_runtime::check_len("c", c, 2)?;
+            let mut result = [0.0; 2];
+            SliderCrank::closing_conditions(&self.parameters, y, &mut result);
+            for (target, source) in c.iter_mut().zip(result.iter()) {
+                *target = *source;
+            }
+            ::core::result::Result::Ok(())
+        }
+        fn closing_jacobian(
+            &self,
+            y: &[f64],
+            cj: &mut ::mbs_runtime::nalgebra::DMatrix<f64>,
+        ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
+            let y = Self::array::<3>("y", y)?;
+            ::mbs_runtime::check_matrix("cj", cj, 2, 3)?;
+            let mut result = [[0.0; 3]; 2];
+            SliderCrank::closing_jacobian(&self.parameters, y, &mut result);
+            Self::copy_matrix(&result, cj);
+            ::core::result::Result::Ok(())
+        }
+        fn outputs(
+            &self,
+            y: &[f64],
+            yd: &[f64],
+            ydd: &[f64],
+            out: &mut [f64],
+        ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
+            let y = Self::array::<3>("y", y)?;
+            let yd = Self::array::<3>("yd", yd)?;
+            let ydd = Self::array::<3>("ydd", ydd)?;
+            ::mbs_runtime::check_len("out", out, 4)?;
+            let mut result = [0.0; 4];
+            SliderCrank::outputs(&self.parameters, y, yd, ydd, &mut result);
+            for (target, source) in out.iter_mut().zip(result.iter()) {
+                *target = *source;
+            }
+            ::core::result::Result::Ok(())
+        }
+        fn potential_energy(
+            &self,
+            y: &[f64],
+        ) -> ::core::result::Result<f64, ::mbs_runtime::ModelError> {
+            let y = Self::array::<3>("y", y)?;
+            ::core::result::Result::Ok(SliderCrank::potential_energy(&self.parameters, y))
+        }
+        fn residual_jacobians(
+            &self,
+            y: &[f64],
+            yd: &[f64],
+            ydd: &[f64],
+            u: &[f64],
+            t: f64,
+            out: &mut ::mbs_runtime::ResidualJacobians,
+        ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
+            let y = Self::array::<3>("y", y)?;
+            let yd = Self::array::<3>("yd", yd)?;
+            let ydd = Self::array::<3>("ydd", ydd)?;
+            let u = Self::array::<1>("u", u)?;
+            ::mbs_runtime::check_matrix("out.d_coordinates", &out.d_coordinates, 3, 3)?;
+            ::mbs_runtime::check_matrix("out.d_velocities", &out.d_velocities, 3, 3)?;
+            ::mbs_runtime::check_matrix("out.d_inputs", &out.d_inputs, 3, 1)?;
+            let mut result = SliderCrankResidualJacobians::ZERO;
+            SliderCrank::residual_jacobians(&self.parameters, y, yd, ydd, u, t, &mut result);
+            Self::copy_matrix(&result.d_coordinates, &mut out.d_coordinates);
+            Self::copy_matrix(&result.d_velocities, &mut out.d_velocities);
+            Self::copy_matrix(&result.d_inputs, &mut out.d_inputs);
+            ::core::result::Result::Ok(())
+        }
     }
 }
