@@ -37,8 +37,9 @@ fn states(count: usize) -> Vec<([f64; 10], [f64; 10], [f64; 10], [f64; 7])> {
         .collect()
 }
 
-fn bits<const N: usize>(values: &[f64; N]) -> [u64; N] {
-    values.map(f64::to_bits)
+/// The bit patterns (so that `-0.0 ≠ 0.0` and NaN payloads count).
+fn bits(values: &[f64]) -> Vec<u64> {
+    values.iter().map(|v| v.to_bits()).collect()
 }
 
 #[test]
@@ -50,24 +51,20 @@ fn the_no_std_model_computes_the_bits_of_the_std_model() {
         let core = core_build::open_loop(&core_model, &y, &yd, &u, t);
         let mut std = std_build::Pts2dEvaluation::ZERO;
         std_build::Pts2d::evaluate(&std_model.parameters, &y, &yd, &u, t, &mut std);
-        for i in 0..10 {
-            assert_eq!(
-                bits(&core.mass_matrix[i]),
-                bits(&std.mass_matrix[i]),
-                "M row {i}"
-            );
-        }
+        assert_eq!(
+            bits(core.mass_matrix.as_flattened()),
+            bits(std.mass_matrix.as_flattened()),
+            "M at {y:?}"
+        );
         assert_eq!(bits(&core.k), bits(&std.k), "k at {y:?}");
         assert_eq!(bits(&core.q), bits(&std.q), "q at {y:?}");
         assert_eq!(bits(&core.c), bits(&std.c), "c");
         assert_eq!(bits(&core.gamma), bits(&std.gamma), "γ");
-        for i in 0..4 {
-            assert_eq!(
-                bits(&core.closing_jacobian[i]),
-                bits(&std.closing_jacobian[i]),
-                "C"
-            );
-        }
+        assert_eq!(
+            bits(core.closing_jacobian.as_flattened()),
+            bits(std.closing_jacobian.as_flattened()),
+            "C"
+        );
 
         let core_out = core_build::cabin_outputs(&core_model, &y, &yd, &ydd);
         let mut std_out = [0.0; 6];
@@ -86,16 +83,21 @@ fn the_no_std_model_computes_the_bits_of_the_std_model() {
             0.0,
             &mut std_jac,
         );
-        for i in 0..10 {
-            assert_eq!(
-                bits(&core_jac.d_coordinates[i]),
-                bits(&std_jac.d_coordinates[i])
-            );
-            assert_eq!(
-                bits(&core_jac.d_velocities[i]),
-                bits(&std_jac.d_velocities[i])
-            );
-            assert_eq!(bits(&core_jac.d_inputs[i]), bits(&std_jac.d_inputs[i]));
+        for (core_part, std_part) in [
+            (
+                core_jac.d_coordinates.as_flattened(),
+                std_jac.d_coordinates.as_flattened(),
+            ),
+            (
+                core_jac.d_velocities.as_flattened(),
+                std_jac.d_velocities.as_flattened(),
+            ),
+            (
+                core_jac.d_inputs.as_flattened(),
+                std_jac.d_inputs.as_flattened(),
+            ),
+        ] {
+            assert_eq!(bits(core_part), bits(std_part), "residual Jacobians");
         }
         let std_energy = std_build::Pts2d::potential_energy(&std_model.parameters, &y);
         assert_eq!(core_energy.to_bits(), std_energy.to_bits(), "V");

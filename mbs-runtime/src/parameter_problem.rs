@@ -112,8 +112,8 @@ mod tests {
             sign.to_string(),
             "the mass of body `cabin` must be positive, found -1 kg"
         );
-        let error =
-            ParameterError::Invalid(ParameterProblem::NotFinite).into_model_error("m", 1e400);
+        let error = ParameterError::Invalid(ParameterProblem::NotFinite)
+            .into_model_error("m", f64::INFINITY);
         assert_eq!(
             error,
             crate::ModelError::InvalidParameter {
