@@ -7,7 +7,10 @@ use mbs_nostd_check as core_build;
 use pts_model::model as std_build;
 
 /// Deterministic states around the reference configuration (splitmix64; no RNG crate needed).
-fn states(count: usize) -> Vec<([f64; 10], [f64; 10], [f64; 10], [f64; 7])> {
+/// `(y^b, ẏ^b, ÿ^b, u)` of pts2d.
+type State = ([f64; 10], [f64; 10], [f64; 10], [f64; 7]);
+
+fn states(count: usize) -> Vec<State> {
     let mut seed = 0x9E37_79B9_7F4A_7C15_u64;
     let mut next = move || {
         seed = seed.wrapping_add(0x9E37_79B9_7F4A_7C15);
@@ -115,8 +118,8 @@ fn derived_parameters_follow_in_both_builds_and_errors_need_no_allocation() {
         core_model.parameters.d_A.to_bits(),
         std_model.parameters.d_A.to_bits()
     );
-    // Hand value: √(2·10⁶) = 1414.2135623730951 (correctly rounded).
-    assert_eq!(core_model.parameters.d_A, 1414.213_562_373_095_1);
+    // Hand value: √(2·10⁶) = 1414.213562373095… (correctly rounded, Python's math.sqrt).
+    assert_eq!(core_model.parameters.d_A, 1_414.213_562_373_095);
 
     let before = core_model;
     assert_eq!(
