@@ -65,12 +65,15 @@
 //! ).unwrap();
 //! assert_eq!(
 //!     code.to_string(),
-//!     "let t0 = q . cos () ; out [0usize] = l * q . sin () ; \
+//!     "let t0 = :: mbs_runtime :: math :: cos (q) ; \
+//!      out [0usize] = l * :: mbs_runtime :: math :: sin (q) ; \
 //!      out [1usize] = - l * t0 ; out [2usize] = l * t0 ;"
 //! );
+//! // `eval` computes with the functions the emitted code calls (libm), bit for bit.
 //! let mut out = [0.0; 3];
 //! program.eval(&value, &mut out);
-//! assert_eq!(out, [1.5 * 0.3_f64.sin(), -(1.5 * 0.3_f64.cos()), 1.5 * 0.3_f64.cos()]);
+//! let (sin, cos) = (libm::sin(0.3), libm::cos(0.3));
+//! assert_eq!(out, [1.5 * sin, -(1.5 * cos), 1.5 * cos]);
 //! // Counted on the trees, cos q is computed twice; the program computes it once.
 //! assert_eq!((program.op_counts_before().trig, program.op_counts_after().trig), (3, 2));
 //! assert_eq!(program.op_counts_after().mul, 3);
