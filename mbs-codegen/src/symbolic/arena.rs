@@ -505,9 +505,9 @@ impl Arena {
                     child(*b).powi(*k)
                 }
             }
-            Node::Pow([a, b]) => child(*a).powf(child(*b)),
+            Node::Pow([a, b]) => libm::pow(child(*a), child(*b)),
             Node::Call(f, a) => f.apply(child(*a)),
-            Node::Atan2([y, x]) => child(*y).atan2(child(*x)),
+            Node::Atan2([y, x]) => libm::atan2(child(*y), child(*x)),
             Node::Max([a, b]) => mbs_spec::piecewise::max(child(*a), child(*b)),
             Node::Min([a, b]) => mbs_spec::piecewise::min(child(*a), child(*b)),
         }
