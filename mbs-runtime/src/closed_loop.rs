@@ -29,6 +29,7 @@ use nalgebra::{DMatrix, DVector};
 use crate::dense::{Ldlt, Lu, axpy};
 use crate::error::{RuntimeError, check_finite, conditioning, mass_matrix_error};
 use crate::model::{Dimensions, Evaluation, Multibody, check_len};
+use crate::names::ErrorNames;
 
 /// Settings of the Newton iteration on the closing conditions.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -102,6 +103,7 @@ pub(crate) fn newton_converged(
             jacobian_conditioning: None,
             time,
             constraint: worst,
+            at: String::new(),
             residual,
             iterations,
         });
@@ -175,8 +177,8 @@ pub struct Partitioning {
     /// The dependent coordinates of the last successful closure, restored as the warm start
     /// when Newton fails (a trial state out of reach must not spoil the next start).
     dependent_saved: Vec<f64>,
-    /// Names of the minimal coordinates, for errors.
-    minimal_names: Vec<String>,
+    /// The model's spec names, for errors.
+    names: ErrorNames,
 }
 
 impl Partitioning {
@@ -203,10 +205,6 @@ impl Partitioning {
         for (k, &i) in minimal.iter().enumerate() {
             jac[(i, k)] = 1.0;
         }
-        let minimal_names = minimal
-            .iter()
-            .map(|&i| model.coordinate_name(i).to_owned())
-            .collect();
         Ok(Partitioning {
             dims,
             minimal,
@@ -229,7 +227,7 @@ impl Partitioning {
             work_q: vec![0.0; q],
             mr: Ldlt::new(f),
             dependent_saved: vec![0.0; q],
-            minimal_names,
+            names: ErrorNames::of(model),
         })
     }
 
@@ -258,7 +256,18 @@ impl Partitioning {
     }
 
     /// Solve `c(y^b) = 0` for the dependent coordinates at minimal coordinates `y`, and form `J`.
+    /// Errors name the closing condition, coordinate or entry by its spec name.
     pub fn close_positions<M: Multibody + ?Sized>(
+        &mut self,
+        model: &M,
+        t: f64,
+        y: &[f64],
+    ) -> Result<(), RuntimeError> {
+        self.close_positions_by_index(model, t, y)
+            .map_err(|e| self.names.name(e))
+    }
+
+    fn close_positions_by_index<M: Multibody + ?Sized>(
         &mut self,
         model: &M,
         t: f64,
@@ -372,6 +381,7 @@ impl Partitioning {
             .map_err(|s| RuntimeError::SingularClosingJacobian {
                 time: t,
                 constraint: s.row,
+                at: self.names.dependent_coordinate(s.row),
                 pivot: s.pivot,
                 residual: max_abs(self.c.as_slice()).1,
             })
@@ -396,12 +406,26 @@ impl Partitioning {
     }
 
     /// Evaluate the model at the closed state and form the reduced mass matrix and forces.
+    /// Non-finite inputs `u` are rejected by name before the model sees them (the generated
+    /// code's simplifications assume finite symbols); a non-finite model output is named by
+    /// its spec name ("generalized force of `l_1`").
     pub fn evaluate_reduced<M: Multibody + ?Sized>(
         &mut self,
         model: &M,
         t: f64,
         u: &[f64],
     ) -> Result<(), RuntimeError> {
+        self.evaluate_reduced_by_index(model, t, u)
+            .map_err(|e| self.names.name(e))
+    }
+
+    fn evaluate_reduced_by_index<M: Multibody + ?Sized>(
+        &mut self,
+        model: &M,
+        t: f64,
+        u: &[f64],
+    ) -> Result<(), RuntimeError> {
+        ensure_finite("inputs", u, t)?;
         model.evaluate(
             self.yb.as_slice(),
             self.ydb.as_slice(),
@@ -494,15 +518,12 @@ impl Partitioning {
         // Jᵀ M^b J is symmetric positive definite (M^b is, J has full column rank): LDLᵀ.
         self.mr.matrix_mut().copy_from_slice(self.m_red.as_slice());
         self.mr.factor().map_err(|s| {
-            let at = self
-                .minimal_names
-                .get(s.row)
-                .map_or_else(|| format!("row {}", s.row), |n| format!("coordinate `{n}`"));
+            let at = self.names.minimal_coordinate(s.row);
             mass_matrix_error("reduced mass matrix", t, s, at)
         })?;
         ydd.copy_from_slice(self.rhs.as_slice());
         self.mr.solve_in_place(ydd);
-        ensure_finite("minimal accelerations", ydd, t)?;
+        ensure_finite("minimal accelerations", ydd, t).map_err(|e| self.names.name(e))?;
         let f = self.dims.minimal_coordinates;
         for (k, &i) in self.minimal.iter().enumerate() {
             self.yddb[i] = ydd[k];

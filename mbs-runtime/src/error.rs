@@ -3,6 +3,7 @@
 
 use crate::dense::Singular;
 use crate::model::ModelError;
+use crate::names::ErrorNames;
 
 /// Why a mass matrix could not be factored.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -64,8 +65,9 @@ pub enum RuntimeError {
     },
     /// Newton on the closing conditions did not reach the tolerance.
     #[error(
-        "loop closure did not converge at t = {time} s: closing condition {constraint} has \
-         residual {residual:e} after {iterations} Newton iterations{note}",
+        "loop closure did not converge at t = {time} s: {at} has residual {residual:e} after \
+         {iterations} Newton iterations{note}",
+        at = or_index(.at, "closing condition", *.constraint),
         note = conditioning_note(.jacobian_conditioning)
     )]
     ClosureNotConverged {
@@ -77,6 +79,9 @@ pub enum RuntimeError {
         time: f64,
         /// Index of the closing condition with the largest residual.
         constraint: usize,
+        /// That condition by spec name ("closure `joint_1` (x)"); empty where the names were
+        /// not at hand (the message then says "closing condition 2").
+        at: String,
         /// Its residual (m or rad).
         residual: f64,
         /// Newton iterations spent.
@@ -85,14 +90,20 @@ pub enum RuntimeError {
     /// `C_d = ∂c/∂y_d` (or `C Cᵀ`) is singular: the loop is at a singular configuration or the
     /// minimal coordinates were chosen badly.
     #[error(
-        "closing Jacobian is singular at t = {time} s (pivot {pivot:e} at closing condition \
-         {constraint}); largest closing residual {residual:e}"
+        "closing Jacobian is singular at t = {time} s (pivot {pivot:e} at {at}); largest \
+         closing residual {residual:e}",
+        at = or_index(.at, "elimination step", *.constraint)
     )]
     SingularClosingJacobian {
         /// Simulation time (s).
         time: f64,
-        /// Index of the closing condition whose pivot vanished.
+        /// Elimination step whose pivot vanished: the dependent coordinate (column of
+        /// `C_d`) the closing conditions no longer determine, or for the multiplier projection
+        /// the closing condition (row of `C Cᵀ`) that is redundant.
         constraint: usize,
+        /// That step by spec name ("dependent coordinate `phi_2`", "closure `joint_1` (x)");
+        /// empty where the names were not at hand.
+        at: String,
         /// The vanishing pivot.
         pivot: f64,
         /// Largest |c| at that moment (m or rad).
@@ -103,6 +114,7 @@ pub enum RuntimeError {
     #[error(
         "{what} is {problem} at t = {time} s: pivot {pivot:.4e} at {at}, against {scale:.4e}, \
          the largest entry of the matrix; likely cause: {hint}",
+        at = or_index(.at, "row", *.row),
         hint = .problem.hint()
     )]
     MassMatrix {
@@ -114,8 +126,8 @@ pub enum RuntimeError {
         time: f64,
         /// Row of the failing pivot.
         row: usize,
-        /// What that row is, by name ("coordinate `x_c`", "closing condition 2"), or "row 2"
-        /// where the names are not at hand.
+        /// What that row is, by name ("coordinate `x_c`", "closure `joint_1` (x)"); empty
+        /// where the names were not at hand (the message then says "row 2").
         at: String,
         /// The pivot (kg, kg m, kg m²; signed for the reduced matrix).
         pivot: f64,
@@ -123,7 +135,10 @@ pub enum RuntimeError {
         scale: f64,
     },
     /// A matrix other than a mass matrix (a Newton or linearization matrix) is singular.
-    #[error("{what} is singular at t = {time} s (pivot {pivot:e} in row {row})")]
+    #[error(
+        "{what} is singular at t = {time} s (pivot {pivot:e} at {at})",
+        at = or_index(.at, "row", *.row)
+    )]
     SingularMatrix {
         /// Which matrix.
         what: &'static str,
@@ -131,16 +146,25 @@ pub enum RuntimeError {
         time: f64,
         /// Row of the vanishing pivot.
         row: usize,
+        /// What that row is, by name ("velocity of `x_c`", "coordinate `theta`"); empty
+        /// where the names were not at hand.
+        at: String,
         /// The pivot.
         pivot: f64,
     },
     /// A model evaluation or a solve produced NaN or infinity.
-    #[error("{quantity}[{index}] is not finite at t = {time} s")]
+    #[error(
+        "{quantity} is not finite at t = {time} s: {at}",
+        at = or_index(.at, "entry", *.index)
+    )]
     NonFinite {
         /// Which quantity (e.g. `mass matrix`, `k`, `state derivative`).
         quantity: &'static str,
-        /// First offending index.
+        /// First offending index (column-major for matrices).
         index: usize,
+        /// That entry by spec name ("generalized force of `l_1`", "entry (`x_c`, `phi`)",
+        /// "closure `joint_1` (x)"); empty where the names were not at hand.
+        at: String,
         /// Simulation time (s).
         time: f64,
     },
@@ -189,7 +213,7 @@ pub enum RuntimeError {
     /// A static (equilibrium or holding-input) solve did not converge.
     #[error(
         "{what} did not converge after {iterations} iterations: reduced residual {residual:e} N \
-         (N m on rotations) against the tolerance {tolerance:e} N (relative to the largest force \
+         (N m on rotations), largest in the generalized force of {worst}, against the tolerance {tolerance:e} N (relative to the largest force \
          {force_scale:e} N), last Newton step {step:e} {step_unit} against {step_tolerance:e} \
          {step_unit}"
     )]
@@ -198,6 +222,9 @@ pub enum RuntimeError {
         what: &'static str,
         /// Residual norm (N or N m).
         residual: f64,
+        /// The minimal coordinate whose reduced generalized force has the largest residual,
+        /// quoted (`` `l_1` ``).
+        worst: String,
         /// Iterations spent.
         iterations: usize,
         /// The residual tolerance (N or N m).
@@ -246,6 +273,15 @@ pub enum RuntimeError {
 /// than 1e4, and at a dead centre the ratio goes to zero like the distance to it.
 pub const NEARLY_SINGULAR_CONDITIONING: f64 = 1e-4;
 
+/// `at`, or where it is empty (no names at hand) "`what` `index`".
+fn or_index(at: &str, what: &str, index: usize) -> String {
+    if at.is_empty() {
+        format!("{what} {index}")
+    } else {
+        at.to_owned()
+    }
+}
+
 fn conditioning_note(conditioning: &Option<f64>) -> String {
     match *conditioning {
         Some(r) if !(r >= NEARLY_SINGULAR_CONDITIONING) => format!(
@@ -282,6 +318,7 @@ impl RuntimeError {
             RuntimeError::ClosureNotConverged {
                 time,
                 constraint,
+                at,
                 residual,
                 iterations,
                 ..
@@ -289,6 +326,7 @@ impl RuntimeError {
                 jacobian_conditioning: Some(ratio()),
                 time,
                 constraint,
+                at,
                 residual,
                 iterations,
             },
@@ -323,33 +361,42 @@ pub(crate) fn mass_matrix_error(
 }
 
 impl RuntimeError {
-    /// Name the row of a reduced-mass-matrix error that only knows its index, with the name of
-    /// minimal coordinate `row` of `model`.
-    pub(crate) fn with_minimal_name<M: crate::model::Multibody + ?Sized>(self, model: &M) -> Self {
+    /// This error with what it reports by index named by `model`'s spec names (see
+    /// [`ErrorNames::name`]): "closure `joint_1` (x)", "generalized force of `l_1`",
+    /// "coordinate `theta`". Allocates; meant for the error path.
+    pub fn named<M: crate::model::Multibody + ?Sized>(self, model: &M) -> Self {
+        ErrorNames::of(model).name(self)
+    }
+
+    /// A [`RuntimeError::NonFinite`] or [`RuntimeError::SingularMatrix`] without a name gets
+    /// `name(index)` (a system's state component, which only the system can name); other
+    /// errors pass unchanged.
+    pub(crate) fn with_state_name(self, name: impl Fn(usize) -> String) -> Self {
         match self {
-            RuntimeError::MassMatrix {
+            RuntimeError::NonFinite {
+                quantity,
+                index,
+                at,
+                time,
+            } if at.is_empty() => RuntimeError::NonFinite {
+                quantity,
+                index,
+                at: name(index),
+                time,
+            },
+            RuntimeError::SingularMatrix {
                 what,
-                problem,
                 time,
                 row,
                 at,
                 pivot,
-                scale,
-            } if at.starts_with("row ") => {
-                let name = (0..model.dimensions().open_coordinates)
-                    .filter(|&i| model.is_minimal(i))
-                    .nth(row)
-                    .map_or(at, |i| format!("coordinate `{}`", model.coordinate_name(i)));
-                RuntimeError::MassMatrix {
-                    what,
-                    problem,
-                    time,
-                    row,
-                    at: name,
-                    pivot,
-                    scale,
-                }
-            }
+            } if at.is_empty() => RuntimeError::SingularMatrix {
+                what,
+                time,
+                row,
+                at: name(row),
+                pivot,
+            },
             other => other,
         }
     }
@@ -371,6 +418,7 @@ pub(crate) fn check_finite(
         Some(index) => Err(RuntimeError::NonFinite {
             quantity,
             index,
+            at: String::new(),
             time,
         }),
     }

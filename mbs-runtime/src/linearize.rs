@@ -25,7 +25,8 @@
 use nalgebra::DMatrix;
 
 use crate::closed_loop::Partitioning;
-use crate::error::RuntimeError;
+use crate::dense::Ldlt;
+use crate::error::{RuntimeError, mass_matrix_error};
 use crate::model::{Multibody, check_len};
 use crate::reduced::reduced_at_rest;
 
@@ -87,12 +88,20 @@ pub fn linearize<M: Multibody + ?Sized>(
             residual,
         });
     }
+    // The reduced mass matrix is symmetric positive definite for a model that can run: the
+    // LDLᵀ test (the one the integrators' loop closure uses) judges it relative to its scale
+    // and names the minimal coordinate whose pivot fails; the solves stay LU.
+    let mut ldlt = Ldlt::new(f);
+    ldlt.matrix_mut().copy_from_slice(at.mass.as_slice());
+    ldlt.factor()
+        .map_err(|s| mass_matrix_error("reduced mass matrix", 0.0, s, String::new()).named(model))?;
     let m_lu = at.mass.clone().lu();
     let solve = |rhs: &DMatrix<f64>| -> Result<DMatrix<f64>, RuntimeError> {
         m_lu.solve(rhs).ok_or(RuntimeError::SingularMatrix {
             what: "reduced mass matrix",
             time: 0.0,
             row: 0,
+            at: "the LU solve after a successful LDLᵀ test (no pivot reported)".to_owned(),
             pivot: 0.0,
         })
     };

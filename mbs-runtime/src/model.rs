@@ -140,6 +140,18 @@ pub trait ModelNames {
     fn parameter_count(&self) -> usize;
     /// Name of parameter `i`.
     fn parameter_name(&self, i: usize) -> &str;
+    /// Name of the closure (`[[closures]]` entry) that scalar closing condition `i`
+    /// (`0 ≤ i < q`) belongs to, e.g. `joint_1`. Default: `""` (unnamed; errors then say
+    /// "closing condition i").
+    fn constraint_name(&self, _i: usize) -> &str {
+        ""
+    }
+    /// Which component of its closure closing condition `i` is: `x`, `y`, `z` (a point
+    /// closure, world components) or `rotation about y` (a rotation closure, axis in frame
+    /// `a`). Default: `""`.
+    fn constraint_component(&self, _i: usize) -> &str {
+        ""
+    }
 }
 
 /// An open-loop multibody model with closing conditions.

@@ -19,6 +19,7 @@ use crate::dense::Lu;
 use crate::error::{RuntimeError, check_finite, conditioning, mass_matrix_error};
 use crate::excitation::Excitation;
 use crate::model::{Evaluation, Multibody, check_len};
+use crate::names::ErrorNames;
 use crate::system::{OdeSystem, kinetic_energy};
 
 /// The open-loop model with Lagrange multipliers and its excitation: `x = [y^b, ẏ^b, extra]`.
@@ -136,7 +137,14 @@ impl<'a, M: Multibody + ?Sized, E: Excitation> MultiplierSystem<'a, M, E> {
         Ok(())
     }
 
+    /// Evaluate the model at `x`; errors name the input, entry or closing condition by the
+    /// model's spec names.
     fn evaluate_at(&mut self, t: f64, x: &[f64]) -> Result<(), RuntimeError> {
+        self.evaluate_at_by_index(t, x)
+            .map_err(|e| e.named(self.model))
+    }
+
+    fn evaluate_at_by_index(&mut self, t: f64, x: &[f64]) -> Result<(), RuntimeError> {
         check_len("x", x, self.dimension())?;
         let n = self.n;
         let (yb, ydb, extra) = (&x[..n], &x[n..2 * n], &x[2 * n..]);
@@ -168,7 +176,7 @@ impl<'a, M: Multibody + ?Sized, E: Excitation> MultiplierSystem<'a, M, E> {
             let at = if s.row < n {
                 format!("coordinate `{}`", self.model.coordinate_name(s.row))
             } else {
-                format!("closing condition {}", s.row - n)
+                ErrorNames::of(self.model).constraint(s.row - n)
             };
             mass_matrix_error("augmented system [M Cᵀ; C 0]", t, s, at)
         })?;
@@ -180,12 +188,13 @@ impl<'a, M: Multibody + ?Sized, E: Excitation> MultiplierSystem<'a, M, E> {
         }
         self.augmented.solve_in_place(self.rhs.as_mut_slice());
         check_finite("accelerations and multipliers", self.rhs.as_slice(), t)
+            .map_err(|e| e.named(self.model))
     }
 
     /// Factor `C Cᵀ` at `y^b`; errors name the time and the closing condition.
     fn factor_gram(&mut self, t: f64, yb: &[f64]) -> Result<(), RuntimeError> {
         self.model.closing_jacobian(yb, &mut self.cj)?;
-        check_finite("closing Jacobian", self.cj.as_slice(), t)?;
+        check_finite("closing Jacobian", self.cj.as_slice(), t).map_err(|e| e.named(self.model))?;
         let g = self.gram.matrix_mut();
         let (m, n) = self.cj.shape();
         for i in 0..m {
@@ -198,6 +207,9 @@ impl<'a, M: Multibody + ?Sized, E: Excitation> MultiplierSystem<'a, M, E> {
             .map_err(|s| RuntimeError::SingularClosingJacobian {
                 time: t,
                 constraint: s.row,
+                // Step k of the LU of the symmetric `C Cᵀ` fails on column k: closing
+                // condition k depends on the earlier ones.
+                at: ErrorNames::of(self.model).constraint(s.row),
                 pivot: s.pivot,
                 residual: max_abs(self.c.as_slice()).1,
             })
@@ -235,7 +247,7 @@ impl<M: Multibody + ?Sized, E: Excitation> OdeSystem for MultiplierSystem<'_, M,
             &self.u,
             &mut dx[2 * n..],
         );
-        check_finite("state derivative", dx, t)
+        check_finite("state derivative", dx, t).map_err(|e| e.with_state_name(|i| self.state_name(i)))
     }
 
     fn project(&mut self, t: f64, x: &mut [f64]) -> Result<bool, RuntimeError> {
@@ -257,6 +269,7 @@ impl<M: Multibody + ?Sized, E: Excitation> OdeSystem for MultiplierSystem<'_, M,
                             Err(_) => f64::NAN,
                         }
                     })
+                    .named(self.model)
                 })?;
             if converged {
                 break;
@@ -283,7 +296,7 @@ impl<M: Multibody + ?Sized, E: Excitation> OdeSystem for MultiplierSystem<'_, M,
         for i in 0..n {
             ydb[i] -= self.work_n[i];
         }
-        check_finite("projected state", x, t)?;
+        check_finite("projected state", x, t).map_err(|e| e.with_state_name(|i| self.state_name(i)))?;
         Ok(true)
     }
 }

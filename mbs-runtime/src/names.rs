@@ -1,5 +1,7 @@
 //! Looking a model's coordinates, inputs and outputs up by name, the reference minimal
-//! coordinates, and the units of every column a run records (from the spec).
+//! coordinates, the units of every column a run records (from the spec), and the spec names
+//! runtime errors use ([`ErrorNames`]: "closure `joint_1` (x)", "generalized force of `l_1`",
+//! "coordinate `theta`", never "row 2" or "k[6]").
 //!
 //! ```
 //! # fn demo(model: &dyn mbs_runtime::Multibody) -> Result<(), mbs_runtime::RuntimeError> {
@@ -13,7 +15,7 @@
 use mbs_spec::{CoordinateKind, Dimension, Load, Model, Quantity, Symbol};
 
 use crate::error::RuntimeError;
-use crate::model::Multibody;
+use crate::model::{ModelNames, Multibody};
 
 fn unknown(kind: &str, name: &str, names: Vec<&str>) -> RuntimeError {
     RuntimeError::InvalidArgument {
@@ -168,6 +170,230 @@ impl Units {
             "rad/s"
         } else {
             "m/s"
+        }
+    }
+}
+
+/// The spec names of a model's coordinates, closing conditions and inputs, taken once (when a
+/// loop closure or a system is built) so that an error found deep in a solve can name what
+/// it is about: [`ErrorNames::name`] fills the `at` of an error that only knows an index.
+///
+/// ```
+/// # fn demo(model: &dyn mbs_runtime::Multibody) {
+/// use mbs_runtime::names::ErrorNames;
+/// let names = ErrorNames::of(model);
+/// let _ = names.constraint(0); // "closure `joint_1` (x)"
+/// let _ = names.generalized_force(2); // "generalized force of `l_1`"
+/// # }
+/// ```
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct ErrorNames {
+    coordinates: Vec<String>,
+    /// Indices into `y^b` of the minimal coordinates.
+    minimal: Vec<usize>,
+    /// Per closing condition: closure name and component.
+    constraints: Vec<(String, String)>,
+    inputs: Vec<String>,
+}
+
+/// `` `name` `` with a fallback of `what i` for an empty name.
+fn quoted(name: Option<&String>, what: &str, i: usize) -> String {
+    match name {
+        Some(n) if !n.is_empty() => format!("`{n}`"),
+        _ => format!("{what} {i}"),
+    }
+}
+
+impl ErrorNames {
+    /// The names of `model` (its [`ModelNames`]).
+    pub fn of<M: Multibody + ?Sized>(model: &M) -> Self {
+        let dims = model.dimensions();
+        ErrorNames {
+            coordinates: (0..dims.open_coordinates)
+                .map(|i| model.coordinate_name(i).to_owned())
+                .collect(),
+            minimal: (0..dims.open_coordinates)
+                .filter(|&i| model.is_minimal(i))
+                .collect(),
+            constraints: (0..dims.constraints)
+                .map(|i| {
+                    (
+                        ModelNames::constraint_name(model, i).to_owned(),
+                        model.constraint_component(i).to_owned(),
+                    )
+                })
+                .collect(),
+            inputs: (0..dims.inputs)
+                .map(|i| model.input_name(i).to_owned())
+                .collect(),
+        }
+    }
+
+    /// Open-loop coordinate `i` as `` `theta` `` (or `coordinate i` when unnamed).
+    fn coordinate_name(&self, i: usize) -> String {
+        quoted(self.coordinates.get(i), "coordinate", i)
+    }
+
+    /// Open-loop coordinate `i`: "coordinate `theta`".
+    pub fn coordinate(&self, i: usize) -> String {
+        match self.coordinates.get(i) {
+            Some(n) if !n.is_empty() => format!("coordinate `{n}`"),
+            _ => format!("coordinate {i}"),
+        }
+    }
+
+    /// Minimal coordinate `k` (position in `y`): "coordinate `theta`".
+    pub fn minimal_coordinate(&self, k: usize) -> String {
+        match self.minimal.get(k) {
+            Some(&i) => self.coordinate(i),
+            None => format!("minimal coordinate {k}"),
+        }
+    }
+
+    /// Dependent coordinate `k` (position among the dependent ones): "dependent coordinate
+    /// `phi_2`".
+    pub fn dependent_coordinate(&self, k: usize) -> String {
+        let dependent = (0..self.coordinates.len()).filter(|i| !self.minimal.contains(i));
+        match dependent.clone().nth(k) {
+            Some(i) => format!("dependent coordinate {}", self.coordinate_name(i)),
+            None => format!("dependent coordinate {k}"),
+        }
+    }
+
+    /// Entry `i` of `k^b` or `q^b` (N or N m): "generalized force of `l_1`".
+    pub fn generalized_force(&self, i: usize) -> String {
+        format!("generalized force of {}", self.coordinate_name(i))
+    }
+
+    /// Closing condition `i`: "closure `joint_1` (x)" (or "closing condition i" when unnamed).
+    pub fn constraint(&self, i: usize) -> String {
+        match self.constraints.get(i) {
+            Some((name, component)) if !name.is_empty() && !component.is_empty() => {
+                format!("closure `{name}` ({component})")
+            }
+            Some((name, _)) if !name.is_empty() => format!("closure `{name}`"),
+            _ => format!("closing condition {i}"),
+        }
+    }
+
+    /// Input `j`: "input `F`".
+    pub fn input(&self, j: usize) -> String {
+        format!("input {}", quoted(self.inputs.get(j), "#", j))
+    }
+
+    /// The entry `index` of the runtime quantity `quantity` (the names the runtime's finiteness
+    /// checks use; matrices column-major), by spec name; `None` for a quantity it does not
+    /// know (a system's state, which [`crate::OdeSystem::state_name`] names).
+    pub fn entry(&self, quantity: &str, index: usize) -> Option<String> {
+        let n = self.coordinates.len();
+        let (q, f) = (self.constraints.len(), self.minimal.len());
+        let coordinate = |i| self.coordinate_name(i);
+        let minimal = |k: usize| {
+            self.minimal
+                .get(k)
+                .map_or_else(|| format!("minimal coordinate {k}"), |&i| coordinate(i))
+        };
+        Some(match quantity {
+            "k" | "q" => self.generalized_force(index),
+            "gamma" | "closing conditions" => self.constraint(index),
+            "minimal coordinates" | "minimal velocities" | "minimal accelerations" => {
+                self.minimal_coordinate(index)
+            }
+            "inputs" => self.input(index),
+            "mass matrix" | "residual Jacobian dr/dy" | "residual Jacobian dr/dyd" if n > 0 => {
+                format!(
+                    "entry (row {}, column {})",
+                    coordinate(index % n),
+                    coordinate(index / n)
+                )
+            }
+            "residual Jacobian dr/du" if n > 0 => format!(
+                "entry ({}, {})",
+                self.generalized_force(index % n),
+                self.input(index / n)
+            ),
+            "closing Jacobian" if q > 0 => format!(
+                "∂c/∂y^b of {} with respect to {}",
+                self.constraint(index % q),
+                coordinate(index / q)
+            ),
+            "velocity Jacobian J" if n > 0 && f > 0 => format!(
+                "∂{}/∂{} (dependent on minimal velocity)",
+                coordinate(index % n),
+                minimal(index / n)
+            ),
+            "accelerations and multipliers" if index < n => {
+                format!("acceleration of {}", coordinate(index))
+            }
+            "accelerations and multipliers" => {
+                format!("multiplier of {}", self.constraint(index - n))
+            }
+            _ => return None,
+        })
+    }
+
+    /// `error` with its index-only parts named: the worst closing condition of a loop closure
+    /// that did not converge, the dependent coordinate of a singular `C_d` (coordinate
+    /// partitioning), the entry of a non-finite quantity, the row of a reduced mass matrix. Errors that are already named, or not about an index, pass unchanged.
+    pub fn name(&self, error: RuntimeError) -> RuntimeError {
+        match error {
+            RuntimeError::ClosureNotConverged {
+                jacobian_conditioning,
+                time,
+                constraint,
+                at,
+                residual,
+                iterations,
+            } if at.is_empty() => RuntimeError::ClosureNotConverged {
+                jacobian_conditioning,
+                time,
+                constraint,
+                at: self.constraint(constraint),
+                residual,
+                iterations,
+            },
+            RuntimeError::NonFinite {
+                quantity,
+                index,
+                at,
+                time,
+            } if at.is_empty() => RuntimeError::NonFinite {
+                quantity,
+                index,
+                at: self.entry(quantity, index).unwrap_or_default(),
+                time,
+            },
+            RuntimeError::SingularClosingJacobian {
+                time,
+                constraint,
+                at,
+                pivot,
+                residual,
+            } if at.is_empty() => RuntimeError::SingularClosingJacobian {
+                time,
+                constraint,
+                at: self.dependent_coordinate(constraint),
+                pivot,
+                residual,
+            },
+            RuntimeError::MassMatrix {
+                what,
+                problem,
+                time,
+                row,
+                at,
+                pivot,
+                scale,
+            } if at.is_empty() && what == "reduced mass matrix" => RuntimeError::MassMatrix {
+                what,
+                problem,
+                time,
+                row,
+                at: self.minimal_coordinate(row),
+                pivot,
+                scale,
+            },
+            other => other,
         }
     }
 }

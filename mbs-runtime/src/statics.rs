@@ -168,6 +168,7 @@ pub fn equilibrium<M: Multibody + ?Sized>(
         }
     }
     Err(RuntimeError::StaticsNotConverged {
+        worst: largest_residual(model, at.residual.as_slice()),
         what: "equilibrium (Newton in the minimal coordinates)",
         residual: at.residual.amax(),
         iterations: options.max_iterations,
@@ -220,6 +221,7 @@ pub fn holding_inputs<M: Multibody + ?Sized>(
     }
     let at = reduced_at_rest(model, &mut closure, y, &inputs, 0.0)?;
     Err(RuntimeError::StaticsNotConverged {
+        worst: largest_residual(model, at.residual.as_slice()),
         what: "holding inputs (Gauss–Newton in the free inputs)",
         residual: at.residual.amax(),
         iterations: options.max_iterations,
@@ -229,4 +231,13 @@ pub fn holding_inputs<M: Multibody + ?Sized>(
         step_tolerance: 1e-14 * (1.0 + inputs.iter().fold(0.0_f64, |m, v| m.max(v.abs()))),
         step_unit: "N (or N m)",
     })
+}
+
+/// The minimal coordinate with the largest reduced residual, quoted, for
+/// [`RuntimeError::StaticsNotConverged`].
+fn largest_residual<M: Multibody + ?Sized>(model: &M, residual: &[f64]) -> String {
+    let (worst, _) = crate::closed_loop::max_abs(residual);
+    crate::names::minimal_names(model)
+        .get(worst)
+        .map_or_else(|| format!("minimal coordinate {worst}"), |n| format!("`{n}`"))
 }

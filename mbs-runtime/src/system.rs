@@ -144,8 +144,14 @@ impl<'a, M: Multibody + ?Sized, E: Excitation, C: LoopClosure<M>> PartitionedSys
         self.closure.minimal_coordinates()
     }
 
-    /// Close the loops at state `x` and evaluate the inputs and the reduced equations.
+    /// Close the loops at state `x` and evaluate the inputs and the reduced equations; errors
+    /// name what they are about by the model's spec names ([`RuntimeError::named`]).
     fn close_and_evaluate(&mut self, t: f64, x: &[f64]) -> Result<(), RuntimeError> {
+        self.close_and_evaluate_by_index(t, x)
+            .map_err(|e| e.named(self.model))
+    }
+
+    fn close_and_evaluate_by_index(&mut self, t: f64, x: &[f64]) -> Result<(), RuntimeError> {
         check_len("x", x, self.dimension())?;
         let f = self.minimal();
         self.closure.close_positions(self.model, t, &x[..f])?;
@@ -213,13 +219,26 @@ impl<M: Multibody + ?Sized, E: Excitation, C: LoopClosure<M>> OdeSystem
     }
 
     fn derivative(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), RuntimeError> {
+        self.derivative_by_index(t, x, dx).map_err(|e| {
+            e.named(self.model)
+                .with_state_name(|i| self.state_name(i))
+        })
+    }
+}
+
+impl<M: Multibody + ?Sized, E: Excitation, C: LoopClosure<M>> PartitionedSystem<'_, M, E, C> {
+    /// [`OdeSystem::derivative`] with errors by index (named by the caller).
+    fn derivative_by_index(
+        &mut self,
+        t: f64,
+        x: &[f64],
+        dx: &mut [f64],
+    ) -> Result<(), RuntimeError> {
         check_len("dx", dx, self.dimension())?;
         self.close_and_evaluate(t, x)?;
         let f = self.minimal();
         dx[..f].copy_from_slice(&x[f..2 * f]);
-        self.closure
-            .solve_accelerations(t, &mut dx[f..2 * f])
-            .map_err(|e| e.with_minimal_name(self.model))?;
+        self.closure.solve_accelerations(t, &mut dx[f..2 * f])?;
         self.excitation.extra_derivatives(
             t,
             self.closure.open_coordinates(),

@@ -13,16 +13,21 @@ fn first_error<M: mbs_runtime::Multibody>(model: &M, x: &[f64], inputs: usize) -
     sys.derivative(0.75, x, &mut dx).unwrap_err()
 }
 
-fn assert_non_finite(err: RuntimeError, expected: &str, expected_index: usize) {
+fn assert_non_finite(err: RuntimeError, expected: &str, expected_index: usize, named: &str) {
+    let text = err.to_string();
     match err {
         RuntimeError::NonFinite {
             quantity,
             index,
+            at,
             time,
         } => {
             assert_eq!(quantity, expected);
             assert_eq!(index, expected_index);
+            assert_eq!(at, named);
             assert_eq!(time, 0.75);
+            // The message names the entry, never an index like `k[0]`.
+            assert!(text.contains(named) && !text.contains('['), "{text}");
         }
         other => panic!("expected a non-finite {expected}, got {other}"),
     }
@@ -36,14 +41,24 @@ fn non_finite_open_chain_outputs_are_named() {
         stiffness: 100.0,
         damping: f64::INFINITY,
     };
-    assert_non_finite(first_error(&model, &[0.1, 0.0], 1), "k", 0);
+    assert_non_finite(
+        first_error(&model, &[0.1, 0.0], 1),
+        "k",
+        0,
+        "generalized force of `z`",
+    );
     // A NaN mass spoils M and q; M is named first.
     let model = SpringMass {
         mass: f64::NAN,
         stiffness: 100.0,
         damping: 1.0,
     };
-    assert_non_finite(first_error(&model, &[0.1, 0.0], 1), "mass matrix", 0);
+    assert_non_finite(
+        first_error(&model, &[0.1, 0.0], 1),
+        "mass matrix",
+        0,
+        "entry (row `z`, column `z`)",
+    );
 }
 
 #[test]
@@ -54,5 +69,10 @@ fn non_finite_closed_loop_outputs_are_named() {
         inertia: f64::INFINITY,
         ..absolute_rod_pendulum()
     };
-    assert_non_finite(first_error(&model, &[0.3, 0.0], 2), "mass matrix", 8);
+    assert_non_finite(
+        first_error(&model, &[0.3, 0.0], 2),
+        "mass matrix",
+        8,
+        "entry (row `phi`, column `phi`)",
+    );
 }

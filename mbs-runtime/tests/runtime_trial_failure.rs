@@ -23,6 +23,7 @@ impl OdeSystem for Bounded {
                 jacobian_conditioning: None,
                 time: t,
                 constraint: 0,
+                at: String::new(),
                 residual: x[0] - 1.0,
                 iterations: 50,
             });
@@ -73,6 +74,7 @@ impl OdeSystem for Refuses {
                 jacobian_conditioning: None,
                 time: t,
                 constraint: 1,
+                at: String::new(),
                 residual: 0.25,
                 iterations: 50,
             });

@@ -131,10 +131,28 @@ fn read_parameters(checker: &mut Checker<'_>, value: &Spanned<DeValue<'_>>, spec
             continue;
         }
         let what = format!("parameter `{}`", name.get_ref());
-        if let Some(raw) = element::<RawValue>(checker, value, &what) {
+        if value.get_ref().is_table() {
+            // `name = { value = …, min = …, … }`: the value with a range annotation.
+            if let Some(annotated) = element::<RawAnnotatedParameter>(checker, value, &what) {
+                spec.parameters.push(RawParameter {
+                    name,
+                    value: annotated.value,
+                    range: RawRange {
+                        min: annotated.min,
+                        min_exclusive: annotated.min_exclusive,
+                        max: annotated.max,
+                        max_exclusive: annotated.max_exclusive,
+                        unit: annotated.unit,
+                    },
+                });
+            } else {
+                spec.broken.push(("symbol", key.get_ref().to_string()));
+            }
+        } else if let Some(raw) = element::<RawValue>(checker, value, &what) {
             spec.parameters.push(RawParameter {
                 name,
                 value: Spanned::new(value.span(), raw),
+                range: RawRange::default(),
             });
         } else {
             spec.broken.push(("symbol", key.get_ref().to_string()));

@@ -76,7 +76,7 @@ pub use diagnostic::{Diagnostic, Diagnostics, Severity};
 pub use expr::{BinaryOp, CoordinateId, Expr, Function, InputId, ParameterId, Symbol};
 pub use expr_parse::MAX_HEIGHT;
 pub use model::*;
-pub use physical::SignConstraint;
+pub use physical::{Bound, ParameterRange, SignConstraint};
 
 /// Parse and validate a spec given as text; `file_name` is used in the diagnostics.
 /// Warnings are dropped; [`check_str`] returns them as well.

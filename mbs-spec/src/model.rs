@@ -107,6 +107,10 @@ pub struct Parameter {
     pub definition: ParameterDefinition,
     /// Its numeric value with every parameter at its spec default.
     pub value: f64,
+    /// The values it may take, from the spec's annotation (`{ value = 0.3, min_exclusive = 0,
+    /// unit = "m" }`); unbounded by default. `check` holds the spec value to it,
+    /// `set_parameter` of both models every value set.
+    pub range: crate::physical::ParameterRange,
 }
 
 /// How a parameter is defined.
@@ -361,6 +365,18 @@ impl Closure {
             Closure::Rotation { axes, .. } => axes.len(),
         }
     }
+
+    /// What each of its scalar closing conditions constrains, in the order of `c`: `x`, `y`,
+    /// `z` for a point closure (world components), `rotation about x|y|z` for a rotation
+    /// closure (axes in frame `a`). Runtime errors name a condition as "closure `name` (x)".
+    pub fn equation_components(&self, dimension: Dimension) -> Vec<&'static str> {
+        const AXES: [&str; 3] = ["x", "y", "z"];
+        const ROTATIONS: [&str; 3] = ["rotation about x", "rotation about y", "rotation about z"];
+        match self {
+            Closure::Point { .. } => dimension.components().iter().map(|&c| AXES[c]).collect(),
+            Closure::Rotation { axes, .. } => axes.iter().map(|a| ROTATIONS[a.index()]).collect(),
+        }
+    }
 }
 
 /// What an output measures.
@@ -433,6 +449,19 @@ impl Model {
             .iter()
             .map(|c| c.equations(self.dimension))
             .sum()
+    }
+
+    /// Per scalar closing condition, in the order of `c`: its closure's name and the component
+    /// it constrains ([`Closure::equation_components`]).
+    pub fn constraint_names(&self) -> Vec<(&str, &'static str)> {
+        self.closures
+            .iter()
+            .flat_map(|c| {
+                c.equation_components(self.dimension)
+                    .into_iter()
+                    .map(move |component| (c.name(), component))
+            })
+            .collect()
     }
 
     /// `f`, the number of minimal coordinates.

@@ -1,54 +1,149 @@
-//! The signs physics asks of a model's parameter expressions (a body's mass positive, its
-//! moments of inertia, every stiffness and damping constant not negative), as a list that a
-//! run-time parameter change is checked against. `check` enforces the same rules at the spec
-//! values (`elements.rs`, `inertia.rs`); this list lets `Multibody::set_parameter` of the
-//! generated model and of the generic solver refuse a value that breaks them.
+//! The ranges physics asks of a model's parameter expressions (a body's mass positive, its
+//! moments of inertia, every stiffness and damping constant not negative) and the ranges a
+//! spec states for its parameters (`L_A = { value = 0.3, min_exclusive = 0, unit = "m" }`),
+//! as one list that a run-time parameter change is checked against. `check` enforces the same
+//! rules at the spec values (`elements.rs`, `inertia.rs`, `validate.rs`); this list lets
+//! `Multibody::set_parameter` of the generated model and of the generic solver refuse a value
+//! that breaks them.
 
-use crate::expr::Expr;
+use crate::expr::{Expr, ParameterId, Symbol};
 use crate::model::{CoordinateKind, Coupling, Model};
 
-/// One quantity whose sign physics fixes.
+/// One end of a range.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Bound {
+    /// The limit (finite; in the quantity's unit).
+    pub value: f64,
+    /// Whether the limit itself is allowed (`min`, `max`) or not (`min_exclusive`,
+    /// `max_exclusive`).
+    pub inclusive: bool,
+}
+
+/// The values a quantity may take: an optional lower and upper [`Bound`]. The default is
+/// unbounded (every finite value).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ParameterRange {
+    /// Lower end.
+    pub min: Option<Bound>,
+    /// Upper end.
+    pub max: Option<Bound>,
+    /// The unit the spec states for the parameter (`unit = "m"`), free text for messages;
+    /// `None` where it states none.
+    pub unit: Option<String>,
+}
+
+impl ParameterRange {
+    /// Whether the range restricts anything.
+    pub fn is_bounded(&self) -> bool {
+        self.min.is_some() || self.max.is_some()
+    }
+
+    /// Whether `value` lies in the range; NaN never does.
+    pub fn admits(&self, value: f64) -> bool {
+        let above = self.min.is_none_or(|b| {
+            if b.inclusive {
+                value >= b.value
+            } else {
+                value > b.value
+            }
+        });
+        let below = self.max.is_none_or(|b| {
+            if b.inclusive {
+                value <= b.value
+            } else {
+                value < b.value
+            }
+        });
+        !value.is_nan() && above && below
+    }
+
+    /// The rule in words: "must be positive", "must not be negative", "must be at least 0.1",
+    /// "must be less than 1", "must lie in [0, 1)"; empty for an unbounded range.
+    pub fn rule(&self) -> String {
+        match (self.min, self.max) {
+            (Some(lo), Some(hi)) => format!(
+                "must lie in {}{}, {}{}",
+                if lo.inclusive { '[' } else { '(' },
+                lo.value,
+                hi.value,
+                if hi.inclusive { ']' } else { ')' }
+            ),
+            (Some(Bound { value, inclusive }), None) if value == 0.0 => if inclusive {
+                "must not be negative"
+            } else {
+                "must be positive"
+            }
+            .to_owned(),
+            (Some(Bound { value, inclusive }), None) => if inclusive {
+                format!("must be at least {value}")
+            } else {
+                format!("must be greater than {value}")
+            },
+            (None, Some(Bound { value, inclusive })) => if inclusive {
+                format!("must be at most {value}")
+            } else {
+                format!("must be less than {value}")
+            },
+            (None, None) => String::new(),
+        }
+    }
+}
+
+/// One quantity whose range physics (or the spec) fixes.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SignConstraint {
-    /// What it is, by spec names: "the mass of body `cabin`".
+    /// What it is, by spec names: "the mass of body `cabin`", "parameter `L_A`".
     pub quantity: String,
     /// Its unit.
-    pub unit: &'static str,
+    pub unit: String,
     /// Its expression in parameters.
     pub expr: Expr,
-    /// Whether zero is allowed (a stiffness may be zero, a mass may not).
-    pub allow_zero: bool,
+    /// The values it may take.
+    pub range: ParameterRange,
 }
 
 impl SignConstraint {
     /// Whether `value` (of [`SignConstraint::expr`]) breaks the constraint; NaN always does.
     pub fn is_violated_by(&self, value: f64) -> bool {
-        value.is_nan() || value < 0.0 || (!self.allow_zero && value == 0.0)
+        !self.range.admits(value)
     }
 
-    /// "must be positive" or "must not be negative".
-    pub fn rule(&self) -> &'static str {
-        if self.allow_zero {
-            "must not be negative"
-        } else {
-            "must be positive"
-        }
+    /// "must be positive", "must not be negative", "must lie in [0, 1]", …
+    pub fn rule(&self) -> String {
+        self.range.rule()
     }
 }
 
 impl Model {
-    /// Every sign-constrained quantity of the model, bodies first, then couplings, in spec
-    /// order.
+    /// Every range-constrained quantity of the model: the parameters with a range in the spec
+    /// (in [`Model::parameters`] order), then the bodies, then the couplings, in spec order.
     pub fn sign_constraints(&self) -> Vec<SignConstraint> {
         let mut list = Vec::new();
+        for (i, parameter) in self.parameters.iter().enumerate() {
+            if parameter.range.is_bounded() {
+                list.push(SignConstraint {
+                    quantity: format!("parameter `{}`", parameter.name),
+                    unit: parameter.range.unit.clone().unwrap_or_default(),
+                    expr: Expr::Symbol(Symbol::Parameter(ParameterId(i))),
+                    range: parameter.range.clone(),
+                });
+            }
+        }
         let mut push = |quantity: String, unit: &'static str, expr: &Expr, allow_zero: bool| {
             // A literal zero (an axis a planar body or a coupling leaves out) constrains nothing.
             if !matches!(expr, Expr::Number(v) if *v == 0.0) {
                 list.push(SignConstraint {
                     quantity,
-                    unit,
+                    unit: unit.to_owned(),
                     expr: expr.clone(),
-                    allow_zero,
+                    range: ParameterRange {
+                        min: Some(Bound {
+                            value: 0.0,
+                            inclusive: allow_zero,
+                        }),
+                        max: None,
+                        unit: None,
+                    },
                 });
             }
         };
@@ -176,7 +271,8 @@ damping = "d"
                 "the damping of `spring`"
             ]
         );
-        assert!(!list[0].allow_zero && list[2].allow_zero);
+        assert_eq!(list[0].rule(), "must be positive");
+        assert_eq!(list[2].rule(), "must not be negative");
         assert!(list[0].is_violated_by(0.0) && !list[2].is_violated_by(0.0));
         assert!(list[2].is_violated_by(f64::NAN) && list[2].is_violated_by(-1.0));
         assert!(!list[0].is_violated_by(1e-300));

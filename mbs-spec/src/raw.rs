@@ -304,11 +304,44 @@ pub(crate) enum RawClosure {
     Rotation(RawRotationClosure),
 }
 
-/// A parameter `name = value` from `[parameters]`.
+/// A parameter `name = value` from `[parameters]`, or `name = { value = …, min = …, … }`
+/// with a range annotation.
 #[derive(Debug)]
 pub(crate) struct RawParameter {
     pub name: Name,
     pub value: Value,
+    /// The range annotation; all `None` for a plain `name = value`.
+    pub range: RawRange,
+}
+
+/// The annotated form of a parameter: `{ value = 0.3, min_exclusive = 0, unit = "m" }`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawAnnotatedParameter {
+    pub value: Value,
+    pub min: Option<Spanned<f64>>,
+    pub min_exclusive: Option<Spanned<f64>>,
+    pub max: Option<Spanned<f64>>,
+    pub max_exclusive: Option<Spanned<f64>>,
+    pub unit: Option<Spanned<String>>,
+    /// Free text, ignored.
+    #[serde(default, rename = "description")]
+    pub _description: Option<IgnoredAny>,
+}
+
+/// Range keys of an annotated parameter (bounds are plain numbers, in the parameter's unit).
+#[derive(Debug, Default)]
+pub(crate) struct RawRange {
+    /// Inclusive lower bound: `value ≥ min`.
+    pub min: Option<Spanned<f64>>,
+    /// Exclusive lower bound: `value > min_exclusive`.
+    pub min_exclusive: Option<Spanned<f64>>,
+    /// Inclusive upper bound: `value ≤ max`.
+    pub max: Option<Spanned<f64>>,
+    /// Exclusive upper bound: `value < max_exclusive`.
+    pub max_exclusive: Option<Spanned<f64>>,
+    /// The unit, free text for messages (`"m"`, `"kg m^2"`).
+    pub unit: Option<Spanned<String>>,
 }
 
 /// The whole document, with the elements that could be read. `broken` lists names of

@@ -9,7 +9,9 @@ use crate::check::{Allowed, Checker, Namespace, SymbolRef};
 use crate::elements;
 use crate::expr::{BinaryOp, CoordinateId, Expr, ParameterId, Symbol};
 use crate::model::*;
-use crate::raw::{RawFrame, RawSpec};
+use crate::physical::{Bound, ParameterRange};
+use crate::raw::{RawFrame, RawParameter, RawSpec};
+use toml::Spanned;
 
 /// Check a raw spec and build the model; `None` if anything was reported.
 pub(crate) fn validate(c: &mut Checker<'_>, raw: &RawSpec) -> Option<Model> {
@@ -192,9 +194,27 @@ fn parameters(c: &mut Checker<'_>, raw: &RawSpec) -> Option<Vec<Parameter>> {
         let definition = remap_parameters(definition, &c.parameter_order);
         let value = c.evaluate(&definition);
         let p = &raw.parameters[i];
+        let range = parameter_range(c, p);
         if let Some(v) = value {
             if v.is_finite() {
                 c.parameter_values[c.parameter_order[i]] = Some(v);
+                if !range.admits(v) {
+                    let unit = range.unit.as_deref().map_or(String::new(), |u| format!(" {u}"));
+                    c.error(
+                        p.value.span(),
+                        format!(
+                            "parameter `{}` = {v}{unit} is outside its range: it {}",
+                            p.name.get_ref(),
+                            range.rule()
+                        ),
+                        Some(
+                            "the range is the parameter's annotation (`min`, `min_exclusive`, \
+                             `max`, `max_exclusive`): change the value, or the range if the \
+                             physics allows it"
+                                .into(),
+                        ),
+                    );
+                }
             } else {
                 c.non_finite_parameters
                     .push((p.value.span(), p.name.get_ref().clone(), v));
@@ -208,9 +228,72 @@ fn parameters(c: &mut Checker<'_>, raw: &RawSpec) -> Option<Vec<Parameter>> {
             name: p.name.get_ref().clone(),
             definition,
             value: value.unwrap_or(f64::NAN),
+            range,
         });
     }
     (result.len() == n).then_some(result)
+}
+
+/// The range annotation of `p`, checked: finite bounds, at most one lower and one upper
+/// bound, and a range that is not empty. A bad bound is reported (located) and left out.
+fn parameter_range(c: &mut Checker<'_>, p: &RawParameter) -> ParameterRange {
+    let name = p.name.get_ref();
+    let bound = |c: &mut Checker<'_>, key: &str, value: &Option<Spanned<f64>>, inclusive| {
+        let spanned = value.as_ref()?;
+        let v = *spanned.get_ref();
+        if !v.is_finite() {
+            c.error(
+                spanned.span(),
+                format!("`{key}` of parameter `{name}` is {v}: a bound must be finite"),
+                Some(format!("leave `{key}` out for no bound on that side")),
+            );
+            return None;
+        }
+        Some((Bound { value: v, inclusive }, spanned.span()))
+    };
+    let one_of = |c: &mut Checker<'_>, inclusive_key, exclusive_key, r: (&_, &_)| {
+        let a = bound(c, inclusive_key, r.0, true);
+        let b = bound(c, exclusive_key, r.1, false);
+        match (a, b) {
+            (Some(_), Some((_, span))) => {
+                c.error(
+                    span,
+                    format!(
+                        "parameter `{name}` has both `{inclusive_key}` and `{exclusive_key}`"
+                    ),
+                    Some(format!(
+                        "give one: `{inclusive_key}` includes the limit, `{exclusive_key}` \
+                         excludes it"
+                    )),
+                );
+                None
+            }
+            (a, b) => a.or(b),
+        }
+    };
+    let r = &p.range;
+    let min = one_of(c, "min", "min_exclusive", (&r.min, &r.min_exclusive));
+    let max = one_of(c, "max", "max_exclusive", (&r.max, &r.max_exclusive));
+    if let (Some((lo, _)), Some((hi, span))) = (&min, &max) {
+        let empty = lo.value > hi.value
+            || (lo.value == hi.value && !(lo.inclusive && hi.inclusive));
+        if empty {
+            c.error(
+                span.clone(),
+                format!(
+                    "the range of parameter `{name}` is empty: no value lies between {} and {}",
+                    lo.value, hi.value
+                ),
+                Some("the lower bound must be below the upper one".into()),
+            );
+            return ParameterRange::default();
+        }
+    }
+    ParameterRange {
+        min: min.map(|(b, _)| b),
+        max: max.map(|(b, _)| b),
+        unit: r.unit.as_ref().map(|u| u.get_ref().clone()),
+    }
 }
 
 /// Report each definition cycle among the parameters that could not be ordered, once.

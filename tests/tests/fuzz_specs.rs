@@ -209,7 +209,11 @@ fn run(text: &str) -> Result<&'static str, String> {
     let Ok(model) = checked.model else {
         return Ok("rejected by check");
     };
-    let generated = mbs_codegen::generate(&model, "Fuzz")
+    // `generate` is `Equations::derive` + `generate_from`; deriving once and emitting from it
+    // is the same pipeline at half the cost (the derivation dominates a case).
+    let equations = Equations::derive(&model)
+        .map_err(|e| format!("check accepted the spec, the derivation failed: {e}"))?;
+    let generated = mbs_codegen::generate::generate_from(&model, &equations, "Fuzz")
         .map_err(|e| format!("check accepted the spec, emit failed: {e}"))?;
     for word in ["NAN", "INFINITY", "NEG_INFINITY"] {
         if generated.source.contains(word) {
@@ -220,8 +224,6 @@ fn run(text: &str) -> Result<&'static str, String> {
         .map_err(|e| format!("check accepted the spec, the generic model failed: {e}"))?;
     // M^b, k^b, q^b at the reference configuration, at rest, inputs zero, t = 0: derived
     // (the emitted expressions, evaluated) against the generic solver.
-    let equations =
-        Equations::derive(&model).map_err(|e| format!("derivation failed after emit: {e}"))?;
     let dims = generic.dimensions();
     let n = dims.open_coordinates;
     let mut y = vec![0.0; n];

@@ -280,6 +280,8 @@ fn constants(context: &Context<'_>) -> Result<TokenStream, CodegenError> {
     let coordinate_names = model.coordinates.iter().map(|c| c.name.as_str());
     let input_names = model.inputs.iter().map(|u| u.name.as_str());
     let equations_names = crate::eom::output_component_names(model);
+    let (constraint_names, constraint_components): (Vec<&str>, Vec<&str>) =
+        model.constraint_names().into_iter().unzip();
     let minimal = model.coordinates.iter().map(|c| c.minimal);
     let reference = model
         .coordinates
@@ -306,6 +308,10 @@ fn constants(context: &Context<'_>) -> Result<TokenStream, CodegenError> {
         pub const INPUT_NAMES: [&'static str; #nu] = [#(#input_names),*];
         /// Names of the output components, e.g. `a_cabin_x`.
         pub const OUTPUT_NAMES: [&'static str; #no] = [#(#equations_names),*];
+        /// Per closing condition, in `c` order: the closure it belongs to.
+        pub const CONSTRAINT_NAMES: [&'static str; #nc] = [#(#constraint_names),*];
+        /// Per closing condition: the component it constrains (`x`, `z`, `rotation about y`).
+        pub const CONSTRAINT_COMPONENTS: [&'static str; #nc] = [#(#constraint_components),*];
         /// For each open-loop coordinate, whether it is minimal (independent).
         pub const MINIMAL: [bool; #n] = [#(#minimal),*];
         /// The reference configuration `y^b` (m, rad).

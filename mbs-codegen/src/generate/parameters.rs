@@ -67,17 +67,35 @@ pub fn parameters(context: &Context<'_>) -> Result<TokenStream, CodegenError> {
     }
     for constraint in model.sign_constraints() {
         let body = parameter_expr(model, &constraint.expr)?;
+        let unit = if constraint.unit.is_empty() {
+            String::new()
+        } else {
+            format!(" {}", constraint.unit)
+        };
         let message = format!(
-            "{} {}, found {{}} {}",
+            "{} {}, found {{}}{unit}",
             constraint.quantity,
             constraint.rule(),
-            constraint.unit
         );
-        let bad = if constraint.allow_zero {
-            quote!(value.is_nan() || value < 0.0)
-        } else {
-            quote!(value.is_nan() || value <= 0.0)
-        };
+        // The range's ends as comparisons that hold for a bad value (NaN always bad).
+        let mut bad = quote!(value.is_nan());
+        let what = format!("range of {}", constraint.quantity);
+        if let Some(b) = constraint.range.min {
+            let limit = number(b.value, &what)?;
+            bad = if b.inclusive {
+                quote!(#bad || value < #limit)
+            } else {
+                quote!(#bad || value <= #limit)
+            };
+        }
+        if let Some(b) = constraint.range.max {
+            let limit = number(b.value, &what)?;
+            bad = if b.inclusive {
+                quote!(#bad || value > #limit)
+            } else {
+                quote!(#bad || value >= #limit)
+            };
+        }
         checks.push(quote! {
             {
                 let value: f64 = #body;

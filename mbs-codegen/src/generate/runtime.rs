@@ -218,6 +218,14 @@ pub fn model_impl(context: &Context<'_>) -> TokenStream {
             fn parameter_name(&self, i: usize) -> &str {
                 #params::NAMES.get(i).copied().unwrap_or("")
             }
+
+            fn constraint_name(&self, i: usize) -> &str {
+                #ty::CONSTRAINT_NAMES.get(i).copied().unwrap_or("")
+            }
+
+            fn constraint_component(&self, i: usize) -> &str {
+                #ty::CONSTRAINT_COMPONENTS.get(i).copied().unwrap_or("")
+            }
         }
 
         impl ::mbs_runtime::Multibody for #model_ty {

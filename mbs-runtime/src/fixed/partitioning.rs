@@ -253,6 +253,9 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
             .map_err(|s| RuntimeError::SingularClosingJacobian {
                 time: t,
                 constraint: s.row,
+                // Named by the caller that has the model's names (`PartitionedSystem`,
+                // `ErrorNames::name`): no allocation in this closure.
+                at: String::new(),
                 pivot: s.pivot,
                 residual: max_abs(&self.c).1,
             })
@@ -277,7 +280,8 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
     /// Evaluate the model at the closed state and form the reduced mass matrix and forces.
     ///
     /// # Errors
-    /// A wrong length of `u`; non-finite model output.
+    /// A wrong length of `u`; a non-finite input; non-finite model output (by index:
+    /// [`crate::PartitionedSystem`] and [`crate::RuntimeError::named`] name it).
     pub fn evaluate_reduced<M: FixedMultibody<N, Q, U>>(
         &mut self,
         model: &M,
@@ -286,6 +290,9 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
     ) -> Result<(), RuntimeError> {
         let (minimal, dependent) = const { partition::<N, F, Q>(M::MINIMAL) };
         check_len("u", u, U)?;
+        // The generated code's simplifications assume finite symbols: a non-finite input is
+        // rejected here (by index; `PartitionedSystem` names it), not evaluated.
+        ensure_finite("inputs", u, t)?;
         let mut inputs = [0.0; U];
         inputs.copy_from_slice(u);
         model.evaluate_fixed(&self.yb, &self.ydb, &inputs, t, &mut self.eval);
@@ -364,7 +371,7 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
     pub fn solve_accelerations(&mut self, t: f64, ydd: &mut [f64]) -> Result<(), RuntimeError> {
         check_len("ydd", ydd, F)?;
         self.mr.factor(&self.m_red).map_err(|s| {
-            mass_matrix_error("reduced mass matrix", t, s, format!("row {}", s.row))
+            mass_matrix_error("reduced mass matrix", t, s, String::new())
         })?;
         let mut solution = self.rhs;
         self.mr.solve(&mut solution);

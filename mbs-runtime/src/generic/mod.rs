@@ -116,6 +116,8 @@ pub struct GenericModel {
     input_names: Vec<String>,
     output_names: Vec<String>,
     parameter_names: Vec<String>,
+    /// Per closing condition: its closure's name and the component it constrains.
+    constraint_names: Vec<(String, &'static str)>,
     /// Whether each parameter was set explicitly (always true for literal ones; a derived one
     /// that was set no longer follows its definition).
     overridden: Vec<bool>,
@@ -178,6 +180,11 @@ impl GenericModel {
             input_names: model.inputs.iter().map(|i| i.name.clone()).collect(),
             output_names,
             parameter_names: model.parameters.iter().map(|p| p.name.clone()).collect(),
+            constraint_names: model
+                .constraint_names()
+                .into_iter()
+                .map(|(name, component)| (name.to_owned(), component))
+                .collect(),
             overridden: model
                 .parameters
                 .iter()
@@ -230,11 +237,15 @@ impl GenericModel {
                 _ => f64::NAN,
             });
             if constraint.is_violated_by(value) {
+                let unit = if constraint.unit.is_empty() {
+                    String::new()
+                } else {
+                    format!(" {}", constraint.unit)
+                };
                 return Err(format!(
-                    "{} {}, found {value} {}",
+                    "{} {}, found {value}{unit}",
                     constraint.quantity,
                     constraint.rule(),
-                    constraint.unit
                 ));
             }
         }
@@ -278,6 +289,14 @@ impl ModelNames for GenericModel {
 
     fn parameter_name(&self, i: usize) -> &str {
         self.parameter_names.get(i).map_or("", String::as_str)
+    }
+
+    fn constraint_name(&self, i: usize) -> &str {
+        self.constraint_names.get(i).map_or("", |(name, _)| name)
+    }
+
+    fn constraint_component(&self, i: usize) -> &str {
+        self.constraint_names.get(i).map_or("", |&(_, c)| c)
     }
 }
 

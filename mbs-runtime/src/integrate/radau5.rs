@@ -274,6 +274,8 @@ impl Radau5 {
             what,
             time,
             row: s.row,
+            // Named where the system is at hand (`with_state_name` below).
+            at: String::new(),
             pivot: s.pivot,
         };
         self.real
@@ -711,7 +713,9 @@ impl Radau5 {
                     // neither helps (the step shrinking to nothing reports the time).
                     singular_retries += 1;
                     if singular_retries > 8 {
-                        return Err(e);
+                        // Rows n..2n of the complex form are the imaginary parts of 0..n.
+                        let n = self.y.len().max(1);
+                        return Err(e.with_state_name(|i| system.state_name(i % n)));
                     }
                     rejected = true;
                     self.stats.rejected += 1;

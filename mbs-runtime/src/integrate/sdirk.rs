@@ -128,6 +128,7 @@ impl Sdirk3 {
                 what: "SDIRK iteration matrix I − hγJ",
                 time: t,
                 row: s.row,
+                at: system.state_name(s.row),
                 pivot: s.pivot,
             })?;
         for stage in 0..3 {

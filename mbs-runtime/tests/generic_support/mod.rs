@@ -108,6 +108,7 @@ impl Builder {
             name: name.into(),
             definition: ParameterDefinition::Literal(value),
             value,
+            range: Default::default(),
         });
         self.model.parameters.len() - 1
     }
@@ -118,6 +119,7 @@ impl Builder {
             name: name.into(),
             definition: ParameterDefinition::Derived(definition),
             value,
+            range: Default::default(),
         });
         self.model.parameters.len() - 1
     }
