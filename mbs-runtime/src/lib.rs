@@ -55,7 +55,8 @@ pub use model::{
 };
 pub use multipliers::MultiplierSystem;
 pub use names::{
-    Units, coordinate_index, input_index, minimal_index, output_index, reference_minimal,
+    ErrorNames, Units, coordinate_index, input_index, minimal_index, output_index,
+    reference_minimal,
 };
 pub use run::{Run, apply_parameters, simulate_scenario, start_state};
 pub use signals::{SignalExcitation, signal_value};

@@ -115,20 +115,10 @@ impl SignConstraint {
 }
 
 impl Model {
-    /// Every range-constrained quantity of the model: the parameters with a range in the spec
-    /// (in [`Model::parameters`] order), then the bodies, then the couplings, in spec order.
+    /// Every range-constrained quantity of the model: the bodies, the couplings (in spec
+    /// order), then the parameters with a range in the spec (in [`Model::parameters`] order).
     pub fn sign_constraints(&self) -> Vec<SignConstraint> {
         let mut list = Vec::new();
-        for (i, parameter) in self.parameters.iter().enumerate() {
-            if parameter.range.is_bounded() {
-                list.push(SignConstraint {
-                    quantity: format!("parameter `{}`", parameter.name),
-                    unit: parameter.range.unit.clone().unwrap_or_default(),
-                    expr: Expr::Symbol(Symbol::Parameter(ParameterId(i))),
-                    range: parameter.range.clone(),
-                });
-            }
-        }
         let mut push = |quantity: String, unit: &'static str, expr: &Expr, allow_zero: bool| {
             // A literal zero (an axis a planar body or a coupling leaves out) constrains nothing.
             if !matches!(expr, Expr::Number(v) if *v == 0.0) {
@@ -214,6 +204,18 @@ impl Model {
                         }
                     }
                 }
+            }
+        }
+        // The spec's own ranges last: where a physical rule breaks too, its message (which
+        // says what the value is for) comes first.
+        for (i, parameter) in self.parameters.iter().enumerate() {
+            if parameter.range.is_bounded() {
+                list.push(SignConstraint {
+                    quantity: format!("parameter `{}`", parameter.name),
+                    unit: parameter.range.unit.clone().unwrap_or_default(),
+                    expr: Expr::Symbol(Symbol::Parameter(ParameterId(i))),
+                    range: parameter.range.clone(),
+                });
             }
         }
         list

@@ -277,7 +277,91 @@ const CASES: &[Case] = &[
         errors: &[],
         warnings: &[],
     },
+    Case {
+        name: "a parameter outside its stated range (L_A = -0.3 was accepted)",
+        base: BASE,
+        edits: &[("l = 0.5", "l = { value = -0.5, min_exclusive = 0, unit = \"m\" }")],
+        errors: &[(
+            "-0.5",
+            "parameter `l` = -0.5 m is outside its range: it must be positive",
+        )],
+        warnings: &[],
+    },
+    Case {
+        name: "a derived parameter outside its stated range",
+        base: BASE,
+        edits: &[("k = 10.0", "k = { value = \"20 * l\", max_exclusive = 10 }")],
+        errors: &[(
+            "\"20 * l\"",
+            "parameter `k` = 10 is outside its range: it must be less than 10",
+        )],
+        warnings: &[],
+    },
+    Case {
+        name: "a parameter inside its closed range",
+        base: BASE,
+        edits: &[("l = 0.5", "l = { value = 0.5, min = 0.5, max = 0.5, unit = \"m\" }")],
+        errors: &[],
+        warnings: &[],
+    },
+    Case {
+        name: "both an inclusive and an exclusive lower bound",
+        base: BASE,
+        edits: &[("l = 0.5", "l = { value = 0.5, min = 0, min_exclusive = 0.1 }")],
+        errors: &[("0.1", "parameter `l` has both `min` and `min_exclusive`")],
+        warnings: &[],
+    },
+    Case {
+        name: "a bound that is not finite",
+        base: BASE,
+        edits: &[("k = 10.0", "k = { value = 10.0, max = inf }")],
+        errors: &[("inf", "`max` of parameter `k` is inf: a bound must be finite")],
+        warnings: &[],
+    },
+    Case {
+        name: "an empty range",
+        base: BASE,
+        edits: &[("k = 10.0", "k = { value = 10.0, min = 20, max_exclusive = 20 }")],
+        errors: &[("20", "the range of parameter `k` is empty")],
+        warnings: &[],
+    },
 ];
+
+/// A misspelt range key is an error naming the keys there are, and the parameter's uses cause
+/// no follow-up errors.
+#[test]
+fn an_unknown_range_key_is_one_error_listing_the_keys() {
+    let text = BASE.replacen("k = 10.0", "k = { value = 10.0, minimum = 0 }", 1);
+    let errors = mbs_spec::check_str(&text, "t.toml").model.unwrap_err();
+    let messages: Vec<&str> = errors.iter().map(|d| d.message.as_str()).collect();
+    assert_eq!(messages.len(), 1, "{messages:?}");
+    assert!(
+        messages[0].contains("unknown field `minimum`") && messages[0].contains("min_exclusive"),
+        "{messages:?}"
+    );
+}
+
+/// The stated range travels with the model: it is the last of the constraints that
+/// `set_parameter` of both models checks, with its unit.
+#[test]
+fn a_stated_range_is_a_constraint_of_the_model() {
+    let text = BASE.replacen(
+        "l = 0.5",
+        "l = { value = 0.5, min_exclusive = 0, max = 2, unit = \"m\" }",
+        1,
+    );
+    let model = mbs_spec::parse_str(&text, "t.toml").unwrap();
+    let l = model.parameters.iter().find(|p| p.name == "l").unwrap();
+    assert_eq!(l.value, 0.5);
+    let last = model.sign_constraints().pop().unwrap();
+    assert_eq!(last.quantity, "parameter `l`");
+    assert_eq!(last.unit, "m");
+    assert_eq!(last.rule(), "must lie in (0, 2]");
+    for (value, violated) in [(0.0, true), (1e-300, false), (2.0, false), (2.0 + 1e-15, true)] {
+        assert_eq!(last.is_violated_by(value), violated, "{value}");
+    }
+    assert!(last.is_violated_by(f64::NAN));
+}
 
 fn apply(case: &Case) -> String {
     let mut text = case.base.to_owned();

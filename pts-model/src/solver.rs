@@ -71,10 +71,14 @@ pub fn apply_settings<M: Multibody + ?Sized>(
 ) -> Result<(), PtsError> {
     for (name, value) in settings {
         if let Err(e) = model.set_parameter(name, *value) {
-            return Err(PtsError::Usage(format!(
-                "--set {name}={value}: {e}; settable parameters: {}",
-                settable_parameters()?.join(", ")
-            )));
+            // The list of names helps only when the name was wrong, not the value.
+            let list = match e {
+                mbs_runtime::ModelError::UnknownParameter { .. } => {
+                    format!("; settable parameters: {}", settable_parameters()?.join(", "))
+                }
+                _ => String::new(),
+            };
+            return Err(PtsError::Usage(format!("--set {name}={value}: {e}{list}")));
         }
     }
     Ok(())
@@ -109,6 +113,18 @@ mod tests {
         let err = apply_settings(model, &[("m_x".into(), 1.0)]).unwrap_err();
         assert_eq!(err.exit_code(), 2);
         assert!(err.to_string().contains("unknown parameter `m_x`"), "{err}");
+        assert!(err.to_string().contains("settable parameters: "), "{err}");
+        // A wrong value of a known name: the range annotation of pts2d.toml (L_A > 0 m) names
+        // the parameter, and the list of settable names (no help here) is left out.
+        let err = apply_settings(model, &[("L_A".into(), -0.3)]).unwrap_err();
+        assert_eq!(err.exit_code(), 2);
+        let text = err.to_string();
+        assert!(
+            text.contains("parameter `L_A` must be positive, found -0.3 m"),
+            "{text}"
+        );
+        assert!(!text.contains("settable parameters"), "{text}");
+        assert_eq!(model.parameter("L_A"), Some(0.3), "a rejected value is not kept");
         // `d_A = sqrt(k_A)` is derived: setting it overrides the definition, and it then stays
         // put when `k_A` changes.
         apply_settings(model, &[("d_A".into(), 0.0), ("k_A".into(), 4e6)]).unwrap();

@@ -246,6 +246,26 @@ fn invalid_parameters_are_rejected_by_name_on_both_solvers() {
 }
 
 #[test]
+fn a_parameter_outside_its_spec_range_is_rejected_by_name_before_simulating() {
+    // pts2d.toml annotates `L_A = { value = 0.3, min_exclusive = 0, unit = "m" }`; a negative
+    // rod length breaks no mass or inertia (I_A = m_A L_A² / 12 stays positive), so only the
+    // range catches it. The list of settable names is no help for a wrong value.
+    for solver in ["generated", "generic"] {
+        let out = pts(&["simulate", "--solver", solver, "--set", "L_A=-0.3"]);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{solver}: {stderr}");
+        assert!(
+            stderr.contains(
+                "parameter `L_A` = -0.3 rejected: parameter `L_A` must be positive, found -0.3 m"
+            ),
+            "{solver}: {stderr}"
+        );
+        assert!(!stderr.contains("settable parameters"), "{solver}: {stderr}");
+        assert!(out.stdout.is_empty(), "{solver}");
+    }
+}
+
+#[test]
 fn an_unstable_equilibrium_is_not_listed_as_modes() {
     // Without the pivot springs k_betaA the actuators stand upright like inverted pendulums.
     let out = pts(&["modes", "--set", "k_betaA=0"]);
