@@ -201,6 +201,10 @@ impl DoublePendulum {
     pub const INPUT_NAMES: [&'static str; 0] = [];
     /// Names of the output components, e.g. `a_cabin_x`.
     pub const OUTPUT_NAMES: [&'static str; 2] = ["tip_position_x", "tip_position_z"];
+    /// Per closing condition, in `c` order: the closure it belongs to.
+    pub const CONSTRAINT_NAMES: [&'static str; 0] = [];
+    /// Per closing condition: the component it constrains (`x`, `z`, `rotation about y`).
+    pub const CONSTRAINT_COMPONENTS: [&'static str; 0] = [];
     /// For each open-loop coordinate, whether it is minimal (independent).
     pub const MINIMAL: [bool; 2] = [true, true];
     /// The reference configuration `y^b` (m, rad).
@@ -622,6 +626,12 @@ impl ::mbs_runtime::ModelNames for DoublePendulumModel {
     }
     fn parameter_name(&self, i: usize) -> &str {
         DoublePendulumParameters::NAMES.get(i).copied().unwrap_or("")
+    }
+    fn constraint_name(&self, i: usize) -> &str {
+        DoublePendulum::CONSTRAINT_NAMES.get(i).copied().unwrap_or("")
+    }
+    fn constraint_component(&self, i: usize) -> &str {
+        DoublePendulum::CONSTRAINT_COMPONENTS.get(i).copied().unwrap_or("")
     }
 }
 impl ::mbs_runtime::Multibody for DoublePendulumModel {

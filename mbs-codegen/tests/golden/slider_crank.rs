@@ -330,6 +330,10 @@ impl SliderCrank {
         "slider_velocity_x",
         "slider_velocity_z",
     ];
+    /// Per closing condition, in `c` order: the closure it belongs to.
+    pub const CONSTRAINT_NAMES: [&'static str; 2] = ["slider_joint", "slider_joint"];
+    /// Per closing condition: the component it constrains (`x`, `z`, `rotation about y`).
+    pub const CONSTRAINT_COMPONENTS: [&'static str; 2] = ["x", "z"];
     /// For each open-loop coordinate, whether it is minimal (independent).
     pub const MINIMAL: [bool; 3] = [true, false, false];
     /// The reference configuration `y^b` (m, rad).
@@ -841,6 +845,12 @@ impl ::mbs_runtime::ModelNames for SliderCrankModel {
     }
     fn parameter_name(&self, i: usize) -> &str {
         SliderCrankParameters::NAMES.get(i).copied().unwrap_or("")
+    }
+    fn constraint_name(&self, i: usize) -> &str {
+        SliderCrank::CONSTRAINT_NAMES.get(i).copied().unwrap_or("")
+    }
+    fn constraint_component(&self, i: usize) -> &str {
+        SliderCrank::CONSTRAINT_COMPONENTS.get(i).copied().unwrap_or("")
     }
 }
 impl ::mbs_runtime::Multibody for SliderCrankModel {
