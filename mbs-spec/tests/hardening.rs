@@ -8,6 +8,10 @@
 //! has; coordinates that move no mass; unused parameters and inputs; zero-length springs;
 //! a section's key written under `[parameters]`.
 
+mod common;
+
+use common::Edit;
+
 /// A valid planar pendulum; the cases edit it.
 const BASE: &str = r#"[model]
 name = "m"
@@ -363,21 +367,20 @@ fn a_stated_range_is_a_constraint_of_the_model() {
     assert!(last.is_violated_by(f64::NAN));
 }
 
+/// The case's text: `(from, to)` edits as [`common::Edit`]s (an empty `from` appends).
 fn apply(case: &Case) -> String {
-    let mut text = case.base.to_owned();
-    for (from, to) in case.edits {
-        if from.is_empty() {
-            text.push_str(to);
-        } else {
-            assert!(
-                text.contains(from),
-                "case `{}`: `{from}` not in the base",
-                case.name
-            );
-            text = text.replacen(from, to, 1);
-        }
-    }
-    text
+    let edits: Vec<Edit> = case
+        .edits
+        .iter()
+        .map(|&(from, to)| {
+            if from.is_empty() {
+                Edit::Append(to)
+            } else {
+                Edit::Replace(from, to)
+            }
+        })
+        .collect();
+    common::apply(case.name, case.base, &edits)
 }
 
 fn compare(

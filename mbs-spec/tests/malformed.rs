@@ -41,14 +41,9 @@ inertia = [1, 1, 1, 0, 0, 0]
 cog = [0, 0, -1]
 "#;
 
-/// How a case derives its text from a base spec.
-enum Edit {
-    /// Replace the first occurrence of `.0` by `.1` (which must exist).
-    Replace(&'static str, &'static str),
-    /// Append text at the end.
-    Append(&'static str),
-}
-use Edit::{Append, Replace};
+mod common;
+
+use common::Edit::{self, Append, Replace};
 
 struct Case {
     name: &'static str,
@@ -460,20 +455,7 @@ fn every_malformed_spec_gives_exactly_its_diagnostics() {
     assert!(CASES.len() >= 25);
     let mut failures = Vec::new();
     for case in CASES {
-        let mut text = case.base.to_owned();
-        for edit in case.edits {
-            match edit {
-                Replace(from, to) => {
-                    assert!(
-                        text.contains(from),
-                        "case `{}`: `{from}` not in the base",
-                        case.name
-                    );
-                    text = text.replacen(from, to, 1);
-                }
-                Append(extra) => text.push_str(extra),
-            }
-        }
+        let text = common::apply(case.name, case.base, case.edits);
         let got: Vec<String> = match mbs_spec::parse_str(&text, "t.toml") {
             Ok(_) => vec!["(no error)".to_owned()],
             Err(diagnostics) => diagnostics

@@ -2,28 +2,14 @@
 //! three commands, and the usage errors (exit code 2 with a message).
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
-fn pts(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pts"))
-        .args(args)
-        .output()
-        .expect("run pts")
-}
+mod common;
 
+use common::{json, pts};
+
+/// [`common::temp_dir`] for this file's tests.
 fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("pts-cli-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
-}
-
-fn json(output: &Output) -> serde_json::Value {
-    assert!(
-        output.status.success(),
-        "pts failed: {}",
-        String::from_utf8_lossy(&output.stderr)
-    );
-    serde_json::from_slice(&output.stdout).expect("stdout is one JSON object")
+    common::temp_dir("cli", name)
 }
 
 /// PNG signature, then the IHDR chunk first with the figure's 1200×700 size.

@@ -3,28 +3,15 @@
 //! manifest, and standard output that is closed early or cannot be written.
 
 use std::path::PathBuf;
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Stdio};
 
-fn pts(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pts"))
-        .args(args)
-        .output()
-        .expect("run pts")
-}
+mod common;
 
+use common::{json, pts};
+
+/// [`common::temp_dir`] for this file's tests.
 fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("pts-hardening-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
-}
-
-fn json(output: &Output) -> serde_json::Value {
-    assert!(
-        output.status.success(),
-        "pts failed: {}",
-        String::from_utf8_lossy(&output.stderr)
-    );
-    serde_json::from_slice(&output.stdout).expect("stdout is one JSON object")
+    common::temp_dir("hardening", name)
 }
 
 /// Loosened error control (as in `cli.rs`) to stay fast in a debug build.
