@@ -93,8 +93,9 @@ pub fn linearize<M: Multibody + ?Sized>(
     // and names the minimal coordinate whose pivot fails; the solves stay LU.
     let mut ldlt = Ldlt::new(f);
     ldlt.matrix_mut().copy_from_slice(at.mass.as_slice());
-    ldlt.factor()
-        .map_err(|s| mass_matrix_error("reduced mass matrix", 0.0, s, String::new()).named(model))?;
+    ldlt.factor().map_err(|s| {
+        mass_matrix_error("reduced mass matrix", 0.0, s, String::new()).named(model)
+    })?;
     let m_lu = at.mass.clone().lu();
     let solve = |rhs: &DMatrix<f64>| -> Result<DMatrix<f64>, RuntimeError> {
         m_lu.solve(rhs).ok_or(RuntimeError::SingularMatrix {

@@ -247,7 +247,8 @@ impl<M: Multibody + ?Sized, E: Excitation> OdeSystem for MultiplierSystem<'_, M,
             &self.u,
             &mut dx[2 * n..],
         );
-        check_finite("state derivative", dx, t).map_err(|e| e.with_state_name(|i| self.state_name(i)))
+        check_finite("state derivative", dx, t)
+            .map_err(|e| e.with_state_name(|i| self.state_name(i)))
     }
 
     fn project(&mut self, t: f64, x: &mut [f64]) -> Result<bool, RuntimeError> {
@@ -296,7 +297,8 @@ impl<M: Multibody + ?Sized, E: Excitation> OdeSystem for MultiplierSystem<'_, M,
         for i in 0..n {
             ydb[i] -= self.work_n[i];
         }
-        check_finite("projected state", x, t).map_err(|e| e.with_state_name(|i| self.state_name(i)))?;
+        check_finite("projected state", x, t)
+            .map_err(|e| e.with_state_name(|i| self.state_name(i)))?;
         Ok(true)
     }
 }

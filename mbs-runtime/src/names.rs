@@ -253,8 +253,8 @@ impl ErrorNames {
     /// Dependent coordinate `k` (position among the dependent ones): "dependent coordinate
     /// `phi_2`".
     pub fn dependent_coordinate(&self, k: usize) -> String {
-        let dependent = (0..self.coordinates.len()).filter(|i| !self.minimal.contains(i));
-        match dependent.clone().nth(k) {
+        let mut dependent = (0..self.coordinates.len()).filter(|i| !self.minimal.contains(i));
+        match dependent.nth(k) {
             Some(i) => format!("dependent coordinate {}", self.coordinate_name(i)),
             None => format!("dependent coordinate {k}"),
         }
@@ -278,7 +278,10 @@ impl ErrorNames {
 
     /// Input `j`: "input `F`".
     pub fn input(&self, j: usize) -> String {
-        format!("input {}", quoted(self.inputs.get(j), "#", j))
+        match self.inputs.get(j) {
+            Some(n) if !n.is_empty() => format!("input `{n}`"),
+            _ => format!("input {j}"),
+        }
     }
 
     /// The entry `index` of the runtime quantity `quantity` (the names the runtime's finiteness

@@ -237,7 +237,8 @@ pub fn holding_inputs<M: Multibody + ?Sized>(
 /// [`RuntimeError::StaticsNotConverged`].
 fn largest_residual<M: Multibody + ?Sized>(model: &M, residual: &[f64]) -> String {
     let (worst, _) = crate::closed_loop::max_abs(residual);
-    crate::names::minimal_names(model)
-        .get(worst)
-        .map_or_else(|| format!("minimal coordinate {worst}"), |n| format!("`{n}`"))
+    crate::names::minimal_names(model).get(worst).map_or_else(
+        || format!("minimal coordinate {worst}"),
+        |n| format!("`{n}`"),
+    )
 }

@@ -219,10 +219,8 @@ impl<M: Multibody + ?Sized, E: Excitation, C: LoopClosure<M>> OdeSystem
     }
 
     fn derivative(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), RuntimeError> {
-        self.derivative_by_index(t, x, dx).map_err(|e| {
-            e.named(self.model)
-                .with_state_name(|i| self.state_name(i))
-        })
+        self.derivative_by_index(t, x, dx)
+            .map_err(|e| e.named(self.model).with_state_name(|i| self.state_name(i)))
     }
 }
 

@@ -74,16 +74,20 @@ impl ParameterRange {
                 "must be positive"
             }
             .to_owned(),
-            (Some(Bound { value, inclusive }), None) => if inclusive {
-                format!("must be at least {value}")
-            } else {
-                format!("must be greater than {value}")
-            },
-            (None, Some(Bound { value, inclusive })) => if inclusive {
-                format!("must be at most {value}")
-            } else {
-                format!("must be less than {value}")
-            },
+            (Some(Bound { value, inclusive }), None) => {
+                if inclusive {
+                    format!("must be at least {value}")
+                } else {
+                    format!("must be greater than {value}")
+                }
+            }
+            (None, Some(Bound { value, inclusive })) => {
+                if inclusive {
+                    format!("must be at most {value}")
+                } else {
+                    format!("must be less than {value}")
+                }
+            }
             (None, None) => String::new(),
         }
     }

@@ -199,7 +199,10 @@ fn parameters(c: &mut Checker<'_>, raw: &RawSpec) -> Option<Vec<Parameter>> {
             if v.is_finite() {
                 c.parameter_values[c.parameter_order[i]] = Some(v);
                 if !range.admits(v) {
-                    let unit = range.unit.as_deref().map_or(String::new(), |u| format!(" {u}"));
+                    let unit = range
+                        .unit
+                        .as_deref()
+                        .map_or(String::new(), |u| format!(" {u}"));
                     c.error(
                         p.value.span(),
                         format!(
@@ -249,7 +252,13 @@ fn parameter_range(c: &mut Checker<'_>, p: &RawParameter) -> ParameterRange {
             );
             return None;
         }
-        Some((Bound { value: v, inclusive }, spanned.span()))
+        Some((
+            Bound {
+                value: v,
+                inclusive,
+            },
+            spanned.span(),
+        ))
     };
     let one_of = |c: &mut Checker<'_>, inclusive_key, exclusive_key, r: (&_, &_)| {
         let a = bound(c, inclusive_key, r.0, true);
@@ -258,9 +267,7 @@ fn parameter_range(c: &mut Checker<'_>, p: &RawParameter) -> ParameterRange {
             (Some(_), Some((_, span))) => {
                 c.error(
                     span,
-                    format!(
-                        "parameter `{name}` has both `{inclusive_key}` and `{exclusive_key}`"
-                    ),
+                    format!("parameter `{name}` has both `{inclusive_key}` and `{exclusive_key}`"),
                     Some(format!(
                         "give one: `{inclusive_key}` includes the limit, `{exclusive_key}` \
                          excludes it"
@@ -275,8 +282,8 @@ fn parameter_range(c: &mut Checker<'_>, p: &RawParameter) -> ParameterRange {
     let min = one_of(c, "min", "min_exclusive", (&r.min, &r.min_exclusive));
     let max = one_of(c, "max", "max_exclusive", (&r.max, &r.max_exclusive));
     if let (Some((lo, _)), Some((hi, span))) = (&min, &max) {
-        let empty = lo.value > hi.value
-            || (lo.value == hi.value && !(lo.inclusive && hi.inclusive));
+        let empty =
+            lo.value > hi.value || (lo.value == hi.value && !(lo.inclusive && hi.inclusive));
         if empty {
             c.error(
                 span.clone(),

@@ -284,7 +284,10 @@ const CASES: &[Case] = &[
     Case {
         name: "a parameter outside its stated range (L_A = -0.3 was accepted)",
         base: BASE,
-        edits: &[("l = 0.5", "l = { value = -0.5, min_exclusive = 0, unit = \"m\" }")],
+        edits: &[(
+            "l = 0.5",
+            "l = { value = -0.5, min_exclusive = 0, unit = \"m\" }",
+        )],
         errors: &[(
             "-0.5",
             "parameter `l` = -0.5 m is outside its range: it must be positive",
@@ -304,14 +307,20 @@ const CASES: &[Case] = &[
     Case {
         name: "a parameter inside its closed range",
         base: BASE,
-        edits: &[("l = 0.5", "l = { value = 0.5, min = 0.5, max = 0.5, unit = \"m\" }")],
+        edits: &[(
+            "l = 0.5",
+            "l = { value = 0.5, min = 0.5, max = 0.5, unit = \"m\" }",
+        )],
         errors: &[],
         warnings: &[],
     },
     Case {
         name: "both an inclusive and an exclusive lower bound",
         base: BASE,
-        edits: &[("l = 0.5", "l = { value = 0.5, min = 0, min_exclusive = 0.1 }")],
+        edits: &[(
+            "l = 0.5",
+            "l = { value = 0.5, min = 0, min_exclusive = 0.1 }",
+        )],
         errors: &[("0.1", "parameter `l` has both `min` and `min_exclusive`")],
         warnings: &[],
     },
@@ -319,13 +328,19 @@ const CASES: &[Case] = &[
         name: "a bound that is not finite",
         base: BASE,
         edits: &[("k = 10.0", "k = { value = 10.0, max = inf }")],
-        errors: &[("inf", "`max` of parameter `k` is inf: a bound must be finite")],
+        errors: &[(
+            "inf",
+            "`max` of parameter `k` is inf: a bound must be finite",
+        )],
         warnings: &[],
     },
     Case {
         name: "an empty range",
         base: BASE,
-        edits: &[("k = 10.0", "k = { value = 10.0, min = 20, max_exclusive = 20 }")],
+        edits: &[(
+            "k = 10.0",
+            "k = { value = 10.0, min = 20, max_exclusive = 20 }",
+        )],
         errors: &[("20", "the range of parameter `k` is empty")],
         warnings: &[],
     },
@@ -361,7 +376,12 @@ fn a_stated_range_is_a_constraint_of_the_model() {
     assert_eq!(last.quantity, "parameter `l`");
     assert_eq!(last.unit, "m");
     assert_eq!(last.rule(), "must lie in (0, 2]");
-    for (value, violated) in [(0.0, true), (1e-300, false), (2.0, false), (2.0 + 1e-15, true)] {
+    for (value, violated) in [
+        (0.0, true),
+        (1e-300, false),
+        (2.0, false),
+        (2.0 + 1e-15, true),
+    ] {
         assert_eq!(last.is_violated_by(value), violated, "{value}");
     }
     assert!(last.is_violated_by(f64::NAN));

@@ -74,7 +74,10 @@ pub fn apply_settings<M: Multibody + ?Sized>(
             // The list of names helps only when the name was wrong, not the value.
             let list = match e {
                 mbs_runtime::ModelError::UnknownParameter { .. } => {
-                    format!("; settable parameters: {}", settable_parameters()?.join(", "))
+                    format!(
+                        "; settable parameters: {}",
+                        settable_parameters()?.join(", ")
+                    )
                 }
                 _ => String::new(),
             };
@@ -124,7 +127,11 @@ mod tests {
             "{text}"
         );
         assert!(!text.contains("settable parameters"), "{text}");
-        assert_eq!(model.parameter("L_A"), Some(0.3), "a rejected value is not kept");
+        assert_eq!(
+            model.parameter("L_A"),
+            Some(0.3),
+            "a rejected value is not kept"
+        );
         // `d_A = sqrt(k_A)` is derived: setting it overrides the definition, and it then stays
         // put when `k_A` changes.
         apply_settings(model, &[("d_A".into(), 0.0), ("k_A".into(), 4e6)]).unwrap();

@@ -247,7 +247,10 @@ fn a_parameter_outside_its_spec_range_is_rejected_by_name_before_simulating() {
             ),
             "{solver}: {stderr}"
         );
-        assert!(!stderr.contains("settable parameters"), "{solver}: {stderr}");
+        assert!(
+            !stderr.contains("settable parameters"),
+            "{solver}: {stderr}"
+        );
         assert!(out.stdout.is_empty(), "{solver}");
     }
 }

@@ -7,7 +7,7 @@
 use std::f64::consts::FRAC_PI_2;
 
 use mbs_runtime::{
-    ConstantInputs, FixedPartitioning, GenericModel, ModelNames, MultiplierSystem, Multibody,
+    ConstantInputs, FixedPartitioning, GenericModel, ModelNames, Multibody, MultiplierSystem,
     OdeSystem, PartitionedSystem, Partitioning, RuntimeError, StaticsOptions, equilibrium,
 };
 
@@ -75,7 +75,9 @@ fn a_loop_that_cannot_close_names_its_closure_component() {
     generic.set_parameter("r", 0.5).unwrap();
     for model in [&generated as &dyn Multibody, &generic] {
         let mut closure = Partitioning::new(model).unwrap();
-        let error = closure.close_positions(model, 0.0, &[FRAC_PI_2]).unwrap_err();
+        let error = closure
+            .close_positions(model, 0.0, &[FRAC_PI_2])
+            .unwrap_err();
         assert_unclosable_loop_is_named(&error);
     }
     // The fixed-size closure of the generated model, through the system that names its errors.
@@ -86,7 +88,9 @@ fn a_loop_that_cannot_close_names_its_closure_component() {
     )
     .unwrap();
     let mut dx = [0.0; 2];
-    let error = system.derivative(0.0, &[FRAC_PI_2, 0.0], &mut dx).unwrap_err();
+    let error = system
+        .derivative(0.0, &[FRAC_PI_2, 0.0], &mut dx)
+        .unwrap_err();
     assert_unclosable_loop_is_named(&error);
 }
 
@@ -128,7 +132,10 @@ fn a_non_finite_generalized_force_is_named_by_its_coordinate() {
             matches!(error, RuntimeError::NonFinite { quantity: "k", .. }),
             "{error}"
         );
-        assert_named(&error, &["k is not finite at t = 0.5 s: generalized force of `z`"]);
+        assert_named(
+            &error,
+            &["k is not finite at t = 0.5 s: generalized force of `z`"],
+        );
     }
 }
 

@@ -370,9 +370,9 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
     /// [`crate::PartitionedSystem`] names it); non-finite accelerations.
     pub fn solve_accelerations(&mut self, t: f64, ydd: &mut [f64]) -> Result<(), RuntimeError> {
         check_len("ydd", ydd, F)?;
-        self.mr.factor(&self.m_red).map_err(|s| {
-            mass_matrix_error("reduced mass matrix", t, s, String::new())
-        })?;
+        self.mr
+            .factor(&self.m_red)
+            .map_err(|s| mass_matrix_error("reduced mass matrix", t, s, String::new()))?;
         let mut solution = self.rhs;
         self.mr.solve(&mut solution);
         ensure_finite("minimal accelerations", &solution, t)?;
