@@ -68,7 +68,13 @@ impl ParameterRange {
                 hi.value,
                 if hi.inclusive { ']' } else { ')' }
             ),
-            (Some(Bound { value, inclusive }), None) if value == 0.0 => if inclusive {
+            (
+                Some(Bound {
+                    value: 0.0,
+                    inclusive,
+                }),
+                None,
+            ) => if inclusive {
                 "must not be negative"
             } else {
                 "must be positive"

@@ -116,18 +116,18 @@ fn the_multiplier_projection_names_the_closure() {
     }
 }
 
-/// The spring of `spring_mass.toml` with free length and anchor height 0 at z = 0: both ends
-/// meet, its direction is 0/0, and its force enters `k` as NaN (M stays finite).
+/// The spring of `spring_mass.toml` at the largest finite stiffness, stretched by 9 m: its
+/// force k · 9 m overflows to infinity, which enters `k` (M and q stay finite).
 #[test]
 fn a_non_finite_generalized_force_is_named_by_its_coordinate() {
     let mut generated = AgreeSpringMassModel::new();
     let mut generic = generic("specs/spring_mass.toml");
-    generated.set_parameter("h", 0.0).unwrap();
-    generic.set_parameter("h", 0.0).unwrap();
+    generated.set_parameter("k", 1e308).unwrap();
+    generic.set_parameter("k", 1e308).unwrap();
     for model in [&generated as &dyn Multibody, &generic] {
         let mut system = PartitionedSystem::new(model, ConstantInputs(vec![0.0])).unwrap();
         let mut dx = [0.0; 2];
-        let error = system.derivative(0.5, &[0.0, 0.0], &mut dx).unwrap_err();
+        let error = system.derivative(0.5, &[-8.0, 0.0], &mut dx).unwrap_err();
         assert!(
             matches!(error, RuntimeError::NonFinite { quantity: "k", .. }),
             "{error}"
