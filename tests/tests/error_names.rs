@@ -7,14 +7,17 @@
 use std::f64::consts::FRAC_PI_2;
 
 use mbs_runtime::{
-    ConstantInputs, FixedPartitioning, GenericModel, ModelNames, Multibody, MultiplierSystem,
-    OdeSystem, PartitionedSystem, Partitioning, RuntimeError, StaticsOptions, equilibrium,
+    ConstantInputs, FixedPartitioning, GenericModel, Multibody, MultiplierSystem, OdeSystem,
+    PartitionedSystem, Partitioning, RuntimeError, StaticsOptions, equilibrium,
 };
 
+// The generated items these tests do not call (the fixed-size functions).
+#[allow(dead_code)]
 mod slider_crank {
     include!(concat!(env!("OUT_DIR"), "/agree_slider_crank.rs"));
 }
 
+#[allow(dead_code)]
 mod spring_mass {
     include!(concat!(env!("OUT_DIR"), "/agree_spring_mass.rs"));
 }
