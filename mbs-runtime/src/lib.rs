@@ -107,7 +107,8 @@ pub use model::{
 pub use multipliers::MultiplierSystem;
 #[cfg(feature = "std")]
 pub use names::{
-    Units, coordinate_index, input_index, minimal_index, output_index, reference_minimal,
+    ErrorNames, Units, coordinate_index, input_index, minimal_index, output_index,
+    reference_minimal,
 };
 pub use parameter_problem::{ParameterError, ParameterProblem};
 #[cfg(feature = "std")]

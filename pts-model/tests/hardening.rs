@@ -3,28 +3,15 @@
 //! manifest, and standard output that is closed early or cannot be written.
 
 use std::path::PathBuf;
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Stdio};
 
-fn pts(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pts"))
-        .args(args)
-        .output()
-        .expect("run pts")
-}
+mod common;
 
+use common::{json, pts};
+
+/// [`common::temp_dir`] for this file's tests.
 fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("pts-hardening-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
-}
-
-fn json(output: &Output) -> serde_json::Value {
-    assert!(
-        output.status.success(),
-        "pts failed: {}",
-        String::from_utf8_lossy(&output.stderr)
-    );
-    serde_json::from_slice(&output.stdout).expect("stdout is one JSON object")
+    common::temp_dir("hardening", name)
 }
 
 /// Loosened error control (as in `cli.rs`) to stay fast in a debug build.
@@ -242,6 +229,29 @@ fn invalid_parameters_are_rejected_by_name_on_both_solvers() {
             assert!(stderr.contains(message), "{solver} {setting}: {stderr}");
             assert!(out.stdout.is_empty(), "{solver} {setting}");
         }
+    }
+}
+
+#[test]
+fn a_parameter_outside_its_spec_range_is_rejected_by_name_before_simulating() {
+    // pts2d.toml annotates `L_A = { value = 0.3, min_exclusive = 0, unit = "m" }`; a negative
+    // rod length breaks no mass or inertia (I_A = m_A L_A² / 12 stays positive), so only the
+    // range catches it. The list of settable names is no help for a wrong value.
+    for solver in ["generated", "generic"] {
+        let out = pts(&["simulate", "--solver", solver, "--set", "L_A=-0.3"]);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{solver}: {stderr}");
+        assert!(
+            stderr.contains(
+                "parameter `L_A` = -0.3 rejected: parameter `L_A` must be positive, found -0.3 m"
+            ),
+            "{solver}: {stderr}"
+        );
+        assert!(
+            !stderr.contains("settable parameters"),
+            "{solver}: {stderr}"
+        );
+        assert!(out.stdout.is_empty(), "{solver}");
     }
 }
 

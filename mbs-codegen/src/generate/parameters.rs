@@ -69,12 +69,26 @@ pub fn parameters(context: &Context<'_>) -> Result<TokenStream, CodegenError> {
         let body = parameter_expr(model, &constraint.expr)?;
         let quantity = constraint.quantity.as_str();
         let rule = constraint.rule();
-        let unit = constraint.unit;
-        let bad = if constraint.allow_zero {
-            quote!(value.is_nan() || value < 0.0)
-        } else {
-            quote!(value.is_nan() || value <= 0.0)
-        };
+        let unit = constraint.unit.as_str();
+        // The range's ends as comparisons that hold for a bad value (NaN always bad).
+        let mut bad = quote!(value.is_nan());
+        let what = format!("range of {}", constraint.quantity);
+        if let Some(b) = constraint.range.min {
+            let limit = number(b.value, &what)?;
+            bad = if b.inclusive {
+                quote!(#bad || value < #limit)
+            } else {
+                quote!(#bad || value <= #limit)
+            };
+        }
+        if let Some(b) = constraint.range.max {
+            let limit = number(b.value, &what)?;
+            bad = if b.inclusive {
+                quote!(#bad || value > #limit)
+            } else {
+                quote!(#bad || value >= #limit)
+            };
+        }
         checks.push(quote! {
             {
                 let value: f64 = #body;

@@ -206,6 +206,10 @@ impl DoublePendulum {
     pub const INPUT_NAMES: [&'static str; 0] = [];
     /// Names of the output components, e.g. `a_cabin_x`.
     pub const OUTPUT_NAMES: [&'static str; 2] = ["tip_position_x", "tip_position_z"];
+    /// Per closing condition, in `c` order: the closure it belongs to.
+    pub const CONSTRAINT_NAMES: [&'static str; 0] = [];
+    /// Per closing condition: the component it constrains (`x`, `z`, `rotation about y`).
+    pub const CONSTRAINT_COMPONENTS: [&'static str; 0] = [];
     /// For each open-loop coordinate, whether it is minimal (independent).
     pub const MINIMAL: [bool; 2] = [true, true];
     /// The reference configuration `y^b` (m, rad).
@@ -590,6 +594,12 @@ impl ::mbs_runtime::FixedDynamics<2, 0, 0, 2> for DoublePendulumModel {
         out: &mut [f64; 2],
     ) {
         DoublePendulum::outputs(&self.parameters, y, yd, ydd, out);
+    }
+    fn constraint_name(&self, i: usize) -> &str {
+        DoublePendulum::CONSTRAINT_NAMES.get(i).copied().unwrap_or("")
+    }
+    fn constraint_component(&self, i: usize) -> &str {
+        DoublePendulum::CONSTRAINT_COMPONENTS.get(i).copied().unwrap_or("")
     }
 }
 // The items below need `std`: `::mbs_runtime::std_only!` keeps them when mbs-runtime
