@@ -50,6 +50,7 @@ pub fn choose_partition(cj: &DMatrix<f64>) -> Result<PartitionChoice, RuntimeErr
             return Err(RuntimeError::SingularClosingJacobian {
                 time: 0.0,
                 constraint: step,
+                at: format!("column-pivoting step {step} (of {q} closing conditions)"),
                 pivot: size.max(0.0),
                 residual: f64::NAN,
             });

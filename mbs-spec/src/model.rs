@@ -404,13 +404,16 @@ impl Closure {
     }
 
     /// What each of its scalar closing conditions constrains, in the order of `c`: `x`, `y`,
-    /// `z` for a point closure (world components), `rotation about x|y|z` for a rotation
+    /// `z` for a point closure (world components; for a point closure along chosen axes, those
+    /// axes of its frame), `distance` for a distance closure, `rotation about x|y|z` for a rotation
     /// closure (axes in frame `a`). Runtime errors name a condition as "closure `name` (x)".
     pub fn equation_components(&self, dimension: Dimension) -> Vec<&'static str> {
         const AXES: [&str; 3] = ["x", "y", "z"];
         const ROTATIONS: [&str; 3] = ["rotation about x", "rotation about y", "rotation about z"];
         match self {
             Closure::Point { .. } => dimension.components().iter().map(|&c| AXES[c]).collect(),
+            Closure::PointAlong { axes, .. } => axes.iter().map(|a| AXES[a.index()]).collect(),
+            Closure::Distance { .. } => vec!["distance"],
             Closure::Rotation { axes, .. } => axes.iter().map(|a| ROTATIONS[a.index()]).collect(),
         }
     }

@@ -595,12 +595,6 @@ impl ::mbs_runtime::FixedDynamics<2, 0, 0, 2> for DoublePendulumModel {
     ) {
         DoublePendulum::outputs(&self.parameters, y, yd, ydd, out);
     }
-    fn constraint_name(&self, i: usize) -> &str {
-        DoublePendulum::CONSTRAINT_NAMES.get(i).copied().unwrap_or("")
-    }
-    fn constraint_component(&self, i: usize) -> &str {
-        DoublePendulum::CONSTRAINT_COMPONENTS.get(i).copied().unwrap_or("")
-    }
 }
 // The items below need `std`: `::mbs_runtime::std_only!` keeps them when mbs-runtime
 // has its `std` feature (the default) and drops them in a `#![no_std]` build.
@@ -695,6 +689,12 @@ impl ::mbs_runtime::FixedDynamics<2, 0, 0, 2> for DoublePendulumModel {
         }
         fn parameter_name(&self, i: usize) -> &str {
             DoublePendulumParameters::NAMES.get(i).copied().unwrap_or("")
+        }
+        fn constraint_name(&self, i: usize) -> &str {
+            DoublePendulum::CONSTRAINT_NAMES.get(i).copied().unwrap_or("")
+        }
+        fn constraint_component(&self, i: usize) -> &str {
+            DoublePendulum::CONSTRAINT_COMPONENTS.get(i).copied().unwrap_or("")
         }
     }
     impl ::mbs_runtime::Multibody for DoublePendulumModel {

@@ -820,12 +820,6 @@ impl ::mbs_runtime::FixedDynamics<3, 2, 1, 4> for SliderCrankModel {
     ) {
         SliderCrank::outputs(&self.parameters, y, yd, ydd, out);
     }
-    fn constraint_name(&self, i: usize) -> &str {
-        SliderCrank::CONSTRAINT_NAMES.get(i).copied().unwrap_or("")
-    }
-    fn constraint_component(&self, i: usize) -> &str {
-        SliderCrank::CONSTRAINT_COMPONENTS.get(i).copied().unwrap_or("")
-    }
 }
 // The items below need `std`: `::mbs_runtime::std_only!` keeps them when mbs-runtime
 // has its `std` feature (the default) and drops them in a `#![no_std]` build.
@@ -920,6 +914,12 @@ impl ::mbs_runtime::FixedDynamics<3, 2, 1, 4> for SliderCrankModel {
         }
         fn parameter_name(&self, i: usize) -> &str {
             SliderCrankParameters::NAMES.get(i).copied().unwrap_or("")
+        }
+        fn constraint_name(&self, i: usize) -> &str {
+            SliderCrank::CONSTRAINT_NAMES.get(i).copied().unwrap_or("")
+        }
+        fn constraint_component(&self, i: usize) -> &str {
+            SliderCrank::CONSTRAINT_COMPONENTS.get(i).copied().unwrap_or("")
         }
     }
     impl ::mbs_runtime::Multibody for SliderCrankModel {

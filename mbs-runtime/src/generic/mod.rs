@@ -149,6 +149,7 @@ impl Clone for GenericModel {
             input_names: self.input_names.clone(),
             output_names: self.output_names.clone(),
             parameter_names: self.parameter_names.clone(),
+            constraint_names: self.constraint_names.clone(),
             overridden: self.overridden.clone(),
             literals: self.literals.clone(),
             folded: self.folded.clone(),
