@@ -11,16 +11,13 @@ use crate::error::PtsError;
 use crate::plot::PlotError;
 use crate::summary::COMFORT_LIMIT_MG;
 
-static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
-
 /// Write `<stem>.png` and `<stem>.svg` into `dir` with the series `(label, (t [s], |a| [mg]))`.
 pub fn write_comparison(
     dir: &Path,
     stem: &str,
     series: &[(&str, &[(f64, f64)])],
 ) -> Result<Vec<PathBuf>, PtsError> {
-    plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
-        .map_err(|_| PlotError::Font)?;
+    crate::plot::register_font()?;
     let mut written = Vec::new();
     for ext in ["png", "svg"] {
         let path = dir.join(format!("{stem}.{ext}"));
