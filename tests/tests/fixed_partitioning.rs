@@ -191,7 +191,11 @@ fn the_same_errors_are_reported() {
 
     let mut bad = y;
     bad[3] = f64::NAN;
-    let a = fixed.accelerations(&model, 1.5, &bad, &yd, &u, &mut ydd);
+    // The fixed-size closure reports indices; the system around it (or `named`) adds the spec
+    // names, which the run-time-sized closure adds itself.
+    let a = fixed
+        .accelerations(&model, 1.5, &bad, &yd, &u, &mut ydd)
+        .map_err(|e| e.named(&model));
     let b = dynamic.accelerations(&model, 1.5, &bad, &yd, &u, &mut ydd);
     assert!(
         matches!(a, Err(RuntimeError::NonFinite { index: 3, .. })),
@@ -208,7 +212,9 @@ fn the_same_errors_are_reported() {
     let mut dynamic = Partitioning::with_options(&model, options).unwrap();
     let mut far = y;
     far[2] += 0.05;
-    let a = fixed.accelerations(&model, 2.5, &far, &yd, &u, &mut ydd);
+    let a = fixed
+        .accelerations(&model, 2.5, &far, &yd, &u, &mut ydd)
+        .map_err(|e| e.named(&model));
     let b = dynamic.accelerations(&model, 2.5, &far, &yd, &u, &mut ydd);
     assert!(
         matches!(
