@@ -8,7 +8,6 @@
 mod analysis;
 mod new;
 mod output;
-mod plot;
 mod scenarios;
 mod simulate;
 mod summary;

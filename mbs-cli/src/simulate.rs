@@ -10,6 +10,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use indicatif::{ProgressBar, ProgressStyle};
+use mbs_plot::{Figure, write_png_and_svg};
 use mbs_runtime::names::Units;
 use mbs_runtime::run::{Run, apply_parameters, simulate_scenario};
 use mbs_runtime::{GenericModel, ModelNames, write_csv};
@@ -18,7 +19,6 @@ use mbs_spec::{Dimension, Model};
 use serde::Serialize;
 
 use crate::output::{CliError, commit, create_dir, stdout, temporary_path, write_file};
-use crate::plot::{Figure, write_png_and_svg};
 use crate::scenarios::{apply_sets, load_model, select};
 use crate::summary::SeriesSummary;
 
@@ -239,7 +239,9 @@ pub fn simulate(options: &SimulateOptions) -> Result<(), CliError> {
                     series,
                 };
                 let stem = format!("{}_{}", scenario.name, output.name);
-                for path in write_png_and_svg(&figure, &options.out, &stem)? {
+                for path in write_png_and_svg(&figure, &options.out, &stem)
+                    .map_err(|e| CliError::Failed(e.to_string()))?
+                {
                     files.push(path.display().to_string());
                 }
             }

@@ -1,16 +1,69 @@
-//! Time-series figures (PNG and SVG) of a run's outputs, one figure per spec output with a line
-//! per component.
+//! Time-series figures (PNG and SVG) of a multibody run: one figure with a line per series
+//! (e.g. the components of one output of `mbs simulate`), for any model.
 //!
 //! Text is drawn with DejaVu Sans shipped in `assets/` (licence beside it) through plotters'
-//! `ab_glyph` backend, as `pts-model` does, so plotting needs no system font libraries. Both
-//! files are drawn under temporary names and renamed when complete.
+//! `ab_glyph` backend, so plotting needs no system font libraries. Each file is drawn under a
+//! hidden temporary name in the same directory and renamed when complete, so a figure is
+//! complete or absent.
+//!
+//! # Example
+//! ```
+//! use mbs_plot::{Figure, write_png_and_svg};
+//! let dir = std::env::temp_dir().join(format!("mbs-plot-doc-{}", std::process::id()));
+//! std::fs::create_dir_all(&dir)?;
+//! let samples: Vec<(f64, f64)> = (0..100).map(|i| (0.01 * i as f64, (0.1 * i as f64).sin())).collect();
+//! let figure = Figure {
+//!     title: "bump: wheel_travel",
+//!     y_label: "wheel_travel [m]",
+//!     series: vec![("z".into(), samples)],
+//! };
+//! let [png, svg] = write_png_and_svg(&figure, &dir, "wheel_travel")?;
+//! assert!(png.is_file() && svg.is_file());
+//! # std::fs::remove_dir_all(&dir).ok();
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 use std::path::{Path, PathBuf};
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use crate::output::{CliError, commit, temporary_path};
+/// Why a figure could not be written.
+#[derive(Debug, thiserror::Error)]
+pub enum PlotError {
+    /// The bundled font could not be registered.
+    #[error("cannot register the bundled font")]
+    Font,
+    /// Nothing finite to plot, or the drawing backend failed.
+    #[error("cannot draw `{path}`: {message}")]
+    Draw {
+        /// The figure being written.
+        path: PathBuf,
+        /// What went wrong.
+        message: String,
+    },
+    /// The finished file could not be moved into place.
+    #[error("cannot write `{path}`: {source}")]
+    Io {
+        /// The figure being written.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+}
+
+/// The hidden temporary name of `path` in its directory: `.STEM.tmp-PID.EXT` (the extension
+/// stays last: plotters picks the PNG encoder from it).
+fn temporary_path(path: &Path) -> PathBuf {
+    let name = path
+        .file_name()
+        .map_or_else(|| "figure".into(), |n| n.to_string_lossy().into_owned());
+    let (stem, ext) = match name.rsplit_once('.') {
+        Some((stem, ext)) => (stem.to_owned(), format!(".{ext}")),
+        None => (name.clone(), String::new()),
+    };
+    path.with_file_name(format!(".{stem}.tmp-{}{ext}", std::process::id()))
+}
 
 /// One figure: a title, axis labels with units, and named series.
 #[derive(Clone, Debug)]
@@ -27,14 +80,19 @@ static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 
 const COLOURS: [RGBColor; 3] = [BLUE, RED, RGBColor(0, 140, 0)];
 
-/// Write `figure` as `<stem>.png` (1200×700) and `<stem>.svg` into `dir`; returns both paths.
+/// Write `figure` as `<stem>.png` (1200×700) and `<stem>.svg` into the existing directory
+/// `dir`; returns both paths.
+///
+/// # Errors
+/// [`PlotError::Font`], [`PlotError::Draw`] (no finite samples, or the backend failed; the
+/// temporary file is removed), [`PlotError::Io`] (the rename failed).
 pub fn write_png_and_svg(
     figure: &Figure<'_>,
     dir: &Path,
     stem: &str,
-) -> Result<[PathBuf; 2], CliError> {
+) -> Result<[PathBuf; 2], PlotError> {
     plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
-        .map_err(|_| CliError::Failed("cannot register the bundled font".into()))?;
+        .map_err(|_| PlotError::Font)?;
     let png = dir.join(format!("{stem}.png"));
     let svg = dir.join(format!("{stem}.svg"));
     let size = (1200, 700);
@@ -49,12 +107,18 @@ pub fn write_png_and_svg(
         };
         if let Err(message) = drawn {
             std::fs::remove_file(&temporary).ok();
-            return Err(CliError::Failed(format!(
-                "cannot draw `{}`: {message}",
-                path.display()
-            )));
+            return Err(PlotError::Draw {
+                path: path.clone(),
+                message,
+            });
         }
-        commit(&temporary, path)?;
+        std::fs::rename(&temporary, path).map_err(|source| {
+            std::fs::remove_file(&temporary).ok();
+            PlotError::Io {
+                path: path.clone(),
+                source,
+            }
+        })?;
     }
     Ok([png, svg])
 }
@@ -134,7 +198,7 @@ mod tests {
 
     #[test]
     fn writes_valid_png_and_svg_and_leaves_no_temporary_files() {
-        let dir = std::env::temp_dir().join(format!("mbs-cli-plot-{}", std::process::id()));
+        let dir = std::env::temp_dir().join(format!("mbs-plot-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let sine: Vec<(f64, f64)> = (0..100)
             .map(|i| (f64::from(i) * 0.01, (f64::from(i) * 0.1).sin()))
@@ -153,6 +217,21 @@ mod tests {
             .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
             .collect();
         assert!(names.iter().all(|n| !n.starts_with('.')), "{names:?}");
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn nothing_finite_to_plot_is_an_error_and_leaves_nothing() {
+        let dir = std::env::temp_dir().join(format!("mbs-plot-empty-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let figure = Figure {
+            title: "empty",
+            y_label: "p [m]",
+            series: vec![("p".into(), vec![(0.0, f64::NAN), (1.0, f64::NAN)])],
+        };
+        let err = write_png_and_svg(&figure, &dir, "fig").unwrap_err();
+        assert!(err.to_string().contains("no finite samples"), "{err}");
+        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
         std::fs::remove_dir_all(&dir).ok();
     }
 }
