@@ -10,7 +10,7 @@
 
 mod common;
 
-use common::Edit;
+use common::{Edit, SPATIAL};
 
 /// A valid planar pendulum; the cases edit it.
 const BASE: &str = r#"[model]
@@ -48,25 +48,6 @@ a = "anchor"
 b = "tip"
 stiffness = "k"
 free_length = 0.5
-"#;
-
-/// A valid spatial pendulum.
-const SPATIAL: &str = r#"[model]
-name = "s"
-dimension = "spatial"
-gravity = [0, 0, -9.81]
-[[coordinates]]
-name = "q"
-kind = "rotational"
-[[frames]]
-name = "f"
-rotations = [{ axis = "x", angle = "q" }]
-[[bodies]]
-name = "b"
-frame = "f"
-mass = 1
-inertia = [1, 1, 1, 0, 0, 0]
-cog = [0, 0, -1]
 "#;
 
 /// `(snippet, words in the message)`.

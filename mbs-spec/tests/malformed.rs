@@ -22,28 +22,10 @@ inertia = 1
 cog = [1, 0]
 "#;
 
-/// A small valid spatial spec.
-const SPATIAL: &str = r#"[model]
-name = "s"
-dimension = "spatial"
-gravity = [0, 0, -9.81]
-[[coordinates]]
-name = "q"
-kind = "rotational"
-[[frames]]
-name = "f"
-rotations = [{ axis = "x", angle = "q" }]
-[[bodies]]
-name = "b"
-frame = "f"
-mass = 1
-inertia = [1, 1, 1, 0, 0, 0]
-cog = [0, 0, -1]
-"#;
-
 mod common;
 
 use common::Edit::{self, Append, Replace};
+use common::SPATIAL;
 
 struct Case {
     name: &'static str,

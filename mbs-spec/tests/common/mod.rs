@@ -28,3 +28,22 @@ pub fn apply<'a>(case: &str, base: &str, edits: impl IntoIterator<Item = &'a Edi
     }
     text
 }
+
+/// A small valid spatial spec (one pendulum about x), the base of the spatial cases.
+pub const SPATIAL: &str = r#"[model]
+name = "s"
+dimension = "spatial"
+gravity = [0, 0, -9.81]
+[[coordinates]]
+name = "q"
+kind = "rotational"
+[[frames]]
+name = "f"
+rotations = [{ axis = "x", angle = "q" }]
+[[bodies]]
+name = "b"
+frame = "f"
+mass = 1
+inertia = [1, 1, 1, 0, 0, 0]
+cog = [0, 0, -1]
+"#;
