@@ -177,6 +177,18 @@ pub struct Partitioning {
     /// The dependent coordinates of the last successful closure, restored as the warm start
     /// when Newton fails (a trial state out of reach must not spoil the next start).
     dependent_saved: Vec<f64>,
+    /// The minimal coordinates of the last successful closure, from which the next warm start
+    /// is predicted to first order, `y_d ≈ y_d,last + X (y − y_last)`.
+    minimal_saved: Vec<f64>,
+    /// Whether `minimal_saved` and `dependent_jacobian` belong to the current warm start.
+    predict: bool,
+    /// The loop block of each dependent column ([`crate::assembly_branch`]).
+    blocks: Vec<usize>,
+    /// Work: the rows the LU of `C_d` chose.
+    pivot_rows: Vec<usize>,
+    /// The signs of the blocks' `det` at the first successful closure: the assembly branch
+    /// the loops are on (`None` before it).
+    branch: Option<u64>,
     /// The model's spec names, for errors.
     names: ErrorNames,
 }
@@ -240,6 +252,15 @@ impl Partitioning {
         for (k, &i) in minimal.iter().enumerate() {
             jac[(i, k)] = 1.0;
         }
+        // The loops' block structure from `C_d` at a generic configuration; where the
+        // Jacobian cannot be evaluated there, one block (the whole determinant) is followed.
+        let mut blocks: Vec<usize> = vec![0; q];
+        let mut generic = vec![0.0; n];
+        crate::assembly_branch::generic_configuration(yb.as_slice(), &mut generic);
+        let mut cj = DMatrix::zeros(q, n);
+        if model.closing_jacobian(&generic, &mut cj).is_ok() {
+            crate::assembly_branch::column_blocks(q, |r, k| cj[(r, dependent[k])], &mut blocks);
+        }
         Ok(Partitioning {
             dims,
             minimal,
@@ -262,6 +283,11 @@ impl Partitioning {
             work_q: vec![0.0; q],
             mr: Ldlt::new(f),
             dependent_saved: vec![0.0; q],
+            minimal_saved: vec![0.0; f],
+            predict: false,
+            blocks,
+            pivot_rows: vec![0; q],
+            branch: None,
             names: ErrorNames::of(model),
         })
     }
@@ -282,11 +308,15 @@ impl Partitioning {
     }
 
     /// Replace the warm start of the dependent coordinates by those of `yb` (all `f^b` given).
+    /// The next closure starts from them as given (no prediction from an earlier state); the
+    /// assembly branch followed stays that of the first closure of this workspace (a new
+    /// workspace follows whichever branch its first closure lands on).
     pub fn set_warm_start(&mut self, yb: &[f64]) -> Result<(), RuntimeError> {
         check_len("yb", yb, self.dims.open_coordinates)?;
         for &d in &self.dependent {
             self.yb[d] = yb[d];
         }
+        self.predict = false;
         Ok(())
     }
 
@@ -316,10 +346,64 @@ impl Partitioning {
         for (s, &d) in self.dependent_saved.iter_mut().zip(&self.dependent) {
             *s = self.yb[d];
         }
-        if let Err(e) = self
-            .newton(model, t)
-            .and_then(|()| self.factor_dependent_jacobian(model, t))
-        {
+        let mut predicted_closure = false;
+        if self.predict {
+            // The first-order predictor from the last closed state: Newton then starts an
+            // O(|Δy|²) distance from the solution instead of O(|Δy|), which saves iterations
+            // and keeps a large trial step from converging onto another assembly branch.
+            let f = self.dims.minimal_coordinates;
+            for (row, &d) in self
+                .dependent_jacobian
+                .chunks_exact(f.max(1))
+                .zip(&self.dependent)
+            {
+                let mut shift = 0.0;
+                for ((&xrk, &yk), &yk_last) in row.iter().zip(y).zip(&self.minimal_saved) {
+                    shift += xrk * (yk - yk_last);
+                }
+                self.yb[d] += shift;
+            }
+            predicted_closure = self
+                .newton(model, t)
+                .and_then(|()| self.factor_dependent_jacobian(model, t))
+                .is_ok();
+            if !predicted_closure {
+                // Far outside the predictor's range (a large trial step on a curved loop)
+                // the last solution itself can be the better start: try it once.
+                for (s, &d) in self.dependent_saved.iter().zip(&self.dependent) {
+                    self.yb[d] = *s;
+                }
+            }
+        }
+        let closed = if predicted_closure {
+            Ok(())
+        } else {
+            self.newton(model, t)
+                .and_then(|()| self.factor_dependent_jacobian(model, t))
+        };
+        // The assembly branch: each loop block's `det` keeps its sign along any path of
+        // regular configurations, so a change means Newton closed a loop on another assembly
+        // (a mirrored dyad) than the first closed state ([`crate::assembly_branch`]).
+        let closed = closed.and_then(|()| {
+            self.cd.pivot_rows(&mut self.pivot_rows);
+            let rows = &self.pivot_rows;
+            let cd = &self.cd;
+            let pattern = crate::assembly_branch::block_signs(
+                &self.blocks,
+                |k| rows[k],
+                |k| cd.pivot(k) < 0.0,
+            );
+            match self.branch {
+                Some(branch) if branch != pattern => {
+                    Err(RuntimeError::ClosureBranchChanged { time: t })
+                }
+                _ => {
+                    self.branch = Some(pattern);
+                    Ok(())
+                }
+            }
+        });
+        if let Err(e) = closed {
             for (s, &d) in self.dependent_saved.iter().zip(&self.dependent) {
                 self.yb[d] = *s;
             }
@@ -360,6 +444,8 @@ impl Partitioning {
         }
         // Only the dependent rows of J change; the whole of J is scanned to name a bad entry.
         if all_finite(x) {
+            self.minimal_saved.copy_from_slice(y);
+            self.predict = true;
             Ok(())
         } else {
             check_finite("velocity Jacobian J", self.jac.as_slice(), t)

@@ -98,6 +98,21 @@ impl Lu {
         specialise_small!(n, lu_factor(a, swaps))
     }
 
+    /// `u_kk`, the pivot of elimination step `k`, after a successful [`Lu::factor`].
+    pub fn pivot(&self, k: usize) -> f64 {
+        self.lu[(k, k)]
+    }
+
+    /// The row of `A` that each elimination step chose: `(P A)_k = A_{rows[k]}`.
+    pub fn pivot_rows(&self, rows: &mut [usize]) {
+        for (i, r) in rows.iter_mut().enumerate() {
+            *r = i;
+        }
+        for (k, &p) in self.swaps.iter().enumerate() {
+            rows.swap(k, p);
+        }
+    }
+
     /// Solve `A x = b` in place (`b` becomes `x`).
     pub fn solve_in_place(&self, b: &mut [f64]) {
         let n = self.lu.nrows();
@@ -386,6 +401,43 @@ mod tests {
 
     fn sample() -> DMatrix<f64> {
         DMatrix::from_row_slice(3, 3, &[0.0, 2.0, 1.0, 1.0, 1.0, 0.0, 3.0, 0.0, 4.0])
+    }
+
+    #[test]
+    fn pivots_and_pivot_rows_give_nalgebras_determinant() {
+        // det A = sgn(rows) Π u_kk, for seeded matrices of sizes 1–6 (most need row exchanges),
+        // against nalgebra's determinant (its own LU).
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        for n in 1..=6 {
+            for _ in 0..20 {
+                let a = DMatrix::from_fn(n, n, |_, _| next());
+                let mut lu = Lu::new(n);
+                lu.matrix_mut().copy_from(&a);
+                lu.factor().unwrap();
+                let mut rows = vec![0; n];
+                lu.pivot_rows(&mut rows);
+                let mut det: f64 = (0..n).map(|k| lu.pivot(k)).product();
+                for i in 0..n {
+                    for j in i + 1..n {
+                        if rows[i] > rows[j] {
+                            det = -det;
+                        }
+                    }
+                }
+                let expected = a.determinant();
+                // Both are products of n pivots of the same magnitude range: a few ulps each.
+                assert!(
+                    (det - expected).abs() <= 1e-13 * expected.abs().max(1e-3),
+                    "n = {n}: {det} vs {expected}"
+                );
+            }
+        }
     }
 
     #[test]

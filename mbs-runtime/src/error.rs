@@ -87,6 +87,21 @@ pub enum RuntimeError {
         /// Newton iterations spent.
         iterations: usize,
     },
+    /// Newton closed the loops, but on another assembly of them than the last closed state:
+    /// the determinant of the dependent closing Jacobian `C_d` changed sign, so the solution
+    /// lies across a singular configuration from the last one (a mechanism flipped to its
+    /// mirror branch). A trial state of a too-large step causes it; an integrator rejects the
+    /// step and retries with a smaller one.
+    #[error(
+        "loop closure jumped to another assembly branch at t = {time} s: the determinant of \
+         the dependent closing Jacobian changed sign from the last closed state, so the loops \
+         were closed across a singular configuration; the step between the two states was too \
+         large for the closure to follow"
+    )]
+    ClosureBranchChanged {
+        /// Simulation time (s).
+        time: f64,
+    },
     /// `C_d = ∂c/∂y_d` (or `C Cᵀ`) is singular: the loop is at a singular configuration or the
     /// minimal coordinates were chosen badly.
     #[error(

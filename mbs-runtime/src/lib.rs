@@ -28,6 +28,8 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 #[cfg(feature = "std")]
+mod assembly_branch;
+#[cfg(feature = "std")]
 pub mod closed_loop;
 #[cfg(feature = "std")]
 pub mod csv;

@@ -45,6 +45,17 @@ impl<const K: usize> Lu<K> {
         }
     }
 
+    /// Whether `u_kk`, the pivot of elimination step `k`, is negative (after a successful
+    /// [`Lu::factor`]).
+    pub fn pivot_is_negative(&self, k: usize) -> bool {
+        self.inverse_diagonal[k] < 0.0
+    }
+
+    /// The row of `A` that each elimination step chose: `(P A)_k = A_{rows[k]}`.
+    pub fn pivot_rows(&self) -> &[usize; K] {
+        &self.permutation
+    }
+
     /// Factor `a` with partial pivoting.
     #[inline(always)]
     pub fn factor(&mut self, a: &[[f64; K]; K]) -> Result<(), Singular> {
@@ -260,6 +271,34 @@ impl<const K: usize> Ldlt<K> {
 mod tests {
     use super::*;
     use nalgebra::{Matrix4, Vector4};
+
+    #[test]
+    fn pivot_signs_and_rows_give_the_sign_of_nalgebras_determinant() {
+        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        for _ in 0..50 {
+            let a: [[f64; 4]; 4] = core::array::from_fn(|_| core::array::from_fn(|_| next()));
+            let mut lu = Lu::<4>::new();
+            lu.factor(&a).expect("regular");
+            let rows = lu.pivot_rows();
+            let mut negative = (0..4).filter(|&k| lu.pivot_is_negative(k)).count() % 2 == 1;
+            for i in 0..4 {
+                for j in i + 1..4 {
+                    if rows[i] > rows[j] {
+                        negative = !negative;
+                    }
+                }
+            }
+            let det = Matrix4::from_fn(|i, j| a[i][j]).determinant();
+            assert!(det.abs() > 1e-12, "a regular sample");
+            assert_eq!(negative, det < 0.0, "det = {det}");
+        }
+    }
 
     #[test]
     fn lu_solves_like_nalgebra_and_reports_singular_pivots() {

@@ -57,6 +57,14 @@ pub struct FixedPartitioning<const N: usize, const F: usize, const Q: usize, con
     m_red: [[f64; F]; F],
     rhs: [f64; F],
     mr: Ldlt<F>,
+    /// The minimal coordinates of the last successful closure (the predictor's origin).
+    minimal_saved: [f64; F],
+    /// Whether `minimal_saved` and `x` belong to the current warm start.
+    predict: bool,
+    /// The loop block of each dependent column ([`crate::assembly_branch`]).
+    blocks: [usize; Q],
+    /// The signs of the blocks' `det` at the first successful closure (`None` before it).
+    branch: Option<u64>,
 }
 
 impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartitioning<N, F, Q, U> {
@@ -95,6 +103,12 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
         let (minimal, dependent) = partition::<N, F, Q>(M::MINIMAL);
         let mut yb = [0.0; N];
         model.reference_coordinates(&mut yb)?;
+        let mut generic = [0.0; N];
+        crate::assembly_branch::generic_configuration(&yb, &mut generic);
+        let mut cj = [[0.0; N]; Q];
+        model.closing_jacobian_fixed(&generic, &mut cj);
+        let mut blocks = [0; Q];
+        crate::assembly_branch::column_blocks(Q, |r, k| cj[r][dependent[k]], &mut blocks);
         Ok(FixedPartitioning {
             minimal,
             dependent,
@@ -111,6 +125,10 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
             m_red: [[0.0; F]; F],
             rhs: [0.0; F],
             mr: Ldlt::new(),
+            minimal_saved: [0.0; F],
+            predict: false,
+            blocks,
+            branch: None,
         })
     }
 
@@ -124,11 +142,14 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
         &self.dependent
     }
 
-    /// Replace the warm start of the dependent coordinates by those of `yb`.
+    /// Replace the warm start of the dependent coordinates by those of `yb`. The next closure
+    /// starts from them as given; the assembly branch followed stays that of the first closure
+    /// of this workspace.
     pub fn set_warm_start(&mut self, yb: &[f64; N]) {
         for &d in &self.dependent {
             self.yb[d] = yb[d];
         }
+        self.predict = false;
     }
 
     /// Solve `c(y^b) = 0` for the dependent coordinates at minimal coordinates `y`, and form
@@ -152,10 +173,51 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
         // The warm start to restore if Newton fails (a trial state out of reach must not spoil
         // the next start).
         let saved = self.yb;
-        if let Err(e) = self
-            .newton(model, t)
-            .and_then(|()| self.factor_dependent_jacobian(model, t))
-        {
+        // The first-order predictor and the branch guard of `Partitioning::close_positions`.
+        let mut predicted_closure = false;
+        if self.predict {
+            for (row, &d) in self.x.iter().zip(&self.dependent) {
+                let mut shift = 0.0;
+                for ((&xrk, &yk), &yk_last) in row.iter().zip(y).zip(&self.minimal_saved) {
+                    shift += xrk * (yk - yk_last);
+                }
+                self.yb[d] += shift;
+            }
+            predicted_closure = self
+                .newton(model, t)
+                .and_then(|()| self.factor_dependent_jacobian(model, t))
+                .is_ok();
+            if !predicted_closure {
+                for &d in &self.dependent {
+                    self.yb[d] = saved[d];
+                }
+            }
+        }
+        let closed = if predicted_closure {
+            Ok(())
+        } else {
+            self.newton(model, t)
+                .and_then(|()| self.factor_dependent_jacobian(model, t))
+        };
+        let closed = closed.and_then(|()| {
+            let rows = self.cd.pivot_rows();
+            let cd = &self.cd;
+            let pattern = crate::assembly_branch::block_signs(
+                &self.blocks,
+                |k| rows[k],
+                |k| cd.pivot_is_negative(k),
+            );
+            match self.branch {
+                Some(branch) if branch != pattern => {
+                    Err(RuntimeError::ClosureBranchChanged { time: t })
+                }
+                _ => {
+                    self.branch = Some(pattern);
+                    Ok(())
+                }
+            }
+        });
+        if let Err(e) = closed {
             for &d in &self.dependent {
                 self.yb[d] = saved[d];
             }
@@ -175,6 +237,8 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
         }
         self.cd.solve_rows(&mut self.x);
         if all_finite(self.x.as_flattened()) {
+            self.minimal_saved.copy_from_slice(y);
+            self.predict = true;
             Ok(())
         } else {
             check_finite(

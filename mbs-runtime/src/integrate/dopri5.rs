@@ -223,6 +223,9 @@ impl DormandPrince {
         self.nonstiff_steps = 0;
         self.stiff_at = None;
         system.derivative(t0, &self.y, &mut self.k[0])?;
+        // The warm start of the system's iterations (a loop closure) at the accepted start:
+        // every rejected trial returns to the last accepted state's (see `step`).
+        system.checkpoint();
         self.stats.evaluations += 1;
         self.last_rejected = false;
         self.h = match o.initial_step {
@@ -362,6 +365,7 @@ impl DormandPrince {
                 // quarter of it, like an error-control rejection. If the step shrinks to
                 // nothing, that failure (not a bare "step too small") is what is reported.
                 Err(e) if recoverable_in_a_trial(&e) => {
+                    system.restore_checkpoint();
                     self.stats.rejected += 1;
                     self.last_rejected = true;
                     self.h = 0.25 * h;
@@ -421,6 +425,11 @@ impl DormandPrince {
                 } else {
                     self.k.swap(0, 6);
                 }
+                // The last evaluation was at the accepted state: its warm start is the one to
+                // return to after a rejection. Without this, a rejected trial of a too-large
+                // step leaves a loop closure's dependent coordinates at a far trial state, from
+                // which the retry can close the loops on the mirrored assembly branch.
+                system.checkpoint();
                 self.stats.accepted += 1;
                 self.trial_failure = None;
                 let mut fac = if err == 0.0 {
@@ -435,6 +444,7 @@ impl DormandPrince {
                 self.h = (h * fac).min(self.options.max_step);
                 return Ok(self.t);
             }
+            system.restore_checkpoint();
             self.stats.rejected += 1;
             self.last_rejected = true;
             if self.options.stop_when_stiff {
@@ -583,11 +593,13 @@ impl super::Stepper for DormandPrince {
 }
 
 /// Errors of a trial stage that a smaller step can avoid: a loop that cannot be closed at the
-/// trial state, a singular closing Jacobian there, or a non-finite value.
+/// trial state (or closed on another assembly branch), a singular closing Jacobian there, or a
+/// non-finite value.
 pub(crate) fn recoverable_in_a_trial(e: &RuntimeError) -> bool {
     matches!(
         e,
         RuntimeError::ClosureNotConverged { .. }
+            | RuntimeError::ClosureBranchChanged { .. }
             | RuntimeError::SingularClosingJacobian { .. }
             | RuntimeError::NonFinite { .. }
     )

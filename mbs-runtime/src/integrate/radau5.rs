@@ -329,6 +329,8 @@ impl Radau5 {
         system.project(t0, &mut self.y)?;
         self.stats = Statistics::default();
         system.derivative(t0, &self.y, &mut self.f0)?;
+        // As in Dormand–Prince: rejected trials return to the accepted state's warm start.
+        system.checkpoint();
         self.stats.evaluations += 1;
         self.update_scale();
         self.h = match o.initial_step {
@@ -702,6 +704,7 @@ impl Radau5 {
                     }
                     rejected = true;
                     self.stats.rejected += 1;
+                    system.restore_checkpoint();
                     if !jacobian_fresh {
                         self.jacobian(system)?;
                         jacobian_fresh = true;
@@ -718,6 +721,7 @@ impl Radau5 {
                     h: smaller,
                     refresh_jacobian,
                 } => {
+                    system.restore_checkpoint();
                     self.stats.rejected += 1;
                     rejected = true;
                     h = smaller;
@@ -761,6 +765,7 @@ impl Radau5 {
                 system.project(self.t, &mut self.y)?;
                 self.update_scale();
                 system.derivative(self.t, &self.y, &mut self.f0)?;
+                system.checkpoint();
                 self.stats.evaluations += 1;
                 self.stats.accepted += 1;
                 h_new = h_new.min(o.max_step);
@@ -777,6 +782,7 @@ impl Radau5 {
                 };
                 return Ok(self.t);
             }
+            system.restore_checkpoint();
             self.stats.rejected += 1;
             h = if self.stats.accepted == 0 && !rejected {
                 0.1 * h
