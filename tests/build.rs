@@ -3,7 +3,7 @@
 
 /// Every spec file in the repository, generated for `tests/generated_vs_generic.rs` as
 /// `agree_<stem>.rs` with type `Agree<Stem>`.
-const AGREEMENT_SPECS: [(&str, &str); 10] = [
+const AGREEMENT_SPECS: [(&str, &str); 11] = [
     ("../pts-model/specs/pts2d.toml", "Pts2d"),
     ("specs/pts2d_frames.toml", "Pts2dFrames"),
     ("specs/double_pendulum.toml", "DoublePendulum"),
@@ -17,6 +17,7 @@ const AGREEMENT_SPECS: [(&str, &str); 10] = [
     ("specs/distance_pendulum.toml", "DistancePendulum"),
     ("specs/spatial_joints.toml", "SpatialJoints"),
     ("specs/force_laws.toml", "ForceLaws"),
+    ("specs/prescribed_motion.toml", "PrescribedMotion"),
 ];
 
 fn main() {

@@ -21,6 +21,8 @@ pub(crate) enum Allowed {
     /// Parameters, inputs, time `t`, coordinates and their velocities `der(y)`: load
     /// components (force laws of the state).
     Load,
+    /// Parameters, inputs and time `t`: the motion of a prescribed coordinate.
+    Motion,
 }
 
 impl Allowed {
@@ -29,6 +31,7 @@ impl Allowed {
             Allowed::Parameters => "parameters",
             Allowed::Kinematic => "parameters and coordinates",
             Allowed::Load => "parameters, inputs, `t`, coordinates and `der(coordinate)`",
+            Allowed::Motion => "parameters, inputs and `t`",
         }
     }
 }
@@ -42,6 +45,8 @@ pub(crate) enum SymbolRef {
     Coordinate(usize),
     /// Index of the input.
     Input(usize),
+    /// Index of the prescribed coordinate (in `RawSpec::prescribed`, = `Model::prescribed`).
+    Prescribed(usize),
     /// An element that could not be read: references are silently unresolved.
     Broken,
 }
@@ -531,7 +536,9 @@ impl<'a> Checker<'a> {
         };
         let problem: (String, Option<String>) = match (name, self.symbols.get(name)) {
             ("pi", _) => return Some(Expr::Number(std::f64::consts::PI)),
-            ("t", _) if allowed == Allowed::Load => return Some(Expr::Symbol(Symbol::Time)),
+            ("t", _) if matches!(allowed, Allowed::Load | Allowed::Motion) => {
+                return Some(Expr::Symbol(Symbol::Time));
+            }
             ("t", _) => disallowed("time"),
             (_, Some(SymbolRef::Broken)) => return None,
             (_, Some(SymbolRef::Parameter(i))) => {
@@ -544,9 +551,25 @@ impl<'a> Checker<'a> {
             {
                 return Some(Expr::Symbol(Symbol::Coordinate(CoordinateId(i))));
             }
-            (_, Some(SymbolRef::Input(i))) if allowed == Allowed::Load => {
+            (_, Some(SymbolRef::Input(i)))
+                if matches!(allowed, Allowed::Load | Allowed::Motion) =>
+            {
                 return Some(Expr::Symbol(Symbol::Input(InputId(i))));
             }
+            (_, Some(SymbolRef::Prescribed(i))) if allowed == Allowed::Kinematic => {
+                return Some(Expr::Symbol(Symbol::Prescribed(crate::PrescribedId(i))));
+            }
+            (_, Some(SymbolRef::Prescribed(_))) => (
+                format!(
+                    "`{name}` is a prescribed coordinate, but {field} may only depend on {}",
+                    allowed.describe()
+                ),
+                Some(
+                    "a prescribed coordinate may only be used in frame placements \
+                     (`translation`, rotation angles)"
+                        .into(),
+                ),
+            ),
             (_, Some(SymbolRef::Coordinate(_))) => disallowed("a coordinate"),
             (_, Some(SymbolRef::Input(_))) => disallowed("an input"),
             (_, None) if Function::from_name(name).is_some() => (

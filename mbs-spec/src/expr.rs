@@ -22,6 +22,10 @@ pub struct CoordinateId(pub usize);
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub struct InputId(pub usize);
 
+/// Index of a prescribed (rheonomic) coordinate in [`crate::Model::prescribed`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct PrescribedId(pub usize);
+
 /// A resolved name inside an expression.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum Symbol {
@@ -36,6 +40,9 @@ pub enum Symbol {
     Input(InputId),
     /// Time `t` in seconds.
     Time,
+    /// A prescribed coordinate `y_p(t)` (m or rad): not a state, its value (and its time
+    /// derivatives) given by [`crate::PrescribedCoordinate`]; only frame placements may use it.
+    Prescribed(PrescribedId),
 }
 
 /// Binary operators, `^` is the power operator.

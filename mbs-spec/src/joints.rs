@@ -677,5 +677,8 @@ fn declare(
         kind: Spanned::new(q.name.span(), q.kind.to_owned()),
         reference: q.reference,
         minimal: q.minimal,
+        prescribed: None,
+        prescribed_velocity: None,
+        prescribed_acceleration: None,
     });
 }

@@ -64,6 +64,7 @@ pub mod names;
 pub mod physical;
 pub mod piecewise;
 mod plane;
+mod prescribed;
 mod raw;
 pub mod scenario;
 mod usage;
@@ -76,7 +77,9 @@ pub mod spec_format {}
 use std::path::Path;
 
 pub use diagnostic::{Diagnostic, Diagnostics, Severity};
-pub use expr::{BinaryOp, CoordinateId, Expr, Function, InputId, ParameterId, Symbol};
+pub use expr::{
+    BinaryOp, CoordinateId, Expr, Function, InputId, ParameterId, PrescribedId, Symbol,
+};
 pub use expr_parse::MAX_HEIGHT;
 pub use model::*;
 pub use physical::{Bound, ParameterRange, SignConstraint};
@@ -144,6 +147,7 @@ pub fn check_str(source: &str, file_name: &str) -> Checked {
         if xy {
             plane::to_xz(&mut checker, &mut raw);
         }
+        prescribed::split(&mut raw);
         validate::validate(&mut checker, &raw)
     });
     let warnings = Diagnostics::new(file_name, source, std::mem::take(&mut checker.warnings));

@@ -145,6 +145,28 @@ pub struct Coordinate {
     pub minimal: bool,
 }
 
+/// A prescribed (rheonomic) coordinate `y_p(t)`: a coordinate whose motion is given, not
+/// computed, e.g. the height of a road under a tyre or the angle of a driven crank. It is not
+/// a state and not an entry of `y^b`: `M^b`, `k^b`, `q^b` are over the free coordinates only,
+/// and the terms of its motion (`M_fp ÿ_p` and the velocity products with `ẏ_p`) are part of
+/// `k^b`. Only frame placements (`translation`, rotation angles) may use it; a closure or an
+/// output on a frame it moves is rejected by validation (the closing conditions and outputs of
+/// the runtime trait take no `t` or `u`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PrescribedCoordinate {
+    /// A validated Rust identifier.
+    pub name: String,
+    /// Length (m) or angle (rad).
+    pub kind: CoordinateKind,
+    /// Its value `y_p(t)` (m or rad): an expression in parameters and `t` (and inputs when
+    /// `derivatives` are given).
+    pub position: Expr,
+    /// `[ẏ_p, ÿ_p]` (m/s, m/s² or rad/s, rad/s²) as the spec gives them, in parameters, `t`
+    /// and inputs; `None`: both are the exact time derivatives of `position`, derived by
+    /// the consumer (symbolically in the generated code, by forward jets in the generic solver).
+    pub derivatives: Option<[Expr; 2]>,
+}
+
 /// A named input, an entry of `u` (N for forces, N m for torques).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Input {
@@ -457,8 +479,11 @@ pub struct Model {
     pub gravity: [Expr; 3],
     /// Parameters, dependencies first.
     pub parameters: Vec<Parameter>,
-    /// The open-loop coordinates `y^b`, in spec order.
+    /// The open-loop coordinates `y^b`, in spec order (the prescribed ones are not among
+    /// them).
     pub coordinates: Vec<Coordinate>,
+    /// The prescribed (rheonomic) coordinates, in spec order: given motions, not states.
+    pub prescribed: Vec<PrescribedCoordinate>,
     /// The inputs `u`, in spec order.
     pub inputs: Vec<Input>,
     /// The frame tree, world first, parents before children.
@@ -547,6 +572,24 @@ impl Model {
                 reads_state
             })
             .collect()
+    }
+
+    /// Per frame (in [`Model::frames`] order), whether a prescribed coordinate moves it: its
+    /// own placement or an ancestor's mentions one.
+    pub fn frames_moved_by_prescribed(&self) -> Vec<bool> {
+        let mut moved = vec![false; self.frames.len()];
+        for (k, frame) in self.frames.iter().enumerate() {
+            let mut own = false;
+            let mut note = |s: crate::Symbol| own |= matches!(s, crate::Symbol::Prescribed(_));
+            frame
+                .translation
+                .iter()
+                .for_each(|e| e.for_each_symbol(&mut note));
+            (frame.rotations.iter()).for_each(|r| r.angle.for_each_symbol(&mut note));
+            let inherited = frame.parent.is_some_and(|p| moved.get(p.0) == Some(&true));
+            moved[k] = own || inherited;
+        }
+        moved
     }
 
     /// Look a parameter up by name.

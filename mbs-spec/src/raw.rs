@@ -91,6 +91,16 @@ pub(crate) struct RawCoordinate {
     pub reference: Option<Value>,
     #[serde(default)]
     pub minimal: Option<Spanned<bool>>,
+    /// A prescribed (rheonomic) coordinate: its value as an expression of `t`, parameters
+    /// (and inputs, with both derivatives given), see `prescribed.rs`.
+    #[serde(default)]
+    pub prescribed: Option<Value>,
+    /// Its first time derivative, given instead of derived (m/s or rad/s).
+    #[serde(default)]
+    pub prescribed_velocity: Option<Value>,
+    /// Its second time derivative, given instead of derived (m/s² or rad/s²).
+    #[serde(default)]
+    pub prescribed_acceleration: Option<Value>,
 }
 
 /// `[[inputs]]` written as a table.
@@ -374,6 +384,9 @@ pub(crate) struct RawSpec {
     pub model: Option<RawModel>,
     pub parameters: Vec<RawParameter>,
     pub coordinates: Vec<RawCoordinate>,
+    /// The `[[coordinates]]` entries with `prescribed`, moved out of `coordinates` before
+    /// validation (`prescribed::split`), so that a free coordinate's index is its `y^b` index.
+    pub prescribed: Vec<RawCoordinate>,
     pub inputs: Vec<Name>,
     pub frames: Vec<RawFrame>,
     pub bodies: Vec<RawBody>,

@@ -24,6 +24,10 @@ fn model_expressions(model: &Model) -> Vec<&Expr> {
         all.extend(f.translation.iter());
         all.extend(f.rotations.iter().map(|r| &r.angle));
     }
+    for p in &model.prescribed {
+        all.push(&p.position);
+        all.extend(p.derivatives.iter().flatten());
+    }
     for b in &model.bodies {
         all.push(&b.mass);
         all.extend(b.cog.iter());
@@ -90,7 +94,7 @@ fn unused_symbols(c: &mut Checker<'_>, raw: &RawSpec, model: &Model) {
         Symbol::Input(u) => {
             used_inputs.insert(u.0);
         }
-        Symbol::Coordinate(_) | Symbol::Velocity(_) | Symbol::Time => {}
+        Symbol::Coordinate(_) | Symbol::Velocity(_) | Symbol::Time | Symbol::Prescribed(_) => {}
     };
     for e in model_expressions(model) {
         e.for_each_symbol(&mut |s| note(s, &mut used_parameters));

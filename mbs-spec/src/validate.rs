@@ -30,6 +30,7 @@ pub(crate) fn validate(c: &mut Checker<'_>, raw: &RawSpec) -> Option<Model> {
         .as_ref()
         .and_then(|m| c.vector(Some(&m.gravity), "`gravity`", Allowed::Parameters));
     let coordinates = coordinates(c, raw);
+    let prescribed = crate::prescribed::prescribed(c, raw);
     let inputs: Vec<Input> = raw
         .inputs
         .iter()
@@ -61,6 +62,7 @@ pub(crate) fn validate(c: &mut Checker<'_>, raw: &RawSpec) -> Option<Model> {
         gravity: gravity?,
         parameters: parameters?,
         coordinates: coordinates?,
+        prescribed: prescribed?,
         inputs,
         frames,
         bodies: elements.bodies,
@@ -70,6 +72,7 @@ pub(crate) fn validate(c: &mut Checker<'_>, raw: &RawSpec) -> Option<Model> {
         closures: elements.closures,
         outputs: elements.outputs,
     };
+    crate::prescribed::check_use(c, raw, &model);
     crate::usage::check(c, raw, &model);
     c.diagnostics.is_empty().then_some(model)
 }
@@ -120,6 +123,7 @@ fn declare_symbols(c: &mut Checker<'_>, raw: &RawSpec, broken: &[String]) {
     for (i, q) in raw.coordinates.iter().enumerate() {
         c.declare(&mut symbols, &q.name, SymbolRef::Coordinate(i));
     }
+    crate::prescribed::declare(c, raw, &mut symbols);
     for (i, u) in raw.inputs.iter().enumerate() {
         c.declare(&mut symbols, u, SymbolRef::Input(i));
     }

@@ -28,6 +28,7 @@ generated!(spatial_bushings, "agree_spatial_bushings.rs");
 generated!(distance_pendulum, "agree_distance_pendulum.rs");
 generated!(spatial_joints, "agree_spatial_joints.rs");
 generated!(force_laws, "agree_force_laws.rs");
+generated!(prescribed_motion, "agree_prescribed_motion.rs");
 
 const STATES: usize = 1000;
 
@@ -249,5 +250,48 @@ fn force_laws_agree_with_their_jacobians() {
             a.d_inputs.as_slice(),
             b.d_inputs.as_slice(),
         );
+    }
+}
+
+/// Prescribed coordinates (a base moving as `A sin(2π f t)`, a turntable at
+/// `Ω t + B sin(3 t)`, a road given by inputs with its derivatives): the motion's terms are
+/// derived symbolically (`diff` by `t`) in the generated code and by jets along `t` in the
+/// generic solver, so this compares two derivations of `M_fp ÿ_p`, the velocity products with
+/// `ẏ_p` and the damper rates; the residual Jacobians too (`∂r/∂u` through the road input).
+#[test]
+fn prescribed_motion_agrees_with_its_jacobians() {
+    let spec = "specs/prescribed_motion.toml";
+    let generated = prescribed_motion::AgreePrescribedMotionModel::new();
+    agree(spec, &generated, 10);
+    let generic = generic(spec);
+    let dims = generated.dimensions();
+    let (n, nu) = (dims.open_coordinates, dims.inputs);
+    let mut reference = vec![0.0; n];
+    generated.reference_coordinates(&mut reference).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let mut a = mbs_runtime::ResidualJacobians::new(dims);
+    let mut b = mbs_runtime::ResidualJacobians::new(dims);
+    for state in 0..STATES {
+        let y: Vec<f64> = reference
+            .iter()
+            .map(|r| r + rng.random_range(-0.5..0.5))
+            .collect();
+        let yd: Vec<f64> = (0..n).map(|_| rng.random_range(-2.0..2.0)).collect();
+        let ydd: Vec<f64> = (0..n).map(|_| rng.random_range(-10.0..10.0)).collect();
+        let u: Vec<f64> = (0..nu).map(|_| rng.random_range(-1.0..1.0)).collect();
+        let t = rng.random_range(0.0..10.0);
+        generated
+            .residual_jacobians(&y, &yd, &ydd, &u, t, &mut a)
+            .unwrap();
+        generic
+            .residual_jacobians(&y, &yd, &ydd, &u, t, &mut b)
+            .unwrap();
+        for (what, x, z) in [
+            ("dr/dy", &a.d_coordinates, &b.d_coordinates),
+            ("dr/dyd", &a.d_velocities, &b.d_velocities),
+            ("dr/du", &a.d_inputs, &b.d_inputs),
+        ] {
+            assert_close(spec, what, state, x.as_slice(), z.as_slice());
+        }
     }
 }

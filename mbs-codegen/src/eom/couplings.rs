@@ -179,6 +179,8 @@ impl Derivation<'_> {
             })
             .collect();
         let rate = vector::sum(arena, &rates);
+        let rate = self.with_prescribed_rate(rate, delta);
+        let arena = &mut self.arena;
         let elastic = vector::mul(arena, k, delta);
         let viscous = vector::mul(arena, d, rate);
         let force = vector::add(arena, elastic, viscous);

@@ -171,7 +171,7 @@ fn velocity_of(arena: &mut Arena, symbols: &Symbols, columns: &Columns) -> Vec3 
 
 /// `Σ_i ∂e/∂y_i ẏ_i` of each component (the time derivative through `y^b`).
 fn time_derivative(arena: &mut Arena, symbols: &Symbols, v: &Vec3) -> Vec3 {
-    let pairs = symbols.coordinate_velocity_pairs();
+    let pairs = super::prescribed::kinematic_pairs(symbols);
     v.map(|c| arena.time_derivative(c, &pairs))
 }
 
@@ -228,6 +228,7 @@ fn child(
     let d_world = vector::mat_vec(arena, &rp, &d);
     let d_partials = partials(arena, symbols, &d);
     let d_dot = velocity_of(arena, symbols, &d_partials);
+    let d_dot = super::prescribed::add_rates(arena, symbols, &d, d_dot);
     let d_ddot = time_derivative(arena, symbols, &d_dot);
     let d_dot_world = vector::mat_vec(arena, &rp, &d_dot);
     let d_ddot_world = vector::mat_vec(arena, &rp, &d_ddot);
@@ -237,6 +238,7 @@ fn child(
     let mut q = vector::identity(arena);
     let mut w_columns: Columns = vec![None; n];
     let mut planar_angle = parent.planar_angle;
+    let mut w_prescribed = None;
     for rotation in &frame.rotations {
         let axis_index = rotation.axis.index();
         let angle = symbols.convert(arena, &rotation.angle);
@@ -249,6 +251,7 @@ fn child(
                 w_columns[i] = add_columns(arena, &w_columns[i], Some(column));
             }
         }
+        w_prescribed = super::prescribed::rotation_rate(arena, symbols, angle, &axis, w_prescribed);
         planar_angle = match (planar_angle, rotation.axis) {
             (Some(phi), mbs_spec::Axis::Y) => Some(vector::add(arena, phi, angle)),
             _ => None,
@@ -257,6 +260,7 @@ fn child(
         q = vector::mat_mul(arena, &q, &elementary);
     }
     let w = velocity_of(arena, symbols, &w_columns);
+    let w = super::prescribed::with_rate(arena, w, w_prescribed);
     let w_dot = time_derivative(arena, symbols, &w);
     let w_world = vector::mat_vec(arena, &rp, &w);
     let w_dot_world = vector::mat_vec(arena, &rp, &w_dot);

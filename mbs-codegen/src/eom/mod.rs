@@ -18,6 +18,7 @@ pub mod dynamics;
 pub mod kinematics;
 pub mod loads;
 pub mod newton_euler;
+pub mod prescribed;
 pub mod symbols;
 pub mod vector;
 
@@ -338,6 +339,7 @@ impl<'m> Derivation<'m> {
             Formulation::Projection => VelocityForm::FromColumns,
             Formulation::Recursive => VelocityForm::Recursive,
         };
+        let velocities = prescribed::velocity_form(model, velocities);
         let kinematics = Kinematics::derive(&mut arena, &symbols, model, velocities);
         let n = model.coordinates.len();
         let zero = arena.zero();
@@ -372,6 +374,7 @@ impl<'m> Derivation<'m> {
         }
         derivation.add_closures()?;
         derivation.add_outputs();
+        derivation.substitute_prescribed();
         Ok(derivation)
     }
 

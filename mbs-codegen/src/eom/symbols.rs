@@ -51,6 +51,9 @@ pub struct Symbols {
     pub velocity_tangents: Vec<SymbolId>,
     /// `δu_i`, the input part of a tangent direction.
     pub input_tangents: Vec<SymbolId>,
+    /// `[y_p, ẏ_p, ÿ_p]` of each prescribed coordinate (no role: substituted by the motion
+    /// before emission, see [`super::prescribed`]).
+    pub prescribed: Vec<[SymbolId; 3]>,
     roles: BTreeMap<SymbolId, Role>,
 }
 
@@ -83,7 +86,9 @@ impl Symbols {
             .map(|(i, u)| intern(arena, format!("du.{}", u.name), Role::InputTangent(i)))
             .collect();
         let time = intern(arena, "t".to_owned(), Role::Time);
+        let prescribed = super::prescribed::intern(arena, model);
         Symbols {
+            prescribed,
             parameters,
             coordinates,
             velocities,
@@ -123,6 +128,7 @@ impl Symbols {
                     Symbol::Velocity(c) => self.velocities[c.0],
                     Symbol::Input(u) => self.inputs[u.0],
                     Symbol::Time => self.time,
+                    Symbol::Prescribed(j) => self.prescribed[j.0][0],
                 };
                 arena.var(id)
             }

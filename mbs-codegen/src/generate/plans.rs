@@ -116,15 +116,23 @@ pub fn plans(equations: &Equations, context: &Context<'_>) -> Vec<Plan> {
     };
 
     let (mass, mirror) = mass_matrix(equations, &names, "m");
+    // Prescribed coordinates move frames with `t` (and inputs): then `M^b` and `k^b` take
+    // them too (`eom::prescribed`); other models keep their signatures.
+    let motion: &[Arg] = if model.prescribed.is_empty() {
+        &[]
+    } else {
+        &[Inputs, Time]
+    };
+    let with_motion = |args: &[Arg]| -> Vec<Arg> { args.iter().chain(motion).copied().collect() };
     let mut plans = vec![Plan {
         name: "mass_matrix",
         docs: vec![
             " Mass matrix `M^b(y^b)` of the open loop (kg, kg m, kg m²), symmetric, written \
              row-major into `m`."
                 .to_owned(),
-            args_doc(&[Parameters, Coordinates], "`m` (f^b × f^b)"),
+            args_doc(&with_motion(&[Parameters, Coordinates]), "`m` (f^b × f^b)"),
         ],
-        args: vec![Parameters, Coordinates],
+        args: with_motion(&[Parameters, Coordinates]),
         output: Output::Matrix("m", n, n),
         assignments: mass,
         epilogue: mirror,
@@ -135,9 +143,12 @@ pub fn plans(equations: &Equations, context: &Context<'_>) -> Vec<Plan> {
             " `k^b(y^b, ẏ^b)`: Coriolis, centrifugal and gyroscopic forces plus the spring \
              and damper forces of the couplings (N, N m), into `k`."
                 .to_owned(),
-            args_doc(&[Parameters, Coordinates, Velocities], "`k` (f^b)"),
+            args_doc(
+                &with_motion(&[Parameters, Coordinates, Velocities]),
+                "`k` (f^b)",
+            ),
         ],
-        args: vec![Parameters, Coordinates, Velocities],
+        args: with_motion(&[Parameters, Coordinates, Velocities]),
         output: Output::Vector("k", n),
         assignments: vector("k", &equations.k, &k_comment),
         epilogue: Vec::new(),

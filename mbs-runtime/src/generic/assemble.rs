@@ -40,6 +40,8 @@ pub(crate) struct Workspace<S> {
     pub yd: Vec<S>,
     /// `u`.
     pub u: Vec<S>,
+    /// `t` (s): with `u`, what the prescribed motions are evaluated at.
+    pub t: S,
     /// Frame and point kinematics.
     pub kin: Kinematics<S>,
     /// Load-tape values.
@@ -76,6 +78,7 @@ impl<S: Real> Workspace<S> {
             y: vec![zero; n],
             yd: vec![zero; n],
             u: vec![zero; inputs],
+            t: zero,
             kin: Kinematics::new(plan, n),
             loads: vec![zero; plan.tapes.loads.len()],
             mass: vec![zero; n * n],
@@ -91,8 +94,9 @@ impl<S: Real> Workspace<S> {
         }
     }
 
-    /// Kinematics at the stored `y`, `ẏ`.
+    /// Kinematics at the stored `y`, `ẏ` (and `t`, `u` for the prescribed motions).
     pub fn kinematics(&mut self, plan: &Plan, folded: &[f64]) {
+        self.kin.prescribe(plan, folded, self.t, &self.u);
         self.kin.compute(plan, folded, &self.y, &self.yd);
     }
 
@@ -181,12 +185,27 @@ impl<S: Real> Workspace<S> {
     /// Add one deflection's spring-damper: its gradient is in `self.gradient`. Adds the
     /// generalized force to `k^b` when `forces`, returns the spring energy `½ k δ²` (J).
     fn spring(&mut self, delta: S, stiffness: f64, damping: f64, forces: bool) -> S {
+        self.spring_at_rate(delta, None, stiffness, damping, forces)
+    }
+
+    /// [`Self::spring`] with the deflection rate `δ̇` given (`None`: `(∂δ/∂y) ẏ`).
+    fn spring_at_rate(
+        &mut self,
+        delta: S,
+        rate: Option<S>,
+        stiffness: f64,
+        damping: f64,
+        forces: bool,
+    ) -> S {
         let (k, d) = (S::constant(stiffness), S::constant(damping));
         if forces {
-            let mut rate = S::zero();
-            for (g, &v) in self.gradient.iter().zip(&self.yd) {
-                rate += *g * v;
-            }
+            let rate = rate.unwrap_or_else(|| {
+                let mut rate = S::zero();
+                for (g, &v) in self.gradient.iter().zip(&self.yd) {
+                    rate += *g * v;
+                }
+                rate
+            });
             let force = k * delta + d * rate;
             for (ki, &g) in self.k.iter_mut().zip(&self.gradient) {
                 *ki += g * force;
@@ -221,7 +240,15 @@ impl<S: Real> Workspace<S> {
                         self.gradient[i] = dot(e, dj);
                     }
                     let delta = length - S::constant(folded[free_length]);
-                    energy += self.spring(delta, folded[stiffness], folded[damping], forces);
+                    // With prescribed motion the rate is not `(∂δ/∂y) ẏ` alone: it is the
+                    // relative velocity along the spring, which holds the terms of `ẏ_p`.
+                    let rate = (!plan.prescribed.is_empty()).then(|| {
+                        let relative =
+                            sub(self.kin.points[b].velocity, self.kin.points[a].velocity);
+                        dot(e, relative)
+                    });
+                    let (k, d) = (folded[stiffness], folded[damping]);
+                    energy += self.spring_at_rate(delta, rate, k, d, forces);
                 }
                 CouplingPlan::OnCoordinate {
                     coordinate,

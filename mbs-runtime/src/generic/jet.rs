@@ -24,6 +24,12 @@ pub(crate) struct Jets<S> {
     pub d2: Vec<S>,
     /// Gradients, slot-major: slot `k` occupies `g[k n .. (k+1) n]`.
     pub g: Vec<S>,
+    /// Per prescribed coordinate `[y_p, ẏ_p, ÿ_p]`: the leaves [`Op::Prescribed`] of the
+    /// kinematic tape (a motion along the curve, gradient zero: not a coordinate of `y^b`).
+    pub motion: Vec<[S; 3]>,
+    /// Time `t` (s): on the motion tape the leaf [`Op::Time`] is the curve parameter
+    /// (`d1 = 1`, `d2 = 0`), so a slot's `d1`, `d2` are its exact `d/dt`, `d²/dt²`.
+    pub time: S,
 }
 
 impl<S: Real> Jets<S> {
@@ -35,7 +41,15 @@ impl<S: Real> Jets<S> {
             d1: vec![S::zero(); slots],
             d2: vec![S::zero(); slots],
             g: vec![S::zero(); slots * n],
+            motion: Vec::new(),
+            time: S::zero(),
         }
+    }
+
+    /// The same, with room for `count` prescribed motions.
+    pub fn with_motions(mut self, count: usize) -> Self {
+        self.motion = vec![[S::zero(); 3]; count];
+        self
     }
 
     /// The gradient of slot `k`.
@@ -220,13 +234,24 @@ impl Tape {
                     jets.d2[k] = wa * jets.d2[a] + wb * jets.d2[b];
                     jets.combine(k, a, wa, b, wb);
                 }
-                // Parameter-tape and load-tape leaves never appear on the kinematic tape.
+                Op::Prescribed(j) => {
+                    let [v, v1, v2] = jets.motion[j];
+                    jets.constant(k, v);
+                    jets.d1[k] = v1;
+                    jets.d2[k] = v2;
+                }
+                // Only on the motion tape (validation keeps `t` out of frame placements).
+                Op::Time => {
+                    jets.constant(k, jets.time);
+                    jets.d1[k] = one;
+                }
+                // Parameter-tape and load-tape leaves never appear on the kinematic or motion
+                // tape (inputs only where the spec gives the derivatives: evaluated as values).
                 Op::Literal(_)
                 | Op::Number(_)
                 | Op::Derived(..)
                 | Op::Input(_)
-                | Op::Velocity(_)
-                | Op::Time => jets.constant(k, S::constant(f64::NAN)),
+                | Op::Velocity(_) => jets.constant(k, S::constant(f64::NAN)),
             }
         }
     }

@@ -12,11 +12,18 @@
 //!   first and second directional derivatives along `ẏ` and `ω_{<m}` the angular velocity of
 //!   the partial product before rotation `m`.
 //!
+//! A prescribed coordinate enters the kinematic tape as a leaf whose jet is its motion
+//! (`y_p`, `ẏ_p`, `ÿ_p`, gradient zero): the jets are Taylor expansions along the motion, so
+//! `d1` and `d2` above then hold the terms of `ẏ_p` and `ÿ_p` too, and everything below (the
+//! velocities, `J̇ ẏ`, and through them `k^b`) carries them with no other change. The motions
+//! come from the motion tape at `(t, u)`: jets along `t` where they are derived, values where
+//! the spec gives the derivatives.
+//!
 //! Points fixed to a frame follow with `s = R_K p` and no joint terms. In the plane the
 //! accumulated y-angle `φ_K` (the exact absolute angle) is kept as well.
 
 use super::jet::Jets;
-use super::plan::Plan;
+use super::plan::{MotionPlan, Plan};
 use super::real::Real;
 use super::spatial::{
     Mat3, Vec3, add, column, cross, elementary_rotation, identity, mat_mul, mat_vec, scale, zero3,
@@ -40,6 +47,10 @@ pub(crate) struct Kinematics<S> {
     pub n: usize,
     /// Jets of the kinematic tape.
     pub jets: Jets<S>,
+    /// Jets of the motion tape along `t` (no gradient).
+    pub motion_jets: Jets<S>,
+    /// Values of the motion tape (for the motions whose derivatives the spec gives).
+    pub motion_values: Vec<S>,
     /// Frame origins (m).
     pub position: Vec<Vec3<S>>,
     /// Frame rotations (frame to world).
@@ -75,7 +86,9 @@ impl<S: Real> Kinematics<S> {
         };
         Kinematics {
             n,
-            jets: Jets::new(plan.tapes.kinematics.len(), n),
+            jets: Jets::new(plan.tapes.kinematics.len(), n).with_motions(plan.prescribed.len()),
+            motion_jets: Jets::new(plan.tapes.motion.len(), 0),
+            motion_values: vec![S::zero(); plan.tapes.motion.len()],
             position: vec![zero3(); frames],
             rotation: vec![identity(); frames],
             velocity: vec![zero3(); frames],
@@ -90,7 +103,30 @@ impl<S: Real> Kinematics<S> {
         }
     }
 
-    /// Compute every frame and point at `(y^b, ẏ^b)`.
+    /// The prescribed motions `[y_p, ẏ_p, ÿ_p]` at time `t` and inputs `u`, into the
+    /// kinematic jets' leaves (nothing to do without prescribed coordinates).
+    pub fn prescribe(&mut self, plan: &Plan, folded: &[f64], t: S, u: &[S]) {
+        if plan.prescribed.is_empty() {
+            return;
+        }
+        let tape = &plan.tapes.motion;
+        self.motion_jets.time = t;
+        tape.evaluate_jets(folded, &[], &[], &mut self.motion_jets);
+        let no_state: (&[S], &[S]) = (&[], &[]);
+        tape.evaluate_values(folded, no_state, u, t, &mut self.motion_values);
+        for (motion, p) in self.jets.motion.iter_mut().zip(&plan.prescribed) {
+            *motion = match *p {
+                MotionPlan::Derived(k) => {
+                    let j = &self.motion_jets;
+                    [j.v[k], j.d1[k], j.d2[k]]
+                }
+                MotionPlan::Given(slots) => slots.map(|k| self.motion_values[k]),
+            };
+        }
+    }
+
+    /// Compute every frame and point at `(y^b, ẏ^b)` (and the motions last set by
+    /// [`Self::prescribe`]).
     pub fn compute(&mut self, plan: &Plan, folded: &[f64], y: &[S], yd: &[S]) {
         plan.tapes
             .kinematics

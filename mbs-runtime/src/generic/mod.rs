@@ -288,8 +288,13 @@ impl GenericModel {
     }
 
     /// Lock the `f64` workspace, load `(y, ẏ)` and compute the kinematics.
+    /// The kinematics at `(y, ẏ)` for the functions without `t` and `u` (closing conditions,
+    /// outputs, potential energy): prescribed motions at `t = 0`, `u = 0` (validation keeps
+    /// them off closures and outputs; the potential energy documents it).
     fn kinematics_at(&self, y: &[f64], yd: Option<&[f64]>) -> MutexGuard<'_, Workspace<f64>> {
         let mut ws = lock(&self.workspace);
+        ws.t = 0.0;
+        ws.u.fill(0.0);
         ws.y.copy_from_slice(y);
         match yd {
             Some(yd) => ws.yd.copy_from_slice(yd),
@@ -390,8 +395,12 @@ impl Multibody for GenericModel {
         check_len("out.c", out.c.as_slice(), m)?;
         check_matrix("out.closing_jacobian", &out.closing_jacobian, m, n)?;
         check_len("out.gamma", out.gamma.as_slice(), m)?;
-        let mut ws = self.kinematics_at(y, Some(yd));
+        let mut ws = lock(&self.workspace);
+        ws.y.copy_from_slice(y);
+        ws.yd.copy_from_slice(yd);
         ws.u.copy_from_slice(u);
+        ws.t = t;
+        ws.kinematics(&self.plan, &self.folded);
         ws.dynamics(&self.plan, &self.folded, t);
         ws.constraints(&self.plan, &self.folded);
         out.mass_matrix.as_mut_slice().copy_from_slice(&ws.mass);
@@ -461,6 +470,7 @@ impl Multibody for GenericModel {
         check_matrix("out.d_inputs", &out.d_inputs, n, inputs)?;
         let mut ws = lock(&self.dual_workspace);
         let constant = |x: &f64| Dual::new(*x, 0.0);
+        ws.t = constant(&t);
         // Direction `d`: 0..n seeds y_d, n..2n seeds ẏ_(d−n), 2n.. seeds u_(d−2n).
         for d in 0..(2 * n + inputs) {
             for (i, (w, x)) in ws.y.iter_mut().zip(y).enumerate() {

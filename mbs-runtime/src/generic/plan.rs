@@ -182,6 +182,17 @@ pub(crate) struct Plan {
     pub closures: Vec<ClosurePlan>,
     /// Outputs.
     pub outputs: Vec<OutputPlan>,
+    /// The prescribed coordinates' motions, in model order.
+    pub prescribed: Vec<MotionPlan>,
+}
+
+/// Where a prescribed coordinate's motion lives on the motion tape.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum MotionPlan {
+    /// The slot of `y_p(t)`; `ẏ_p`, `ÿ_p` are its jet's `d1`, `d2` along `t`.
+    Derived(usize),
+    /// The slots of `y_p`, `ẏ_p`, `ÿ_p` as the spec gives them (evaluated as values).
+    Given([usize; 3]),
 }
 
 /// Check an index against a length.
@@ -203,6 +214,7 @@ impl Plan {
         let mut tapes = Tapes {
             coordinates: model.coordinates.len(),
             inputs: model.inputs.len(),
+            prescribed: model.prescribed.len(),
             ..Tapes::default()
         };
         for (i, parameter) in model.parameters.iter().enumerate() {
@@ -445,8 +457,18 @@ impl Plan {
             });
         }
 
+        let mut prescribed = Vec::with_capacity(model.prescribed.len());
+        for p in &model.prescribed {
+            let mut slot = |e: &mbs_spec::Expr| tapes.variable(e, Target::Motion, &p.name);
+            prescribed.push(match &p.derivatives {
+                None => MotionPlan::Derived(slot(&p.position)?),
+                Some([v, a]) => MotionPlan::Given([slot(&p.position)?, slot(v)?, slot(a)?]),
+            });
+        }
+
         Ok(Plan {
             dimension: model.dimension,
+            prescribed,
             tapes,
             gravity,
             frames,

@@ -12,6 +12,10 @@
 //! - The *load tape* holds the load components (expressions in inputs, time, coordinates and
 //!   velocities: force laws of the state), evaluated as plain values (duals for Jacobians).
 //!
+//! - The *motion tape* holds the motions of the prescribed coordinates (expressions in
+//!   parameters, `t` and inputs), evaluated with jets along `t` (value, `d/dt`, `d²/dt²`)
+//!   where their derivatives are derived, as plain values where the spec gives them.
+//!
 //! Parameter subtrees inside the other tapes appear as [`Op::Folded`] leaves that read a folded
 //! constant, so a parameter change never touches the other tapes.
 
@@ -38,8 +42,11 @@ pub(crate) enum Op {
     Velocity(usize),
     /// (load tape) input `u_i`.
     Input(usize),
-    /// (load tape) time `t`.
+    /// (load and motion tapes) time `t`.
     Time,
+    /// (kinematic tape) prescribed coordinate `y_p,j`: its value, velocity and acceleration
+    /// are the jet's value, `d1` and `d2` (computed from the motion tape first).
+    Prescribed(usize),
     /// `−a`
     Neg(usize),
     /// `a + b`
@@ -108,6 +115,8 @@ pub(crate) enum Target {
     Kinematics,
     /// Also inputs, time, coordinates and velocities.
     Loads,
+    /// Parameters, inputs and time: prescribed motions.
+    Motion,
 }
 
 /// Where a lowered expression lives.
@@ -128,6 +137,10 @@ pub(crate) struct Tapes {
     pub kinematics: Tape,
     /// Expressions in inputs and time.
     pub loads: Tape,
+    /// Prescribed motions, in parameters, inputs and time.
+    pub motion: Tape,
+    /// Number of prescribed coordinates, for checking their ids.
+    pub prescribed: usize,
     /// Parameter-tape slot of each model parameter compiled so far.
     pub parameter_slots: Vec<usize>,
     /// `f^b`, for checking coordinate ids.
@@ -166,6 +179,7 @@ impl Tapes {
             Target::Parameters => &mut self.parameters,
             Target::Kinematics => &mut self.kinematics,
             Target::Loads => &mut self.loads,
+            Target::Motion => &mut self.motion,
         }
     }
 
@@ -193,7 +207,8 @@ impl Tapes {
                 None => return Err(unexpected(format!("parameter #{}", id.0))),
             },
             Expr::Symbol(Symbol::Coordinate(id)) => {
-                if target == Target::Parameters || id.0 >= self.coordinates {
+                if matches!(target, Target::Parameters | Target::Motion) || id.0 >= self.coordinates
+                {
                     return Err(unexpected(format!("coordinate #{}", id.0)));
                 }
                 Operand::Main(self.tape(target).push(Op::Coordinate(id.0)))
@@ -205,16 +220,22 @@ impl Tapes {
                 Operand::Main(self.loads.push(Op::Velocity(id.0)))
             }
             Expr::Symbol(Symbol::Input(id)) => {
-                if target != Target::Loads || id.0 >= self.inputs {
+                if !matches!(target, Target::Loads | Target::Motion) || id.0 >= self.inputs {
                     return Err(unexpected(format!("input #{}", id.0)));
                 }
-                Operand::Main(self.loads.push(Op::Input(id.0)))
+                Operand::Main(self.tape(target).push(Op::Input(id.0)))
             }
             Expr::Symbol(Symbol::Time) => {
-                if target != Target::Loads {
+                if !matches!(target, Target::Loads | Target::Motion) {
                     return Err(unexpected("time `t`".to_string()));
                 }
-                Operand::Main(self.loads.push(Op::Time))
+                Operand::Main(self.tape(target).push(Op::Time))
+            }
+            Expr::Symbol(Symbol::Prescribed(id)) => {
+                if target != Target::Kinematics || id.0 >= self.prescribed {
+                    return Err(unexpected(format!("prescribed coordinate #{}", id.0)));
+                }
+                Operand::Main(self.kinematics.push(Op::Prescribed(id.0)))
             }
             Expr::Neg(a) => {
                 let a = self.lower(a, target, element)?;
