@@ -30,6 +30,8 @@
 #[cfg(feature = "std")]
 pub mod closed_loop;
 #[cfg(feature = "std")]
+pub mod consistent_start;
+#[cfg(feature = "std")]
 pub mod csv;
 #[cfg(feature = "std")]
 mod dense;
@@ -72,6 +74,8 @@ pub mod system;
 
 #[cfg(feature = "std")]
 pub use closed_loop::{ClosureOptions, Partitioning};
+#[cfg(feature = "std")]
+pub use consistent_start::{ConsistentStart, START_TOLERANCE, check_open_start, consistent_start};
 #[cfg(feature = "std")]
 pub use csv::{csv_header, write_csv};
 #[cfg(feature = "std")]

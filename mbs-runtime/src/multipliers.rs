@@ -105,6 +105,21 @@ impl<'a, M: Multibody + ?Sized, E: Excitation> MultiplierSystem<'a, M, E> {
         Ok(x)
     }
 
+    /// [`MultiplierSystem::initial_state`] for a start that must already lie on the closure:
+    /// an error naming the worst closing condition if `max |c(y^b)|` or `max |C ẏ^b|`
+    /// exceeds `tolerance` (m or rad, m/s or rad/s; [`crate::START_TOLERANCE`] is the
+    /// default of scenario runs), instead of the silent move a projection of it would be.
+    pub fn consistent_initial_state(
+        &self,
+        yb: &[f64],
+        ydb: &[f64],
+        tolerance: f64,
+    ) -> Result<Vec<f64>, RuntimeError> {
+        crate::consistent_start::check_open_start(self.model, yb, ydb, tolerance)
+            .map_err(|e| e.named(self.model))?;
+        self.initial_state(yb, ydb)
+    }
+
     /// `(max |c(y^b)|, max |C ẏ^b|)` at state `x`: the constraint violation in position (m or
     /// rad) and velocity (m/s or rad/s).
     pub fn constraint_violation(&mut self, x: &[f64]) -> Result<(f64, f64), RuntimeError> {

@@ -95,7 +95,8 @@ pub fn apply_parameters<M: Multibody + ?Sized>(
 
 /// The starting minimal coordinates and velocities of `scenario`: the reference
 /// configuration or the static equilibrium under the inputs at t = 0 (filter states zero),
-/// then the named overrides.
+/// then the named overrides. Overrides of dependent coordinates or velocities are checked
+/// against the loop closure (an error beyond [`crate::START_TOLERANCE`], never a silent move).
 pub fn start_state<M: Multibody + ?Sized>(
     model: &M,
     scenario: &Scenario,
@@ -107,6 +108,17 @@ pub fn start_state<M: Multibody + ?Sized>(
         excitation.inputs_at(0.0, &vec![0.0; excitation_extra(excitation)], &mut u);
         y = equilibrium(model, &u, &y, StaticsOptions::default())?.minimal;
     }
+    let names = scenario
+        .initial_coordinates
+        .iter()
+        .chain(&scenario.initial_velocities);
+    let mut dependent_given = false;
+    for (name, _) in names {
+        dependent_given |= minimal_index(model, name).is_err();
+    }
+    if dependent_given {
+        return consistent_scenario_start(model, scenario, &y);
+    }
     for (name, value) in &scenario.initial_coordinates {
         y[minimal_index(model, name)?] = *value;
     }
@@ -115,6 +127,44 @@ pub fn start_state<M: Multibody + ?Sized>(
         yd[minimal_index(model, name)?] = *value;
     }
     Ok((y, yd))
+}
+
+/// A scenario start that names dependent coordinates or velocities: the minimal ones (given,
+/// or `start` from the reference or equilibrium) fix the state, and each given dependent value
+/// must lie on the closure within [`crate::START_TOLERANCE`] (`crate::consistent_start`).
+fn consistent_scenario_start<M: Multibody + ?Sized>(
+    model: &M,
+    scenario: &Scenario,
+    start: &[f64],
+) -> Result<(Vec<f64>, Vec<f64>), RuntimeError> {
+    let n = model.dimensions().open_coordinates;
+    let mut reference = vec![0.0; n];
+    model.reference_coordinates(&mut reference)?;
+    let (mut coordinates, mut velocities) = (vec![None; n], vec![None; n]);
+    let minimal: Vec<usize> = (0..n).filter(|&i| model.is_minimal(i)).collect();
+    for (&i, &value) in minimal.iter().zip(start) {
+        coordinates[i] = Some(value);
+    }
+    for (name, value) in &scenario.initial_coordinates {
+        coordinates[crate::names::coordinate_index(model, name)?] = Some(*value);
+    }
+    for (name, value) in &scenario.initial_velocities {
+        velocities[crate::names::coordinate_index(model, name)?] = Some(*value);
+    }
+    let start = crate::consistent_start::consistent_start(
+        model,
+        &reference,
+        &coordinates,
+        &velocities,
+        crate::consistent_start::START_TOLERANCE,
+    )
+    .map_err(|e| match e {
+        RuntimeError::InvalidArgument { message } => RuntimeError::InvalidArgument {
+            message: format!("scenario `{}`: {message}", scenario.name),
+        },
+        other => other,
+    })?;
+    Ok((start.minimal, start.minimal_velocities))
 }
 
 fn excitation_extra(excitation: &SignalExcitation) -> usize {

@@ -23,11 +23,12 @@
 //! window = [1.0, 2.0]           # s, a second interval for the summary (optional)
 //! parameters = { d_s = 1500.0 } # parameter overrides (spec units)
 //!
-//! [scenarios.initial]           # minimal coordinates (m, rad), replacing the start values
-//! z_s = 0.01
+//! [scenarios.initial]           # coordinates (m, rad), replacing the start values: the
+//! z_s = 0.01                    # minimal ones fix the start; a dependent one given too must
+//!                               # lie on the loop closure (within 1e-8), or the run refuses it
 //!
-//! [scenarios.initial_velocity]  # minimal velocities (m/s, rad/s), default 0
-//! z_s = 0.0
+//! [scenarios.initial_velocity]  # velocities (m/s, rad/s), default 0 (minimal) or from the
+//! z_s = 0.0                     # velocity constraint (dependent; a given one is checked)
 //!
 //! [scenarios.inputs]            # one signal per input name; inputs not named are 0
 //! F_road = { type = "bump", start = 0.1, duration = 0.2, height = 5000.0 }
@@ -204,9 +205,10 @@ pub struct Scenario {
     pub formulation: Formulation,
     /// The starting configuration.
     pub start: Start,
-    /// Minimal coordinates set by name (m, rad), in file order.
+    /// Coordinates set by name (m, rad), in file order: minimal ones, and dependent ones that
+    /// the run checks against the loop closure.
     pub initial_coordinates: Vec<(String, f64)>,
-    /// Minimal velocities set by name (m/s, rad/s), in file order.
+    /// Velocities set by name (m/s, rad/s), in file order (dependent ones checked likewise).
     pub initial_velocities: Vec<(String, f64)>,
     /// The input signals, in file order (inputs not listed are zero).
     pub inputs: Vec<InputSignal>,
@@ -598,32 +600,26 @@ impl Reader<'_> {
             }
         }
         let window = table.get("window").and_then(|w| self.window(w, t_end));
-        let minimal: Vec<&str> = self
-            .model
-            .coordinates
-            .iter()
-            .filter(|c| c.minimal)
-            .map(|c| c.name.as_str())
-            .collect();
         let all_coordinates: Vec<&str> = self
             .model
             .coordinates
             .iter()
             .map(|c| c.name.as_str())
             .collect();
+        // Dependent coordinates may be given too: the run checks them against the closure.
         let initial_coordinates = self.named_values(
             table.get("initial"),
             "`initial`",
-            &minimal,
             &all_coordinates,
-            "minimal coordinate",
+            &all_coordinates,
+            "coordinate",
         );
         let initial_velocities = self.named_values(
             table.get("initial_velocity"),
             "`initial_velocity`",
-            &minimal,
             &all_coordinates,
-            "minimal coordinate",
+            &all_coordinates,
+            "coordinate",
         );
         let parameter_names: Vec<&str> = self
             .model
@@ -1316,7 +1312,7 @@ F = { type = "delay", delay = 0.5, signal = { type = "table", points = [[0, 1], 
         );
         assert_eq!(
             errors("[[scenarios]]\nname = \"a\"\nt_end = 1\ninitial = { zz = 1 }\n"),
-            "sc.toml:4:13: error: unknown minimal coordinate `zz` in `initial`"
+            "sc.toml:4:13: error: unknown coordinate `zz` in `initial`"
         );
         assert_eq!(
             errors("[[scenarios]]\nname = \"a\"\nt_end = 1\nparameters = { kk = 1 }\n"),

@@ -53,8 +53,9 @@ impl Evaluator<'_> {
             Symbol::Coordinate(q) => y[q.0],
             Symbol::Input(u) => self.inputs[u.0],
             Symbol::Time => 0.0,
-            // The shipped specs' loads do not read velocities; NaN would show if one did.
-            Symbol::Velocity(_) => f64::NAN,
+            // The shipped specs' loads do not read velocities, and this evaluator does not
+            // follow prescribed motions; NaN would show if either were used here.
+            Symbol::Velocity(_) | Symbol::Prescribed(_) => f64::NAN,
         })
     }
 
