@@ -649,6 +649,27 @@ impl<'a> Checker<'a> {
                 );
             }
         }
+        for p in &parsed {
+            let mut bad = Vec::new();
+            self.smoothstep_ranges(&p.ast, &mut bad);
+            for (inner, x0, x1) in bad {
+                let span = match p.origin {
+                    Some(o) => o + inner.start..o + inner.end,
+                    None => p.span.clone(),
+                };
+                self.error(
+                    span,
+                    format!(
+                        "`smoothstep` needs x0 < x1, but at the parameters' values x0 = {x0} and \
+                         x1 = {x1}"
+                    ),
+                    Some(
+                        "swap the edges, or write `1 - smoothstep(x, x1, x0)` for a falling step"
+                            .into(),
+                    ),
+                );
+            }
+        }
         // Every non-finite parameter has a non-finite operation in its own definition (its
         // dependencies are finite, or it would have no value), reported above; this is the
         // guarantee that none can slip through unreported.
@@ -663,6 +684,34 @@ impl<'a> Checker<'a> {
                     format!("parameter `{name}` evaluates to {}", describe_non_finite(v)),
                     None,
                 );
+            }
+        }
+    }
+
+    /// Every `smoothstep(x, x0, x1)` in `ast` whose edges depend on parameters only and are
+    /// not increasing (`x0 ≥ x1`: its ramp `(x − x0)/(x1 − x0)` would divide by zero or run
+    /// backwards, NaN or a reversed step at run time): `(span, x0, x1)`.
+    fn smoothstep_ranges(&self, ast: &Ast, bad: &mut Vec<(Range<usize>, f64, f64)>) {
+        match &ast.kind {
+            AstKind::Number(_) | AstKind::Name(_) => {}
+            AstKind::Neg(a) => self.smoothstep_ranges(a, bad),
+            AstKind::Binary(_, a, b) => {
+                self.smoothstep_ranges(a, bad);
+                self.smoothstep_ranges(b, bad);
+            }
+            AstKind::Call(name, _, args) => {
+                for a in args {
+                    self.smoothstep_ranges(a, bad);
+                }
+                if let ("smoothstep", [_, x0, x1]) = (name.as_str(), args.as_slice()) {
+                    let quiet = &mut |_: &Range<usize>, _: f64| {};
+                    if let (Evaluated::Finite(x0), Evaluated::Finite(x1)) =
+                        (self.evaluate_ast(x0, quiet), self.evaluate_ast(x1, quiet))
+                        && !(x0 < x1)
+                    {
+                        bad.push((ast.span.clone(), x0, x1));
+                    }
+                }
             }
         }
     }

@@ -131,3 +131,32 @@ fn misuse_is_a_located_error() {
 fn errors_contain(source: &str, text: &str) -> bool {
     errors(source).iter().any(|e| e.contains(text))
 }
+
+/// `smoothstep(x, x0, x1)` with parameter edges `x0 ≥ x1` is a check error at the call (it
+/// would divide by zero, NaN, or step backwards at run time), not a run-time surprise.
+#[test]
+fn smoothstep_with_edges_out_of_order_is_located() {
+    let spec = |edges: &str| {
+        format!(
+            "[model]\nname = \"m\"\ndimension = \"planar\"\ngravity = [0, -9.81]\n\
+             [parameters]\nv_s = 0.1\n\
+             [[coordinates]]\nname = \"x\"\nkind = \"translational\"\n\
+             [[frames]]\nname = \"f\"\ntranslation = [\"x\", 0]\n\
+             [[bodies]]\nname = \"b\"\nframe = \"f\"\nmass = 1\ninertia = 0\n\
+             [[points]]\nname = \"c\"\nframe = \"f\"\n\
+             [[loads]]\ntype = \"force\"\nname = \"friction\"\nat = \"c\"\n\
+             components = [\"-2 * smoothstep(der(x), {edges})\", 0]\n"
+        )
+    };
+    assert!(mbs_spec::parse_str(&spec("-v_s, v_s"), "m.toml").is_ok());
+    for (edges, x0, x1) in [("v_s, -v_s", "0.1", "-0.1"), ("v_s, v_s", "0.1", "0.1")] {
+        let errors = mbs_spec::parse_str(&spec(edges), "m.toml")
+            .unwrap_err()
+            .one_line();
+        let expected = format!(
+            "m.toml:25:21: error: `smoothstep` needs x0 < x1, but at the parameters' values \
+             x0 = {x0} and x1 = {x1}"
+        );
+        assert_eq!(errors, expected, "edges {edges}");
+    }
+}
