@@ -176,9 +176,12 @@ fn summary(model: &Model) -> String {
             items.join(", ")
         }
     };
-    let dimension = match model.dimension {
-        Dimension::Planar => "planar (x-z, rotations about y)",
-        Dimension::Spatial => "spatial",
+    let dimension = match (model.dimension, model.plane) {
+        (Dimension::Planar, mbs_spec::Plane::Xy) => {
+            "planar (x-y, counter-clockwise angles; stored as x-z)"
+        }
+        (Dimension::Planar, mbs_spec::Plane::Xz) => "planar (x-z, rotations about y)",
+        (Dimension::Spatial, _) => "spatial",
     };
     let coordinates = model
         .coordinates
@@ -207,11 +210,22 @@ fn summary(model: &Model) -> String {
         ),
         format!("coordinates  f^b = {}: {coordinates}", model.open_dofs()),
         format!(
+            "prescribed   {}: {}",
+            model.prescribed.len(),
+            names(model.prescribed.iter().map(|p| p.name.as_str()).collect())
+        ),
+        format!(
             "constraints  q = {} from {} closure{}",
             model.constraint_count(),
             model.closures.len(),
             if model.closures.len() == 1 { "" } else { "s" }
         ),
+        format!("closures     {}: {}", model.closures.len(), {
+            let listed: Vec<String> = (model.closures.iter())
+                .map(|c| closure_summary(c, model.dimension))
+                .collect();
+            names(listed.iter().map(String::as_str).collect())
+        }),
         format!(
             "minimal      f = {}: {}",
             model.minimal_dofs(),
@@ -255,6 +269,18 @@ fn summary(model: &Model) -> String {
         },
     ];
     lines.map(|l| l + "\n").concat()
+}
+
+/// A closure as `mbs check` lists it: its name, kind and number of equations.
+fn closure_summary(closure: &mbs_spec::Closure, dimension: Dimension) -> String {
+    let kind = match closure {
+        mbs_spec::Closure::Point { .. } => "point",
+        mbs_spec::Closure::PointAlong { .. } => "point along axes",
+        mbs_spec::Closure::Distance { .. } => "distance",
+        mbs_spec::Closure::Rotation { .. } => "rotation",
+    };
+    let equations = closure.equations(dimension);
+    format!("{} ({kind}, {equations})", closure.name())
 }
 
 /// Load and generate; errors are printed to stderr.
@@ -390,6 +416,8 @@ mod tests {
             "bodies       4: frame_body, cabin_body, rod_body_1, rod_body_2\n",
             "coordinates  f^b = 10: x_b, z_b, beta_b, x_c, z_c, beta_c, (l_1), (beta_1), (l_2), (beta_2)\n",
             "constraints  q = 4 from 2 closures\n",
+            "closures     2: joint_1 (point, 2), joint_2 (point, 2)\n",
+            "prescribed   0: -\n",
             "minimal      f = 6: x_b, z_b, beta_b, x_c, z_c, beta_c\n",
             "inputs       7: F_A1, F_A2, F_bx, F_bz, T_b, F_dx, T_d\n",
         ] {
@@ -407,6 +435,28 @@ mod tests {
         // pts2d's loads are inputs only.
         let text = summary(&pts2d());
         assert!(text.contains("state laws   0 of "), "{text}");
+    }
+
+    #[test]
+    fn summary_says_the_written_plane_and_the_prescribed_coordinates() {
+        let path =
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/specs/prescribed_motion.toml");
+        let text = summary(&mbs_spec::load(&path).unwrap());
+        assert!(text.contains("prescribed   3: z_b, theta, z_r\n"), "{text}");
+        assert!(
+            text.contains("coordinates  f^b = 5: z1, x2, phi, r, z5\n"),
+            "{text}"
+        );
+        assert!(text.contains("closures     0: -\n"), "{text}");
+        let xy = "[model]\nname = \"m\"\ndimension = \"planar\"\nplane = \"xy\"\n\
+                  gravity = [0, -9.81]\n[[coordinates]]\nname = \"y\"\nkind = \"translational\"\n\
+                  [[frames]]\nname = \"f\"\ntranslation = [0, \"y\"]\n\
+                  [[bodies]]\nname = \"b\"\nframe = \"f\"\nmass = 1\ninertia = 0\n";
+        let text = summary(&mbs_spec::parse_str(xy, "m.toml").unwrap());
+        assert!(
+            text.contains("dimension    planar (x-y, counter-clockwise angles; stored as x-z)\n"),
+            "{text}"
+        );
     }
 
     #[test]

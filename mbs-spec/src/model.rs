@@ -63,6 +63,17 @@ impl Dimension {
     }
 }
 
+/// The plane a planar spec is written in. The model is stored in the x–z form either way
+/// (`plane.rs` translates an x–y spec); this records what the author wrote, for reports.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub enum Plane {
+    /// x–z, z up, angles turning +x toward −z (the stored form; also every spatial model).
+    #[default]
+    Xz,
+    /// x–y, y up, counter-clockwise angles (`plane = "xy"`).
+    Xy,
+}
+
 /// A coordinate axis of a frame.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Axis {
@@ -475,6 +486,8 @@ pub struct Model {
     pub name: String,
     /// Planar or spatial.
     pub dimension: Dimension,
+    /// The plane a planar spec was written in (stored as x–z either way).
+    pub plane: Plane,
     /// Gravitational acceleration in world components (m/s²); expressions in parameters.
     pub gravity: [Expr; 3],
     /// Parameters, dependencies first.

@@ -56,9 +56,17 @@ pub(crate) fn validate(c: &mut Checker<'_>, raw: &RawSpec) -> Option<Model> {
     }
     let (name, dimension) = header?;
     let elements = elements?;
+    let written_xy = (raw.model.as_ref())
+        .and_then(|m| m.plane.as_ref())
+        .is_some_and(|p| p.get_ref() == "xy");
     let model = Model {
         name,
         dimension,
+        plane: if written_xy && dimension == Dimension::Planar {
+            crate::model::Plane::Xy
+        } else {
+            crate::model::Plane::Xz
+        },
         gravity: gravity?,
         parameters: parameters?,
         coordinates: coordinates?,

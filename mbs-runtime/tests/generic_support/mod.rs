@@ -82,9 +82,11 @@ impl Builder {
             model: Model {
                 name: "test".into(),
                 dimension,
+                plane: Default::default(),
                 gravity: v3([0.0, 0.0, -9.81]),
                 parameters: vec![],
                 coordinates: vec![],
+                prescribed: vec![],
                 inputs: vec![],
                 frames: vec![Frame {
                     name: "world".into(),
