@@ -449,8 +449,8 @@ mod tests {
         );
         assert!(text.contains("closures     0: -\n"), "{text}");
         let xy = "[model]\nname = \"m\"\ndimension = \"planar\"\nplane = \"xy\"\n\
-                  gravity = [0, -9.81]\n[[coordinates]]\nname = \"y\"\nkind = \"translational\"\n\
-                  [[frames]]\nname = \"f\"\ntranslation = [0, \"y\"]\n\
+                  gravity = [0, -9.81]\n[[coordinates]]\nname = \"h\"\nkind = \"translational\"\n\
+                  [[frames]]\nname = \"f\"\ntranslation = [0, \"h\"]\n\
                   [[bodies]]\nname = \"b\"\nframe = \"f\"\nmass = 1\ninertia = 0\n";
         let text = summary(&mbs_spec::parse_str(xy, "m.toml").unwrap());
         assert!(

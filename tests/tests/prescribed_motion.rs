@@ -162,3 +162,72 @@ fn base_excited_oscillators_reach_the_closed_form_steady_state() {
     let model = mbs_spec::load(&path).unwrap();
     check("generic", &GenericModel::new(&model).unwrap());
 }
+
+/// A slider on a radial spring on a turntable driven at the prescribed angle `θ = Ω t`:
+/// `m (r̈ − Ω² r) + k (r − r₀) = 0` (the centrifugal term comes from the prescribed rotation
+/// alone), so `r(t) = r* + (r(0) − r*) cos(ω t)` with `r* = k r₀ / (k − m Ω²)` and
+/// `ω = √(k/m − Ω²)`. Both models (the generic one from the text, the generated one through
+/// the derive macro on the same spec file would need a build step: the generated-vs-generic
+/// check covers it on the turntable of `prescribed_motion.toml`).
+#[test]
+fn slider_on_a_driven_turntable_oscillates_about_the_shifted_equilibrium() {
+    const TURNTABLE: &str = r#"
+[model]
+name = "turntable"
+dimension = "planar"
+gravity = [0, 0]
+[parameters]
+Omega = 3.0     # rad/s
+m = 0.5         # kg
+k = 50.0        # N/m
+r0 = 0.2        # m
+[[coordinates]]
+name = "theta"
+kind = "rotational"
+prescribed = "Omega*t"
+[[coordinates]]
+name = "r"
+kind = "translational"
+reference = 0.2
+[[frames]]
+name = "table"
+rotations = [{ axis = "y", angle = "theta" }]
+[[frames]]
+name = "slide"
+parent = "table"
+translation = ["r", 0]
+[[bodies]]
+name = "slider"
+frame = "slide"
+mass = "m"
+inertia = 0.001
+[[couplings]]
+type = "coordinate"
+name = "radial_spring"
+coordinate = "r"
+stiffness = "k"
+free_value = "r0"
+"#;
+    let (omega_table, m, k, r0) = (3.0f64, 0.5, 50.0, 0.2);
+    let r_star = k * r0 / (k - m * omega_table * omega_table);
+    let omega = (k / m - omega_table * omega_table).sqrt();
+    let model = mbs_spec::parse_str(TURNTABLE, "turntable.toml").unwrap();
+    let model = GenericModel::new(&model).unwrap();
+    let mut sys = PartitionedSystem::new(&model, ConstantInputs(vec![])).unwrap();
+    let r_start = 0.25;
+    let mut x = sys.initial_state(&[r_start], &[0.0]).unwrap();
+    let mut worst: f64 = 0.0;
+    DormandPrince::new(2, DormandPrinceOptions::with_tolerances(1e-12, 1e-14))
+        .integrate(&mut sys, 0.0, &mut x, 2.0, 0.01, |t: f64, x: &[f64]| {
+            let want = r_star + (r_start - r_star) * (omega * t).cos();
+            worst = worst.max((x[0] - want).abs());
+            Ok(())
+        })
+        .unwrap();
+    eprintln!(
+        "turntable: r* = {r_star} m, ω = {omega} rad/s, worst |r − closed form| = {worst:e} m"
+    );
+    // rtol 1e-12 over ~3 periods of an undamped oscillator: ~1e-11 m; 1e-9 m leaves room and
+    // still fails for a missing centrifugal term (r* would be r₀, 0.0125 m away).
+    assert!(worst < 1e-9, "worst deviation {worst:e} m");
+}
