@@ -707,7 +707,7 @@ impl<'a> Checker<'a> {
                     let quiet = &mut |_: &Range<usize>, _: f64| {};
                     if let (Evaluated::Finite(x0), Evaluated::Finite(x1)) =
                         (self.evaluate_ast(x0, quiet), self.evaluate_ast(x1, quiet))
-                        && !(x0 < x1)
+                        && x0 >= x1
                     {
                         bad.push((ast.span.clone(), x0, x1));
                     }
