@@ -30,6 +30,7 @@ pub(crate) fn validate(c: &mut Checker<'_>, raw: &RawSpec) -> Option<Model> {
         .as_ref()
         .and_then(|m| c.vector(Some(&m.gravity), "`gravity`", Allowed::Parameters));
     let coordinates = coordinates(c, raw);
+    let prescribed = crate::prescribed::prescribed(c, raw);
     let inputs: Vec<Input> = raw
         .inputs
         .iter()
@@ -55,12 +56,21 @@ pub(crate) fn validate(c: &mut Checker<'_>, raw: &RawSpec) -> Option<Model> {
     }
     let (name, dimension) = header?;
     let elements = elements?;
+    let written_xy = (raw.model.as_ref())
+        .and_then(|m| m.plane.as_ref())
+        .is_some_and(|p| p.get_ref() == "xy");
     let model = Model {
         name,
         dimension,
+        plane: if written_xy && dimension == Dimension::Planar {
+            crate::model::Plane::Xy
+        } else {
+            crate::model::Plane::Xz
+        },
         gravity: gravity?,
         parameters: parameters?,
         coordinates: coordinates?,
+        prescribed: prescribed?,
         inputs,
         frames,
         bodies: elements.bodies,
@@ -70,6 +80,7 @@ pub(crate) fn validate(c: &mut Checker<'_>, raw: &RawSpec) -> Option<Model> {
         closures: elements.closures,
         outputs: elements.outputs,
     };
+    crate::prescribed::check_use(c, raw, &model);
     crate::usage::check(c, raw, &model);
     c.diagnostics.is_empty().then_some(model)
 }
@@ -120,6 +131,7 @@ fn declare_symbols(c: &mut Checker<'_>, raw: &RawSpec, broken: &[String]) {
     for (i, q) in raw.coordinates.iter().enumerate() {
         c.declare(&mut symbols, &q.name, SymbolRef::Coordinate(i));
     }
+    crate::prescribed::declare(c, raw, &mut symbols);
     for (i, u) in raw.inputs.iter().enumerate() {
         c.declare(&mut symbols, u, SymbolRef::Input(i));
     }
