@@ -204,23 +204,32 @@ impl Equations {
             }
             None => &[Formulation::Recursive],
         };
-        let mut best: Option<(Derivation<'_>, u64)> = None;
+        // Symbolic residual Jacobians are compared too: they are most of the code then, and a
+        // form with a smaller residual can have larger derivatives (spatial_bushings).
+        let with_jacobians = mode.unwrap_or_default() == JacobianMode::Symbolic;
+        let mut best: Option<(Result<Equations, Derivation<'_>>, u64)> = None;
         let mut tried = Vec::new();
         for &candidate in candidates {
             let mut derivation = Derivation::run(model, candidate)?;
-            let ops = if candidates.len() > 1 {
-                derivation.operations()
+            let (derived, ops) = if candidates.len() == 1 {
+                (Err(derivation), 0)
+            } else if with_jacobians {
+                let ops = derivation.operations();
+                let equations = derivation.finish(mode);
+                let jacobians = jacobian_operations(&equations);
+                (Ok(equations), ops + jacobians)
             } else {
-                0
+                let ops = derivation.operations();
+                (Err(derivation), ops)
             };
             tried.push((candidate, ops));
             // Ties keep the projection (tried first): the emitted code stays as it was.
             if best.as_ref().is_none_or(|(_, b)| ops < *b) {
-                best = Some((derivation, ops));
+                best = Some((derived, ops));
             }
         }
-        let (derivation, _) = best.expect("at least one formulation");
-        let mut equations = derivation.finish(mode);
+        let (derived, _) = best.expect("at least one formulation");
+        let mut equations = derived.unwrap_or_else(|derivation| derivation.finish(mode));
         if candidates.len() > 1 {
             equations.formulation_ops = tried;
         }
@@ -501,6 +510,23 @@ impl<'m> Derivation<'m> {
             output_names,
         }
     }
+}
+
+/// Operations after CSE of the symbolic residual Jacobians (0 in the other modes).
+fn jacobian_operations(equations: &Equations) -> u64 {
+    let roots: Vec<ExprId> = [
+        &equations.d_coordinates,
+        &equations.d_velocities,
+        &equations.d_inputs,
+    ]
+    .into_iter()
+    .flatten()
+    .flatten()
+    .copied()
+    .collect();
+    Program::new(&equations.arena, &roots)
+        .op_counts_after()
+        .total()
 }
 
 /// The line `mbs stats` prints about the formulation: which one was kept and, when both were

@@ -52,6 +52,10 @@ pub struct Arena {
     set_ids: FxHashMap<Box<[SymbolId]>, SetId>,
     union_memo: FxHashMap<(SetId, SetId), SetId>,
     pub(crate) diff_memo: FxHashMap<(ExprId, SymbolId), ExprId>,
+    /// For a sum built by flattening smaller sums into it: the largest of them whose terms
+    /// all survived unchanged (see [`Arena::sum_part`]). Recorded when the sum is first
+    /// built; never changes the node or its value.
+    pub(crate) sum_parts: FxHashMap<ExprId, ExprId>,
     pub(crate) zero: ExprId,
     pub(crate) one: ExprId,
 }
@@ -80,6 +84,7 @@ impl Arena {
             set_ids,
             union_memo: FxHashMap::default(),
             diff_memo: FxHashMap::default(),
+            sum_parts: FxHashMap::default(),
             zero: ExprId(0),
             one: ExprId(0),
         };
@@ -194,6 +199,18 @@ impl Arena {
     #[must_use]
     pub fn free_symbols(&self, e: ExprId) -> &[SymbolId] {
         &self.sets[self.node_sets[e.index()] as usize]
+    }
+
+    /// A sum whose terms are all terms of the sum `e`, if `e` was built by flattening it into
+    /// a larger sum (`ω_k = ω_{k−1} + θ̇_k` of a chain of revolute joints: the part of `ω_k`
+    /// is `ω_{k−1}`). The simplifier flattens small sums into their parent (so that like
+    /// terms meet and cancel); this keeps the structure it flattened, so that the program
+    /// computes `e` as `part + (the other terms)`, and a part shared by several sums or used
+    /// on its own once, instead of adding up all of `e`'s terms again (see `program.rs`).
+    /// The canonical form and the value of `e` do not depend on it.
+    #[must_use]
+    pub fn sum_part(&self, e: ExprId) -> Option<ExprId> {
+        self.sum_parts.get(&e).copied()
     }
 
     /// Whether `e` is finite (a real number) for **every** finite assignment of its symbols:
