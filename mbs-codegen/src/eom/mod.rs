@@ -12,6 +12,7 @@
 //! entries (`M`) instead of a power higher.
 
 pub mod closures;
+pub mod columns;
 pub mod composite_inertia;
 pub mod couplings;
 pub mod dynamics;
@@ -51,6 +52,10 @@ impl Formulation {
         }
     }
 }
+
+/// The spec elements of each entry of the upper triangle of `M^b` that has any, keyed
+/// `(i, j)` with `i ≤ j`.
+pub type MassSources = std::collections::BTreeMap<(usize, usize), Vec<String>>;
 
 /// Models with at most this many open-loop coordinates are derived in both
 /// [`Formulation`]s and keep the one with fewer operations after CSE; larger ones are
@@ -163,9 +168,10 @@ pub struct Equations {
     pub d_velocities: Vec<Vec<ExprId>>,
     /// `∂(M ÿ + k − q)/∂u` (n × nu).
     pub d_inputs: Vec<Vec<ExprId>>,
-    /// The spec elements that contribute to each `M^b` entry of the upper triangle
-    /// (`[i][j]`, `i ≤ j`; empty below the diagonal).
-    pub mass_matrix_sources: Vec<Vec<Vec<String>>>,
+    /// The spec elements that contribute to each `M^b` entry of the upper triangle, keyed
+    /// `(i, j)` with `i ≤ j`; entries without any are absent (sparse: a diagonal `M^b` of
+    /// 10 000 bodies has 10⁴ entries here, not 10⁸). See [`Equations::mass_matrix_sources`].
+    pub mass_matrix_sources: MassSources,
     /// The spec elements that contribute to each `k^b` entry.
     pub k_sources: Vec<Vec<String>>,
     /// The spec elements that contribute to each `q^b` entry.
@@ -239,6 +245,14 @@ impl Equations {
     /// `f^b`
     pub fn open_dofs(&self) -> usize {
         self.k.len()
+    }
+
+    /// The spec elements that contribute to `M^b[i][j]` (either order of `i`, `j`; empty
+    /// if none).
+    pub fn mass_matrix_sources(&self, i: usize, j: usize) -> &[String] {
+        self.mass_matrix_sources
+            .get(&(i.min(j), i.max(j)))
+            .map_or(&[], Vec::as_slice)
     }
 
     /// The distinct entries of `M^b`: the upper triangle, row by row, as `(i, j)` pairs.
@@ -326,7 +340,7 @@ pub(crate) struct Derivation<'m> {
     pub(crate) model: &'m Model,
     pub(crate) kinematics: Kinematics,
     pub(crate) mass_matrix: Vec<Vec<ExprId>>,
-    pub(crate) mass_sources: Vec<Vec<Vec<String>>>,
+    pub(crate) mass_sources: MassSources,
     pub(crate) k: Accumulator,
     pub(crate) q: Accumulator,
     pub(crate) energy: Vec<ExprId>,
@@ -357,7 +371,7 @@ impl<'m> Derivation<'m> {
             model,
             kinematics,
             mass_matrix: vec![vec![zero; n]; n],
-            mass_sources: vec![vec![Vec::new(); n]; n],
+            mass_sources: MassSources::new(),
             k: Accumulator::new(n),
             q: Accumulator::new(n),
             energy: Vec::new(),
@@ -430,7 +444,10 @@ impl<'m> Derivation<'m> {
         // Residual r = M ÿ + k − q and its Jacobians.
         let residual: Vec<ExprId> = (0..n)
             .map(|i| {
+                // Structural zeros skipped: a diagonal M^b costs one term per row, not n.
+                let zero = arena.zero();
                 let mut terms: Vec<ExprId> = (0..n)
+                    .filter(|&j| mass_matrix[i][j] != zero)
                     .map(|j| {
                         let ydd = arena.var(symbols.accelerations[j]);
                         vector::mul(&mut arena, mass_matrix[i][j], ydd)
