@@ -14,6 +14,10 @@ use super::node::{ExprId, Func, Node, SymbolId};
 /// Index of an interned, sorted set of symbols (the free symbols of a node).
 type SetId = u32;
 
+/// Nodes with more operands than this get their free-symbol set by one merge of all the
+/// operands' sets, not by pairwise unions.
+const MERGED_OPERANDS: usize = 8;
+
 /// What the simplifier knows about a node's value, for every finite assignment of the
 /// symbols it contains (computed once per node, from its children).
 #[derive(Clone, Copy, Debug)]
@@ -353,6 +357,36 @@ impl Arena {
         );
         let set = match &node {
             Node::Var(s) => self.intern_set(Box::new([*s])),
+            // Many operands (a sum over every body): one merge of all their sets. Pairwise
+            // unions would intern every intermediate set, `O(k²)` symbols for `k` operands
+            // with distinct symbols (the potential energy of 10 000 bodies). Few operands
+            // keep the memoised pairwise unions (cheap when the same pair recurs).
+            _ if node.children().len() > MERGED_OPERANDS => {
+                let mut merged: Vec<SymbolId> = Vec::new();
+                let mut distinct: Option<SetId> = None;
+                let mut several = false;
+                for c in node.children() {
+                    let cs = self.node_sets[c.index()];
+                    if cs == 0 {
+                        continue;
+                    }
+                    match distinct {
+                        None => distinct = Some(cs),
+                        Some(d) if d == cs => {}
+                        Some(_) => several = true,
+                    }
+                    merged.extend_from_slice(&self.sets[cs as usize]);
+                }
+                match distinct {
+                    None => 0,
+                    Some(d) if !several => d,
+                    Some(_) => {
+                        merged.sort_unstable();
+                        merged.dedup();
+                        self.intern_set(merged.into_boxed_slice())
+                    }
+                }
+            }
             _ => {
                 let mut set = 0;
                 for c in node.children() {
