@@ -5,6 +5,9 @@
 //! larger members whose generated source is still compilable in reasonable time (see
 //! `family::compiled_sizes`).
 
+#[path = "src/cart_pendulum.rs"]
+#[allow(dead_code)]
+mod cart_pendulum;
 #[path = "src/family.rs"]
 #[allow(dead_code)]
 mod family;
@@ -14,6 +17,7 @@ use std::path::PathBuf;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("cargo:rerun-if-changed=src/family.rs");
+    println!("cargo:rerun-if-changed=src/cart_pendulum.rs");
     println!("cargo:rerun-if-changed=build.rs");
     let full = std::env::var_os("CARGO_FEATURE_FULL_SCALING").is_some();
     let out = PathBuf::from(std::env::var("OUT_DIR")?);
@@ -47,6 +51,35 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         registry,
         "/// Every compiled member of the family, in family and size order.\n\
          pub const GENERATED: &[Generated] = &[\n{entries}];"
+    )?;
+    let mut carts = String::new();
+    for &n in cart_pendulum::compiled_sizes(full) {
+        let name = cart_pendulum::model_name(n);
+        let spec = out.join(format!("{name}.toml"));
+        std::fs::write(&spec, cart_pendulum::spec(n))?;
+        let type_name = cart_pendulum::type_name(n);
+        mbs_codegen::Builder::new()
+            .spec(&spec)
+            .type_name(&type_name)
+            .out_dir(&out)
+            .quiet(true)
+            .generate()?;
+        writeln!(
+            registry,
+            "/// Generated model `{name}`.\n#[allow(dead_code)]\npub mod {name} {{\n    \
+             include!(concat!(env!(\"OUT_DIR\"), \"/{name}.rs\"));\n    \
+             crate::generated_glue!({type_name}, {type_name}Parameters, {type_name}Evaluation, {type_name}Model);\n    \
+             crate::rhs_glue!({type_name}, {type_name}Model);\n}}"
+        )?;
+        writeln!(
+            carts,
+            "    CartGenerated {{ links: {n}, evaluator: {name}::evaluator, rhs: {name}::rhs_evaluator, model: {name}::model }},"
+        )?;
+    }
+    writeln!(
+        registry,
+        "/// The compiled n-link pendulums on a cart, in size order.\n\
+         pub const CART_PENDULUMS: &[CartGenerated] = &[\n{carts}];"
     )?;
     std::fs::write(out.join("generated_registry.rs"), registry)?;
     Ok(())

@@ -30,6 +30,57 @@ impl Generated {
     }
 }
 
+/// One compiled n-link pendulum on a cart ([`crate::cart_pendulum`]).
+#[derive(Clone, Copy, Debug)]
+pub struct CartGenerated {
+    /// n.
+    pub links: usize,
+    /// As [`Generated::evaluator`].
+    pub evaluator: fn(u64, usize) -> Candidate<'static>,
+    /// `rhs(seed, count)`: one right-hand side per call, `ÿ` from the generated `evaluate` and
+    /// `mbs_runtime::FixedPartitioning` (LDLᵀ of `M`, no closure) on seeded states; returns
+    /// `ÿ[0]` as the checksum.
+    pub rhs: fn(u64, usize) -> Candidate<'static>,
+    /// The generated `Multibody` implementation.
+    pub model: fn() -> Box<dyn Multibody>,
+}
+
+impl CartGenerated {
+    /// The compiled member with `links` links, if any.
+    pub fn find(links: usize) -> Option<&'static CartGenerated> {
+        CART_PENDULUMS.iter().find(|g| g.links == links)
+    }
+}
+
+/// The right-hand side of an open (closure-free) generated model, fixed-size.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! rhs_glue {
+    ($ty:ident, $model:ident) => {
+        /// One right-hand side `ÿ(y, ẏ)` per call on seeded states (inputs zero).
+        pub fn rhs_evaluator(seed: u64, count: usize) -> $crate::timing::Candidate<'static> {
+            const N: usize = $ty::OPEN_COORDINATES;
+            const NU: usize = $ty::INPUTS;
+            let states = $crate::states::seeded_states(N, count.max(1), seed);
+            let model = $model::new();
+            let mut partitioning: Option<::mbs_runtime::FixedPartitioning<N, N, 0, NU>> =
+                ::mbs_runtime::FixedPartitioning::new(&model).ok();
+            let inputs = [0.0; NU];
+            let mut ydd = [0.0; N];
+            Box::new(move |i| {
+                let s = &states[i % states.len()];
+                match partitioning
+                    .as_mut()
+                    .map(|p| p.accelerations(&model, 0.0, &s.y, &s.yd, &inputs, &mut ydd))
+                {
+                    Some(Ok(())) => ydd[0],
+                    _ => f64::NAN,
+                }
+            })
+        }
+    };
+}
+
 /// The glue every generated module gets (the macro keeps `build.rs` short).
 #[doc(hidden)]
 #[macro_export]
@@ -69,9 +120,9 @@ macro_rules! generated_glue {
 
 #[allow(clippy::all, missing_docs)]
 mod registry {
-    use super::Generated;
+    use super::{CartGenerated, Generated};
     use crate::family::Family;
     include!(concat!(env!("OUT_DIR"), "/generated_registry.rs"));
 }
 
-pub use registry::GENERATED;
+pub use registry::{CART_PENDULUMS, GENERATED};

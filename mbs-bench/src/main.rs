@@ -1,20 +1,97 @@
-//! `mbs-bench scaling [--json] [--no-compile] [--max-compile-bytes N] [--plot PATH | --no-plot]`: the scaling report
+//! `mbs-bench scaling [--json] [--no-compile] [--no-peers] [--max-links N] [--max-compile-bytes N]
+//! [--plot PATH | --no-plot]`: the scaling report
 //! (table, growth exponents, log–log PNG; with `--json` the JSON goes to stdout, the table to
 //! stderr). Run it as
 //! `cargo run --release -p mbs-bench --features full-scaling -- scaling`.
+//!
+//! `mbs-bench pydy [--links N] [--generator cython|lambdify] [--json]`: PyDy's n-link
+//! pendulum on a cart against ours (identity at 1e-10, then one right-hand side of each,
+//! timed side by side; n = 20 needs `--features full-scaling`).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use mbs_bench::scaling::{ScalingOptions, run_scaling};
 
-const USAGE: &str = "usage: mbs-bench scaling [--json] [--no-compile] [--max-compile-bytes N] [--plot PATH | --no-plot]";
+const USAGE: &str = "usage: mbs-bench scaling [--json] [--no-compile] [--no-peers] [--max-links N] \
+                     [--max-compile-bytes N] [--plot PATH | --no-plot]\n\
+  --json               the report as JSON on stdout (the tables go to stderr)\n\
+  --no-compile         skip the compile-time measurement (one release build per member)\n\
+  --no-peers           skip Pinocchio and MuJoCo (otherwise their absence is an error;\n\
+                       they come from `python3 -m pip install -r .ci/requirements.txt`)\n\
+  --max-links N        measure only the members with at most N links (default: all)\n\
+  --max-compile-bytes  largest generated source whose compile time is measured\n\
+  --plot PATH          where the log–log PNG goes (default docs/scaling.png)";
+
+const PYDY_USAGE: &str = "usage: mbs-bench pydy [--links N] [--generator cython|lambdify] [--json]\n\
+  --links N      links of the pendulum on a cart (default 20; compiled sizes: 3, and 20 with\n\
+                 --features full-scaling)\n\
+  --generator G  PyDy's right-hand side generator (default cython)\n\
+  --json         the report as JSON on stdout (the table goes to stderr)";
+
+fn pydy(args: &[String]) -> ExitCode {
+    let (mut links, mut generator, mut json) = (20usize, "cython".to_owned(), false);
+    let mut rest = args.iter();
+    while let Some(arg) = rest.next() {
+        match (arg.as_str(), rest.clone().next()) {
+            ("--json", _) => json = true,
+            ("--help" | "-h", _) => {
+                println!("{PYDY_USAGE}");
+                return ExitCode::SUCCESS;
+            }
+            ("--links", Some(v)) if v.parse::<usize>().is_ok_and(|n| n >= 1) => {
+                links = v.parse().unwrap_or(20);
+                rest.next();
+            }
+            ("--generator", Some(v)) if v == "cython" || v == "lambdify" => {
+                generator = v.clone();
+                rest.next();
+            }
+            _ => {
+                eprintln!("unknown or incomplete argument `{arg}`\n{PYDY_USAGE}");
+                return ExitCode::from(2);
+            }
+        }
+    }
+    let dir = std::env::temp_dir().join("mbs-bench-pydy");
+    let report = match mbs_bench::pydy::run_pydy_report(
+        links,
+        &generator,
+        15,
+        std::time::Duration::from_millis(20),
+        &dir,
+        &mut |line| eprintln!("[pydy] {line}"),
+    ) {
+        Ok(report) => report,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    if json {
+        match serde_json::to_string_pretty(&report) {
+            Ok(text) => println!("{text}"),
+            Err(e) => {
+                eprintln!("error: {e}");
+                return ExitCode::FAILURE;
+            }
+        }
+        eprint!("{}", report.table());
+    } else {
+        print!("{}", report.table());
+    }
+    ExitCode::SUCCESS
+}
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    if args.first().map(String::as_str) != Some("scaling") {
-        eprintln!("{USAGE}");
-        return ExitCode::from(2);
+    match args.first().map(String::as_str) {
+        Some("scaling") => {}
+        Some("pydy") => return pydy(&args[1..]),
+        _ => {
+            eprintln!("{USAGE}\n{PYDY_USAGE}");
+            return ExitCode::from(2);
+        }
     }
     let mut json = false;
     let mut options = ScalingOptions::default();
@@ -25,6 +102,18 @@ fn main() -> ExitCode {
             "--json" => json = true,
             "--no-compile" => options.compile = false,
             "--no-plot" => plot = None,
+            "--no-peers" => options.peers = false,
+            "--help" | "-h" => {
+                println!("{USAGE}");
+                return ExitCode::SUCCESS;
+            }
+            "--max-links" => match rest.next().and_then(|v| v.parse().ok()) {
+                Some(n) => options.max_links = n,
+                None => {
+                    eprintln!("{USAGE}");
+                    return ExitCode::from(2);
+                }
+            },
             "--max-compile-bytes" => match rest.next().and_then(|v| v.parse().ok()) {
                 Some(bytes) => options.max_compile_bytes = bytes,
                 None => {
@@ -45,7 +134,13 @@ fn main() -> ExitCode {
             }
         }
     }
-    let report = run_scaling(&options, &mut |line| eprintln!("[scaling] {line}"));
+    let report = match run_scaling(&options, &mut |line| eprintln!("[scaling] {line}")) {
+        Ok(report) => report,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
     if json {
         match serde_json::to_string_pretty(&report) {
             Ok(text) => {

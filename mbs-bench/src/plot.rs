@@ -1,5 +1,6 @@
 //! The log–log figure of the scaling report: codegen time and evaluation time (generated,
-//! generic, phyz-rigid) against N, one colour per family. Bitmap output with the font shipped
+//! generic, Pinocchio, MuJoCo) against N, one colour per family, one line style per
+//! implementation. Bitmap output with the font shipped
 //! in `pts-model/assets` (plotters' `ab_glyph` backend, no system font libraries).
 
 use std::path::Path;
@@ -34,12 +35,15 @@ const COLORS: [RGBColor; 3] = [
     RGBColor(44, 160, 44),
 ];
 
-type Series = (String, RGBColor, bool, Vec<(f64, f64)>);
+/// How a series is drawn: solid, or dashed with (dash, gap) pixels.
+type Stroke = Option<(u32, u32)>;
+
+type Series = (String, RGBColor, Stroke, Vec<(f64, f64)>);
 
 fn series(
     report: &ScalingReport,
     value: &dyn Fn(&Row) -> Option<f64>,
-    dashed: bool,
+    dashed: Stroke,
     label: &str,
 ) -> Vec<Series> {
     let mut out = Vec::new();
@@ -94,8 +98,13 @@ fn panel<DB: DrawingBackend>(
         .map_err(|e| e.to_string())?;
     for (name, color, dashed, points) in all {
         let style = ShapeStyle::from(color).stroke_width(2);
-        let drawn = if *dashed {
-            chart.draw_series(DashedLineSeries::new(points.iter().copied(), 6, 4, style))
+        let drawn = if let Some((dash, gap)) = *dashed {
+            chart.draw_series(DashedLineSeries::new(
+                points.iter().copied(),
+                dash,
+                gap,
+                style,
+            ))
         } else {
             chart.draw_series(LineSeries::new(points.iter().copied(), style))
         };
@@ -119,13 +128,30 @@ fn panel<DB: DrawingBackend>(
 }
 
 /// Draw the two panels (codegen time in s; evaluation time in ns, solid = generated,
-/// dashed = generic) into a PNG at `path`.
+/// long dashes = generic, short dashes = Pinocchio, dots = MuJoCo) into a PNG at `path`.
 pub fn plot_scaling(report: &ScalingReport, path: &Path) -> Result<(), PlotError> {
     plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
         .map_err(|_| PlotError::Font)?;
-    let codegen = series(report, &|r| r.codegen_s, false, "codegen");
-    let mut eval = series(report, &|r| r.eval_ns_generated, false, "generated");
-    eval.extend(series(report, &|r| r.eval_ns_generic, true, "generic"));
+    let codegen = series(report, &|r| r.codegen_s, None, "codegen");
+    let mut eval = series(report, &|r| r.eval_ns_generated, None, "generated");
+    eval.extend(series(
+        report,
+        &|r| r.eval_ns_generic,
+        Some((10, 5)),
+        "generic",
+    ));
+    eval.extend(series(
+        report,
+        &|r| r.eval_ns_pinocchio,
+        Some((5, 4)),
+        "Pinocchio",
+    ));
+    eval.extend(series(
+        report,
+        &|r| r.eval_ns_mujoco,
+        Some((2, 4)),
+        "MuJoCo",
+    ));
     if codegen.is_empty() && eval.is_empty() {
         return Err(PlotError::Empty);
     }
@@ -134,7 +160,7 @@ pub fn plot_scaling(report: &ScalingReport, path: &Path) -> Result<(), PlotError
         path: name.clone(),
         message,
     };
-    let root = BitMapBackend::new(path, (1400, 600)).into_drawing_area();
+    let root = BitMapBackend::new(path, (1400, 720)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| draw(e.to_string()))?;
     let (left, right) = root.split_horizontally(700);
     panel(&left, "Code generation time", "seconds", &codegen).map_err(draw)?;

@@ -1,0 +1,302 @@
+//! PyDy as a peer on its classic example, the n-link pendulum on a cart
+//! ([`crate::cart_pendulum`]): runs `mbs-bench/python/pydy_cart.py` (Kane's method in
+//! `sympy.physics.mechanics`, PyDy's Cython right-hand side), compares its `M` and forcing
+//! with ours, and (the `mbs-bench pydy` command) times one right-hand side of each side by
+//! side.
+
+use std::path::Path;
+use std::process::Command;
+use std::time::Duration;
+
+use mbs_runtime::{Evaluation, GenericModel, Multibody};
+use serde::Serialize;
+
+use crate::cart_pendulum;
+use crate::external::{ExternalError, states_file, write_atomically};
+use crate::generated::CartGenerated;
+use crate::states::{DEFAULT_SEED, State, seeded_states};
+use crate::timing::{Candidate, interleaved};
+
+/// The script (run from its file so that its tracebacks name it).
+pub const PYDY_SCRIPT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/python/pydy_cart.py");
+
+/// PyDy's `M` and forcing (`M u̇ = forcing`, which is `q − k` in our `M ÿ + k = q`) at one
+/// state.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PydyValues {
+    /// Index of the state.
+    pub state: usize,
+    /// Kane's mass matrix, row-major.
+    pub mass_matrix: Vec<f64>,
+    /// Kane's forcing vector.
+    pub forcing: Vec<f64>,
+}
+
+/// One run of the script.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PydyRun {
+    /// Values at every state.
+    pub values: Vec<PydyValues>,
+    /// Kane's method in sympy (s).
+    pub derivation_s: f64,
+    /// With timing: median ns of one right-hand side call, and the generator's time (s).
+    pub rhs: Option<(f64, f64)>,
+}
+
+/// Run PyDy's model of `n` links at `states` (files in `dir`); with `timing = Some((rounds,
+/// batch))` also generate its right-hand side with `generator` (`cython` or `lambdify`) and
+/// time it.
+pub fn run_pydy(
+    n: usize,
+    states: &[State],
+    dir: &Path,
+    timing: Option<(usize, Duration)>,
+    generator: &str,
+) -> Result<PydyRun, ExternalError> {
+    let params = dir.join(format!("{}.json", cart_pendulum::model_name(n)));
+    let states_path = dir.join(format!("{}.states", cart_pendulum::model_name(n)));
+    write_atomically(&params, cart_pendulum::parameters_json(n).as_bytes())?;
+    write_atomically(&states_path, states_file(states).as_bytes())?;
+    let mut command = Command::new("python3");
+    command.arg(PYDY_SCRIPT).arg(&params).arg(&states_path);
+    if let Some((rounds, batch)) = timing {
+        command
+            .arg("--time")
+            .arg(rounds.to_string())
+            .arg(format!("{}", batch.as_secs_f64() * 1e3))
+            .arg("--generator")
+            .arg(generator);
+    }
+    let what = "python3 pydy_cart.py".to_owned();
+    let output = command.output().map_err(|e| ExternalError::Failed {
+        what: what.clone(),
+        message: e.to_string(),
+    })?;
+    if !output.status.success() {
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        let tail: Vec<&str> = stderr.lines().rev().take(15).collect();
+        let message = tail.into_iter().rev().collect::<Vec<_>>().join("\n");
+        return Err(if output.status.code() == Some(3) {
+            ExternalError::Missing(message)
+        } else {
+            ExternalError::Failed { what, message }
+        });
+    }
+    let bad = |message: String| ExternalError::Output {
+        what: what.clone(),
+        message,
+    };
+    let mut run = PydyRun {
+        values: Vec::new(),
+        derivation_s: f64::NAN,
+        rhs: None,
+    };
+    for line in String::from_utf8_lossy(&output.stdout).lines() {
+        let v: serde_json::Value =
+            serde_json::from_str(line).map_err(|e| bad(format!("{e}: {line}")))?;
+        let list = |key: &str| -> Vec<f64> {
+            v[key]
+                .as_array()
+                .map(|a| a.iter().filter_map(|x| x.as_f64()).collect())
+                .unwrap_or_default()
+        };
+        if let Some(state) = v["state"].as_u64() {
+            run.values.push(PydyValues {
+                state: state as usize,
+                mass_matrix: list("M"),
+                forcing: list("forcing"),
+            });
+        } else if let Some(s) = v["derivation_s"].as_f64() {
+            run.derivation_s = s;
+        } else if let (Some(ns), Some(s)) = (v["rhs_ns"].as_f64(), v["codegen_s"].as_f64()) {
+            run.rhs = Some((ns, s));
+        }
+    }
+    if run.values.len() != states.len() {
+        return Err(bad(format!(
+            "{} states in, {} out",
+            states.len(),
+            run.values.len()
+        )));
+    }
+    Ok(run)
+}
+
+/// The largest relative differences `(M, forcing)` of PyDy's values from `model`'s `M^b` and
+/// `q^b − k^b` at the same states (relative to `max|M|` and `max(max|k|, max|q|)`).
+pub fn differences(
+    model: &dyn Multibody,
+    states: &[State],
+    values: &[PydyValues],
+) -> Result<(f64, f64), String> {
+    let dims = model.dimensions();
+    let n = dims.open_coordinates;
+    let mut out = Evaluation::new(dims);
+    let inputs = vec![0.0; dims.inputs];
+    let (mut worst_m, mut worst_f) = (0.0_f64, 0.0_f64);
+    for v in values {
+        let s = states
+            .get(v.state)
+            .ok_or_else(|| format!("no state {}", v.state))?;
+        if v.mass_matrix.len() != n * n || v.forcing.len() != n {
+            return Err(format!(
+                "state {}: {} mass-matrix entries and {} forces for {n} coordinates",
+                v.state,
+                v.mass_matrix.len(),
+                v.forcing.len()
+            ));
+        }
+        model
+            .evaluate(&s.y, &s.yd, &inputs, 0.0, &mut out)
+            .map_err(|e| e.to_string())?;
+        let scale_m = out.mass_matrix.amax();
+        let scale_f = out.k.amax().max(out.q.amax());
+        for i in 0..n {
+            for j in 0..n {
+                let d = (out.mass_matrix[(i, j)] - v.mass_matrix[i * n + j]).abs();
+                worst_m = worst_m.max(d / scale_m);
+            }
+            worst_f = worst_f.max((out.q[i] - out.k[i] - v.forcing[i]).abs() / scale_f);
+        }
+    }
+    Ok((worst_m, worst_f))
+}
+
+/// The `mbs-bench pydy` report.
+#[derive(Clone, Debug, Serialize)]
+pub struct PydyReport {
+    /// n.
+    pub links: usize,
+    /// PyDy's right-hand side generator.
+    pub generator: String,
+    /// Kane's method in sympy (s).
+    pub pydy_derivation_s: f64,
+    /// PyDy's code generation and compilation (s).
+    pub pydy_codegen_s: f64,
+    /// Our codegen (parse, derivation, CSE, emission; s).
+    pub ours_codegen_s: f64,
+    /// PyDy's right-hand side called from Python (ns, median).
+    pub rhs_ns_pydy: f64,
+    /// Our generated right-hand side: `evaluate` + LDLᵀ of `M` (ns, median).
+    pub rhs_ns_generated: f64,
+    /// Our generated `evaluate` alone (ns, median).
+    pub eval_ns_generated: f64,
+    /// The generic solver's right-hand side (`evaluate` of all quantities + LDLᵀ; ns, median).
+    pub eval_ns_generic: f64,
+    /// `rhs_ns_pydy / rhs_ns_generated`.
+    pub rhs_ratio: f64,
+    /// Largest relative differences of PyDy's `M` and forcing from the generated model's.
+    pub max_relative_difference: (f64, f64),
+}
+
+/// Run the comparison at `n` links: PyDy's values are checked against the generated model
+/// (to 1e-10 relative, else an error), then PyDy's right-hand side is timed (in its own
+/// process, `rounds` batches of `batch`) and ours (generated rhs, generated `evaluate`, generic
+/// `evaluate`, interleaved) right after on the same states.
+pub fn run_pydy_report(
+    n: usize,
+    generator: &str,
+    rounds: usize,
+    batch: Duration,
+    dir: &Path,
+    progress: &mut dyn FnMut(&str),
+) -> Result<PydyReport, String> {
+    let generated = CartGenerated::find(n).ok_or_else(|| {
+        format!(
+            "cart_pendulum_{n} is not compiled in (sizes {:?}; the `full-scaling` feature adds 20)",
+            cart_pendulum::compiled_sizes(cfg!(feature = "full-scaling"))
+        )
+    })?;
+    let started = std::time::Instant::now();
+    let spec =
+        mbs_spec::parse_str(&cart_pendulum::spec(n), "cart.toml").map_err(|d| d.one_line())?;
+    mbs_codegen::generate(&spec, &cart_pendulum::type_name(n)).map_err(|e| e.to_string())?;
+    let ours_codegen_s = started.elapsed().as_secs_f64();
+    let count = 64;
+    let states = seeded_states(n + 1, count, DEFAULT_SEED);
+    progress(&format!(
+        "PyDy: Kane's method, {generator} code generation and timing at n = {n}"
+    ));
+    let run =
+        run_pydy(n, &states, dir, Some((rounds, batch)), generator).map_err(|e| e.to_string())?;
+    let model = (generated.model)();
+    let (dm, df) = differences(model.as_ref(), &states, &run.values)?;
+    // Two exact derivations of one model in double precision: ~1e-15 apart.
+    if dm > 1e-10 || df > 1e-10 {
+        return Err(format!(
+            "PyDy's model differs from ours: M {dm:.1e}, forcing {df:.1e} (relative)"
+        ));
+    }
+    let (rhs_ns_pydy, pydy_codegen_s) = run.rhs.ok_or("PyDy reported no timing")?;
+    progress("ours: generated rhs, generated evaluate, generic evaluate (interleaved)");
+    let generic = GenericModel::new(&spec).map_err(|e| e.to_string())?;
+    let generic_states = states.clone();
+    let mut generic_out = Evaluation::new(generic.dimensions());
+    let generic_candidate: Candidate<'_> = Box::new(move |i| {
+        let s = &generic_states[i % generic_states.len()];
+        match generic.evaluate(&s.y, &s.yd, &[], 0.0, &mut generic_out) {
+            Ok(()) => generic_out.mass_matrix[(0, 0)],
+            Err(_) => f64::NAN,
+        }
+    });
+    let mut candidates: Vec<(&str, Candidate<'_>)> = vec![
+        ("generated rhs", (generated.rhs)(DEFAULT_SEED, count)),
+        (
+            "generated evaluate",
+            (generated.evaluator)(DEFAULT_SEED, count),
+        ),
+        ("generic evaluate", generic_candidate),
+    ];
+    let medians = interleaved(&mut candidates, rounds, batch).map_err(|e| e.to_string())?;
+    Ok(PydyReport {
+        links: n,
+        generator: generator.to_owned(),
+        pydy_derivation_s: run.derivation_s,
+        pydy_codegen_s,
+        ours_codegen_s,
+        rhs_ns_pydy,
+        rhs_ns_generated: medians[0],
+        eval_ns_generated: medians[1],
+        eval_ns_generic: medians[2],
+        rhs_ratio: rhs_ns_pydy / medians[0],
+        max_relative_difference: (dm, df),
+    })
+}
+
+impl PydyReport {
+    /// The report as a small table.
+    pub fn table(&self) -> String {
+        format!(
+            "n-link pendulum on a cart, relative angles, n = {} (f = {})\n\
+             {:<44} {:>12}\n\
+             {:<44} {:>12.0}\n{:<44} {:>12.0}\n{:<44} {:>12.0}\n{:<44} {:>12.0}\n\
+             {:<44} {:>11.1}x\n\
+             {:<44} {:>12.2}\n{:<44} {:>12.2}\n{:<44} {:>12.3}\n\
+             {:<44} {:>12.1e}\n{:<44} {:>12.1e}\n",
+            self.links,
+            self.links + 1,
+            "",
+            "ns per call",
+            format!("PyDy rhs ({}, called from Python)", self.generator),
+            self.rhs_ns_pydy,
+            "generated rhs (evaluate + LDLᵀ)",
+            self.rhs_ns_generated,
+            "generated evaluate (M, k, q, …)",
+            self.eval_ns_generated,
+            "generic solver evaluate",
+            self.eval_ns_generic,
+            "PyDy rhs / generated rhs",
+            self.rhs_ratio,
+            "PyDy: Kane's method (s)",
+            self.pydy_derivation_s,
+            format!("PyDy: {} code generation (s)", self.generator),
+            self.pydy_codegen_s,
+            "ours: codegen (s)",
+            self.ours_codegen_s,
+            "max relative difference of M",
+            self.max_relative_difference.0,
+            "max relative difference of forcing",
+            self.max_relative_difference.1,
+        )
+    }
+}
