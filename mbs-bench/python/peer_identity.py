@@ -1,12 +1,13 @@
 """Mass matrix and bias forces of an mbs-bench peer chain in Pinocchio and MuJoCo.
 
-usage: python3 peer_identity.py CHAIN.txt MODEL.xml STATES.txt
+usage: python3 peer_identity.py CHAIN.txt MODEL.xml STATES.txt [CHAIN.txt MODEL.xml STATES.txt ...]
 
 CHAIN.txt is the peer-chain file (mbs-bench/src/peer_chain.rs) from which a ``pin.Model`` is
 built joint by joint; MODEL.xml is the same chain as MJCF for MuJoCo; STATES.txt holds the
 seeded states (first line ``dofs count``, then per state the angles in rad and the rates in
-rad/s). For every state, prints one JSON object per line:
-``{"peer": "pinocchio" | "mujoco", "state": k, "M": [row-major], "bias": [...]}``
+rad/s). Several models may follow each other (one start-up of the packages for all). For
+every model and state, prints one JSON object per line:
+``{"model": i, "peer": "pinocchio" | "mujoco", "state": k, "M": [row-major], "bias": [...]}``
 where bias = C(q, v) v + g(q) = k - q of mbs (Pinocchio's ``nonLinearEffects``, i.e. RNEA at
 zero acceleration; MuJoCo's ``qfrc_bias`` after ``mj_forward``), and M is Pinocchio's
 ``crba`` (upper triangle, mirrored) or MuJoCo's ``mj_fullM`` of ``qM``.
@@ -76,7 +77,7 @@ def pinocchio_model(path):
 
 
 def main():
-    if len(sys.argv) != 4:
+    if len(sys.argv) < 4 or (len(sys.argv) - 1) % 3 != 0:
         print(__doc__.strip().splitlines()[2], file=sys.stderr)
         return 2
     if MISSING:
@@ -87,7 +88,12 @@ def main():
             file=sys.stderr,
         )
         return 3
-    chain_path, mjcf_path, states_path = sys.argv[1:]
+    for index in range(0, len(sys.argv) - 1, 3):
+        compare(index // 3, *sys.argv[1 + index : 4 + index])
+    return 0
+
+
+def compare(index, chain_path, mjcf_path, states_path):
     dofs, states = read_states(states_path)
     model = pinocchio_model(chain_path)
     data = model.createData()
@@ -102,14 +108,13 @@ def main():
         upper = np.triu(pin.crba(model, data, q))
         mass = upper + np.triu(upper, 1).T
         bias = pin.nonLinearEffects(model, data, q, v)
-        print(json.dumps({"peer": "pinocchio", "state": k, "M": mass.ravel().tolist(), "bias": bias.tolist()}))
+        print(json.dumps({"model": index, "peer": "pinocchio", "state": k, "M": mass.ravel().tolist(), "bias": bias.tolist()}))
         mj_data.qpos[:] = q
         mj_data.qvel[:] = v
         mj_data.qacc[:] = 0.0
         mujoco.mj_forward(mj_model, mj_data)
         mujoco.mj_fullM(mj_model, mj_data, full)
-        print(json.dumps({"peer": "mujoco", "state": k, "M": full.ravel().tolist(), "bias": mj_data.qfrc_bias.tolist()}))
-    return 0
+        print(json.dumps({"model": index, "peer": "mujoco", "state": k, "M": full.ravel().tolist(), "bias": mj_data.qfrc_bias.tolist()}))
 
 
 if __name__ == "__main__":

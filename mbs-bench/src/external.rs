@@ -408,59 +408,64 @@ pub fn run_program(
     parse_program(peer, &out)
 }
 
-/// Run `python3 mbs-bench/python/peer_identity.py` on `chain` at `states` (files in `dir`):
-/// Pinocchio's and MuJoCo's `M` and bias forces through their Python bindings.
+/// Run `python3 mbs-bench/python/peer_identity.py` on each `(chain, states)` (files in `dir`),
+/// in one Python process: Pinocchio's and MuJoCo's `M` and bias forces through their Python
+/// bindings, one list per model.
 pub fn python_identity(
-    chain: &PeerChainModel,
-    states: &[State],
+    models: &[(&PeerChainModel, &[State])],
     dir: &Path,
-) -> Result<Vec<PeerValues>, ExternalError> {
-    let chain_path = dir.join(format!("{}.chain", chain.name));
-    let mjcf_path = dir.join(format!("{}.xml", chain.name));
-    let states_path = dir.join(format!("{}.states", chain.name));
-    write_atomically(&chain_path, chain.chain_file().as_bytes())?;
-    write_atomically(&mjcf_path, chain.mjcf().as_bytes())?;
-    write_atomically(&states_path, states_file(states).as_bytes())?;
-    let out = run(
-        Command::new("python3")
-            .arg(IDENTITY_SCRIPT)
-            .arg(&chain_path)
-            .arg(&mjcf_path)
-            .arg(&states_path),
-        "python3 peer_identity.py",
-    )?;
+) -> Result<Vec<Vec<PeerValues>>, ExternalError> {
+    let mut command = Command::new("python3");
+    command.arg(IDENTITY_SCRIPT);
+    for (chain, states) in models {
+        let chain_path = dir.join(format!("{}.chain", chain.name));
+        let mjcf_path = dir.join(format!("{}.xml", chain.name));
+        let states_path = dir.join(format!("{}.states", chain.name));
+        write_atomically(&chain_path, chain.chain_file().as_bytes())?;
+        write_atomically(&mjcf_path, chain.mjcf().as_bytes())?;
+        write_atomically(&states_path, states_file(states).as_bytes())?;
+        command.arg(&chain_path).arg(&mjcf_path).arg(&states_path);
+    }
+    let out = run(&mut command, "python3 peer_identity.py")?;
     let what = "peer_identity.py".to_owned();
-    out.lines()
-        .map(|line| {
-            let v: serde_json::Value =
-                serde_json::from_str(line).map_err(|e| ExternalError::Output {
+    let mut all = vec![Vec::new(); models.len()];
+    for line in out.lines() {
+        let v: serde_json::Value =
+            serde_json::from_str(line).map_err(|e| ExternalError::Output {
+                what: what.clone(),
+                message: format!("{e}: {line}"),
+            })?;
+        let list = |key: &str| -> Vec<f64> {
+            v[key]
+                .as_array()
+                .map(|a| a.iter().filter_map(|x| x.as_f64()).collect())
+                .unwrap_or_default()
+        };
+        let peer = match v["peer"].as_str() {
+            Some("pinocchio") => ExternalPeer::Pinocchio,
+            Some("mujoco") => ExternalPeer::Mujoco,
+            other => {
+                return Err(ExternalError::Output {
                     what: what.clone(),
-                    message: format!("{e}: {line}"),
-                })?;
-            let list = |key: &str| -> Vec<f64> {
-                v[key]
-                    .as_array()
-                    .map(|a| a.iter().filter_map(|x| x.as_f64()).collect())
-                    .unwrap_or_default()
-            };
-            let peer = match v["peer"].as_str() {
-                Some("pinocchio") => ExternalPeer::Pinocchio,
-                Some("mujoco") => ExternalPeer::Mujoco,
-                other => {
-                    return Err(ExternalError::Output {
-                        what: what.clone(),
-                        message: format!("unknown peer {other:?}"),
-                    });
-                }
-            };
-            Ok(PeerValues {
-                peer,
-                state: v["state"].as_u64().unwrap_or(u64::MAX) as usize,
-                mass_matrix: list("M"),
-                bias: list("bias"),
-            })
-        })
-        .collect()
+                    message: format!("unknown peer {other:?}"),
+                });
+            }
+        };
+        let model = v["model"]
+            .as_u64()
+            .and_then(|m| all.get_mut(m as usize))
+            .ok_or_else(|| ExternalError::Output {
+                what: what.clone(),
+                message: format!("no such model: {line}"),
+            })?;
+        model.push(PeerValues {
+            peer,
+            state: v["state"].as_u64().unwrap_or(u64::MAX) as usize,
+            mass_matrix: list("M"),
+            bias: list("bias"),
+        });
+    }
+    Ok(all)
 }
 
 /// The largest relative differences `(M, bias)` of `values` from the generic solver's `M^b`

@@ -20,18 +20,24 @@ use mbs_runtime::Evaluation;
 /// sign, inertia entry or gravity changes entries by 1e-3 or more).
 const TOLERANCE: f64 = 1e-10;
 
-fn check(family: Family, n: usize) {
+/// The members checked: both families, small to medium (the generated models are compiled
+/// in for N ≤ 5).
+const MEMBERS: [(Family, usize); 7] = [
+    (Family::PlanarChain, 1),
+    (Family::PlanarChain, 2),
+    (Family::PlanarChain, 5),
+    (Family::PlanarChain, 10),
+    (Family::SpatialChain, 1),
+    (Family::SpatialChain, 2),
+    (Family::SpatialChain, 5),
+];
+
+fn check(family: Family, n: usize, chain: &PeerChainModel, values: &[PeerValues]) {
     let name = family.model_name(n);
-    let chain = PeerChainModel::new(family, n).unwrap();
     let model = mbs_spec::parse_str(&family.spec(n), "chain.toml").unwrap();
     let dofs = model.open_dofs();
     assert_eq!(chain.dofs(), dofs);
     let states = seeded_states(dofs, 4, DEFAULT_SEED);
-    let dir = std::env::temp_dir().join(format!(
-        "mbs-bench-peer-identity-{}-{name}",
-        std::process::id()
-    ));
-    let values = python_identity(&chain, &states, &dir).unwrap_or_else(|e| panic!("{name}: {e}"));
     for peer in ExternalPeer::ALL {
         let of_peer: Vec<PeerValues> = values.iter().filter(|v| v.peer == peer).cloned().collect();
         assert_eq!(
@@ -78,19 +84,29 @@ fn check(family: Family, n: usize) {
             }
         }
     }
+}
+
+/// One Python process for all members (the packages take seconds to import).
+#[test]
+fn pinocchio_and_mujoco_equal_ours_on_both_chain_families() {
+    let chains: Vec<PeerChainModel> = MEMBERS
+        .iter()
+        .map(|&(family, n)| PeerChainModel::new(family, n).unwrap())
+        .collect();
+    let states: Vec<_> = chains
+        .iter()
+        .map(|c| seeded_states(c.dofs(), 4, DEFAULT_SEED))
+        .collect();
+    let models: Vec<(&PeerChainModel, &[mbs_bench::states::State])> = chains
+        .iter()
+        .zip(&states)
+        .map(|(c, s)| (c, s.as_slice()))
+        .collect();
+    let dir = std::env::temp_dir().join(format!("mbs-bench-peer-identity-{}", std::process::id()));
+    let values = python_identity(&models, &dir).unwrap_or_else(|e| panic!("{e}"));
     let _ = std::fs::remove_dir_all(&dir);
-}
-
-#[test]
-fn pinocchio_and_mujoco_equal_ours_on_the_planar_chain() {
-    for n in [1, 2, 5, 10] {
-        check(Family::PlanarChain, n);
-    }
-}
-
-#[test]
-fn pinocchio_and_mujoco_equal_ours_on_the_spatial_chain() {
-    for n in [1, 2, 5] {
-        check(Family::SpatialChain, n);
+    assert_eq!(values.len(), MEMBERS.len());
+    for ((&(family, n), chain), values) in MEMBERS.iter().zip(&chains).zip(&values) {
+        check(family, n, chain, values);
     }
 }
