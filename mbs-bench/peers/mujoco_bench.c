@@ -32,7 +32,7 @@ static void evaluate(const mjModel *m, mjData *d, const bench_states *s, int k) 
 static double eval_checksum(void *p, int k) {
   ctx_t *c = (ctx_t *)p;
   evaluate(c->m, c->d, c->s, k);
-  return c->d->qM[0] + c->d->qfrc_bias[0];
+  return c->d->M[0] + c->d->qfrc_bias[0];
 }
 
 int main(int argc, char **argv) {
