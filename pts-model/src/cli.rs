@@ -207,6 +207,17 @@ impl From<SolverArg> for Solver {
     }
 }
 
+/// `--model` values: which PTS model.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ModelVariant {
+    /// The planar design model (`specs/pts2d.toml`, MODEL.md).
+    #[value(name = "2d")]
+    Planar,
+    /// The detailed spatial model (`specs/pts3d.toml`, MODEL3D.md).
+    #[value(name = "3d")]
+    Spatial,
+}
+
 /// `--formulation` values.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum FormulationArg {
@@ -285,6 +296,10 @@ pub struct SimulateArgs {
     /// Print the summary as one JSON object.
     #[arg(long)]
     pub json: bool,
+    /// Which model: the planar design model of MODEL.md (`2d`) or the detailed spatial model
+    /// of MODEL3D.md (`3d`).
+    #[arg(long = "model", value_enum, default_value_t = ModelVariant::Planar)]
+    pub variant: ModelVariant,
     /// The model.
     #[command(flatten)]
     pub model: ModelArgs,
@@ -296,6 +311,10 @@ pub struct AnalysisArgs {
     /// Print the result as one JSON object.
     #[arg(long)]
     pub json: bool,
+    /// Which model: the planar design model of MODEL.md (`2d`) or the detailed spatial model
+    /// of MODEL3D.md (`3d`).
+    #[arg(long = "model", value_enum, default_value_t = ModelVariant::Planar)]
+    pub variant: ModelVariant,
     /// The model.
     #[command(flatten)]
     pub model: ModelArgs,
@@ -315,6 +334,22 @@ mod tests {
         assert_eq!(args.out, PathBuf::from("results"));
         assert_eq!(args.formulation, FormulationArg::Partitioned);
         assert!(args.model.set.is_empty() && !args.json);
+    }
+
+    #[test]
+    fn model_option_selects_the_planar_or_the_spatial_model() {
+        let cli = Cli::try_parse_from(["pts", "modes"]).unwrap();
+        let Command::Modes(args) = cli.command else {
+            panic!("not modes")
+        };
+        assert_eq!(args.variant, ModelVariant::Planar);
+        let cli = Cli::try_parse_from(["pts", "simulate", "--model", "3d"]).unwrap();
+        let Command::Simulate(args) = cli.command else {
+            panic!("not simulate")
+        };
+        assert_eq!(args.variant, ModelVariant::Spatial);
+        let error = Cli::try_parse_from(["pts", "equilibrium", "--model", "4d"]).unwrap_err();
+        assert_eq!(error.exit_code(), 2);
     }
 
     #[test]

@@ -12,6 +12,7 @@ pub mod control;
 pub mod csv;
 pub mod error;
 pub mod model;
+pub mod model3d;
 pub mod modes;
 pub mod paper;
 pub mod plot;

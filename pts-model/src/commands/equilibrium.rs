@@ -7,6 +7,9 @@ use crate::statics::{equilibrium_report, render};
 
 /// Solve and print.
 pub fn run(args: &AnalysisArgs) -> Result<(), PtsError> {
+    if args.variant == crate::cli::ModelVariant::Spatial {
+        return super::spatial::equilibrium(args);
+    }
     let model = build_model(&args.model)?;
     let report = equilibrium_report(model.as_ref())?;
     if args.json {

@@ -5,6 +5,7 @@ mod control;
 mod equilibrium;
 mod modes;
 mod simulate;
+mod spatial;
 mod work_precision;
 
 use std::io::Write;

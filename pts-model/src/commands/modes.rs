@@ -12,6 +12,9 @@ use crate::modes::{closed_loop_modes, modes_report, render};
 /// move, not a list of modes; overdamped (real) and neutral eigenvalues are listed with a
 /// warning on stderr saying what they are.
 pub fn run(args: &AnalysisArgs) -> Result<(), PtsError> {
+    if args.variant == crate::cli::ModelVariant::Spatial {
+        return super::spatial::modes(args);
+    }
     let model = build_model(&args.model)?;
     let all = closed_loop_modes(model.as_ref())?;
     let names = minimal_names(model.as_ref());

@@ -64,6 +64,9 @@ pub struct ParameterValue {
 /// Simulate, write the files, print the summary. The `--out` directory is checked (and
 /// created) before the simulation starts.
 pub fn run(args: &SimulateArgs) -> Result<(), PtsError> {
+    if args.variant == crate::cli::ModelVariant::Spatial {
+        return super::spatial::simulate(args);
+    }
     let options = SimulationOptions {
         t_end: args.t_end,
         rate_hz: args.rate,
