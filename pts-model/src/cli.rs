@@ -35,6 +35,10 @@ pub enum Command {
     /// Active cabin damping (issue 18): design a controller on the linearized model, or run it
     /// on the nonlinear model beside the passive cabin.
     Control(ControlArgs),
+    /// A whole ride of the spatial model (`--model 3d`): jerk-limited travel over wavy rails
+    /// with joints and motor ripple; CSV, figures of the cabin acceleration and the travel,
+    /// JSON summary with comfort figures per axis; `--sweep` runs constant speeds instead.
+    Ride(RideArgs),
     /// Work–precision diagram of the chapter-5 scenario: error of the end state against a
     /// tight reference vs. wall time, per integrator and formulation (CSV, PNG, SVG, table).
     WorkPrecision(WorkPrecisionArgs),
@@ -153,6 +157,62 @@ pub struct BenchArgs {
     /// Seed of the random states (default: the report's fixed seed).
     #[arg(long)]
     pub seed: Option<u64>,
+}
+
+/// Options of `pts ride`.
+#[derive(Debug, Args)]
+pub struct RideArgs {
+    /// The model: only `3d` has a travel.
+    #[arg(long = "model", value_enum, default_value_t = ModelVariant::Spatial)]
+    pub variant: ModelVariant,
+    /// Ride height (m).
+    #[arg(long, default_value_t = 30.0, allow_negative_numbers = true)]
+    pub height: f64,
+    /// Speed limit of the profile (m/s).
+    #[arg(long, default_value_t = 5.0, allow_negative_numbers = true)]
+    pub speed: f64,
+    /// Acceleration limit (m/s²).
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    pub accel: f64,
+    /// Jerk limit (m/s³).
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    pub jerk: f64,
+    /// Rail waviness wavelength (m; sets `lambda_R`).
+    #[arg(long, default_value_t = 10.0, allow_negative_numbers = true)]
+    pub wavelength: f64,
+    /// Frontal (x) waviness amplitude of both rails (mm; `A_xl`, `A_xr`). The paper's 3 mm
+    /// rail unevenness as peak-to-peak.
+    #[arg(long, default_value_t = 1.5, allow_negative_numbers = true)]
+    pub amplitude_x_mm: f64,
+    /// Lateral (y) waviness amplitude of both rails (mm; `A_yl`, `A_yr`), the right rail a
+    /// quarter wave behind the left (`phi_r = −π/2`).
+    #[arg(long, default_value_t = 0.5, allow_negative_numbers = true)]
+    pub amplitude_y_mm: f64,
+    /// Rail joint bump in both directions, every rail length of 5 m (mm; `h_Jx`, `h_Jy`).
+    #[arg(long, default_value_t = 0.2, allow_negative_numbers = true)]
+    pub joint_mm: f64,
+    /// Motor force ripple amplitude (N; `A_mr`), pole pitch `lambda_m`.
+    #[arg(long, default_value_t = 100.0, allow_negative_numbers = true)]
+    pub ripple_n: f64,
+    /// Instead of one ride: constant-speed runs at `FROM:TO:COUNT` speeds (m/s), each
+    /// `--sweep-duration` long, comfort figures over its second half.
+    #[arg(long, value_name = "FROM:TO:COUNT")]
+    pub sweep: Option<String>,
+    /// Duration of each constant-speed run of `--sweep` (s).
+    #[arg(long, default_value_t = 20.0, allow_negative_numbers = true)]
+    pub sweep_duration: f64,
+    /// Output sample rate (Hz).
+    #[arg(long, default_value_t = 1000.0, allow_negative_numbers = true)]
+    pub rate: f64,
+    /// Directory for the CSV, the figures and the summary (created if missing).
+    #[arg(long, default_value = "results", value_name = "DIR")]
+    pub out: PathBuf,
+    /// Print the summary as one JSON object.
+    #[arg(long)]
+    pub json: bool,
+    /// The model (the `--set` values are applied after the rail options).
+    #[command(flatten)]
+    pub model: ModelArgs,
 }
 
 /// Options of `pts work-precision`.

@@ -17,6 +17,7 @@ pub mod modes;
 pub mod paper;
 pub mod plot;
 pub mod results;
+pub mod ride;
 pub mod ride_quality;
 pub mod scenario;
 pub mod simulation;

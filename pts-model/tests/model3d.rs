@@ -99,7 +99,7 @@ fn statics_reduce_to_eq4_and_the_motor_holds_the_total_weight() {
         let f_bz = (m_c + m_b + 2.0 * m_a) * g;
         let t_b = -g * (m_b * p("x_Cb") + (m_c + 2.0 * m_a) * p("x_B0"));
         let weight = (p("m_s") + m_b + m_c + 2.0 * m_a) * g;
-        assert!((pair - 5003.1).abs() < 1e-9 && (t_b + 9479.43).abs() < 0.01);
+        assert!((pair - 5003.1).abs() < 1e-9 && (t_b + 9479.403).abs() < 1e-6);
         let expected = [
             ("F_A1a", pair / 2.0),
             ("F_A1b", pair / 2.0),

@@ -38,14 +38,16 @@ fn in_plane_modes_equal_the_planar_six() {
         .collect();
     let out_of_plane = spatial_modes
         .iter()
-        .filter(|m| m.in_plane_share < 1e-9)
+        .filter(|m| m.in_plane_share < 1e-9 && m.frequency_hz < 1e3)
         .count();
     assert_eq!(in_plane.len(), 6, "{spatial_modes:#?}");
-    assert_eq!(
-        out_of_plane + in_plane.len() + 3,
-        18,
-        "every mode is in or out of the plane"
-    );
+    // Below 1 kHz every mode is in the plane or out of it (the sledge's x and y modes above
+    // are degenerate, equal guides and mass, so their computed shapes may mix the two).
+    let slow = spatial_modes
+        .iter()
+        .filter(|m| m.frequency_hz < 1e3)
+        .count();
+    assert_eq!((slow, out_of_plane), (12, 6), "{spatial_modes:#?}");
     for (p, s) in planar_modes.iter().zip(&in_plane) {
         let (re, im) = (p.eigenvalue.re, p.eigenvalue.im);
         let error = ((s.eigenvalue[0] - re).powi(2) + (s.eigenvalue[1] - im).powi(2)).sqrt()

@@ -4,6 +4,7 @@ mod bench;
 mod control;
 mod equilibrium;
 mod modes;
+mod ride;
 mod simulate;
 mod spatial;
 mod work_precision;
@@ -25,6 +26,7 @@ pub fn run(cli: Cli) -> Result<(), PtsError> {
         Command::Modes(args) => modes::run(&args),
         Command::Bench(args) => bench::run(&args),
         Command::Control(args) => control::run(&args),
+        Command::Ride(args) => ride::run(&args),
         Command::WorkPrecision(args) => work_precision::run(&args),
     }
 }
