@@ -53,34 +53,43 @@ fn a_ride_over_wavy_jointed_rails_ends_at_its_height_with_closed_loops() {
 }
 
 #[test]
-fn the_speed_sweep_peaks_where_the_excitation_meets_the_cabin_pitch_mode() {
+fn the_speed_sweep_peaks_where_the_excitation_meets_the_cabin_x_mode() {
     let mut model = Pts3dModel::new();
-    // Frontal waviness on both rails in phase, λ = 5 m: an in-plane excitation at v/λ.
-    for (name, value) in [("lambda_R", 5.0), ("A_xl", 1.5e-3), ("A_xr", 1.5e-3)] {
+    // Frontal waviness on both rails in phase, λ = 2.5 m: an in-plane excitation at v/λ.
+    let wavelength = 2.5;
+    for (name, value) in [("lambda_R", wavelength), ("A_xl", 1.5e-3), ("A_xr", 1.5e-3)] {
         model.set_parameter(name, value).unwrap();
     }
     let u = holding_input_vector(&model).unwrap();
     let modes = named_modes(&model, &u).unwrap();
-    let pitch = modes
+    // The cabin's x mode (≈ 5.6 Hz, ζ ≈ 0.017: its start transient decays in ~2 s).
+    let mode = modes
         .iter()
-        .find(|m| m.direction == "pitch of cabin" && m.frequency_hz < 10.0)
-        .expect("the cabin's pitch mode");
-    let resonant = 5.0 * pitch.frequency_hz;
+        .find(|m| m.direction == "x of cabin" && m.frequency_hz < 10.0)
+        .expect("the cabin's x mode");
+    let resonant = wavelength * mode.frequency_hz;
+    // rtol 1e-7: the amplitudes need three digits, not ten (and the test stays short).
     let options = RideOptions {
         rate_hz: 200.0,
+        tolerances: (1e-7, 1e-9),
         ..RideOptions::default()
     };
-    let rms: Vec<f64> = [0.85, 1.0, 1.15]
+    let response: Vec<f64> = [0.7, 1.0, 1.3]
         .iter()
         .map(|f| {
-            let figures = constant_speed(&model, f * resonant, 16.0, 8.0, &options).unwrap();
-            figures[0].rms_mg
+            let v = f * resonant;
+            let r = constant_speed(&model, v, v / wavelength, 8.0, 4.0, &options).unwrap();
+            r.harmonic_mg[0]
         })
         .collect();
     eprintln!(
-        "pitch mode {} Hz, v = {resonant} m/s; RMS a_x at 0.85, 1, 1.15 v: {rms:?}",
-        pitch.frequency_hz
+        "x mode {} Hz, v = {resonant} m/s; a_x at v/λ for 0.7, 1, 1.3 v: {response:?} mg",
+        mode.frequency_hz
     );
-    // With ζ ≈ 0.01 the resonance amplifies by ~1/(2ζ) against 1/|1 − 0.85²| ≈ 3.6 off it.
-    assert!(rms[1] > 2.0 * rms[0] && rms[1] > 2.0 * rms[2], "{rms:?}");
+    // At resonance the response is amplified by ~1/(2ζ) ≈ 30 over the static one, off it by
+    // 1/|1 − 0.7²| ≈ 2 at most (and the rail's slope, ∝ v, changes it by 1.3 at most).
+    assert!(
+        response[1] > 3.0 * response[0] && response[1] > 3.0 * response[2],
+        "{response:?}"
+    );
 }

@@ -12,7 +12,7 @@ use crate::model3d::{Pts3dModel, generic_model};
 use crate::plot::{Figure, write_png_and_svg};
 use crate::results::ResultDir;
 use crate::ride::profile::TravelProfile;
-use crate::ride::run::{AxisComfort, RideOptions, constant_speed, ride};
+use crate::ride::run::{ConstantSpeedResponse, RideOptions, constant_speed, ride};
 use crate::solver::{Solver, apply_settings};
 
 /// The ride's CSV.
@@ -55,9 +55,9 @@ fn build(args: &RideArgs) -> Result<Box<dyn mbs_runtime::Multibody>, PtsError> {
 #[derive(Debug, Serialize)]
 struct SweepSummary {
     wavelength_m: f64,
-    /// `(speed [m/s], excitation v/λ [Hz], figures per axis)`.
-    points: Vec<(f64, f64, Vec<AxisComfort>)>,
-    /// The speed of the largest horizontal (x) RMS and its excitation frequency.
+    /// `(speed [m/s], excitation v/λ [Hz], figures)`.
+    points: Vec<(f64, f64, ConstantSpeedResponse)>,
+    /// The speed of the largest a_x amplitude at v/λ and its excitation frequency.
     peak_speed_m_s: f64,
     peak_excitation_hz: f64,
     /// The modes below 10 Hz (Hz, main direction), for comparison.
@@ -116,6 +116,7 @@ pub fn run(args: &RideArgs) -> Result<(), PtsError> {
             let figures = constant_speed(
                 model.as_ref(),
                 v,
+                v / args.wavelength,
                 args.sweep_duration,
                 args.sweep_duration / 2.0,
                 &options,
@@ -124,7 +125,7 @@ pub fn run(args: &RideArgs) -> Result<(), PtsError> {
         }
         let (peak_speed, peak_excitation) = points
             .iter()
-            .max_by(|a, b| a.2[0].rms_mg.total_cmp(&b.2[0].rms_mg))
+            .max_by(|a, b| a.2.harmonic_mg[0].total_cmp(&b.2.harmonic_mg[0]))
             .map_or((0.0, 0.0), |p| (p.0, p.1));
         let u = holding_input_vector(model.as_ref())?;
         let modes_below_10_hz = named_modes(model.as_ref(), &u)?
@@ -135,29 +136,31 @@ pub fn run(args: &RideArgs) -> Result<(), PtsError> {
         out.write_with(SWEEP_CSV, |w| {
             writeln!(
                 w,
-                "speed_m_s,excitation_hz,peak_x_mg,rms_x_mg,peak_y_mg,rms_y_mg,peak_z_mg,rms_z_mg"
+                "speed_m_s,excitation_hz,harmonic_x_mg,harmonic_y_mg,harmonic_z_mg,peak_x_mg,rms_x_mg,peak_y_mg,rms_y_mg,peak_z_mg,rms_z_mg"
             )?;
-            for (v, f, a) in &points {
+            for (v, f, r) in &points {
+                let (a, h) = (&r.axes, r.harmonic_mg);
                 writeln!(
                     w,
-                    "{v},{f},{},{},{},{},{},{}",
+                    "{v},{f},{},{},{},{},{},{},{},{},{}",
+                    h[0], h[1], h[2],
                     a[0].peak_mg, a[0].rms_mg, a[1].peak_mg, a[1].rms_mg, a[2].peak_mg, a[2].rms_mg
                 )?;
             }
             Ok(())
         })?;
-        let curve: Vec<(f64, f64)> = points.iter().map(|p| (p.0, p.2[0].rms_mg)).collect();
+        let curve: Vec<(f64, f64)> = points.iter().map(|p| (p.0, p.2.harmonic_mg[0])).collect();
         write_png_and_svg(
             &Figure {
-                title: "Constant-speed runs over wavy rails: cabin a_x RMS vs speed",
+                title: "Constant-speed runs over wavy rails: cabin a_x at v/λ vs speed",
                 x_label: "speed v [m/s]",
-                y_label: "RMS a_x [mg]",
+                y_label: "amplitude of a_x at v/λ [mg]",
                 samples: &curve,
-                series_label: "RMS a_x (second half of each run)",
+                series_label: "a_x amplitude at v/λ (second half of each run)",
                 limit: None,
             },
             &mut out,
-            "ride_sweep_rms_x",
+            "ride_sweep_x",
         )?;
         let summary = SweepSummary {
             wavelength_m: args.wavelength,
@@ -173,7 +176,7 @@ pub fn run(args: &RideArgs) -> Result<(), PtsError> {
             print_stdout(&text)
         } else {
             let mut report = format!(
-                "speed sweep, λ = {} m: largest a_x RMS at v = {:.3} m/s (v/λ = {:.3} Hz)\nmodes below 10 Hz:\n",
+                "speed sweep, λ = {} m: largest a_x at v/λ for v = {:.3} m/s (v/λ = {:.3} Hz)\nmodes below 10 Hz:\n",
                 args.wavelength, summary.peak_speed_m_s, summary.peak_excitation_hz
             );
             for (f, d) in &summary.modes_below_10_hz {

@@ -111,16 +111,51 @@ pub fn ride<M: Multibody + ?Sized>(
     Ok((samples, summary))
 }
 
+/// The figures of a constant-speed run over its window.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ConstantSpeedResponse {
+    /// Peak and RMS per axis (mg).
+    pub axes: Vec<AxisComfort>,
+    /// Amplitude of the cabin's `[a_x, a_y, a_z]` at the excitation frequency (mg), by a
+    /// Hann-windowed Fourier coefficient: the forced response, with the start transient's free
+    /// oscillations at the modes' own frequencies suppressed (they leak by less than 1 % once
+    /// they lie three frequency bins `1/window` away).
+    pub harmonic_mg: [f64; 3],
+}
+
+/// Amplitude (same unit as the values) of the component at `frequency_hz` of the samples
+/// `(t, value)`, Hann-windowed: `|Σ w v e^{−jωt}| · 2 / Σ w`.
+pub fn harmonic_amplitude(samples: &[(f64, f64)], frequency_hz: f64) -> f64 {
+    let (Some(first), Some(last)) = (samples.first(), samples.last()) else {
+        return 0.0;
+    };
+    let span = last.0 - first.0;
+    if span <= 0.0 {
+        return 0.0;
+    }
+    let omega = 2.0 * std::f64::consts::PI * frequency_hz;
+    let (mut re, mut im, mut weight) = (0.0, 0.0, 0.0);
+    for &(t, v) in samples {
+        let w = 0.5 - 0.5 * (2.0 * std::f64::consts::PI * (t - first.0) / span).cos();
+        re += w * v * (omega * t).cos();
+        im += w * v * (omega * t).sin();
+        weight += w;
+    }
+    2.0 * re.hypot(im) / weight
+}
+
 /// A run at constant speed `speed` (m/s) for `duration` (s): the sledge and the cabin start
-/// at that speed in the rest equilibrium, the set point moves with it. Its comfort figures
-/// are taken over `t ≥ from` (s), after the start transient.
+/// at that speed in the rest equilibrium, the set point moves with it. Its figures are taken
+/// over `t ≥ from` (s), after the start transient; the harmonic amplitude at
+/// `excitation_hz` (the rail's `v/λ`).
 pub fn constant_speed<M: Multibody + ?Sized>(
     model: &M,
     speed: f64,
+    excitation_hz: f64,
     duration: f64,
     from: f64,
     options: &RideOptions,
-) -> Result<Vec<AxisComfort>, PtsError> {
+) -> Result<ConstantSpeedResponse, PtsError> {
     if !(speed.is_finite() && speed > 0.0) {
         return Err(PtsError::Usage(format!(
             "the speed must be positive, got {speed} m/s"
@@ -134,7 +169,17 @@ pub fn constant_speed<M: Multibody + ?Sized>(
         (speed * t, speed, 0.0)
     })?;
     let after: Vec<RideSample> = samples.into_iter().filter(|s| s.t >= from).collect();
-    Ok(axis_comfort(&after, 0.0))
+    let harmonic = |k: usize| {
+        let series: Vec<(f64, f64)> = after
+            .iter()
+            .map(|s| (s.t, s.cabin_acceleration[k] / MILLI_G))
+            .collect();
+        harmonic_amplitude(&series, excitation_hz)
+    };
+    Ok(ConstantSpeedResponse {
+        axes: axis_comfort(&after, 0.0),
+        harmonic_mg: [harmonic(0), harmonic(1), harmonic(2)],
+    })
 }
 
 fn integrate<M: Multibody + ?Sized>(
@@ -236,4 +281,27 @@ fn axis_comfort(samples: &[RideSample], offset: f64) -> Vec<AxisComfort> {
             }
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::harmonic_amplitude;
+
+    #[test]
+    fn harmonic_amplitude_finds_a_sine_and_ignores_one_three_bins_away() {
+        let f = 2.0;
+        let samples: Vec<(f64, f64)> = (0..4001)
+            .map(|i| {
+                let t = 1.0 + i as f64 * 1e-3;
+                let w = 2.0 * std::f64::consts::PI;
+                (
+                    t,
+                    3.0 * (w * f * t + 0.4).sin() + 5.0 * (w * (f + 0.75) * t).sin(),
+                )
+            })
+            .collect();
+        // 4 s window: 0.75 Hz is three bins; Hann leakage there is below 1e-2 of 5.
+        let a = harmonic_amplitude(&samples, f);
+        assert!((a - 3.0).abs() < 0.05, "{a}");
+    }
 }
