@@ -103,7 +103,6 @@ pub fn run(args: &RideArgs) -> Result<(), PtsError> {
         rate_hz: args.rate,
         ..RideOptions::default()
     };
-    let mut out = ResultDir::prepare(&args.out)?;
     if let Some(sweep) = &args.sweep {
         let speeds = parse_sweep(sweep)?;
         if !(args.sweep_duration.is_finite() && args.sweep_duration > 0.0) {
@@ -111,6 +110,7 @@ pub fn run(args: &RideArgs) -> Result<(), PtsError> {
                 "--sweep-duration must be positive".to_owned(),
             ));
         }
+        let mut out = ResultDir::prepare(&args.out)?;
         let mut points = Vec::new();
         for &v in &speeds {
             let figures = constant_speed(
@@ -186,6 +186,7 @@ pub fn run(args: &RideArgs) -> Result<(), PtsError> {
         };
     }
     let profile = TravelProfile::new(args.height, args.speed, args.accel, args.jerk)?;
+    let mut out = ResultDir::prepare(&args.out)?;
     let (samples, summary) = ride(model.as_ref(), profile, &options)?;
     out.write_with(RIDE_CSV, |w| {
         writeln!(w, "t_s,z_m,v_m_s,z_ref_m,v_ref_m_s,a_ref_m_s2,a_x_m_s2,a_y_m_s2,a_z_m_s2,closing_residual_m")?;
