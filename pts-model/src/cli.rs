@@ -35,6 +35,10 @@ pub enum Command {
     /// Active cabin damping (issue 18): design a controller on the linearized model, or run it
     /// on the nonlinear model beside the passive cabin.
     Control(ControlArgs),
+    /// A whole ride of the spatial model (`--model 3d`): jerk-limited travel over wavy rails
+    /// with joints and motor ripple; CSV, figures of the cabin acceleration and the travel,
+    /// JSON summary with comfort figures per axis; `--sweep` runs constant speeds instead.
+    Ride(RideArgs),
     /// Work–precision diagram of the chapter-5 scenario: error of the end state against a
     /// tight reference vs. wall time, per integrator and formulation (CSV, PNG, SVG, table).
     WorkPrecision(WorkPrecisionArgs),
@@ -155,6 +159,62 @@ pub struct BenchArgs {
     pub seed: Option<u64>,
 }
 
+/// Options of `pts ride`.
+#[derive(Debug, Args)]
+pub struct RideArgs {
+    /// The model: only `3d` has a travel.
+    #[arg(long = "model", value_enum, default_value_t = ModelVariant::Spatial)]
+    pub variant: ModelVariant,
+    /// Ride height (m).
+    #[arg(long, default_value_t = 30.0, allow_negative_numbers = true)]
+    pub height: f64,
+    /// Speed limit of the profile (m/s).
+    #[arg(long, default_value_t = 5.0, allow_negative_numbers = true)]
+    pub speed: f64,
+    /// Acceleration limit (m/s²).
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    pub accel: f64,
+    /// Jerk limit (m/s³).
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    pub jerk: f64,
+    /// Rail waviness wavelength (m; sets `lambda_R`).
+    #[arg(long, default_value_t = 10.0, allow_negative_numbers = true)]
+    pub wavelength: f64,
+    /// Frontal (x) waviness amplitude of both rails (mm; `A_xl`, `A_xr`). The paper's 3 mm
+    /// rail unevenness as peak-to-peak.
+    #[arg(long, default_value_t = 1.5, allow_negative_numbers = true)]
+    pub amplitude_x_mm: f64,
+    /// Lateral (y) waviness amplitude of both rails (mm; `A_yl`, `A_yr`), the right rail a
+    /// quarter wave behind the left (`phi_r = −π/2`).
+    #[arg(long, default_value_t = 0.5, allow_negative_numbers = true)]
+    pub amplitude_y_mm: f64,
+    /// Rail joint bump in both directions, every rail length of 5 m (mm; `h_Jx`, `h_Jy`).
+    #[arg(long, default_value_t = 0.2, allow_negative_numbers = true)]
+    pub joint_mm: f64,
+    /// Motor force ripple amplitude (N; `A_mr`), pole pitch `lambda_m`.
+    #[arg(long, default_value_t = 100.0, allow_negative_numbers = true)]
+    pub ripple_n: f64,
+    /// Instead of one ride: constant-speed runs at `FROM:TO:COUNT` speeds (m/s), each
+    /// `--sweep-duration` long, comfort figures over its second half.
+    #[arg(long, value_name = "FROM:TO:COUNT")]
+    pub sweep: Option<String>,
+    /// Duration of each constant-speed run of `--sweep` (s).
+    #[arg(long, default_value_t = 20.0, allow_negative_numbers = true)]
+    pub sweep_duration: f64,
+    /// Output sample rate (Hz).
+    #[arg(long, default_value_t = 1000.0, allow_negative_numbers = true)]
+    pub rate: f64,
+    /// Directory for the CSV, the figures and the summary (created if missing).
+    #[arg(long, default_value = "results", value_name = "DIR")]
+    pub out: PathBuf,
+    /// Print the summary as one JSON object.
+    #[arg(long)]
+    pub json: bool,
+    /// The model (the `--set` values are applied after the rail options).
+    #[command(flatten)]
+    pub model: ModelArgs,
+}
+
 /// Options of `pts work-precision`.
 #[derive(Debug, Args)]
 pub struct WorkPrecisionArgs {
@@ -205,6 +265,17 @@ impl From<SolverArg> for Solver {
             SolverArg::Generic => Solver::Generic,
         }
     }
+}
+
+/// `--model` values: which PTS model.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ModelVariant {
+    /// The planar design model (`specs/pts2d.toml`, MODEL.md).
+    #[value(name = "2d")]
+    Planar,
+    /// The detailed spatial model (`specs/pts3d.toml`, MODEL3D.md).
+    #[value(name = "3d")]
+    Spatial,
 }
 
 /// `--formulation` values.
@@ -285,6 +356,10 @@ pub struct SimulateArgs {
     /// Print the summary as one JSON object.
     #[arg(long)]
     pub json: bool,
+    /// Which model: the planar design model of MODEL.md (`2d`) or the detailed spatial model
+    /// of MODEL3D.md (`3d`).
+    #[arg(long = "model", value_enum, default_value_t = ModelVariant::Planar)]
+    pub variant: ModelVariant,
     /// The model.
     #[command(flatten)]
     pub model: ModelArgs,
@@ -296,6 +371,10 @@ pub struct AnalysisArgs {
     /// Print the result as one JSON object.
     #[arg(long)]
     pub json: bool,
+    /// Which model: the planar design model of MODEL.md (`2d`) or the detailed spatial model
+    /// of MODEL3D.md (`3d`).
+    #[arg(long = "model", value_enum, default_value_t = ModelVariant::Planar)]
+    pub variant: ModelVariant,
     /// The model.
     #[command(flatten)]
     pub model: ModelArgs,
@@ -315,6 +394,22 @@ mod tests {
         assert_eq!(args.out, PathBuf::from("results"));
         assert_eq!(args.formulation, FormulationArg::Partitioned);
         assert!(args.model.set.is_empty() && !args.json);
+    }
+
+    #[test]
+    fn model_option_selects_the_planar_or_the_spatial_model() {
+        let cli = Cli::try_parse_from(["pts", "modes"]).unwrap();
+        let Command::Modes(args) = cli.command else {
+            panic!("not modes")
+        };
+        assert_eq!(args.variant, ModelVariant::Planar);
+        let cli = Cli::try_parse_from(["pts", "simulate", "--model", "3d"]).unwrap();
+        let Command::Simulate(args) = cli.command else {
+            panic!("not simulate")
+        };
+        assert_eq!(args.variant, ModelVariant::Spatial);
+        let error = Cli::try_parse_from(["pts", "equilibrium", "--model", "4d"]).unwrap_err();
+        assert_eq!(error.exit_code(), 2);
     }
 
     #[test]
