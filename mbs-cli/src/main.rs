@@ -6,6 +6,7 @@
 //! scenario or run has errors, 2 usage errors (clap's convention).
 
 mod analysis;
+mod fmu;
 mod new;
 mod output;
 mod scenarios;
@@ -104,6 +105,9 @@ enum Command {
     Sweep(sweep::SweepArgs),
     /// Scaffold a Cargo crate around the model derived from a spec, running its scenarios.
     New(new::NewArgs),
+    /// Build an FMI 3.0 FMU (model exchange and co-simulation) of the model derived from a
+    /// spec, optionally driven by a scenario.
+    Fmu(fmu::FmuArgs),
 }
 
 fn main() -> ExitCode {
@@ -136,6 +140,7 @@ fn main() -> ExitCode {
         Command::Linearize { args, out } => finish(analysis::linearize(&args, &out)),
         Command::Sweep(args) => finish(sweep::sweep(&args)),
         Command::New(args) => finish(new::new(&args)),
+        Command::Fmu(args) => finish(fmu::fmu(&args)),
     }
 }
 

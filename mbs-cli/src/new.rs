@@ -74,11 +74,15 @@ fn valid_name(name: &str) -> bool {
             .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_' || c == '-')
 }
 
-/// The dependency lines of the scaffolded `Cargo.toml` (see the module docs for `source`).
-fn dependencies(source: Source, mbs: Option<&Path>) -> Result<String, CliError> {
+/// The dependency lines of the scaffolded `Cargo.toml` (see the module docs for `source`) on
+/// `crates` of the mbs workspace (`mbs-runtime`, `mbs-spec`; `mbs fmu` adds `mbs-fmu`).
+pub fn dependencies(source: Source, mbs: Option<&Path>, crates: &[&str]) -> Result<String, CliError> {
     let registry = || {
         let version = env!("CARGO_PKG_VERSION");
-        format!("mbs-runtime = \"{version}\"\nmbs-spec = \"{version}\"\n")
+        crates
+            .iter()
+            .map(|c| format!("{c} = \"{version}\"\n"))
+            .collect::<String>()
     };
     if source == Source::Registry {
         return Ok(registry());
@@ -102,21 +106,26 @@ fn dependencies(source: Source, mbs: Option<&Path>) -> Result<String, CliError> 
             ));
         }
     };
-    let found = root.canonicalize().ok().filter(|r| {
-        r.join("mbs-runtime/Cargo.toml").is_file() && r.join("mbs-spec/Cargo.toml").is_file()
-    });
+    let found = root
+        .canonicalize()
+        .ok()
+        .filter(|r| crates.iter().all(|c| r.join(c).join("Cargo.toml").is_file()));
     let Some(root) = found else {
         return Err(CliError::Usage(format!(
-            "`{}` is not an mbs workspace (no mbs-runtime/Cargo.toml and mbs-spec/Cargo.toml in it)",
-            root.display()
+            "`{}` is not an mbs workspace (no {} in it)",
+            root.display(),
+            crates
+                .iter()
+                .map(|c| format!("{c}/Cargo.toml"))
+                .collect::<Vec<_>>()
+                .join(", ")
         )));
     };
     // TOML basic strings: Rust's `{:?}` escapes `\` and `"` the same way.
-    Ok(format!(
-        "mbs-runtime = {{ path = {:?} }}\nmbs-spec = {{ path = {:?} }}\n",
-        root.join("mbs-runtime").display().to_string(),
-        root.join("mbs-spec").display().to_string()
-    ))
+    Ok(crates
+        .iter()
+        .map(|c| format!("{c} = {{ path = {:?} }}\n", root.join(c).display().to_string()))
+        .collect())
 }
 
 /// The files of the crate, `(relative path, contents)`.
@@ -291,7 +300,7 @@ pub fn new(args: &NewArgs) -> Result<(), CliError> {
         &args.name,
         &spec_file,
         &type_name,
-        &dependencies(args.source, args.mbs.as_deref())?,
+        &dependencies(args.source, args.mbs.as_deref(), &["mbs-runtime", "mbs-spec"])?,
     );
     let spec_text = std::fs::read_to_string(&args.spec)
         .map_err(|e| CliError::Failed(format!("cannot read `{}`: {e}", args.spec.display())))?;
