@@ -40,6 +40,10 @@ pub struct FmuArgs {
     /// `<temp>/mbs-fmu-<model>`). `CARGO_TARGET_DIR` is honoured.
     #[arg(long)]
     pub build_dir: Option<PathBuf>,
+    /// Cargo's target directory for the FMU's crate (default: `CARGO_TARGET_DIR`, else
+    /// `target/` in the build directory).
+    #[arg(long, value_name = "DIR")]
+    pub target_dir: Option<PathBuf>,
     /// Build the shared library with Cargo's dev profile (the model and runtime optimised,
     /// the rest not; compiles faster) instead of release.
     #[arg(long)]
@@ -93,6 +97,7 @@ pub fn fmu(args: &FmuArgs) -> Result<(), CliError> {
         dependencies,
         lock_file,
         build_dir,
+        target_dir: args.target_dir.clone(),
         release: !args.debug,
         offline: args.offline,
         generation_tool: format!("mbs {}", env!("CARGO_PKG_VERSION")),

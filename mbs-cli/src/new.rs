@@ -76,7 +76,11 @@ fn valid_name(name: &str) -> bool {
 
 /// The dependency lines of the scaffolded `Cargo.toml` (see the module docs for `source`) on
 /// `crates` of the mbs workspace (`mbs-runtime`, `mbs-spec`; `mbs fmu` adds `mbs-fmu`).
-pub fn dependencies(source: Source, mbs: Option<&Path>, crates: &[&str]) -> Result<String, CliError> {
+pub fn dependencies(
+    source: Source,
+    mbs: Option<&Path>,
+    crates: &[&str],
+) -> Result<String, CliError> {
     let registry = || {
         let version = env!("CARGO_PKG_VERSION");
         crates
@@ -106,10 +110,11 @@ pub fn dependencies(source: Source, mbs: Option<&Path>, crates: &[&str]) -> Resu
             ));
         }
     };
-    let found = root
-        .canonicalize()
-        .ok()
-        .filter(|r| crates.iter().all(|c| r.join(c).join("Cargo.toml").is_file()));
+    let found = root.canonicalize().ok().filter(|r| {
+        crates
+            .iter()
+            .all(|c| r.join(c).join("Cargo.toml").is_file())
+    });
     let Some(root) = found else {
         return Err(CliError::Usage(format!(
             "`{}` is not an mbs workspace (no {} in it)",
@@ -124,7 +129,12 @@ pub fn dependencies(source: Source, mbs: Option<&Path>, crates: &[&str]) -> Resu
     // TOML basic strings: Rust's `{:?}` escapes `\` and `"` the same way.
     Ok(crates
         .iter()
-        .map(|c| format!("{c} = {{ path = {:?} }}\n", root.join(c).display().to_string()))
+        .map(|c| {
+            format!(
+                "{c} = {{ path = {:?} }}\n",
+                root.join(c).display().to_string()
+            )
+        })
         .collect())
 }
 
@@ -300,7 +310,11 @@ pub fn new(args: &NewArgs) -> Result<(), CliError> {
         &args.name,
         &spec_file,
         &type_name,
-        &dependencies(args.source, args.mbs.as_deref(), &["mbs-runtime", "mbs-spec"])?,
+        &dependencies(
+            args.source,
+            args.mbs.as_deref(),
+            &["mbs-runtime", "mbs-spec"],
+        )?,
     );
     let spec_text = std::fs::read_to_string(&args.spec)
         .map_err(|e| CliError::Failed(format!("cannot read `{}`: {e}", args.spec.display())))?;

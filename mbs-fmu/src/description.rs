@@ -162,6 +162,9 @@ pub fn model_description(header: &Header, variables: &Variables) -> String {
         if let Some(start) = v.start {
             let _ = write!(attributes, " start=\"{}\"", number(start));
         }
+        if let Some(nominal) = v.nominal {
+            let _ = write!(attributes, " nominal=\"{}\"", number(nominal));
+        }
         if let Some(of) = v.derivative_of {
             let _ = write!(attributes, " derivative=\"{of}\"");
         }

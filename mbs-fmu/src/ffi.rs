@@ -478,7 +478,7 @@ pub unsafe fn get_continuous_state_derivatives(
     }
 }
 
-/// `fmi3GetNominalsOfContinuousStates`: 1 for every state.
+/// `fmi3GetNominalsOfContinuousStates`.
 ///
 /// # Safety
 /// As [`with`]; `nominals` has room for `n`.
@@ -492,16 +492,7 @@ pub unsafe fn get_nominals_of_continuous_states(
     // SAFETY: forwarded contract.
     unsafe {
         with(instance, |i| {
-            let nominals = nominals.ok_or("fmi3GetNominalsOfContinuousStates: null array")?;
-            if nominals.len() != i.state_count() {
-                return Err(format!(
-                    "room for {} nominals, the model has {} states",
-                    nominals.len(),
-                    i.state_count()
-                ));
-            }
-            nominals.fill(1.0);
-            Ok(())
+            i.nominals(nominals.ok_or("fmi3GetNominalsOfContinuousStates: null array")?)
         })
     }
 }

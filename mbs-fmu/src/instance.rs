@@ -218,6 +218,14 @@ impl<M: Multibody + ?Sized> LoopClosure<M> for Lent<'_> {
     }
 }
 
+/// The states' nominal value: the scenario's `atol / rtol`. An importer that scales its
+/// absolute tolerance by the nominals (FMPy's CVODE: `atol = rtol · nominal`) then integrates
+/// at the scenario's absolute tolerance; with nominal 1 the PTS cabin's micrometre
+/// deflections would be resolved only to `rtol` metres.
+pub fn state_nominal(scenario: &Scenario) -> f64 {
+    scenario.absolute_tolerance / scenario.relative_tolerance
+}
+
 /// Most integrator steps one `fmi3DoStep` may take.
 const MAX_STEPS_PER_COMMUNICATION_STEP: usize = 1_000_000;
 
@@ -303,7 +311,8 @@ impl Instance {
         let (x, signals) = start_of(model.as_ref(), scenario).map_err(message)?;
         let closure = Partitioning::new(model.as_ref()).map_err(message)?;
         let recorder = closure.clone();
-        let variables = Variables::new(spec, spec_source, model.as_ref(), &x);
+        let nominal = state_nominal(scenario);
+        let variables = Variables::new(spec, spec_source, model.as_ref(), &x, nominal);
         let dims = model.dimensions();
         let parameters = variables
             .list
@@ -509,6 +518,20 @@ impl Instance {
         }
         self.refresh()?;
         dx.copy_from_slice(&self.dx);
+        Ok(())
+    }
+
+    /// `fmi3GetNominalsOfContinuousStates`: [`state_nominal`] for every state.
+    pub fn nominals(&self, nominals: &mut [f64]) -> Result<(), String> {
+        if nominals.len() != self.x.len() {
+            return Err(format!(
+                "room for {} nominals, the model has {} states",
+                nominals.len(),
+                self.x.len()
+            ));
+        }
+        let (rtol, atol) = self.scenario_tolerances;
+        nominals.fill(atol / rtol);
         Ok(())
     }
 

@@ -39,6 +39,10 @@ pub struct FmuOptions {
     pub lock_file: Option<PathBuf>,
     /// Where the crate is written and built (kept, so that a second build is incremental).
     pub build_dir: PathBuf,
+    /// Cargo's target directory (`--target-dir`); `None`: Cargo's default (`CARGO_TARGET_DIR`
+    /// or `target/` in the build directory). One shared with other builds of the same
+    /// dependencies (e.g. the crates of `mbs new`) compiles them once.
+    pub target_dir: Option<PathBuf>,
     /// Build with Cargo's release profile (the default for users) or the dev profile (which
     /// the crate optimises for the model and the runtime; faster to compile, for tests).
     pub release: bool,
@@ -307,6 +311,9 @@ fn cargo_build(root: &Path, options: &FmuOptions) -> Result<PathBuf, String> {
     }
     if options.offline {
         command.arg("--offline");
+    }
+    if let Some(target) = &options.target_dir {
+        command.arg("--target-dir").arg(target);
     }
     let output = command
         .output()

@@ -55,6 +55,9 @@ pub struct Variable {
     pub start: Option<f64>,
     /// Value reference of the variable it is the derivative of.
     pub derivative_of: Option<u32>,
+    /// Nominal value (states): the magnitude below which an importer's error control should
+    /// be absolute.
+    pub nominal: Option<f64>,
 }
 
 /// The variable table of one FMU.
@@ -70,8 +73,15 @@ pub struct Variables {
 
 impl Variables {
     /// The variables of `model` (built from `spec`, whose source text `spec_source` gives the
-    /// parameter descriptions), with the start state `x0 = [y, ẏ, filter states]`.
-    pub fn new(spec: &Model, spec_source: &str, model: &dyn Multibody, x0: &[f64]) -> Variables {
+    /// parameter descriptions), with the start state `x0 = [y, ẏ, filter states]` and the
+    /// states' nominal value `nominal` (see [`Variable::nominal`]).
+    pub fn new(
+        spec: &Model,
+        spec_source: &str,
+        model: &dyn Multibody,
+        x0: &[f64],
+        nominal: f64,
+    ) -> Variables {
         let units = Units::of(spec);
         let descriptions = parameter_descriptions(spec_source);
         let mut list = vec![Variable {
@@ -82,6 +92,7 @@ impl Variables {
             description: "simulation time".into(),
             start: None,
             derivative_of: None,
+            nominal: None,
         }];
         let push = |list: &mut Vec<Variable>,
                     name: String,
@@ -99,6 +110,7 @@ impl Variables {
                 description,
                 start,
                 derivative_of,
+                nominal: matches!(role, Role::State(_)).then_some(nominal),
             });
             value_reference
         };

@@ -38,6 +38,9 @@ pub enum Command {
     /// Work–precision diagram of the chapter-5 scenario: error of the end state against a
     /// tight reference vs. wall time, per integrator and formulation (CSV, PNG, SVG, table).
     WorkPrecision(WorkPrecisionArgs),
+    /// The model as an FMI 3.0 FMU (model exchange and co-simulation) with the chapter-5
+    /// scenario inside, for Simulink, Modelica tools and FMPy.
+    Fmu(crate::commands::fmu::FmuArgs),
 }
 
 /// Options of `pts control`.

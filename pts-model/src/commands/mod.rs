@@ -3,6 +3,7 @@
 mod bench;
 mod control;
 mod equilibrium;
+pub mod fmu;
 mod modes;
 mod simulate;
 mod work_precision;
@@ -25,6 +26,7 @@ pub fn run(cli: Cli) -> Result<(), PtsError> {
         Command::Bench(args) => bench::run(&args),
         Command::Control(args) => control::run(&args),
         Command::WorkPrecision(args) => work_precision::run(&args),
+        Command::Fmu(args) => fmu::run(&args),
     }
 }
 
