@@ -184,12 +184,14 @@ fn the_quarter_car_fmu_is_valid_for_fmpy_and_reproduces_mbs_simulate() {
         eprintln!("co-simulation {name}: {d:.2e} of the column's scale");
         worst = worst.max(d);
     }
-    assert!(worst < 1e-8, "co-simulation deviates by {worst:e}");
+    // Measured 7.2e-10 (the wheel acceleration through the bumps); tests/new.rs holds the
+    // generated model to the generic one at 1e-8 on this scenario, here 5e-9.
+    assert!(worst < 5e-9, "co-simulation deviates by {worst:e}");
 
     // Model exchange: FMPy's CVODE (BDF, variable order) integrates the FMU's derivatives
-    // at relative tolerance 1e-10. Its error against the tight reference is CVODE's
-    // global error, measured at 2e-6 of the scale on the bump's accelerations; the bound
-    // leaves a factor 5.
+    // at relative tolerance 1e-10 (absolute: that times the states' nominal, the scenario's
+    // atol/rtol). Its error against the tight reference is CVODE's global error, measured
+    // at 4.9e-9 of the scale (the body acceleration); the bound leaves a factor 4.
     let started = std::time::Instant::now();
     let (_, me) = fmpy_run(
         &dir,
@@ -209,7 +211,7 @@ fn the_quarter_car_fmu_is_valid_for_fmpy_and_reproduces_mbs_simulate() {
         eprintln!("model exchange {name}: {d:.2e} of the column's scale");
         worst = worst.max(d);
     }
-    assert!(worst < 1e-5, "model exchange deviates by {worst:e}");
+    assert!(worst < 2e-8, "model exchange deviates by {worst:e}");
 }
 
 /// The README's FMPy script (the first ```python block of the FMU section).
@@ -299,15 +301,16 @@ fn the_pts_fmu_reproduces_the_comfort_figures_of_pts_simulate() {
         relative(cs)
     );
     assert!(relative(cs) < 1e-6);
-    // Model exchange: FMPy's CVODE at relative tolerance 1e-10 (its absolute tolerance is
-    // the relative one times the nominal 1); its global error on the start-up transient's
-    // peak is what separates the figures (measured 5e-5 relative); bound with a factor 2.
+    // Model exchange: FMPy's CVODE at relative tolerance 1e-10 (absolute: 1e-12, through the
+    // states' nominal 1e-2 = the scenario's atol/rtol); its global error on the start-up
+    // transient's peak is what separates the figures: measured 2.3e-5 relative on the peak
+    // (6.8e-6 on the window's peak, 2.5e-6 on its RMS); bound with a factor 2.
     let me = through("ModelExchange", ", relative_tolerance=1e-10");
     eprintln!(
         "model-exchange figures {me:?} mg, largest relative difference {:.2e}",
         relative(me)
     );
-    assert!(relative(me) < 1e-4);
+    assert!(relative(me) < 5e-5);
 
     // The README's script on this FMU prints the peak of `pts simulate`.
     let printed = python(&dir, &readme_script());

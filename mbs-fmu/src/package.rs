@@ -145,7 +145,9 @@ pub fn crate_files(
          [profile.dev]\nopt-level = 2\n\n\
          [profile.dev.package.\"*\"]\nopt-level = 0\n\n\
          [profile.dev.package.mbs-runtime]\nopt-level = 2\n\n\
-         [profile.dev.package.nalgebra]\nopt-level = 2\n"
+         [profile.dev.package.nalgebra]\nopt-level = 2\n\n\
+         # The FMU layer instantiates the closure and the integrator over the model.\n\
+         [profile.dev.package.mbs-fmu]\nopt-level = 2\n"
     );
     let (scenario, scenario_name) = match scenario {
         Some(name) => (
