@@ -176,7 +176,7 @@ fn the_quarter_car_fmu_is_valid_for_fmpy_and_reproduces_mbs_simulate() {
         "variable der(z_s) local continuous m/s ",
         "variable der(der(z_s)) local continuous m/s^2 None",
     ] {
-        assert!(text.contains(&line), "{line} not in\n{text}");
+        assert!(text.contains(line), "{line} not in\n{text}");
     }
     let mut worst = 0.0f64;
     for (c, name) in columns.iter().enumerate() {

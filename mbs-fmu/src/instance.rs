@@ -642,7 +642,7 @@ impl Instance {
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<f64, String> {
         self.require_interface(Interface::CoSimulation, "fmi3DoStep")?;
         self.require(&[Mode::Step], "fmi3DoStep")?;
-        if !(h > 0.0) || !h.is_finite() {
+        if !h.is_finite() || h <= 0.0 {
             return Err(format!("communication step {h} s is not positive"));
         }
         // The importer's communication point is the FMU's time, up to the rounding of its
