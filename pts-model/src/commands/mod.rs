@@ -3,6 +3,7 @@
 mod bench;
 mod control;
 mod equilibrium;
+pub mod fmu;
 mod modes;
 mod ride;
 mod simulate;
@@ -28,6 +29,7 @@ pub fn run(cli: Cli) -> Result<(), PtsError> {
         Command::Control(args) => control::run(&args),
         Command::Ride(args) => ride::run(&args),
         Command::WorkPrecision(args) => work_precision::run(&args),
+        Command::Fmu(args) => fmu::run(&args),
     }
 }
 
