@@ -216,6 +216,9 @@ impl<M: Multibody + ?Sized> LoopClosure<M> for Lent<'_> {
     fn set_warm_start(&mut self, yb: &[f64]) -> Result<(), RuntimeError> {
         <Partitioning as LoopClosure<M>>::set_warm_start(self.0, yb)
     }
+    fn hold_branch(&mut self) {
+        self.0.hold_branch();
+    }
 }
 
 /// The states' nominal value: the scenario's `atol / rtol`. An importer that scales its

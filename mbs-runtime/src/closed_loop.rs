@@ -186,8 +186,9 @@ pub struct Partitioning {
     blocks: Vec<usize>,
     /// Work: the rows the LU of `C_d` chose.
     pivot_rows: Vec<usize>,
-    /// The signs of the blocks' `det` at the first successful closure: the assembly branch
-    /// the loops are on (`None` before it).
+    /// The signs of the blocks' `det` at the last successful closure.
+    last_branch: Option<u64>,
+    /// The branch to follow ([`Partitioning::hold_branch`]; `None`: no guard).
     branch: Option<u64>,
     /// The model's spec names, for errors.
     names: ErrorNames,
@@ -287,6 +288,7 @@ impl Partitioning {
             predict: false,
             blocks,
             pivot_rows: vec![0; q],
+            last_branch: None,
             branch: None,
             names: ErrorNames::of(model),
         })
@@ -308,9 +310,8 @@ impl Partitioning {
     }
 
     /// Replace the warm start of the dependent coordinates by those of `yb` (all `f^b` given).
-    /// The next closure starts from them as given (no prediction from an earlier state); the
-    /// assembly branch followed stays that of the first closure of this workspace (a new
-    /// workspace follows whichever branch its first closure lands on).
+    /// The next closure starts from them as given (no prediction from an earlier state); a
+    /// held assembly branch ([`Partitioning::hold_branch`]) stays held.
     pub fn set_warm_start(&mut self, yb: &[f64]) -> Result<(), RuntimeError> {
         check_len("yb", yb, self.dims.open_coordinates)?;
         for &d in &self.dependent {
@@ -318,6 +319,17 @@ impl Partitioning {
         }
         self.predict = false;
         Ok(())
+    }
+
+    /// From now on, follow the assembly branch of the last successful closure: a closure whose
+    /// loop blocks' `det C_d` signs differ from it is [`RuntimeError::ClosureBranchChanged`]
+    /// (and leaves the warm start as it was). The integrators hold the branch of every accepted
+    /// state (through [`crate::system::PartitionedSystem`]); before the first call any branch
+    /// is accepted.
+    pub fn hold_branch(&mut self) {
+        if self.last_branch.is_some() {
+            self.branch = self.last_branch;
+        }
     }
 
     /// Solve `c(y^b) = 0` for the dependent coordinates at minimal coordinates `y`, and form `J`.
@@ -398,7 +410,7 @@ impl Partitioning {
                     Err(RuntimeError::ClosureBranchChanged { time: t })
                 }
                 _ => {
-                    self.branch = Some(pattern);
+                    self.last_branch = Some(pattern);
                     Ok(())
                 }
             }

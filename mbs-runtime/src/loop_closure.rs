@@ -57,6 +57,13 @@ pub trait LoopClosure<M: ?Sized> {
     /// # Errors
     /// A wrong length of `yb`.
     fn set_warm_start(&mut self, yb: &[f64]) -> Result<(), RuntimeError>;
+
+    /// Follow the assembly branch of the last successful closure from now on: a later closure
+    /// that lands on another one (a mirrored dyad) is [`RuntimeError::ClosureBranchChanged`].
+    /// [`crate::system::PartitionedSystem`] calls it at every accepted state, so a trial state
+    /// of an integrator cannot switch assemblies; evaluations at unrelated states (tests,
+    /// sweeps) are not held to one branch. Default: no guard.
+    fn hold_branch(&mut self) {}
 }
 
 impl<M: Multibody + ?Sized> LoopClosure<M> for Partitioning {
@@ -101,6 +108,10 @@ impl<M: Multibody + ?Sized> LoopClosure<M> for Partitioning {
 
     fn set_warm_start(&mut self, yb: &[f64]) -> Result<(), RuntimeError> {
         Partitioning::set_warm_start(self, yb)
+    }
+
+    fn hold_branch(&mut self) {
+        Partitioning::hold_branch(self);
     }
 }
 
@@ -157,5 +168,9 @@ where
         })?;
         FixedPartitioning::set_warm_start(self, yb);
         Ok(())
+    }
+
+    fn hold_branch(&mut self) {
+        FixedPartitioning::hold_branch(self);
     }
 }

@@ -233,6 +233,8 @@ impl<M: Multibody + ?Sized, E: Excitation, C: LoopClosure<M>> OdeSystem
     }
 
     fn checkpoint(&mut self) {
+        // An accepted state: its assembly branch is the one the trials must stay on.
+        self.closure.hold_branch();
         self.checkpoint.clear();
         self.checkpoint
             .extend_from_slice(self.closure.open_coordinates());

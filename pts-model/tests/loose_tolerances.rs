@@ -7,7 +7,8 @@
 //! trial state, and the retry closed the actuator loops on the mirrored assembly (an actuator
 //! length of −0.3 m, its angle turned by an odd multiple of π). Now rejected trials return to
 //! the accepted state's warm start, the closure predicts its start to first order, and a closure
-//! whose `det C_d` changes sign is rejected like a failed trial.
+//! whose loop blocks' `det C_d` signs differ from the last accepted state's is rejected like a
+//! failed trial.
 
 use mbs_runtime::{Method, Multibody, Partitioning, RuntimeError};
 use pts_model::simulation::{Formulation, SimulationOptions, Trajectory, simulate};
@@ -110,6 +111,17 @@ fn a_closure_on_the_mirrored_assembly_is_rejected_by_both_closures() {
         c.iter().all(|v| v.abs() < 1e-12),
         "mirrored state closes the loops: {c:?}"
     );
+    // Not held to a branch (evaluations at unrelated states), a closure takes the mirrored
+    // assembly it is started on.
+    let mut free = Partitioning::new(&model).unwrap();
+    free.close_positions(&model, 0.0, &y).unwrap();
+    free.set_warm_start(&mirrored).unwrap();
+    free.close_positions(&model, 0.5, &y).unwrap();
+    for &d in closure.dependent_indices() {
+        assert!((free.open_coordinates()[d] - mirrored[d]).abs() < 1e-9);
+    }
+    // Held (as the integrators hold every accepted state), it refuses.
+    closure.hold_branch();
     closure.set_warm_start(&mirrored).unwrap();
     match closure.close_positions(&model, 0.5, &y) {
         Err(RuntimeError::ClosureBranchChanged { time }) => assert_eq!(time, 0.5),
@@ -123,6 +135,7 @@ fn a_closure_on_the_mirrored_assembly_is_rejected_by_both_closures() {
 
     let mut fixed = pts_model::model::FixedClosure::new(&model).unwrap();
     fixed.close_positions(&model, 0.0, &y).unwrap();
+    fixed.hold_branch();
     let mut mirrored_fixed = *fixed.open_coordinates();
     mirrored_start(&model, &mut mirrored_fixed, fixed.dependent_indices());
     fixed.set_warm_start(&mirrored_fixed);

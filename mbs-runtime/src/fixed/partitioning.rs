@@ -63,7 +63,9 @@ pub struct FixedPartitioning<const N: usize, const F: usize, const Q: usize, con
     predict: bool,
     /// The loop block of each dependent column ([`crate::assembly_branch`]).
     blocks: [usize; Q],
-    /// The signs of the blocks' `det` at the first successful closure (`None` before it).
+    /// The signs of the blocks' `det` at the last successful closure.
+    last_branch: Option<u64>,
+    /// The branch to follow ([`FixedPartitioning::hold_branch`]; `None`: no guard).
     branch: Option<u64>,
 }
 
@@ -128,6 +130,7 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
             minimal_saved: [0.0; F],
             predict: false,
             blocks,
+            last_branch: None,
             branch: None,
         })
     }
@@ -143,13 +146,20 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
     }
 
     /// Replace the warm start of the dependent coordinates by those of `yb`. The next closure
-    /// starts from them as given; the assembly branch followed stays that of the first closure
-    /// of this workspace.
+    /// starts from them as given; a held assembly branch stays held.
     pub fn set_warm_start(&mut self, yb: &[f64; N]) {
         for &d in &self.dependent {
             self.yb[d] = yb[d];
         }
         self.predict = false;
+    }
+
+    /// As [`crate::Partitioning::hold_branch`]: follow the assembly branch of the last
+    /// successful closure from now on.
+    pub fn hold_branch(&mut self) {
+        if self.last_branch.is_some() {
+            self.branch = self.last_branch;
+        }
     }
 
     /// Solve `c(y^b) = 0` for the dependent coordinates at minimal coordinates `y`, and form
@@ -212,7 +222,7 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
                     Err(RuntimeError::ClosureBranchChanged { time: t })
                 }
                 _ => {
-                    self.branch = Some(pattern);
+                    self.last_branch = Some(pattern);
                     Ok(())
                 }
             }
