@@ -5,8 +5,7 @@
 use mbs_spec::Load;
 
 use super::Derivation;
-use super::columns::Columns;
-use super::vector;
+use super::vector::{self, Vec3};
 
 impl Derivation<'_> {
     /// Add every load to `q^b`.
@@ -24,18 +23,18 @@ impl Derivation<'_> {
             };
             let local = self.symbols.convert3(arena, components);
             let world = vector::mat_vec(arena, &self.kinematics.frame(*axes).rotation, &local);
-            let (action, reaction): (&Columns, Option<&Columns>) = match load {
+            let (action, reaction): (&[Option<Vec3>], Option<&[Option<Vec3>]>) = match load {
                 Load::Force {
                     point, reaction, ..
                 } => (
                     &self.kinematics.point(*point).translational,
-                    reaction.map(|r| &self.kinematics.point(r).translational),
+                    reaction.map(|r| self.kinematics.point(r).translational.as_slice()),
                 ),
                 Load::Torque {
                     frame, reaction, ..
                 } => (
                     &self.kinematics.frame(*frame).rotational,
-                    reaction.map(|r| &self.kinematics.frame(r).rotational),
+                    reaction.map(|r| self.kinematics.frame(r).rotational.as_slice()),
                 ),
             };
             let source = format!("load `{}`", load.name());

@@ -65,10 +65,6 @@ pub struct FunctionStats {
     pub after: OpCounts,
     /// Lines of the formatted function.
     pub lines: usize,
-    /// Entries its plan lists (assignments and mirrored copies); structural zeros left to
-    /// the bulk zeroing of a mostly zero output are not listed, so this is the size of the
-    /// non-zero part of a sparse output.
-    pub planned: usize,
 }
 
 /// Names and sizes shared by the emitters.
@@ -173,7 +169,6 @@ pub fn generate_from(
                 before,
                 after,
                 lines: count,
-                planned: function.plan.assignments.len() + function.plan.epilogue.len(),
             }
         })
         .collect();
