@@ -77,6 +77,21 @@ pub(crate) fn block_signs(
     pattern
 }
 
+/// The branch check of both loop closures: `pattern` (from [`block_signs`]) against the
+/// `held` branch, if any. Returns the pattern to record as the last closure's branch.
+pub(crate) fn follow(
+    held: Option<u64>,
+    pattern: u64,
+    time: f64,
+) -> Result<u64, crate::RuntimeError> {
+    match held {
+        Some(branch) if branch != pattern => {
+            Err(crate::RuntimeError::ClosureBranchChanged { time })
+        }
+        _ => Ok(pattern),
+    }
+}
+
 /// A generic configuration near `reference` for reading `C_d`'s structure: every coordinate
 /// moved by a seeded, irrational-looking amount (so that no trigonometric or product term
 /// vanishes by coincidence, as at the symmetric reference of many models).

@@ -395,7 +395,7 @@ impl Partitioning {
         };
         // The assembly branch: each loop block's `det` keeps its sign along any path of
         // regular configurations, so a change means Newton closed a loop on another assembly
-        // (a mirrored dyad) than the first closed state ([`crate::assembly_branch`]).
+        // (a mirrored dyad) than the held state ([`crate::assembly_branch`]).
         let closed = closed.and_then(|()| {
             self.cd.pivot_rows(&mut self.pivot_rows);
             let rows = &self.pivot_rows;
@@ -405,15 +405,8 @@ impl Partitioning {
                 |k| rows[k],
                 |k| cd.pivot(k) < 0.0,
             );
-            match self.branch {
-                Some(branch) if branch != pattern => {
-                    Err(RuntimeError::ClosureBranchChanged { time: t })
-                }
-                _ => {
-                    self.last_branch = Some(pattern);
-                    Ok(())
-                }
-            }
+            self.last_branch = Some(crate::assembly_branch::follow(self.branch, pattern, t)?);
+            Ok(())
         });
         if let Err(e) = closed {
             for (s, &d) in self.dependent_saved.iter().zip(&self.dependent) {

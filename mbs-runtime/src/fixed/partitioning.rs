@@ -217,15 +217,8 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
                 |k| rows[k],
                 |k| cd.pivot_is_negative(k),
             );
-            match self.branch {
-                Some(branch) if branch != pattern => {
-                    Err(RuntimeError::ClosureBranchChanged { time: t })
-                }
-                _ => {
-                    self.last_branch = Some(pattern);
-                    Ok(())
-                }
-            }
+            self.last_branch = Some(crate::assembly_branch::follow(self.branch, pattern, t)?);
+            Ok(())
         });
         if let Err(e) = closed {
             for &d in &self.dependent {
