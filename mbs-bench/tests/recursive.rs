@@ -151,16 +151,34 @@ fn k_and_q_operations(model: &Model) -> u64 {
 
 #[test]
 fn k_and_q_grow_linearly_on_both_chains() {
-    // Doubling the chain at most doubles `k` + `q`, plus 15 %: the sums the simplifier
-    // flattens (up to 16 operands, e.g. ω = Σ θ̇ of a planar chain) are still growing at
-    // N = 10 (planar 10 → 20 measured 2.6×, 20 → 40 2.08×, spatial 10 → 20 2.1×); a
-    // quadratic growth (the projection form: planar 20 → 40 is 3.9×) fails.
+    // Linear from small N: the cost of each added link is the same whether the chain grows
+    // from N to 2N or from 2N to 4N (within 10 %), and doubling a long chain at most doubles
+    // `k` + `q` plus 5 %. Measured (ops after CSE of k and q together): planar N = 5 / 10 /
+    // 20 / 40: 220 / 490 / 1061 / 2141, i.e. 54.0 then 57.1 per added link, ×2.02 from 20
+    // to 40; spatial N = 5 / 10 / 20: 2058 / 4184 / 8435, 425 per added link both times,
+    // ×2.02. Flattening sums without computing them from their parts (`Arena::sum_part`),
+    // the form before, summed `ω_k = Σ θ̇` and the subtree forces again term by term up to
+    // 16 operands, and fails both checks: planar 281 / 774 / 2004 / 4160 (98.6 then 123 per
+    // added link, ×2.08 from 20 to 40), spatial 2310 / 5005 / 10469 (×2.09 from 10 to 20).
+    // The projection form (quadratic: planar 20 → 40 ×3.9) fails too.
+    for (family, n) in [(Family::PlanarChain, 5), (Family::SpatialChain, 5)] {
+        let ops = [n, 2 * n, 4 * n].map(|m| k_and_q_operations(&member(family, m)) as f64);
+        let first = (ops[1] - ops[0]) / n as f64;
+        let second = (ops[2] - ops[1]) / (2 * n) as f64;
+        assert!(
+            second <= 1.1 * first,
+            "{}: k + q {ops:?} ops at N = {n}, {}, {}: {first:.1} then {second:.1} per added link",
+            family.name(),
+            2 * n,
+            4 * n
+        );
+    }
     for (family, n) in [(Family::PlanarChain, 20), (Family::SpatialChain, 10)] {
         let small = k_and_q_operations(&member(family, n));
         let large = k_and_q_operations(&member(family, 2 * n));
         let ratio = large as f64 / small as f64;
         assert!(
-            ratio <= 2.3,
+            ratio <= 2.05,
             "{}: k + q {small} ops at N = {n}, {large} at N = {}: ×{ratio:.2}",
             family.name(),
             2 * n

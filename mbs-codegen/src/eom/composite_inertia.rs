@@ -207,7 +207,10 @@ impl Derivation<'_> {
             for (a, &i) in set.iter().enumerate() {
                 for &j in &set[a..] {
                     if !self.arena.is_zero(self.mass_matrix[i][j]) {
-                        self.mass_sources[i][j].push(source.clone());
+                        self.mass_sources
+                            .entry((i, j))
+                            .or_default()
+                            .push(source.clone());
                     }
                 }
             }

@@ -6,6 +6,7 @@
 use mbs_spec::Body;
 
 use super::Derivation;
+use super::columns::Columns;
 use super::kinematics::{Kinematics, fixed_point};
 use super::symbols::Symbols;
 use super::vector::{self, Vec3};
@@ -15,11 +16,11 @@ use crate::symbolic::{Arena, ExprId};
 struct BodyTerms {
     mass: ExprId,
     /// Non-zero columns of `J_T` of the CoG, by coordinate.
-    translational: Vec<Option<Vec3>>,
+    translational: Columns,
     /// Non-zero columns of `J_R`, by coordinate.
-    rotational: Vec<Option<Vec3>>,
+    rotational: Columns,
     /// `I_w J_R[:,i]` (world inertia about the CoG times the column).
-    inertia_rotational: Vec<Option<Vec3>>,
+    inertia_rotational: Columns,
     /// `m a_C` with the local acceleration of the CoG (N).
     inertial_force: Vec3,
     /// `I_w α + ω × I_w ω` with the local angular acceleration (N m).
@@ -129,7 +130,10 @@ impl Derivation<'_> {
                 let entry = vector::sum(arena, &mass_terms[index]);
                 self.mass_matrix[i][j] = entry;
                 self.mass_matrix[j][i] = entry;
-                self.mass_sources[i][j] = std::mem::take(&mut mass_sources[index]);
+                let sources = std::mem::take(&mut mass_sources[index]);
+                if !sources.is_empty() {
+                    self.mass_sources.insert((i, j), sources);
+                }
             }
         }
     }

@@ -22,7 +22,8 @@ use super::vector::{self, Mat3, Vec3};
 use crate::symbolic::{Arena, ExprId};
 
 /// Sparse Jacobian columns: `columns[i]` is `None` where the column is exactly zero.
-pub type Columns = Vec<Option<Vec3>>;
+pub use super::columns::Columns;
+use super::columns::union_of_coordinates;
 
 /// Kinematics of a frame's origin and orientation.
 #[derive(Clone, Debug)]
@@ -144,8 +145,8 @@ fn world(arena: &mut Arena, n: usize) -> FrameKinematics {
     FrameKinematics {
         position: z,
         rotation: vector::identity(arena),
-        translational: vec![None; n],
-        rotational: vec![None; n],
+        translational: Columns::new(n),
+        rotational: Columns::new(n),
         velocity: z,
         angular_velocity: z,
         acceleration: z,
@@ -159,19 +160,25 @@ fn world(arena: &mut Arena, n: usize) -> FrameKinematics {
 /// `Σ_i column_i ẏ_i` over the non-zero columns.
 fn velocity_of(arena: &mut Arena, symbols: &Symbols, columns: &Columns) -> Vec3 {
     let mut total = vector::zero(arena);
-    for (i, column) in columns.iter().enumerate() {
-        if let Some(column) = column {
-            let yd = arena.var(symbols.velocities[i]);
-            let term = vector::scale(arena, yd, column);
-            total = vector::vadd(arena, &total, &term);
-        }
+    for (i, column) in columns.entries() {
+        let yd = arena.var(symbols.velocities[i]);
+        let term = vector::scale(arena, yd, column);
+        total = vector::vadd(arena, &total, &term);
     }
     total
 }
 
 /// `Σ_i ∂e/∂y_i ẏ_i` of each component (the time derivative through `y^b`).
 fn time_derivative(arena: &mut Arena, symbols: &Symbols, v: &Vec3) -> Vec3 {
-    let pairs = super::prescribed::kinematic_pairs(symbols);
+    // Only the coordinates `v` contains, in coordinate order (the same terms as all of
+    // `coordinate_velocity_pairs`, without an O(n) pass per frame), then the prescribed
+    // coordinates' rates (`eom::prescribed`; none in most models).
+    let pairs = super::prescribed::kinematic_pairs(
+        symbols,
+        (coordinates_in(arena, symbols, v).into_iter())
+            .map(|i| (symbols.coordinates[i], symbols.velocities[i]))
+            .collect(),
+    );
     v.map(|c| arena.time_derivative(c, &pairs))
 }
 
@@ -179,7 +186,7 @@ fn time_derivative(arena: &mut Arena, symbols: &Symbols, v: &Vec3) -> Vec3 {
 /// among the free symbols of `v` are differentiated, so a joint costs its own coordinates,
 /// not all of the model's.
 fn partials(arena: &mut Arena, symbols: &Symbols, v: &Vec3) -> Columns {
-    let mut columns: Columns = vec![None; symbols.coordinates.len()];
+    let mut columns = Columns::new(symbols.coordinates.len());
     for i in coordinates_in(arena, symbols, v) {
         let y = symbols.coordinates[i];
         columns[i] = Some(v.map(|c| arena.diff(c, y)));
@@ -236,7 +243,7 @@ fn child(
     // Rotations: accumulate Q and the relative angular-velocity columns ∂w/∂ẏ_i.
     let n = symbols.coordinates.len();
     let mut q = vector::identity(arena);
-    let mut w_columns: Columns = vec![None; n];
+    let mut w_columns = Columns::new(n);
     let mut planar_angle = parent.planar_angle;
     let mut w_prescribed = None;
     for rotation in &frame.rotations {
@@ -266,9 +273,16 @@ fn child(
     let w_dot_world = vector::mat_vec(arena, &rp, &w_dot);
 
     // Jacobian columns, and the joint's own columns.
-    let mut translational = Vec::with_capacity(n);
-    let mut rotational = Vec::with_capacity(n);
-    for i in 0..n {
+    // Over the coordinates with a column only (a frame's ancestry, not the whole model).
+    let mut translational = Columns::new(n);
+    let mut rotational = Columns::new(n);
+    let moving = [
+        &parent.translational,
+        &parent.rotational,
+        &d_partials,
+        &w_columns,
+    ];
+    for i in union_of_coordinates(&moving) {
         let mut jt = parent.translational[i];
         if let Some(jr_p) = &parent.rotational[i] {
             let lever = vector::cross(arena, jr_p, &d_world);
@@ -278,20 +292,24 @@ fn child(
             let rotated = vector::mat_vec(arena, &rp, dd);
             jt = add_columns(arena, &jt, Some(rotated));
         }
-        translational.push(jt);
+        if jt.is_some() {
+            translational[i] = jt;
+        }
         let mut jr = parent.rotational[i];
         if let Some(wc) = &w_columns[i] {
             let rotated = vector::mat_vec(arena, &rp, wc);
             jr = add_columns(arena, &jr, Some(rotated));
         }
-        rotational.push(jr);
+        if jr.is_some() {
+            rotational[i] = jr;
+        }
     }
 
     // The joint's own columns, after the full ones: the same nodes, so the projection
     // form's node order (and emitted code) is unchanged.
     let mut joint_columns = Vec::new();
-    for i in 0..n {
-        if d_partials[i].is_some() || w_columns[i].is_some() {
+    for i in union_of_coordinates(&[&d_partials, &w_columns]) {
+        {
             let zero = vector::zero(arena);
             let local_t = match &d_partials[i] {
                 Some(dd) => vector::mat_vec(arena, &rp, dd),
@@ -364,12 +382,14 @@ pub fn fixed_point(
     offset: &Vec3,
 ) -> PointKinematics {
     let s = vector::mat_vec(arena, &frame.rotation, offset);
-    let translational: Columns = (0..frame.translational.len())
-        .map(|i| {
-            let lever = frame.rotational[i].map(|jr| vector::cross(arena, &jr, &s));
-            add_columns(arena, &frame.translational[i], lever)
-        })
-        .collect();
+    let mut translational = Columns::new(frame.translational.len());
+    for i in union_of_coordinates(&[&frame.translational, &frame.rotational]) {
+        let lever = frame.rotational[i].map(|jr| vector::cross(arena, &jr, &s));
+        let column = add_columns(arena, &frame.translational[i], lever);
+        if column.is_some() {
+            translational[i] = column;
+        }
+    }
     let w_s = vector::cross(arena, &frame.angular_velocity, &s);
     let velocity = vector::vadd(arena, &frame.velocity, &w_s);
     let alpha_s = vector::cross(arena, &frame.angular_acceleration, &s);

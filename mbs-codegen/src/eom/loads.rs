@@ -5,7 +5,8 @@
 use mbs_spec::Load;
 
 use super::Derivation;
-use super::vector::{self, Vec3};
+use super::columns::Columns;
+use super::vector;
 
 impl Derivation<'_> {
     /// Add every load to `q^b`.
@@ -23,18 +24,18 @@ impl Derivation<'_> {
             };
             let local = self.symbols.convert3(arena, components);
             let world = vector::mat_vec(arena, &self.kinematics.frame(*axes).rotation, &local);
-            let (action, reaction): (&[Option<Vec3>], Option<&[Option<Vec3>]>) = match load {
+            let (action, reaction): (&Columns, Option<&Columns>) = match load {
                 Load::Force {
                     point, reaction, ..
                 } => (
                     &self.kinematics.point(*point).translational,
-                    reaction.map(|r| self.kinematics.point(r).translational.as_slice()),
+                    reaction.map(|r| &self.kinematics.point(r).translational),
                 ),
                 Load::Torque {
                     frame, reaction, ..
                 } => (
                     &self.kinematics.frame(*frame).rotational,
-                    reaction.map(|r| self.kinematics.frame(r).rotational.as_slice()),
+                    reaction.map(|r| &self.kinematics.frame(r).rotational),
                 ),
             };
             let source = format!("load `{}`", load.name());

@@ -12,6 +12,7 @@
 //! entries (`M`) instead of a power higher.
 
 pub mod closures;
+pub mod columns;
 pub mod composite_inertia;
 pub mod couplings;
 pub mod dynamics;
@@ -52,6 +53,10 @@ impl Formulation {
         }
     }
 }
+
+/// The spec elements of each entry of the upper triangle of `M^b` that has any, keyed
+/// `(i, j)` with `i ≤ j`.
+pub type MassSources = std::collections::BTreeMap<(usize, usize), Vec<String>>;
 
 /// Models with at most this many open-loop coordinates are derived in both
 /// [`Formulation`]s and keep the one with fewer operations after CSE; larger ones are
@@ -164,9 +169,10 @@ pub struct Equations {
     pub d_velocities: Vec<Vec<ExprId>>,
     /// `∂(M ÿ + k − q)/∂u` (n × nu).
     pub d_inputs: Vec<Vec<ExprId>>,
-    /// The spec elements that contribute to each `M^b` entry of the upper triangle
-    /// (`[i][j]`, `i ≤ j`; empty below the diagonal).
-    pub mass_matrix_sources: Vec<Vec<Vec<String>>>,
+    /// The spec elements that contribute to each `M^b` entry of the upper triangle, keyed
+    /// `(i, j)` with `i ≤ j`; entries without any are absent (sparse: a diagonal `M^b` of
+    /// 10 000 bodies has 10⁴ entries here, not 10⁸). See [`Equations::mass_matrix_sources`].
+    pub mass_matrix_sources: MassSources,
     /// The spec elements that contribute to each `k^b` entry.
     pub k_sources: Vec<Vec<String>>,
     /// The spec elements that contribute to each `q^b` entry.
@@ -205,23 +211,32 @@ impl Equations {
             }
             None => &[Formulation::Recursive],
         };
-        let mut best: Option<(Derivation<'_>, u64)> = None;
+        // Symbolic residual Jacobians are compared too: they are most of the code then, and a
+        // form with a smaller residual can have larger derivatives (spatial_bushings).
+        let with_jacobians = mode.unwrap_or_default() == JacobianMode::Symbolic;
+        let mut best: Option<(Result<Equations, Derivation<'_>>, u64)> = None;
         let mut tried = Vec::new();
         for &candidate in candidates {
             let mut derivation = Derivation::run(model, candidate)?;
-            let ops = if candidates.len() > 1 {
-                derivation.operations()
+            let (derived, ops) = if candidates.len() == 1 {
+                (Err(derivation), 0)
+            } else if with_jacobians {
+                let ops = derivation.operations();
+                let equations = derivation.finish(mode);
+                let jacobians = jacobian_operations(&equations);
+                (Ok(equations), ops + jacobians)
             } else {
-                0
+                let ops = derivation.operations();
+                (Err(derivation), ops)
             };
             tried.push((candidate, ops));
             // Ties keep the projection (tried first): the emitted code stays as it was.
             if best.as_ref().is_none_or(|(_, b)| ops < *b) {
-                best = Some((derivation, ops));
+                best = Some((derived, ops));
             }
         }
-        let (derivation, _) = best.expect("at least one formulation");
-        let mut equations = derivation.finish(mode);
+        let (derived, _) = best.expect("at least one formulation");
+        let mut equations = derived.unwrap_or_else(|derivation| derivation.finish(mode));
         if candidates.len() > 1 {
             equations.formulation_ops = tried;
         }
@@ -231,6 +246,14 @@ impl Equations {
     /// `f^b`
     pub fn open_dofs(&self) -> usize {
         self.k.len()
+    }
+
+    /// The spec elements that contribute to `M^b[i][j]` (either order of `i`, `j`; empty
+    /// if none).
+    pub fn mass_matrix_sources(&self, i: usize, j: usize) -> &[String] {
+        self.mass_matrix_sources
+            .get(&(i.min(j), i.max(j)))
+            .map_or(&[], Vec::as_slice)
     }
 
     /// The distinct entries of `M^b`: the upper triangle, row by row, as `(i, j)` pairs.
@@ -318,7 +341,7 @@ pub(crate) struct Derivation<'m> {
     pub(crate) model: &'m Model,
     pub(crate) kinematics: Kinematics,
     pub(crate) mass_matrix: Vec<Vec<ExprId>>,
-    pub(crate) mass_sources: Vec<Vec<Vec<String>>>,
+    pub(crate) mass_sources: MassSources,
     pub(crate) k: Accumulator,
     pub(crate) q: Accumulator,
     pub(crate) energy: Vec<ExprId>,
@@ -350,7 +373,7 @@ impl<'m> Derivation<'m> {
             model,
             kinematics,
             mass_matrix: vec![vec![zero; n]; n],
-            mass_sources: vec![vec![Vec::new(); n]; n],
+            mass_sources: MassSources::new(),
             k: Accumulator::new(n),
             q: Accumulator::new(n),
             energy: Vec::new(),
@@ -424,7 +447,10 @@ impl<'m> Derivation<'m> {
         // Residual r = M ÿ + k − q and its Jacobians.
         let residual: Vec<ExprId> = (0..n)
             .map(|i| {
+                // Structural zeros skipped: a diagonal M^b costs one term per row, not n.
+                let zero = arena.zero();
                 let mut terms: Vec<ExprId> = (0..n)
+                    .filter(|&j| mass_matrix[i][j] != zero)
                     .map(|j| {
                         let ydd = arena.var(symbols.accelerations[j]);
                         vector::mul(&mut arena, mass_matrix[i][j], ydd)
@@ -504,6 +530,23 @@ impl<'m> Derivation<'m> {
             output_names,
         }
     }
+}
+
+/// Operations after CSE of the symbolic residual Jacobians (0 in the other modes).
+fn jacobian_operations(equations: &Equations) -> u64 {
+    let roots: Vec<ExprId> = [
+        &equations.d_coordinates,
+        &equations.d_velocities,
+        &equations.d_inputs,
+    ]
+    .into_iter()
+    .flatten()
+    .flatten()
+    .copied()
+    .collect();
+    Program::new(&equations.arena, &roots)
+        .op_counts_after()
+        .total()
 }
 
 /// The line `mbs stats` prints about the formulation: which one was kept and, when both were

@@ -37,11 +37,13 @@ pub fn intern(arena: &mut Arena, model: &Model) -> Vec<[SymbolId; 3]> {
         .collect()
 }
 
-/// The chain of [`Arena::time_derivative`] in the kinematics: `(y_i, ẏ_i)` of the free
+/// The chain of [`Arena::time_derivative`] in the kinematics: `pairs`, the `(y_i, ẏ_i)` of the free
 /// coordinates (their `ÿ` parts are in `J ÿ`), then `(y_p, ẏ_p)` and `(ẏ_p, ÿ_p)` of the
 /// prescribed ones (whose acceleration is known).
-pub fn kinematic_pairs(symbols: &Symbols) -> Vec<(SymbolId, SymbolId)> {
-    let mut pairs = symbols.coordinate_velocity_pairs();
+pub fn kinematic_pairs(
+    symbols: &Symbols,
+    mut pairs: Vec<(SymbolId, SymbolId)>,
+) -> Vec<(SymbolId, SymbolId)> {
     for &[y, yd, ydd] in &symbols.prescribed {
         pairs.push((y, yd));
         pairs.push((yd, ydd));

@@ -154,6 +154,10 @@ pub struct Plan {
     /// Statements (Rust source, one per entry) after the assignments: the mirrored half of a
     /// symmetric matrix.
     pub epilogue: Vec<String>,
+    /// Structural zeros of the output that are neither assignments nor epilogue: written by
+    /// the bulk zeroing, which a function with any of them always does. Keeps plans of sparse
+    /// outputs (a diagonal `M^b`) the size of their non-zero entries.
+    pub implicit_zeros: usize,
 }
 
 /// A plan with its CSE program over the non-zero assignments.
@@ -250,8 +254,9 @@ impl Compiled {
         // mostly zero ones (sparse models: a chain of loops has a banded M^b) are zeroed in
         // bulk first and then get their non-zero entries only, which keeps the source and its
         // compile time proportional to the non-zero entries.
-        let zeros = self.output_of.iter().filter(|o| o.is_none()).count();
-        let bulk_zero = (2 * zeros > self.plan.output.entries())
+        let zeros =
+            self.output_of.iter().filter(|o| o.is_none()).count() + self.plan.implicit_zeros;
+        let bulk_zero = (self.plan.implicit_zeros > 0 || 2 * zeros > self.plan.output.entries())
             .then(|| self.plan.output.zero_statement())
             .flatten();
         if let Some(statement) = &bulk_zero {
@@ -317,7 +322,8 @@ impl Compiled {
         marker: usize,
         indent: &str,
     ) -> Result<Emitted, CodegenError> {
-        let written = self.plan.assignments.len() + self.plan.epilogue.len();
+        let written =
+            self.plan.assignments.len() + self.plan.epilogue.len() + self.plan.implicit_zeros;
         if written != self.plan.output.entries() {
             return Err(CodegenError::Internal(format!(
                 "`{}` writes {written} entries of {}",

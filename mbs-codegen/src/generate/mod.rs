@@ -65,6 +65,10 @@ pub struct FunctionStats {
     pub after: OpCounts,
     /// Lines of the formatted function.
     pub lines: usize,
+    /// Entries its plan lists (assignments and mirrored copies); structural zeros left to
+    /// the bulk zeroing of a mostly zero output are not listed, so this is the size of the
+    /// non-zero part of a sparse output.
+    pub planned: usize,
 }
 
 /// Names and sizes shared by the emitters.
@@ -169,6 +173,7 @@ pub fn generate_from(
                 before,
                 after,
                 lines: count,
+                planned: function.plan.assignments.len() + function.plan.epilogue.len(),
             }
         })
         .collect();

@@ -55,41 +55,79 @@ fn matrix(prefix: &str, rows: &[Vec<ExprId>], label: &str) -> Vec<Assignment> {
     out
 }
 
+/// Structural zeros of a list of expressions.
+fn zeros(equations: &Equations, exprs: impl IntoIterator<Item = ExprId>) -> usize {
+    exprs
+        .into_iter()
+        .filter(|&e| equations.arena.is_zero(e))
+        .count()
+}
+
+/// Structural zeros among the `n²` entries of `M^b`.
+fn mass_matrix_zeros(equations: &Equations) -> usize {
+    zeros(equations, equations.mass_matrix.iter().flatten().copied())
+}
+
+/// The assignments of `M^b`, the statements copying the non-zero upper entries into the
+/// lower triangle, and the number of structural zeros left out.
+struct MassMatrixPlan {
+    assignments: Vec<Assignment>,
+    mirror: Vec<String>,
+    implicit_zeros: usize,
+}
+
 /// The upper triangle of `M^b` into `prefix[i][j]` (and the structurally zero entries of the
 /// lower one), and the statements copying the non-zero upper entries into the lower triangle.
+/// With `sparse` (the function zeroes its output in bulk, see [`Plan::implicit_zeros`]), the
+/// structural zeros are left out and counted instead: the plan is then the size of the
+/// non-zero entries (a diagonal `M^b` of 10 000 bodies has 10⁸ entries and 10⁴ non-zero).
 fn mass_matrix(
     equations: &Equations,
     names: &[String],
     prefix: &str,
-) -> (Vec<Assignment>, Vec<String>) {
+    sparse: bool,
+) -> MassMatrixPlan {
     let mut assignments = Vec::new();
     let mut mirror = Vec::new();
-    for (i, j) in equations.mass_matrix_upper() {
-        let expr = equations.mass_matrix[i][j];
-        assignments.push(Assignment {
-            expr,
-            target: format!("{prefix}[{i}][{j}]"),
-            comment: sources(
-                format!("M[{}, {}]", names[i], names[j]),
-                &equations.mass_matrix_sources[i][j],
-            ),
-            heading: false,
-        });
-        if i != j {
-            if equations.arena.is_zero(expr) {
-                // A structural zero like any other (written as `0.0` or by the bulk zeroing).
-                assignments.push(Assignment {
-                    expr,
-                    target: format!("{prefix}[{j}][{i}]"),
-                    comment: None,
-                    heading: false,
-                });
-            } else {
-                mirror.push(format!("{prefix}[{j}][{i}] = {prefix}[{i}][{j}];"));
+    let mut implicit_zeros = 0;
+    let n = equations.open_dofs();
+    for i in 0..n {
+        for j in i..n {
+            let expr = equations.mass_matrix[i][j];
+            let zero = equations.arena.is_zero(expr);
+            if zero && sparse {
+                implicit_zeros += if i == j { 1 } else { 2 };
+                continue;
+            }
+            assignments.push(Assignment {
+                expr,
+                target: format!("{prefix}[{i}][{j}]"),
+                comment: sources(
+                    format!("M[{}, {}]", names[i], names[j]),
+                    equations.mass_matrix_sources(i, j),
+                ),
+                heading: false,
+            });
+            if i != j {
+                if zero {
+                    // A structural zero like any other (written as `0.0` or by the bulk zeroing).
+                    assignments.push(Assignment {
+                        expr,
+                        target: format!("{prefix}[{j}][{i}]"),
+                        comment: None,
+                        heading: false,
+                    });
+                } else {
+                    mirror.push(format!("{prefix}[{j}][{i}] = {prefix}[{i}][{j}];"));
+                }
             }
         }
     }
-    (assignments, mirror)
+    MassMatrixPlan {
+        assignments,
+        mirror,
+        implicit_zeros,
+    }
 }
 
 /// Every function, in emission order.
@@ -115,7 +153,11 @@ pub fn plans(equations: &Equations, context: &Context<'_>) -> Vec<Plan> {
         format!(" Arguments, in order: {}, {out}.", list.join(", "))
     };
 
-    let (mass, mirror) = mass_matrix(equations, &names, "m");
+    // Whether an output is zeroed in bulk: more than half of its entries are structural
+    // zeros (the rule of `Compiled::body`).
+    let bulk = |zeros: usize, entries: usize| 2 * zeros > entries;
+    let m_zeros = mass_matrix_zeros(equations);
+    let mass = mass_matrix(equations, &names, "m", bulk(m_zeros, n * n));
     // Prescribed coordinates move frames with `t` (and inputs): then `M^b` and `k^b` take
     // them too (`eom::prescribed`); other models keep their signatures.
     let motion: &[Arg] = if model.prescribed.is_empty() {
@@ -134,8 +176,9 @@ pub fn plans(equations: &Equations, context: &Context<'_>) -> Vec<Plan> {
         ],
         args: with_motion(&[Parameters, Coordinates]),
         output: Output::Matrix("m", n, n),
-        assignments: mass,
-        epilogue: mirror,
+        assignments: mass.assignments,
+        epilogue: mass.mirror,
+        implicit_zeros: mass.implicit_zeros,
     }];
     plans.push(Plan {
         name: "k",
@@ -152,6 +195,7 @@ pub fn plans(equations: &Equations, context: &Context<'_>) -> Vec<Plan> {
         output: Output::Vector("k", n),
         assignments: vector("k", &equations.k, &k_comment),
         epilogue: Vec::new(),
+        implicit_zeros: 0,
     });
     plans.push(Plan {
         name: "q",
@@ -168,6 +212,7 @@ pub fn plans(equations: &Equations, context: &Context<'_>) -> Vec<Plan> {
         output: Output::Vector("q", n),
         assignments: vector("q", &equations.q, &q_comment),
         epilogue: Vec::new(),
+        implicit_zeros: 0,
     });
     plans.push(Plan {
         name: "closing_conditions",
@@ -179,6 +224,7 @@ pub fn plans(equations: &Equations, context: &Context<'_>) -> Vec<Plan> {
         output: Output::Vector("c", nc),
         assignments: vector("c", &equations.c, &c_comment),
         epilogue: Vec::new(),
+        implicit_zeros: 0,
     });
     plans.push(Plan {
         name: "closing_jacobian",
@@ -190,6 +236,7 @@ pub fn plans(equations: &Equations, context: &Context<'_>) -> Vec<Plan> {
         output: Output::Matrix("cj", nc, n),
         assignments: matrix("cj", &equations.closing_jacobian, "C"),
         epilogue: Vec::new(),
+        implicit_zeros: 0,
     });
     plans.push(Plan {
         name: "gamma",
@@ -201,10 +248,27 @@ pub fn plans(equations: &Equations, context: &Context<'_>) -> Vec<Plan> {
         output: Output::Vector("gamma", nc),
         assignments: vector("gamma", &equations.gamma, &c_comment),
         epilogue: Vec::new(),
+        implicit_zeros: 0,
     });
 
     // The combined evaluation: one program over everything the dynamics need.
-    let (mut all, all_mirror) = mass_matrix(equations, &names, "out.mass_matrix");
+    let evaluation_entries = n * n + 2 * n + nc * (n + 2);
+    let evaluation_zeros = m_zeros
+        + zeros(equations, equations.k.iter().copied())
+        + zeros(equations, equations.q.iter().copied())
+        + zeros(equations, equations.c.iter().copied())
+        + zeros(
+            equations,
+            equations.closing_jacobian.iter().flatten().copied(),
+        )
+        + zeros(equations, equations.gamma.iter().copied());
+    let all_mass = mass_matrix(
+        equations,
+        &names,
+        "out.mass_matrix",
+        bulk(evaluation_zeros, evaluation_entries),
+    );
+    let mut all = all_mass.assignments;
     all.extend(vector("out.k", &equations.k, &k_comment));
     all.extend(vector("out.q", &equations.q, &q_comment));
     all.extend(vector("out.c", &equations.c, &c_comment));
@@ -228,9 +292,10 @@ pub fn plans(equations: &Equations, context: &Context<'_>) -> Vec<Plan> {
             ),
         ],
         args: vec![Parameters, Coordinates, Velocities, Inputs, Time],
-        output: Output::Struct(evaluation.clone(), n * n + 2 * n + nc * (n + 2)),
+        output: Output::Struct(evaluation.clone(), evaluation_entries),
         assignments: all,
-        epilogue: all_mirror,
+        epilogue: all_mass.mirror,
+        implicit_zeros: all_mass.implicit_zeros,
     });
     plans.push(Plan {
         name: "outputs",
@@ -247,6 +312,7 @@ pub fn plans(equations: &Equations, context: &Context<'_>) -> Vec<Plan> {
         output: Output::Vector("out", no),
         assignments: vector("out", &equations.outputs, &out_comment),
         epilogue: Vec::new(),
+        implicit_zeros: 0,
     });
     plans.push(Plan {
         name: "potential_energy",
@@ -266,6 +332,7 @@ pub fn plans(equations: &Equations, context: &Context<'_>) -> Vec<Plan> {
             heading: false,
         }],
         epilogue: Vec::new(),
+        implicit_zeros: 0,
     });
     let tangent_comment = |i: usize| Some(format!("δr[{}]", names[i]));
     let full_state = [
@@ -294,6 +361,7 @@ pub fn plans(equations: &Equations, context: &Context<'_>) -> Vec<Plan> {
         output: Output::Vector("out", n),
         assignments: vector("out", &equations.residual_tangent, &tangent_comment),
         epilogue: Vec::new(),
+        implicit_zeros: 0,
     });
     if equations.jacobian_mode == JacobianMode::Symbolic {
         let jacobians = &context.jacobians_type;
@@ -313,6 +381,7 @@ pub fn plans(equations: &Equations, context: &Context<'_>) -> Vec<Plan> {
             output: Output::Struct(jacobians.clone(), n * (2 * n + nu)),
             assignments: residual,
             epilogue: Vec::new(),
+            implicit_zeros: 0,
         });
     }
     plans

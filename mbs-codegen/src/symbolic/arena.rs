@@ -14,6 +14,10 @@ use super::node::{ExprId, Func, Node, SymbolId};
 /// Index of an interned, sorted set of symbols (the free symbols of a node).
 type SetId = u32;
 
+/// Nodes with more operands than this get their free-symbol set by one merge of all the
+/// operands' sets, not by pairwise unions.
+const MERGED_OPERANDS: usize = 8;
+
 /// What the simplifier knows about a node's value, for every finite assignment of the
 /// symbols it contains (computed once per node, from its children).
 #[derive(Clone, Copy, Debug)]
@@ -52,6 +56,10 @@ pub struct Arena {
     set_ids: FxHashMap<Box<[SymbolId]>, SetId>,
     union_memo: FxHashMap<(SetId, SetId), SetId>,
     pub(crate) diff_memo: FxHashMap<(ExprId, SymbolId), ExprId>,
+    /// For a sum built by flattening smaller sums into it: the largest of them whose terms
+    /// all survived unchanged (see [`Arena::sum_part`]). Recorded when the sum is first
+    /// built; never changes the node or its value.
+    pub(crate) sum_parts: FxHashMap<ExprId, ExprId>,
     pub(crate) zero: ExprId,
     pub(crate) one: ExprId,
 }
@@ -80,6 +88,7 @@ impl Arena {
             set_ids,
             union_memo: FxHashMap::default(),
             diff_memo: FxHashMap::default(),
+            sum_parts: FxHashMap::default(),
             zero: ExprId(0),
             one: ExprId(0),
         };
@@ -194,6 +203,18 @@ impl Arena {
     #[must_use]
     pub fn free_symbols(&self, e: ExprId) -> &[SymbolId] {
         &self.sets[self.node_sets[e.index()] as usize]
+    }
+
+    /// A sum whose terms are all terms of the sum `e`, if `e` was built by flattening it into
+    /// a larger sum (`ω_k = ω_{k−1} + θ̇_k` of a chain of revolute joints: the part of `ω_k`
+    /// is `ω_{k−1}`). The simplifier flattens small sums into their parent (so that like
+    /// terms meet and cancel); this keeps the structure it flattened, so that the program
+    /// computes `e` as `part + (the other terms)`, and a part shared by several sums or used
+    /// on its own once, instead of adding up all of `e`'s terms again (see `program.rs`).
+    /// The canonical form and the value of `e` do not depend on it.
+    #[must_use]
+    pub fn sum_part(&self, e: ExprId) -> Option<ExprId> {
+        self.sum_parts.get(&e).copied()
     }
 
     /// Whether `e` is finite (a real number) for **every** finite assignment of its symbols:
@@ -336,6 +357,36 @@ impl Arena {
         );
         let set = match &node {
             Node::Var(s) => self.intern_set(Box::new([*s])),
+            // Many operands (a sum over every body): one merge of all their sets. Pairwise
+            // unions would intern every intermediate set, `O(k²)` symbols for `k` operands
+            // with distinct symbols (the potential energy of 10 000 bodies). Few operands
+            // keep the memoised pairwise unions (cheap when the same pair recurs).
+            _ if node.children().len() > MERGED_OPERANDS => {
+                let mut merged: Vec<SymbolId> = Vec::new();
+                let mut distinct: Option<SetId> = None;
+                let mut several = false;
+                for c in node.children() {
+                    let cs = self.node_sets[c.index()];
+                    if cs == 0 {
+                        continue;
+                    }
+                    match distinct {
+                        None => distinct = Some(cs),
+                        Some(d) if d == cs => {}
+                        Some(_) => several = true,
+                    }
+                    merged.extend_from_slice(&self.sets[cs as usize]);
+                }
+                match distinct {
+                    None => 0,
+                    Some(d) if !several => d,
+                    Some(_) => {
+                        merged.sort_unstable();
+                        merged.dedup();
+                        self.intern_set(merged.into_boxed_slice())
+                    }
+                }
+            }
             _ => {
                 let mut set = 0;
                 for c in node.children() {

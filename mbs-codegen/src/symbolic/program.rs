@@ -304,17 +304,25 @@ impl Program {
     /// Builds the program computing `outputs` (CSE over all of them together).
     #[must_use]
     pub fn new(arena: &Arena, outputs: &[ExprId]) -> Program {
-        let order = arena.reachable(outputs);
-        // Position of each reachable node in `order`, indexed densely by node id (a hash map
-        // here cost more than the rest of the CSE on million-node programs).
+        // The nodes to compute, children first, and the sums computed as `part + the other
+        // terms` (see `Arena::sum_part`), by position in `order`.
+        let (order, parted) = operand_order(arena, outputs);
+        // Position of each node in `order`, indexed densely by node id (a hash map here cost
+        // more than the rest of the CSE on million-node programs).
         let mut pos = Positions(vec![u32::MAX; arena.len()]);
         for (i, n) in order.iter().enumerate() {
             pos.0[n.index()] = u32::try_from(i).expect("more than 2^32 nodes");
         }
         let pos = &pos;
+        let operands = |i: usize, n: ExprId| -> &[ExprId] {
+            match &parted[i] {
+                Some(list) => list,
+                None => arena.node(n).children(),
+            }
+        };
         let mut uses = vec![0u32; order.len()];
-        for &n in &order {
-            for c in arena.node(n).children() {
+        for (i, &n) in order.iter().enumerate() {
+            for c in operands(i, n) {
                 uses[pos.at(*c)] += 1;
             }
         }
@@ -344,7 +352,7 @@ impl Program {
             if matches!(arena.node(n), Node::Num(_) | Node::Var(_)) {
                 continue;
             }
-            let e = build(arena, n, &mut |c| {
+            let e = build(arena, n, operands(i, n), &mut |c| {
                 take(arena, c, pos, &temp_of, &mut inline)
             });
             if uses[i] > 1 || e.depth() > MAX_INLINE_DEPTH {
@@ -427,6 +435,63 @@ impl Positions {
     }
 }
 
+/// The operands of a node as the program computes it, where they differ from its children.
+type Operands = Option<Box<[ExprId]>>;
+
+/// The nodes a program for `outputs` computes, sorted by id (children first), and for each
+/// of them (by position) its operands as computed if they differ from its children: a sum
+/// with a [`Arena::sum_part`] is computed as the part, then the terms not in the part.
+///
+/// This never costs additions: along a chain of parts `S ⊃ P₁ ⊃ P₂ ⊃ …` that nothing else
+/// uses, `S = P₁ + (S∖P₁)`, `P₁ = P₂ + (P₁∖P₂)`, … add up to `|S| − 1` additions, as the flat
+/// sum does; and every part that is also used elsewhere (`ω_{k−1}` in `ω_k = ω_{k−1} + θ̇_k`
+/// and in the velocities of link `k − 1`), or is the part of several sums, is computed once,
+/// saving `|P| − 1` additions per further use. So a chain's accumulated sums (angular
+/// velocities, positions, subtree wrenches) cost one addition per link instead of growing
+/// with the depth up to the simplifier's flattening limit. The value is the same sum, added
+/// up in another order (rounding only); every original node stays computed, because a
+/// part's own operands cover the terms it replaces.
+fn operand_order(arena: &Arena, outputs: &[ExprId]) -> (Vec<ExprId>, Vec<Operands>) {
+    let mut seen = vec![false; arena.len()];
+    let mut stack: Vec<ExprId> = outputs.to_vec();
+    let mut order = Vec::new();
+    let mut lists: Vec<(ExprId, Box<[ExprId]>)> = Vec::new();
+    let mut part_terms: Vec<ExprId> = Vec::new();
+    while let Some(n) = stack.pop() {
+        if seen[n.index()] {
+            continue;
+        }
+        seen[n.index()] = true;
+        order.push(n);
+        if let (Node::Add(terms), Some(part)) = (arena.node(n), arena.sum_part(n)) {
+            part_terms.clear();
+            part_terms.extend_from_slice(arena.node(part).children());
+            part_terms.sort_unstable();
+            let mut list = Vec::with_capacity(terms.len() + 1 - part_terms.len());
+            list.push(part);
+            list.extend(
+                terms
+                    .iter()
+                    .filter(|t| part_terms.binary_search(t).is_err())
+                    .copied(),
+            );
+            stack.extend_from_slice(&list);
+            lists.push((n, list.into_boxed_slice()));
+        } else {
+            stack.extend_from_slice(arena.node(n).children());
+        }
+    }
+    order.sort_unstable();
+    let mut parted: Vec<Operands> = vec![None; order.len()];
+    for (n, list) in lists {
+        let i = order
+            .binary_search(&n)
+            .expect("listed nodes are in the order");
+        parted[i] = Some(list);
+    }
+    (order, parted)
+}
+
 /// The expression referring to node `c` from its parent: its temporary, its leaf value, or
 /// its inline expression (moved out: an inlined node has exactly one use).
 fn take(
@@ -451,12 +516,19 @@ fn take(
     }
 }
 
-/// Builds the emitted form of node `n` from its children's references.
-fn build(arena: &Arena, n: ExprId, child: &mut dyn FnMut(ExprId) -> PExpr) -> PExpr {
+/// Builds the emitted form of node `n` from its operands' references; `operands` are the
+/// node's children, except for a sum computed from its part (see [`parted_sums`]).
+fn build(
+    arena: &Arena,
+    n: ExprId,
+    operands: &[ExprId],
+    child: &mut dyn FnMut(ExprId) -> PExpr,
+) -> PExpr {
     match arena.node(n) {
         Node::Num(v) => PExpr::Num(*v),
         Node::Var(s) => PExpr::Sym(*s),
-        Node::Add(terms) => {
+        Node::Add(_) => {
+            let terms = operands;
             let mut items: Vec<(bool, PExpr)> = Vec::with_capacity(terms.len());
             let mut constant: Option<(bool, PExpr)> = None;
             for &t in terms.iter() {

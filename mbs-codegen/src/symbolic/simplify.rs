@@ -41,7 +41,7 @@
 //! | constant folding of every operation whose operands are numbers, when the result is finite (non-finite results stay symbolic, and constants whose sum or product would overflow stay separate operands) | plain `f64` evaluation of the same operation |
 //! | `x + 0 → x`, `x·1 → x`, `x^1 → x`, `x^0 → 1` | neutral elements, also for NaN and ∞ (`powi(x, 0) = powf(x, 0) = 1` for every `x` in IEEE arithmetic, as both evaluators compute it) |
 //! | `0·x → 0` for total `x` only (so `0/y` stays unless `y` is a nonzero number or positive) | absorbing element, exact for finite `x`; a non-total `x` is kept, because `0·∞` and `0·NaN` are NaN |
-//! | flattening `(a + b) + c → a + b + c`, same for `·` (while the flattened operand has at most [`FLATTEN_LIMIT`] operands) | associativity; the limit keeps construction linear on deep chains |
+//! | flattening `(a + b) + c → a + b + c`, same for `·` (while the flattened operand has at most [`FLATTEN_LIMIT`] operands) | associativity; the limit keeps construction linear on deep chains. The largest flattened sum whose terms all survive is recorded as the result's [`Arena::sum_part`] (`-S` gets `-part`), and the program adds it up from that part: the node and its value are unchanged, the operation order (rounding) differs |
 //! | sorting the operands of `+` and `·` by id | commutativity; makes equal sums/products share one id |
 //! | like terms: `c₁·t + c₂·t → (c₁ + c₂)·t`, so `x − x → 0`; not merged when the sum of the coefficients is 0 and `t` is not total, or when it overflows | distributivity, exact for finite `t`; `∞ − ∞` is NaN |
 //! | like powers: `x^a · x^b → x^(a+b)` for integers `a, b` of the **same sign** | exact, and both sides are singular at `x = 0` iff `a, b < 0`; `x · x⁻¹` is **not** merged (`x/x → 1` would remove the singularity at 0) |
@@ -116,8 +116,12 @@ impl Arena {
             }
             Node::Add(terms) if terms.len() <= FLATTEN_LIMIT => {
                 // -(a + b) = -a - b, term by term. Terms are never small sums, so this does
-                // not recurse into `neg` of a sum again.
+                // not recurse into `neg` of a sum again, except for the part below.
                 let terms = terms.clone();
+                // The negated part first (so it is older than the negated sum): `-S` keeps
+                // the structure of `S` (see `Arena::sum_part`). Parts are smaller sums, so
+                // this recursion is at most `FLATTEN_LIMIT` deep.
+                let negated_part = self.sum_part(a).map(|part| self.neg(part));
                 let negated: Vec<ExprId> = terms
                     .iter()
                     .map(|t| {
@@ -125,7 +129,13 @@ impl Arena {
                         self.product(&[m1, *t])
                     })
                     .collect();
-                self.sum(&negated)
+                let result = self.sum(&negated);
+                if let Some(part) = negated_part
+                    && !self.sum_parts.contains_key(&result)
+                {
+                    self.record_sum_part(result, &mut [part]);
+                }
+                result
             }
             _ => {
                 let m1 = self.num(-1.0);
@@ -187,10 +197,13 @@ impl Arena {
         // (term without its coefficient, coefficient, the term itself)
         let mut items: Vec<(ExprId, f64, ExprId)> = Vec::with_capacity(terms.len());
         let mut pending: Vec<ExprId> = Vec::new();
+        // The sums flattened into this one: candidates for its `sum_part`.
+        let mut flattened: Vec<ExprId> = Vec::new();
         for &t in terms {
             match self.node(t) {
                 Node::Add(children) if children.len() <= FLATTEN_LIMIT => {
                     pending.extend_from_slice(children);
+                    flattened.push(t);
                 }
                 _ => pending.push(t),
             }
@@ -242,7 +255,44 @@ impl Arena {
         match out.len() {
             0 => self.zero,
             1 => out[0],
-            _ => self.intern(Node::Add(out.into_boxed_slice())),
+            _ => {
+                let id = self.intern(Node::Add(out.into_boxed_slice()));
+                if !flattened.is_empty() && !self.sum_parts.contains_key(&id) {
+                    self.record_sum_part(id, &mut flattened);
+                }
+                id
+            }
+        }
+    }
+
+    /// Records the largest of the `flattened` sums whose terms are all terms of the sum `id`
+    /// as its [`Arena::sum_part`] (ties: the one built first, so the choice is
+    /// deterministic). Only sums older than `id` qualify (`id` may be an existing node found
+    /// again), so a part always precedes its sum in id order. A flattened sum whose terms were merged with like terms or folded
+    /// into the constant is not a part.
+    fn record_sum_part(&mut self, id: ExprId, flattened: &mut [ExprId]) {
+        let Node::Add(terms) = self.node(id) else {
+            return;
+        };
+        let mut sorted: Vec<ExprId> = terms.to_vec();
+        sorted.sort_unstable();
+        let len_of = |arena: &Arena, c: ExprId| match arena.node(c) {
+            Node::Add(t) => t.len(),
+            _ => 0,
+        };
+        flattened.sort_unstable_by_key(|&c| (std::cmp::Reverse(len_of(self, c)), c));
+        let part = flattened.iter().copied().find(|&c| {
+            // A part must be computed before the sum: built before it.
+            c < id
+                && len_of(self, c) < sorted.len()
+                && self
+                    .node(c)
+                    .children()
+                    .iter()
+                    .all(|t| sorted.binary_search(t).is_ok())
+        });
+        if let Some(part) = part {
+            self.sum_parts.insert(id, part);
         }
     }
 

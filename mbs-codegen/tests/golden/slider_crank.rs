@@ -681,7 +681,7 @@ impl SliderCrank {
         let t21 = t1 * t4 * p.r * dy[0] - 2.0 * t0 * yd[0] * p.r * dyd[0] - t5 * t6 * p.L * t14
             + 0.5 * t8 * p.L * t16;
         // δr[phi]
-        out[0] = p.m_rod * t11 * t18 - du[0] - p.m_rod * t12 * t21 + t9 * p.m_rod * t19
+        out[0] = p.m_rod * t11 * t18 - p.m_rod * t12 * t21 - du[0] + t9 * p.m_rod * t19
             - t10 * p.m_rod * t17 + p.m_rod * ydd[0] * (2.0 * t12 * t18 - 2.0 * t10 * t19)
             + p.m_rod * ydd[1] * t20 + p.g * p.m_rod * t19
             + 0.5 * t1 * p.r * p.g * p.m_crank * dy[0];
