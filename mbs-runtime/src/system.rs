@@ -29,10 +29,13 @@ pub trait OdeSystem {
         Ok(false)
     }
 
-    /// Remember the system's internal iteration state (a loop closure's warm start: the
-    /// dependent coordinates at the last evaluation) as the one to come back to with
-    /// [`OdeSystem::restore_checkpoint`]. The automatic integrator choice calls it after every
-    /// accepted step. Default: nothing to remember.
+    /// Remember the system's internal iteration state at the last evaluation (a loop
+    /// closure's dependent coordinates and velocities) as an accepted one. The adaptive
+    /// integrators call it after every accepted step, with the accepted state evaluated last.
+    /// A system with an inner iteration starts it from there for every later evaluation (see
+    /// [`PartitionedSystem`]), so that `f(t, x)` is one function of `(t, x)` between
+    /// checkpoints rather than of the order of the evaluations; that is what Newton's method
+    /// of an implicit integrator and its difference Jacobian need. Default: nothing to remember.
     fn checkpoint(&mut self) {}
 
     /// Return to the state of the last [`OdeSystem::checkpoint`] (before another integrator
@@ -81,6 +84,17 @@ pub struct PartitionedSystem<'a, M: Multibody + ?Sized, E: Excitation, C = Parti
     scratch: Vec<f64>,
     /// The open coordinates at the last [`OdeSystem::checkpoint`] (empty before the first).
     checkpoint: Vec<f64>,
+    /// The open velocities there (m/s, rad/s).
+    checkpoint_velocities: Vec<f64>,
+    /// Its time (s).
+    checkpoint_time: f64,
+    /// The time of the checkpoint before it (s), if any: with `checkpoint_time` it gives the
+    /// last accepted step, which bounds the times an integrator's trials can reach.
+    previous_checkpoint_time: Option<f64>,
+    /// Time of the last successful closure (s).
+    closed_time: f64,
+    /// The warm start of the next closure: the checkpoint extrapolated to its time.
+    anchored_start: Vec<f64>,
 }
 
 impl<'a, M: Multibody + ?Sized, E: Excitation> PartitionedSystem<'a, M, E> {
@@ -113,7 +127,13 @@ impl<'a, M: Multibody + ?Sized, E: Excitation, C: LoopClosure<M>> PartitionedSys
             closure,
             u: vec![0.0; dims.inputs],
             scratch: vec![0.0; n],
-            checkpoint: Vec::new(),
+            // Capacity for the open coordinates: a checkpoint allocates nothing in a step.
+            checkpoint: Vec::with_capacity(dims.open_coordinates),
+            checkpoint_velocities: Vec::with_capacity(dims.open_coordinates),
+            checkpoint_time: 0.0,
+            previous_checkpoint_time: None,
+            closed_time: 0.0,
+            anchored_start: vec![0.0; dims.open_coordinates],
         })
     }
 
@@ -168,8 +188,28 @@ impl<'a, M: Multibody + ?Sized, E: Excitation, C: LoopClosure<M>> PartitionedSys
     fn close_and_evaluate_by_index(&mut self, t: f64, x: &[f64]) -> Result<(), RuntimeError> {
         check_len("x", x, self.dimension())?;
         let f = self.minimal();
+        if self.anchored(t) {
+            // Newton from the accepted state, moved along its velocity to t (a first-order
+            // predictor that depends on t and the checkpoint only). Starting from the last
+            // evaluation instead made the result depend on the evaluation order to the
+            // iteration's stopping error: on the PTS with k_A = 1e12 N/m one ulp of a dependent
+            // stroke is 1.1e-4 N, and Radau's Newton and difference Jacobian then saw noise of
+            // 1.6e-6 m/s² (pts-model/tests/stiff_simulation.rs).
+            let dt = t - self.checkpoint_time;
+            for ((start, &y), &v) in self
+                .anchored_start
+                .iter_mut()
+                .zip(&self.checkpoint)
+                .zip(&self.checkpoint_velocities)
+            {
+                *start = y + v * dt;
+            }
+            // Same length by construction (the closure's own open coordinates).
+            let _ = self.closure.set_warm_start(&self.anchored_start);
+        }
         self.closure.close_positions(self.model, t, &x[..f])?;
         self.closure.close_velocities(&x[f..2 * f])?;
+        self.closed_time = t;
         self.excitation.inputs(
             t,
             self.closure.open_coordinates(),
@@ -179,6 +219,25 @@ impl<'a, M: Multibody + ?Sized, E: Excitation, C: LoopClosure<M>> PartitionedSys
         );
         ensure_finite("inputs", &self.u, t)?;
         self.closure.evaluate_reduced(self.model, t, &self.u)
+    }
+
+    /// Whether the closure at time `t` starts from the checkpoint: for the times an
+    /// integrator's evaluations reach around it (dense output back to the previous checkpoint,
+    /// trials up to 8 times the last step ahead, RADAU5's largest step growth; anything after
+    /// the first checkpoint). Evaluations outside (samples of a finished run read again from
+    /// its start, a state far ahead) start from the last evaluation, as without a checkpoint:
+    /// the checkpoint moved along its velocity that far is no start for Newton.
+    fn anchored(&self, t: f64) -> bool {
+        if self.checkpoint.is_empty() {
+            return false;
+        }
+        match self.previous_checkpoint_time {
+            None => t >= self.checkpoint_time,
+            Some(previous) => {
+                let step = self.checkpoint_time - previous;
+                t >= previous && t <= self.checkpoint_time + 8.0 * step
+            }
+        }
     }
 
     /// Total energy `½ ẏ^bᵀ M^b ẏ^b + V(y^b)` (J) at state `x`.
@@ -235,9 +294,16 @@ impl<M: Multibody + ?Sized, E: Excitation, C: LoopClosure<M>> OdeSystem
     fn checkpoint(&mut self) {
         // An accepted state: its assembly branch is the one the trials must stay on.
         self.closure.hold_branch();
+        if !self.checkpoint.is_empty() && self.closed_time > self.checkpoint_time {
+            self.previous_checkpoint_time = Some(self.checkpoint_time);
+        }
         self.checkpoint.clear();
         self.checkpoint
             .extend_from_slice(self.closure.open_coordinates());
+        self.checkpoint_velocities.clear();
+        self.checkpoint_velocities
+            .extend_from_slice(self.closure.open_velocities());
+        self.checkpoint_time = self.closed_time;
     }
 
     fn restore_checkpoint(&mut self) {

@@ -60,23 +60,87 @@ fn radau5_agrees_with_dopri5_on_a_moderately_stiff_actuator() {
     }
 }
 
+/// `run` at relative tolerance `rtol` (absolute `1e-2 rtol`, the default ratio).
+fn run_at(setting: (&str, f64), integrator: Method, rtol: f64) -> Trajectory {
+    let mut model = generated_model();
+    model.set_parameter(setting.0, setting.1).unwrap();
+    let options = SimulationOptions {
+        t_end: HORIZON_S,
+        integrator,
+        relative_tolerance: rtol,
+        absolute_tolerance: 1e-2 * rtol,
+        ..SimulationOptions::default()
+    };
+    simulate_fixed(&model, &options, |_| {}).unwrap()
+}
+
+fn assert_finished(setting: (&str, f64), radau: &Trajectory, max_steps: usize) {
+    assert_eq!(radau.samples.len(), 51);
+    let s = radau.statistics;
+    assert!(s.accepted < max_steps, "{setting:?}: {} steps", s.accepted);
+    for sample in &radau.samples {
+        assert!(
+            sample.closing_residual <= 1e-10,
+            "{setting:?} at {}",
+            sample.t
+        );
+        assert!(sample.abs_acc_mg().is_finite());
+    }
+}
+
 #[test]
 fn practically_rigid_couplings_finish_with_radau5() {
-    for setting in [("k_A", 1e12), ("k_xB", 1e10)] {
-        let radau = run(setting, Method::Radau5);
-        assert_eq!(radau.samples.len(), 51);
-        let s = radau.statistics;
-        // The explicit pair needs > 1e5 steps per second here (h ρ ≤ 3.3 with ρ ≥ 1.5e4 1/s);
-        // Radau's steps follow the motion (~400 per second measured over 10 s).
-        assert!(s.accepted < 500, "{setting:?}: {} steps", s.accepted);
-        for sample in &radau.samples {
-            assert!(
-                sample.closing_residual <= 1e-10,
-                "{setting:?} at {}",
-                sample.t
-            );
-            assert!(sample.abs_acc_mg().is_finite());
-        }
+    // The explicit pair needs > 1e5 steps per second here (h ρ ≤ 3.3 with ρ ≥ 1.5e4 1/s);
+    // Radau's steps follow the motion.
+    //
+    // The floor: the strokes l_i are dependent coordinates, closed by Newton to within an ulp
+    // (1.1e-16 m at 0.9 m), and k_A = 1e12 N/m turns one ulp into 1.1e-4 N, 2.2e-8 of the
+    // 5 kN static force. A relative tolerance of 1e-9 is above that floor: 90 steps measured
+    // (bound 150). At the default 1e-10 the step count depends on how the emitted sums round
+    // (295 and 580 steps measured with two summation orders of the generator); it must still
+    // finish, and the bound of 2000 catches the collapse this test was written for (57 827
+    // steps, when each closure started from the last evaluation: see `PartitionedSystem`).
+    let rigid_actuator = ("k_A", 1e12);
+    assert_finished(
+        rigid_actuator,
+        &run_at(rigid_actuator, Method::Radau5, 1e-9),
+        150,
+    );
+    assert_finished(rigid_actuator, &run(rigid_actuator, Method::Radau5), 2000);
+    // The bushing at 1e10 N/m is above the floor at 1e-10 (~160 steps measured).
+    let rigid_bushing = ("k_xB", 1e10);
+    assert_finished(rigid_bushing, &run(rigid_bushing, Method::Radau5), 500);
+}
+
+#[test]
+fn between_checkpoints_the_right_hand_side_is_one_function_of_the_state() {
+    // Radau's Newton and its difference Jacobian need f(t, x) not to depend on which states
+    // were evaluated before. With the loop closure started from the last evaluation, f at the
+    // equilibrium moved by 1.6e-6 m/s² (k_A = 1e12) after an evaluation 1e-5 m away.
+    use mbs_runtime::{OdeSystem, PartitionedSystem};
+    use pts_model::model::FixedClosure;
+    use pts_model::scenario::RailDisturbance;
+    use pts_model::simulation::eq4_equilibrium;
+    let mut model = generated_model();
+    model.set_parameter("k_A", 1e12).unwrap();
+    let start = eq4_equilibrium(&model).unwrap();
+    let excitation = RailDisturbance::paper(&model).unwrap();
+    let closure = FixedClosure::new(&model).unwrap();
+    let mut system = PartitionedSystem::with_closure(&model, excitation, closure).unwrap();
+    let x0 = system
+        .initial_state(&start.minimal, &vec![0.0; start.minimal.len()])
+        .unwrap();
+    let n = x0.len();
+    let (mut f0, mut f1, mut elsewhere) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    system.derivative(0.0, &x0, &mut f0).unwrap();
+    system.checkpoint();
+    system.derivative(0.0, &x0, &mut f0).unwrap();
+    for j in 0..n {
+        let mut x = x0.clone();
+        x[j] += 1e-5;
+        system.derivative(1e-4, &x, &mut elsewhere).unwrap();
+        system.derivative(0.0, &x0, &mut f1).unwrap();
+        assert_eq!(f0, f1, "after a state moved in component {j}");
     }
 }
 

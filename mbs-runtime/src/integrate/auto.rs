@@ -4,7 +4,7 @@
 //! [`integrate_sampled`] runs the chosen [`Method`]; with [`Method::Auto`] it estimates the
 //! spectral radius `ρ` of the Jacobian at the start (forward differences, `n + 1` right-hand
 //! sides, eigenvalues by Schur), starts with [`DormandPrince`] and its stiffness test on
-//! (Hairer's `h |λ| > 3.25`, or `h ρ > 2`, on 15 accepted steps, see
+//! (Hairer's `h |λ| > 3.25`, or `h ρ > 1`, on 15 accepted steps, see
 //! [`DormandPrinceOptions::stop_when_stiff`]) and, when the test fires, continues from that
 //! state and time with [`Radau5`] on the same sample grid. If Dormand–Prince fails before
 //! the test fires (its step shrinking to nothing, a loop it cannot close at a trial state), the
@@ -16,6 +16,7 @@
 use nalgebra::DMatrix;
 
 use super::{DormandPrince, DormandPrinceOptions, Observer, Radau5, Radau5Options, Statistics};
+use super::forward_differences::ForwardDifferences;
 use crate::error::RuntimeError;
 use crate::system::OdeSystem;
 
@@ -289,23 +290,18 @@ fn spectral_radius<S: OdeSystem + ?Sized>(
     x: &[f64],
 ) -> Result<(f64, usize), RuntimeError> {
     let n = x.len();
-    let mut f0 = vec![0.0; n];
-    let mut f1 = vec![0.0; n];
-    let mut perturbed = x.to_vec();
-    system.derivative(t, x, &mut f0)?;
     let mut jac = DMatrix::zeros(n, n);
-    if !system.jacobian(t, x, &mut jac)? {
-        for j in 0..n {
-            let delta = (f64::EPSILON * x[j].abs().max(1e-5)).sqrt();
-            perturbed[j] = x[j] + delta;
-            system.derivative(t, &perturbed, &mut f1)?;
-            perturbed[j] = x[j];
-            for i in 0..n {
-                jac[(i, j)] = (f1[i] - f0[i]) / delta;
-            }
-        }
-    }
-    let spent = n + 1;
+    let spent = if system.jacobian(t, x, &mut jac)? {
+        0
+    } else {
+        ForwardDifferences::new(n).jacobian(
+            system,
+            t,
+            x,
+            |x| (f64::EPSILON * x.abs().max(1e-5)).sqrt(),
+            &mut jac,
+        )?
+    };
     if jac.iter().any(|v| !v.is_finite()) {
         return Ok((0.0, spent));
     }

@@ -65,11 +65,13 @@ pub struct DormandPrinceOptions {
     /// Default `false`.
     pub stop_when_stiff: bool,
     /// An estimate of the spectral radius `ρ` of `∂f/∂x` (1/s), 0 if unknown (the default).
-    /// With it the stiffness test also counts a step as stiff when `h ρ > 2`: 60 % of the
-    /// stability boundary (≈ 3.3 along the negative real axis), where no accuracy-limited
-    /// step of a mode that fast can be (resolving it takes `h ρ ≲ 0.5`), so the step is held
-    /// there by stability. Hairer's estimate alone misses a stiff mode that rejections keep
-    /// just inside the boundary on the accepted steps.
+    /// With it the stiffness test also counts a step as stiff when `h ρ > 1`: twice what
+    /// resolving a mode that fast takes (`h ρ ≲ 0.5`), so no accuracy-limited step can be there
+    /// and the step is held by stability. The boundary itself is ≈ 3.3 along the negative real
+    /// axis but lower for a lightly damped mode: the PTS with `k_A = 1e12` N/m ran 11 022
+    /// accepted and 4 258 rejected steps in 0.05 s at `h ρ ≈ 1.3` with a threshold of 2.
+    /// Hairer's estimate alone misses a stiff mode that rejections keep just inside the
+    /// boundary on the accepted steps.
     pub spectral_radius: f64,
 }
 
@@ -471,7 +473,7 @@ impl DormandPrince {
         let hairer = h * (num / den).sqrt();
         let bound = h * self.options.spectral_radius;
         self.stiffness_ratio = hairer.max(bound);
-        if hairer > 3.25 || bound > 2.0 {
+        if hairer > 3.25 || bound > 1.0 {
             self.nonstiff_steps = 0;
             self.stiff_steps += 1;
             if self.stiff_steps >= 15 && self.stiff_at.is_none() {

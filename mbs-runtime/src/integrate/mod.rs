@@ -19,6 +19,7 @@
 
 mod auto;
 mod dopri5;
+mod forward_differences;
 mod radau5;
 mod rk4;
 mod sdirk;

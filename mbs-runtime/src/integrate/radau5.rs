@@ -23,7 +23,9 @@
 //! system in minimal coordinates that is a difference of the reduced equations with the loops
 //! closed at each perturbed state: the exact reduced Jacobian would need the derivative of the
 //! closure (`∂J/∂y`, the dependent solve) on top of the residual Jacobians, and Newton only
-//! needs an approximation (its accuracy changes the convergence rate, not the result).
+//! needs an approximation (its accuracy changes the convergence rate, not the result). All
+//! columns start the closure's Newton from one warm start, so that its stopping error cancels
+//! in the differences (`forward_differences.rs`).
 //!
 //! # Why not the `differential-equations` crate
 //! Its `Radau5` takes the state as a `State<T>: Copy` type and calls `ODE::diff` and
@@ -35,6 +37,7 @@
 use nalgebra::DMatrix;
 
 use super::dopri5::recoverable_in_a_trial;
+use super::forward_differences::ForwardDifferences;
 use super::{Observer, Statistics, check_state};
 use crate::dense::Lu;
 use crate::error::RuntimeError;
@@ -151,6 +154,8 @@ pub struct Radau5 {
     /// `[y_new, c₁, c₂, c₃]`: the collocation polynomial of the last step.
     cont: [Vec<f64>; 4],
     jac: DMatrix<f64>,
+    /// Buffers of the forward-difference Jacobian.
+    differences: ForwardDifferences,
     real: Lu,
     complex: Lu,
     /// Right-hand side of the complex solve (`[re; im]`, length `2n`).
@@ -198,6 +203,7 @@ impl Radau5 {
             w: [v(), v(), v()],
             work: v(),
             cont: [v(), v(), v(), v()],
+            differences: ForwardDifferences::new(n),
             jac: DMatrix::zeros(n, n),
             real: Lu::new(n),
             complex: Lu::new(2 * n),
@@ -235,24 +241,21 @@ impl Radau5 {
         }
     }
 
-    /// `∂f/∂x` at `(t, y)`: the system's own, or forward differences.
+    /// `∂f/∂x` at `(t, y)`: the system's own, or forward differences with increments
+    /// `√(ε max(1e-5, |y_j|))` (RADAU5's), all from one warm start (see
+    /// `forward_differences.rs`).
     fn jacobian<S: OdeSystem + ?Sized>(&mut self, system: &mut S) -> Result<(), RuntimeError> {
         self.stats.jacobians += 1;
         if system.jacobian(self.t, &self.y, &mut self.jac)? {
             return Ok(());
         }
-        let n = self.y.len();
-        self.perturbed.copy_from_slice(&self.y);
-        for j in 0..n {
-            let delta = (f64::EPSILON * self.y[j].abs().max(1e-5)).sqrt();
-            self.perturbed[j] = self.y[j] + delta;
-            system.derivative(self.t, &self.perturbed, &mut self.work)?;
-            self.stats.evaluations += 1;
-            self.perturbed[j] = self.y[j];
-            for i in 0..n {
-                self.jac[(i, j)] = (self.work[i] - self.f0[i]) / delta;
-            }
-        }
+        self.stats.evaluations += self.differences.jacobian(
+            system,
+            self.t,
+            &self.y,
+            |y| (f64::EPSILON * y.abs().max(1e-5)).sqrt(),
+            &mut self.jac,
+        )?;
         Ok(())
     }
 

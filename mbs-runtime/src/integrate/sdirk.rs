@@ -10,6 +10,7 @@
 use nalgebra::DMatrix;
 
 use super::{Observer, check_state, fixed_steps};
+use super::forward_differences::ForwardDifferences;
 use crate::dense::Lu;
 use crate::error::RuntimeError;
 use crate::system::OdeSystem;
@@ -45,7 +46,8 @@ pub struct Sdirk3 {
     z: Vec<f64>,
     fz: Vec<f64>,
     dz: Vec<f64>,
-    perturbed: Vec<f64>,
+    /// Buffers of the forward-difference Jacobian.
+    differences: ForwardDifferences,
 }
 
 impl Sdirk3 {
@@ -61,7 +63,7 @@ impl Sdirk3 {
             z: v(),
             fz: v(),
             dz: v(),
-            perturbed: v(),
+            differences: ForwardDifferences::new(n),
         }
     }
 
@@ -77,7 +79,7 @@ impl Sdirk3 {
     }
 
     /// `∂f/∂x` at `(t, x)` into `self.jac`: the system's own, or forward differences with
-    /// steps `√ε · max(1, |x_j|)`.
+    /// steps `√ε · max(1, |x_j|)` from one warm start (`forward_differences.rs`).
     fn jacobian<S: OdeSystem + ?Sized>(
         &mut self,
         system: &mut S,
@@ -87,17 +89,13 @@ impl Sdirk3 {
         if system.jacobian(t, x, &mut self.jac)? {
             return Ok(());
         }
-        system.derivative(t, x, &mut self.fz)?;
-        self.perturbed.copy_from_slice(x);
-        for j in 0..x.len() {
-            let delta = f64::EPSILON.sqrt() * x[j].abs().max(1.0);
-            self.perturbed[j] = x[j] + delta;
-            system.derivative(t, &self.perturbed, &mut self.dz)?;
-            self.perturbed[j] = x[j];
-            for i in 0..x.len() {
-                self.jac[(i, j)] = (self.dz[i] - self.fz[i]) / delta;
-            }
-        }
+        self.differences.jacobian(
+            system,
+            t,
+            x,
+            |x| f64::EPSILON.sqrt() * x.abs().max(1.0),
+            &mut self.jac,
+        )?;
         Ok(())
     }
 
