@@ -15,8 +15,8 @@
 
 use nalgebra::DMatrix;
 
-use super::{DormandPrince, DormandPrinceOptions, Observer, Radau5, Radau5Options, Statistics};
 use super::forward_differences::ForwardDifferences;
+use super::{DormandPrince, DormandPrinceOptions, Observer, Radau5, Radau5Options, Statistics};
 use crate::error::RuntimeError;
 use crate::system::OdeSystem;
 

@@ -9,8 +9,8 @@
 
 use nalgebra::DMatrix;
 
-use super::{Observer, check_state, fixed_steps};
 use super::forward_differences::ForwardDifferences;
+use super::{Observer, check_state, fixed_steps};
 use crate::dense::Lu;
 use crate::error::RuntimeError;
 use crate::system::OdeSystem;
