@@ -146,6 +146,11 @@ pub struct ControlSimulateArgs {
     /// Print the summaries as one JSON array.
     #[arg(long)]
     pub json: bool,
+    /// The model the controller runs on: the planar model it was designed on (`2d`) or the
+    /// detailed spatial model (`3d`: each planar actuator is a pair, the command split over
+    /// it; the sensor reads the spatial cabin's in-plane acceleration).
+    #[arg(long = "model", value_enum, default_value_t = ModelVariant::Planar)]
+    pub variant: ModelVariant,
     /// The model.
     #[command(flatten)]
     pub model: ModelArgs,
@@ -207,6 +212,11 @@ pub struct RideArgs {
     /// Output sample rate (Hz).
     #[arg(long, default_value_t = 1000.0, allow_negative_numbers = true)]
     pub rate: f64,
+    /// Also ride with this controller (designed on the planar model, its internal model tuned
+    /// to the ride's constant-speed excitation `v/λ`) and compare it with the passive ride
+    /// (both in the closed-loop simulation at the controller's 1 kHz).
+    #[arg(long, value_enum)]
+    pub controller: Option<ControllerArg>,
     /// Directory for the CSV, the figures and the summary (created if missing).
     #[arg(long, default_value = "results", value_name = "DIR")]
     pub out: PathBuf,

@@ -1,5 +1,6 @@
-//! `pts control design` and `pts control simulate`: the active cabin damping of issue 18 on
-//! the planar model (the detailed 3D model of issue 17 does not exist yet).
+//! `pts control design`, `simulate` and `robustness`: the active cabin damping of issue 18,
+//! designed on the planar model, run on the planar or (`simulate --model 3d`) the spatial
+//! model.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -9,7 +10,7 @@ use serde::Serialize;
 use super::{build_model, to_json};
 use crate::cli::{
     ControlArgs, ControlCommand, ControlDesignArgs, ControlRobustnessArgs, ControlSimulateArgs,
-    ControllerArg,
+    ControllerArg, ModelVariant,
 };
 use crate::control::actuator::ActuatorParameters;
 use crate::control::analysis::{
@@ -19,16 +20,24 @@ use crate::control::design::{DesignModel, SAMPLE_RATE_HZ, Skyhook, design_skyhoo
 use crate::control::figure::write_comparison;
 use crate::control::lqg::{Lqg, LqgWeights, design_lqg};
 use crate::control::robustness::{Grid, GridPoint, run_grid};
-use crate::control::simulation::{ControlOptions, ControlTrajectory, simulate_controlled};
+use crate::control::simulation::{
+    ControlOptions, ControlTrajectory, simulate_controlled, simulate_controlled_spatial,
+};
 use crate::control::state_space::DiscreteLti;
 use crate::control::state_space::{LtiJson, rows};
 use crate::error::PtsError;
+use crate::model3d::Pts3dModel;
+use crate::solver::{Solver, apply_settings};
 use crate::summary::{ComfortReport, MILLI_G, comfort_report};
 
 /// The CSV of `pts control simulate`.
 pub const CSV_NAME: &str = "pts2d_control.csv";
 /// Stem of the passive-vs-active figure.
 pub const FIGURE_STEM: &str = "control_passive_vs_active";
+/// The CSV of `pts control simulate --model 3d`.
+pub const CSV_NAME_3D: &str = "pts3d_control.csv";
+/// Stem of the passive-vs-active figure of `--model 3d`.
+pub const FIGURE_STEM_3D: &str = "control3d_passive_vs_active";
 
 /// Run `pts control …`.
 pub fn run(args: &ControlArgs) -> Result<(), PtsError> {
@@ -297,6 +306,10 @@ pub struct RunSummary {
     pub max_force_rate_n_per_s: f64,
     /// Whether every force stayed inside the actuator's force limits.
     pub forces_within_limits: bool,
+    /// Peak `|a_y|` of the cabin CoG (mg; 0 on the planar model).
+    pub peak_lateral_mg: f64,
+    /// Largest closing residual `max |c(y^b)|` over the samples (m).
+    pub max_closing_residual_m: f64,
 }
 
 fn summarize(
@@ -318,6 +331,15 @@ fn summarize(
         max_dynamic_force_n: (hi - share).abs().max((share - lo).abs()),
         max_force_rate_n_per_s: run.max_force_rate_n_per_s(),
         forces_within_limits: lo >= actuator.force_min_n && hi <= actuator.force_max_n,
+        peak_lateral_mg: run
+            .samples
+            .iter()
+            .fold(0.0, |m: f64, s| m.max(s.lateral_acceleration.abs()))
+            / MILLI_G,
+        max_closing_residual_m: run
+            .samples
+            .iter()
+            .fold(0.0, |m: f64, s| m.max(s.closing_residual)),
     })
 }
 
@@ -329,12 +351,27 @@ fn nominal_of(model: &crate::cli::ModelArgs) -> Result<Box<dyn mbs_runtime::Mult
     })
 }
 
+/// The spatial model with the `--set` values applied.
+fn build_spatial(args: &crate::cli::ModelArgs) -> Result<Box<dyn mbs_runtime::Multibody>, PtsError> {
+    let mut model: Box<dyn mbs_runtime::Multibody> = match Solver::from(args.solver) {
+        Solver::Generated => Box::new(Pts3dModel::new()),
+        Solver::Generic => Box::new(crate::model3d::generic_model()?),
+    };
+    apply_settings(model.as_mut(), &args.set)?;
+    Ok(model)
+}
+
 fn run_simulate(args: &ControlSimulateArgs) -> Result<(), PtsError> {
-    let model = build_model(&args.model)?;
+    let spatial = args.variant == ModelVariant::Spatial;
+    let model = if spatial {
+        build_spatial(&args.model)?
+    } else {
+        build_model(&args.model)?
+    };
     let actuator = actuator_of(args.bandwidth);
-    // Designed on the nominal model (Table 2) with the nominal actuators, run on the model
-    // with the `--set` values and the `--bandwidth` actuators: the robustness check of
-    // issue 18.
+    // Designed on the nominal planar model (Table 2) with the nominal actuators, run on the
+    // model with the `--set` values and the `--bandwidth` actuators (the robustness check of
+    // issue 18), planar or spatial (the proof on the detailed model).
     let nominal = nominal_of(&args.model)?;
     let mut laws = vec![
         design(
@@ -361,28 +398,40 @@ fn run_simulate(args: &ControlSimulateArgs) -> Result<(), PtsError> {
         seed: args.seed,
         ..ControlOptions::default()
     };
-    let mut runs = vec![(
-        "passive",
-        simulate_controlled(model.as_ref(), None, &options)?,
-    )];
+    let simulate = |law: Option<DiscreteLti>| {
+        if spatial {
+            simulate_controlled_spatial(model.as_ref(), law, &options)
+        } else {
+            simulate_controlled(model.as_ref(), law, &options)
+        }
+    };
+    let mut runs = vec![("passive", simulate(None)?)];
     for law in &laws {
-        runs.push((
-            law.name(),
-            simulate_controlled(model.as_ref(), Some(law.controller().clone()), &options)?,
-        ));
+        runs.push((law.name(), simulate(Some(law.controller().clone()))?));
     }
     let share = runs[0].1.samples.first().map_or(0.0, |s| s.forces[0]);
     let summaries = runs
         .iter()
         .map(|(name, run)| summarize(name, run, &actuator, share))
         .collect::<Result<Vec<_>, _>>()?;
-    let written = write_files(&args.out, &runs)?;
+    let (csv_name, stem) = if spatial {
+        (CSV_NAME_3D, FIGURE_STEM_3D)
+    } else {
+        (CSV_NAME, FIGURE_STEM)
+    };
+    let written = write_files(&args.out, &runs, csv_name, stem)?;
     if args.json {
         println!("{}", to_json(&summaries));
     } else {
         let mut t = format!(
-            "chapter-5 scenario, planar nonlinear model, controllers at {} Hz (designed on the nominal model, 20 Hz actuators), actuators of the run {} Hz\n",
-            SAMPLE_RATE_HZ, actuator.bandwidth_hz
+            "chapter-5 scenario, {} nonlinear model, controllers at {} Hz (designed on the nominal planar model, 20 Hz actuators), actuators of the run {} Hz\n",
+            if spatial {
+                "spatial (pts3d; each planar actuator a pair, the command split over it)"
+            } else {
+                "planar"
+            },
+            SAMPLE_RATE_HZ,
+            actuator.bandwidth_hz
         );
         for law in &laws {
             if let Law::Skyhook(s) = law {
@@ -402,6 +451,12 @@ fn run_simulate(args: &ControlSimulateArgs) -> Result<(), PtsError> {
                 s.max_force_rate_n_per_s,
                 if s.forces_within_limits { "yes" } else { "no" }
             );
+            if spatial {
+                t += &format!(
+                    "          peak |a_y| {:.3e} mg, max closing residual {:.2e} m\n",
+                    s.peak_lateral_mg, s.max_closing_residual_m
+                );
+            }
             t += &s.comfort.iso_18738_1.render();
         }
         for p in written {
@@ -496,7 +551,12 @@ fn run_robustness(args: &ControlRobustnessArgs) -> Result<(), PtsError> {
     Ok(())
 }
 
-fn write_files(dir: &Path, runs: &[(&str, ControlTrajectory)]) -> Result<Vec<PathBuf>, PtsError> {
+fn write_files(
+    dir: &Path,
+    runs: &[(&str, ControlTrajectory)],
+    csv_name: &str,
+    stem: &str,
+) -> Result<Vec<PathBuf>, PtsError> {
     std::fs::create_dir_all(dir).map_err(|e| PtsError::io(dir, e))?;
     let mut csv = String::from("t_s");
     for (name, _) in runs {
@@ -527,7 +587,7 @@ fn write_files(dir: &Path, runs: &[(&str, ControlTrajectory)]) -> Result<Vec<Pat
         }
         csv.push('\n');
     }
-    let csv_path = dir.join(CSV_NAME);
+    let csv_path = dir.join(csv_name);
     write_atomically(&csv_path, &csv)?;
     let series: Vec<(&str, Vec<(f64, f64)>)> = runs
         .iter()
@@ -540,6 +600,6 @@ fn write_files(dir: &Path, runs: &[(&str, ControlTrajectory)]) -> Result<Vec<Pat
         .collect();
     let refs: Vec<(&str, &[(f64, f64)])> = series.iter().map(|(n, v)| (*n, v.as_slice())).collect();
     let mut written = vec![csv_path];
-    written.extend(write_comparison(dir, FIGURE_STEM, &refs)?);
+    written.extend(write_comparison(dir, stem, &refs)?);
     Ok(written)
 }

@@ -2,6 +2,7 @@
 
 mod bench;
 mod control;
+mod control_ride;
 mod equilibrium;
 pub mod fmu;
 mod modes;

@@ -1,5 +1,6 @@
 //! `pts ride --model 3d`: one jerk-limited ride, or a constant-speed sweep (`--sweep`), of the
-//! spatial model over wavy rails with joints and motor ripple.
+//! spatial model over wavy rails with joints and motor ripple; with `--controller`, the ride
+//! passive and active (`control_ride`).
 
 use serde::Serialize;
 
@@ -103,6 +104,12 @@ pub fn run(args: &RideArgs) -> Result<(), PtsError> {
         rate_hz: args.rate,
         ..RideOptions::default()
     };
+    if let (Some(_), Some(_)) = (&args.sweep, args.controller) {
+        return Err(PtsError::Usage(
+            "--controller compares one ride passive and active; it does not combine with --sweep"
+                .to_owned(),
+        ));
+    }
     if let Some(sweep) = &args.sweep {
         let speeds = parse_sweep(sweep)?;
         if !(args.sweep_duration.is_finite() && args.sweep_duration > 0.0) {
@@ -186,6 +193,9 @@ pub fn run(args: &RideArgs) -> Result<(), PtsError> {
         };
     }
     let profile = TravelProfile::new(args.height, args.speed, args.accel, args.jerk)?;
+    if let Some(controller) = args.controller {
+        return super::control_ride::run(args, model.as_ref(), profile, controller);
+    }
     let mut out = ResultDir::prepare(&args.out)?;
     let (samples, summary) = ride(model.as_ref(), profile, &options)?;
     out.write_with(RIDE_CSV, |w| {

@@ -54,6 +54,19 @@ impl ActuatorParameters {
             .clamp(-self.rate_limit_n_per_s, self.rate_limit_n_per_s)
     }
 
+    /// One of `n` equal parts of this actuator working side by side (a spatial pair, `n = 2`):
+    /// the same bandwidth, the force and rate limits divided by `n`, so that the `n` parts
+    /// commanded alike have this actuator's limits.
+    pub fn split(&self, n: usize) -> Self {
+        let n = n.max(1) as f64;
+        ActuatorParameters {
+            bandwidth_hz: self.bandwidth_hz,
+            force_min_n: self.force_min_n / n,
+            force_max_n: self.force_max_n / n,
+            rate_limit_n_per_s: self.rate_limit_n_per_s / n,
+        }
+    }
+
     /// Check that the numbers make a usable actuator.
     pub fn check(&self) -> Result<(), crate::error::PtsError> {
         let ok = self.bandwidth_hz.is_finite()

@@ -1,5 +1,10 @@
-//! The closed loop on the nonlinear planar model: the chapter-5 run with the actuator lags as
-//! extra states and a sampled controller.
+//! The closed loop on a nonlinear model: the chapter-5 run (planar or spatial) or a ride, with
+//! the actuator lags as extra states and a sampled controller designed on the planar model.
+//!
+//! On the spatial model the controller runs unchanged: its two commands go to the rear and
+//! the front actuator pair, split evenly over the halves of each pair ([`super::plant`]), and
+//! its accelerometer reads the spatial cabin CoG's in-plane world acceleration `[a_x, a_z]`,
+//! the same point and components as on the planar model (`a_y` reaches only the figures).
 //!
 //! At each sample `t_k = k T`: the accelerometer reads the cabin CoG acceleration of the
 //! current state (it depends on the actuator forces, which are states), the controller turns
@@ -11,16 +16,20 @@
 use std::time::Instant;
 
 use mbs_runtime::{
-    DormandPrince, DormandPrinceOptions, Multibody, OdeSystem, PartitionedSystem, Partitioning,
+    DormandPrince, DormandPrinceOptions, Excitation, Multibody, OdeSystem, PartitionedSystem,
+    StaticsOptions, equilibrium,
 };
 
 use super::actuator::ActuatorParameters;
-use super::plant::ActiveExcitation;
+use super::plant::{ActiveExcitation, ActuatorLayout};
 use super::sensor::Accelerometer;
 use super::state_space::DiscreteLti;
 use crate::error::PtsError;
+use crate::model3d::output3;
+use crate::model3d::statics::holding_input_vector;
+use crate::paper;
 use crate::scenario::{RailDisturbance, input_index};
-use crate::simulation::{eq4_equilibrium, output_index};
+use crate::simulation::{eq4_equilibrium, output_index, reference_minimal};
 use crate::summary::{ComfortIntegrator, ComfortSummary};
 
 /// Settings of a closed-loop run.
@@ -62,22 +71,31 @@ impl Default for ControlOptions {
 pub struct ControlSample {
     /// Time (s).
     pub t: f64,
-    /// True cabin CoG acceleration `[a_x, a_z]` (m/s²).
+    /// True cabin CoG acceleration `[a_x, a_z]` (m/s², world).
     pub cabin_acceleration: [f64; 2],
-    /// Measured acceleration (m/s²).
+    /// True lateral cabin CoG acceleration `a_y` (m/s², world; 0 on the planar model).
+    pub lateral_acceleration: f64,
+    /// The travel's planned vertical acceleration `a_ref` (m/s²; 0 in the chapter-5 runs).
+    pub planned_acceleration: f64,
+    /// Measured acceleration `[a_x, a_z]` (m/s²).
     pub measured: [f64; 2],
-    /// Actuator forces `[F_A1, F_A2]` (N).
+    /// Planar actuator forces `[F_A1, F_A2]` (N; on the spatial model the sum over each pair).
     pub forces: [f64; 2],
-    /// Force commands held from this sample on (N).
+    /// Planar force commands held from this sample on (N).
     pub commands: [f64; 2],
     /// Disturbance torque `T_d` (N m).
     pub disturbance_torque: f64,
+    /// `max |c(y^b)|` of the loop closures (m).
+    pub closing_residual: f64,
 }
 
 impl ControlSample {
-    /// `|a|` (mg).
+    /// `|a|` (mg), the vertical component relative to the planned `a_ref`.
     pub fn abs_acc_mg(&self) -> f64 {
-        self.cabin_acceleration[0].hypot(self.cabin_acceleration[1]) / crate::summary::MILLI_G
+        let [x, z] = self.cabin_acceleration;
+        let z = z - self.planned_acceleration;
+        (x * x + self.lateral_acceleration * self.lateral_acceleration + z * z).sqrt()
+            / crate::summary::MILLI_G
     }
 }
 
@@ -139,11 +157,120 @@ impl ControlTrajectory {
     }
 }
 
-/// Run the chapter-5 scenario on `model` with `controller` (`None`: passive).
+/// The planned vertical acceleration `a_ref(t)` (m/s²) of a travel, with `g` (m/s²).
+pub struct PlannedTravel {
+    /// `t [s] ↦ a_ref [m/s²]`.
+    pub acceleration: Box<dyn Fn(f64) -> f64>,
+    /// Gravity (m/s²).
+    pub g: f64,
+}
+
+impl std::fmt::Debug for PlannedTravel {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("PlannedTravel")
+            .field("acceleration", &"<t ↦ a_ref>")
+            .field("g", &self.g)
+            .finish()
+    }
+}
+
+/// What a closed-loop run needs besides the controller: the model's excitation without the
+/// actuators, where its actuators and its accelerometer are, and where it starts.
+#[derive(Debug)]
+pub struct LoopSetup<E> {
+    /// The excitation without the actuators (the chapter-5 rail disturbance, a ride's inputs).
+    pub base: E,
+    /// The inputs at rest, one per model input (N, N m): the actuators start at their values
+    /// there (the static share).
+    pub held: Vec<f64>,
+    /// Start: minimal coordinates (m, rad) and their velocities (m/s, rad/s).
+    pub start: (Vec<f64>, Vec<f64>),
+    /// The planar actuators' parts in the model.
+    pub layout: ActuatorLayout,
+    /// Output indices of the cabin CoG acceleration `a_x`, `a_y` (`None`: the planar model
+    /// has none) and `a_z`: the accelerometer reads `[a_x, a_z]`, the in-plane components the
+    /// planar design model knows.
+    pub acceleration_outputs: (usize, Option<usize>, usize),
+    /// `Some`: a ride. The actuators' static share is scaled by `(g + a_ref)/g` (the cabin
+    /// accelerates with the sledge, as `ride::inputs` does passively), and the controller sees
+    /// `a_z − a_ref`: the planned acceleration is a signal the drive knows, not a vibration.
+    pub travel: Option<PlannedTravel>,
+}
+
+impl LoopSetup<RailDisturbance> {
+    /// The chapter-5 scenario on the planar model: from the Eq. 4 equilibrium, Eq. 4 held.
+    pub fn chapter5_planar<M: Multibody + ?Sized>(model: &M) -> Result<Self, PtsError> {
+        let start = eq4_equilibrium(model)?;
+        let rail = RailDisturbance::paper(model)?;
+        let acc = output_index(model, "cabin_acceleration")?;
+        let rest = vec![0.0; start.minimal.len()];
+        Ok(LoopSetup {
+            held: rail.held_inputs().to_vec(),
+            base: rail,
+            start: (start.minimal, rest),
+            layout: ActuatorLayout::planar(model)?,
+            acceleration_outputs: (acc, None, acc + 1),
+            travel: None,
+        })
+    }
+
+    /// The chapter-5 scenario on the spatial model (`model3d::simulation`): the same
+    /// disturbance `T_d`, `F_dx` on top of the inputs that hold the reference configuration
+    /// (`model3d::statics`), from their equilibrium; the four actuators as two pairs.
+    pub fn chapter5_spatial<M: Multibody + ?Sized>(model: &M) -> Result<Self, PtsError> {
+        let held = holding_input_vector(model)?;
+        let guess = reference_minimal(model)?;
+        let rest = equilibrium(model, &held, &guess, StaticsOptions::default())?;
+        let rail = RailDisturbance::new(
+            model,
+            held.clone(),
+            paper::DISTURBANCE_TORQUE_AMPLITUDE,
+            paper::DISTURBANCE_FORCE_AMPLITUDE,
+            paper::EXCITATION_FREQUENCY_HZ,
+        )?;
+        let acc = output3(model, "cabin_acceleration")?;
+        let velocity = vec![0.0; rest.minimal.len()];
+        Ok(LoopSetup {
+            base: rail,
+            held,
+            start: (rest.minimal, velocity),
+            layout: ActuatorLayout::spatial(model)?,
+            acceleration_outputs: (acc, Some(acc + 1), acc + 2),
+            travel: None,
+        })
+    }
+}
+
+/// Run the chapter-5 scenario on the planar `model` with `controller` (`None`: passive).
 pub fn simulate_controlled<M: Multibody + ?Sized>(
     model: &M,
+    controller: Option<DiscreteLti>,
+    options: &ControlOptions,
+) -> Result<ControlTrajectory, PtsError> {
+    let setup = LoopSetup::chapter5_planar(model)?;
+    simulate_loop(model, setup, controller, options, |_, _| Ok(()))
+}
+
+/// Run the chapter-5 scenario on the spatial `model` with `controller` (`None`: passive),
+/// the controller designed on the planar model: its commands go to the pairs, its
+/// measurements are the spatial cabin's in-plane accelerations ([`LoopSetup::chapter5_spatial`]).
+pub fn simulate_controlled_spatial<M: Multibody + ?Sized>(
+    model: &M,
+    controller: Option<DiscreteLti>,
+    options: &ControlOptions,
+) -> Result<ControlTrajectory, PtsError> {
+    let setup = LoopSetup::chapter5_spatial(model)?;
+    simulate_loop(model, setup, controller, options, |_, _| Ok(()))
+}
+
+/// Run `setup` on `model` with `controller` (`None`: passive, the commands stay at the
+/// static share), calling `observe(t, outputs)` with the model's outputs at every sample.
+pub fn simulate_loop<M: Multibody + ?Sized, E: Excitation>(
+    model: &M,
+    setup: LoopSetup<E>,
     mut controller: Option<DiscreteLti>,
     options: &ControlOptions,
+    mut observe: impl FnMut(f64, &[f64]) -> Result<(), PtsError>,
 ) -> Result<ControlTrajectory, PtsError> {
     let positive = |v: f64| v.is_finite() && v > 0.0;
     if !positive(options.t_end) || !positive(options.period_s) {
@@ -172,17 +299,22 @@ pub fn simulate_controlled<M: Multibody + ?Sized>(
         )));
     }
     let started = Instant::now();
-    let start = eq4_equilibrium(model)?;
-    let excitation =
-        ActiveExcitation::new(model, RailDisturbance::paper(model)?, options.actuator)?;
+    let LoopSetup {
+        base,
+        held,
+        start,
+        layout,
+        acceleration_outputs: (acc_x, acc_y, acc_z),
+        travel,
+    } = setup;
+    let excitation = ActiveExcitation::new(base, &layout, options.actuator, &held)?;
     let commands = excitation.commands();
     let share = excitation.initial_forces();
-    let forces_at = 2 * start.minimal.len() + excitation.force_offset();
+    let forces_at = 2 * start.0.len() + excitation.force_offset();
+    let parts = excitation.part_count();
     let torque = input_index(model, "T_d")?;
-    let acc = output_index(model, "cabin_acceleration")?;
-    let mut system = PartitionedSystem::with_closure(model, excitation, Partitioning::new(model)?)?;
-    let rest = vec![0.0; start.minimal.len()];
-    let mut x = system.initial_state(&start.minimal, &rest)?;
+    let mut system = PartitionedSystem::new(model, excitation)?;
+    let mut x = system.initial_state(&start.0, &start.1)?;
     let mut dopri = DormandPrince::new(
         system.dimension(),
         DormandPrinceOptions::with_tolerances(
@@ -192,19 +324,30 @@ pub fn simulate_controlled<M: Multibody + ?Sized>(
     );
     let mut sensor = Accelerometer::new(options.noise_std, options.seed);
     let mut outputs = vec![0.0; model.dimensions().outputs];
+    let mut closing = vec![0.0; model.dimensions().constraints];
     let steps = (options.t_end / options.period_s + 1e-9).floor() as usize;
     let mut samples = Vec::with_capacity(steps + 1);
     for k in 0..=steps {
         let t = k as f64 * options.period_s;
         system.outputs(t, &x, &mut outputs)?;
-        let a = [outputs[acc], outputs[acc + 1]];
+        model.closing_conditions(system.closure().open_coordinates(), &mut closing)?;
+        observe(t, &outputs)?;
+        let a = [outputs[acc_x], outputs[acc_z]];
+        let (planned, factor) = match &travel {
+            Some(p) => {
+                let a_ref = (p.acceleration)(t);
+                (a_ref, (p.g + a_ref) / p.g)
+            }
+            None => (0.0, 1.0),
+        };
         let measured = sensor.measure(a);
+        let feedforward = [share[0] * factor, share[1] * factor];
         let command = match controller.as_mut() {
             Some(law) => {
-                let offset = law.update(&measured);
-                [share[0] + offset[0], share[1] + offset[1]]
+                let offset = law.update(&[measured[0], measured[1] - planned]);
+                [feedforward[0] + offset[0], feedforward[1] + offset[1]]
             }
-            None => share,
+            None => feedforward,
         };
         if command.iter().any(|c| !c.is_finite()) {
             return Err(PtsError::Usage(format!(
@@ -212,13 +355,19 @@ pub fn simulate_controlled<M: Multibody + ?Sized>(
             )));
         }
         commands.set(command);
+        let forces = system
+            .excitation()
+            .planar_forces(&x[forces_at..forces_at + parts]);
         samples.push(ControlSample {
             t,
             cabin_acceleration: a,
+            lateral_acceleration: acc_y.map_or(0.0, |i| outputs[i]),
+            planned_acceleration: planned,
             measured,
-            forces: [x[forces_at], x[forces_at + 1]],
+            forces,
             commands: command,
             disturbance_torque: system.inputs()[torque],
+            closing_residual: closing.iter().fold(0.0, |m: f64, v| m.max(v.abs())),
         });
         if k == steps {
             break;

@@ -256,7 +256,7 @@ fn integrate<M: Multibody + ?Sized>(
 
 /// Peak and RMS per axis over `samples` (mg), the vertical one relative to the set point's
 /// acceleration; `offset` is subtracted from every horizontal value (0 for a ride).
-fn axis_comfort(samples: &[RideSample], offset: f64) -> Vec<AxisComfort> {
+pub fn axis_comfort(samples: &[RideSample], offset: f64) -> Vec<AxisComfort> {
     ["x", "y", "z"]
         .iter()
         .enumerate()
