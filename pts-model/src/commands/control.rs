@@ -269,6 +269,13 @@ fn rust_constants(r: &DesignReport) -> String {
     s += &matrix("B", "Input matrix (per m/s²).", &r.law.b);
     s += &matrix("C", "Output matrix (N per state unit).", &r.law.c);
     s += &matrix("D", "Feedthrough (N per m/s²).", &r.law.d);
+    if let Some(e) = &r.law.e {
+        s += &matrix(
+            "E",
+            "Anti-windup gain: add `E (sat(u_k) − u_k)` to `ξ_(k+1)` when the command offsets are clamped to the actuator limits (per N).",
+            e,
+        );
+    }
     s
 }
 
@@ -352,7 +359,9 @@ fn nominal_of(model: &crate::cli::ModelArgs) -> Result<Box<dyn mbs_runtime::Mult
 }
 
 /// The spatial model with the `--set` values applied.
-fn build_spatial(args: &crate::cli::ModelArgs) -> Result<Box<dyn mbs_runtime::Multibody>, PtsError> {
+fn build_spatial(
+    args: &crate::cli::ModelArgs,
+) -> Result<Box<dyn mbs_runtime::Multibody>, PtsError> {
     let mut model: Box<dyn mbs_runtime::Multibody> = match Solver::from(args.solver) {
         Solver::Generated => Box::new(Pts3dModel::new()),
         Solver::Generic => Box::new(crate::model3d::generic_model()?),
@@ -529,13 +538,14 @@ fn run_robustness(args: &ControlRobustnessArgs) -> Result<(), PtsError> {
     );
     for p in &report.points {
         t += &format!(
-            "  m×{:.1} k×{:?}: peak {:7.3} mg, RMS {:7.3} mg, forces {:.0}…{:.0} N\n",
+            "  m×{:.1} k×{:?}: peak {:7.3} mg, RMS {:7.3} mg, forces {:.0}…{:.0} N, linear |z|max {:.6}\n",
             p.mass_factor,
             p.stiffness_factors,
             p.peak_mg,
             p.rms_mg,
             p.force_range_n[0],
-            p.force_range_n[1]
+            p.force_range_n[1],
+            p.linear_spectral_radius
         );
     }
     t += &format!("worst peak over the grid: {:.3} mg\n", report.worst_peak_mg);

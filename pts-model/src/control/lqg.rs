@@ -31,6 +31,17 @@
 //! The controller, input `y` (m/s²), output command offsets (N), state `[x̂; ξ]`:
 //! `A_c = [[Φ − Γ K_x − L C, −Γ K_ξ], [0, R]]`, `B_c = [L; B_r]`, `C_c = [−K_x, −K_ξ]`,
 //! `D_c = 0` (the command of sample `k` uses `y` up to `k − 1`: one sample of computation time).
+//!
+//! **Anti-windup.** The actuators cannot pull (0 N) nor push beyond 12 kN. On the robustness
+//! corners with `k_xB` × 0.8 and `k_A` × 1.2 (linearly stable, spectral radius 0.99886) the
+//! start transient clamps at 0 N, and without anti-windup the loop ends in a saturated
+//! oscillation of 55.7 mg (m × 0.8, k_xB, k_betaB, k_betaA × 0.8, k_zB, k_A × 1.2); without
+//! force limits the same corner reaches 0.33 mg. So the law carries the saturation gain
+//! `E = [Γ; −K_ξ⁺]` (`state_space` module docs): the observer propagates the clamped command
+//! (`x̂_{k+1} = Φ x̂_k + Γ sat(u_k) + L (y_k − C x̂_k)`), and the resonators are pulled back
+//! by what the clamp took away (back-calculation: `−K_ξ ΔΞ = sat(u) − u`, `K_ξ` of full row
+//! rank). With it that corner reaches 19.1 mg (observer part alone: 55.7 mg). Inside the
+//! limits the law is unchanged.
 
 use std::f64::consts::PI;
 
@@ -219,7 +230,14 @@ pub fn design_lqg(design: &DesignModel, weights: &LqgWeights) -> Result<Lqg, Pts
     c.view_mut((0, 0), (m, n)).copy_from(&(-&kx));
     c.view_mut((0, n), (m, 2 * p)).copy_from(&(-&kxi));
     let d = DMatrix::zeros(m, p);
-    let controller = DiscreteLti::new(a, b, c, d, design.period_s);
+    // Anti-windup (module docs): the observer propagates the clamped command, the resonators
+    // are pulled back by the clamp's excess; `K_ξ` (2 × 4) has full row rank, so `K_ξ K_ξ⁺ = I`.
+    let mut e = DMatrix::zeros(nc, m);
+    e.view_mut((0, 0), (n, m)).copy_from(&design.gamma);
+    if let Ok(back) = kxi.clone().pseudo_inverse(1e-12) {
+        e.view_mut((n, 0), (2 * p, m)).copy_from(&(-back));
+    }
+    let controller = DiscreteLti::new(a, b, c, d, design.period_s).with_saturation_gain(e);
     Ok(Lqg {
         weights: *weights,
         regulator,

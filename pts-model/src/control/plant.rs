@@ -227,8 +227,7 @@ mod tests {
             held[i] = 2500.0 + k as f64;
         }
         let rail = RailDisturbance::new(&model, held.clone(), 0.0, 0.0, 1.0).unwrap();
-        let e =
-            ActiveExcitation::new(rail, &layout, ActuatorParameters::default(), &held).unwrap();
+        let e = ActiveExcitation::new(rail, &layout, ActuatorParameters::default(), &held).unwrap();
         assert_eq!(e.initial_forces(), [5001.0, 5005.0]);
         assert_eq!(e.commands().get(), [5001.0, 5005.0]);
         // Command 6000 N on the rear pair: each half aims at 3000 N through the 20 Hz lag

@@ -69,27 +69,29 @@ impl ControlledRide {
             return Ok(Vec::new());
         };
         let rate = (times.len() - 1) as f64 / (last - first);
-        [("x", Weighting::Wd), ("y", Weighting::Wd), ("z", Weighting::Wk)]
-            .iter()
-            .enumerate()
-            .map(|(k, &(axis, weighting))| {
-                let values: Vec<f64> = self
-                    .samples
-                    .iter()
-                    .map(|s| {
-                        s.cabin_acceleration[k] - if k == 2 { s.set_point.2 } else { 0.0 }
-                    })
-                    .collect();
-                let weighted = DigitalWeighting::filter(weighting, rate, &values)?;
-                let pp = peak_to_peak(&times, &weighted, first..=last);
-                Ok(AxisIso {
-                    axis: axis.to_owned(),
-                    weighting: weighting.name(),
-                    max_peak_to_peak_mg: pp.map(|p| p.maximum / MILLI_G),
-                    a95_peak_to_peak_mg: pp.map(|p| p.a95 / MILLI_G),
-                })
+        [
+            ("x", Weighting::Wd),
+            ("y", Weighting::Wd),
+            ("z", Weighting::Wk),
+        ]
+        .iter()
+        .enumerate()
+        .map(|(k, &(axis, weighting))| {
+            let values: Vec<f64> = self
+                .samples
+                .iter()
+                .map(|s| s.cabin_acceleration[k] - if k == 2 { s.set_point.2 } else { 0.0 })
+                .collect();
+            let weighted = DigitalWeighting::filter(weighting, rate, &values)?;
+            let pp = peak_to_peak(&times, &weighted, first..=last);
+            Ok(AxisIso {
+                axis: axis.to_owned(),
+                weighting: weighting.name(),
+                max_peak_to_peak_mg: pp.map(|p| p.maximum / MILLI_G),
+                a95_peak_to_peak_mg: pp.map(|p| p.a95 / MILLI_G),
             })
-            .collect()
+        })
+        .collect()
     }
 }
 

@@ -4,7 +4,9 @@
 //!
 //! The parameter grid is a plain loop over `--set`-style overrides (the same
 //! [`crate::solver::apply_settings`] path as `pts simulate --set`), one closed-loop run per
-//! point. The five stiffnesses of Table 2 are `k_xB`, `k_zB` (frame bushing, N/m), `k_betaB`
+//! point, plus the spectral radius of the law's sampled closed loop on that point's own
+//! linearization (which tells a loop the linear model already loses from one that only the
+//! nonlinear run, through actuator saturation, loses). The five stiffnesses of Table 2 are `k_xB`, `k_zB` (frame bushing, N/m), `k_betaB`
 //! (frame bushing, N m/rad), `k_A` (actuator stroke, N/m) and `k_betaA` (actuator pivots,
 //! N m/rad); each damping constant is defined as √(its stiffness) in the spec, so it follows.
 //! Two grids:
@@ -16,6 +18,8 @@
 use mbs_runtime::Multibody;
 use serde::Serialize;
 
+use super::analysis::closed_loop_poles;
+use super::design::DesignModel;
 use super::simulation::{ControlOptions, simulate_controlled};
 use super::state_space::DiscreteLti;
 use crate::error::PtsError;
@@ -51,6 +55,10 @@ pub struct GridPoint {
     pub rms_mg: f64,
     /// Smallest and largest actuator force (N).
     pub force_range_n: [f64; 2],
+    /// Spectral radius of the sampled closed loop of the law on this point's own design
+    /// model (the point's model linearized about its Eq. 4, nominal actuators): below 1 when
+    /// the linear loop is stable, whatever the nonlinear run does (actuator saturation).
+    pub linear_spectral_radius: f64,
 }
 
 /// The factor sets `(mass, [stiffnesses])` of `grid`.
@@ -111,6 +119,11 @@ pub fn run_points(
         crate::solver::apply_settings(model.as_mut(), &settings)?;
         let mut controller = law.clone();
         controller.reset();
+        let design = DesignModel::new(model.as_ref(), options.actuator, law.period_s)?;
+        let linear_spectral_radius = closed_loop_poles(&design, law)?
+            .iter()
+            .map(|p| p.magnitude)
+            .fold(0.0, f64::max);
         let run = simulate_controlled(model.as_ref(), Some(controller), options)?;
         let comfort = run.comfort();
         let window = |v: Option<f64>| {
@@ -123,6 +136,7 @@ pub fn run_points(
             peak_mg: window(comfort.peak_abs_acc_mg_5_10)?,
             rms_mg: window(comfort.rms_abs_acc_mg_5_10)?,
             force_range_n: run.force_range_n(),
+            linear_spectral_radius,
         });
     }
     Ok(points)

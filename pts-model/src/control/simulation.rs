@@ -344,7 +344,13 @@ pub fn simulate_loop<M: Multibody + ?Sized, E: Excitation>(
         let feedforward = [share[0] * factor, share[1] * factor];
         let command = match controller.as_mut() {
             Some(law) => {
-                let offset = law.update(&[measured[0], measured[1] - planned]);
+                // The offsets are clamped to what the actuators will follow (the pair's
+                // limits around the feedforward), so that a law with a saturation gain
+                // propagates the command the actuators really get.
+                let lower = feedforward.map(|f| options.actuator.force_min_n - f);
+                let upper = feedforward.map(|f| options.actuator.force_max_n - f);
+                let offset =
+                    law.update_limited(&[measured[0], measured[1] - planned], &lower, &upper);
                 [feedforward[0] + offset[0], feedforward[1] + offset[1]]
             }
             None => feedforward,

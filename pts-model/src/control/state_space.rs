@@ -1,6 +1,14 @@
 //! Discrete-time linear systems `ξ_{k+1} = A ξ_k + B y_k`, `u_k = C ξ_k + D y_k`: the form
 //! every controller takes, so that the simulation, the closed-loop poles and the margins use
 //! one law.
+//!
+//! # Command limits (anti-windup)
+//! [`DiscreteLti::update_limited`] clamps `u_k` to the limits the actuators will clamp it to
+//! anyway (so the plant sees the same), and a law with a saturation gain `E` also corrects its
+//! state by what the clamp took away: `ξ_{k+1} = A ξ_k + B y_k + E (sat(u_k) − u_k)`. For an
+//! observer-based law with `E = [Γ; 0]` this makes the observer propagate the command the
+//! actuators really follow instead of the one it asked for; inside the limits it is the
+//! linear law exactly (the closed-loop poles and the margins are those of `A, B, C, D`).
 
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
@@ -18,6 +26,8 @@ pub struct DiscreteLti {
     pub d: DMatrix<f64>,
     /// Sample period (s).
     pub period_s: f64,
+    /// Saturation gain `E` (state units per N of clamped command), if the law has one.
+    pub saturation_gain: Option<DMatrix<f64>>,
     state: DVector<f64>,
 }
 
@@ -34,6 +44,9 @@ pub struct LtiJson {
     pub d: Vec<Vec<f64>>,
     /// Sample period (s).
     pub period_s: f64,
+    /// Saturation gain `E` by rows, if any (module docs).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub e: Option<Vec<Vec<f64>>>,
 }
 
 /// Rows of `m`.
@@ -59,8 +72,15 @@ impl DiscreteLti {
             c,
             d,
             period_s,
+            saturation_gain: None,
             state: DVector::zeros(n),
         }
+    }
+
+    /// The same law with saturation gain `e` (rows: states, columns: outputs).
+    pub fn with_saturation_gain(mut self, e: DMatrix<f64>) -> Self {
+        self.saturation_gain = Some(e);
+        self
     }
 
     /// Set the state to zero.
@@ -76,6 +96,20 @@ impl DiscreteLti {
         u.iter().copied().collect()
     }
 
+    /// One sample with the output clamped to `[lower, upper]` (per output) and, with a
+    /// saturation gain, the state corrected by what the clamp took away (module docs).
+    pub fn update_limited(&mut self, y: &[f64], lower: &[f64], upper: &[f64]) -> Vec<f64> {
+        let y = DVector::from_column_slice(y);
+        let u = &self.c * &self.state + &self.d * &y;
+        let limited = DVector::from_fn(u.len(), |i, _| u[i].max(lower[i]).min(upper[i]));
+        let mut next = &self.a * &self.state + &self.b * &y;
+        if let Some(e) = &self.saturation_gain {
+            next += e * (&limited - &u);
+        }
+        self.state = next;
+        limited.iter().copied().collect()
+    }
+
     /// The matrices for JSON.
     pub fn to_json(&self) -> LtiJson {
         LtiJson {
@@ -84,6 +118,7 @@ impl DiscreteLti {
             c: rows(&self.c),
             d: rows(&self.d),
             period_s: self.period_s,
+            e: self.saturation_gain.as_ref().map(rows),
         }
     }
 }
@@ -101,5 +136,28 @@ mod tests {
         assert_eq!(out, [1.0, 3.0, 6.0]);
         s.reset();
         assert_eq!(s.update(&[5.0]), [5.0]);
+    }
+
+    #[test]
+    fn a_limited_accumulator_stops_winding_up_with_a_saturation_gain() {
+        // ξ_{k+1} = ξ_k + y_k, u_k = ξ_k, limits ±2.5. Without E the state keeps summing
+        // (1, 2, 3, 4 → u 0, 1, 2, 2.5 clamped, state 10); with E = 1 it is pulled back to
+        // the clamped output: the next state is sat(u) + y.
+        let one = DMatrix::from_element(1, 1, 1.0);
+        let zero = DMatrix::zeros(1, 1);
+        let plain = DiscreteLti::new(one.clone(), one.clone(), one.clone(), zero, 1e-3);
+        let mut windup = plain.clone();
+        let mut guarded = plain.with_saturation_gain(one);
+        let run = |law: &mut DiscreteLti| -> Vec<f64> {
+            [1.0, 2.0, 3.0, 4.0, -4.0]
+                .iter()
+                .map(|&y| law.update_limited(&[y], &[-2.5], &[2.5])[0])
+                .collect()
+        };
+        assert_eq!(run(&mut windup), [0.0, 1.0, 2.5, 2.5, 2.5]);
+        assert_eq!(run(&mut guarded), [0.0, 1.0, 2.5, 2.5, 2.5]);
+        // After the −4: unguarded state 10 − 4 = 6, guarded 2.5 + 4 = 6.5 then 2.5 − 4 = −1.5.
+        assert_eq!(windup.update_limited(&[0.0], &[-2.5], &[2.5]), [2.5]);
+        assert_eq!(guarded.update_limited(&[0.0], &[-2.5], &[2.5]), [-1.5]);
     }
 }
