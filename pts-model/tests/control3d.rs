@@ -4,12 +4,12 @@
 //! there, with the passive and the active figures both computed here; and on a ride over wavy
 //! rails, with its internal model tuned to the ride's speed, it lowers the in-plane figures.
 
+use mbs_runtime::Multibody;
 use pts_model::control::actuator::ActuatorParameters;
 use pts_model::control::design::DesignModel;
 use pts_model::control::lqg::{LqgWeights, design_lqg};
 use pts_model::control::ride::ride_controlled;
 use pts_model::control::simulation::{ControlOptions, simulate_controlled_spatial};
-use mbs_runtime::Multibody;
 use pts_model::model3d::Pts3dModel;
 use pts_model::model3d::simulation::{RunOptions, simulate_chapter5};
 use pts_model::model3d::statics::holding_input_vector;
@@ -21,12 +21,7 @@ use pts_model::summary::COMFORT_LIMIT_MG;
 #[test]
 fn the_planar_lqg_meets_the_targets_on_the_spatial_model() {
     let spatial = Pts3dModel::new();
-    let design = DesignModel::new(
-        &generated_model(),
-        ActuatorParameters::default(),
-        1e-3,
-    )
-    .unwrap();
+    let design = DesignModel::new(&generated_model(), ActuatorParameters::default(), 1e-3).unwrap();
     let lqg = design_lqg(&design, &LqgWeights::default()).unwrap();
     let options = ControlOptions::default();
     let passive = simulate_controlled_spatial(&spatial, None, &options).unwrap();
@@ -53,7 +48,10 @@ fn the_planar_lqg_meets_the_targets_on_the_spatial_model() {
     // MODEL3D.md, (m_c/2 + m_A) g = 5003.1 N per pair.
     let limits = ActuatorParameters::default();
     let [lo, hi] = active.force_range_n();
-    assert!(lo > limits.force_min_n && hi < limits.force_max_n, "{lo} … {hi} N");
+    assert!(
+        lo > limits.force_min_n && hi < limits.force_max_n,
+        "{lo} … {hi} N"
+    );
     let share = passive.samples[0].forces;
     for f in share {
         assert!((f - 510.0 * 9.81).abs() < 1e-6, "{share:?}");
@@ -64,7 +62,11 @@ fn the_planar_lqg_meets_the_targets_on_the_spatial_model() {
             assert!(s.closing_residual <= 1e-10, "{}", s.closing_residual);
             // Symmetric model, in-plane excitation and commands: the out-of-plane acceleration
             // stays at rounding level (1e-6 mg, against the ~10 mg in-plane response).
-            assert!(s.lateral_acceleration.abs() < 1e-8, "{}", s.lateral_acceleration);
+            assert!(
+                s.lateral_acceleration.abs() < 1e-8,
+                "{}",
+                s.lateral_acceleration
+            );
         }
     }
     // The passive closed-loop run (actuators as lags at their static share, 1 kHz segments)
@@ -90,7 +92,10 @@ fn the_planar_lqg_meets_the_targets_on_the_spatial_model() {
         reference.rms_abs_acc_mg_5_10.unwrap(),
     );
     eprintln!("reference {r_peak:.4} / {r_rms:.4} mg");
-    assert!((p_peak - r_peak).abs() < 1e-4 * r_peak, "{p_peak} vs {r_peak}");
+    assert!(
+        (p_peak - r_peak).abs() < 1e-4 * r_peak,
+        "{p_peak} vs {r_peak}"
+    );
     assert!((p_rms - r_rms).abs() < 1e-4 * r_rms, "{p_rms} vs {r_rms}");
 }
 
@@ -113,12 +118,7 @@ fn wavy_spatial_model() -> Pts3dModel {
 fn the_lqg_tuned_to_the_ride_speed_lowers_the_in_plane_ride_figures() {
     let model = wavy_spatial_model();
     let profile = TravelProfile::new(6.0, 2.0, 1.0, 2.0).unwrap();
-    let design = DesignModel::new(
-        &generated_model(),
-        ActuatorParameters::default(),
-        1e-3,
-    )
-    .unwrap();
+    let design = DesignModel::new(&generated_model(), ActuatorParameters::default(), 1e-3).unwrap();
     let weights = LqgWeights {
         excitation_hz: profile.peak_speed() / 2.0,
         ..LqgWeights::default()
@@ -150,14 +150,20 @@ fn the_lqg_tuned_to_the_ride_speed_lowers_the_in_plane_ride_figures() {
     }
     // The lateral axis: the actuators act in the plane (pairs commanded alike), so the
     // out-of-plane response is the same passive and active, to 1 %.
-    assert!((a[1].rms_mg - p[1].rms_mg).abs() < 1e-2 * p[1].rms_mg, "{a:?} vs {p:?}");
+    assert!(
+        (a[1].rms_mg - p[1].rms_mg).abs() < 1e-2 * p[1].rms_mg,
+        "{a:?} vs {p:?}"
+    );
     assert!((p[1].rms_mg - reference.axes[1].rms_mg).abs() < 1e-3 * p[1].rms_mg);
     // In the plane the lag shows: the travel-scaled share changes at up to ~1 kN/s, an 8 ms
     // lag is ~8 N, ~0.8 mg on the cabin at the ends of the acceleration phases; measured 0.9 %
     // (a_x) and 1.0 % (a_z) of the RMS, bounded here by 3 %.
     for k in [0, 2] {
         let (mine, theirs) = (p[k].rms_mg, reference.axes[k].rms_mg);
-        assert!((mine - theirs).abs() < 3e-2 * theirs, "axis {k}: {mine} vs {theirs}");
+        assert!(
+            (mine - theirs).abs() < 3e-2 * theirs,
+            "axis {k}: {mine} vs {theirs}"
+        );
     }
     // In the plane, the active ride is better on every figure; a_x (the waviness's direction)
     // at least 1.5× in RMS.

@@ -88,15 +88,24 @@ fn simulate_on_the_spatial_model_writes_its_csv_figure_and_summaries() {
     for r in runs {
         // The pair sums start at MODEL3D.md's static share (m_c/2 + m_A) g per pair.
         let [lo, hi] = [0, 1].map(|i| r["force_range_n"][i].as_f64().unwrap());
-        assert!(lo <= 510.0 * 9.81 + 1e-6 && hi >= 510.0 * 9.81 - 1e-6, "{r}");
-        assert!(r["max_closing_residual_m"].as_f64().unwrap() <= 1e-10, "{r}");
+        assert!(
+            lo <= 510.0 * 9.81 + 1e-6 && hi >= 510.0 * 9.81 - 1e-6,
+            "{r}"
+        );
+        assert!(
+            r["max_closing_residual_m"].as_f64().unwrap() <= 1e-10,
+            "{r}"
+        );
         assert!(r["peak_lateral_mg"].as_f64().unwrap() < 1e-6, "{r}");
     }
     let csv = std::fs::read_to_string(dir.join("pts3d_control.csv")).unwrap();
     // Header and one row per 1 ms sample over 0…0.2 s.
     assert_eq!(csv.lines().count(), 1 + 201);
     for ext in ["png", "svg"] {
-        assert!(dir.join(format!("control3d_passive_vs_active.{ext}")).exists());
+        assert!(
+            dir.join(format!("control3d_passive_vs_active.{ext}"))
+                .exists()
+        );
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
