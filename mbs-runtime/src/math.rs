@@ -71,6 +71,13 @@ pub fn ln(x: f64) -> f64 {
     libm::log(x)
 }
 
+/// `⌊x⌋`, the largest integer `≤ x` (exact; NaN and ±∞ pass through).
+#[inline]
+#[must_use]
+pub fn floor(x: f64) -> f64 {
+    libm::floor(x)
+}
+
 /// `|x|`.
 #[inline]
 #[must_use]

@@ -1,5 +1,6 @@
 //! The piecewise functions generated code calls for spec expressions with `sign`, `min`,
-//! `max` and `smoothstep` (`mbs_codegen::symbolic::PIECEWISE_PATH` names this module).
+//! `max`, `smoothstep` and `mod` (`modulo`: `mod` is a keyword)
+//! (`mbs_codegen::symbolic::PIECEWISE_PATH` names this module).
 //!
 //! Every one propagates NaN (unlike `f64::max`, which returns the other operand) and
 //! `sign(±0)` is `±0` (unlike `f64::signum`). Their kinks and derivative conventions are
@@ -58,6 +59,14 @@ pub fn smoothstep(x: f64, x0: f64, x1: f64) -> f64 {
     s * s * (3.0 - 2.0 * s)
 }
 
+/// The floored remainder `x − p·floor(x/p)` (spec `mod(x, p)`): in `[0, p]` for `p > 0`, NaN
+/// for `p = 0`.
+#[inline]
+#[must_use]
+pub fn modulo(x: f64, p: f64) -> f64 {
+    x - p * crate::math::floor(x / p)
+}
+
 #[cfg(all(test, feature = "std"))]
 mod tests {
     use mbs_spec::piecewise as spec;
@@ -87,7 +96,17 @@ mod tests {
                 spec::sign(a).to_bits(),
                 "sign({a})"
             );
+            assert_eq!(
+                crate::math::floor(a).to_bits(),
+                spec::floor(a).to_bits(),
+                "floor({a})"
+            );
             for &b in &VALUES {
+                assert_eq!(
+                    super::modulo(a, b).to_bits(),
+                    spec::modulo(a, b).to_bits(),
+                    "mod({a}, {b})"
+                );
                 assert_eq!(
                     super::max(a, b).to_bits(),
                     spec::max(a, b).to_bits(),

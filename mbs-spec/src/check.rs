@@ -651,23 +651,30 @@ impl<'a> Checker<'a> {
         }
         for p in &parsed {
             let mut bad = Vec::new();
-            self.smoothstep_ranges(&p.ast, &mut bad);
-            for (inner, x0, x1) in bad {
+            self.argument_ranges(&p.ast, &mut bad);
+            for (inner, problem) in bad {
                 let span = match p.origin {
                     Some(o) => o + inner.start..o + inner.end,
                     None => p.span.clone(),
                 };
-                self.error(
-                    span,
-                    format!(
-                        "`smoothstep` needs x0 < x1, but at the parameters' values x0 = {x0} and \
-                         x1 = {x1}"
+                let (message, hint) = match problem {
+                    RangeProblem::SmoothStep(x0, x1) => (
+                        format!(
+                            "`smoothstep` needs x0 < x1, but at the parameters' values x0 = {x0} \
+                             and x1 = {x1}"
+                        ),
+                        "swap the edges, or write `1 - smoothstep(x, x1, x0)` for a falling step",
                     ),
-                    Some(
-                        "swap the edges, or write `1 - smoothstep(x, x1, x0)` for a falling step"
-                            .into(),
+                    RangeProblem::Period(period) => (
+                        format!(
+                            "`mod(x, p)` needs a positive period p, but at the parameters' values \
+                             p = {period}"
+                        ),
+                        "`mod(x, p) = x - p * floor(x / p)` is NaN for p = 0; give the period \
+                         (e.g. a rail length) as a positive number",
                     ),
-                );
+                };
+                self.error(span, message, Some(hint.into()));
             }
         }
         // Every non-finite parameter has a non-finite operation in its own definition (its
@@ -688,29 +695,46 @@ impl<'a> Checker<'a> {
         }
     }
 
-    /// Every `smoothstep(x, x0, x1)` in `ast` whose edges depend on parameters only and are
-    /// not increasing (`x0 ≥ x1`: its ramp `(x − x0)/(x1 − x0)` would divide by zero or run
-    /// backwards, NaN or a reversed step at run time): `(span, x0, x1)`.
-    fn smoothstep_ranges(&self, ast: &Ast, bad: &mut Vec<(Range<usize>, f64, f64)>) {
+    /// Every call in `ast` whose arguments of parameters only are out of the function's range:
+    /// `smoothstep(x, x0, x1)` with `x0 ≥ x1` (its ramp `(x − x0)/(x1 − x0)` would divide by
+    /// zero or run backwards: NaN or a reversed step at run time) and `mod(x, p)` with `p ≤ 0`
+    /// (NaN for `p = 0`; a negative period folds into `[p, 0]`, never what a spec means).
+    /// Arguments that depend on the state, inputs or time are not checked here: they are
+    /// evaluated as the formula says.
+    fn argument_ranges(&self, ast: &Ast, bad: &mut Vec<(Range<usize>, RangeProblem)>) {
         match &ast.kind {
             AstKind::Number(_) | AstKind::Name(_) => {}
-            AstKind::Neg(a) => self.smoothstep_ranges(a, bad),
+            AstKind::Neg(a) => self.argument_ranges(a, bad),
             AstKind::Binary(_, a, b) => {
-                self.smoothstep_ranges(a, bad);
-                self.smoothstep_ranges(b, bad);
+                self.argument_ranges(a, bad);
+                self.argument_ranges(b, bad);
             }
             AstKind::Call(name, _, args) => {
                 for a in args {
-                    self.smoothstep_ranges(a, bad);
+                    self.argument_ranges(a, bad);
                 }
-                if let ("smoothstep", [_, x0, x1]) = (name.as_str(), args.as_slice()) {
-                    let quiet = &mut |_: &Range<usize>, _: f64| {};
-                    if let (Evaluated::Finite(x0), Evaluated::Finite(x1)) =
-                        (self.evaluate_ast(x0, quiet), self.evaluate_ast(x1, quiet))
-                        && x0 >= x1
-                    {
-                        bad.push((ast.span.clone(), x0, x1));
+                let quiet = &mut |_: &Range<usize>, _: f64| {};
+                match (name.as_str(), args.as_slice()) {
+                    ("smoothstep", [_, x0, x1]) => {
+                        if let (Evaluated::Finite(x0), Evaluated::Finite(x1)) =
+                            (self.evaluate_ast(x0, quiet), self.evaluate_ast(x1, quiet))
+                            && x0 >= x1
+                        {
+                            bad.push((ast.span.clone(), RangeProblem::SmoothStep(x0, x1)));
+                        }
                     }
+                    ("mod", [_, period]) => {
+                        // A call of parameters only that is NaN (p = 0) is reported by the
+                        // finite-value check already.
+                        let whole = self.evaluate_ast(ast, quiet);
+                        if let Evaluated::Finite(p) = self.evaluate_ast(period, quiet)
+                            && p <= 0.0
+                            && !matches!(whole, Evaluated::Reported)
+                        {
+                            bad.push((ast.span.clone(), RangeProblem::Period(p)));
+                        }
+                    }
+                    _ => {}
                 }
             }
         }
@@ -799,6 +823,14 @@ impl<'a> Checker<'a> {
     }
 }
 
+/// An argument out of its function's range, found at the parameters' values.
+enum RangeProblem {
+    /// `smoothstep` with edges `x0 ≥ x1`.
+    SmoothStep(f64, f64),
+    /// `mod` with a period `p ≤ 0`.
+    Period(f64),
+}
+
 /// `NaN`, `+∞` or `−∞`, as a message says it.
 fn describe_non_finite(v: f64) -> &'static str {
     if v.is_nan() {
@@ -824,6 +856,8 @@ const FUNCTIONS: &[&str] = &[
     "min",
     "max",
     "smoothstep",
+    "floor",
+    "mod",
     "der",
 ];
 

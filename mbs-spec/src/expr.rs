@@ -93,6 +93,17 @@ pub enum Function {
     /// differentiable: its derivative `6 s (1 − s)/(x1 − x0)` is 0 at both ends). Needs
     /// `x0 < x1`; evaluated as `s = min(max(s, 0), 1)`.
     SmoothStep,
+    /// `floor(x)`: the largest integer `≤ x` (`floor(NaN)` is NaN, `floor(±∞) = ±∞`). A
+    /// staircase: it jumps by +1 at every integer and is constant in between, so its
+    /// derivative is 0 wherever it is defined (and, by convention, 0 at the jumps too, as for
+    /// `sign`).
+    Floor,
+    /// `mod(x, p) = x − p·floor(x/p)`, the floored remainder: for `p > 0` a sawtooth in
+    /// `[0, p]` of period `p` (in floating point `p` itself can come out where `x` lies just
+    /// below a multiple of `p`), for `p < 0` in `[p, 0]`, NaN for `p = 0`. Derivatives
+    /// `∂/∂x = 1`, `∂/∂p = −floor(x/p)` away from the jumps at `x = k p`, where it drops by
+    /// `p`. A `p` of parameters only must be positive (checked at the parameters' values).
+    Mod,
 }
 
 impl Function {
@@ -111,13 +122,15 @@ impl Function {
             Function::Min => "min",
             Function::Max => "max",
             Function::SmoothStep => "smoothstep",
+            Function::Floor => "floor",
+            Function::Mod => "mod",
         }
     }
 
     /// Number of arguments the function takes.
     pub fn arity(self) -> usize {
         match self {
-            Function::Atan2 | Function::Min | Function::Max => 2,
+            Function::Atan2 | Function::Min | Function::Max | Function::Mod => 2,
             Function::SmoothStep => 3,
             _ => 1,
         }
@@ -138,6 +151,8 @@ impl Function {
             "min" => Function::Min,
             "max" => Function::Max,
             "smoothstep" => Function::SmoothStep,
+            "floor" => Function::Floor,
+            "mod" => Function::Mod,
             _ => return None,
         })
     }
@@ -198,6 +213,8 @@ impl Expr {
                     Function::Min => piecewise::min(x, arg(1)),
                     Function::Max => piecewise::max(x, arg(1)),
                     Function::SmoothStep => piecewise::smoothstep(x, arg(1), arg(2)),
+                    Function::Floor => piecewise::floor(x),
+                    Function::Mod => piecewise::modulo(x, arg(1)),
                 }
             }
         }

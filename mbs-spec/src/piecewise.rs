@@ -1,4 +1,5 @@
-//! The piecewise functions of spec expressions (`sign`, `min`, `max`, `smoothstep`), as `f64`
+//! The piecewise functions of spec expressions (`sign`, `min`, `max`, `smoothstep`, `floor`,
+//! `mod`), as `f64`
 //! functions: the one definition of their values that [`crate::Expr::eval`], the generated
 //! code (through `mbs_runtime::piecewise`, a re-export) and the generic solver share.
 //!
@@ -13,6 +14,9 @@
 //! - `min(a, b)`, `max(a, b)`: kink where `a = b`; the derivative is the selected operand's,
 //!   and the mean `(a' + b')/2` at a tie (written `(a' + b' ∓ sign(a − b)(a' − b'))/2`).
 //! - `smoothstep(x, x0, x1)`: continuously differentiable; its derivative is 0 at both ends.
+//! - `floor(x)`: jumps by +1 at every integer; derivative 0 everywhere (also at the jumps).
+//! - `mod(x, p) = x − p·floor(x/p)`: drops by `p` at every `x = k p`; derivatives `1` in `x`
+//!   and `−floor(x/p)` in `p` (also at the jumps, from the convention for `floor`).
 
 /// `sign(x)`: `-1` for `x < 0`, `+1` for `x > 0`, `x` itself for `±0` and NaN.
 #[inline]
@@ -63,6 +67,25 @@ pub fn smoothstep(x: f64, x0: f64, x1: f64) -> f64 {
     s * s * (3.0 - 2.0 * s)
 }
 
+/// `floor(x)`: the largest integer `≤ x`; NaN and `±∞` pass through. Exact, so `f64::floor`
+/// here and `libm::floor` in `mbs_runtime::math::floor` (what the generated code calls) give
+/// the same bits (tested there).
+#[inline]
+#[must_use]
+pub fn floor(x: f64) -> f64 {
+    x.floor()
+}
+
+/// The floored remainder `x − p·floor(x/p)` (spec `mod(x, p)`): in `[0, p]` for `p > 0`, of
+/// period `p`; NaN for `p = 0` and for non-finite operands. Written as the formula (not
+/// `f64::rem_euclid`, which rounds differently) so that it is bit for bit what the
+/// generated code computes from `floor`.
+#[inline]
+#[must_use]
+pub fn modulo(x: f64, p: f64) -> f64 {
+    x - p * floor(x / p)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -86,5 +109,20 @@ mod tests {
         assert_eq!(smoothstep(0.5, 0.0, 2.0), 5.0 / 32.0);
         assert_eq!(smoothstep(3.0, 0.0, 2.0), 1.0);
         assert!(smoothstep(f64::NAN, 0.0, 1.0).is_nan());
+    }
+
+    #[test]
+    fn floor_and_mod_by_hand() {
+        assert_eq!((floor(2.5), floor(-2.5), floor(3.0), floor(-0.0)), (2.0, -3.0, 3.0, -0.0));
+        assert!(floor(f64::NAN).is_nan());
+        assert_eq!(floor(f64::NEG_INFINITY), f64::NEG_INFINITY);
+        // 7.5 = 1·5 + 2.5; −1 = −1·5 + 4; 10 = 2·5 + 0; a negative period folds into [p, 0].
+        assert_eq!(modulo(7.5, 5.0), 2.5);
+        assert_eq!(modulo(-1.0, 5.0), 4.0);
+        assert_eq!(modulo(10.0, 5.0), 0.0);
+        assert_eq!(modulo(1.0, -5.0), -4.0);
+        // No period, or no value: NaN, never a number.
+        assert!(modulo(1.0, 0.0).is_nan() && modulo(0.0, 0.0).is_nan());
+        assert!(modulo(f64::INFINITY, 5.0).is_nan() && modulo(f64::NAN, 5.0).is_nan());
     }
 }

@@ -160,3 +160,56 @@ fn smoothstep_with_edges_out_of_order_is_located() {
         assert_eq!(errors, expected, "edges {edges}");
     }
 }
+
+/// `mod(x, p)` with a period of parameters only that is not positive is a check error at the
+/// call (NaN for p = 0, a fold into `[p, 0]` for p < 0), with the period's value; a period
+/// that depends on the state is left to the formula.
+#[test]
+fn mod_with_a_period_that_is_not_positive_is_located() {
+    let spec = |law: &str| {
+        format!(
+            "[model]\nname = \"m\"\ndimension = \"planar\"\ngravity = [0, -9.81]\n\
+             [parameters]\nL = 5.0\nzero = 0.0\n\
+             [[coordinates]]\nname = \"x\"\nkind = \"translational\"\n\
+             [[frames]]\nname = \"f\"\ntranslation = [\"x\", 0]\n\
+             [[bodies]]\nname = \"b\"\nframe = \"f\"\nmass = 1\ninertia = 0\n\
+             [[points]]\nname = \"c\"\nframe = \"f\"\n\
+             [[loads]]\ntype = \"force\"\nname = \"joint\"\nat = \"c\"\n\
+             components = [\"{law}\", 0]\n"
+        )
+    };
+    for law in ["mod(x, L)", "floor(x / L)", "mod(x, 1 + x^2)", "-mod(x, L) * floor(L)"] {
+        assert!(mbs_spec::parse_str(&spec(law), "m.toml").is_ok(), "{law}");
+    }
+    for (law, period) in [("mod(x, -L)", "-5"), ("mod(x, zero)", "0"), ("mod(x, L - L)", "0")] {
+        let errors = mbs_spec::parse_str(&spec(law), "m.toml")
+            .unwrap_err()
+            .one_line();
+        let expected = format!(
+            "m.toml:26:16: error: `mod(x, p)` needs a positive period p, but at the \
+             parameters' values p = {period}"
+        );
+        assert!(errors.starts_with(&expected), "{law}: {errors}");
+    }
+    // Wrong arity is the usual located error.
+    let errors = mbs_spec::parse_str(&spec("mod(x)"), "m.toml")
+        .unwrap_err()
+        .one_line();
+    assert!(errors.contains("`mod` takes 2 arguments, found 1"), "{errors}");
+}
+
+/// `floor` and `mod` evaluate as their hand values through the spec's own evaluation.
+#[test]
+fn floor_and_mod_evaluate_to_hand_values() {
+    let call = |f: Function, args: &[f64]| {
+        Expr::Call(f, args.iter().map(|&v| Expr::Number(v)).collect()).eval(&|_| f64::NAN)
+    };
+    assert_eq!(call(Function::Floor, &[-0.5]), -1.0);
+    assert_eq!(call(Function::Floor, &[4.999]), 4.0);
+    // 12.5 = 2·5 + 2.5, −0.5 = −1·5 + 4.5.
+    assert_eq!(call(Function::Mod, &[12.5, 5.0]), 2.5);
+    assert_eq!(call(Function::Mod, &[-0.5, 5.0]), 4.5);
+    assert!(call(Function::Mod, &[1.0, 0.0]).is_nan());
+    assert_eq!(Function::from_name("mod"), Some(Function::Mod));
+    assert_eq!((Function::Mod.arity(), Function::Floor.arity()), (2, 1));
+}

@@ -29,6 +29,7 @@ generated!(distance_pendulum, "agree_distance_pendulum.rs");
 generated!(spatial_joints, "agree_spatial_joints.rs");
 generated!(force_laws, "agree_force_laws.rs");
 generated!(prescribed_motion, "agree_prescribed_motion.rs");
+generated!(periodic_rail, "agree_periodic_rail.rs");
 
 const STATES: usize = 1000;
 
@@ -293,5 +294,53 @@ fn prescribed_motion_agrees_with_its_jacobians() {
         ] {
             assert_close(spec, what, state, x.as_slice(), z.as_slice());
         }
+    }
+}
+
+/// `floor` and `mod` (a jointed rail in the kinematics, a sawtooth spring and a time
+/// staircase in a load): the equations and the residual Jacobians. The random travel
+/// `x ∈ reference ± 0.5 m` is widened to ±40 m here so that the states cross many joints
+/// (eight rail pieces each way); a state exactly on a jump has probability zero.
+#[test]
+fn periodic_functions_agree_with_their_jacobians() {
+    let spec = "specs/periodic_rail.toml";
+    let generated = periodic_rail::AgreePeriodicRailModel::new();
+    agree(spec, &generated, 12);
+    let generic = generic(spec);
+    let dims = generated.dimensions();
+    let mut rng = ChaCha8Rng::seed_from_u64(13);
+    let (mut a, mut b) = (Evaluation::new(dims), Evaluation::new(dims));
+    let mut ja = mbs_runtime::ResidualJacobians::new(dims);
+    let mut jb = mbs_runtime::ResidualJacobians::new(dims);
+    for state in 0..STATES {
+        let y = [rng.random_range(-40.0..40.0)];
+        let yd = [rng.random_range(-5.0..5.0)];
+        let ydd = [rng.random_range(-10.0..10.0)];
+        let t = rng.random_range(0.0..10.0);
+        generated.evaluate(&y, &yd, &[], t, &mut a).unwrap();
+        generic.evaluate(&y, &yd, &[], t, &mut b).unwrap();
+        assert_close(spec, "M", state, matrix(&a.mass_matrix), matrix(&b.mass_matrix));
+        assert_close(spec, "k", state, a.k.as_slice(), b.k.as_slice());
+        assert_close(spec, "q", state, a.q.as_slice(), b.q.as_slice());
+        generated
+            .residual_jacobians(&y, &yd, &ydd, &[], t, &mut ja)
+            .unwrap();
+        generic
+            .residual_jacobians(&y, &yd, &ydd, &[], t, &mut jb)
+            .unwrap();
+        assert_close(
+            spec,
+            "dr/dy",
+            state,
+            ja.d_coordinates.as_slice(),
+            jb.d_coordinates.as_slice(),
+        );
+        assert_close(
+            spec,
+            "dr/dyd",
+            state,
+            ja.d_velocities.as_slice(),
+            jb.d_velocities.as_slice(),
+        );
     }
 }

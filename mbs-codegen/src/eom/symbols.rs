@@ -170,7 +170,8 @@ impl Symbols {
                     Function::Ln => arena.ln(x),
                     Function::Abs => arena.abs(x),
                     Function::Sign => arena.sign(x),
-                    Function::Min | Function::Max | Function::SmoothStep => {
+                    Function::Floor => arena.floor(x),
+                    Function::Min | Function::Max | Function::SmoothStep | Function::Mod => {
                         let arg = |i: usize| converted.get(i).copied();
                         let (Some(second), third) = (arg(1), arg(2)) else {
                             return arena.zero();
@@ -178,6 +179,7 @@ impl Symbols {
                         match (f, third) {
                             (Function::Min, _) => arena.min(x, second),
                             (Function::Max, _) => arena.max(x, second),
+                            (Function::Mod, _) => modulo(arena, x, second),
                             (_, Some(x1)) => smoothstep(arena, x, second, x1),
                             // Validation checks the arity; a missing argument is NaN there.
                             (_, None) => arena.zero(),
@@ -218,6 +220,17 @@ fn smoothstep(arena: &mut Arena, x: ExprId, x0: ExprId, x1: ExprId) -> ExprId {
     let rest = arena.sub(three, two_s);
     let s2 = arena.powi(s, 2);
     arena.mul(s2, rest)
+}
+
+/// `mod(x, p) = x − p·floor(x/p)` (`mbs_spec::piecewise::modulo`), from `floor`: its
+/// derivatives follow by the chain rule, `1` in `x` and `−floor(x/p)` in `p` between the
+/// jumps (`d floor = 0`), and NaN stays NaN (`p = 0` gives `x/0`, and `0·∞` or `0/0` on the
+/// way).
+fn modulo(arena: &mut Arena, x: ExprId, p: ExprId) -> ExprId {
+    let ratio = arena.div(x, p);
+    let whole = arena.floor(ratio);
+    let multiple = arena.mul(p, whole);
+    arena.sub(x, multiple)
 }
 
 /// Numeric values for every symbol: what the in-process evaluation and the tests bind.

@@ -126,7 +126,12 @@ fn emit(model: &Model, expr: &Expr) -> Result<(TokenStream, u8), CodegenError> {
                 Function::Exp => quote!(::mbs_runtime::math::exp(#x)),
                 Function::Ln => quote!(::mbs_runtime::math::ln(#x)),
                 Function::Abs => quote!(::mbs_runtime::math::abs(#x)),
-                Function::Sign | Function::Min | Function::Max | Function::SmoothStep => {
+                Function::Floor => quote!(::mbs_runtime::math::floor(#x)),
+                Function::Sign
+                | Function::Min
+                | Function::Max
+                | Function::SmoothStep
+                | Function::Mod => {
                     piecewise_call(model, *f, args)?
                 }
                 Function::Atan2 => {
@@ -163,7 +168,12 @@ fn piecewise_call(model: &Model, f: Function, args: &[Expr]) -> Result<TokenStre
     for a in args {
         emitted.push(emit(model, a)?.0);
     }
-    let path: TokenStream = format!("{}::{}", crate::symbolic::PIECEWISE_PATH, f.name())
+    // `mod` is a Rust keyword: the function is `modulo`.
+    let name = match f {
+        Function::Mod => "modulo",
+        _ => f.name(),
+    };
+    let path: TokenStream = format!("{}::{name}", crate::symbolic::PIECEWISE_PATH)
         .parse()
         .map_err(|_| CodegenError::Unsupported {
             element: "parameter definition".to_owned(),

@@ -293,6 +293,12 @@ impl Arena {
                         nonnegative: false,
                         positive: false,
                     },
+                    // floor(x) ≥ 0 iff x ≥ 0; floor(0.5) = 0, so never known positive.
+                    Func::Floor => Domain {
+                        total: total(a),
+                        nonnegative: nonneg(a),
+                        positive: false,
+                    },
                 }
             }
             // `f64::atan2` is finite for all finite arguments (0 at the origin).

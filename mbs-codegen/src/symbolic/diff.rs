@@ -156,6 +156,9 @@ impl Arena {
                     Func::Abs => self.sign(a),
                     // d sign(a) = 0, also at the jump (by convention).
                     Func::Sign => self.zero(),
+                    // d floor(a) = 0 between the jumps, and by convention at them (the
+                    // product with `da` below keeps a `da` that can be NaN).
+                    Func::Floor => self.zero(),
                 };
                 self.product(&[outer, da])
             }

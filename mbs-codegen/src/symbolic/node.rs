@@ -46,6 +46,9 @@ pub enum Func {
     Abs,
     /// `sign(x)`: −1, 0, +1 (0 at `±0`, NaN stays NaN), `mbs_spec::piecewise::sign`.
     Sign,
+    /// `floor(x)`: the largest integer `≤ x` (NaN and ±∞ pass through); derivative 0, also
+    /// at its jumps (the spec's convention, `mbs_spec::piecewise`).
+    Floor,
 }
 
 impl Func {
@@ -62,6 +65,7 @@ impl Func {
             Func::Ln => "ln",
             Func::Abs => "abs",
             Func::Sign => "sign",
+            Func::Floor => "floor",
         }
     }
 
@@ -90,6 +94,7 @@ impl Func {
             Func::Ln => libm::log(x),
             Func::Abs => x.abs(),
             Func::Sign => mbs_spec::piecewise::sign(x),
+            Func::Floor => libm::floor(x),
         }
     }
 }

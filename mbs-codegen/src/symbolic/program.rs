@@ -63,7 +63,7 @@ impl OpCounts {
         match f {
             Func::Sqrt => self.sqrt += 1,
             Func::Sin | Func::Cos | Func::Tan => self.trig += 1,
-            Func::Exp | Func::Ln | Func::Abs | Func::Sign => self.other += 1,
+            Func::Exp | Func::Ln | Func::Abs | Func::Sign | Func::Floor => self.other += 1,
         }
     }
 }

@@ -53,6 +53,7 @@
 //! | `sin(-x) → -sin x`, `tan(-x) → -tan x`, `cos(-x) → cos x`, `|-x| → |x|` | odd/even functions, for all real `x` |
 //! | `|x^(2k)| → x^(2k)`, `|exp x| → exp x`, `|sqrt x| → sqrt x`, `||x|| → |x|` | the argument is non-negative wherever it is defined |
 //! | `x^c → powi(x, c)` for integral `c`, `x^0.5 → sqrt x`, `1^x → 1` | equal wherever defined, same domain (`powf(x, 0.5)` and `sqrt` are both NaN for `x < 0`) |
+//! | `floor(c)` of a number only | exact (`floor` is); nothing else folds into or out of a `floor` |
 //!
 //! **Not** applied, on purpose: `x/x → 1` (wrong at `x = 0`, where both operands are finite), `sqrt(x²) → x`
 //! (wrong for `x < 0`), `sqrt(x)² → x` (hides the domain error for `x < 0`), `exp(ln x) → x`,
@@ -547,6 +548,12 @@ impl Arena {
             return self.num(a.atan2(b));
         }
         self.intern(Node::Atan2([y, x]))
+    }
+
+    /// `floor(a)`: folds a number only (`floor(−x)` is not `−floor(x)`, and `floor(x + 1)`
+    /// is not rewritten either: the staircase keeps its argument as written).
+    pub fn floor(&mut self, a: ExprId) -> ExprId {
+        self.call(Func::Floor, a)
     }
 
     /// `sign(a)`: −1, 0 or +1; 0 at `±0`, NaN for NaN.

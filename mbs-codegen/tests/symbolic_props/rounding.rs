@@ -114,6 +114,11 @@ impl Rounding {
                 self.near_jump(a, ma);
                 0.0
             }
+            // Jumps at every integer: off the domain within rounding of one.
+            Func::Floor => {
+                self.near_jump(a - a.round(), ma);
+                0.0
+            }
         };
         self.out((v, slope * ma + v.abs()))
     }

@@ -204,8 +204,15 @@ impl Tape {
                         ),
                         // Derivative 0, also at the jump (the convention of the spec).
                         Function::Sign => (x.sign(), S::zero(), S::zero()),
+                        // A staircase: derivatives 0 between the jumps, and by convention at
+                        // them.
+                        Function::Floor => (x.floor(), S::zero(), S::zero()),
                         // Lowered to binary operations; never a one-argument call.
-                        Function::Atan2 | Function::Max | Function::Min | Function::SmoothStep => {
+                        Function::Atan2
+                        | Function::Max
+                        | Function::Min
+                        | Function::SmoothStep
+                        | Function::Mod => {
                             (S::constant(f64::NAN), S::zero(), S::zero())
                         }
                     };

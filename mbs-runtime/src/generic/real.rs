@@ -3,7 +3,7 @@
 //! `residual_jacobians` differentiates the very same evaluation exactly (one pass per column).
 //!
 //! A dual number is a few lines; a crate (e.g. `num-dual`) would add a dependency and its own
-//! trait zoo for what is needed here: the four arithmetic operations and eight functions.
+//! trait zoo for what is needed here: the four arithmetic operations and nine functions.
 
 use std::fmt::Debug;
 use std::ops::{Add, AddAssign, Div, Mul, Neg, Sub, SubAssign};
@@ -49,6 +49,8 @@ pub(crate) trait Real:
     fn powf(self, e: Self) -> Self;
     /// sign(x) (`crate::piecewise::sign`): derivative 0.
     fn sign(self) -> Self;
+    /// floor(x) (`crate::math::floor`): derivative 0 (also at the jumps, by convention).
+    fn floor(self) -> Self;
     /// max(self, o), NaN if either is; at a tie the mean of the two derivatives.
     fn max(self, o: Self) -> Self;
     /// min(self, o), NaN if either is; at a tie the mean of the two derivatives.
@@ -101,6 +103,9 @@ impl Real for f64 {
     }
     fn sign(self) -> Self {
         crate::piecewise::sign(self)
+    }
+    fn floor(self) -> Self {
+        crate::math::floor(self)
     }
     fn max(self, o: Self) -> Self {
         crate::piecewise::max(self, o)
@@ -236,6 +241,10 @@ impl Real for Dual {
     }
     fn sign(self) -> Self {
         Dual::new(crate::piecewise::sign(self.v), 0.0)
+    }
+    fn floor(self) -> Self {
+        // `0 · e`, as the symbolic engine's `0 · da`: zero, or NaN where the seed is.
+        Dual::new(crate::math::floor(self.v), 0.0 * self.e)
     }
     fn max(self, o: Self) -> Self {
         select(self, o, crate::piecewise::max(self.v, o.v))

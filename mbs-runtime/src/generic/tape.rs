@@ -270,6 +270,9 @@ impl Tapes {
                 if *f == Function::SmoothStep {
                     return self.lower(&smoothstep(args), target, element);
                 }
+                if *f == Function::Mod {
+                    return self.lower(&modulo(args), target, element);
+                }
                 let a = self.lower(&args[0], target, element)?;
                 match f {
                     Function::Atan2 | Function::Max | Function::Min => {
@@ -336,9 +339,10 @@ fn call<S: Real>(f: Function, x: S) -> S {
         Function::Ln => x.ln(),
         Function::Abs => x.abs(),
         Function::Sign => x.sign(),
-        // Lowered to `Op::Atan2`, `Op::Max`, `Op::Min` and min/max/arithmetic (smoothstep):
-        // never a one-argument call on a tape.
-        Function::Atan2 | Function::Max | Function::Min | Function::SmoothStep => {
+        Function::Floor => x.floor(),
+        // Lowered to `Op::Atan2`, `Op::Max`, `Op::Min` and min/max/arithmetic (smoothstep),
+        // floor and arithmetic (mod): never a one-argument call on a tape.
+        Function::Atan2 | Function::Max | Function::Min | Function::SmoothStep | Function::Mod => {
             S::constant(f64::NAN)
         }
     }
@@ -366,6 +370,18 @@ fn smoothstep(args: &[Expr]) -> Expr {
         bin(BinaryOp::Mul, Expr::Number(2.0), s.clone()),
     );
     bin(BinaryOp::Mul, bin(BinaryOp::Mul, s.clone(), s), rest)
+}
+
+/// `mod(x, p)` as the spec defines it (`mbs_spec::piecewise::modulo`), written out in
+/// operations the tapes have: `x − p·floor(x/p)`.
+fn modulo(args: &[Expr]) -> Expr {
+    let bin = |op, a: Expr, b: Expr| Expr::Binary(op, Box::new(a), Box::new(b));
+    let (x, p) = (args[0].clone(), args[1].clone());
+    let whole = Expr::Call(
+        Function::Floor,
+        vec![bin(BinaryOp::Div, x.clone(), p.clone())],
+    );
+    bin(BinaryOp::Sub, x, bin(BinaryOp::Mul, p, whole))
 }
 
 impl Tape {
