@@ -113,7 +113,10 @@ mod tests {
 
     #[test]
     fn floor_and_mod_by_hand() {
-        assert_eq!((floor(2.5), floor(-2.5), floor(3.0), floor(-0.0)), (2.0, -3.0, 3.0, -0.0));
+        assert_eq!(
+            (floor(2.5), floor(-2.5), floor(3.0), floor(-0.0)),
+            (2.0, -3.0, 3.0, -0.0)
+        );
         assert!(floor(f64::NAN).is_nan());
         assert_eq!(floor(f64::NEG_INFINITY), f64::NEG_INFINITY);
         // 7.5 = 1·5 + 2.5; −1 = −1·5 + 4; 10 = 2·5 + 0; a negative period folds into [p, 0].

@@ -178,10 +178,19 @@ fn mod_with_a_period_that_is_not_positive_is_located() {
              components = [\"{law}\", 0]\n"
         )
     };
-    for law in ["mod(x, L)", "floor(x / L)", "mod(x, 1 + x^2)", "-mod(x, L) * floor(L)"] {
+    for law in [
+        "mod(x, L)",
+        "floor(x / L)",
+        "mod(x, 1 + x^2)",
+        "-mod(x, L) * floor(L)",
+    ] {
         assert!(mbs_spec::parse_str(&spec(law), "m.toml").is_ok(), "{law}");
     }
-    for (law, period) in [("mod(x, -L)", "-5"), ("mod(x, zero)", "0"), ("mod(x, L - L)", "0")] {
+    for (law, period) in [
+        ("mod(x, -L)", "-5"),
+        ("mod(x, zero)", "0"),
+        ("mod(x, L - L)", "0"),
+    ] {
         let errors = mbs_spec::parse_str(&spec(law), "m.toml")
             .unwrap_err()
             .one_line();
@@ -195,7 +204,10 @@ fn mod_with_a_period_that_is_not_positive_is_located() {
     let errors = mbs_spec::parse_str(&spec("mod(x)"), "m.toml")
         .unwrap_err()
         .one_line();
-    assert!(errors.contains("`mod` takes 2 arguments, found 1"), "{errors}");
+    assert!(
+        errors.contains("`mod` takes 2 arguments, found 1"),
+        "{errors}"
+    );
 }
 
 /// `floor` and `mod` evaluate as their hand values through the spec's own evaluation.

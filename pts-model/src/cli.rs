@@ -191,9 +191,15 @@ pub struct RideArgs {
     /// quarter wave behind the left (`phi_r = −π/2`).
     #[arg(long, default_value_t = 0.5, allow_negative_numbers = true)]
     pub amplitude_y_mm: f64,
-    /// Rail joint bump in both directions, every rail length of 5 m (mm; `h_Jx`, `h_Jy`).
+    /// Rail joint step in both directions of both rails, every rail length of 5 m: each rail
+    /// piece starts this much further out than the previous one ended (mm; `h_Sxl`, `h_Sxr`,
+    /// `h_Syl`, `h_Syr`), smoothed over `w_J` = 5 mm.
     #[arg(long, default_value_t = 0.2, allow_negative_numbers = true)]
     pub joint_mm: f64,
+    /// Rail joint kink in both directions of both rails: the slope change at every joint (mrad;
+    /// `kappa_xl`, `kappa_xr`, `kappa_yl`, `kappa_yr`).
+    #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
+    pub kink_mrad: f64,
     /// Motor force ripple amplitude (N; `A_mr`), pole pitch `lambda_m`.
     #[arg(long, default_value_t = 100.0, allow_negative_numbers = true)]
     pub ripple_n: f64,

@@ -18,8 +18,12 @@ fn a_ride_over_wavy_jointed_rails_ends_at_its_height_with_closed_loops() {
         ("A_yl", 0.5e-3),
         ("A_yr", 0.5e-3),
         ("phi_r", -1.0),
-        ("h_Jx", 0.2e-3),
-        ("h_Jy", 0.2e-3),
+        ("h_Sxl", 0.2e-3),
+        ("h_Sxr", 0.2e-3),
+        ("h_Syl", 0.2e-3),
+        ("h_Syr", 0.2e-3),
+        ("kappa_xl", 1e-4),
+        ("kappa_yr", 1e-4),
         ("A_mr", 100.0),
     ] {
         model.set_parameter(name, value).unwrap();

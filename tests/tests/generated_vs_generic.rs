@@ -319,7 +319,13 @@ fn periodic_functions_agree_with_their_jacobians() {
         let t = rng.random_range(0.0..10.0);
         generated.evaluate(&y, &yd, &[], t, &mut a).unwrap();
         generic.evaluate(&y, &yd, &[], t, &mut b).unwrap();
-        assert_close(spec, "M", state, matrix(&a.mass_matrix), matrix(&b.mass_matrix));
+        assert_close(
+            spec,
+            "M",
+            state,
+            matrix(&a.mass_matrix),
+            matrix(&b.mass_matrix),
+        );
         assert_close(spec, "k", state, a.k.as_slice(), b.k.as_slice());
         assert_close(spec, "q", state, a.q.as_slice(), b.q.as_slice());
         generated

@@ -131,9 +131,7 @@ fn emit(model: &Model, expr: &Expr) -> Result<(TokenStream, u8), CodegenError> {
                 | Function::Min
                 | Function::Max
                 | Function::SmoothStep
-                | Function::Mod => {
-                    piecewise_call(model, *f, args)?
-                }
+                | Function::Mod => piecewise_call(model, *f, args)?,
                 Function::Atan2 => {
                     let Some(second) = args.get(1) else {
                         return Err(CodegenError::Unsupported {

@@ -212,9 +212,7 @@ impl Tape {
                         | Function::Max
                         | Function::Min
                         | Function::SmoothStep
-                        | Function::Mod => {
-                            (S::constant(f64::NAN), S::zero(), S::zero())
-                        }
+                        | Function::Mod => (S::constant(f64::NAN), S::zero(), S::zero()),
                     };
                     jets.unary(k, a, f0, f1, f2);
                 }

@@ -38,8 +38,14 @@ fn build(args: &RideArgs) -> Result<Box<dyn mbs_runtime::Multibody>, PtsError> {
         ("A_yl", args.amplitude_y_mm * 1e-3),
         ("A_yr", args.amplitude_y_mm * 1e-3),
         ("phi_r", -std::f64::consts::FRAC_PI_2),
-        ("h_Jx", args.joint_mm * 1e-3),
-        ("h_Jy", args.joint_mm * 1e-3),
+        ("h_Sxl", args.joint_mm * 1e-3),
+        ("h_Sxr", args.joint_mm * 1e-3),
+        ("h_Syl", args.joint_mm * 1e-3),
+        ("h_Syr", args.joint_mm * 1e-3),
+        ("kappa_xl", args.kink_mrad * 1e-3),
+        ("kappa_xr", args.kink_mrad * 1e-3),
+        ("kappa_yl", args.kink_mrad * 1e-3),
+        ("kappa_yr", args.kink_mrad * 1e-3),
         ("A_mr", args.ripple_n),
     ];
     for (name, value) in rails {

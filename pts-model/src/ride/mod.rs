@@ -5,8 +5,10 @@
 //!
 //! - [`profile`]: the seven-segment jerk-limited profile;
 //! - [`inputs`]: the ride's inputs as an `Excitation`;
-//! - [`run`]: the integration, the samples and the comfort figures per axis.
+//! - [`run`]: the integration, the samples and the comfort figures per axis;
+//! - [`step_figures`]: those figures from every accepted integrator step.
 
 pub mod inputs;
 pub mod profile;
 pub mod run;
+pub mod step_figures;

@@ -1,14 +1,16 @@
 //! The integration of a ride and of a constant-speed run, their samples and the comfort
 //! figures per axis.
 //!
-//! The figures are taken from the output samples (so they depend on `rate_hz`; 1 kHz resolves
-//! everything up to the guides' modes): per world axis the peak and the RMS of the cabin CoG's
-//! acceleration, the vertical one with the travel profile's acceleration `a_ref` taken out
-//! (what the passengers feel as vibration rather than as the planned acceleration).
+//! The figures are taken over every accepted integrator step ([`StepFigures`]), not from the
+//! output samples, so they do not depend on `rate_hz`: per world axis the peak and the RMS of
+//! the cabin CoG's acceleration, the vertical one with the travel profile's acceleration
+//! `a_ref` taken out (what the passengers feel as vibration rather than as the planned
+//! acceleration). The samples carry the CSV, the figures' curves, the harmonic amplitudes of
+//! the sweep and the closing residual.
 
 use mbs_runtime::{
-    Excitation, Method, Multibody, PartitionedSystem, StaticsOptions, equilibrium,
-    integrate_sampled,
+    Excitation, Method, Multibody, OdeSystem, PartitionedSystem, RuntimeError, StaticsOptions,
+    equilibrium, integrate_sampled_with_steps,
 };
 use serde::Serialize;
 
@@ -19,6 +21,7 @@ use crate::summary::MILLI_G;
 
 use super::inputs::RideInputs;
 use super::profile::TravelProfile;
+use super::step_figures::StepFigures;
 
 /// One sample of a ride.
 #[derive(Clone, Debug, PartialEq)]
@@ -31,6 +34,9 @@ pub struct RideSample {
     pub set_point: (f64, f64, f64),
     /// Cabin CoG acceleration `[a_x, a_y, a_z]` (m/s², world).
     pub cabin_acceleration: [f64; 3],
+    /// The sledge seat's velocity across the travel `[v_x, v_y]` (m/s, world): what the guide
+    /// shoes feel of the rails.
+    pub sledge_lateral_velocity: [f64; 2],
     /// `max |c(y^b)|` (m).
     pub closing_residual: f64,
 }
@@ -57,7 +63,7 @@ pub struct RideSummary {
     pub duration_s: f64,
     /// Peak speed of the profile (m/s).
     pub peak_speed_m_s: f64,
-    /// Comfort figures per axis.
+    /// Comfort figures per axis, over every accepted integrator step.
     pub axes: Vec<AxisComfort>,
     /// Largest closing residual over the samples (m).
     pub max_closing_residual_m: f64,
@@ -66,7 +72,7 @@ pub struct RideSummary {
 /// Integration settings of a ride.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RideOptions {
-    /// Output rate (Hz).
+    /// Output rate (Hz) of the samples (the comfort figures do not depend on it).
     pub rate_hz: f64,
     /// Relative and absolute tolerances.
     pub tolerances: (f64, f64),
@@ -94,7 +100,7 @@ pub fn ride<M: Multibody + ?Sized>(
 ) -> Result<(Vec<RideSample>, RideSummary), PtsError> {
     let excitation = RideInputs::new(model, profile.clone())?;
     let t_end = profile.duration() + options.settle_s;
-    let samples = integrate(model, excitation, None, t_end, options, |t| {
+    let (samples, axes) = integrate(model, excitation, None, t_end, 0.0, options, |t| {
         let s = profile.at(t);
         (s.position, s.speed, s.acceleration)
     })?;
@@ -103,7 +109,7 @@ pub fn ride<M: Multibody + ?Sized>(
         final_height_m: samples.last().map_or(0.0, |s| s.travel.0),
         duration_s: profile.duration(),
         peak_speed_m_s: profile.peak_speed(),
-        axes: axis_comfort(&samples, 0.0),
+        axes,
         max_closing_residual_m: samples
             .iter()
             .fold(0.0, |m: f64, s| m.max(s.closing_residual)),
@@ -114,7 +120,7 @@ pub fn ride<M: Multibody + ?Sized>(
 /// The figures of a constant-speed run over its window.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ConstantSpeedResponse {
-    /// Peak and RMS per axis (mg).
+    /// Peak and RMS per axis (mg), over every accepted step of the window.
     pub axes: Vec<AxisComfort>,
     /// Amplitude of the cabin's `[a_x, a_y, a_z]` at the excitation frequency (mg), by a
     /// Hann-windowed Fourier coefficient: the forced response, with the start transient's free
@@ -156,18 +162,7 @@ pub fn constant_speed<M: Multibody + ?Sized>(
     from: f64,
     options: &RideOptions,
 ) -> Result<ConstantSpeedResponse, PtsError> {
-    if !(speed.is_finite() && speed > 0.0) {
-        return Err(PtsError::Usage(format!(
-            "the speed must be positive, got {speed} m/s"
-        )));
-    }
-    // A profile that is never used beyond its first instant: the inputs are overridden below.
-    let profile = TravelProfile::new(1.0, 1.0, 1.0, 1.0)?;
-    let mut excitation = RideInputs::new(model, profile)?;
-    excitation.set_constant_speed(speed);
-    let samples = integrate(model, excitation, Some(speed), duration, options, |t| {
-        (speed * t, speed, 0.0)
-    })?;
+    let (samples, axes) = constant_speed_run(model, speed, duration, from, options)?;
     let after: Vec<RideSample> = samples.into_iter().filter(|s| s.t >= from).collect();
     let harmonic = |k: usize| {
         let series: Vec<(f64, f64)> = after
@@ -177,19 +172,51 @@ pub fn constant_speed<M: Multibody + ?Sized>(
         harmonic_amplitude(&series, excitation_hz)
     };
     Ok(ConstantSpeedResponse {
-        axes: axis_comfort(&after, 0.0),
+        axes,
         harmonic_mg: [harmonic(0), harmonic(1), harmonic(2)],
     })
 }
 
+/// The samples of a run at constant speed `speed` (m/s) for `duration` (s), as
+/// [`constant_speed`] integrates it, and its comfort figures over `t ≥ from` (s).
+pub fn constant_speed_run<M: Multibody + ?Sized>(
+    model: &M,
+    speed: f64,
+    duration: f64,
+    from: f64,
+    options: &RideOptions,
+) -> Result<(Vec<RideSample>, Vec<AxisComfort>), PtsError> {
+    if !(speed.is_finite() && speed > 0.0) {
+        return Err(PtsError::Usage(format!(
+            "the speed must be positive, got {speed} m/s"
+        )));
+    }
+    // A profile that is never used beyond its first instant: the inputs are overridden below.
+    let profile = TravelProfile::new(1.0, 1.0, 1.0, 1.0)?;
+    let mut excitation = RideInputs::new(model, profile)?;
+    excitation.set_constant_speed(speed);
+    integrate(
+        model,
+        excitation,
+        Some(speed),
+        duration,
+        from,
+        options,
+        |t| (speed * t, speed, 0.0),
+    )
+}
+
+/// Integrate from the rest equilibrium (moving at `moving` m/s if given) to `t_end` (s): the
+/// samples at `rate_hz`, and the comfort figures over every accepted step at `t ≥ from` (s).
 fn integrate<M: Multibody + ?Sized>(
     model: &M,
     excitation: RideInputs,
     moving: Option<f64>,
     t_end: f64,
+    from: f64,
     options: &RideOptions,
     set_point: impl Fn(f64) -> (f64, f64, f64),
-) -> Result<Vec<RideSample>, PtsError> {
+) -> Result<(Vec<RideSample>, Vec<AxisComfort>), PtsError> {
     let dims = model.dimensions();
     let mut u0 = vec![0.0; dims.inputs];
     excitation.inputs(0.0, &[], &[], &[], &mut u0);
@@ -215,9 +242,39 @@ fn integrate<M: Multibody + ?Sized>(
     let mut system = PartitionedSystem::new(model, excitation)?;
     let mut x = system.initial_state(&rest.minimal, &v0)?;
     let n = x.len();
+    let mut outputs = vec![0.0; dims.outputs];
+    // The comfort channels at a state of the run: the cabin's a_x, a_y, a_z − a_ref (m/s²);
+    // the system's outputs close the loops there.
+    let channels = |system: &mut PartitionedSystem<'_, M, RideInputs>,
+                    t: f64,
+                    state: &[f64],
+                    outputs: &mut [f64]|
+     -> Result<[f64; 3], RuntimeError> {
+        system.outputs(t, state, outputs)?;
+        Ok([
+            outputs[acceleration],
+            outputs[acceleration + 1],
+            outputs[acceleration + 2] - set_point(t).2,
+        ])
+    };
+    let a0 = channels(&mut system, 0.0, &x, &mut outputs)?;
+    let mut figures = StepFigures::new(0.0, a0, from);
+    // Every accepted step: the channels on its dense output, projected onto the loops.
+    let mut point = vec![0.0; n];
+    let mut step_outputs = vec![0.0; dims.outputs];
+    let mut figures_hook = |system: &mut PartitionedSystem<'_, M, RideInputs>,
+                            t_new: f64,
+                            dense: &dyn Fn(f64, &mut [f64])|
+     -> Result<(), RuntimeError> {
+        figures.step(t_new, |t| {
+            dense(t, &mut point);
+            system.project(t, &mut point)?;
+            channels(system, t, &point, &mut step_outputs)
+        })
+    };
     let mut times = Vec::new();
     let mut states = Vec::new();
-    integrate_sampled(
+    integrate_sampled_with_steps(
         Method::Auto,
         &mut system,
         0.0,
@@ -231,8 +288,8 @@ fn integrate<M: Multibody + ?Sized>(
             states.extend_from_slice(state);
             Ok(())
         },
+        &mut figures_hook,
     )?;
-    let mut outputs = vec![0.0; dims.outputs];
     let mut c = vec![0.0; dims.constraints];
     let mut samples = Vec::with_capacity(times.len());
     for (&t, state) in times.iter().zip(states.chunks_exact(n)) {
@@ -248,39 +305,11 @@ fn integrate<M: Multibody + ?Sized>(
                 outputs[acceleration + 1],
                 outputs[acceleration + 2],
             ],
+            sledge_lateral_velocity: [outputs[travel_speed], outputs[travel_speed + 1]],
             closing_residual: c.iter().fold(0.0, |m: f64, v| m.max(v.abs())),
         });
     }
-    Ok(samples)
-}
-
-/// Peak and RMS per axis over `samples` (mg), the vertical one relative to the set point's
-/// acceleration; `offset` is subtracted from every horizontal value (0 for a ride).
-fn axis_comfort(samples: &[RideSample], offset: f64) -> Vec<AxisComfort> {
-    ["x", "y", "z"]
-        .iter()
-        .enumerate()
-        .map(|(k, axis)| {
-            let values: Vec<f64> = samples
-                .iter()
-                .map(|s| {
-                    if k == 2 {
-                        s.cabin_acceleration[2] - s.set_point.2
-                    } else {
-                        s.cabin_acceleration[k] - offset
-                    }
-                })
-                .collect();
-            let peak = values.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-            let rms =
-                (values.iter().map(|v| v * v).sum::<f64>() / values.len().max(1) as f64).sqrt();
-            AxisComfort {
-                axis: (*axis).to_owned(),
-                peak_mg: peak / MILLI_G,
-                rms_mg: rms / MILLI_G,
-            }
-        })
-        .collect()
+    Ok((samples, figures.figures()))
 }
 
 #[cfg(test)]
