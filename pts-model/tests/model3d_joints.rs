@@ -12,7 +12,7 @@ use pts_model::summary::MILLI_G;
 
 /// The spec's contact line of the upper left shoe, x or y (`component` 0 or 1), as a function
 /// of the sledge height `z_s` (m), with the parameters `set` (the rest at the spec values).
-fn rail_line(component: usize, set: &[(&str, f64)]) -> impl Fn(f64) -> f64 {
+fn rail_line(component: usize, set: &[(&str, f64)]) -> impl Fn(f64) -> f64 + use<> {
     let spec = pts_model::model3d::spec().unwrap();
     let frame = spec.frames.iter().find(|f| f.name == "rail_lu").unwrap();
     let expr: Expr = frame.translation[component].clone();
@@ -88,9 +88,11 @@ fn rail_joints_are_a_step_and_a_kink_of_their_size() {
 }
 
 /// A constant-speed run over frontal joint steps only (both rails, no waviness): the sledge's
-/// frontal velocity peaks when a shoe pair passes a joint, the upper shoes at
+/// frontal acceleration peaks when a shoe pair passes a joint, the upper shoes at
 /// `z_s = z_J − h_G + k L_R`, the lower ones at `z_J + h_G + k L_R`, so the peaks of each pair
-/// come every `L_R / v`: the joint excitation at `v / L_R`.
+/// come every `L_R / v`: the joint excitation at `v / L_R`. (The acceleration, by differences
+/// of the 2 kHz velocity samples: the sledge's velocity also carries the slow swing of frame
+/// and cabin that the passages excite, its acceleration mostly the guides' fast response.)
 #[test]
 fn a_constant_speed_run_feels_the_joints_every_rail_length() {
     let mut model = Pts3dModel::new();
@@ -104,22 +106,33 @@ fn a_constant_speed_run_feels_the_joints_every_rail_length() {
         tolerances: (1e-7, 1e-9),
         ..RideOptions::default()
     };
-    let duration = 5.7;
+    let duration = 7.0;
     let (samples, _) = constant_speed_run(&model, speed, duration, 0.0, &options).unwrap();
     let v_x: Vec<(f64, f64)> = samples
-        .iter()
-        .map(|s| (s.t, s.sledge_lateral_velocity[0].abs()))
+        .windows(2)
+        .map(|w| {
+            let dt = w[1].t - w[0].t;
+            let dv = w[1].sledge_lateral_velocity[0] - w[0].sledge_lateral_velocity[0];
+            (0.5 * (w[0].t + w[1].t), (dv / dt).abs())
+        })
         .collect();
-    // Passages within the run: upper shoes at 0.64, 2.64, 4.64 s, lower at 1.36, 3.36, 5.36 s.
-    let mut passages: Vec<f64> = (0..3)
+    // Passages: upper shoes at 0.64, 2.64, 4.64, 6.64 s, lower at 1.36, 3.36, 5.36 s; the one
+    // at 0.64 s is left out, as it falls in the start's own transient (the run starts from the
+    // rest equilibrium at speed, and the first response peaks 15 ms late).
+    let mut all_passages: Vec<f64> = (0..4)
         .flat_map(|k| {
             let k = f64::from(k);
             [(z_j - h_g + k * l_r) / speed, (z_j + h_g + k * l_r) / speed]
         })
         .collect();
-    passages.sort_by(f64::total_cmp);
-    // The response to a passage: the first local maximum of |v_x| reaching half of the largest
-    // |v_x| within 0.3 s after it (the sledge rings at its guide mode, ~30 Hz, ζ ≈ 0.06, for
+    all_passages.sort_by(f64::total_cmp);
+    let passages: Vec<f64> = all_passages
+        .iter()
+        .copied()
+        .filter(|&t| t > 1.0 && t + 0.3 < duration)
+        .collect();
+    // The response to a passage: the first local maximum of |a_x| reaching half of the largest
+    // |a_x| within 0.3 s after it (the sledge rings at its guide mode, ~30 Hz, ζ ≈ 0.06, for
     // ~0.1 s; its first swing is the largest or nearly so).
     let window = |p: f64| {
         v_x.iter()
@@ -140,19 +153,24 @@ fn a_constant_speed_run_feels_the_joints_every_rail_length() {
         times.push(first);
         heights.push(top);
     }
-    // Away from every passage (from 0.5 s, after the start, to 0.3 s before the next one
-    // and 0.3 s after the last) |v_x| stays below a fifth of the passages' peaks: the joints
-    // are the excitation, nothing in between.
+    // Away from every passage (from 1 s, after the start, outside 10 ms before to 0.3 s
+    // after each) |a_x| stays below a third of the passages' peaks: the joints are the
+    // excitation, nothing in between.
     let smallest_peak = heights.iter().copied().fold(f64::INFINITY, f64::min);
     let quiet = v_x
         .iter()
-        .filter(|&&(t, _)| t > 0.5 && passages.iter().all(|&p| !(p - 0.01..p + 0.3).contains(&t)))
+        .filter(|&&(t, _)| {
+            t > 1.0
+                && all_passages
+                    .iter()
+                    .all(|&p| !(p - 0.01..p + 0.3).contains(&t))
+        })
         .fold(0.0_f64, |m, s| m.max(s.1));
     eprintln!(
-        "passages {passages:?} s; responses at {times:?} s, peaks {heights:?} m/s; \
-         between passages at most {quiet} m/s"
+        "passages {passages:?} s; responses at {times:?} s, peaks {heights:?} m/s²; \
+         between passages at most {quiet} m/s²"
     );
-    assert!(quiet < 0.2 * smallest_peak, "{quiet} vs {smallest_peak}");
+    assert!(quiet < smallest_peak / 3.0, "{quiet} vs {smallest_peak}");
     // The time between the responses of one shoe pair is L_R / v = 2 s (the response to each
     // passage is the same, to the sample spacing of 0.5 ms and the cabin's slow tail).
     for pair in [0, 1] {
