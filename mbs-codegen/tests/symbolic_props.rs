@@ -73,6 +73,7 @@ enum Tree {
     Atan2(Box<Tree>, Box<Tree>),
     Pow(Box<Tree>, Box<Tree>),
     Sign(Box<Tree>),
+    Floor(Box<Tree>),
     Max(Box<Tree>, Box<Tree>),
     Min(Box<Tree>, Box<Tree>),
 }
@@ -102,6 +103,11 @@ fn tree(with_abs: bool) -> impl Strategy<Value = Tree> {
             // Kinks and jumps only where finite differences are not taken.
             inner.clone().prop_map(move |a| if with_abs {
                 Tree::Sign(b(a))
+            } else {
+                Tree::Neg(b(a))
+            }),
+            inner.clone().prop_map(move |a| if with_abs {
+                Tree::Floor(b(a))
             } else {
                 Tree::Neg(b(a))
             }),
@@ -196,6 +202,10 @@ fn build(a: &mut Arena, t: &Tree, syms: &[SymbolId; 3]) -> ExprId {
         Tree::Sign(x) => {
             let x = build(a, x, syms);
             a.sign(x)
+        }
+        Tree::Floor(x) => {
+            let x = build(a, x, syms);
+            a.floor(x)
         }
         Tree::Max(x, y) => {
             let (x, y) = (build(a, x, syms), build(a, y, syms));
@@ -433,6 +443,7 @@ fn overflowed(t: &Tree, x: &[f64; 3]) -> (f64, bool) {
                 out(over, a.powf(b), &[a, b], singular)
             }
             Tree::Sign(a) => mbs_spec::piecewise::sign(go(a, x, over)),
+            Tree::Floor(a) => mbs_spec::piecewise::floor(go(a, x, over)),
             Tree::Max(a, b) => mbs_spec::piecewise::max(go(a, x, over), go(b, x, over)),
             Tree::Min(a, b) => mbs_spec::piecewise::min(go(a, x, over), go(b, x, over)),
         }
@@ -483,6 +494,7 @@ fn tree_with_zeros() -> impl Strategy<Value = Tree> {
             inner.clone().prop_map(move |a| Tree::Sin(b(a))),
             inner.clone().prop_map(move |a| Tree::Neg(b(a))),
             inner.clone().prop_map(move |a| Tree::Sign(b(a))),
+            inner.clone().prop_map(move |a| Tree::Floor(b(a))),
             (inner.clone(), inner.clone()).prop_map(move |(x, y)| Tree::Max(b(x), b(y))),
             (inner.clone(), inner.clone()).prop_map(move |(x, y)| Tree::Min(b(x), b(y))),
         ]

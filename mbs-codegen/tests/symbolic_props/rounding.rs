@@ -226,6 +226,10 @@ fn direct_eval(r: &mut Rounding, t: &Tree, x: &[f64; 3]) -> Vm {
             let a = ev(a);
             r.call(Func::Sign, a)
         }
+        Tree::Floor(a) => {
+            let a = ev(a);
+            r.call(Func::Floor, a)
+        }
         Tree::Max(a, b) => {
             let (a, b) = (ev(a), ev(b));
             r.select(mbs_spec::piecewise::max(a.0, b.0), a, b)
