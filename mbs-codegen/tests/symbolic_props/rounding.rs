@@ -114,6 +114,11 @@ impl Rounding {
                 self.near_jump(a, ma);
                 0.0
             }
+            // Jumps at every integer: off the domain within rounding of one.
+            Func::Floor => {
+                self.near_jump(a - a.round(), ma);
+                0.0
+            }
         };
         self.out((v, slope * ma + v.abs()))
     }
@@ -220,6 +225,10 @@ fn direct_eval(r: &mut Rounding, t: &Tree, x: &[f64; 3]) -> Vm {
         Tree::Sign(a) => {
             let a = ev(a);
             r.call(Func::Sign, a)
+        }
+        Tree::Floor(a) => {
+            let a = ev(a);
+            r.call(Func::Floor, a)
         }
         Tree::Max(a, b) => {
             let (a, b) = (ev(a), ev(b));
