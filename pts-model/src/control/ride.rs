@@ -140,7 +140,10 @@ pub fn ride_controlled<M: Multibody + ?Sized>(
         controller,
         &ControlOptions { t_end, ..*options },
         |_, outputs| {
-            travel.push((outputs[position + 2], outputs[speed + 2]));
+            travel.push((
+                (outputs[position + 2], outputs[speed + 2]),
+                [outputs[speed], outputs[speed + 1]],
+            ));
             Ok(())
         },
     )?;
@@ -148,7 +151,7 @@ pub fn ride_controlled<M: Multibody + ?Sized>(
         .samples
         .iter()
         .zip(&travel)
-        .map(|(s, &travel)| {
+        .map(|(s, &(travel, sledge_lateral_velocity))| {
             let p = profile.at(s.t);
             RideSample {
                 t: s.t,
@@ -159,6 +162,7 @@ pub fn ride_controlled<M: Multibody + ?Sized>(
                     s.lateral_acceleration,
                     s.cabin_acceleration[1],
                 ],
+                sledge_lateral_velocity,
                 closing_residual: s.closing_residual,
             }
         })
