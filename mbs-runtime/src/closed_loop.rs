@@ -4,8 +4,10 @@
 //! [`Multibody::is_minimal`]) and the dependent ones `y_d`. Given `y`, Newton with
 //! `C_d = ∂c/∂y_d` solves `c(y^b) = 0` for `y_d` (warm-started from the last solution); then
 //! `ẏ^b = J ẏ` with `J = ∂y^b/∂y = [I; −C_d⁻¹ C_i]` (rows in `y^b` order), and
-//! `ÿ^b = J ÿ + j̄` with `j̄_i = 0`, `C_d j̄_d = −γ`. Projecting the open-loop equations with
-//! `Jᵀ` eliminates the constraint forces:
+//! `ÿ^b = J ÿ + j̄` with `j̄_i = 0`, `C_d j̄_d = −γ`. Closures that depend on time (a crank a
+//! prescribed coordinate drives: `c(y^b, t)`) add `ẏ^b = J ẏ + x_t` with `C_d x_t = −c_t`
+//! (`c_t = ∂c/∂t`, zero rows on the minimal entries); their `γ` holds the time terms.
+//! Projecting the open-loop equations with `Jᵀ` eliminates the constraint forces:
 //!
 //! `(Jᵀ M^b J) ÿ = Jᵀ (q^b − k^b − M^b j̄)`.
 //!
@@ -182,6 +184,16 @@ pub struct Partitioning {
     minimal_saved: Vec<f64>,
     /// Whether `minimal_saved` and `dependent_jacobian` belong to the current warm start.
     predict: bool,
+    /// Whether the closures depend on time ([`Multibody::closures_depend_on_time`]).
+    time_dependent: bool,
+    /// `c_t = ∂c/∂t` at the last closure (zero, and never evaluated, for closures that do not
+    /// depend on time).
+    closing_rate: Vec<f64>,
+    /// `x_t = −C_d⁻¹ c_t` (q): the dependent velocities' part that the motion of the
+    /// prescribed coordinates drives, `ẏ_d = X ẏ + x_t`.
+    velocity_offset: Vec<f64>,
+    /// The time of the last successful closure (s), the predictor's origin in `t`.
+    time_saved: f64,
     /// The loop block of each dependent column ([`crate::assembly_branch`]).
     blocks: Vec<usize>,
     /// Work: the rows the LU of `C_d` chose.
@@ -222,7 +234,7 @@ impl Partitioning {
         let mut yb = vec![0.0; dims.open_coordinates];
         model.reference_coordinates(&mut yb)?;
         let mut cj = DMatrix::zeros(dims.constraints, dims.open_coordinates);
-        model.closing_jacobian(&yb, &mut cj)?;
+        model.closing_jacobian_at(&yb, 0.0, &mut cj)?;
         let choice = crate::partition_choice::choose_partition(&cj)?;
         Self::with_partition(model, choice.minimal, choice.dependent, options)
     }
@@ -259,7 +271,7 @@ impl Partitioning {
         let mut generic = vec![0.0; n];
         crate::assembly_branch::generic_configuration(yb.as_slice(), &mut generic);
         let mut cj = DMatrix::zeros(q, n);
-        if model.closing_jacobian(&generic, &mut cj).is_ok() {
+        if model.closing_jacobian_at(&generic, 0.0, &mut cj).is_ok() {
             crate::assembly_branch::column_blocks(q, |r, k| cj[(r, dependent[k])], &mut blocks);
         }
         Ok(Partitioning {
@@ -286,6 +298,10 @@ impl Partitioning {
             dependent_saved: vec![0.0; q],
             minimal_saved: vec![0.0; f],
             predict: false,
+            time_dependent: model.closures_depend_on_time(),
+            closing_rate: vec![0.0; q],
+            velocity_offset: vec![0.0; q],
+            time_saved: 0.0,
             blocks,
             pivot_rows: vec![0; q],
             last_branch: None,
@@ -364,12 +380,15 @@ impl Partitioning {
             // O(|Δy|²) distance from the solution instead of O(|Δy|), which saves iterations
             // and keeps a large trial step from converging onto another assembly branch.
             let f = self.dims.minimal_coordinates;
-            for (row, &d) in self
+            // With time-dependent closures also `+ x_t (t − t_last)`.
+            let dt = t - self.time_saved;
+            for ((row, &d), &xt) in self
                 .dependent_jacobian
                 .chunks_exact(f.max(1))
                 .zip(&self.dependent)
+                .zip(&self.velocity_offset)
             {
-                let mut shift = 0.0;
+                let mut shift = xt * dt;
                 for ((&xrk, &yk), &yk_last) in row.iter().zip(y).zip(&self.minimal_saved) {
                     shift += xrk * (yk - yk_last);
                 }
@@ -447,13 +466,24 @@ impl Partitioning {
                 jac[d + k * n] = xrk;
             }
         }
+        // x_t = −C_d⁻¹ c_t, at the corrected configuration.
+        if self.time_dependent {
+            model.closing_rate(self.yb.as_slice(), t, &mut self.closing_rate)?;
+            ensure_finite("closing rate c_t", &self.closing_rate, t)?;
+            for (w, c) in self.velocity_offset.iter_mut().zip(&self.closing_rate) {
+                *w = -c;
+            }
+            self.cd.solve_in_place(&mut self.velocity_offset);
+        }
         // Only the dependent rows of J change; the whole of J is scanned to name a bad entry.
-        if all_finite(x) {
+        if all_finite(x) && all_finite(&self.velocity_offset) {
             self.minimal_saved.copy_from_slice(y);
+            self.time_saved = t;
             self.predict = true;
             Ok(())
         } else {
-            check_finite("velocity Jacobian J", self.jac.as_slice(), t)
+            check_finite("velocity Jacobian J", self.jac.as_slice(), t)?;
+            check_finite("velocity offset x_t", &self.velocity_offset, t)
         }
     }
 
@@ -462,13 +492,13 @@ impl Partitioning {
     fn newton<M: Multibody + ?Sized>(&mut self, model: &M, t: f64) -> Result<(), RuntimeError> {
         let mut iterations = 0;
         loop {
-            model.closing_conditions(self.yb.as_slice(), self.c.as_mut_slice())?;
+            model.closing_conditions_at(self.yb.as_slice(), t, self.c.as_mut_slice())?;
             let converged = newton_converged(self.c.as_slice(), &self.options, iterations, t)
                 .map_err(|e| {
                     e.with_conditioning(|| {
                         let q = self.dims.constraints;
                         let mut cj = DMatrix::zeros(q, self.dims.open_coordinates);
-                        match model.closing_jacobian(self.yb.as_slice(), &mut cj) {
+                        match model.closing_jacobian_at(self.yb.as_slice(), t, &mut cj) {
                             Ok(()) => conditioning(cj.select_columns(&self.dependent)),
                             Err(_) => f64::NAN,
                         }
@@ -494,7 +524,7 @@ impl Partitioning {
         model: &M,
         t: f64,
     ) -> Result<(), RuntimeError> {
-        model.closing_jacobian(self.yb.as_slice(), &mut self.cj)?;
+        model.closing_jacobian_at(self.yb.as_slice(), t, &mut self.cj)?;
         ensure_finite("closing Jacobian", self.cj.as_slice(), t)?;
         let q = self.dims.constraints;
         let cj = self.cj.as_slice();
@@ -513,20 +543,22 @@ impl Partitioning {
             })
     }
 
-    /// Dependent velocities from `C ẏ^b = 0`: `ẏ^b = J ẏ`. Call after
-    /// [`Partitioning::close_positions`].
+    /// Dependent velocities from `C ẏ^b + c_t = 0`: `ẏ^b = J ẏ + x_t` (`x_t = 0` for
+    /// closures that do not depend on time). Call after [`Partitioning::close_positions`]
+    /// (which evaluates `c_t` at its time).
     pub fn close_velocities(&mut self, yd: &[f64]) -> Result<(), RuntimeError> {
         check_len("yd", yd, self.dims.minimal_coordinates)?;
         let f = self.dims.minimal_coordinates;
         for (k, &i) in self.minimal.iter().enumerate() {
             self.ydb[i] = yd[k];
         }
-        for (row, &d) in self
+        for ((row, &d), &xt) in self
             .dependent_jacobian
             .chunks_exact(f.max(1))
             .zip(&self.dependent)
+            .zip(&self.velocity_offset)
         {
-            self.ydb[d] = dot(row, yd);
+            self.ydb[d] = dot(row, yd) + xt;
         }
         Ok(())
     }
@@ -710,6 +742,12 @@ impl Partitioning {
     /// `J = ∂y^b/∂y` (f^b × f) at the last closure.
     pub fn velocity_jacobian(&self) -> &DMatrix<f64> {
         &self.jac
+    }
+
+    /// `x_t` (q, dependent order): the part of the dependent velocities the closures' own
+    /// motion drives, `ẏ_d = X ẏ + x_t` (zero where the closures do not depend on time).
+    pub fn velocity_offset(&self) -> &[f64] {
+        &self.velocity_offset
     }
 
     /// `j̄` (f^b): the velocity-dependent part of `ÿ^b = J ÿ + j̄`.

@@ -109,8 +109,9 @@ pub fn consistent_start<M: Multibody + ?Sized>(
     })
 }
 
-/// Check a complete open-loop start `(y^b, ẏ^b)`: `max |c(y^b)|` and `max |C ẏ^b|` within
-/// `tolerance`, else an error naming the worst closing condition.
+/// Check a complete open-loop start `(y^b, ẏ^b)` at `t = 0` (where a scenario starts):
+/// `max |c(y^b, 0)|` and `max |C ẏ^b + c_t|` within `tolerance`, else an error naming the
+/// worst closing condition.
 pub fn check_open_start<M: Multibody + ?Sized>(
     model: &M,
     yb: &[f64],
@@ -122,10 +123,12 @@ pub fn check_open_start<M: Multibody + ?Sized>(
     crate::model::check_len("yb", yb, n)?;
     crate::model::check_len("ydb", ydb, n)?;
     let mut c = vec![0.0; m];
-    model.closing_conditions(yb, &mut c)?;
+    model.closing_conditions_at(yb, 0.0, &mut c)?;
     let mut cj = nalgebra::DMatrix::zeros(m, n);
-    model.closing_jacobian(yb, &mut cj)?;
-    let rate = &cj * nalgebra::DVector::from_column_slice(ydb);
+    model.closing_jacobian_at(yb, 0.0, &mut cj)?;
+    let mut c_t = nalgebra::DVector::zeros(m);
+    model.closing_rate(yb, 0.0, c_t.as_mut_slice())?;
+    let rate = &cj * nalgebra::DVector::from_column_slice(ydb) + c_t;
     for (what, values) in [("position", c.as_slice()), ("velocity", rate.as_slice())] {
         if values.is_empty() {
             continue;

@@ -134,9 +134,9 @@ pub fn linearize<M: Multibody + ?Sized>(
             let x0 = state[which][j];
             let h = 1e-6 * x0.abs().max(1.0);
             state[which][j] = x0 + h;
-            model.outputs(&state[0], &state[1], &state[2], &mut plus)?;
+            model.outputs_at(&state[0], &state[1], &state[2], u, 0.0, &mut plus)?;
             state[which][j] = x0 - h;
-            model.outputs(&state[0], &state[1], &state[2], &mut minus)?;
+            model.outputs_at(&state[0], &state[1], &state[2], u, 0.0, &mut minus)?;
             state[which][j] = x0;
             for i in 0..no {
                 od[(i, j)] = (plus[i] - minus[i]) / (2.0 * h);

@@ -5,7 +5,8 @@
 //! A model describes the *open loop*: `f^b` coordinates `y^b` with
 //! `M^b(y^b) ÿ^b + k^b(y^b, ẏ^b) = q^b(y^b, ẏ^b, u, t)` and `q` closing conditions
 //! `c(y^b) = 0`, with `C = ∂c/∂y^b` and `γ` such that `C ÿ^b + γ = 0` on the constraint
-//! manifold. Reducing it to the minimal coordinates is the runtime's job (`crate::closed_loop`).
+//! manifold. Closures on a frame that a prescribed coordinate moves depend on time as well:
+//! `c(y^b, t) = 0`, `C ẏ^b + c_t = 0` ([`Multibody::closures_depend_on_time`]). Reducing it to the minimal coordinates is the runtime's job (`crate::closed_loop`).
 //!
 //! # Layout
 //! Matrices are written column-major into [`nalgebra::DMatrix`] buffers that the caller allocates
@@ -85,7 +86,8 @@ pub struct Evaluation {
     pub c: DVector<f64>,
     /// `C = ∂c/∂y^b` (q × f^b).
     pub closing_jacobian: DMatrix<f64>,
-    /// `γ` (q): `C ÿ^b + γ = 0`, i.e. `γ = (∂(C ẏ^b)/∂y^b) ẏ^b`.
+    /// `γ` (q): `C ÿ^b + γ = 0`, i.e. `γ = (∂(C ẏ^b)/∂y^b) ẏ^b` (with the time derivatives of
+    /// `C ẏ^b + c_t` where the closures depend on time).
     pub gamma: DVector<f64>,
 }
 
@@ -187,12 +189,21 @@ pub trait Multibody: ModelNames {
     ) -> Result<(), ModelError>;
 
     /// Closing conditions `c(y^b)` alone (for Newton iterations on the dependent coordinates).
+    ///
+    /// A model whose closures move with time ([`Multibody::closures_depend_on_time`]) answers
+    /// [`ModelError::NotGenerated`] here: call [`Multibody::closing_conditions_at`].
     fn closing_conditions(&self, y: &[f64], c: &mut [f64]) -> Result<(), ModelError>;
 
     /// Closing Jacobian `C(y^b)` alone, column-major into `cj` (q × f^b).
+    ///
+    /// A model whose closures move with time answers [`ModelError::NotGenerated`] here: call
+    /// [`Multibody::closing_jacobian_at`].
     fn closing_jacobian(&self, y: &[f64], cj: &mut DMatrix<f64>) -> Result<(), ModelError>;
 
     /// Outputs (world components of point positions, velocities, accelerations), given `ÿ^b`.
+    ///
+    /// A model whose outputs move with time or inputs ([`Multibody::outputs_depend_on_time`])
+    /// answers [`ModelError::NotGenerated`] here: call [`Multibody::outputs_at`].
     fn outputs(
         &self,
         y: &[f64],
@@ -200,6 +211,65 @@ pub trait Multibody: ModelNames {
         ydd: &[f64],
         out: &mut [f64],
     ) -> Result<(), ModelError>;
+
+    /// Whether the closing conditions depend on time `t` (s): a closure on a frame that a
+    /// prescribed coordinate moves (a driven crank in a closed loop). Then `c(y^b, t)`,
+    /// `C ẏ^b + c_t = 0` on the velocity level ([`Multibody::closing_rate`]) and `γ` holds the
+    /// time derivatives (`C ÿ^b + γ = 0` with `γ = d(C ẏ^b + c_t)/dt` at `ÿ^b = 0`). Default
+    /// `false` (scleronomic closures).
+    fn closures_depend_on_time(&self) -> bool {
+        false
+    }
+
+    /// Whether the outputs depend on `t` or the inputs `u` (a point a prescribed coordinate
+    /// moves). Default `false`.
+    fn outputs_depend_on_time(&self) -> bool {
+        false
+    }
+
+    /// Closing conditions `c(y^b, t)` (m, rad) at time `t` (s). Default:
+    /// [`Multibody::closing_conditions`] (closures that do not depend on time).
+    fn closing_conditions_at(&self, y: &[f64], t: f64, c: &mut [f64]) -> Result<(), ModelError> {
+        let _ = t;
+        self.closing_conditions(y, c)
+    }
+
+    /// Closing Jacobian `C = ∂c/∂y^b` at `(y^b, t)`, column-major into `cj` (q × f^b).
+    /// Default: [`Multibody::closing_jacobian`].
+    fn closing_jacobian_at(
+        &self,
+        y: &[f64],
+        t: f64,
+        cj: &mut DMatrix<f64>,
+    ) -> Result<(), ModelError> {
+        let _ = t;
+        self.closing_jacobian(y, cj)
+    }
+
+    /// `c_t = ∂c/∂t` (m/s, rad/s) at `(y^b, t)` into `c_t` (q): the velocity constraint is
+    /// `C ẏ^b + c_t = 0`. Default: zeros (closures that do not depend on time).
+    fn closing_rate(&self, y: &[f64], t: f64, c_t: &mut [f64]) -> Result<(), ModelError> {
+        let _ = t;
+        check_len("y", y, self.dimensions().open_coordinates)?;
+        check_len("c_t", c_t, self.dimensions().constraints)?;
+        c_t.fill(0.0);
+        Ok(())
+    }
+
+    /// Outputs at inputs `u` and time `t` (s), given `ÿ^b`: as [`Multibody::outputs`], for
+    /// points that prescribed coordinates move too. Default: [`Multibody::outputs`].
+    fn outputs_at(
+        &self,
+        y: &[f64],
+        yd: &[f64],
+        ydd: &[f64],
+        u: &[f64],
+        t: f64,
+        out: &mut [f64],
+    ) -> Result<(), ModelError> {
+        let _ = (u, t);
+        self.outputs(y, yd, ydd, out)
+    }
 
     /// Potential energy (J) of gravity and of the springs of the couplings at `y^b`:
     /// `V = −Σ m_i gᵀ r_Ci + Σ ½ k_j δ_j²`. With dampers and loads off, `½ ẏᵀ M ẏ + V` is

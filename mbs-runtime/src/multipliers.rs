@@ -121,14 +121,33 @@ impl<'a, M: Multibody + ?Sized, E: Excitation> MultiplierSystem<'a, M, E> {
     }
 
     /// `(max |c(y^b)|, max |C ẏ^b|)` at state `x`: the constraint violation in position (m or
-    /// rad) and velocity (m/s or rad/s).
+    /// rad) and velocity (m/s or rad/s). For closures that depend on time use
+    /// [`MultiplierSystem::constraint_violation_at`] (here they are an error).
     pub fn constraint_violation(&mut self, x: &[f64]) -> Result<(f64, f64), RuntimeError> {
+        if self.model.closures_depend_on_time() {
+            return Err(RuntimeError::InvalidArgument {
+                message: "the closures depend on time: use `constraint_violation_at(t, x)`"
+                    .to_owned(),
+            });
+        }
+        self.constraint_violation_at(0.0, x)
+    }
+
+    /// `(max |c(y^b, t)|, max |C ẏ^b + c_t|)` at state `x` and time `t` (s).
+    pub fn constraint_violation_at(
+        &mut self,
+        t: f64,
+        x: &[f64],
+    ) -> Result<(f64, f64), RuntimeError> {
         check_len("x", x, self.dimension())?;
         let (yb, ydb) = (&x[..self.n], &x[self.n..2 * self.n]);
-        self.model.closing_conditions(yb, self.c.as_mut_slice())?;
-        self.model.closing_jacobian(yb, &mut self.cj)?;
+        self.model
+            .closing_conditions_at(yb, t, self.c.as_mut_slice())?;
+        self.model.closing_jacobian_at(yb, t, &mut self.cj)?;
+        self.model
+            .closing_rate(yb, t, self.work_q.as_mut_slice())?;
         let ydb = nalgebra::DVectorView::from_slice(ydb, self.n);
-        self.work_q.gemv(1.0, &self.cj, &ydb, 0.0);
+        self.work_q.gemv(1.0, &self.cj, &ydb, 1.0);
         Ok((
             max_abs(self.c.as_slice()).1,
             max_abs(self.work_q.as_slice()).1,
@@ -147,8 +166,14 @@ impl<'a, M: Multibody + ?Sized, E: Excitation> MultiplierSystem<'a, M, E> {
     pub fn outputs(&mut self, t: f64, x: &[f64], out: &mut [f64]) -> Result<(), RuntimeError> {
         self.solve(t, x)?;
         let n = self.n;
-        self.model
-            .outputs(&x[..n], &x[n..2 * n], &self.rhs.as_slice()[..n], out)?;
+        self.model.outputs_at(
+            &x[..n],
+            &x[n..2 * n],
+            &self.rhs.as_slice()[..n],
+            &self.u,
+            t,
+            out,
+        )?;
         Ok(())
     }
 
@@ -208,7 +233,7 @@ impl<'a, M: Multibody + ?Sized, E: Excitation> MultiplierSystem<'a, M, E> {
 
     /// Factor `C Cᵀ` at `y^b`; errors name the time and the closing condition.
     fn factor_gram(&mut self, t: f64, yb: &[f64]) -> Result<(), RuntimeError> {
-        self.model.closing_jacobian(yb, &mut self.cj)?;
+        self.model.closing_jacobian_at(yb, t, &mut self.cj)?;
         check_finite("closing Jacobian", self.cj.as_slice(), t).map_err(|e| e.named(self.model))?;
         let g = self.gram.matrix_mut();
         let (m, n) = self.cj.shape();
@@ -275,12 +300,12 @@ impl<M: Multibody + ?Sized, E: Excitation> OdeSystem for MultiplierSystem<'_, M,
         let mut iterations = 0;
         loop {
             self.model
-                .closing_conditions(&x[..n], self.c.as_mut_slice())?;
+                .closing_conditions_at(&x[..n], t, self.c.as_mut_slice())?;
             let converged = newton_converged(self.c.as_slice(), &self.options, iterations, t)
                 .map_err(|e| {
                     e.with_conditioning(|| {
                         let mut cj = self.cj.clone();
-                        match self.model.closing_jacobian(&x[..n], &mut cj) {
+                        match self.model.closing_jacobian_at(&x[..n], t, &mut cj) {
                             Ok(()) => conditioning(cj),
                             Err(_) => f64::NAN,
                         }
@@ -300,12 +325,15 @@ impl<M: Multibody + ?Sized, E: Excitation> OdeSystem for MultiplierSystem<'_, M,
             }
             iterations += 1;
         }
-        // Velocity projection ẏ ← ẏ − Cᵀ (C Cᵀ)⁻¹ C ẏ (C at the projected position).
+        // Velocity projection ẏ ← ẏ − Cᵀ (C Cᵀ)⁻¹ (C ẏ + c_t) (C at the projected position;
+        // `c_t = 0` unless the closures depend on time).
         self.factor_gram(t, &x[..n])?;
+        self.model
+            .closing_rate(&x[..n], t, self.work_q.as_mut_slice())?;
         let ydb = &mut x[n..2 * n];
         {
             let v = nalgebra::DVectorView::from_slice(ydb, n);
-            self.work_q.gemv(1.0, &self.cj, &v, 0.0);
+            self.work_q.gemv(1.0, &self.cj, &v, 1.0);
         }
         self.gram.solve_in_place(self.work_q.as_mut_slice());
         self.work_n.gemv_tr(1.0, &self.cj, &self.work_q, 0.0);

@@ -197,10 +197,12 @@ impl<'a, M: Multibody + ?Sized, E: Excitation, C: LoopClosure<M>> PartitionedSys
         let result = self.derivative(t, x, &mut dx);
         self.scratch = dx;
         result?;
-        self.model.outputs(
+        self.model.outputs_at(
             self.closure.open_coordinates(),
             self.closure.open_velocities(),
             self.closure.open_accelerations(),
+            &self.u,
+            t,
             out,
         )?;
         Ok(())

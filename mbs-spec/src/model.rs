@@ -590,10 +590,18 @@ impl Model {
     /// Per frame (in [`Model::frames`] order), whether a prescribed coordinate moves it: its
     /// own placement or an ancestor's mentions one.
     pub fn frames_moved_by_prescribed(&self) -> Vec<bool> {
+        self.frames_moved_by(|_| true)
+    }
+
+    /// Per frame, whether one of the prescribed coordinates `which` selects (by index into
+    /// [`Model::prescribed`]) moves it.
+    pub fn frames_moved_by(&self, which: impl Fn(usize) -> bool) -> Vec<bool> {
         let mut moved = vec![false; self.frames.len()];
         for (k, frame) in self.frames.iter().enumerate() {
             let mut own = false;
-            let mut note = |s: crate::Symbol| own |= matches!(s, crate::Symbol::Prescribed(_));
+            let mut note = |s: crate::Symbol| {
+                own |= matches!(s, crate::Symbol::Prescribed(p) if which(p.0));
+            };
             frame
                 .translation
                 .iter()
@@ -603,6 +611,37 @@ impl Model {
             moved[k] = own || inherited;
         }
         moved
+    }
+
+    /// Per closure (in [`Model::closures`] order), whether a frame in `moved` (per frame, as
+    /// [`Model::frames_moved_by`] gives it) carries one of its points or frames.
+    pub fn closures_on(&self, moved: &[bool]) -> Vec<bool> {
+        let point_moved = |p: PointId| moved[self.points[p.0].frame.0];
+        (self.closures.iter())
+            .map(|closure| match closure {
+                Closure::Point { a, b, .. } | Closure::Distance { a, b, .. } => {
+                    point_moved(*a) || point_moved(*b)
+                }
+                Closure::PointAlong { a, b, frame, .. } => {
+                    point_moved(*a) || point_moved(*b) || moved[frame.0]
+                }
+                Closure::Rotation { a, b, .. } => moved[a.0] || moved[b.0],
+            })
+            .collect()
+    }
+
+    /// Whether the closing conditions depend on time: a closure on a frame a prescribed
+    /// coordinate moves (`c(y^b, t)`, with `c_t = ∂c/∂t` in the velocity constraint).
+    pub fn closures_depend_on_time(&self) -> bool {
+        self.closures_on(&self.frames_moved_by_prescribed())
+            .contains(&true)
+    }
+
+    /// Whether an output measures a point a prescribed coordinate moves (its value then
+    /// depends on `t` and, for a motion given by inputs, on `u`).
+    pub fn outputs_depend_on_time(&self) -> bool {
+        let moved = self.frames_moved_by_prescribed();
+        (self.outputs.iter()).any(|o| moved[self.points[o.point.0].frame.0])
     }
 
     /// Look a parameter up by name.

@@ -22,8 +22,9 @@
 //! when `prescribed_velocity` and `prescribed_acceleration` are both given (the derivative of
 //! an input is not known otherwise). It may not be `minimal` (it is not an unknown) nor have a
 //! `reference` (its value is its expression), and only frame placements may mention it. A
-//! closure or an output on a frame it moves is an error: the closing conditions and outputs of
-//! the runtime trait take neither `t` nor `u`.
+//! closure on a frame it moves makes the closing conditions depend on time (`c(y^b, t)`, a
+//! crank driven at a given angle); such a motion may not use inputs (the loop closure's Newton
+//! iteration has none). Outputs on frames it moves depend on `t` and `u`.
 
 use crate::check::{Allowed, Checker, Namespace, SymbolRef};
 use crate::model::{CoordinateKind, Model, PrescribedCoordinate};
@@ -158,8 +159,8 @@ fn uses_input(e: &Expr) -> bool {
     found
 }
 
-/// Checks that need the whole model: every prescribed coordinate moves a frame, and no
-/// closure or output sits on a frame one moves.
+/// Checks that need the whole model: every prescribed coordinate moves a frame, no bushing
+/// sits on a frame one moves, and no closure on a frame a motion given by inputs moves.
 pub(crate) fn check_use(c: &mut Checker<'_>, raw: &RawSpec, model: &Model) {
     if model.prescribed.is_empty() {
         return;
@@ -189,28 +190,6 @@ pub(crate) fn check_use(c: &mut Checker<'_>, raw: &RawSpec, model: &Model) {
         }
     }
     let moved = model.frames_moved_by_prescribed();
-    let point_moved = |p: crate::PointId| moved[model.points[p.0].frame.0];
-    for output in &model.outputs {
-        if point_moved(output.point)
-            && let Some(raw_output) = raw
-                .outputs
-                .iter()
-                .find(|o| o.name.get_ref() == &output.name)
-        {
-            c.error(
-                raw_output.point.span(),
-                format!(
-                    "output `{}` measures a point that a prescribed coordinate moves",
-                    output.name
-                ),
-                Some(
-                    "outputs are evaluated without `t` and `u`; measure a point whose frames \
-                     only free coordinates move (not supported yet)"
-                        .into(),
-                ),
-            );
-        }
-    }
     for coupling in &model.couplings {
         let crate::Coupling::Bushing {
             name, a, b, axes, ..
@@ -236,18 +215,18 @@ pub(crate) fn check_use(c: &mut Checker<'_>, raw: &RawSpec, model: &Model) {
             );
         }
     }
-    for closure in &model.closures {
-        let on_moved = match closure {
-            crate::Closure::Point { a, b, .. }
-            | crate::Closure::Distance { a, b, .. }
-            | crate::Closure::PointAlong { a, b, .. } => point_moved(*a) || point_moved(*b),
-            crate::Closure::Rotation { a, b, .. } => moved[a.0] || moved[b.0],
-        };
-        let extra_frame = match closure {
-            crate::Closure::PointAlong { frame, .. } => moved[frame.0],
-            _ => false,
-        };
-        if !(on_moved || extra_frame) {
+    // Closures may move with a motion of `t` and parameters (a driven crank): `c(y^b, t)`.
+    // A motion given by inputs may not: the loop closure's Newton iteration has no inputs.
+    let by_inputs = model.frames_moved_by(|p| {
+        let q = &model.prescribed[p];
+        let mut found = uses_input(&q.position);
+        if let Some([v, a]) = &q.derivatives {
+            found |= uses_input(v) || uses_input(a);
+        }
+        found
+    });
+    for (closure, on_moved) in model.closures.iter().zip(model.closures_on(&by_inputs)) {
+        if !on_moved {
             continue;
         }
         let span = raw.closures.iter().find_map(|r| {
@@ -261,12 +240,12 @@ pub(crate) fn check_use(c: &mut Checker<'_>, raw: &RawSpec, model: &Model) {
         c.error(
             span.unwrap_or(0..0),
             format!(
-                "closure `{}` is on a frame that a prescribed coordinate moves",
+                "closure `{}` is on a frame that a prescribed coordinate given by inputs moves",
                 closure.name()
             ),
             Some(
-                "closing conditions are evaluated without `t` and `u`, so a rheonomic closure \
-                 is not supported yet"
+                "closing conditions may depend on `t` (a motion of `t` and parameters, e.g. \
+                 `prescribed = \"omega*t\"`), not on inputs"
                     .into(),
             ),
         );

@@ -164,24 +164,44 @@ const CASES: &[Case] = &[
         "shaker.toml:9:8: error: prescribed coordinate `z_b` does not move any frame",
     ),
     (
-        "output on a moved frame",
-        &[Edit::Append(
-            "[[outputs]]\nname = \"base_height\"\npoint = \"anchor\"\nquantity = \"position\"\n",
-        )],
-        "shaker.toml:50:9: error: output `base_height` measures a point that a prescribed coordinate moves",
-    ),
-    (
-        "closure on a moved frame",
-        &[Edit::Append(
-            "[[coordinates]]\nname = \"x\"\nkind = \"translational\"\nminimal = false\n\
-             [[frames]]\nname = \"side\"\nparent = \"bob\"\ntranslation = [\"x\", 0]\n\
-             [[points]]\nname = \"tip\"\nframe = \"side\"\n\
-             [[closures]]\ntype = \"distance\"\nname = \"rod\"\na = \"anchor\"\nb = \"tip\"\n\
-             length = 0.5\n",
-        )],
-        "shaker.toml:61:8: error: closure `rod` is on a frame that a prescribed coordinate moves",
+        "closure on a frame a motion of inputs moves",
+        &[
+            Edit::Replace(
+                "prescribed = \"A*sin(2*pi*f*t)\"",
+                "prescribed = \"F\"\nprescribed_velocity = \"0\"\nprescribed_acceleration = \"0\"",
+            ),
+            Edit::Append(CLOSURE_ON_BASE),
+        ],
+        "shaker.toml:63:8: error: closure `rod` is on a frame that a prescribed coordinate given by inputs moves",
     ),
 ];
+
+/// A distance closure from the base-moved anchor to a point on the bob, and an output on the
+/// anchor.
+const CLOSURE_ON_BASE: &str = "[[coordinates]]\nname = \"x\"\nkind = \"translational\"\nminimal = false\n\
+     [[frames]]\nname = \"side\"\nparent = \"bob\"\ntranslation = [\"x\", 0]\n\
+     [[points]]\nname = \"tip\"\nframe = \"side\"\n\
+     [[closures]]\ntype = \"distance\"\nname = \"rod\"\na = \"anchor\"\nb = \"tip\"\n\
+     length = 0.5\n";
+
+/// A closure and an output on a frame that a motion of `t` moves are accepted, and the model
+/// says that its closures and outputs depend on time; without them it says they do not.
+#[test]
+fn closures_and_outputs_may_move_with_time() {
+    let plain = mbs_spec::parse_str(BASE, "shaker.toml").expect("the base spec is valid");
+    assert!(!plain.closures_depend_on_time());
+    assert!(!plain.outputs_depend_on_time());
+    let output = "[[outputs]]\nname = \"base_height\"\npoint = \"anchor\"\nquantity = \"position\"\n";
+    let text = apply(
+        "closure on a moving frame",
+        BASE,
+        [Edit::Append(CLOSURE_ON_BASE), Edit::Append(output)].iter(),
+    );
+    let model = mbs_spec::parse_str(&text, "shaker.toml")
+        .unwrap_or_else(|e| panic!("rejected: {}", e.one_line()));
+    assert!(model.closures_depend_on_time());
+    assert!(model.outputs_depend_on_time());
+}
 
 #[test]
 fn every_misuse_is_located() {

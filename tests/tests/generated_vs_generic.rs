@@ -2,7 +2,8 @@
 //! `mbs_codegen::Builder` in `build.rs`) and the generic solver (`GenericModel`, numeric
 //! kinematics with forward jets, no shared derivation code) agree on `M^b`, `k^b`, `q^b`, `c`,
 //! `C`, `γ` and the outputs at 1000 seeded random states each, to 1e-10 relative in the
-//! max-norm of each quantity.
+//! max-norm of each quantity; for closures that move with time also `c(y^b, t)`, `C(y^b, t)`
+//! and `c_t` on their own, and the outputs at `(u, t)`.
 
 use mbs_runtime::nalgebra::DMatrix;
 use mbs_runtime::{Evaluation, GenericModel, Multibody};
@@ -29,6 +30,7 @@ generated!(distance_pendulum, "agree_distance_pendulum.rs");
 generated!(spatial_joints, "agree_spatial_joints.rs");
 generated!(force_laws, "agree_force_laws.rs");
 generated!(prescribed_motion, "agree_prescribed_motion.rs");
+generated!(driven_slider_crank, "agree_driven_slider_crank.rs");
 
 const STATES: usize = 1000;
 
@@ -100,9 +102,31 @@ fn agree(spec: &str, generated: &dyn Multibody, seed: u64) {
             matrix(&b.closing_jacobian),
         );
         assert_close(spec, "gamma", state, a.gamma.as_slice(), b.gamma.as_slice());
-        generated.outputs(&y, &yd, &ydd, &mut out_a).unwrap();
-        generic.outputs(&y, &yd, &ydd, &mut out_b).unwrap();
+        generated
+            .outputs_at(&y, &yd, &ydd, &u, t, &mut out_a)
+            .unwrap();
+        generic.outputs_at(&y, &yd, &ydd, &u, t, &mut out_b).unwrap();
         assert_close(spec, "outputs", state, &out_a, &out_b);
+        assert_eq!(
+            generated.closures_depend_on_time(),
+            generic.closures_depend_on_time(),
+            "{spec}: closures_depend_on_time"
+        );
+        if generated.closures_depend_on_time() {
+            let (mut c_a, mut c_b) = (vec![0.0; dims.constraints], vec![0.0; dims.constraints]);
+            generated.closing_conditions_at(&y, t, &mut c_a).unwrap();
+            generic.closing_conditions_at(&y, t, &mut c_b).unwrap();
+            assert_close(spec, "c(y, t)", state, &c_a, a.c.as_slice());
+            assert_close(spec, "c(y, t) generic", state, &c_b, b.c.as_slice());
+            let mut cj = DMatrix::zeros(dims.constraints, n);
+            generated.closing_jacobian_at(&y, t, &mut cj).unwrap();
+            assert_close(spec, "C(y, t)", state, matrix(&cj), matrix(&a.closing_jacobian));
+            generic.closing_jacobian_at(&y, t, &mut cj).unwrap();
+            assert_close(spec, "C(y, t) generic", state, matrix(&cj), matrix(&b.closing_jacobian));
+            generated.closing_rate(&y, t, &mut c_a).unwrap();
+            generic.closing_rate(&y, t, &mut c_b).unwrap();
+            assert_close(spec, "c_t", state, &c_a, &c_b);
+        }
     }
 }
 
@@ -294,4 +318,16 @@ fn prescribed_motion_agrees_with_its_jacobians() {
             assert_close(spec, what, state, x.as_slice(), z.as_slice());
         }
     }
+}
+
+/// A slider-crank whose crank angle is prescribed (`φ = ω t + B sin(ν t)`): the closure
+/// moves with time, so `c`, `C`, `γ` (with the time terms), `c_t` and the outputs on the crank
+/// are compared at `t` (the generated `c_t = Σ ∂c/∂y_p ẏ_p` symbolically, the generic one from
+/// the point velocities at `ẏ^b = 0`).
+#[test]
+fn driven_slider_crank_agrees() {
+    let generated = driven_slider_crank::AgreeDrivenSliderCrankModel::new();
+    assert!(generated.closures_depend_on_time());
+    assert!(generated.outputs_depend_on_time());
+    agree("specs/driven_slider_crank.toml", &generated, 12);
 }

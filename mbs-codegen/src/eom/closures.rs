@@ -93,7 +93,7 @@ impl Derivation<'_> {
                     let local = vector::mat_t_vec(arena, &rotation, &d);
                     let conditions: Vec<(usize, ExprId)> =
                         axes.iter().map(|x| (x.index(), local[x.index()])).collect();
-                    let pairs = self.symbols.coordinate_velocity_pairs();
+                    let pairs = super::prescribed::kinematic_pairs(&self.symbols);
                     for (axis, condition) in conditions {
                         let (row, gamma) = self.differentiated_row(condition, &pairs);
                         self.c.push(condition);
@@ -137,7 +137,7 @@ impl Derivation<'_> {
                             }
                         }
                     }
-                    let pairs = self.symbols.coordinate_velocity_pairs();
+                    let pairs = super::prescribed::kinematic_pairs(&self.symbols);
                     for (axis, condition) in conditions {
                         let (row, gamma) = self.differentiated_row(condition, &pairs);
                         self.c.push(condition);
@@ -152,7 +152,9 @@ impl Derivation<'_> {
         Ok(())
     }
 
-    /// `C = ∂c/∂y^b` of one condition and `γ = d(C ẏ^b)/dt` (at `ÿ^b = 0`), symbolically.
+    /// `C = ∂c/∂y^b` of one condition and `γ = d(C ẏ^b + c_t)/dt` (at `ÿ^b = 0`),
+    /// symbolically: `c_t = Σ_p ∂c/∂y_p ẏ_p` of the prescribed coordinates (none: `γ =
+    /// d(C ẏ^b)/dt`), differentiated along `pairs` ([`super::prescribed::kinematic_pairs`]).
     fn differentiated_row(
         &mut self,
         condition: ExprId,
@@ -175,6 +177,13 @@ impl Derivation<'_> {
             })
             .collect();
         let rate = vector::sum(arena, &rate_terms);
+        let zero = arena.zero();
+        let [rate, _, _] = super::prescribed::add_rates(
+            arena,
+            &self.symbols,
+            &[condition, zero, zero],
+            [rate, zero, zero],
+        );
         let gamma = arena.time_derivative(rate, pairs);
         (row, gamma)
     }

@@ -140,6 +140,9 @@ pub struct Equations {
     pub closing_jacobian: Vec<Vec<ExprId>>,
     /// `γ` (nc) with `C ÿ^b + γ = 0`.
     pub gamma: Vec<ExprId>,
+    /// `c_t = ∂c/∂t` (nc): the closures' motion with the prescribed coordinates, so that
+    /// `C ẏ^b + c_t = 0` (all zero unless [`Equations::closures_depend_on_time`]).
+    pub closing_rate: Vec<ExprId>,
     /// Output components (no), in the model's order, each output's components x(, y), z.
     pub outputs: Vec<ExprId>,
     /// Potential energy of gravity and of the springs (J).
@@ -325,6 +328,7 @@ pub(crate) struct Derivation<'m> {
     pub(crate) c: Vec<ExprId>,
     pub(crate) closing_jacobian: Vec<Vec<ExprId>>,
     pub(crate) gamma: Vec<ExprId>,
+    pub(crate) closing_rate: Vec<ExprId>,
     pub(crate) c_names: Vec<String>,
     pub(crate) outputs: Vec<ExprId>,
     pub(crate) output_names: Vec<String>,
@@ -357,6 +361,7 @@ impl<'m> Derivation<'m> {
             c: Vec::new(),
             closing_jacobian: Vec::new(),
             gamma: Vec::new(),
+            closing_rate: Vec::new(),
             c_names: Vec::new(),
             outputs: Vec::new(),
             output_names: output_component_names(model),
@@ -374,6 +379,7 @@ impl<'m> Derivation<'m> {
         }
         derivation.add_closures()?;
         derivation.add_outputs();
+        derivation.add_closing_rates();
         derivation.substitute_prescribed();
         Ok(derivation)
     }
@@ -391,6 +397,7 @@ impl<'m> Derivation<'m> {
         roots.extend_from_slice(&self.c);
         roots.extend(self.closing_jacobian.iter().flatten().copied());
         roots.extend_from_slice(&self.gamma);
+        roots.extend_from_slice(&self.closing_rate);
         roots.extend_from_slice(&self.outputs);
         let energy = vector::sum(&mut self.arena, &self.energy);
         roots.push(energy);
@@ -411,6 +418,7 @@ impl<'m> Derivation<'m> {
             c,
             closing_jacobian,
             gamma,
+            closing_rate,
             c_names,
             outputs,
             output_names,
@@ -487,6 +495,7 @@ impl<'m> Derivation<'m> {
             c,
             closing_jacobian,
             gamma,
+            closing_rate,
             outputs,
             potential_energy,
             residual,

@@ -14,6 +14,11 @@
 //!   the spec's given velocity and acceleration. This happens before the residual Jacobians,
 //!   so `∂r/∂u` sees inputs that enter through a given motion.
 //!
+//! The closures on frames a prescribed coordinate moves depend on time: `c(y^b, t)`, their
+//! `c_t = Σ_p ∂c/∂y_p ẏ_p` ([`Derivation::add_closing_rates`]), and a `γ` that differentiates
+//! along the prescribed chain too (the point and distance closures through the kinematics'
+//! accelerations, the others in `closures.rs`). Outputs on such frames depend on `t` and `u`.
+//!
 //! The potential energy has no `t` or `u` argument: there the motion is taken at `t = 0`,
 //! `u = 0` (a rheonomic model does not conserve energy; the generic solver does the same).
 //! A model without prescribed coordinates goes through none of this (every hook returns its
@@ -117,9 +122,22 @@ impl Derivation<'_> {
         total
     }
 
+    /// `c_t = Σ_p ∂c/∂y_p ẏ_p` of every closing condition (zeros without prescribed
+    /// coordinates): with `c(y^b, y_p(t))`, the velocity constraint is `C ẏ^b + c_t = 0`.
+    pub(super) fn add_closing_rates(&mut self) {
+        let zero = self.arena.zero();
+        self.closing_rate = (self.c.iter())
+            .map(|&c| {
+                let [rate, _, _] =
+                    add_rates(&mut self.arena, &self.symbols, &[c, zero, zero], [zero; 3]);
+                rate
+            })
+            .collect();
+    }
+
     /// Replace `y_p`, `ẏ_p`, `ÿ_p` by the motion in everything derived (`M^b`, `k^b`, `q^b`,
-    /// the closures and outputs, which validation keeps free of them, and the energy at
-    /// `t = 0`, `u = 0`).
+    /// the closures (`c(y^b, t)`, `C`, `c_t`, `γ`: validation admits only motions of `t` and
+    /// parameters there), the outputs (`t`, `u`), and the energy at `t = 0`, `u = 0`).
     pub(super) fn substitute_prescribed(&mut self) {
         if self.model.prescribed.is_empty() {
             return;
@@ -165,6 +183,7 @@ impl Derivation<'_> {
         let derived = (self.c.iter_mut())
             .chain(self.closing_jacobian.iter_mut().flatten())
             .chain(self.gamma.iter_mut())
+            .chain(self.closing_rate.iter_mut())
             .chain(self.outputs.iter_mut());
         for e in derived {
             apply(arena, e, &motion);

@@ -124,6 +124,20 @@ pub fn plans(equations: &Equations, context: &Context<'_>) -> Vec<Plan> {
         &[Inputs, Time]
     };
     let with_motion = |args: &[Arg]| -> Vec<Arg> { args.iter().chain(motion).copied().collect() };
+    // Closures on frames a prescribed coordinate moves take `t` (`c(y^b, t)`, validation
+    // admits no inputs there), outputs on such points `u` and `t`; the others keep theirs.
+    let closures_move = model.closures_depend_on_time();
+    let closure_args = |args: &[Arg]| -> Vec<Arg> {
+        let time: &[Arg] = if closures_move { &[Time] } else { &[] };
+        args.iter().chain(time).copied().collect()
+    };
+    let output_args = {
+        let mut args = vec![Parameters, Coordinates, Velocities, Accelerations];
+        if model.outputs_depend_on_time() {
+            args.extend([Inputs, Time]);
+        }
+        args
+    };
     let mut plans = vec![Plan {
         name: "mass_matrix",
         docs: vec![
@@ -173,9 +187,9 @@ pub fn plans(equations: &Equations, context: &Context<'_>) -> Vec<Plan> {
         name: "closing_conditions",
         docs: vec![
             " Closing conditions `c(y^b)` (m, rad); zero on the constraint manifold.".to_owned(),
-            args_doc(&[Parameters, Coordinates], "`c` (q)"),
+            args_doc(&closure_args(&[Parameters, Coordinates]), "`c` (q)"),
         ],
-        args: vec![Parameters, Coordinates],
+        args: closure_args(&[Parameters, Coordinates]),
         output: Output::Vector("c", nc),
         assignments: vector("c", &equations.c, &c_comment),
         epilogue: Vec::new(),
@@ -184,9 +198,9 @@ pub fn plans(equations: &Equations, context: &Context<'_>) -> Vec<Plan> {
         name: "closing_jacobian",
         docs: vec![
             " Closing Jacobian `C = ∂c/∂y^b`, row-major into `cj`.".to_owned(),
-            args_doc(&[Parameters, Coordinates], "`cj` (q × f^b)"),
+            args_doc(&closure_args(&[Parameters, Coordinates]), "`cj` (q × f^b)"),
         ],
-        args: vec![Parameters, Coordinates],
+        args: closure_args(&[Parameters, Coordinates]),
         output: Output::Matrix("cj", nc, n),
         assignments: matrix("cj", &equations.closing_jacobian, "C"),
         epilogue: Vec::new(),
@@ -195,13 +209,31 @@ pub fn plans(equations: &Equations, context: &Context<'_>) -> Vec<Plan> {
         name: "gamma",
         docs: vec![
             " `γ = ∂(C ẏ^b)/∂y^b · ẏ^b` (m/s², rad/s²), so that `C ÿ^b + γ = 0`.".to_owned(),
-            args_doc(&[Parameters, Coordinates, Velocities], "`gamma` (q)"),
+            args_doc(
+                &closure_args(&[Parameters, Coordinates, Velocities]),
+                "`gamma` (q)",
+            ),
         ],
-        args: vec![Parameters, Coordinates, Velocities],
+        args: closure_args(&[Parameters, Coordinates, Velocities]),
         output: Output::Vector("gamma", nc),
         assignments: vector("gamma", &equations.gamma, &c_comment),
         epilogue: Vec::new(),
     });
+    if closures_move {
+        plans.push(Plan {
+            name: "closing_rate",
+            docs: vec![
+                " `c_t = ∂c/∂t` (m/s, rad/s): the closures' motion with the prescribed \
+                 coordinates, so that `C ẏ^b + c_t = 0`."
+                    .to_owned(),
+                args_doc(&[Parameters, Coordinates, Time], "`c_t` (q)"),
+            ],
+            args: vec![Parameters, Coordinates, Time],
+            output: Output::Vector("c_t", nc),
+            assignments: vector("c_t", &equations.closing_rate, &c_comment),
+            epilogue: Vec::new(),
+        });
+    }
 
     // The combined evaluation: one program over everything the dynamics need.
     let (mut all, all_mirror) = mass_matrix(equations, &names, "out.mass_matrix");
@@ -238,12 +270,9 @@ pub fn plans(equations: &Equations, context: &Context<'_>) -> Vec<Plan> {
             " Outputs: world components of point positions (m), velocities (m/s) and \
              accelerations (m/s², given `ÿ^b`), in the order of `OUTPUT_NAMES`."
                 .to_owned(),
-            args_doc(
-                &[Parameters, Coordinates, Velocities, Accelerations],
-                "`out` (outputs)",
-            ),
+            args_doc(&output_args, "`out` (outputs)"),
         ],
-        args: vec![Parameters, Coordinates, Velocities, Accelerations],
+        args: output_args.clone(),
         output: Output::Vector("out", no),
         assignments: vector("out", &equations.outputs, &out_comment),
         epilogue: Vec::new(),

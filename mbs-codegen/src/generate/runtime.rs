@@ -130,6 +130,221 @@ pub fn model_impl(context: &Context<'_>) -> (TokenStream, TokenStream) {
             }
         }
     };
+    let closures_move = context.model.closures_depend_on_time();
+    let outputs_move = context.model.outputs_depend_on_time();
+    // Closures and outputs that prescribed coordinates move take `t` (and `u`): the t-less
+    // methods of the traits evaluate them at `t = 0`, `u = 0` (the infallible core and fixed
+    // ones, documented there) or refuse (`Multibody`), and the `…_at` methods are overridden.
+    let (at_zero, motion_zero) = (quote!(0.0,), quote!(&[0.0; #nu], 0.0,));
+    let (closure_time, output_motion) = (
+        if closures_move { at_zero } else { quote!() },
+        if outputs_move { motion_zero } else { quote!() },
+    );
+    let core_closures_at = if closures_move {
+        quote! {
+            fn constraints_at(&self, y: &[f64; #n], t: f64, c: &mut [f64; #nc]) {
+                #ty::closing_conditions(&self.parameters, y, t, c);
+            }
+
+            fn constraint_jacobian_at(&self, y: &[f64; #n], t: f64, cj: &mut [[f64; #n]; #nc]) {
+                #ty::closing_jacobian(&self.parameters, y, t, cj);
+            }
+
+            fn constraint_rate(&self, y: &[f64; #n], t: f64, c_t: &mut [f64; #nc]) {
+                #ty::closing_rate(&self.parameters, y, t, c_t);
+            }
+        }
+    } else {
+        quote!()
+    };
+    let core_outputs_at = if outputs_move {
+        quote! {
+            fn output_values_at(
+                &self,
+                y: &[f64; #n],
+                yd: &[f64; #n],
+                ydd: &[f64; #n],
+                u: &[f64; #nu],
+                t: f64,
+                out: &mut [f64; #no],
+            ) {
+                #ty::outputs(&self.parameters, y, yd, ydd, u, t, out);
+            }
+        }
+    } else {
+        quote!()
+    };
+    let fixed_closures_at = if closures_move {
+        quote! {
+            const CLOSURES_DEPEND_ON_TIME: bool = true;
+
+            fn closing_conditions_fixed_at(&self, y: &[f64; #n], t: f64, c: &mut [f64; #nc]) {
+                #ty::closing_conditions(&self.parameters, y, t, c);
+            }
+
+            fn closing_jacobian_fixed_at(&self, y: &[f64; #n], t: f64, cj: &mut [[f64; #n]; #nc]) {
+                #ty::closing_jacobian(&self.parameters, y, t, cj);
+            }
+
+            fn closing_rate_fixed(&self, y: &[f64; #n], t: f64, c_t: &mut [f64; #nc]) {
+                #ty::closing_rate(&self.parameters, y, t, c_t);
+            }
+        }
+    } else {
+        quote!()
+    };
+    // The t-less `Multibody` methods of a model whose closures or outputs move with time:
+    // an error naming the method to call instead (a value at t = 0 would be silently wrong).
+    let refuse = |signature: TokenStream, function: &str, instead: &str| {
+        let reason = format!(
+            "a prescribed coordinate moves them (they depend on t): call {instead}"
+        );
+        quote! {
+            #signature {
+                ::core::result::Result::Err(#error::NotGenerated {
+                    function: #function,
+                    reason: #reason,
+                })
+            }
+        }
+    };
+    let closing_conditions_fn = if closures_move {
+        refuse(
+            quote!(fn closing_conditions(&self, _y: &[f64], _c: &mut [f64]) -> ::core::result::Result<(), #error>),
+            "closing_conditions",
+            "closing_conditions_at",
+        )
+    } else {
+        quote! {
+                fn closing_conditions(&self, y: &[f64], c: &mut [f64]) -> ::core::result::Result<(), #error> {
+                    let y = Self::array::<#n>("y", y)?;
+                    ::mbs_runtime::check_len("c", c, #nc)?;
+                    let mut result = [0.0; #nc];
+                    #ty::closing_conditions(&self.parameters, y, &mut result);
+                    for (target, source) in c.iter_mut().zip(result.iter()) {
+                        *target = *source;
+                    }
+                    ::core::result::Result::Ok(())
+                }
+        }
+    };
+    let closing_jacobian_fn = if closures_move {
+        refuse(
+            quote!(fn closing_jacobian(&self, _y: &[f64], _cj: &mut #matrix) -> ::core::result::Result<(), #error>),
+            "closing_jacobian",
+            "closing_jacobian_at",
+        )
+    } else {
+        quote! {
+                fn closing_jacobian(&self, y: &[f64], cj: &mut #matrix) -> ::core::result::Result<(), #error> {
+                    let y = Self::array::<#n>("y", y)?;
+                    ::mbs_runtime::check_matrix("cj", cj, #nc, #n)?;
+                    let mut result = [[0.0; #n]; #nc];
+                    #ty::closing_jacobian(&self.parameters, y, &mut result);
+                    Self::copy_matrix(&result, cj);
+                    ::core::result::Result::Ok(())
+                }
+        }
+    };
+    let outputs_fn = if outputs_move {
+        refuse(
+            quote!(fn outputs(&self, _y: &[f64], _yd: &[f64], _ydd: &[f64], _out: &mut [f64]) -> ::core::result::Result<(), #error>),
+            "outputs",
+            "outputs_at",
+        )
+    } else {
+        quote! {
+                fn outputs(
+                    &self,
+                    y: &[f64],
+                    yd: &[f64],
+                    ydd: &[f64],
+                    out: &mut [f64],
+                ) -> ::core::result::Result<(), #error> {
+                    let y = Self::array::<#n>("y", y)?;
+                    let yd = Self::array::<#n>("yd", yd)?;
+                    let ydd = Self::array::<#n>("ydd", ydd)?;
+                    ::mbs_runtime::check_len("out", out, #no)?;
+                    let mut result = [0.0; #no];
+                    #ty::outputs(&self.parameters, y, yd, ydd, &mut result);
+                    for (target, source) in out.iter_mut().zip(result.iter()) {
+                        *target = *source;
+                    }
+                    ::core::result::Result::Ok(())
+                }
+        }
+    };
+    let closures_at = if closures_move {
+        quote! {
+            fn closures_depend_on_time(&self) -> bool {
+                true
+            }
+
+            fn closing_conditions_at(&self, y: &[f64], t: f64, c: &mut [f64]) -> ::core::result::Result<(), #error> {
+                let y = Self::array::<#n>("y", y)?;
+                ::mbs_runtime::check_len("c", c, #nc)?;
+                let mut result = [0.0; #nc];
+                #ty::closing_conditions(&self.parameters, y, t, &mut result);
+                for (target, source) in c.iter_mut().zip(result.iter()) {
+                    *target = *source;
+                }
+                ::core::result::Result::Ok(())
+            }
+
+            fn closing_jacobian_at(&self, y: &[f64], t: f64, cj: &mut #matrix) -> ::core::result::Result<(), #error> {
+                let y = Self::array::<#n>("y", y)?;
+                ::mbs_runtime::check_matrix("cj", cj, #nc, #n)?;
+                let mut result = [[0.0; #n]; #nc];
+                #ty::closing_jacobian(&self.parameters, y, t, &mut result);
+                Self::copy_matrix(&result, cj);
+                ::core::result::Result::Ok(())
+            }
+
+            fn closing_rate(&self, y: &[f64], t: f64, c_t: &mut [f64]) -> ::core::result::Result<(), #error> {
+                let y = Self::array::<#n>("y", y)?;
+                ::mbs_runtime::check_len("c_t", c_t, #nc)?;
+                let mut result = [0.0; #nc];
+                #ty::closing_rate(&self.parameters, y, t, &mut result);
+                for (target, source) in c_t.iter_mut().zip(result.iter()) {
+                    *target = *source;
+                }
+                ::core::result::Result::Ok(())
+            }
+        }
+    } else {
+        quote!()
+    };
+    let outputs_at = if outputs_move {
+        quote! {
+            fn outputs_depend_on_time(&self) -> bool {
+                true
+            }
+
+            fn outputs_at(
+                &self,
+                y: &[f64],
+                yd: &[f64],
+                ydd: &[f64],
+                u: &[f64],
+                t: f64,
+                out: &mut [f64],
+            ) -> ::core::result::Result<(), #error> {
+                let y = Self::array::<#n>("y", y)?;
+                let yd = Self::array::<#n>("yd", yd)?;
+                let ydd = Self::array::<#n>("ydd", ydd)?;
+                let u = Self::array::<#nu>("u", u)?;
+                ::mbs_runtime::check_len("out", out, #no)?;
+                let mut result = [0.0; #no];
+                #ty::outputs(&self.parameters, y, yd, ydd, u, t, &mut result);
+                for (target, source) in out.iter_mut().zip(result.iter()) {
+                    *target = *source;
+                }
+                ::core::result::Result::Ok(())
+            }
+        }
+    } else {
+        quote!()
+    };
     let core = quote! {
         #[doc = #doc]
         #[derive(::core::clone::Clone, ::core::marker::Copy, ::core::fmt::Debug, ::core::default::Default, ::core::cmp::PartialEq)]
@@ -161,16 +376,19 @@ pub fn model_impl(context: &Context<'_>) -> (TokenStream, TokenStream) {
             }
 
             fn constraints(&self, y: &[f64; #n], c: &mut [f64; #nc]) {
-                #ty::closing_conditions(&self.parameters, y, c);
+                #ty::closing_conditions(&self.parameters, y, #closure_time c);
             }
 
             fn constraint_jacobian(&self, y: &[f64; #n], cj: &mut [[f64; #n]; #nc]) {
-                #ty::closing_jacobian(&self.parameters, y, cj);
+                #ty::closing_jacobian(&self.parameters, y, #closure_time cj);
             }
 
             fn output_values(&self, y: &[f64; #n], yd: &[f64; #n], ydd: &[f64; #n], out: &mut [f64; #no]) {
-                #ty::outputs(&self.parameters, y, yd, ydd, out);
+                #ty::outputs(&self.parameters, y, yd, ydd, #output_motion out);
             }
+
+            #core_closures_at
+            #core_outputs_at
         }
     };
     let std = quote! {
@@ -211,12 +429,14 @@ pub fn model_impl(context: &Context<'_>) -> (TokenStream, TokenStream) {
             const MINIMAL: [bool; #n] = #ty::MINIMAL;
 
             fn closing_conditions_fixed(&self, y: &[f64; #n], c: &mut [f64; #nc]) {
-                #ty::closing_conditions(&self.parameters, y, c);
+                #ty::closing_conditions(&self.parameters, y, #closure_time c);
             }
 
             fn closing_jacobian_fixed(&self, y: &[f64; #n], cj: &mut [[f64; #n]; #nc]) {
-                #ty::closing_jacobian(&self.parameters, y, cj);
+                #ty::closing_jacobian(&self.parameters, y, #closure_time cj);
             }
+
+            #fixed_closures_at
 
             fn evaluate_fixed(
                 &self,
@@ -323,44 +543,14 @@ pub fn model_impl(context: &Context<'_>) -> (TokenStream, TokenStream) {
                 ::core::result::Result::Ok(())
             }
 
-            fn closing_conditions(&self, y: &[f64], c: &mut [f64]) -> ::core::result::Result<(), #error> {
-                let y = Self::array::<#n>("y", y)?;
-                ::mbs_runtime::check_len("c", c, #nc)?;
-                let mut result = [0.0; #nc];
-                #ty::closing_conditions(&self.parameters, y, &mut result);
-                for (target, source) in c.iter_mut().zip(result.iter()) {
-                    *target = *source;
-                }
-                ::core::result::Result::Ok(())
-            }
+            #closing_conditions_fn
 
-            fn closing_jacobian(&self, y: &[f64], cj: &mut #matrix) -> ::core::result::Result<(), #error> {
-                let y = Self::array::<#n>("y", y)?;
-                ::mbs_runtime::check_matrix("cj", cj, #nc, #n)?;
-                let mut result = [[0.0; #n]; #nc];
-                #ty::closing_jacobian(&self.parameters, y, &mut result);
-                Self::copy_matrix(&result, cj);
-                ::core::result::Result::Ok(())
-            }
+            #closing_jacobian_fn
 
-            fn outputs(
-                &self,
-                y: &[f64],
-                yd: &[f64],
-                ydd: &[f64],
-                out: &mut [f64],
-            ) -> ::core::result::Result<(), #error> {
-                let y = Self::array::<#n>("y", y)?;
-                let yd = Self::array::<#n>("yd", yd)?;
-                let ydd = Self::array::<#n>("ydd", ydd)?;
-                ::mbs_runtime::check_len("out", out, #no)?;
-                let mut result = [0.0; #no];
-                #ty::outputs(&self.parameters, y, yd, ydd, &mut result);
-                for (target, source) in out.iter_mut().zip(result.iter()) {
-                    *target = *source;
-                }
-                ::core::result::Result::Ok(())
-            }
+            #closures_at
+            #outputs_at
+
+            #outputs_fn
 
             fn potential_energy(&self, y: &[f64]) -> ::core::result::Result<f64, #error> {
                 let y = Self::array::<#n>("y", y)?;

@@ -25,13 +25,50 @@ pub trait FixedDynamics<const N: usize, const Q: usize, const U: usize, const O:
         out: &mut FixedEvaluation<N, Q>,
     );
 
-    /// `c(y^b)` (m, rad) into `c`.
+    /// `c(y^b)` (m, rad) into `c`. Where the closures depend on time (a closure a prescribed
+    /// coordinate moves), at `t = 0`: use [`FixedDynamics::constraints_at`].
     fn constraints(&self, y: &[f64; N], c: &mut [f64; Q]);
 
-    /// `C = ∂c/∂y^b` (row-major) into `cj`.
+    /// `C = ∂c/∂y^b` (row-major) into `cj`. Where the closures depend on time, at `t = 0`:
+    /// use [`FixedDynamics::constraint_jacobian_at`].
     fn constraint_jacobian(&self, y: &[f64; N], cj: &mut [[f64; N]; Q]);
 
     /// The outputs (world components of point positions, velocities, accelerations: m, m/s,
-    /// m/s²) given `ÿ^b` (m/s², rad/s²), into `out`.
+    /// m/s²) given `ÿ^b` (m/s², rad/s²), into `out`. Where a prescribed coordinate moves an
+    /// output's point, at `t = 0`, `u = 0`: use [`FixedDynamics::output_values_at`].
     fn output_values(&self, y: &[f64; N], yd: &[f64; N], ydd: &[f64; N], out: &mut [f64; O]);
+
+    /// `c(y^b, t)` (m, rad) at time `t` (s) into `c`. Default: [`FixedDynamics::constraints`].
+    fn constraints_at(&self, y: &[f64; N], t: f64, c: &mut [f64; Q]) {
+        let _ = t;
+        self.constraints(y, c);
+    }
+
+    /// `C = ∂c/∂y^b` at `(y^b, t)` (row-major) into `cj`. Default:
+    /// [`FixedDynamics::constraint_jacobian`].
+    fn constraint_jacobian_at(&self, y: &[f64; N], t: f64, cj: &mut [[f64; N]; Q]) {
+        let _ = t;
+        self.constraint_jacobian(y, cj);
+    }
+
+    /// `c_t = ∂c/∂t` (m/s, rad/s) at `(y^b, t)` into `c_t`, so that `C ẏ^b + c_t = 0`.
+    /// Default: zeros.
+    fn constraint_rate(&self, y: &[f64; N], t: f64, c_t: &mut [f64; Q]) {
+        let _ = (y, t);
+        *c_t = [0.0; Q];
+    }
+
+    /// The outputs at inputs `u` and time `t` (s). Default: [`FixedDynamics::output_values`].
+    fn output_values_at(
+        &self,
+        y: &[f64; N],
+        yd: &[f64; N],
+        ydd: &[f64; N],
+        u: &[f64; U],
+        t: f64,
+        out: &mut [f64; O],
+    ) {
+        let _ = (u, t);
+        self.output_values(y, yd, ydd, out);
+    }
 }

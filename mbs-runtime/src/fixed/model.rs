@@ -50,11 +50,37 @@ pub trait FixedMultibody<const N: usize, const Q: usize, const U: usize>: Multib
     /// For each open-loop coordinate, whether it is minimal (independent).
     const MINIMAL: [bool; N];
 
-    /// `c(y^b)` (m, rad) into `c`.
+    /// Whether the closing conditions depend on time (a closure on a frame a prescribed
+    /// coordinate moves; see [`Multibody::closures_depend_on_time`]). Default `false`.
+    const CLOSURES_DEPEND_ON_TIME: bool = false;
+
+    /// `c(y^b)` (m, rad) into `c`. Where the closures depend on time, at `t = 0` (use
+    /// [`FixedMultibody::closing_conditions_fixed_at`]).
     fn closing_conditions_fixed(&self, y: &[f64; N], c: &mut [f64; Q]);
 
-    /// `C = ∂c/∂y^b` (row-major) into `cj`.
+    /// `C = ∂c/∂y^b` (row-major) into `cj`. Where the closures depend on time, at `t = 0`
+    /// (use [`FixedMultibody::closing_jacobian_fixed_at`]).
     fn closing_jacobian_fixed(&self, y: &[f64; N], cj: &mut [[f64; N]; Q]);
+
+    /// `c(y^b, t)` (m, rad) at time `t` (s) into `c`. Default:
+    /// [`FixedMultibody::closing_conditions_fixed`].
+    fn closing_conditions_fixed_at(&self, y: &[f64; N], t: f64, c: &mut [f64; Q]) {
+        let _ = t;
+        self.closing_conditions_fixed(y, c);
+    }
+
+    /// `C = ∂c/∂y^b` at `(y^b, t)` (row-major) into `cj`. Default:
+    /// [`FixedMultibody::closing_jacobian_fixed`].
+    fn closing_jacobian_fixed_at(&self, y: &[f64; N], t: f64, cj: &mut [[f64; N]; Q]) {
+        let _ = t;
+        self.closing_jacobian_fixed(y, cj);
+    }
+
+    /// `c_t = ∂c/∂t` (m/s, rad/s) at `(y^b, t)` into `c_t`: `C ẏ^b + c_t = 0`. Default: zeros.
+    fn closing_rate_fixed(&self, y: &[f64; N], t: f64, c_t: &mut [f64; Q]) {
+        let _ = (y, t);
+        *c_t = [0.0; Q];
+    }
 
     /// `M^b`, `k^b`, `q^b`, `c`, `C`, `γ` at `(y^b, ẏ^b)`, inputs `u` (N, N m) and time `t`
     /// (s), into `out`.

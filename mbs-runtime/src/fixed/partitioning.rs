@@ -61,6 +61,11 @@ pub struct FixedPartitioning<const N: usize, const F: usize, const Q: usize, con
     minimal_saved: [f64; F],
     /// Whether `minimal_saved` and `x` belong to the current warm start.
     predict: bool,
+    /// `x_t = −C_d⁻¹ c_t`: the dependent velocities the closures' own motion drives
+    /// (stays zero unless [`FixedMultibody::CLOSURES_DEPEND_ON_TIME`]).
+    velocity_offset: [f64; Q],
+    /// The time of the last successful closure (s), the predictor's origin in `t`.
+    time_saved: f64,
     /// The loop block of each dependent column ([`crate::assembly_branch`]).
     blocks: [usize; Q],
     /// The signs of the blocks' `det` at the last successful closure.
@@ -108,7 +113,7 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
         let mut generic = [0.0; N];
         crate::assembly_branch::generic_configuration(&yb, &mut generic);
         let mut cj = [[0.0; N]; Q];
-        model.closing_jacobian_fixed(&generic, &mut cj);
+        model.closing_jacobian_fixed_at(&generic, 0.0, &mut cj);
         let mut blocks = [0; Q];
         crate::assembly_branch::column_blocks(Q, |r, k| cj[r][dependent[k]], &mut blocks);
         Ok(FixedPartitioning {
@@ -129,6 +134,8 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
             mr: Ldlt::new(),
             minimal_saved: [0.0; F],
             predict: false,
+            velocity_offset: [0.0; Q],
+            time_saved: 0.0,
             blocks,
             last_branch: None,
             branch: None,
@@ -186,8 +193,10 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
         // The first-order predictor and the branch guard of `Partitioning::close_positions`.
         let mut predicted_closure = false;
         if self.predict {
-            for (row, &d) in self.x.iter().zip(&self.dependent) {
-                let mut shift = 0.0;
+            let dt = t - self.time_saved;
+            for ((row, &d), &xt) in self.x.iter().zip(&self.dependent).zip(&self.velocity_offset)
+            {
+                let mut shift = xt * dt;
                 for ((&xrk, &yk), &yk_last) in row.iter().zip(y).zip(&self.minimal_saved) {
                     shift += xrk * (yk - yk_last);
                 }
@@ -239,8 +248,17 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
             }
         }
         self.cd.solve_rows(&mut self.x);
-        if all_finite(self.x.as_flattened()) {
+        if M::CLOSURES_DEPEND_ON_TIME {
+            // x_t = −C_d⁻¹ c_t at the corrected configuration.
+            let mut c_t = [0.0; Q];
+            model.closing_rate_fixed(&self.yb, t, &mut c_t);
+            ensure_finite("closing rate c_t", &c_t, t)?;
+            self.velocity_offset = c_t.map(|c| -c);
+            self.cd.solve(&mut self.velocity_offset);
+        }
+        if all_finite(self.x.as_flattened()) && all_finite(&self.velocity_offset) {
             self.minimal_saved.copy_from_slice(y);
+            self.time_saved = t;
             self.predict = true;
             Ok(())
         } else {
@@ -248,7 +266,8 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
                 "velocity Jacobian J",
                 &self.velocity_jacobian_column_major(),
                 t,
-            )
+            )?;
+            check_finite("velocity offset x_t", &self.velocity_offset, t)
         }
     }
 
@@ -275,12 +294,12 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
         let dependent = const { partition::<N, F, Q>(M::MINIMAL).1 };
         let mut iterations = 0;
         loop {
-            model.closing_conditions_fixed(&self.yb, &mut self.c);
+            model.closing_conditions_fixed_at(&self.yb, t, &mut self.c);
             let converged =
                 newton_converged(&self.c, &self.options, iterations, t).map_err(|e| {
                     e.with_conditioning(|| {
                         let mut cj = [[0.0; N]; Q];
-                        model.closing_jacobian_fixed(&self.yb, &mut cj);
+                        model.closing_jacobian_fixed_at(&self.yb, t, &mut cj);
                         conditioning(nalgebra::DMatrix::from_fn(Q, Q, |r, k| cj[r][dependent[k]]))
                     })
                 })?;
@@ -303,7 +322,7 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
         t: f64,
     ) -> Result<(), RuntimeError> {
         let dependent = const { partition::<N, F, Q>(M::MINIMAL).1 };
-        model.closing_jacobian_fixed(&self.yb, &mut self.cj);
+        model.closing_jacobian_fixed_at(&self.yb, t, &mut self.cj);
         if !all_finite(self.cj.as_flattened()) {
             // Name the entry as the run-time-sized closure does (column-major index).
             let column_major: Vec<f64> = (0..N * Q).map(|k| self.cj[k % Q][k / Q]).collect();
@@ -328,8 +347,8 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
             })
     }
 
-    /// Dependent velocities from `C ẏ^b = 0`: `ẏ^b = J ẏ`. Call after
-    /// [`FixedPartitioning::close_positions`].
+    /// Dependent velocities from `C ẏ^b + c_t = 0`: `ẏ^b = J ẏ + x_t` (`x_t = 0` unless the
+    /// closures depend on time). Call after [`FixedPartitioning::close_positions`].
     ///
     /// # Errors
     /// A wrong length of `yd`.
@@ -338,8 +357,8 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
         for (&i, &v) in self.minimal.iter().zip(yd) {
             self.ydb[i] = v;
         }
-        for (row, &d) in self.x.iter().zip(&self.dependent) {
-            self.ydb[d] = row.iter().zip(yd).map(|(a, b)| a * b).sum();
+        for ((row, &d), &xt) in self.x.iter().zip(&self.dependent).zip(&self.velocity_offset) {
+            self.ydb[d] = row.iter().zip(yd).map(|(a, b)| a * b).sum::<f64>() + xt;
         }
         Ok(())
     }

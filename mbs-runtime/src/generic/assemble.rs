@@ -459,6 +459,65 @@ impl<S: Real> Workspace<S> {
         }
     }
 
+    /// `ċ = C ẏ^b + c_t` of every closure into `out` (q), from the velocities of the
+    /// kinematics; at `ẏ^b = 0` this is `c_t = ∂c/∂t`, the closures' motion with the
+    /// prescribed coordinates. Needs [`Self::kinematics`] first.
+    ///
+    /// Per closure: point `Δv`; along the axes of frame `f`, `d/dt (R_fᵀ d) = R_fᵀ (ḋ − ω × d)`;
+    /// distance `d·ḋ / L`; rotation in the plane `ω_b,y − ω_a,y`; in space
+    /// `½ vee(Ė − Ėᵀ)` with `Ė = R_aᵀ (ω_b − ω_a)~ R_b`.
+    pub fn constraint_rates(&self, plan: &Plan, folded: &[f64], out: &mut [S]) {
+        let kin = &self.kin;
+        let mut row = 0;
+        for closure in &plan.closures {
+            match closure {
+                ClosurePlan::Point { a, b } => {
+                    let (pa, pb) = (&kin.points[*a], &kin.points[*b]);
+                    for &c in plan.dimension.components() {
+                        out[row] = pb.velocity[c] - pa.velocity[c];
+                        row += 1;
+                    }
+                }
+                ClosurePlan::PointAlong { a, b, frame, axes } => {
+                    let (pa, pb) = (&kin.points[*a], &kin.points[*b]);
+                    let d = sub(pb.position, pa.position);
+                    let d_rate = sub(pb.velocity, pa.velocity);
+                    let w = kin.angular_velocity[*frame];
+                    let rate = mat_t_vec(&kin.rotation[*frame], sub(d_rate, cross(w, d)));
+                    for (r, &axis) in axes.iter().enumerate() {
+                        out[row + r] = rate[axis];
+                    }
+                    row += axes.len();
+                }
+                ClosurePlan::Distance { a, b, length } => {
+                    let (pa, pb) = (&kin.points[*a], &kin.points[*b]);
+                    let d = sub(pb.position, pa.position);
+                    let d_rate = sub(pb.velocity, pa.velocity);
+                    out[row] = dot(d, d_rate) / S::constant(folded[*length]);
+                    row += 1;
+                }
+                ClosurePlan::Rotation { a, b, axes } if plan.dimension == Dimension::Planar => {
+                    for _ in axes {
+                        out[row] = kin.angular_velocity[*b][1] - kin.angular_velocity[*a][1];
+                        row += 1;
+                    }
+                }
+                ClosurePlan::Rotation { a, b, axes } => {
+                    let w = sub(kin.angular_velocity[*b], kin.angular_velocity[*a]);
+                    let e_rate = mat_mul(
+                        &mat_mul(&transpose(&kin.rotation[*a]), &skew(w)),
+                        &kin.rotation[*b],
+                    );
+                    let rate = half_vee_antisymmetric(&e_rate);
+                    for (r, &axis) in axes.iter().enumerate() {
+                        out[row + r] = rate[axis];
+                    }
+                    row += axes.len();
+                }
+            }
+        }
+    }
+
     /// Outputs given `ÿ^b`; needs [`Self::kinematics`] first.
     pub fn outputs(&self, plan: &Plan, ydd: &[S], out: &mut [S]) {
         let comps = plan.dimension.components();

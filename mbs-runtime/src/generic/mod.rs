@@ -128,6 +128,10 @@ pub struct GenericModel {
     /// The quantities whose sign physics fixes (masses, inertias, stiffness, damping), checked
     /// on every `set_parameter`.
     sign_constraints: Vec<SignConstraint>,
+    /// Whether a closure is on a frame a prescribed coordinate moves (`c(y^b, t)`).
+    closures_move: bool,
+    /// Whether an output measures a point a prescribed coordinate moves.
+    outputs_move: bool,
     workspace: Mutex<Workspace<f64>>,
     dual_workspace: Mutex<Workspace<Dual>>,
 }
@@ -154,12 +158,33 @@ impl Clone for GenericModel {
             literals: self.literals.clone(),
             folded: self.folded.clone(),
             sign_constraints: self.sign_constraints.clone(),
+            closures_move: self.closures_move,
+            outputs_move: self.outputs_move,
             // Fresh buffers: they hold nothing between calls (every call overwrites what it
             // reads), and copies made on several threads at once then never wait for the lock.
             workspace: Mutex::new(Workspace::new(&self.plan, n, m, inputs)),
             dual_workspace: Mutex::new(Workspace::new(&self.plan, n, m, inputs)),
         }
     }
+}
+
+/// The error of a function without `t` on a model whose result depends on time.
+fn time_dependent(function: &'static str, instead: &'static str) -> ModelError {
+    let reason = match instead {
+        "closing_conditions_at" => {
+            "the closures move with a prescribed coordinate (they depend on t): call \
+             closing_conditions_at"
+        }
+        "closing_jacobian_at" => {
+            "the closures move with a prescribed coordinate (they depend on t): call \
+             closing_jacobian_at"
+        }
+        _ => {
+            "an output's point moves with a prescribed coordinate (it depends on t and u): \
+             call outputs_at"
+        }
+    };
+    ModelError::NotGenerated { function, reason }
 }
 
 fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
@@ -222,6 +247,8 @@ impl GenericModel {
                 .collect(),
             literals,
             sign_constraints: model.sign_constraints(),
+            closures_move: model.closures_depend_on_time(),
+            outputs_move: model.outputs_depend_on_time(),
             workspace,
             dual_workspace,
         };
@@ -282,19 +309,45 @@ impl GenericModel {
         Ok(())
     }
 
+    /// The outputs with the prescribed motions at `t` and `u` (`None`: zero).
+    fn outputs_impl(
+        &self,
+        y: &[f64],
+        yd: &[f64],
+        ydd: &[f64],
+        u: Option<&[f64]>,
+        t: f64,
+        out: &mut [f64],
+    ) -> Result<(), ModelError> {
+        self.check_state(y, yd)?;
+        check_len("ydd", ydd, self.dims.open_coordinates)?;
+        check_len("out", out, self.dims.outputs)?;
+        let ws = self.kinematics_at(y, Some(yd), t, u);
+        ws.outputs(&self.plan, ydd, out);
+        Ok(())
+    }
+
     fn check_state(&self, y: &[f64], yd: &[f64]) -> Result<(), ModelError> {
         check_len("y", y, self.dims.open_coordinates)?;
         check_len("yd", yd, self.dims.open_coordinates)
     }
 
-    /// Lock the `f64` workspace, load `(y, ẏ)` and compute the kinematics.
-    /// The kinematics at `(y, ẏ)` for the functions without `t` and `u` (closing conditions,
-    /// outputs, potential energy): prescribed motions at `t = 0`, `u = 0` (validation keeps
-    /// them off closures and outputs; the potential energy documents it).
-    fn kinematics_at(&self, y: &[f64], yd: Option<&[f64]>) -> MutexGuard<'_, Workspace<f64>> {
+    /// Lock the `f64` workspace, load `(y, ẏ)` and compute the kinematics with the prescribed
+    /// motions at time `t` and inputs `u` (`None`: zero; the potential energy takes them at
+    /// `t = 0`, `u = 0` and documents it).
+    fn kinematics_at(
+        &self,
+        y: &[f64],
+        yd: Option<&[f64]>,
+        t: f64,
+        u: Option<&[f64]>,
+    ) -> MutexGuard<'_, Workspace<f64>> {
         let mut ws = lock(&self.workspace);
-        ws.t = 0.0;
-        ws.u.fill(0.0);
+        ws.t = t;
+        match u {
+            Some(u) => ws.u.copy_from_slice(u),
+            None => ws.u.fill(0.0),
+        }
         ws.y.copy_from_slice(y);
         match yd {
             Some(yd) => ws.yd.copy_from_slice(yd),
@@ -413,22 +466,17 @@ impl Multibody for GenericModel {
     }
 
     fn closing_conditions(&self, y: &[f64], c: &mut [f64]) -> Result<(), ModelError> {
-        check_len("y", y, self.dims.open_coordinates)?;
-        check_len("c", c, self.dims.constraints)?;
-        let mut ws = self.kinematics_at(y, None);
-        ws.constraints(&self.plan, &self.folded);
-        c.copy_from_slice(&ws.c);
-        Ok(())
+        if self.closures_move {
+            return Err(time_dependent("closing_conditions", "closing_conditions_at"));
+        }
+        self.closing_conditions_at(y, 0.0, c)
     }
 
     fn closing_jacobian(&self, y: &[f64], cj: &mut DMatrix<f64>) -> Result<(), ModelError> {
-        check_len("y", y, self.dims.open_coordinates)?;
-        let (n, m) = (self.dims.open_coordinates, self.dims.constraints);
-        check_matrix("cj", cj, m, n)?;
-        let mut ws = self.kinematics_at(y, None);
-        ws.constraints(&self.plan, &self.folded);
-        cj.as_mut_slice().copy_from_slice(&ws.cj);
-        Ok(())
+        if self.closures_move {
+            return Err(time_dependent("closing_jacobian", "closing_jacobian_at"));
+        }
+        self.closing_jacobian_at(y, 0.0, cj)
     }
 
     fn outputs(
@@ -438,17 +486,73 @@ impl Multibody for GenericModel {
         ydd: &[f64],
         out: &mut [f64],
     ) -> Result<(), ModelError> {
-        self.check_state(y, yd)?;
-        check_len("ydd", ydd, self.dims.open_coordinates)?;
-        check_len("out", out, self.dims.outputs)?;
-        let ws = self.kinematics_at(y, Some(yd));
-        ws.outputs(&self.plan, ydd, out);
+        if self.outputs_move {
+            return Err(time_dependent("outputs", "outputs_at"));
+        }
+        self.outputs_impl(y, yd, ydd, None, 0.0, out)
+    }
+
+    fn closures_depend_on_time(&self) -> bool {
+        self.closures_move
+    }
+
+    fn outputs_depend_on_time(&self) -> bool {
+        self.outputs_move
+    }
+
+    fn closing_conditions_at(&self, y: &[f64], t: f64, c: &mut [f64]) -> Result<(), ModelError> {
+        check_len("y", y, self.dims.open_coordinates)?;
+        check_len("c", c, self.dims.constraints)?;
+        let mut ws = self.kinematics_at(y, None, t, None);
+        ws.constraints(&self.plan, &self.folded);
+        c.copy_from_slice(&ws.c);
         Ok(())
+    }
+
+    fn closing_jacobian_at(
+        &self,
+        y: &[f64],
+        t: f64,
+        cj: &mut DMatrix<f64>,
+    ) -> Result<(), ModelError> {
+        check_len("y", y, self.dims.open_coordinates)?;
+        let (n, m) = (self.dims.open_coordinates, self.dims.constraints);
+        check_matrix("cj", cj, m, n)?;
+        let mut ws = self.kinematics_at(y, None, t, None);
+        ws.constraints(&self.plan, &self.folded);
+        cj.as_mut_slice().copy_from_slice(&ws.cj);
+        Ok(())
+    }
+
+    fn closing_rate(&self, y: &[f64], t: f64, c_t: &mut [f64]) -> Result<(), ModelError> {
+        check_len("y", y, self.dims.open_coordinates)?;
+        check_len("c_t", c_t, self.dims.constraints)?;
+        if !self.closures_move {
+            c_t.fill(0.0);
+            return Ok(());
+        }
+        // At ẏ^b = 0 the velocities are those of the prescribed motions alone.
+        let ws = self.kinematics_at(y, None, t, None);
+        ws.constraint_rates(&self.plan, &self.folded, c_t);
+        Ok(())
+    }
+
+    fn outputs_at(
+        &self,
+        y: &[f64],
+        yd: &[f64],
+        ydd: &[f64],
+        u: &[f64],
+        t: f64,
+        out: &mut [f64],
+    ) -> Result<(), ModelError> {
+        check_len("u", u, self.dims.inputs)?;
+        self.outputs_impl(y, yd, ydd, Some(u), t, out)
     }
 
     fn potential_energy(&self, y: &[f64]) -> Result<f64, ModelError> {
         check_len("y", y, self.dims.open_coordinates)?;
-        let mut ws = self.kinematics_at(y, None);
+        let mut ws = self.kinematics_at(y, None, 0.0, None);
         Ok(ws.potential_energy(&self.plan, &self.folded))
     }
 
