@@ -88,13 +88,15 @@ fn worst_deviation(mut close: impl FnMut(f64, f64, f64) -> [[f64; 3]; 3]) -> [f6
     worst
 }
 
-/// Tolerances of the kinematic check. The position is Newton's on `c(y^b, t)` with one more
-/// correction (rounding of `x_s ≈ 0.4 m`, `κ(C_d) ≈ 4`: 1e-15 m); the velocity
-/// `|ẋ_s| ≤ 2.4 m/s` and the acceleration `|ẍ_s| ≤ 25 m/s²` are linear solves with that
-/// `C_d`, so 1e-13 m, 1e-12 m/s and 1e-11 m/s² leave two orders of magnitude to rounding and
-/// still catch a missing `c_t` (an error of `ẋ_s` itself, up to 2.4 m/s) or a `γ` without the
-/// time terms (`φ̈ x_s′` and the `φ̇` products: m/s² errors).
-const TOLERANCES: [f64; 3] = [1e-13, 1e-12, 1e-11];
+/// Tolerances of the kinematic check (measured: 1.7e-16 m, 4.8e-13 m/s, 1.4e-13 m/s²). The
+/// position is Newton's on `c(y^b, t)` with one more correction: rounding of `x_s ≈ 0.4 m`.
+/// The velocity is a linear solve with `C_d` whose dependent velocities are of order
+/// `|ψ̇| L ≈ 5 m/s`, and `ẋ_s` is a difference of such terms (it passes 0.09 m/s where
+/// `ψ̇ = −16 rad/s`): 1e-13 relative of 5 m/s. 1e-14 m, 5e-12 m/s and 2e-12 m/s² leave a
+/// factor of ten or more to rounding and still catch a missing `c_t` (an error of `ẋ_s`
+/// itself, up to 2.4 m/s) or a `γ` without the time terms (`φ̈ x_s′` and the `φ̇` products:
+/// errors of m/s²).
+const TOLERANCES: [f64; 3] = [1e-14, 5e-12, 2e-12];
 
 fn assert_within(what: &str, worst: [f64; 3]) {
     for ((name, w), tol) in ["position", "velocity", "acceleration"]
@@ -209,7 +211,7 @@ fn formulations_agree(model: &dyn Multibody) {
     let t_end = 1.0;
     let mut partitioned = PartitionedSystem::new(model, ConstantInputs(vec![0.0])).unwrap();
     let mut x = partitioned.initial_state(&[0.0], &[0.0]).unwrap();
-    DormandPrince::new(1, options())
+    DormandPrince::new(partitioned.dimension(), options())
         .integrate(&mut partitioned, 0.0, &mut x, t_end, t_end, |_: f64, _: &[f64]| Ok(()))
         .unwrap();
     let theta_partitioned = x[0];
@@ -225,28 +227,30 @@ fn formulations_agree(model: &dyn Multibody) {
             1e-12,
         )
         .unwrap();
-    DormandPrince::new(1, options())
+    DormandPrince::new(multipliers.dimension(), options())
         .integrate(&mut multipliers, 0.0, &mut x, t_end, t_end, |_: f64, _: &[f64]| Ok(()))
         .unwrap();
     let (c, cv) = multipliers.constraint_violation_at(t_end, &x).unwrap();
-    // Both formulations integrate to rtol 1e-11 over 1 s of a pendulum at ≈ 1 rad/s: 1e-8 rad
-    // is the accumulated integration error's order with a margin; an error in the driven
-    // terms (c_t, γ) changes θ(1) by more than 1e-3 rad.
+    // Both formulations integrate to rtol 1e-11 over 1 s of a pendulum that swings to
+    // 0.27 rad (measured difference 2.2e-12 rad): 1e-10 rad leaves a factor 45 to the
+    // integration error; an error in the driven terms (c_t, γ) changes θ(1) by more than
+    // 1e-3 rad.
     assert!(
-        (x[2] - theta_partitioned).abs() <= 1e-8,
+        (x[2] - theta_partitioned).abs() <= 1e-10,
         "θ(1): multipliers {} vs partitioned {theta_partitioned}",
         x[2]
     );
-    // The multiplier run projects onto c(y^b, t) = 0 and C ẏ^b + c_t = 0 after each step.
-    assert!(c <= 1e-12 && cv <= 1e-10, "violation {c:e} m, {cv:e} m/s");
+    // The multiplier run projects onto c(y^b, t) = 0 (to the Newton tolerance 1e-12) and
+    // C ẏ^b + c_t = 0 after each step.
+    assert!(c <= 1e-12 && cv <= 1e-12, "violation {c:e} m, {cv:e} m/s");
     let exact = slider(t_end);
     assert!(
-        (x[X_S] - exact[0]).abs() <= 1e-12 && (x[3 + X_S] - exact[1]).abs() <= 1e-9,
+        // Measured 3.7e-13 m and 5.4e-13 m/s: the projection's tolerance, not more.
+        (x[X_S] - exact[0]).abs() <= 3e-12 && (x[3 + X_S] - exact[1]).abs() <= 5e-12,
         "multipliers' slider at t = 1: {} m, {} m/s vs {exact:?}",
         x[X_S],
         x[3 + X_S]
     );
-    assert_eq!(multipliers.dimension(), 6);
 }
 
 #[test]
