@@ -3,7 +3,7 @@
 
 /// Every spec file in the repository, generated for `tests/generated_vs_generic.rs` as
 /// `agree_<stem>.rs` with type `Agree<Stem>`.
-const AGREEMENT_SPECS: [(&str, &str); 12] = [
+const AGREEMENT_SPECS: [(&str, &str); 13] = [
     ("../pts-model/specs/pts2d.toml", "Pts2d"),
     ("specs/pts2d_frames.toml", "Pts2dFrames"),
     ("specs/double_pendulum.toml", "DoublePendulum"),
@@ -19,6 +19,7 @@ const AGREEMENT_SPECS: [(&str, &str); 12] = [
     ("specs/force_laws.toml", "ForceLaws"),
     ("specs/prescribed_motion.toml", "PrescribedMotion"),
     ("specs/driven_slider_crank.toml", "DrivenSliderCrank"),
+    ("specs/driven_guides.toml", "DrivenGuides"),
 ];
 
 fn main() {

@@ -31,6 +31,7 @@ generated!(spatial_joints, "agree_spatial_joints.rs");
 generated!(force_laws, "agree_force_laws.rs");
 generated!(prescribed_motion, "agree_prescribed_motion.rs");
 generated!(driven_slider_crank, "agree_driven_slider_crank.rs");
+generated!(driven_guides, "agree_driven_guides.rs");
 
 const STATES: usize = 1000;
 
@@ -330,4 +331,15 @@ fn driven_slider_crank_agrees() {
     assert!(generated.closures_depend_on_time());
     assert!(generated.outputs_depend_on_time());
     agree("specs/driven_slider_crank.toml", &generated, 12);
+}
+
+/// A rotation closure and a point closure along the axes of a frame that a prescribed
+/// coordinate turns (`specs/driven_guides.toml`): their `γ` and `c_t` are differentiated
+/// symbolically along the prescribed chain in the generated code, and come from the frames'
+/// angular velocities and accelerations in the generic solver.
+#[test]
+fn driven_guides_agree() {
+    let generated = driven_guides::AgreeDrivenGuidesModel::new();
+    assert!(generated.closures_depend_on_time());
+    agree("specs/driven_guides.toml", &generated, 13);
 }
