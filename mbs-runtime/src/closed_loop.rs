@@ -34,12 +34,30 @@ use crate::model::{Dimensions, Evaluation, Multibody, check_len};
 use crate::names::ErrorNames;
 
 /// Settings of the Newton iteration on the closing conditions.
+///
+/// The tolerance is scaled to the model's size: a length condition (a point, a distance) has
+/// converged when `|c_i| ≤ tolerance · ℓ`, an angle condition (a rotation closure) when
+/// `|c_i| ≤ tolerance` (rad). `ℓ` (m) is [`ClosureOptions::length_scale`], by default the
+/// model's [`Multibody::characteristic_length`] capped at 1 m: a metre-scale model keeps the
+/// absolute `1e-12 m`, a millimetre-scale mechanism (ℓ = 1e-3 m) closes to `1e-15 m`, the same
+/// relative accuracy, instead of stopping a thousand times earlier relative to its size.
+///
+/// ```
+/// # use mbs_runtime::ClosureOptions;
+/// // The absolute 1e-12 m of a fixed scale, whatever the model's size:
+/// let absolute = ClosureOptions { length_scale: Some(1.0), ..ClosureOptions::default() };
+/// # let _ = absolute;
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ClosureOptions {
-    /// Converged when `max |c_i| ≤ tolerance` (m or rad). Default `1e-12`.
+    /// Relative to `ℓ` for length conditions (m per m), absolute for angles (rad). Default
+    /// `1e-12`.
     pub tolerance: f64,
     /// Newton iterations before giving up. Default 30.
     pub max_iterations: usize,
+    /// `ℓ` (m), the length the length conditions' tolerance is scaled by; `None` (default):
+    /// `min(characteristic length, 1 m)` of the model ([`length_scale`]).
+    pub length_scale: Option<f64>,
 }
 
 impl Default for ClosureOptions {
@@ -47,8 +65,40 @@ impl Default for ClosureOptions {
         ClosureOptions {
             tolerance: 1e-12,
             max_iterations: 30,
+            length_scale: None,
         }
     }
+}
+
+/// The default `ℓ` (m) of [`ClosureOptions`]: the model's
+/// [`Multibody::characteristic_length`] capped at 1 m (never a looser tolerance than the
+/// metre-scale `1e-12 m` the shipped models were tuned with), and 1 m where the model reports
+/// no positive finite length (every point at the origin).
+pub fn length_scale<M: Multibody + ?Sized>(model: &M) -> f64 {
+    let l = model.characteristic_length();
+    if l.is_finite() && l > 0.0 {
+        l.min(1.0)
+    } else {
+        1.0
+    }
+}
+
+/// Per closing condition, the scale of its tolerance: `ℓ` (m) for a length condition, 1 for an
+/// angle (a component named `rotation about …`, [`crate::ModelNames::constraint_component`]).
+pub(crate) fn condition_scales<M: Multibody + ?Sized>(
+    model: &M,
+    options: &ClosureOptions,
+) -> Vec<f64> {
+    let l = options.length_scale.unwrap_or_else(|| length_scale(model));
+    (0..model.dimensions().constraints)
+        .map(|i| {
+            if model.constraint_component(i).starts_with("rotation") {
+                1.0
+            } else {
+                l
+            }
+        })
+        .collect()
 }
 
 /// Which open-loop coordinates are minimal, checked against the model's dimensions.
@@ -87,20 +137,30 @@ pub(crate) fn max_abs(values: &[f64]) -> (usize, f64) {
 }
 
 /// The Newton decision on closing residuals `c` after `iterations` steps: `Ok(true)` when
-/// `max |c_i|` is within the tolerance, `Ok(false)` to take another step, and
-/// [`RuntimeError::ClosureNotConverged`] (naming the worst condition) when the step budget is
-/// spent or the residual is not finite. Shared by every loop-closing Newton iteration.
+/// every `|c_i| ≤ tolerance · scales_i` ([`condition_scales`]), `Ok(false)` to take another
+/// step, and [`RuntimeError::ClosureNotConverged`] (naming the worst condition relative to
+/// its scale) when the step budget is spent or the residual is not finite. Shared by every
+/// loop-closing Newton iteration.
 pub(crate) fn newton_converged(
     c: &[f64],
+    scales: &[f64],
     options: &ClosureOptions,
     iterations: usize,
     time: f64,
 ) -> Result<bool, RuntimeError> {
-    let (worst, residual) = max_abs(c);
-    if residual <= options.tolerance {
+    let (worst, relative) = c
+        .iter()
+        .zip(scales)
+        .enumerate()
+        .fold((0, 0.0), |(bi, bv), (i, (v, s))| {
+            let r = v.abs() / s;
+            if r > bv || r.is_nan() { (i, r) } else { (bi, bv) }
+        });
+    let residual = c.get(worst).map_or(0.0, |v| v.abs());
+    if relative <= options.tolerance {
         return Ok(true);
     }
-    if iterations >= options.max_iterations || !residual.is_finite() {
+    if iterations >= options.max_iterations || !relative.is_finite() {
         return Err(RuntimeError::ClosureNotConverged {
             jacobian_conditioning: None,
             time,
@@ -186,6 +246,8 @@ pub struct Partitioning {
     predict: bool,
     /// Whether the closures depend on time ([`Multibody::closures_depend_on_time`]).
     time_dependent: bool,
+    /// Per closing condition, the scale of its Newton tolerance ([`ClosureOptions`]).
+    scales: Vec<f64>,
     /// `c_t = ∂c/∂t` at the last closure (zero, and never evaluated, for closures that do not
     /// depend on time).
     closing_rate: Vec<f64>,
@@ -299,6 +361,7 @@ impl Partitioning {
             minimal_saved: vec![0.0; f],
             predict: false,
             time_dependent: model.closures_depend_on_time(),
+            scales: condition_scales(model, &options),
             closing_rate: vec![0.0; q],
             velocity_offset: vec![0.0; q],
             time_saved: 0.0,
@@ -493,7 +556,8 @@ impl Partitioning {
         let mut iterations = 0;
         loop {
             model.closing_conditions_at(self.yb.as_slice(), t, self.c.as_mut_slice())?;
-            let converged = newton_converged(self.c.as_slice(), &self.options, iterations, t)
+            let converged =
+                newton_converged(self.c.as_slice(), &self.scales, &self.options, iterations, t)
                 .map_err(|e| {
                     e.with_conditioning(|| {
                         let q = self.dims.constraints;

@@ -75,7 +75,7 @@ pub mod statics;
 pub mod system;
 
 #[cfg(feature = "std")]
-pub use closed_loop::{ClosureOptions, Partitioning};
+pub use closed_loop::{ClosureOptions, Partitioning, length_scale};
 #[cfg(feature = "std")]
 pub use consistent_start::{ConsistentStart, START_TOLERANCE, check_open_start, consistent_start};
 #[cfg(feature = "std")]

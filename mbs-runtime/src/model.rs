@@ -212,6 +212,14 @@ pub trait Multibody: ModelNames {
         out: &mut [f64],
     ) -> Result<(), ModelError>;
 
+    /// The model's size `ℓ` (m): the largest distance of a point or a frame origin from the
+    /// world origin at the reference configuration (prescribed motions at `t = 0`). The loop
+    /// closures scale their Newton tolerance on length conditions by it
+    /// ([`crate::ClosureOptions`]). Default 1 m.
+    fn characteristic_length(&self) -> f64 {
+        1.0
+    }
+
     /// Whether the closing conditions depend on time `t` (s): a closure on a frame that a
     /// prescribed coordinate moves (a driven crank in a closed loop). Then `c(y^b, t)`,
     /// `C ẏ^b + c_t = 0` on the velocity level ([`Multibody::closing_rate`]) and `γ` holds the

@@ -14,7 +14,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::closed_loop::{ClosureOptions, max_abs, newton_converged};
+use crate::closed_loop::{ClosureOptions, condition_scales, max_abs, newton_converged};
 use crate::dense::Lu;
 use crate::error::{RuntimeError, check_finite, conditioning, mass_matrix_error};
 use crate::excitation::Excitation;
@@ -28,6 +28,8 @@ pub struct MultiplierSystem<'a, M: Multibody + ?Sized, E: Excitation> {
     model: &'a M,
     excitation: E,
     options: ClosureOptions,
+    /// Per closing condition, the scale of its projection tolerance ([`ClosureOptions`]).
+    scales: Vec<f64>,
     n: usize,
     m: usize,
     u: Vec<f64>,
@@ -42,7 +44,8 @@ pub struct MultiplierSystem<'a, M: Multibody + ?Sized, E: Excitation> {
 }
 
 impl<'a, M: Multibody + ?Sized, E: Excitation> MultiplierSystem<'a, M, E> {
-    /// Wrap `model` with `excitation`, projecting to `|c| ≤ 1e-12`.
+    /// Wrap `model` with `excitation`, projecting to `|c| ≤ 1e-12` (relative to the model's
+    /// length scale for length conditions: [`ClosureOptions`]).
     pub fn new(model: &'a M, excitation: E) -> Result<Self, RuntimeError> {
         Self::with_options(model, excitation, ClosureOptions::default())
     }
@@ -58,6 +61,7 @@ impl<'a, M: Multibody + ?Sized, E: Excitation> MultiplierSystem<'a, M, E> {
         Ok(MultiplierSystem {
             model,
             excitation,
+            scales: condition_scales(model, &options),
             options,
             n,
             m,
@@ -301,7 +305,8 @@ impl<M: Multibody + ?Sized, E: Excitation> OdeSystem for MultiplierSystem<'_, M,
         loop {
             self.model
                 .closing_conditions_at(&x[..n], t, self.c.as_mut_slice())?;
-            let converged = newton_converged(self.c.as_slice(), &self.options, iterations, t)
+            let converged =
+                newton_converged(self.c.as_slice(), &self.scales, &self.options, iterations, t)
                 .map_err(|e| {
                     e.with_conditioning(|| {
                         let mut cj = self.cj.clone();

@@ -147,6 +147,10 @@ pub struct Equations {
     pub outputs: Vec<ExprId>,
     /// Potential energy of gravity and of the springs (J).
     pub potential_energy: ExprId,
+    /// The model's size `ℓ` (m), in the parameters: the largest distance of a point or frame
+    /// origin from the world origin at the reference configuration (prescribed motions at
+    /// `t = 0`); the loop closures scale their Newton tolerance by it.
+    pub characteristic_length: ExprId,
     /// The residual `r = M ÿ + k − q` (n).
     pub residual: Vec<ExprId>,
     /// Its tangent `(∂r/∂y^b) δy + (∂r/∂ẏ^b) δẏ + (∂r/∂u) δu` (n), in the tangent symbols
@@ -332,6 +336,32 @@ pub(crate) struct Derivation<'m> {
     pub(crate) c_names: Vec<String>,
     pub(crate) outputs: Vec<ExprId>,
     pub(crate) output_names: Vec<String>,
+    pub(crate) characteristic_length: ExprId,
+}
+
+impl Derivation<'_> {
+    /// `ℓ = max |r|` over the frame origins and points at the reference configuration (the
+    /// coordinates replaced by their reference values; prescribed motions at `t = 0` in
+    /// [`Derivation::substitute_prescribed`]).
+    fn add_characteristic_length(&mut self) {
+        let model = self.model;
+        let reference: std::collections::BTreeMap<_, _> = (self.symbols.coordinates.iter())
+            .zip(&model.coordinates)
+            .map(|(&y, c)| (y, self.arena.num(c.reference)))
+            .collect();
+        let positions: Vec<vector::Vec3> = (0..model.frames.len())
+            .map(|k| self.kinematics.frame(mbs_spec::FrameId(k)).position)
+            .chain((0..model.points.len()).map(|k| self.kinematics.point(mbs_spec::PointId(k)).position))
+            .collect();
+        let mut length = self.arena.zero();
+        for r in positions {
+            let squared = vector::dot(&mut self.arena, &r, &r);
+            let squared = self.arena.substitute(squared, &reference);
+            let norm = self.arena.sqrt(squared);
+            length = self.arena.max(length, norm);
+        }
+        self.characteristic_length = length;
+    }
 }
 
 impl<'m> Derivation<'m> {
@@ -365,6 +395,7 @@ impl<'m> Derivation<'m> {
             c_names: Vec::new(),
             outputs: Vec::new(),
             output_names: output_component_names(model),
+            characteristic_length: zero,
         };
         match formulation {
             Formulation::Projection => {
@@ -380,6 +411,7 @@ impl<'m> Derivation<'m> {
         derivation.add_closures()?;
         derivation.add_outputs();
         derivation.add_closing_rates();
+        derivation.add_characteristic_length();
         derivation.substitute_prescribed();
         Ok(derivation)
     }
@@ -422,6 +454,7 @@ impl<'m> Derivation<'m> {
             c_names,
             outputs,
             output_names,
+            characteristic_length,
             ..
         } = self;
         let (k, k_sources) = k.finish(&mut arena);
@@ -498,6 +531,7 @@ impl<'m> Derivation<'m> {
             closing_rate,
             outputs,
             potential_energy,
+            characteristic_length,
             residual,
             residual_tangent,
             jacobian_mode,

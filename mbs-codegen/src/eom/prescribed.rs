@@ -191,5 +191,6 @@ impl Derivation<'_> {
         for e in &mut self.energy {
             apply(arena, e, &at_start);
         }
+        apply(arena, &mut self.characteristic_length, &at_start);
     }
 }

@@ -296,6 +296,28 @@ pub fn plans(equations: &Equations, context: &Context<'_>) -> Vec<Plan> {
         }],
         epilogue: Vec::new(),
     });
+    plans.push(Plan {
+        name: "characteristic_length",
+        docs: vec![
+            " The model's size `ℓ` (m): the largest distance of a point or a frame origin from \
+             the world origin at the reference configuration; the loop closures scale their \
+             Newton tolerance on length conditions by it."
+                .to_owned(),
+            format!(
+                "{} Returns the length.",
+                args_doc(&[Parameters], "nothing else")
+            ),
+        ],
+        args: vec![Parameters],
+        output: Output::Scalar,
+        assignments: vec![Assignment {
+            expr: equations.characteristic_length,
+            target: String::new(),
+            comment: Some("the largest distance from the world origin".to_owned()),
+            heading: false,
+        }],
+        epilogue: Vec::new(),
+    });
     let tangent_comment = |i: usize| Some(format!("δr[{}]", names[i]));
     let full_state = [
         Parameters,

@@ -552,6 +552,10 @@ pub fn model_impl(context: &Context<'_>) -> (TokenStream, TokenStream) {
 
             #outputs_fn
 
+            fn characteristic_length(&self) -> f64 {
+                #ty::characteristic_length(&self.parameters)
+            }
+
             fn potential_energy(&self, y: &[f64]) -> ::core::result::Result<f64, #error> {
                 let y = Self::array::<#n>("y", y)?;
                 ::core::result::Result::Ok(#ty::potential_energy(&self.parameters, y))

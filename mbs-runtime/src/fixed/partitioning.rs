@@ -1,7 +1,9 @@
 //! [`FixedPartitioning`]: coordinate partitioning (see [`crate::closed_loop`] for the formulas)
 //! on compile-time sizes `N = f^b`, `F = f`, `Q = q` and `U` inputs.
 
-use crate::closed_loop::{ClosureOptions, all_finite, ensure_finite, max_abs, newton_converged};
+use crate::closed_loop::{
+    ClosureOptions, all_finite, condition_scales, ensure_finite, max_abs, newton_converged,
+};
 use crate::error::{RuntimeError, check_finite, conditioning, mass_matrix_error};
 use crate::model::check_len;
 
@@ -66,6 +68,8 @@ pub struct FixedPartitioning<const N: usize, const F: usize, const Q: usize, con
     velocity_offset: [f64; Q],
     /// The time of the last successful closure (s), the predictor's origin in `t`.
     time_saved: f64,
+    /// Per closing condition, the scale of its Newton tolerance ([`ClosureOptions`]).
+    scales: [f64; Q],
     /// The loop block of each dependent column ([`crate::assembly_branch`]).
     blocks: [usize; Q],
     /// The signs of the blocks' `det` at the last successful closure.
@@ -114,6 +118,10 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
         crate::assembly_branch::generic_configuration(&yb, &mut generic);
         let mut cj = [[0.0; N]; Q];
         model.closing_jacobian_fixed_at(&generic, 0.0, &mut cj);
+        let mut scales = [1.0; Q];
+        for (s, v) in scales.iter_mut().zip(condition_scales(model, &options)) {
+            *s = v;
+        }
         let mut blocks = [0; Q];
         crate::assembly_branch::column_blocks(Q, |r, k| cj[r][dependent[k]], &mut blocks);
         Ok(FixedPartitioning {
@@ -136,6 +144,7 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
             predict: false,
             velocity_offset: [0.0; Q],
             time_saved: 0.0,
+            scales,
             blocks,
             last_branch: None,
             branch: None,
@@ -296,7 +305,7 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
         loop {
             model.closing_conditions_fixed_at(&self.yb, t, &mut self.c);
             let converged =
-                newton_converged(&self.c, &self.options, iterations, t).map_err(|e| {
+                newton_converged(&self.c, &self.scales, &self.options, iterations, t).map_err(|e| {
                     e.with_conditioning(|| {
                         let mut cj = [[0.0; N]; Q];
                         model.closing_jacobian_fixed_at(&self.yb, t, &mut cj);

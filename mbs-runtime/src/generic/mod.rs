@@ -496,6 +496,17 @@ impl Multibody for GenericModel {
         self.closures_move
     }
 
+    /// The largest distance of a point or a frame origin from the world origin at the
+    /// reference configuration, with the current parameters (prescribed motions at `t = 0`).
+    fn characteristic_length(&self) -> f64 {
+        let ws = self.kinematics_at(&self.reference, None, 0.0, None);
+        let norm = |r: &[f64; 3]| (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt();
+        (ws.kin.position.iter())
+            .chain(ws.kin.points.iter().map(|p| &p.position))
+            .map(norm)
+            .fold(0.0, f64::max)
+    }
+
     fn outputs_depend_on_time(&self) -> bool {
         self.outputs_move
     }
