@@ -148,14 +148,18 @@ pub(crate) fn newton_converged(
     iterations: usize,
     time: f64,
 ) -> Result<bool, RuntimeError> {
-    let (worst, relative) = c
-        .iter()
-        .zip(scales)
-        .enumerate()
-        .fold((0, 0.0), |(bi, bv), (i, (v, s))| {
-            let r = v.abs() / s;
-            if r > bv || r.is_nan() { (i, r) } else { (bi, bv) }
-        });
+    let (worst, relative) =
+        c.iter()
+            .zip(scales)
+            .enumerate()
+            .fold((0, 0.0), |(bi, bv), (i, (v, s))| {
+                let r = v.abs() / s;
+                if r > bv || r.is_nan() {
+                    (i, r)
+                } else {
+                    (bi, bv)
+                }
+            });
     let residual = c.get(worst).map_or(0.0, |v| v.abs());
     if relative <= options.tolerance {
         return Ok(true);
@@ -556,18 +560,23 @@ impl Partitioning {
         let mut iterations = 0;
         loop {
             model.closing_conditions_at(self.yb.as_slice(), t, self.c.as_mut_slice())?;
-            let converged =
-                newton_converged(self.c.as_slice(), &self.scales, &self.options, iterations, t)
-                .map_err(|e| {
-                    e.with_conditioning(|| {
-                        let q = self.dims.constraints;
-                        let mut cj = DMatrix::zeros(q, self.dims.open_coordinates);
-                        match model.closing_jacobian_at(self.yb.as_slice(), t, &mut cj) {
-                            Ok(()) => conditioning(cj.select_columns(&self.dependent)),
-                            Err(_) => f64::NAN,
-                        }
-                    })
-                })?;
+            let converged = newton_converged(
+                self.c.as_slice(),
+                &self.scales,
+                &self.options,
+                iterations,
+                t,
+            )
+            .map_err(|e| {
+                e.with_conditioning(|| {
+                    let q = self.dims.constraints;
+                    let mut cj = DMatrix::zeros(q, self.dims.open_coordinates);
+                    match model.closing_jacobian_at(self.yb.as_slice(), t, &mut cj) {
+                        Ok(()) => conditioning(cj.select_columns(&self.dependent)),
+                        Err(_) => f64::NAN,
+                    }
+                })
+            })?;
             if converged {
                 return Ok(());
             }

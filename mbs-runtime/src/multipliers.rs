@@ -148,8 +148,7 @@ impl<'a, M: Multibody + ?Sized, E: Excitation> MultiplierSystem<'a, M, E> {
         self.model
             .closing_conditions_at(yb, t, self.c.as_mut_slice())?;
         self.model.closing_jacobian_at(yb, t, &mut self.cj)?;
-        self.model
-            .closing_rate(yb, t, self.work_q.as_mut_slice())?;
+        self.model.closing_rate(yb, t, self.work_q.as_mut_slice())?;
         let ydb = nalgebra::DVectorView::from_slice(ydb, self.n);
         self.work_q.gemv(1.0, &self.cj, &ydb, 1.0);
         Ok((
@@ -305,18 +304,23 @@ impl<M: Multibody + ?Sized, E: Excitation> OdeSystem for MultiplierSystem<'_, M,
         loop {
             self.model
                 .closing_conditions_at(&x[..n], t, self.c.as_mut_slice())?;
-            let converged =
-                newton_converged(self.c.as_slice(), &self.scales, &self.options, iterations, t)
-                .map_err(|e| {
-                    e.with_conditioning(|| {
-                        let mut cj = self.cj.clone();
-                        match self.model.closing_jacobian_at(&x[..n], t, &mut cj) {
-                            Ok(()) => conditioning(cj),
-                            Err(_) => f64::NAN,
-                        }
-                    })
-                    .named(self.model)
-                })?;
+            let converged = newton_converged(
+                self.c.as_slice(),
+                &self.scales,
+                &self.options,
+                iterations,
+                t,
+            )
+            .map_err(|e| {
+                e.with_conditioning(|| {
+                    let mut cj = self.cj.clone();
+                    match self.model.closing_jacobian_at(&x[..n], t, &mut cj) {
+                        Ok(()) => conditioning(cj),
+                        Err(_) => f64::NAN,
+                    }
+                })
+                .named(self.model)
+            })?;
             if converged {
                 break;
             }

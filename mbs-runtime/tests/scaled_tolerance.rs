@@ -120,7 +120,10 @@ fn the_length_scale_follows_the_model() {
     .sqrt();
     // Frame origins: the crank pin (0.2), the rocker pivot (0.45); points: the joint.
     let expected = [0.2, 0.45, joint].into_iter().fold(0.0, f64::max);
-    assert!((l - expected).abs() <= 1e-15, "ℓ = {l}, expected {expected}");
+    assert!(
+        (l - expected).abs() <= 1e-15,
+        "ℓ = {l}, expected {expected}"
+    );
     assert!((milli.characteristic_length() - 1e-3 * l).abs() <= 1e-18);
     assert_eq!(length_scale(&metre), l.min(1.0));
     assert_eq!(length_scale(&milli), milli.characteristic_length());
@@ -140,7 +143,9 @@ fn multiplier_run(model: &GenericModel, options: ClosureOptions) -> (f64, f64) {
         system.dimension(),
         DormandPrinceOptions::with_tolerances(1e-8, 1e-10),
     )
-    .integrate(&mut system, 0.0, &mut x, 2.0, 2.0, |_: f64, _: &[f64]| Ok(()))
+    .integrate(&mut system, 0.0, &mut x, 2.0, 2.0, |_: f64, _: &[f64]| {
+        Ok(())
+    })
     .unwrap();
     let (c, _) = system.constraint_violation(&x).unwrap();
     (x[0], c / model.characteristic_length())
@@ -166,12 +171,23 @@ fn a_millimetre_four_bar_closes_as_accurately_as_a_metre_one() {
     // millimetre loop is held as tightly relative to its size as the metre one, within the
     // 1e-12 of the projection, and the same projections make the same angles up to rounding
     // (1e-12 rad leaves a factor 200).
-    assert!(v_metre <= 1e-12 && v_milli <= 1e-12, "{v_metre:e}, {v_milli:e}");
-    assert!((t_milli - t_metre).abs() <= 1e-12, "t1 differs by {:e}", t_milli - t_metre);
+    assert!(
+        v_metre <= 1e-12 && v_milli <= 1e-12,
+        "{v_metre:e}, {v_milli:e}"
+    );
+    assert!(
+        (t_milli - t_metre).abs() <= 1e-12,
+        "t1 differs by {:e}",
+        t_milli - t_metre
+    );
     // The old absolute 1e-12 m is 1e-9 of the millimetre loop: measured |c|/ℓ 2.2e-9 and t1
     // 9e-9 rad off the metre run.
     assert!(v_old > 1e-10, "old {v_old:e}");
-    assert!((t_old - t_metre).abs() > 1e-10, "old t1 off by {:e}", t_old - t_metre);
+    assert!(
+        (t_old - t_metre).abs() > 1e-10,
+        "old t1 off by {:e}",
+        t_old - t_metre
+    );
 }
 
 /// The partitioned closure on the millimetre four-bar: the dependent angles equal the metre
@@ -187,7 +203,10 @@ fn partitioning_closes_the_millimetre_loop_to_rounding() {
         b.close_positions(&milli, 0.0, &[t1]).unwrap();
         for i in 1..3 {
             let (x, y) = (a.open_coordinates()[i], b.open_coordinates()[i]);
-            assert!((x - y).abs() <= 1e-13, "t1 = {t1}: coordinate {i} {x} vs {y}");
+            assert!(
+                (x - y).abs() <= 1e-13,
+                "t1 = {t1}: coordinate {i} {x} vs {y}"
+            );
         }
     }
     let _ = PartitionedSystem::new(&milli, ConstantInputs(Vec::new())).unwrap();

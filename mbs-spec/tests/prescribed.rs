@@ -191,7 +191,8 @@ fn closures_and_outputs_may_move_with_time() {
     let plain = mbs_spec::parse_str(BASE, "shaker.toml").expect("the base spec is valid");
     assert!(!plain.closures_depend_on_time());
     assert!(!plain.outputs_depend_on_time());
-    let output = "[[outputs]]\nname = \"base_height\"\npoint = \"anchor\"\nquantity = \"position\"\n";
+    let output =
+        "[[outputs]]\nname = \"base_height\"\npoint = \"anchor\"\nquantity = \"position\"\n";
     let text = apply(
         "closure on a moving frame",
         BASE,

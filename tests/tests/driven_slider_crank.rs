@@ -129,7 +129,10 @@ fn partitioned_deviation(model: &dyn Multibody) -> [f64; 3] {
 
 #[test]
 fn generated_partitioning_follows_the_closed_form() {
-    assert_within("generated, Partitioning", partitioned_deviation(&Driven::new()));
+    assert_within(
+        "generated, Partitioning",
+        partitioned_deviation(&Driven::new()),
+    );
 }
 
 #[test]
@@ -162,7 +165,9 @@ fn time_less_closing_functions_refuse() {
     let models: [Box<dyn Multibody>; 2] = [Box::new(Driven::new()), Box::new(generic())];
     for model in &models {
         let mut c = [0.0; 2];
-        let error = model.closing_conditions(&[0.0, 0.4, 0.0], &mut c).unwrap_err();
+        let error = model
+            .closing_conditions(&[0.0, 0.4, 0.0], &mut c)
+            .unwrap_err();
         assert!(
             error.to_string().contains("closing_conditions_at"),
             "{error}"
@@ -197,7 +202,11 @@ fn outputs_on_the_crank_follow_its_motion() {
             ];
             for (i, e) in expected.iter().enumerate() {
                 // Rounding of products of magnitude r φ̇² ≈ 20 m/s².
-                assert!((out[i] - e).abs() <= 1e-13, "t = {t}: output {i} {} vs {e}", out[i]);
+                assert!(
+                    (out[i] - e).abs() <= 1e-13,
+                    "t = {t}: output {i} {} vs {e}",
+                    out[i]
+                );
             }
         }
     }
@@ -212,7 +221,14 @@ fn formulations_agree(model: &dyn Multibody) {
     let mut partitioned = PartitionedSystem::new(model, ConstantInputs(vec![0.0])).unwrap();
     let mut x = partitioned.initial_state(&[0.0], &[0.0]).unwrap();
     DormandPrince::new(partitioned.dimension(), options())
-        .integrate(&mut partitioned, 0.0, &mut x, t_end, t_end, |_: f64, _: &[f64]| Ok(()))
+        .integrate(
+            &mut partitioned,
+            0.0,
+            &mut x,
+            t_end,
+            t_end,
+            |_: f64, _: &[f64]| Ok(()),
+        )
         .unwrap();
     let theta_partitioned = x[0];
 
@@ -228,7 +244,14 @@ fn formulations_agree(model: &dyn Multibody) {
         )
         .unwrap();
     DormandPrince::new(multipliers.dimension(), options())
-        .integrate(&mut multipliers, 0.0, &mut x, t_end, t_end, |_: f64, _: &[f64]| Ok(()))
+        .integrate(
+            &mut multipliers,
+            0.0,
+            &mut x,
+            t_end,
+            t_end,
+            |_: f64, _: &[f64]| Ok(()),
+        )
         .unwrap();
     let (c, cv) = multipliers.constraint_violation_at(t_end, &x).unwrap();
     // Both formulations integrate to rtol 1e-11 over 1 s of a pendulum that swings to

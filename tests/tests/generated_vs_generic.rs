@@ -2,7 +2,8 @@
 //! `mbs_codegen::Builder` in `build.rs`) and the generic solver (`GenericModel`, numeric
 //! kinematics with forward jets, no shared derivation code) agree on `M^b`, `k^b`, `q^b`, `c`,
 //! `C`, `γ` and the outputs at 1000 seeded random states each, to 1e-10 relative in the
-//! max-norm of each quantity; for closures that move with time also `c(y^b, t)`, `C(y^b, t)`
+//! max-norm of each quantity, and on the characteristic length; for closures that move with
+//! time also `c(y^b, t)`, `C(y^b, t)`
 //! and `c_t` on their own, and the outputs at `(u, t)`.
 
 use mbs_runtime::nalgebra::DMatrix;
@@ -71,6 +72,13 @@ fn agree(spec: &str, generated: &dyn Multibody, seed: u64) {
     let (n, nu, no) = (dims.open_coordinates, dims.inputs, dims.outputs);
     let mut reference = vec![0.0; n];
     generated.reference_coordinates(&mut reference).unwrap();
+    assert_close(
+        spec,
+        "characteristic length",
+        0,
+        &[generated.characteristic_length()],
+        &[generic.characteristic_length()],
+    );
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let (mut a, mut b) = (Evaluation::new(dims), Evaluation::new(dims));
     let (mut out_a, mut out_b) = (vec![0.0; no], vec![0.0; no]);
@@ -106,7 +114,9 @@ fn agree(spec: &str, generated: &dyn Multibody, seed: u64) {
         generated
             .outputs_at(&y, &yd, &ydd, &u, t, &mut out_a)
             .unwrap();
-        generic.outputs_at(&y, &yd, &ydd, &u, t, &mut out_b).unwrap();
+        generic
+            .outputs_at(&y, &yd, &ydd, &u, t, &mut out_b)
+            .unwrap();
         assert_close(spec, "outputs", state, &out_a, &out_b);
         assert_eq!(
             generated.closures_depend_on_time(),
@@ -121,9 +131,21 @@ fn agree(spec: &str, generated: &dyn Multibody, seed: u64) {
             assert_close(spec, "c(y, t) generic", state, &c_b, b.c.as_slice());
             let mut cj = DMatrix::zeros(dims.constraints, n);
             generated.closing_jacobian_at(&y, t, &mut cj).unwrap();
-            assert_close(spec, "C(y, t)", state, matrix(&cj), matrix(&a.closing_jacobian));
+            assert_close(
+                spec,
+                "C(y, t)",
+                state,
+                matrix(&cj),
+                matrix(&a.closing_jacobian),
+            );
             generic.closing_jacobian_at(&y, t, &mut cj).unwrap();
-            assert_close(spec, "C(y, t) generic", state, matrix(&cj), matrix(&b.closing_jacobian));
+            assert_close(
+                spec,
+                "C(y, t) generic",
+                state,
+                matrix(&cj),
+                matrix(&b.closing_jacobian),
+            );
             generated.closing_rate(&y, t, &mut c_a).unwrap();
             generic.closing_rate(&y, t, &mut c_b).unwrap();
             assert_close(spec, "c_t", state, &c_a, &c_b);

@@ -351,16 +351,28 @@ impl Derivation<'_> {
             .collect();
         let positions: Vec<vector::Vec3> = (0..model.frames.len())
             .map(|k| self.kinematics.frame(mbs_spec::FrameId(k)).position)
-            .chain((0..model.points.len()).map(|k| self.kinematics.point(mbs_spec::PointId(k)).position))
+            .chain(
+                (0..model.points.len())
+                    .map(|k| self.kinematics.point(mbs_spec::PointId(k)).position),
+            )
             .collect();
-        let mut length = self.arena.zero();
+        // `sqrt(max |r|²)`: one root; origins that stay at the world origin are left out.
+        let mut largest: Option<ExprId> = None;
         for r in positions {
             let squared = vector::dot(&mut self.arena, &r, &r);
             let squared = self.arena.substitute(squared, &reference);
-            let norm = self.arena.sqrt(squared);
-            length = self.arena.max(length, norm);
+            if self.arena.is_zero(squared) {
+                continue;
+            }
+            largest = Some(match largest {
+                Some(l) => self.arena.max(l, squared),
+                None => squared,
+            });
         }
-        self.characteristic_length = length;
+        self.characteristic_length = match largest {
+            Some(l) => self.arena.sqrt(l),
+            None => self.arena.zero(),
+        };
     }
 }
 

@@ -196,9 +196,8 @@ pub fn model_impl(context: &Context<'_>) -> (TokenStream, TokenStream) {
     // The t-less `Multibody` methods of a model whose closures or outputs move with time:
     // an error naming the method to call instead (a value at t = 0 would be silently wrong).
     let refuse = |signature: TokenStream, function: &str, instead: &str| {
-        let reason = format!(
-            "a prescribed coordinate moves them (they depend on t): call {instead}"
-        );
+        let reason =
+            format!("a prescribed coordinate moves them (they depend on t): call {instead}");
         quote! {
             #signature {
                 ::core::result::Result::Err(#error::NotGenerated {

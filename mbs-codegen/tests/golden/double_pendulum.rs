@@ -435,6 +435,21 @@ impl DoublePendulum {
                             - ::mbs_runtime::math::sin(y[0]) * ::mbs_runtime::math::sin(y[1]))
                         * p.l2)
     }
+    /// The model's size `ℓ` (m): the largest distance of a point or a frame origin from the world origin at the reference configuration; the loop closures scale their Newton tolerance on length conditions by it.
+    /// Arguments, in order: `p`: the parameters, nothing else. Returns the length.
+    #[allow(
+        clippy::approx_constant,
+        clippy::excessive_precision,
+        clippy::too_many_arguments,
+        non_snake_case
+    )]
+    #[must_use]
+    pub fn characteristic_length(p: &DoublePendulumParameters) -> f64 {
+        // common subexpressions, then every entry (structural zeros as `0.0`)
+        // the largest distance from the world origin
+        ::mbs_runtime::math::sqrt(::mbs_runtime::piecewise::max(::mbs_runtime::math::powi(p.l1, 2), ::mbs_runtime::math::powi(p.l1
+            + p.l2, 2)))
+    }
     /// Directional derivative of the residual `r = M^b ÿ^b + k^b − q^b`: `(∂r/∂y^b) dy + (∂r/∂ẏ^b) dyd + (∂r/∂u) du` (N, N m per unit of the direction), exact (forward mode), into `out`.
     /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `yd`: velocities `ẏ^b` (m/s, rad/s), `ydd`: accelerations `ÿ^b` (m/s², rad/s²), `u`: inputs (N, N m), `t`: time (s), `dy`: direction in `y^b`, `dyd`: direction in `ẏ^b`, `du`: direction in `u`, `out` (f^b).
     #[allow(
@@ -815,6 +830,9 @@ impl ::mbs_runtime::FixedDynamics<2, 0, 0, 2> for DoublePendulumModel {
                 *target = *source;
             }
             ::core::result::Result::Ok(())
+        }
+        fn characteristic_length(&self) -> f64 {
+            DoublePendulum::characteristic_length(&self.parameters)
         }
         fn potential_energy(
             &self,

@@ -636,6 +636,21 @@ impl SliderCrank {
                         * p.L)
             - 0.5 * t0 * p.r * p.g * p.m_crank
     }
+    /// The model's size `ℓ` (m): the largest distance of a point or a frame origin from the world origin at the reference configuration; the loop closures scale their Newton tolerance on length conditions by it.
+    /// Arguments, in order: `p`: the parameters, nothing else. Returns the length.
+    #[allow(
+        clippy::approx_constant,
+        clippy::excessive_precision,
+        clippy::too_many_arguments,
+        non_snake_case
+    )]
+    #[must_use]
+    pub fn characteristic_length(p: &SliderCrankParameters) -> f64 {
+        // common subexpressions, then every entry (structural zeros as `0.0`)
+        // the largest distance from the world origin
+        ::mbs_runtime::math::sqrt(::mbs_runtime::piecewise::max(0.16000000000000003, ::mbs_runtime::piecewise::max(::mbs_runtime::piecewise::max(::mbs_runtime::math::powi(p.r, 2), 0.16000000000000003), ::mbs_runtime::math::powi(p.r
+            + p.L, 2))))
+    }
     /// Directional derivative of the residual `r = M^b ÿ^b + k^b − q^b`: `(∂r/∂y^b) dy + (∂r/∂ẏ^b) dyd + (∂r/∂u) du` (N, N m per unit of the direction), exact (forward mode), into `out`.
     /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `yd`: velocities `ẏ^b` (m/s, rad/s), `ydd`: accelerations `ÿ^b` (m/s², rad/s²), `u`: inputs (N, N m), `t`: time (s), `dy`: direction in `y^b`, `dyd`: direction in `ẏ^b`, `du`: direction in `u`, `out` (f^b).
     #[allow(
@@ -1040,6 +1055,9 @@ impl ::mbs_runtime::FixedDynamics<3, 2, 1, 4> for SliderCrankModel {
                 *target = *source;
             }
             ::core::result::Result::Ok(())
+        }
+        fn characteristic_length(&self) -> f64 {
+            SliderCrank::characteristic_length(&self.parameters)
         }
         fn potential_energy(
             &self,

@@ -203,7 +203,11 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
         let mut predicted_closure = false;
         if self.predict {
             let dt = t - self.time_saved;
-            for ((row, &d), &xt) in self.x.iter().zip(&self.dependent).zip(&self.velocity_offset)
+            for ((row, &d), &xt) in self
+                .x
+                .iter()
+                .zip(&self.dependent)
+                .zip(&self.velocity_offset)
             {
                 let mut shift = xt * dt;
                 for ((&xrk, &yk), &yk_last) in row.iter().zip(y).zip(&self.minimal_saved) {
@@ -304,14 +308,14 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
         let mut iterations = 0;
         loop {
             model.closing_conditions_fixed_at(&self.yb, t, &mut self.c);
-            let converged =
-                newton_converged(&self.c, &self.scales, &self.options, iterations, t).map_err(|e| {
-                    e.with_conditioning(|| {
-                        let mut cj = [[0.0; N]; Q];
-                        model.closing_jacobian_fixed_at(&self.yb, t, &mut cj);
-                        conditioning(nalgebra::DMatrix::from_fn(Q, Q, |r, k| cj[r][dependent[k]]))
-                    })
-                })?;
+            let converged = newton_converged(&self.c, &self.scales, &self.options, iterations, t)
+                .map_err(|e| {
+                e.with_conditioning(|| {
+                    let mut cj = [[0.0; N]; Q];
+                    model.closing_jacobian_fixed_at(&self.yb, t, &mut cj);
+                    conditioning(nalgebra::DMatrix::from_fn(Q, Q, |r, k| cj[r][dependent[k]]))
+                })
+            })?;
             if converged {
                 return Ok(());
             }
@@ -366,7 +370,12 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
         for (&i, &v) in self.minimal.iter().zip(yd) {
             self.ydb[i] = v;
         }
-        for ((row, &d), &xt) in self.x.iter().zip(&self.dependent).zip(&self.velocity_offset) {
+        for ((row, &d), &xt) in self
+            .x
+            .iter()
+            .zip(&self.dependent)
+            .zip(&self.velocity_offset)
+        {
             self.ydb[d] = row.iter().zip(yd).map(|(a, b)| a * b).sum::<f64>() + xt;
         }
         Ok(())

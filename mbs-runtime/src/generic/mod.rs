@@ -467,7 +467,10 @@ impl Multibody for GenericModel {
 
     fn closing_conditions(&self, y: &[f64], c: &mut [f64]) -> Result<(), ModelError> {
         if self.closures_move {
-            return Err(time_dependent("closing_conditions", "closing_conditions_at"));
+            return Err(time_dependent(
+                "closing_conditions",
+                "closing_conditions_at",
+            ));
         }
         self.closing_conditions_at(y, 0.0, c)
     }
