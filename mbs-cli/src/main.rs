@@ -232,6 +232,12 @@ fn summary(model: &Model) -> String {
             names(listed.iter().map(String::as_str).collect())
         }),
         format!(
+            "rheonomic    {} of {} closures depend on t: {}",
+            moving_closures(model).len(),
+            model.closures.len(),
+            names(moving_closures(model))
+        ),
+        format!(
             "minimal      f = {}: {}",
             model.minimal_dofs(),
             names(
@@ -404,6 +410,15 @@ fn exit_without_freeing<T>(value: T) {
     std::mem::forget(value);
 }
 
+/// The closures on a frame a prescribed coordinate moves (`c(y^b, t)`), in spec order.
+fn moving_closures(model: &Model) -> Vec<&str> {
+    let on_moved = model.closures_on(&model.frames_moved_by_prescribed());
+    (model.closures.iter().zip(on_moved))
+        .filter(|(_, moved)| *moved)
+        .map(|(c, _)| c.name())
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -453,6 +468,17 @@ mod tests {
             "{text}"
         );
         assert!(text.contains("closures     0: -\n"), "{text}");
+        assert!(
+            text.contains("rheonomic    0 of 0 closures depend on t: -\n"),
+            "{text}"
+        );
+        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../tests/specs/driven_slider_crank.toml");
+        let text = summary(&mbs_spec::load(&path).unwrap());
+        assert!(
+            text.contains("rheonomic    1 of 1 closures depend on t: slider_joint\n"),
+            "{text}"
+        );
         let xy = "[model]\nname = \"m\"\ndimension = \"planar\"\nplane = \"xy\"\n\
                   gravity = [0, -9.81]\n[[coordinates]]\nname = \"h\"\nkind = \"translational\"\n\
                   [[frames]]\nname = \"f\"\ntranslation = [0, \"h\"]\n\
