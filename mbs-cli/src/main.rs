@@ -472,8 +472,8 @@ mod tests {
             text.contains("rheonomic    0 of 0 closures depend on t: -\n"),
             "{text}"
         );
-        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../tests/specs/driven_slider_crank.toml");
+        let path =
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/specs/driven_slider_crank.toml");
         let text = summary(&mbs_spec::load(&path).unwrap());
         assert!(
             text.contains("rheonomic    1 of 1 closures depend on t: slider_joint\n"),

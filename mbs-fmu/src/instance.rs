@@ -560,11 +560,15 @@ impl Instance {
             .map_err(message)?;
         let closure = system.closure();
         let model = self.model.as_ref();
+        // At the inputs and time of the derivative: outputs a prescribed coordinate moves
+        // depend on them.
         model
-            .outputs(
+            .outputs_at(
                 LoopClosure::<dyn Multibody>::open_coordinates(closure),
                 LoopClosure::<dyn Multibody>::open_velocities(closure),
                 LoopClosure::<dyn Multibody>::open_accelerations(closure),
+                system.inputs(),
+                self.t,
                 &mut self.outputs,
             )
             .map_err(|e| message(e.into()))?;

@@ -45,6 +45,15 @@ pub(crate) fn reduced_at_rest<M: Multibody + ?Sized>(
     u: &[f64],
     t: f64,
 ) -> Result<ReducedAtRest, RuntimeError> {
+    if model.closures_depend_on_time() {
+        // At rest in y, a driven loop still moves its dependent coordinates (ẏ_d = x_t).
+        return Err(RuntimeError::InvalidArgument {
+            message: "the closures move with a prescribed coordinate (they depend on t): a \
+                      driven loop has no state at rest, so it has no equilibrium and no \
+                      linearization about one"
+                .to_owned(),
+        });
+    }
     let dims = model.dimensions();
     let (n, f, m) = (
         dims.open_coordinates,

@@ -180,6 +180,25 @@ fn time_less_closing_functions_refuse() {
     }
 }
 
+/// Equilibrium and linearization need a state at rest, which a driven loop does not have: a
+/// clear error on both models.
+#[test]
+fn a_driven_loop_has_no_equilibrium() {
+    let models: [Box<dyn Multibody>; 2] = [Box::new(Driven::new()), Box::new(generic())];
+    for model in &models {
+        let error = mbs_runtime::equilibrium(
+            model.as_ref(),
+            &[0.0],
+            &[0.0],
+            mbs_runtime::StaticsOptions::default(),
+        )
+        .unwrap_err();
+        assert!(error.to_string().contains("no equilibrium"), "{error}");
+        let error = mbs_runtime::linearize(model.as_ref(), &[0.0], &[0.0], &[0], &[0]).unwrap_err();
+        assert!(error.to_string().contains("depend on t"), "{error}");
+    }
+}
+
 /// The crank pin's outputs follow the prescribed motion: position `r (cos φ, −sin φ)` and
 /// acceleration `r (−sin φ φ̈ − cos φ φ̇², −cos φ φ̈ + sin φ φ̇²)` at `t`, on both models.
 #[test]
