@@ -145,10 +145,17 @@ pub struct Equations {
     pub closing_jacobian: Vec<Vec<ExprId>>,
     /// `γ` (nc) with `C ÿ^b + γ = 0`.
     pub gamma: Vec<ExprId>,
+    /// `c_t = ∂c/∂t` (nc): the closures' motion with the prescribed coordinates, so that
+    /// `C ẏ^b + c_t = 0` (all zero unless [`Equations::closures_depend_on_time`]).
+    pub closing_rate: Vec<ExprId>,
     /// Output components (no), in the model's order, each output's components x(, y), z.
     pub outputs: Vec<ExprId>,
     /// Potential energy of gravity and of the springs (J).
     pub potential_energy: ExprId,
+    /// The model's size `ℓ` (m), in the parameters: the largest distance of a point or frame
+    /// origin from the world origin at the reference configuration (prescribed motions at
+    /// `t = 0`); the loop closures scale their Newton tolerance by it.
+    pub characteristic_length: ExprId,
     /// The residual `r = M ÿ + k − q` (n).
     pub residual: Vec<ExprId>,
     /// Its tangent `(∂r/∂y^b) δy + (∂r/∂ẏ^b) δẏ + (∂r/∂u) δu` (n), in the tangent symbols
@@ -348,9 +355,48 @@ pub(crate) struct Derivation<'m> {
     pub(crate) c: Vec<ExprId>,
     pub(crate) closing_jacobian: Vec<Vec<ExprId>>,
     pub(crate) gamma: Vec<ExprId>,
+    pub(crate) closing_rate: Vec<ExprId>,
     pub(crate) c_names: Vec<String>,
     pub(crate) outputs: Vec<ExprId>,
     pub(crate) output_names: Vec<String>,
+    pub(crate) characteristic_length: ExprId,
+}
+
+impl Derivation<'_> {
+    /// `ℓ = max |r|` over the frame origins and points at the reference configuration (the
+    /// coordinates replaced by their reference values; prescribed motions at `t = 0` in
+    /// [`Derivation::substitute_prescribed`]).
+    fn add_characteristic_length(&mut self) {
+        let model = self.model;
+        let reference: std::collections::BTreeMap<_, _> = (self.symbols.coordinates.iter())
+            .zip(&model.coordinates)
+            .map(|(&y, c)| (y, self.arena.num(c.reference)))
+            .collect();
+        let positions: Vec<vector::Vec3> = (0..model.frames.len())
+            .map(|k| self.kinematics.frame(mbs_spec::FrameId(k)).position)
+            .chain(
+                (0..model.points.len())
+                    .map(|k| self.kinematics.point(mbs_spec::PointId(k)).position),
+            )
+            .collect();
+        // `sqrt(max |r|²)`: one root; origins that stay at the world origin are left out.
+        let mut largest: Option<ExprId> = None;
+        for r in positions {
+            let squared = vector::dot(&mut self.arena, &r, &r);
+            let squared = self.arena.substitute(squared, &reference);
+            if self.arena.is_zero(squared) {
+                continue;
+            }
+            largest = Some(match largest {
+                Some(l) => self.arena.max(l, squared),
+                None => squared,
+            });
+        }
+        self.characteristic_length = match largest {
+            Some(l) => self.arena.sqrt(l),
+            None => self.arena.zero(),
+        };
+    }
 }
 
 impl<'m> Derivation<'m> {
@@ -380,9 +426,11 @@ impl<'m> Derivation<'m> {
             c: Vec::new(),
             closing_jacobian: Vec::new(),
             gamma: Vec::new(),
+            closing_rate: Vec::new(),
             c_names: Vec::new(),
             outputs: Vec::new(),
             output_names: output_component_names(model),
+            characteristic_length: zero,
         };
         match formulation {
             Formulation::Projection => {
@@ -397,6 +445,8 @@ impl<'m> Derivation<'m> {
         }
         derivation.add_closures()?;
         derivation.add_outputs();
+        derivation.add_closing_rates();
+        derivation.add_characteristic_length();
         derivation.substitute_prescribed();
         Ok(derivation)
     }
@@ -414,6 +464,7 @@ impl<'m> Derivation<'m> {
         roots.extend_from_slice(&self.c);
         roots.extend(self.closing_jacobian.iter().flatten().copied());
         roots.extend_from_slice(&self.gamma);
+        roots.extend_from_slice(&self.closing_rate);
         roots.extend_from_slice(&self.outputs);
         let energy = vector::sum(&mut self.arena, &self.energy);
         roots.push(energy);
@@ -434,9 +485,11 @@ impl<'m> Derivation<'m> {
             c,
             closing_jacobian,
             gamma,
+            closing_rate,
             c_names,
             outputs,
             output_names,
+            characteristic_length,
             ..
         } = self;
         let (k, k_sources) = k.finish(&mut arena);
@@ -513,8 +566,10 @@ impl<'m> Derivation<'m> {
             c,
             closing_jacobian,
             gamma,
+            closing_rate,
             outputs,
             potential_energy,
+            characteristic_length,
             residual,
             residual_tangent,
             jacobian_mode,

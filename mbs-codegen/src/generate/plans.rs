@@ -166,6 +166,20 @@ pub fn plans(equations: &Equations, context: &Context<'_>) -> Vec<Plan> {
         &[Inputs, Time]
     };
     let with_motion = |args: &[Arg]| -> Vec<Arg> { args.iter().chain(motion).copied().collect() };
+    // Closures on frames a prescribed coordinate moves take `t` (`c(y^b, t)`, validation
+    // admits no inputs there), outputs on such points `u` and `t`; the others keep theirs.
+    let closures_move = model.closures_depend_on_time();
+    let closure_args = |args: &[Arg]| -> Vec<Arg> {
+        let time: &[Arg] = if closures_move { &[Time] } else { &[] };
+        args.iter().chain(time).copied().collect()
+    };
+    let output_args = {
+        let mut args = vec![Parameters, Coordinates, Velocities, Accelerations];
+        if model.outputs_depend_on_time() {
+            args.extend([Inputs, Time]);
+        }
+        args
+    };
     let mut plans = vec![Plan {
         name: "mass_matrix",
         docs: vec![
@@ -218,9 +232,9 @@ pub fn plans(equations: &Equations, context: &Context<'_>) -> Vec<Plan> {
         name: "closing_conditions",
         docs: vec![
             " Closing conditions `c(y^b)` (m, rad); zero on the constraint manifold.".to_owned(),
-            args_doc(&[Parameters, Coordinates], "`c` (q)"),
+            args_doc(&closure_args(&[Parameters, Coordinates]), "`c` (q)"),
         ],
-        args: vec![Parameters, Coordinates],
+        args: closure_args(&[Parameters, Coordinates]),
         output: Output::Vector("c", nc),
         assignments: vector("c", &equations.c, &c_comment),
         epilogue: Vec::new(),
@@ -230,9 +244,9 @@ pub fn plans(equations: &Equations, context: &Context<'_>) -> Vec<Plan> {
         name: "closing_jacobian",
         docs: vec![
             " Closing Jacobian `C = ∂c/∂y^b`, row-major into `cj`.".to_owned(),
-            args_doc(&[Parameters, Coordinates], "`cj` (q × f^b)"),
+            args_doc(&closure_args(&[Parameters, Coordinates]), "`cj` (q × f^b)"),
         ],
-        args: vec![Parameters, Coordinates],
+        args: closure_args(&[Parameters, Coordinates]),
         output: Output::Matrix("cj", nc, n),
         assignments: matrix("cj", &equations.closing_jacobian, "C"),
         epilogue: Vec::new(),
@@ -242,14 +256,33 @@ pub fn plans(equations: &Equations, context: &Context<'_>) -> Vec<Plan> {
         name: "gamma",
         docs: vec![
             " `γ = ∂(C ẏ^b)/∂y^b · ẏ^b` (m/s², rad/s²), so that `C ÿ^b + γ = 0`.".to_owned(),
-            args_doc(&[Parameters, Coordinates, Velocities], "`gamma` (q)"),
+            args_doc(
+                &closure_args(&[Parameters, Coordinates, Velocities]),
+                "`gamma` (q)",
+            ),
         ],
-        args: vec![Parameters, Coordinates, Velocities],
+        args: closure_args(&[Parameters, Coordinates, Velocities]),
         output: Output::Vector("gamma", nc),
         assignments: vector("gamma", &equations.gamma, &c_comment),
         epilogue: Vec::new(),
         implicit_zeros: 0,
     });
+    if closures_move {
+        plans.push(Plan {
+            name: "closing_rate",
+            docs: vec![
+                " `c_t = ∂c/∂t` (m/s, rad/s): the closures' motion with the prescribed \
+                 coordinates, so that `C ẏ^b + c_t = 0`."
+                    .to_owned(),
+                args_doc(&[Parameters, Coordinates, Time], "`c_t` (q)"),
+            ],
+            args: vec![Parameters, Coordinates, Time],
+            output: Output::Vector("c_t", nc),
+            assignments: vector("c_t", &equations.closing_rate, &c_comment),
+            epilogue: Vec::new(),
+            implicit_zeros: 0,
+        });
+    }
 
     // The combined evaluation: one program over everything the dynamics need.
     let evaluation_entries = n * n + 2 * n + nc * (n + 2);
@@ -303,12 +336,9 @@ pub fn plans(equations: &Equations, context: &Context<'_>) -> Vec<Plan> {
             " Outputs: world components of point positions (m), velocities (m/s) and \
              accelerations (m/s², given `ÿ^b`), in the order of `OUTPUT_NAMES`."
                 .to_owned(),
-            args_doc(
-                &[Parameters, Coordinates, Velocities, Accelerations],
-                "`out` (outputs)",
-            ),
+            args_doc(&output_args, "`out` (outputs)"),
         ],
-        args: vec![Parameters, Coordinates, Velocities, Accelerations],
+        args: output_args.clone(),
         output: Output::Vector("out", no),
         assignments: vector("out", &equations.outputs, &out_comment),
         epilogue: Vec::new(),
@@ -329,6 +359,29 @@ pub fn plans(equations: &Equations, context: &Context<'_>) -> Vec<Plan> {
             expr: equations.potential_energy,
             target: String::new(),
             comment: Some("gravity of every body and every coupling spring".to_owned()),
+            heading: false,
+        }],
+        epilogue: Vec::new(),
+        implicit_zeros: 0,
+    });
+    plans.push(Plan {
+        name: "characteristic_length",
+        docs: vec![
+            " The model's size `ℓ` (m): the largest distance of a point or a frame origin from \
+             the world origin at the reference configuration; the loop closures scale their \
+             Newton tolerance on length conditions by it."
+                .to_owned(),
+            format!(
+                "{} Returns the length.",
+                args_doc(&[Parameters], "nothing else")
+            ),
+        ],
+        args: vec![Parameters],
+        output: Output::Scalar,
+        assignments: vec![Assignment {
+            expr: equations.characteristic_length,
+            target: String::new(),
+            comment: Some("the largest distance from the world origin".to_owned()),
             heading: false,
         }],
         epilogue: Vec::new(),
