@@ -36,6 +36,44 @@ impl std::fmt::Display for MatrixProblem {
     }
 }
 
+/// What made an implicit integrator (Radau5) shrink its step to nothing: the reason its last
+/// trial steps were rejected.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CollapseCause {
+    /// The error estimate stayed above the tolerance.
+    ErrorEstimate,
+    /// The simplified Newton iteration of the stages diverged or would not converge.
+    Newton,
+}
+
+impl CollapseCause {
+    /// What stopped the steps, naming the state component.
+    pub fn describe(self, component: &str) -> String {
+        match self {
+            CollapseCause::ErrorEstimate => {
+                format!("the error estimate of {component} forced it down")
+            }
+            CollapseCause::Newton => format!(
+                "the stages' Newton iteration did not converge, with its largest increment in \
+                 {component}"
+            ),
+        }
+    }
+
+    /// What the cause points to, for the message. An L-stable method is not limited by
+    /// stiffness, so the causes are the model's: something not smooth, or a singularity.
+    pub fn hint(self) -> &'static str {
+        match self {
+            CollapseCause::ErrorEstimate => {
+                "an implicit method's step is not limited by stiffness, so likely a jump in the                  inputs or a force law (a discontinuity the steps cannot cross), a singularity                  of the model (a dead centre of a closed loop, a solution that blows up), or a                  tolerance below the model's rounding (a very stiff coupling at rtol < 1e-12)"
+            }
+            CollapseCause::Newton => {
+                "likely a Jacobian that changes within the step (a kink of a force law, a                  contact, a jump in the inputs), a dead centre of a closed loop, or a                  right-hand side that is not smooth at the level of its rounding"
+            }
+        }
+    }
+}
+
 /// An error from the simulation runtime.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum RuntimeError {
@@ -208,6 +246,25 @@ pub enum RuntimeError {
         /// The state component with the largest weighted error in the last rejected step,
         /// by name (`OdeSystem::state_name`).
         component: String,
+    },
+    /// The step size of the implicit integrator (Radau5) collapsed, and why: its last trial
+    /// steps were rejected by the error estimate or by the stages' Newton iteration, and this
+    /// state component was the largest there.
+    #[error(
+        "step size {step:e} s fell below the minimum at t = {time} s: {what}; {hint}",
+        what = .cause.describe(.component),
+        hint = .cause.hint()
+    )]
+    ImplicitStepCollapsed {
+        /// Simulation time (s).
+        time: f64,
+        /// The rejected step (s).
+        step: f64,
+        /// The state component with the largest weighted error (or Newton increment) in the
+        /// last rejected step, by name (`OdeSystem::state_name`).
+        component: String,
+        /// Which test rejected the last steps.
+        cause: CollapseCause,
     },
     /// The integrator hit its step budget.
     #[error("more than {steps} steps needed; stopped at t = {time} s")]

@@ -9,7 +9,8 @@ mod common;
 use common::*;
 use mbs_runtime::{
     ConstantInputs, DormandPrince, DormandPrinceOptions, MatrixProblem, OdeSystem,
-    PartitionedSystem, Partitioning, RuntimeError, linearize, modes, require_stable,
+    PartitionedSystem, Partitioning, Radau5, Radau5Options, RuntimeError, linearize, modes,
+    require_stable,
 };
 
 #[test]
@@ -131,6 +132,33 @@ fn a_collapsing_step_names_the_component_that_forced_it() {
             .contains("the error estimate of `b` forced it"),
         "{err}"
     );
+}
+
+#[test]
+fn a_collapsing_implicit_step_names_the_component_and_the_test_that_forced_it() {
+    // Radau5 is not limited by stiffness; what stops it at the blow-up of `b` at t = 1 is the
+    // model itself, and the error must say which component and which test (error estimate or
+    // the stages' Newton iteration) shrank the step.
+    let mut x = [1.0, 1.0];
+    let mut radau = Radau5::new(2, Radau5Options::with_tolerances(1e-8, 1e-10));
+    let err = radau
+        .integrate(&mut BlowUp, 0.0, &mut x, 2.0, 0.1, |_, _| Ok(()))
+        .unwrap_err();
+    let text = err.to_string();
+    match &err {
+        RuntimeError::ImplicitStepCollapsed {
+            time,
+            component,
+            cause,
+            ..
+        } => {
+            assert_eq!(component, "`b`", "{text}");
+            assert!((time - 1.0).abs() < 1e-3, "{text}");
+            assert!(text.contains(&cause.describe("`b`")), "{text}");
+            assert!(text.contains(cause.hint()), "{text}");
+        }
+        other => panic!("{other}"),
+    }
 }
 
 #[test]

@@ -31,16 +31,25 @@ const DEFAULT_CASES: u64 = 60;
 /// half a second in a debug build).
 const TIME_LIMIT: Duration = Duration::from_secs(60);
 
-/// The seed corpus: every spec in the repository.
-const CORPUS: [&str; 8] = [
+/// The seed corpus: every spec in the repository but the spatial PTS (`pts3d.toml`, whose
+/// derivation alone takes longer than a case may). Each feature of the format (force laws of
+/// the state, prescribed and driven coordinates, distance closures, periodic rails, spatial
+/// joints) is in at least one of them, so the mutations reach its checks.
+const CORPUS: [&str; 14] = [
     include_str!("../../pts-model/specs/pts2d.toml"),
-    include_str!("../specs/pts2d_frames.toml"),
+    include_str!("../specs/distance_pendulum.toml"),
     include_str!("../specs/double_pendulum.toml"),
-    include_str!("../specs/slider_crank.toml"),
-    include_str!("../specs/spatial_double_pendulum.toml"),
-    include_str!("../specs/spring_mass.toml"),
-    include_str!("../specs/spatial_bushings.toml"),
+    include_str!("../specs/driven_guides.toml"),
+    include_str!("../specs/driven_slider_crank.toml"),
     include_str!("../specs/force_laws.toml"),
+    include_str!("../specs/periodic_rail.toml"),
+    include_str!("../specs/prescribed_motion.toml"),
+    include_str!("../specs/pts2d_frames.toml"),
+    include_str!("../specs/slider_crank.toml"),
+    include_str!("../specs/spatial_bushings.toml"),
+    include_str!("../specs/spatial_double_pendulum.toml"),
+    include_str!("../specs/spatial_joints.toml"),
+    include_str!("../specs/spring_mass.toml"),
 ];
 
 /// Replacements for a number.

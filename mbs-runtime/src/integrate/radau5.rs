@@ -40,7 +40,7 @@ use super::dopri5::recoverable_in_a_trial;
 use super::forward_differences::ForwardDifferences;
 use super::{Observer, Statistics, check_state};
 use crate::dense::Lu;
-use crate::error::RuntimeError;
+use crate::error::{CollapseCause, RuntimeError};
 use crate::system::OdeSystem;
 
 /// √6.
@@ -172,7 +172,45 @@ pub struct Radau5 {
     jac_valid: bool,
     /// Step size the iteration matrices are factored for (s); 0 when they are stale.
     factored_h: f64,
+    /// What limited the last step (the error estimate's largest component, or why the trial
+    /// was rejected), reported if the step size collapses.
+    last_rejection: Option<Rejection>,
     stats: Statistics,
+}
+
+/// What limited Radau5's last step (accepted or rejected): what [`Radau5::advance`] reports
+/// when the step size shrinks to nothing, so that the error says which state component
+/// stopped the run and how.
+#[derive(Clone, Debug)]
+enum Rejection {
+    /// The error estimate set the step; the component with the largest weighted error (of a
+    /// rejected step, or of an accepted one whose controller shrank the next step).
+    ErrorEstimate(usize),
+    /// The simplified Newton iteration of the stages diverged or would not converge in the
+    /// iterations left; the component with the largest weighted increment of its last
+    /// iteration.
+    Newton(usize),
+    /// The model could not be evaluated at a stage (a loop not closable there, a non-finite
+    /// value): that error itself.
+    Evaluation(RuntimeError),
+}
+
+/// Index of the largest `|v_i / scale_i|` of one or more vectors of the state's length
+/// (the first NaN, if any, names its component).
+fn worst_weighted<'a>(vectors: impl IntoIterator<Item = &'a [f64]>, scale: &[f64]) -> usize {
+    let (mut worst, mut largest) = (0, -1.0);
+    for v in vectors {
+        for (i, (v, s)) in v.iter().zip(scale).enumerate() {
+            let weighted = (v / s).abs();
+            if weighted.is_nan() {
+                return i;
+            }
+            if weighted > largest {
+                (worst, largest) = (i, weighted);
+            }
+        }
+    }
+    worst
 }
 
 /// Newton contraction below which the Jacobian is kept for the next step (RADAU5's `THET`).
@@ -216,6 +254,7 @@ impl Radau5 {
             theta_old: 1.0,
             jac_valid: false,
             factored_h: 0.0,
+            last_rejection: None,
             stats: Statistics::default(),
         }
     }
@@ -347,6 +386,7 @@ impl Radau5 {
         self.theta_old = 1.0;
         self.jac_valid = false;
         self.factored_h = 0.0;
+        self.last_rejection = None;
         Ok(())
     }
 
@@ -413,6 +453,7 @@ impl Radau5 {
                 match evaluated {
                     Ok(()) => self.z[k].copy_from_slice(&self.work),
                     Err(e) if recoverable_in_a_trial(&e) => {
+                        self.last_rejection = Some(Rejection::Evaluation(e));
                         return Ok(NewtonOutcome::Retry {
                             h: 0.5 * h,
                             refresh_jacobian: false,
@@ -446,7 +487,15 @@ impl Radau5 {
                 })
                 .sum();
             let dyno = (sum / (3 * n.max(1)) as f64).sqrt();
+            // Named if this step is rejected for Newton's sake and the step size collapses.
+            let newton_worst = || {
+                Some(Rejection::Newton(worst_weighted(
+                    self.z.iter().map(Vec::as_slice),
+                    &self.scale,
+                )))
+            };
             if !dyno.is_finite() {
+                self.last_rejection = newton_worst();
                 return Ok(NewtonOutcome::Retry {
                     h: 0.5 * h,
                     refresh_jacobian: false,
@@ -465,6 +514,7 @@ impl Radau5 {
                     let remaining = (nit - 1 - newt) as i32;
                     let dyth = *faccon * dyno * theta.powi(remaining) / fnewt;
                     if dyth >= 1.0 {
+                        self.last_rejection = newton_worst();
                         // Will not converge in the iterations left: a smaller step.
                         let qnewt = dyth.clamp(1e-4, 20.0);
                         let hhfac = 0.8 * qnewt.powf(-1.0 / (4.0 + remaining as f64));
@@ -474,6 +524,7 @@ impl Radau5 {
                         });
                     }
                 } else {
+                    self.last_rejection = newton_worst();
                     return Ok(NewtonOutcome::Retry {
                         h: 0.5 * h,
                         refresh_jacobian: true,
@@ -481,6 +532,10 @@ impl Radau5 {
                 }
             }
             dyno_old = dyno.max(f64::EPSILON);
+            if newt == nit {
+                // The last iteration: if it does not converge, this increment is the one named.
+                self.last_rejection = newton_worst();
+            }
             for i in 0..n {
                 self.w[0][i] += self.z[0][i];
                 self.w[1][i] += self.z[1][i];
@@ -688,9 +743,18 @@ impl Radau5 {
         loop {
             let h_min = 1e-14 * self.t.abs().max(1.0);
             if !(h > h_min) {
-                return Err(RuntimeError::StepSizeTooSmall {
-                    time: self.t,
-                    step: h,
+                let (time, step) = (self.t, h);
+                let collapsed = |component: usize, cause| RuntimeError::ImplicitStepCollapsed {
+                    time,
+                    step,
+                    component: system.state_name(component),
+                    cause,
+                };
+                return Err(match self.last_rejection.take() {
+                    Some(Rejection::Evaluation(e)) => e,
+                    Some(Rejection::ErrorEstimate(i)) => collapsed(i, CollapseCause::ErrorEstimate),
+                    Some(Rejection::Newton(i)) => collapsed(i, CollapseCause::Newton),
+                    None => RuntimeError::StepSizeTooSmall { time, step },
                 });
             }
             if h != self.factored_h {
@@ -738,6 +802,11 @@ impl Radau5 {
                 NewtonOutcome::Converged(iterations) => iterations as f64,
             };
             let err = self.error_estimate(system, h, self.stats.accepted == 0 || rejected)?;
+            // The component that sets the next step, named if the step size collapses.
+            self.last_rejection = Some(Rejection::ErrorEstimate(worst_weighted(
+                [self.perturbed.as_slice()],
+                &self.scale,
+            )));
             // RADAU5's safety factor: smaller when Newton needed many iterations.
             let fac = safe.min(safe * (1.0 + 2.0 * nit) / (iterations + 2.0 * nit));
             let mut quot = (err.powf(0.25) / fac).clamp(0.125, 5.0);
