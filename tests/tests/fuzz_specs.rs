@@ -365,3 +365,23 @@ fn the_corpus_is_accepted_and_agrees() {
         );
     }
 }
+
+/// Found by the 10⁵-case run (seed 7, case 629): the tyre of `prescribed_motion.toml` with its
+/// two end points at one place (the wheel's reference `1e-320` m, whose square underflows to
+/// 0). Its direction is undefined there, and both models must say so with a non-finite force
+/// (SPEC.md: "undefined (NaN) whenever its points meet"); the generic solver used to take the
+/// direction as zero and return a finite, silently wrong force.
+#[test]
+fn a_spring_whose_ends_meet_is_non_finite_in_both_models() {
+    let spec = include_str!("../specs/prescribed_motion.toml");
+    let wheel = "name = \"z5\"\nkind = \"translational\"\nreference = 0.3";
+    assert!(spec.contains(wheel));
+    for reference in ["0", "1e-320"] {
+        let met = spec.replace(wheel, &wheel.replace("0.3", reference));
+        assert_eq!(
+            run(&met),
+            Ok("both non-finite at the reference"),
+            "reference {reference}"
+        );
+    }
+}
