@@ -11,6 +11,14 @@ use crate::model::Dimension;
 use crate::names;
 use crate::raw::{Name, RawValue, Value};
 
+/// The largest magnitude a number of the spec may have at the parameters' values (in SI
+/// units): no quantity of a machine model comes near it, and products of up to three such
+/// numbers (a mass times gravity times a lever) stay far below `f64::MAX` ≈ 1.8e308, so the
+/// generated and the generic evaluation never overflow to ±∞ on spec values where the
+/// mathematics is finite (`1e308 kg` on a horizontal slider: its weight overflows, while its
+/// projection on the slide is exactly 0).
+pub const MAGNITUDE_LIMIT: f64 = 1e100;
+
 /// Which symbols an expression field may mention; parameters are always allowed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) enum Allowed {
@@ -246,6 +254,14 @@ impl<'a> Checker<'a> {
     pub fn scalar(&mut self, value: &Value, field: &str, allowed: Allowed) -> Option<Expr> {
         let span = value.span();
         match value.get_ref() {
+            RawValue::Number(v) if v.abs() > MAGNITUDE_LIMIT && v.is_finite() => {
+                self.error(
+                    span,
+                    beyond_limit(field, *v),
+                    Some(BEYOND_LIMIT_HINT.into()),
+                );
+                None
+            }
             RawValue::Number(v) if v.is_finite() => Some(Expr::Number(*v)),
             RawValue::Number(v) => {
                 self.error(span, format!("{field} must be finite, found `{v}`"), None);
@@ -650,6 +666,30 @@ impl<'a> Checker<'a> {
             }
         }
         for p in &parsed {
+            // A parameter's definition that is beyond the limit as a whole is reported with
+            // the parameter already.
+            let reported = self
+                .diagnostics
+                .iter()
+                .any(|d| d.span.start <= p.span.start && p.span.end <= d.span.end);
+            if let Some((inner, v)) = self.beyond_limit(&p.ast)
+                && !reported
+            {
+                let (span, text) = match p.origin {
+                    Some(o) => (
+                        o + inner.start..o + inner.end,
+                        self.source.get(o + inner.start..o + inner.end),
+                    ),
+                    None => (p.span.clone(), None),
+                };
+                let what = match text {
+                    Some(text) if span != p.span => format!("in {}: `{text}`", p.field),
+                    _ => p.field.clone(),
+                };
+                self.error(span, beyond_limit(&what, v), Some(BEYOND_LIMIT_HINT.into()));
+            }
+        }
+        for p in &parsed {
             let mut bad = Vec::new();
             self.argument_ranges(&p.ast, &mut bad);
             for (inner, problem) in bad {
@@ -692,6 +732,24 @@ impl<'a> Checker<'a> {
                     None,
                 );
             }
+        }
+    }
+
+    /// The outermost part of `ast` of numbers and parameters only whose value is finite but
+    /// beyond [`MAGNITUDE_LIMIT`]: its span and value. A parameter's own name is skipped (its
+    /// definition is checked where it is defined).
+    fn beyond_limit(&self, ast: &Ast) -> Option<(Range<usize>, f64)> {
+        if !matches!(ast.kind, AstKind::Name(_))
+            && let Evaluated::Finite(v) = self.evaluate_ast(ast, &mut |_, _| {})
+            && v.abs() > MAGNITUDE_LIMIT
+        {
+            return Some((ast.span.clone(), v));
+        }
+        match &ast.kind {
+            AstKind::Number(_) | AstKind::Name(_) => None,
+            AstKind::Neg(a) => self.beyond_limit(a),
+            AstKind::Binary(_, a, b) => self.beyond_limit(a).or_else(|| self.beyond_limit(b)),
+            AstKind::Call(_, _, args) => args.iter().find_map(|a| self.beyond_limit(a)),
         }
     }
 
@@ -822,6 +880,15 @@ impl<'a> Checker<'a> {
         }
     }
 }
+
+/// The message for a number beyond [`MAGNITUDE_LIMIT`].
+pub(crate) fn beyond_limit(field: &str, v: f64) -> String {
+    format!("{field} is {v:.3e} at the parameters' values, beyond ±{MAGNITUDE_LIMIT:e}")
+}
+
+/// The hint for a number beyond [`MAGNITUDE_LIMIT`].
+pub(crate) const BEYOND_LIMIT_HINT: &str = "no quantity of a machine model is that large in SI units, and products of such numbers \
+     overflow f64 to infinity; check the exponent and the unit";
 
 /// An argument out of its function's range, found at the parameters' values.
 enum RangeProblem {

@@ -76,6 +76,7 @@ pub mod spec_format {}
 
 use std::path::Path;
 
+pub use check::MAGNITUDE_LIMIT;
 pub use diagnostic::{Diagnostic, Diagnostics, Severity};
 pub use expr::{
     BinaryOp, CoordinateId, Expr, Function, InputId, ParameterId, PrescribedId, Symbol,

@@ -208,7 +208,13 @@ fn parameters(c: &mut Checker<'_>, raw: &RawSpec) -> Option<Vec<Parameter>> {
         let p = &raw.parameters[i];
         let range = parameter_range(c, p);
         if let Some(v) = value {
-            if v.is_finite() {
+            if v.is_finite() && v.abs() > crate::check::MAGNITUDE_LIMIT {
+                c.error(
+                    p.value.span(),
+                    crate::check::beyond_limit(&format!("parameter `{}`", p.name.get_ref()), v),
+                    Some(crate::check::BEYOND_LIMIT_HINT.into()),
+                );
+            } else if v.is_finite() {
                 c.parameter_values[c.parameter_order[i]] = Some(v);
                 if !range.admits(v) {
                     let unit = range

@@ -114,6 +114,36 @@ const CASES: &[Case] = &[
         warnings: &[],
     },
     Case {
+        name: "a number beyond the magnitude limit (its weight overflowed in the generic solver)",
+        base: BASE,
+        edits: &[("k = 10.0", "k = 1e308")],
+        errors: &[(
+            "1e308",
+            "parameter `k` is 1.000e308 at the parameters' values, beyond ±1e100",
+        )],
+        warnings: &[],
+    },
+    Case {
+        name: "a derived parameter beyond the limit: one error, at its definition",
+        base: BASE,
+        edits: &[("k = 10.0", "k = \"1e60 * 1e60\"")],
+        errors: &[("\"1e60 * 1e60\"", "parameter `k` is 1.000e120")],
+        warnings: &[],
+    },
+    Case {
+        name: "a literal beyond the limit in a field, as a number and inside an expression",
+        base: BASE,
+        edits: &[
+            ("mass = 1", "mass = 2e100"),
+            ("angle = \"q\"", "angle = \"q + 1e101\""),
+        ],
+        errors: &[
+            ("1e101", "in `angle`: `1e101` is 1.000e101"),
+            ("2e100", "`mass` is 2.000e100"),
+        ],
+        warnings: &[],
+    },
+    Case {
         name: "a derived parameter of a non-finite one: one error, no cascade",
         base: BASE,
         edits: &[("k = 10.0", "k = \"sqrt(-1)\"\nk2 = \"2*k\"")],
