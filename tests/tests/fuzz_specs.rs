@@ -370,7 +370,8 @@ fn the_corpus_is_accepted_and_agrees() {
 /// two end points at one place (the wheel's reference `1e-320` m, whose square underflows to
 /// 0). Its direction is undefined there, and both models must say so with a non-finite force
 /// (SPEC.md: "undefined (NaN) whenever its points meet"); the generic solver used to take the
-/// direction as zero and return a finite, silently wrong force.
+/// direction as zero and return a finite, silently wrong force. And (seed 11) a spring whose
+/// ends meet where no free coordinate moves them has a zero generalized force in both.
 #[test]
 fn a_spring_whose_ends_meet_is_non_finite_in_both_models() {
     let spec = include_str!("../specs/prescribed_motion.toml");
@@ -384,4 +385,12 @@ fn a_spring_whose_ends_meet_is_non_finite_in_both_models() {
             "reference {reference}"
         );
     }
+    // Seed 11, case 31618: the same spec with spring 1's lower end moved to the world origin,
+    // where the base's anchor is at t = 0. Its ends meet, but no free coordinate moves
+    // either of them, so its generalized force is zero whatever its direction (the
+    // generated code's structural zeros); the generic solver must not make it NaN.
+    let bob = "name = \"bob1_top\"\nframe = \"bob1\"";
+    assert!(spec.contains(bob));
+    let on_world = spec.replace(bob, "name = \"bob1_top\"\nframe = \"world\"");
+    assert_eq!(run(&on_world), Ok("accepted, derived and generic agree"));
 }

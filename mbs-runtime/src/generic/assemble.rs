@@ -229,12 +229,24 @@ impl<S: Real> Workspace<S> {
                 } => {
                     let d = sub(self.kin.points[b].position, self.kin.points[a].position);
                     let length = dot(d, d).sqrt();
-                    // Coincident end points have no direction: `e` is 0/0 = NaN there, so the
-                    // force is NaN and the run stops with a named non-finite error, as the
-                    // generated code does and SPEC.md says (a zero gradient would be a silent
-                    // value: a spring of free length L > 0 pushes with k L there, in no
-                    // defined direction).
-                    let e = scale(S::constant(1.0) / length, d);
+                    // Coincident end points have no direction. Where a free coordinate moves
+                    // an end, `e` is 0/0 = NaN, so the force is NaN and the run stops with a
+                    // named non-finite error, as the generated code does and SPEC.md says (a
+                    // zero direction would be a silent value: a spring of free length L > 0
+                    // pushes with k L there). Where none does (both ends on the world or on
+                    // prescribed frames), the generalized force is 0 whatever the direction,
+                    // as the generated code's structural zeros have it, and `e = 0` says so.
+                    let acts = || {
+                        (0..n).any(|i| {
+                            let dj = sub(self.kin.point_column(b, i), self.kin.point_column(a, i));
+                            dj.iter().any(|c| c.value() != 0.0)
+                        })
+                    };
+                    let e = if length.value() == 0.0 && !acts() {
+                        zero3()
+                    } else {
+                        scale(S::constant(1.0) / length, d)
+                    };
                     for i in 0..n {
                         let dj = sub(self.kin.point_column(b, i), self.kin.point_column(a, i));
                         self.gradient[i] = dot(e, dj);
