@@ -576,9 +576,16 @@ impl Arena {
         if map.is_empty() {
             return e;
         }
+        // Whether `n` holds a substituted symbol: the smaller of its free symbols and the
+        // map is the one walked, so that substituting all N coordinates of a model into each
+        // of its N frame positions is not N² lookups.
         let touched = |arena: &Arena, n: ExprId| {
             let set = arena.free_symbols(n);
-            map.keys().any(|k| set.binary_search(k).is_ok())
+            if set.len() <= map.len() {
+                set.iter().any(|s| map.contains_key(s))
+            } else {
+                map.keys().any(|k| set.binary_search(k).is_ok())
+            }
         };
         let order = self.reachable_where(&[e], |n| touched(self, n));
         let mut new: FxHashMap<ExprId, ExprId> = FxHashMap::default();
