@@ -29,7 +29,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::dense::{Ldlt, Lu, axpy};
-use crate::error::{RuntimeError, check_finite, conditioning, mass_matrix_error};
+use crate::error::{ClosureKind, RuntimeError, check_finite, conditioning, mass_matrix_error};
 use crate::model::{Dimensions, Evaluation, Multibody, check_len};
 use crate::names::ErrorNames;
 
@@ -172,6 +172,7 @@ pub(crate) fn newton_converged(
             at: String::new(),
             residual,
             iterations,
+            partition: None,
         });
     }
     Ok(false)
@@ -200,6 +201,54 @@ pub(crate) fn all_finite(values: &[f64]) -> bool {
         .iter()
         .fold(0_u64, |acc, &v| acc | (v * 0.0).to_bits());
     bits & EXPONENT == 0
+}
+
+/// `min |p_k| / max |p_k|` over LU pivots `p_k` (1 for none, 0 if the largest is 0 or any is
+/// not finite): the condition figure of a dependent block ([`Partitioning::dependent_pivot_ratio`]).
+pub(crate) fn pivot_ratio(pivots: impl Iterator<Item = f64>) -> f64 {
+    let (mut lo, mut hi, mut any) = (f64::INFINITY, 0.0_f64, false);
+    for p in pivots {
+        if !p.is_finite() {
+            return 0.0;
+        }
+        any = true;
+        lo = lo.min(p.abs());
+        hi = hi.max(p.abs());
+    }
+    if !any {
+        1.0
+    } else if hi > 0.0 {
+        lo / hi
+    } else {
+        0.0
+    }
+}
+
+/// The LU pivot ratio ([`pivot_ratio`]) of the `q × q` matrix `entry(row, column)`, factored
+/// with partial pivoting and no singularity threshold (a singular block gives 0). Allocates:
+/// for error messages and re-partitioning decisions, not for every step.
+pub(crate) fn block_pivot_ratio(q: usize, entry: impl Fn(usize, usize) -> f64) -> f64 {
+    let mut a = DMatrix::from_fn(q, q, entry);
+    let mut pivots = Vec::with_capacity(q);
+    for k in 0..q {
+        let (p, _) = (k..q).fold((k, -1.0), |(bi, bv), i| {
+            let v = a[(i, k)].abs();
+            if v > bv || v.is_nan() { (i, v) } else { (bi, bv) }
+        });
+        a.swap_rows(k, p);
+        let pivot = a[(k, k)];
+        pivots.push(pivot);
+        if pivot == 0.0 || !pivot.is_finite() {
+            continue;
+        }
+        for i in k + 1..q {
+            let l = a[(i, k)] / pivot;
+            for j in k + 1..q {
+                a[(i, j)] -= l * a[(k, j)];
+            }
+        }
+    }
+    pivot_ratio(pivots.into_iter())
 }
 
 /// `Σ a_k b_k` over the common length.
@@ -305,6 +354,34 @@ impl Partitioning {
         Self::with_partition(model, choice.minimal, choice.dependent, options)
     }
 
+    /// As [`Partitioning::with_options`], with the minimal coordinates given as indices into
+    /// `y^b` (`minimal`, any order; `y` and `ẏ` of later calls are in ascending `y^b` order) in
+    /// place of the model's flags: what a re-partition during a run builds
+    /// ([`crate::repartition`]). An error unless there are exactly `f` distinct indices below
+    /// `f^b`.
+    pub fn with_minimal<M: Multibody + ?Sized>(
+        model: &M,
+        minimal: &[usize],
+        options: ClosureOptions,
+    ) -> Result<Self, RuntimeError> {
+        let dims = model.dimensions();
+        let mut sorted = minimal.to_vec();
+        sorted.sort_unstable();
+        sorted.dedup();
+        if sorted.len() != minimal.len() || sorted.iter().any(|&i| i >= dims.open_coordinates) {
+            return Err(RuntimeError::InvalidArgument {
+                message: format!(
+                    "minimal coordinates {minimal:?}: need distinct indices below f^b = {}",
+                    dims.open_coordinates
+                ),
+            });
+        }
+        let dependent: Vec<usize> = (0..dims.open_coordinates)
+            .filter(|i| sorted.binary_search(i).is_err())
+            .collect();
+        Self::with_partition(model, sorted, dependent, options)
+    }
+
     fn with_partition<M: Multibody + ?Sized>(
         model: &M,
         minimal: Vec<usize>,
@@ -327,6 +404,7 @@ impl Partitioning {
         );
         let mut yb = DVector::zeros(n);
         model.reference_coordinates(yb.as_mut_slice())?;
+        let names = ErrorNames::of(model).with_minimal(&minimal);
         let mut jac = DMatrix::zeros(n, f);
         for (k, &i) in minimal.iter().enumerate() {
             jac[(i, k)] = 1.0;
@@ -373,7 +451,7 @@ impl Partitioning {
             pivot_rows: vec![0; q],
             last_branch: None,
             branch: None,
-            names: ErrorNames::of(model),
+            names,
         })
     }
 
@@ -390,6 +468,16 @@ impl Partitioning {
     /// Indices (into `y^b`) of the dependent coordinates.
     pub fn dependent_indices(&self) -> &[usize] {
         &self.dependent
+    }
+
+    /// The condition figure of the dependent block `C_d` at the last closure: the smallest
+    /// pivot of its LU factorization (partial pivoting) relative to the largest,
+    /// `min |u_kk| / max |u_kk|` (1 for a well-scaled orthogonal block, 0 singular; 1 with no
+    /// closing conditions). It costs nothing beyond the factorization the closure needs anyway,
+    /// and like `σ_min/σ_max` it goes to zero like the distance to a configuration where the
+    /// minimal coordinates stop determining the dependent ones.
+    pub fn dependent_pivot_ratio(&self) -> f64 {
+        pivot_ratio((0..self.dims.constraints).map(|k| self.cd.pivot(k)))
     }
 
     /// Replace the warm start of the dependent coordinates by those of `yb` (all `f^b` given).
@@ -568,14 +656,16 @@ impl Partitioning {
                 t,
             )
             .map_err(|e| {
-                e.with_conditioning(|| {
-                    let q = self.dims.constraints;
-                    let mut cj = DMatrix::zeros(q, self.dims.open_coordinates);
-                    match model.closing_jacobian_at(self.yb.as_slice(), t, &mut cj) {
-                        Ok(()) => conditioning(cj.select_columns(&self.dependent)),
-                        Err(_) => f64::NAN,
-                    }
+                let q = self.dims.constraints;
+                let mut cj = DMatrix::zeros(q, self.dims.open_coordinates);
+                let block = match model.closing_jacobian_at(self.yb.as_slice(), t, &mut cj) {
+                    Ok(()) => cj.select_columns(&self.dependent),
+                    Err(_) => DMatrix::from_element(q, q, f64::NAN),
+                };
+                e.with_partition(ClosureKind::RunTimeSized, || {
+                    block_pivot_ratio(q, |r, k| block[(r, k)])
                 })
+                .with_conditioning(|| conditioning(block.clone()))
             })?;
             if converged {
                 return Ok(());
@@ -613,6 +703,13 @@ impl Partitioning {
                 at: self.names.dependent_coordinate(s.row),
                 pivot: s.pivot,
                 residual: max_abs(self.c.as_slice()).1,
+                partition: None,
+            })
+            .map_err(|e| {
+                let dependent = &self.dependent;
+                e.with_partition(ClosureKind::RunTimeSized, || {
+                    block_pivot_ratio(q, |r, k| cj[dependent[k] * q + r])
+                })
             })
     }
 

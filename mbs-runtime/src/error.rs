@@ -66,9 +66,10 @@ pub enum RuntimeError {
     /// Newton on the closing conditions did not reach the tolerance.
     #[error(
         "loop closure did not converge at t = {time} s: {at} has residual {residual:e} after \
-         {iterations} Newton iterations{note}",
+         {iterations} Newton iterations{note}{partition}",
         at = or_index(.at, "closing condition", *.constraint),
-        note = conditioning_note(.jacobian_conditioning)
+        note = conditioning_note(.jacobian_conditioning),
+        partition = partition_note(.partition)
     )]
     ClosureNotConverged {
         /// `σ_min / σ_max` of the closing Jacobian Newton solves with (its dependent columns,
@@ -86,6 +87,9 @@ pub enum RuntimeError {
         residual: f64,
         /// Newton iterations spent.
         iterations: usize,
+        /// Set by a coordinate-partitioning closure whose dependent block `C_d` is (nearly)
+        /// singular at the last iterate: its partition degenerated there.
+        partition: Option<DegeneratePartition>,
     },
     /// Newton closed the loops, but on another assembly of them than the last closed state:
     /// the determinant of the dependent closing Jacobian `C_d` changed sign, so the solution
@@ -106,8 +110,9 @@ pub enum RuntimeError {
     /// minimal coordinates were chosen badly.
     #[error(
         "closing Jacobian is singular at t = {time} s (pivot {pivot:e} at {at}); largest \
-         closing residual {residual:e}",
-        at = or_index(.at, "elimination step", *.constraint)
+         closing residual {residual:e}{partition}",
+        at = or_index(.at, "elimination step", *.constraint),
+        partition = partition_note(.partition)
     )]
     SingularClosingJacobian {
         /// Simulation time (s).
@@ -123,6 +128,10 @@ pub enum RuntimeError {
         pivot: f64,
         /// Largest |c| at that moment (m or rad).
         residual: f64,
+        /// Set by a coordinate-partitioning closure (its `C_d` is the singular block): which
+        /// partition degenerated; `None` for the multiplier projection (redundant closures) and
+        /// the choice of a partition.
+        partition: Option<DegeneratePartition>,
     },
     /// A mass matrix (the reduced `Jᵀ M^b J`, or the augmented `[M Cᵀ; C 0]`) cannot be
     /// factored: singular relative to its scale, or not positive definite.
@@ -288,6 +297,55 @@ pub enum RuntimeError {
 /// than 1e4, and at a dead centre the ratio goes to zero like the distance to it.
 pub const NEARLY_SINGULAR_CONDITIONING: f64 = 1e-4;
 
+/// Which loop closure's partition degenerated: the one kind can re-partition during a run,
+/// the other cannot.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ClosureKind {
+    /// The run-time-sized [`crate::Partitioning`].
+    RunTimeSized,
+    /// The fixed-size [`crate::FixedPartitioning`] of a generated model, whose partition is
+    /// fixed at compile time.
+    FixedSize,
+}
+
+/// A coordinate partition that degenerated: the dependent block `C_d = ∂c/∂y_d` of the
+/// closing Jacobian became (nearly) singular, so the minimal coordinates no longer determine
+/// the dependent ones (a four-bar whose driving link reaches a dead centre). Part of
+/// [`RuntimeError::SingularClosingJacobian`] and [`RuntimeError::ClosureNotConverged`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct DegeneratePartition {
+    /// The closure that failed.
+    pub closure: ClosureKind,
+    /// The dependent coordinates by spec name (`` `t1`, `t2` ``); empty until named
+    /// ([`ErrorNames::name`]).
+    pub dependent: String,
+    /// `min |u_kk| / max |u_kk|` of the LU factorization of `C_d` (partial pivoting) there.
+    pub pivot_ratio: f64,
+}
+
+fn partition_note(partition: &Option<DegeneratePartition>) -> String {
+    let Some(p) = partition else {
+        return String::new();
+    };
+    let dependent = if p.dependent.is_empty() {
+        String::new()
+    } else {
+        format!(" ({})", p.dependent)
+    };
+    let advice = match p.closure {
+        ClosureKind::FixedSize => {
+            "the fixed-size closure keeps its compile-time partition and cannot continue: run              the model with the run-time-sized closure `Partitioning` through              `integrate_repartitioned` (it switches the independent coordinates when the              dependent block becomes ill-conditioned), or with the multiplier formulation"
+        }
+        ClosureKind::RunTimeSized => {
+            "integrate with `integrate_repartitioned` (it switches the independent coordinates              before the block becomes singular), choose other minimal coordinates, or use the              multiplier formulation"
+        }
+    };
+    format!(
+        "; the partition degenerated: the dependent block of the closing Jacobian{dependent} is          (nearly) singular, LU pivot ratio min|u_kk|/max|u_kk| = {:.2e}, so the minimal          coordinates no longer determine the dependent ones; {advice}",
+        p.pivot_ratio
+    )
+}
+
 /// `at`, or where it is empty (no names at hand) "`what` `index`".
 fn or_index(at: &str, what: &str, index: usize) -> String {
     if at.is_empty() {
@@ -336,6 +394,7 @@ impl RuntimeError {
                 at,
                 residual,
                 iterations,
+                partition,
                 ..
             } => RuntimeError::ClosureNotConverged {
                 jacobian_conditioning: Some(ratio()),
@@ -344,6 +403,59 @@ impl RuntimeError {
                 at,
                 residual,
                 iterations,
+                partition,
+            },
+            other => other,
+        }
+    }
+}
+
+impl RuntimeError {
+    /// Mark a [`RuntimeError::ClosureNotConverged`] or [`RuntimeError::SingularClosingJacobian`]
+    /// of a partitioning `closure` as a degenerated partition when the LU pivot ratio of its
+    /// dependent block, `pivot_ratio()`, is below [`NEARLY_SINGULAR_CONDITIONING`] (always for a
+    /// singular block); other errors pass unchanged.
+    pub(crate) fn with_partition(self, closure: ClosureKind, pivot_ratio: impl FnOnce() -> f64) -> Self {
+        let note = |ratio: f64| DegeneratePartition {
+            closure,
+            dependent: String::new(),
+            pivot_ratio: ratio,
+        };
+        match self {
+            RuntimeError::ClosureNotConverged {
+                jacobian_conditioning,
+                time,
+                constraint,
+                at,
+                residual,
+                iterations,
+                partition: None,
+            } => {
+                let ratio = pivot_ratio();
+                RuntimeError::ClosureNotConverged {
+                    jacobian_conditioning,
+                    time,
+                    constraint,
+                    at,
+                    residual,
+                    iterations,
+                    partition: (!(ratio >= NEARLY_SINGULAR_CONDITIONING)).then(|| note(ratio)),
+                }
+            }
+            RuntimeError::SingularClosingJacobian {
+                time,
+                constraint,
+                at,
+                pivot,
+                residual,
+                partition: None,
+            } => RuntimeError::SingularClosingJacobian {
+                time,
+                constraint,
+                at,
+                pivot,
+                residual,
+                partition: Some(note(pivot_ratio())),
             },
             other => other,
         }

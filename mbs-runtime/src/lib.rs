@@ -66,6 +66,8 @@ pub mod piecewise;
 #[cfg(feature = "std")]
 mod reduced;
 #[cfg(feature = "std")]
+pub mod repartition;
+#[cfg(feature = "std")]
 pub mod run;
 #[cfg(feature = "std")]
 pub mod signals;
@@ -81,7 +83,7 @@ pub use consistent_start::{ConsistentStart, START_TOLERANCE, check_open_start, c
 #[cfg(feature = "std")]
 pub use csv::{csv_header, write_csv};
 #[cfg(feature = "std")]
-pub use error::{MatrixProblem, RuntimeError};
+pub use error::{ClosureKind, DegeneratePartition, MatrixProblem, RuntimeError};
 #[cfg(feature = "std")]
 pub use excitation::{ConstantInputs, Excitation, Feedback, LinearFilter, Scenario, Signal};
 pub use fixed::{FixedDynamics, FixedEvaluation};
@@ -123,6 +125,11 @@ pub use partition_choice::{PartitionChoice, choose_partition};
 pub use run::{
     FinalState, Integration, Run, Sample, apply_parameters, integrator_name, observe_scenario,
     simulate_scenario, simulate_scenario_to_end, start_state,
+};
+#[cfg(feature = "std")]
+pub use repartition::{
+    REPARTITION_THRESHOLD, Repartition, RepartitionOptions, RepartitionedRun,
+    integrate_repartitioned,
 };
 #[cfg(feature = "std")]
 pub use signals::{SignalExcitation, signal_value};

@@ -14,6 +14,12 @@ pub trait LoopClosure<M: ?Sized> {
     /// `f`: minimal coordinates.
     fn minimal_coordinates(&self) -> usize;
 
+    /// Indices into `y^b` of the minimal coordinates, in the order of `y`. Default: empty,
+    /// meaning the model's own flags ([`Multibody::is_minimal`]).
+    fn minimal_indices(&self) -> &[usize] {
+        &[]
+    }
+
     /// Solve `c(y^b) = 0` for the dependent coordinates at minimal coordinates `y`.
     ///
     /// # Errors
@@ -71,6 +77,10 @@ impl<M: Multibody + ?Sized> LoopClosure<M> for Partitioning {
         self.dimensions().minimal_coordinates
     }
 
+    fn minimal_indices(&self) -> &[usize] {
+        Partitioning::minimal_indices(self)
+    }
+
     fn close_positions(&mut self, model: &M, t: f64, y: &[f64]) -> Result<(), RuntimeError> {
         Partitioning::close_positions(self, model, t, y)
     }
@@ -122,6 +132,10 @@ where
 {
     fn minimal_coordinates(&self) -> usize {
         F
+    }
+
+    fn minimal_indices(&self) -> &[usize] {
+        FixedPartitioning::minimal_indices(self)
     }
 
     fn close_positions(&mut self, model: &M, t: f64, y: &[f64]) -> Result<(), RuntimeError> {

@@ -255,6 +255,7 @@ impl<'a, M: Multibody + ?Sized, E: Excitation> MultiplierSystem<'a, M, E> {
                 at: ErrorNames::of(self.model).constraint(s.row),
                 pivot: s.pivot,
                 residual: max_abs(self.c.as_slice()).1,
+                partition: None,
             })
     }
 }

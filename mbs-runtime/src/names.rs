@@ -14,7 +14,7 @@
 
 use mbs_spec::{CoordinateKind, Dimension, Load, Model, Quantity, Symbol};
 
-use crate::error::RuntimeError;
+use crate::error::{DegeneratePartition, RuntimeError};
 use crate::model::{ModelNames, Multibody};
 
 fn unknown(kind: &str, name: &str, names: Vec<&str>) -> RuntimeError {
@@ -229,6 +229,23 @@ impl ErrorNames {
         }
     }
 
+    /// These names for a closure whose minimal coordinates are `minimal` (indices into
+    /// `y^b`, ascending) instead of the model's flags: a partition chosen at run time
+    /// ([`crate::Partitioning::with_minimal`]).
+    pub fn with_minimal(mut self, minimal: &[usize]) -> Self {
+        self.minimal = minimal.to_vec();
+        self
+    }
+
+    /// The dependent coordinates, quoted and comma-separated (`` `t1`, `t2` ``).
+    pub fn dependent_coordinates(&self) -> String {
+        (0..self.coordinates.len())
+            .filter(|i| !self.minimal.contains(i))
+            .map(|i| self.coordinate_name(i))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+
     /// Open-loop coordinate `i` as `` `theta` `` (or `coordinate i` when unnamed).
     fn coordinate_name(&self, i: usize) -> String {
         quoted(self.coordinates.get(i), "coordinate", i)
@@ -339,6 +356,16 @@ impl ErrorNames {
     /// that did not converge, the dependent coordinate of a singular `C_d` (coordinate
     /// partitioning), the entry of a non-finite quantity, the row of a reduced mass matrix. Errors that are already named, or not about an index, pass unchanged.
     pub fn name(&self, error: RuntimeError) -> RuntimeError {
+        let partition = |p: Option<DegeneratePartition>| {
+            p.map(|p| DegeneratePartition {
+                dependent: if p.dependent.is_empty() {
+                    self.dependent_coordinates()
+                } else {
+                    p.dependent
+                },
+                ..p
+            })
+        };
         match error {
             RuntimeError::ClosureNotConverged {
                 jacobian_conditioning,
@@ -347,14 +374,22 @@ impl ErrorNames {
                 at,
                 residual,
                 iterations,
-            } if at.is_empty() => RuntimeError::ClosureNotConverged {
-                jacobian_conditioning,
-                time,
-                constraint,
-                at: self.constraint(constraint),
-                residual,
-                iterations,
-            },
+                partition: p,
+            } if at.is_empty() || p.as_ref().is_some_and(|p| p.dependent.is_empty()) => {
+                RuntimeError::ClosureNotConverged {
+                    jacobian_conditioning,
+                    time,
+                    constraint,
+                    at: if at.is_empty() {
+                        self.constraint(constraint)
+                    } else {
+                        at
+                    },
+                    residual,
+                    iterations,
+                    partition: partition(p),
+                }
+            }
             RuntimeError::NonFinite {
                 quantity,
                 index,
@@ -372,13 +407,21 @@ impl ErrorNames {
                 at,
                 pivot,
                 residual,
-            } if at.is_empty() => RuntimeError::SingularClosingJacobian {
-                time,
-                constraint,
-                at: self.dependent_coordinate(constraint),
-                pivot,
-                residual,
-            },
+                partition: p,
+            } if at.is_empty() || p.as_ref().is_some_and(|p| p.dependent.is_empty()) => {
+                RuntimeError::SingularClosingJacobian {
+                    time,
+                    constraint,
+                    at: if at.is_empty() {
+                        self.dependent_coordinate(constraint)
+                    } else {
+                        at
+                    },
+                    pivot,
+                    residual,
+                    partition: partition(p),
+                }
+            }
             RuntimeError::MassMatrix {
                 what,
                 problem,

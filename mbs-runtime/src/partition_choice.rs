@@ -53,6 +53,7 @@ pub fn choose_partition(cj: &DMatrix<f64>) -> Result<PartitionChoice, RuntimeErr
                 at: format!("column-pivoting step {step} (of {q} closing conditions)"),
                 pivot: size.max(0.0),
                 residual: f64::NAN,
+                partition: None,
             });
         }
         picked.push(best);

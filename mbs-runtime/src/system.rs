@@ -157,6 +157,33 @@ impl<'a, M: Multibody + ?Sized, E: Excitation, C: LoopClosure<M>> PartitionedSys
         &mut self.closure
     }
 
+    /// Put `closure` in place of the current one (a new partition, [`crate::repartition`]) and
+    /// return the old one. The checkpoint is dropped: it belongs to the old closure's warm
+    /// start, and the state `x` changes meaning with the minimal coordinates. An error if the
+    /// new closure has another number of minimal coordinates.
+    pub fn replace_closure(&mut self, closure: C) -> Result<C, RuntimeError> {
+        if closure.minimal_coordinates() != self.closure.minimal_coordinates() {
+            return Err(RuntimeError::InvalidArgument {
+                message: format!(
+                    "the new loop closure has {} minimal coordinates, the old one {}",
+                    closure.minimal_coordinates(),
+                    self.closure.minimal_coordinates()
+                ),
+            });
+        }
+        self.checkpoint.clear();
+        self.checkpoint_velocities.clear();
+        self.previous_checkpoint_time = None;
+        Ok(std::mem::replace(&mut self.closure, closure))
+    }
+
+    /// Close the loops at state `x` and time `t` and evaluate the inputs and the reduced
+    /// equations there (no accelerations solved): afterwards [`PartitionedSystem::closure`]
+    /// holds `y^b`, `ẏ^b` of that state. Errors by spec name.
+    pub fn close_state(&mut self, t: f64, x: &[f64]) -> Result<(), RuntimeError> {
+        self.close_and_evaluate(t, x)
+    }
+
     /// The inputs `u` of the last evaluation.
     pub fn inputs(&self) -> &[f64] {
         &self.u
@@ -278,11 +305,17 @@ impl<M: Multibody + ?Sized, E: Excitation, C: LoopClosure<M>> OdeSystem
     /// `[y, ẏ, extra]`: "coordinate `x_c`", "velocity of `x_c`", "excitation state k".
     fn state_name(&self, i: usize) -> String {
         let f = self.minimal();
+        // The closure's minimal coordinates (after a re-partition not the model's flags).
         let name = |k: usize| {
-            (0..self.model.dimensions().open_coordinates)
-                .filter(|&j| self.model.is_minimal(j))
-                .nth(k)
-                .map_or("?", |j| self.model.coordinate_name(j))
+            let own = self.closure.minimal_indices();
+            let index = if own.is_empty() {
+                (0..self.model.dimensions().open_coordinates)
+                    .filter(|&j| self.model.is_minimal(j))
+                    .nth(k)
+            } else {
+                own.get(k).copied()
+            };
+            index.map_or("?", |j| self.model.coordinate_name(j))
         };
         if i < f {
             format!("coordinate `{}`", name(i))

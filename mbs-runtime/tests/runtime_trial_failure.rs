@@ -26,6 +26,7 @@ impl OdeSystem for Bounded {
                 at: String::new(),
                 residual: x[0] - 1.0,
                 iterations: 50,
+                partition: None,
             });
         }
         dx[0] = 1.0 - x[0];
@@ -77,6 +78,7 @@ impl OdeSystem for Refuses {
                 at: String::new(),
                 residual: 0.25,
                 iterations: 50,
+                partition: None,
             });
         }
         dx[0] = 1.0;

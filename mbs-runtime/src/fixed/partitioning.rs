@@ -2,9 +2,10 @@
 //! on compile-time sizes `N = f^b`, `F = f`, `Q = q` and `U` inputs.
 
 use crate::closed_loop::{
-    ClosureOptions, all_finite, condition_scales, ensure_finite, max_abs, newton_converged,
+    ClosureOptions, all_finite, block_pivot_ratio, condition_scales, ensure_finite, max_abs,
+    newton_converged,
 };
-use crate::error::{RuntimeError, check_finite, conditioning, mass_matrix_error};
+use crate::error::{ClosureKind, RuntimeError, check_finite, conditioning, mass_matrix_error};
 use crate::model::check_len;
 
 use super::dense::{Ldlt, Lu};
@@ -310,12 +311,15 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
             model.closing_conditions_fixed_at(&self.yb, t, &mut self.c);
             let converged = newton_converged(&self.c, &self.scales, &self.options, iterations, t)
                 .map_err(|e| {
-                e.with_conditioning(|| {
                     let mut cj = [[0.0; N]; Q];
                     model.closing_jacobian_fixed_at(&self.yb, t, &mut cj);
-                    conditioning(nalgebra::DMatrix::from_fn(Q, Q, |r, k| cj[r][dependent[k]]))
-                })
-            })?;
+                    e.with_partition(ClosureKind::FixedSize, || {
+                        block_pivot_ratio(Q, |r, k| cj[r][dependent[k]])
+                    })
+                    .with_conditioning(|| {
+                        conditioning(nalgebra::DMatrix::from_fn(Q, Q, |r, k| cj[r][dependent[k]]))
+                    })
+                })?;
             if converged {
                 return Ok(());
             }
@@ -357,6 +361,12 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
                 at: String::new(),
                 pivot: s.pivot,
                 residual: max_abs(&self.c).1,
+                partition: None,
+            })
+            .map_err(|e| {
+                e.with_partition(ClosureKind::FixedSize, || {
+                    block_pivot_ratio(Q, |r, k| cd[r][k])
+                })
             })
     }
 

@@ -195,13 +195,17 @@ pub fn integrate_sampled_with_steps<S: OdeSystem + ?Sized>(
             let mut dopri = DormandPrince::new(n, options);
             // The last sample written, to continue from if Dormand–Prince fails.
             let mut last_sample = (t0, x.to_vec());
+            // Whether the observer or the step hook stopped the run: their error is the
+            // caller's (e.g. a re-partition, `crate::repartition`), not a failure of
+            // Dormand–Prince for Radau5 to get past.
+            let stopped_by_caller = std::cell::Cell::new(false);
             // After every accepted step the system's warm start (a loop closure's dependent
             // coordinates) is at the accepted state: remember it, so that a fallback does not
             // start from where rejected or failed trial states left it.
             let mut checkpointing_hook =
                 |system: &mut S, t: f64, dense: &dyn Fn(f64, &mut [f64])| {
                     system.checkpoint();
-                    step_hook(system, t, dense)
+                    step_hook(system, t, dense).inspect_err(|_| stopped_by_caller.set(true))
                 };
             if auto {
                 system.checkpoint();
@@ -215,7 +219,7 @@ pub fn integrate_sampled_with_steps<S: OdeSystem + ?Sized>(
                 |t, state| {
                     last_sample.0 = t;
                     last_sample.1.copy_from_slice(state);
-                    observer(t, state)
+                    observer(t, state).inspect_err(|_| stopped_by_caller.set(true))
                 },
                 if auto {
                     &mut checkpointing_hook
@@ -233,7 +237,10 @@ pub fn integrate_sampled_with_steps<S: OdeSystem + ?Sized>(
                 statistics,
             }];
             if let Err(e) = outcome {
-                if !auto || dopri.statistics().accepted == 0 && !recoverable(&e) {
+                if !auto
+                    || stopped_by_caller.get()
+                    || dopri.statistics().accepted == 0 && !recoverable(&e)
+                {
                     return Err(e);
                 }
                 // Continue from the last sample written: the steps after it may already carry
