@@ -233,7 +233,11 @@ pub(crate) fn block_pivot_ratio(q: usize, entry: impl Fn(usize, usize) -> f64) -
     for k in 0..q {
         let (p, _) = (k..q).fold((k, -1.0), |(bi, bv), i| {
             let v = a[(i, k)].abs();
-            if v > bv || v.is_nan() { (i, v) } else { (bi, bv) }
+            if v > bv || v.is_nan() {
+                (i, v)
+            } else {
+                (bi, bv)
+            }
         });
         a.swap_rows(k, p);
         let pivot = a[(k, k)];

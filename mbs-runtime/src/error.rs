@@ -415,7 +415,11 @@ impl RuntimeError {
     /// of a partitioning `closure` as a degenerated partition when the LU pivot ratio of its
     /// dependent block, `pivot_ratio()`, is below [`NEARLY_SINGULAR_CONDITIONING`] (always for a
     /// singular block); other errors pass unchanged.
-    pub(crate) fn with_partition(self, closure: ClosureKind, pivot_ratio: impl FnOnce() -> f64) -> Self {
+    pub(crate) fn with_partition(
+        self,
+        closure: ClosureKind,
+        pivot_ratio: impl FnOnce() -> f64,
+    ) -> Self {
         let note = |ratio: f64| DegeneratePartition {
             closure,
             dependent: String::new(),

@@ -122,14 +122,14 @@ pub use parameter_problem::{ParameterError, ParameterProblem};
 #[cfg(feature = "std")]
 pub use partition_choice::{PartitionChoice, choose_partition};
 #[cfg(feature = "std")]
-pub use run::{
-    FinalState, Integration, Run, Sample, apply_parameters, integrator_name, observe_scenario,
-    simulate_scenario, simulate_scenario_to_end, start_state,
-};
-#[cfg(feature = "std")]
 pub use repartition::{
     REPARTITION_THRESHOLD, Repartition, RepartitionOptions, RepartitionedRun,
     integrate_repartitioned,
+};
+#[cfg(feature = "std")]
+pub use run::{
+    FinalState, Integration, Run, Sample, apply_parameters, integrator_name, observe_scenario,
+    simulate_scenario, simulate_scenario_to_end, start_state,
 };
 #[cfg(feature = "std")]
 pub use signals::{SignalExcitation, signal_value};

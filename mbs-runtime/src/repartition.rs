@@ -181,7 +181,11 @@ pub fn integrate_repartitioned<'a, M, E, O>(
 where
     M: Multibody + ?Sized,
     E: Excitation,
-    O: FnMut(&mut PartitionedSystem<'a, M, E, Partitioning>, f64, &[f64]) -> Result<(), RuntimeError>,
+    O: FnMut(
+        &mut PartitionedSystem<'a, M, E, Partitioning>,
+        f64,
+        &[f64],
+    ) -> Result<(), RuntimeError>,
 {
     if !(sample_interval > 0.0) || !(t_end >= t0) || !t_end.is_finite() || !t0.is_finite() {
         return Err(RuntimeError::InvalidArgument {

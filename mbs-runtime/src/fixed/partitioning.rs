@@ -311,15 +311,15 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
             model.closing_conditions_fixed_at(&self.yb, t, &mut self.c);
             let converged = newton_converged(&self.c, &self.scales, &self.options, iterations, t)
                 .map_err(|e| {
-                    let mut cj = [[0.0; N]; Q];
-                    model.closing_jacobian_fixed_at(&self.yb, t, &mut cj);
-                    e.with_partition(ClosureKind::FixedSize, || {
-                        block_pivot_ratio(Q, |r, k| cj[r][dependent[k]])
-                    })
-                    .with_conditioning(|| {
-                        conditioning(nalgebra::DMatrix::from_fn(Q, Q, |r, k| cj[r][dependent[k]]))
-                    })
-                })?;
+                let mut cj = [[0.0; N]; Q];
+                model.closing_jacobian_fixed_at(&self.yb, t, &mut cj);
+                e.with_partition(ClosureKind::FixedSize, || {
+                    block_pivot_ratio(Q, |r, k| cj[r][dependent[k]])
+                })
+                .with_conditioning(|| {
+                    conditioning(nalgebra::DMatrix::from_fn(Q, Q, |r, k| cj[r][dependent[k]]))
+                })
+            })?;
             if converged {
                 return Ok(());
             }
