@@ -666,10 +666,10 @@ impl Partitioning {
                     Ok(()) => cj.select_columns(&self.dependent),
                     Err(_) => DMatrix::from_element(q, q, f64::NAN),
                 };
-                e.with_partition(ClosureKind::RunTimeSized, || {
-                    block_pivot_ratio(q, |r, k| block[(r, k)])
-                })
-                .with_conditioning(|| conditioning(block.clone()))
+                e.with_conditioning(|| conditioning(block.clone()))
+                    .with_partition(ClosureKind::RunTimeSized, || {
+                        block_pivot_ratio(q, |r, k| block[(r, k)])
+                    })
             })?;
             if converged {
                 return Ok(());

@@ -413,8 +413,9 @@ impl RuntimeError {
 impl RuntimeError {
     /// Mark a [`RuntimeError::ClosureNotConverged`] or [`RuntimeError::SingularClosingJacobian`]
     /// of a partitioning `closure` as a degenerated partition when the LU pivot ratio of its
-    /// dependent block, `pivot_ratio()`, is below [`NEARLY_SINGULAR_CONDITIONING`] (always for a
-    /// singular block); other errors pass unchanged.
+    /// dependent block, `pivot_ratio()`, or the `σ_min/σ_max` already attached
+    /// ([`RuntimeError::with_conditioning`]) is below [`NEARLY_SINGULAR_CONDITIONING`] (always
+    /// for a singular block); other errors pass unchanged.
     pub(crate) fn with_partition(
         self,
         closure: ClosureKind,
@@ -436,6 +437,9 @@ impl RuntimeError {
                 partition: None,
             } => {
                 let ratio = pivot_ratio();
+                // Either figure (they differ by the columns' units, m against rad).
+                let nearly_singular = !(ratio >= NEARLY_SINGULAR_CONDITIONING)
+                    || jacobian_conditioning.is_some_and(|c| !(c >= NEARLY_SINGULAR_CONDITIONING));
                 RuntimeError::ClosureNotConverged {
                     jacobian_conditioning,
                     time,
@@ -443,7 +447,7 @@ impl RuntimeError {
                     at,
                     residual,
                     iterations,
-                    partition: (!(ratio >= NEARLY_SINGULAR_CONDITIONING)).then(|| note(ratio)),
+                    partition: nearly_singular.then(|| note(ratio)),
                 }
             }
             RuntimeError::SingularClosingJacobian {

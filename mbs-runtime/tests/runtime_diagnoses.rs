@@ -158,16 +158,57 @@ fn a_loop_at_its_dead_centre_reports_a_singular_closing_jacobian() {
     match err {
         RuntimeError::ClosureNotConverged {
             jacobian_conditioning: Some(r),
+            ref partition,
             ..
         } => {
             // Newton stalls with ψ about √(2 · 5e-10 / L) ≈ 6e-5 rad from vertical, so
             // σ_min/σ_max ≈ cos ψ ~ 1e-5.
             assert!(r < 1e-4, "{text}");
             assert!(text.contains("dead centre"), "{text}");
+            // The LU pivot ratio of C_d: cos ψ against the first pivot L = 0.3 m, about 2e-4
+            // (σ_min/σ_max is smaller by the column scales, m/rad against 1).
+            let p = partition.as_ref().expect("a degenerated partition");
+            assert!(p.pivot_ratio < 1e-3, "{text}");
         }
         RuntimeError::SingularClosingJacobian { .. } => {
             assert!(text.contains("closing Jacobian is singular"), "{text}");
         }
         other => panic!("{other}"),
+    }
+    // Either way the message says that the partition degenerated, names its dependent
+    // coordinates, gives the pivot ratio and what to do instead (issue 13, item 13).
+    for part in [
+        "the partition degenerated",
+        "(`psi`, `s`)",
+        "pivot ratio min|u_kk|/max|u_kk| = ",
+        "integrate_repartitioned",
+        "multiplier formulation",
+    ] {
+        assert!(text.contains(part), "no {part:?} in: {text}");
+    }
+}
+
+#[test]
+fn a_regular_closure_that_does_not_converge_blames_no_partition() {
+    // The slider-crank with a crank longer than the rod, driven to θ = 90°: the rod cannot
+    // reach the guide (r sin θ > L), Newton cannot close the loop, but C_d is regular where it
+    // gives up.
+    let mut model = SliderCrank::standard();
+    model.rod = 0.3;
+    model.crank = 0.5;
+    let mut closure = Partitioning::new(&model).unwrap();
+    let err = closure
+        .close_positions(&model, 0.0, &[std::f64::consts::FRAC_PI_2])
+        .unwrap_err();
+    let text = err.to_string();
+    match err {
+        RuntimeError::ClosureNotConverged {
+            partition: None, ..
+        }
+        | RuntimeError::SingularClosingJacobian { .. } => {}
+        other => panic!("{other}"),
+    }
+    if text.contains("did not converge") {
+        assert!(!text.contains("partition degenerated"), "{text}");
     }
 }

@@ -313,11 +313,11 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
                 .map_err(|e| {
                 let mut cj = [[0.0; N]; Q];
                 model.closing_jacobian_fixed_at(&self.yb, t, &mut cj);
-                e.with_partition(ClosureKind::FixedSize, || {
-                    block_pivot_ratio(Q, |r, k| cj[r][dependent[k]])
-                })
-                .with_conditioning(|| {
+                e.with_conditioning(|| {
                     conditioning(nalgebra::DMatrix::from_fn(Q, Q, |r, k| cj[r][dependent[k]]))
+                })
+                .with_partition(ClosureKind::FixedSize, || {
+                    block_pivot_ratio(Q, |r, k| cj[r][dependent[k]])
                 })
             })?;
             if converged {
