@@ -218,6 +218,16 @@ pub enum RuntimeError {
         /// by name (`OdeSystem::state_name`).
         component: String,
     },
+    /// An integration stalled (its step size collapsed, its step budget ran out) while the
+    /// loop closure's dependent block was ill-conditioned: the partition degenerated on the
+    /// way ([`crate::OdeSystem::explain_failure`]).
+    #[error("{error}{note}", note = partition_note(&Some(.partition.clone())))]
+    StalledAtDegeneratePartition {
+        /// What the integrator reported.
+        error: Box<RuntimeError>,
+        /// The partition, at the last closure before the integrator gave up.
+        partition: DegeneratePartition,
+    },
     /// The integrator hit its step budget.
     #[error("more than {steps} steps needed; stopped at t = {time} s")]
     TooManySteps {

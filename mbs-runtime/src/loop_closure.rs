@@ -4,7 +4,7 @@
 //! [`FixedPartitioning`] (generated models).
 
 use crate::closed_loop::Partitioning;
-use crate::error::RuntimeError;
+use crate::error::{ClosureKind, RuntimeError};
 use crate::fixed::{FixedMultibody, FixedPartitioning};
 use crate::model::Multibody;
 
@@ -70,6 +70,13 @@ pub trait LoopClosure<M: ?Sized> {
     /// of an integrator cannot switch assemblies; evaluations at unrelated states (tests,
     /// sweeps) are not held to one branch. Default: no guard.
     fn hold_branch(&mut self) {}
+
+    /// Which kind of closure this is and the LU pivot ratio of its dependent block at the
+    /// last closure ([`Partitioning::dependent_pivot_ratio`]), for the diagnosis of a run that
+    /// stalled. Default: `None` (not known).
+    fn partition_figure(&self) -> Option<(ClosureKind, f64)> {
+        None
+    }
 }
 
 impl<M: Multibody + ?Sized> LoopClosure<M> for Partitioning {
@@ -122,6 +129,10 @@ impl<M: Multibody + ?Sized> LoopClosure<M> for Partitioning {
 
     fn hold_branch(&mut self) {
         Partitioning::hold_branch(self);
+    }
+
+    fn partition_figure(&self) -> Option<(ClosureKind, f64)> {
+        Some((ClosureKind::RunTimeSized, self.dependent_pivot_ratio()))
     }
 }
 
@@ -186,5 +197,9 @@ where
 
     fn hold_branch(&mut self) {
         FixedPartitioning::hold_branch(self);
+    }
+
+    fn partition_figure(&self) -> Option<(ClosureKind, f64)> {
+        Some((ClosureKind::FixedSize, self.dependent_pivot_ratio()))
     }
 }

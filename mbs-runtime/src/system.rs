@@ -43,6 +43,14 @@ pub trait OdeSystem {
     /// the solution). Default: nothing to restore.
     fn restore_checkpoint(&mut self) {}
 
+    /// The error `error` that ended an integration, with what the system knows about its cause
+    /// added (a loop closure's partition that degenerated on the way,
+    /// [`RuntimeError::StalledAtDegeneratePartition`]). The adaptive integrators' driver
+    /// ([`crate::integrate_sampled`]) calls it on every error it returns. Default: unchanged.
+    fn explain_failure(&mut self, error: RuntimeError) -> RuntimeError {
+        error
+    }
+
     /// What state component `i` is, for error messages ("velocity of `beta_1`"). Default:
     /// "state component i".
     fn state_name(&self, i: usize) -> String {
@@ -339,6 +347,45 @@ impl<M: Multibody + ?Sized, E: Excitation, C: LoopClosure<M>> OdeSystem
         self.checkpoint_velocities
             .extend_from_slice(self.closure.open_velocities());
         self.checkpoint_time = self.closed_time;
+    }
+
+    /// A step size that collapsed (or a step budget spent, an implicit stage that did not
+    /// converge) while the dependent block of the closure was ill-conditioned at the last
+    /// closure (LU pivot ratio below [`crate::REPARTITION_THRESHOLD`]) is blamed on the
+    /// partition, by name: near a dead centre of the chosen partition the reduced
+    /// accelerations grow without bound, which is what forces the steps down.
+    fn explain_failure(&mut self, error: RuntimeError) -> RuntimeError {
+        let stalled = matches!(
+            error,
+            RuntimeError::StepSizeCollapsed { .. }
+                | RuntimeError::StepSizeTooSmall { .. }
+                | RuntimeError::TooManySteps { .. }
+                | RuntimeError::ImplicitNotConverged { .. }
+        );
+        match self.closure.partition_figure() {
+            Some((closure, ratio)) if stalled && !(ratio >= crate::REPARTITION_THRESHOLD) => {
+                let model = self.model;
+                let own = self.closure.minimal_indices();
+                let minimal: Vec<usize> = if own.is_empty() {
+                    (0..model.dimensions().open_coordinates)
+                        .filter(|&j| model.is_minimal(j))
+                        .collect()
+                } else {
+                    own.to_vec()
+                };
+                RuntimeError::StalledAtDegeneratePartition {
+                    error: Box::new(error),
+                    partition: crate::DegeneratePartition {
+                        closure,
+                        dependent: crate::names::ErrorNames::of(model)
+                            .with_minimal(&minimal)
+                            .dependent_coordinates(),
+                        pivot_ratio: ratio,
+                    },
+                }
+            }
+            _ => error,
+        }
     }
 
     fn restore_checkpoint(&mut self) {

@@ -162,6 +162,12 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
         &self.dependent
     }
 
+    /// As [`crate::Partitioning::dependent_pivot_ratio`]: `min |u_kk| / max |u_kk|` of the
+    /// LU factorization of `C_d` at the last closure.
+    pub fn dependent_pivot_ratio(&self) -> f64 {
+        crate::closed_loop::pivot_ratio((0..Q).map(|k| self.cd.pivot(k)))
+    }
+
     /// Replace the warm start of the dependent coordinates by those of `yb`. The next closure
     /// starts from them as given; a held assembly branch stays held.
     pub fn set_warm_start(&mut self, yb: &[f64; N]) {

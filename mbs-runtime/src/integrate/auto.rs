@@ -144,6 +144,35 @@ pub fn integrate_sampled_with_steps<S: OdeSystem + ?Sized>(
     sample_interval: f64,
     rtol: f64,
     atol: f64,
+    observer: impl Observer,
+    step_hook: &mut super::StepHook<'_, S>,
+) -> Result<IntegrationReport, RuntimeError> {
+    run_sampled(
+        method,
+        system,
+        t0,
+        x,
+        t_end,
+        sample_interval,
+        rtol,
+        atol,
+        observer,
+        step_hook,
+    )
+    .map_err(|e| system.explain_failure(e))
+}
+
+/// [`integrate_sampled_with_steps`] before the system explains a failure.
+#[allow(clippy::too_many_arguments)]
+fn run_sampled<S: OdeSystem + ?Sized>(
+    method: Method,
+    system: &mut S,
+    t0: f64,
+    x: &mut [f64],
+    t_end: f64,
+    sample_interval: f64,
+    rtol: f64,
+    atol: f64,
     mut observer: impl Observer,
     step_hook: &mut super::StepHook<'_, S>,
 ) -> Result<IntegrationReport, RuntimeError> {

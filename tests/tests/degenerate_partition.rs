@@ -1,0 +1,101 @@
+//! The fixed-size loop closure of a generated model keeps its compile-time partition, so it
+//! cannot continue where the dependent block `C_d` becomes singular; the error says so (issue
+//! 14): that the partition degenerated, its dependent coordinates by name, the LU pivot ratio,
+//! and what can continue (the run-time-sized closure with re-partitioning, the multipliers).
+
+use mbs_runtime::{
+    ClosureKind, ConstantInputs, FixedPartitioning, Method, Multibody, PartitionedSystem,
+    RuntimeError, integrate_sampled,
+};
+
+#[allow(dead_code)]
+mod slider_crank {
+    include!(concat!(env!("OUT_DIR"), "/agree_slider_crank.rs"));
+}
+
+use slider_crank::AgreeSliderCrankModel;
+
+/// The generated slider-crank (`tests/specs/slider_crank.toml`, crank `phi` minimal, `psi`
+/// and `x_s` dependent) with the crank a hair longer than the rod: at `phi = 90°` the rod would
+/// have to stand vertical, where `det C_d = L cos(phi + psi) = 0` (see
+/// `mbs-runtime/tests/runtime_diagnoses.rs` for the run-time-sized closure).
+fn degenerate_slider_crank() -> AgreeSliderCrankModel {
+    let mut model = AgreeSliderCrankModel::new();
+    model.set_parameter("r", 0.3 * (1.0 + 1e-9)).unwrap();
+    model
+}
+
+fn assert_names_the_degenerated_partition(text: &str) {
+    for part in [
+        "the partition degenerated",
+        "(`psi`, `x_s`)",
+        "pivot ratio min|u_kk|/max|u_kk| = ",
+        "fixed-size closure keeps its compile-time partition and cannot continue",
+        "`Partitioning`",
+        "integrate_repartitioned",
+        "multiplier formulation",
+    ] {
+        assert!(text.contains(part), "no {part:?} in: {text}");
+    }
+}
+
+#[test]
+fn the_fixed_size_closure_says_its_partition_degenerated() {
+    let model = degenerate_slider_crank();
+    let mut closure = FixedPartitioning::<3, 1, 2, 1>::new(&model).unwrap();
+    let err = closure
+        .close_positions(&model, 0.0, &[std::f64::consts::FRAC_PI_2])
+        .map_err(|e| e.named(&model))
+        .unwrap_err();
+    let text = err.to_string();
+    let partition = match &err {
+        RuntimeError::ClosureNotConverged { partition, .. }
+        | RuntimeError::SingularClosingJacobian { partition, .. } => partition.clone(),
+        other => panic!("{other}"),
+    };
+    let p = partition.unwrap_or_else(|| panic!("no degenerated partition in: {text}"));
+    assert_eq!(p.closure, ClosureKind::FixedSize);
+    assert_eq!(p.dependent, "`psi`, `x_s`");
+    // Newton stalls about √(2 · 3e-10 / L) ≈ 4e-5 rad from the vertical rod: the second LU
+    // pivot is about L cos(phi + psi) against the first, ~1e-4 at most.
+    assert!(p.pivot_ratio < 1e-3, "{text}");
+    assert_names_the_degenerated_partition(&text);
+}
+
+#[test]
+fn a_run_of_the_fixed_size_closure_into_the_dead_centre_says_why_it_stops() {
+    // Driven by a constant 2 kN m from rest at phi = 0 (3.1 kJ by 90°, against the 180 J the
+    // slider spring takes): the crank turns towards 90°. Measured: DOPRI5's step collapses at
+    // t = 0.0194 s on the error of `phi`'s velocity (the reduced accelerations grow without
+    // bound towards the vertical rod); the run's error says that the partition degenerated.
+    let model = degenerate_slider_crank();
+    let closure = FixedPartitioning::<3, 1, 2, 1>::new(&model).unwrap();
+    let mut system =
+        PartitionedSystem::with_closure(&model, ConstantInputs(vec![2000.0]), closure).unwrap();
+    let mut x = system.initial_state(&[0.0], &[0.0]).unwrap();
+    let err = integrate_sampled(
+        Method::DormandPrince,
+        &mut system,
+        0.0,
+        &mut x,
+        2.0,
+        0.01,
+        1e-8,
+        1e-10,
+        |_, _| Ok(()),
+    )
+    .unwrap_err();
+    let text = err.to_string();
+    eprintln!("{text}");
+    match &err {
+        RuntimeError::StalledAtDegeneratePartition { error, partition } => {
+            assert!(
+                matches!(**error, RuntimeError::StepSizeCollapsed { .. }),
+                "{text}"
+            );
+            assert_eq!(partition.closure, ClosureKind::FixedSize);
+        }
+        other => panic!("{other}"),
+    }
+    assert_names_the_degenerated_partition(&text);
+}
