@@ -344,14 +344,21 @@ fn partition_note(partition: &Option<DegeneratePartition>) -> String {
     };
     let advice = match p.closure {
         ClosureKind::FixedSize => {
-            "the fixed-size closure keeps its compile-time partition and cannot continue: run              the model with the run-time-sized closure `Partitioning` through              `integrate_repartitioned` (it switches the independent coordinates when the              dependent block becomes ill-conditioned), or with the multiplier formulation"
+            "the fixed-size closure keeps its compile-time partition and cannot continue: run \
+             the model with the run-time-sized closure `Partitioning` through \
+             `integrate_repartitioned` (it switches the independent coordinates when the \
+             dependent block becomes ill-conditioned), or with the multiplier formulation"
         }
         ClosureKind::RunTimeSized => {
-            "integrate with `integrate_repartitioned` (it switches the independent coordinates              before the block becomes singular), choose other minimal coordinates, or use the              multiplier formulation"
+            "integrate with `integrate_repartitioned` (it switches the independent coordinates \
+             before the block becomes singular), choose other minimal coordinates, or use the \
+             multiplier formulation"
         }
     };
     format!(
-        "; the partition degenerated: the dependent block of the closing Jacobian{dependent} is          (nearly) singular, LU pivot ratio min|u_kk|/max|u_kk| = {:.2e}, so the minimal          coordinates no longer determine the dependent ones; {advice}",
+        "; the partition degenerated: the dependent block of the closing Jacobian{dependent} is \
+         (nearly) singular, LU pivot ratio min|u_kk|/max|u_kk| = {:.2e}, so the minimal \
+         coordinates no longer determine the dependent ones; {advice}",
         p.pivot_ratio
     )
 }

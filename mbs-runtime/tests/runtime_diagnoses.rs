@@ -177,6 +177,7 @@ fn a_loop_at_its_dead_centre_reports_a_singular_closing_jacobian() {
     }
     // Either way the message says that the partition degenerated, names its dependent
     // coordinates, gives the pivot ratio and what to do instead (issue 13, item 13).
+    assert!(!text.contains("  "), "{text}");
     for part in [
         "the partition degenerated",
         "(`psi`, `s`)",

@@ -26,6 +26,8 @@ fn degenerate_slider_crank() -> AgreeSliderCrankModel {
 }
 
 fn assert_names_the_degenerated_partition(text: &str) {
+    // One sentence, no runs of blanks from a broken line continuation.
+    assert!(!text.contains("  "), "{text}");
     for part in [
         "the partition degenerated",
         "(`psi`, `x_s`)",
