@@ -5,22 +5,60 @@
 //! them optional. The minimal (independent) ones fix the state: the dependent coordinates
 //! follow from the loop closure `c(y^b) = 0` (Newton from the given values, or the reference
 //! configuration where none is given) and the dependent velocities from the velocity
-//! constraint `C ẏ^b = 0`. A dependent value that the spec or scenario also gives must agree
-//! with that consistent value within [`START_TOLERANCE`]; otherwise the start is rejected
-//! with an error that names the coordinate, both values and the difference, never moved
+//! constraint `C ẏ^b + c_t = 0`. Dependent values that the spec or scenario also gives must
+//! keep the closures within the tolerance ([`START_TOLERANCE`], scaled like the closures'
+//! Newton tolerance): with them in place of the consistent values, every closing condition
+//! `|c_i| ≤ tolerance · s_i` and `|(C ẏ^b + c_t)_i| ≤ tolerance · s_i`, where `s_i` is the
+//! model's length `ℓ` (m; [`crate::length_scale`], at most 1 m) for a length condition and 1
+//! for an angle condition. Otherwise the start is rejected with an error that names the
+//! coordinate, both values, the difference and the closing condition it breaks, never moved
 //! silently. [`check_open_start`] is the same check for a complete open-loop state, which the
 //! multiplier formulation starts from ([`crate::MultiplierSystem::consistent_initial_state`]).
+//!
+//! ```
+//! # use mbs_runtime::{Multibody, START_TOLERANCE, consistent_start};
+//! # fn demo(model: &dyn Multibody, reference: &[f64]) -> Result<(), mbs_runtime::RuntimeError> {
+//! // Crank angle and rate given; the dependent coordinates and velocities follow.
+//! let start = consistent_start(model, reference, &[Some(0.7), None, None],
+//!     &[Some(2.0), None, None], START_TOLERANCE)?;
+//! # let _ = start; Ok(()) }
+//! ```
 
-use crate::closed_loop::{Partitioning, max_abs};
+use crate::closed_loop::{ClosureOptions, Partitioning, condition_scales};
 use crate::error::RuntimeError;
 use crate::model::Multibody;
 
-/// How far a given dependent coordinate (m or rad) or velocity (m/s or rad/s), or a closing
-/// residual `c` / `C ẏ^b` of a complete start, may be off the consistent value. Loose enough
-/// for starts written with eight or nine significant digits (the Andrews mechanism's start
-/// in the Hairer test set has ten), tight enough that a start a tenth of a millimetre off is
-/// refused.
+/// How far a given start may violate the closures, relative to the model's size: a closing
+/// condition on lengths may be off by `START_TOLERANCE · ℓ` (m, and m/s in the velocity
+/// constraint), one on angles by `START_TOLERANCE` (rad, rad/s), with `ℓ` the model's length
+/// capped at 1 m ([`crate::length_scale`], as for the closures' Newton tolerance). On a
+/// metre-scale model that is the absolute 1e-8 m of before, which is loose enough for starts
+/// written with eight or nine significant digits (the Andrews mechanism's start in the Hairer
+/// test set has ten) and tight enough that a start a tenth of a millimetre off is refused; a
+/// millimetre-scale mechanism (ℓ = 1e-3 m) is held to 1e-11 m, the same relative accuracy.
 pub const START_TOLERANCE: f64 = 1e-8;
+
+/// `|v_i| ≤ tolerance · scales_i` for all `i`, or the worst `i` and its allowed size.
+fn worst_violation(values: &[f64], scales: &[f64], tolerance: f64) -> Option<(usize, f64)> {
+    let mut worst: Option<(usize, f64, f64)> = None;
+    for (i, (v, s)) in values.iter().zip(scales).enumerate() {
+        let relative = v.abs() / s;
+        if !(relative <= tolerance)
+            && worst.is_none_or(|(_, r, _)| relative > r || relative.is_nan())
+        {
+            worst = Some((i, relative, tolerance * s));
+        }
+    }
+    worst.map(|(i, _, allowed)| (i, allowed))
+}
+
+/// "closure `joint_c` (x)" for closing condition `i`.
+fn condition_name<M: Multibody + ?Sized>(model: &M, i: usize) -> String {
+    match (model.constraint_name(i), model.constraint_component(i)) {
+        ("", _) => format!("closing condition {i}"),
+        (name, component) => format!("closure `{name}` ({component})"),
+    }
+}
 
 /// A consistent start: minimal and open-loop coordinates and velocities.
 #[derive(Clone, Debug, PartialEq)]
@@ -75,31 +113,61 @@ pub fn consistent_start<M: Multibody + ?Sized>(
     closure.close_velocities(&minimal_velocities)?;
     let open = closure.open_coordinates().to_vec();
     let open_velocities = closure.open_velocities().to_vec();
+    let scales = condition_scales(model, &ClosureOptions::default());
+    let m = model.dimensions().constraints;
+    // The given dependent values in place of the consistent ones.
+    let (mut given_yb, mut given_ydb) = (open.clone(), open_velocities.clone());
     for &d in closure.dependent_indices() {
-        for (what, unit, given, consistent) in [
-            ("coordinate", "m or rad", coordinates[d], open[d]),
-            (
-                "velocity of",
-                "m/s or rad/s",
-                velocities[d],
-                open_velocities[d],
+        given_yb[d] = coordinates[d].unwrap_or(open[d]);
+        given_ydb[d] = velocities[d].unwrap_or(open_velocities[d]);
+    }
+    let mut c = vec![0.0; m];
+    model.closing_conditions_at(&given_yb, 0.0, &mut c)?;
+    // C ẏ^b + c_t at the consistent configuration, where C ẏ_consistent + c_t = 0: the rate
+    // the given velocities' difference alone leaves.
+    let mut cj = nalgebra::DMatrix::zeros(m, n);
+    model.closing_jacobian_at(&open, 0.0, &mut cj)?;
+    let difference: Vec<f64> = given_ydb
+        .iter()
+        .zip(&open_velocities)
+        .map(|(g, o)| g - o)
+        .collect();
+    let rate = &cj * nalgebra::DVector::from_column_slice(&difference);
+    for (what, unit, given, consistent, residuals) in [
+        ("coordinate", "m or rad", coordinates, &open, c.as_slice()),
+        (
+            "velocity of",
+            "m/s or rad/s",
+            velocities,
+            &open_velocities,
+            rate.as_slice(),
+        ),
+    ] {
+        let Some((i, allowed)) = worst_violation(residuals, &scales, tolerance) else {
+            continue;
+        };
+        // The given dependent value furthest from its consistent one.
+        let (d, given_value, off) = closure
+            .dependent_indices()
+            .iter()
+            .filter_map(|&d| given[d].map(|g| (d, g, (g - consistent[d]).abs())))
+            .fold((usize::MAX, 0.0, -1.0), |best, x| {
+                if !(x.2 <= best.2) { x } else { best }
+            });
+        let coordinate = model.coordinate_name(d.min(n.saturating_sub(1)));
+        return Err(RuntimeError::InvalidArgument {
+            message: format!(
+                "the start violates the loop closure: dependent {what} `{coordinate}` is given \
+                 as {given_value}, but the closure from the minimal coordinates gives {} ({unit}; \
+                 off by {off:e}), which leaves {} at {:e} against the tolerance {allowed:e} \
+                 (START_TOLERANCE {tolerance:e} relative to the model's length for lengths); give \
+                 only the minimal coordinates (the dependent ones follow), or values on the \
+                 closure",
+                consistent[d.min(n.saturating_sub(1))],
+                condition_name(model, i),
+                residuals[i]
             ),
-        ] {
-            let Some(given) = given else { continue };
-            let off = (given - consistent).abs();
-            if !(off <= tolerance) {
-                return Err(RuntimeError::InvalidArgument {
-                    message: format!(
-                        "the start violates the loop closure: dependent {what} `{}` is given as \
-                         {given}, but the closure from the minimal coordinates gives \
-                         {consistent} ({unit}; off by {off:e}, tolerance {tolerance:e}); give \
-                         only the minimal coordinates (the dependent ones follow), or values \
-                         on the closure",
-                        model.coordinate_name(d)
-                    ),
-                });
-            }
-        }
+        });
     }
     Ok(ConsistentStart {
         minimal,
@@ -109,9 +177,10 @@ pub fn consistent_start<M: Multibody + ?Sized>(
     })
 }
 
-/// Check a complete open-loop start `(y^b, ẏ^b)` at `t = 0` (where a scenario starts):
-/// `max |c(y^b, 0)|` and `max |C ẏ^b + c_t|` within `tolerance`, else an error naming the
-/// worst closing condition.
+/// Check a complete open-loop start `(y^b, ẏ^b)` at `t = 0` (where a scenario starts): every
+/// `|c_i(y^b, 0)|` and `|(C ẏ^b + c_t)_i|` within `tolerance` times the condition's scale (ℓ
+/// for lengths, 1 for angles; see [`START_TOLERANCE`]), else an error naming the worst closing
+/// condition.
 pub fn check_open_start<M: Multibody + ?Sized>(
     model: &M,
     yb: &[f64],
@@ -129,22 +198,17 @@ pub fn check_open_start<M: Multibody + ?Sized>(
     let mut c_t = nalgebra::DVector::zeros(m);
     model.closing_rate(yb, 0.0, c_t.as_mut_slice())?;
     let rate = &cj * nalgebra::DVector::from_column_slice(ydb) + c_t;
+    let scales = condition_scales(model, &ClosureOptions::default());
     for (what, values) in [("position", c.as_slice()), ("velocity", rate.as_slice())] {
-        if values.is_empty() {
-            continue;
-        }
-        let (i, worst) = max_abs(values);
-        if !(worst <= tolerance) {
-            let name = match (model.constraint_name(i), model.constraint_component(i)) {
-                ("", _) => format!("closing condition {i}"),
-                (name, component) => format!("closure `{name}` ({component})"),
-            };
+        if let Some((i, allowed)) = worst_violation(values, &scales, tolerance) {
             return Err(RuntimeError::InvalidArgument {
                 message: format!(
-                    "the start violates the loop closure in {what}: {name} is {:e} (tolerance \
-                     {tolerance:e}); the multiplier formulation would project it onto another \
-                     configuration, so it is refused: start from values on the closure (e.g. \
-                     from the minimal coordinates, `consistent_start`)",
+                    "the start violates the loop closure in {what}: {} is {:e} (tolerance \
+                     {allowed:e}: {tolerance:e} relative to the model's length for lengths); the \
+                     multiplier formulation would project it onto another configuration, so it \
+                     is refused: start from values on the closure (e.g. from the minimal \
+                     coordinates, `consistent_start`)",
+                    condition_name(model, i),
                     values[i]
                 ),
             });

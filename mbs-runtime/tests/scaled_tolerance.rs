@@ -10,7 +10,8 @@
 
 use mbs_runtime::{
     ClosureOptions, ConstantInputs, DormandPrince, DormandPrinceOptions, GenericModel, Multibody,
-    MultiplierSystem, OdeSystem, PartitionedSystem, Partitioning, length_scale,
+    MultiplierSystem, OdeSystem, PartitionedSystem, Partitioning, START_TOLERANCE,
+    consistent_start, length_scale,
 };
 
 /// A planar four-bar: crank `a` about the origin (angle `t1`, minimal), coupler `b` on the
@@ -210,4 +211,70 @@ fn partitioning_closes_the_millimetre_loop_to_rounding() {
         }
     }
     let _ = PartitionedSystem::new(&milli, ConstantInputs(Vec::new())).unwrap();
+}
+
+/// The consistency check of a given start (`START_TOLERANCE`) is scaled like the Newton
+/// tolerance: the same start, in angles, is accepted or refused alike on the metre and the
+/// millimetre four-bar, where an absolute 1e-8 m accepted on the millimetre one what it
+/// refused on the metre one.
+#[test]
+fn a_given_start_is_judged_relative_to_the_model_size() {
+    let (metre, milli) = (four_bar("1.0"), four_bar("0.001"));
+    let reference = [1.0, -2.36290593, -2.21037024];
+    // The consistent rocker angle at t1 = 1 rad (scale-free: the same for both).
+    let consistent = consistent_start(
+        &metre,
+        &reference,
+        &[Some(1.0), None, None],
+        &[None; 3],
+        START_TOLERANCE,
+    )
+    .unwrap()
+    .open;
+    let with_rocker = |model: &GenericModel, off: f64| {
+        consistent_start(
+            model,
+            &reference,
+            &[Some(1.0), None, Some(consistent[2] + off)],
+            &[None; 3],
+            START_TOLERANCE,
+        )
+    };
+    // 1e-9 rad off the consistent rocker angle (nine significant digits): the joint misses
+    // by c · 1e-9 ≈ 4e-10 m on the metre model, 4e-13 m on the millimetre one, both within
+    // 1e-8 ℓ (ℓ = 0.45 m and 0.45 mm, the rocker pivot).
+    assert!(with_rocker(&metre, 1e-9).is_ok());
+    assert!(with_rocker(&milli, 1e-9).is_ok());
+    // 1e-7 rad off: refused on both, naming the coordinate and the closure.
+    for model in [&metre, &milli] {
+        let error = with_rocker(model, 1e-7).unwrap_err().to_string();
+        assert!(
+            error.contains("violates the loop closure")
+                && error.contains("`t3`")
+                && error.contains("closure `joint_c`"),
+            "{error}"
+        );
+    }
+    // On the millimetre model that start misses the joint by about 4e-11 m: an absolute
+    // 1e-8 m would have accepted it.
+    let mut yb = consistent.clone();
+    yb[2] += 1e-7;
+    let mut c = [0.0; 2];
+    milli.closing_conditions(&yb, &mut c).unwrap();
+    let miss = c[0].abs().max(c[1].abs());
+    assert!(miss > 1e-12 && miss < 1e-9, "misses by {miss:e} m");
+    // The multiplier formulation's check of a complete start, likewise.
+    let system = MultiplierSystem::new(&milli, ConstantInputs(Vec::new())).unwrap();
+    let error = system
+        .consistent_initial_state(&yb, &[0.0; 3], START_TOLERANCE)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        error.contains("violates the loop closure in position"),
+        "{error}"
+    );
+    yb[2] = consistent[2] + 1e-9;
+    system
+        .consistent_initial_state(&yb, &[0.0; 3], START_TOLERANCE)
+        .unwrap();
 }
