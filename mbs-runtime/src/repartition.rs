@@ -51,7 +51,8 @@
 //!     },
 //! )?;
 //! for event in &run.repartitions {
-//!     println!("{event}"); // "t = 0.41 s: minimal `t3` → `t1` (pivot ratio 8.1e-3 → 0.62)"
+//!     // "t = 0.064612 s: minimal `t3` → `t1` (pivot ratio of C_d 9.94e-3 → 9.74e-1)"
+//!     println!("{event}");
 //! }
 //! # Ok(()) }
 //! ```
