@@ -69,7 +69,9 @@ use crate::system::{OdeSystem, PartitionedSystem};
 /// `C_d` falls below 1e-2. A Newton step or a solve with `C_d` then amplifies rounding and
 /// the coordinates' sensitivities by about 100 more than at a ratio near 1, and the closure
 /// still converges well, so the switch happens while the old partition is still usable; far
-/// enough from 1 that ordinary motion of a well-chosen partition (ratios 0.1–1) never fires it.
+/// enough from 1 that a well-chosen partition does not fire it (measured at the reference
+/// configurations: 0.30 for pts2d and the slider-crank, 1.0 for the distance pendulum,
+/// `tests/automatic_partition.rs`).
 pub const REPARTITION_THRESHOLD: f64 = 1e-2;
 
 /// Settings of [`integrate_repartitioned`].

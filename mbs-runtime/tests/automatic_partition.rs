@@ -104,3 +104,44 @@ fn pts2d_automatic_partition_gives_the_same_accelerations() {
     assert_eq!(y.len(), f);
     same_accelerations("pts-model/specs/pts2d.toml", &y, &vec![0.01; f]);
 }
+
+/// The re-partitioning threshold against the shipped closed-loop specs: at their reference
+/// configurations the spec's partition has an LU pivot ratio of `C_d` well above
+/// `REPARTITION_THRESHOLD`, so `integrate_repartitioned` keeps it there (the ratio is
+/// computed independently here, from `C` and the spec's flags).
+#[test]
+fn the_shipped_partitions_are_far_from_the_re_partitioning_threshold() {
+    for spec in [
+        "pts-model/specs/pts2d.toml",
+        "tests/specs/slider_crank.toml",
+        "tests/specs/distance_pendulum.toml",
+    ] {
+        let model = generic(spec);
+        let dims = model.dimensions();
+        let n = dims.open_coordinates;
+        let mut reference = vec![0.0; n];
+        model.reference_coordinates(&mut reference).unwrap();
+        let mut cj = DMatrix::zeros(dims.constraints, n);
+        model.closing_jacobian(&reference, &mut cj).unwrap();
+        let dependent: Vec<usize> = (0..n).filter(|&i| !model.is_minimal(i)).collect();
+        let figure = mbs_runtime::repartition::dependent_pivot_ratio(&cj, &dependent);
+        // The closure's own figure at the reference is the same LU.
+        let mut closure = Partitioning::new(&model).unwrap();
+        let y: Vec<f64> = (0..n)
+            .filter(|&i| model.is_minimal(i))
+            .map(|i| reference[i])
+            .collect();
+        closure.close_positions(&model, 0.0, &y).unwrap();
+        eprintln!(
+            "{spec}: pivot ratio {figure:.3e} (closure {:.3e})",
+            closure.dependent_pivot_ratio()
+        );
+        assert!(
+            (closure.dependent_pivot_ratio() - figure).abs() <= 1e-12 * figure.max(1e-300) + 1e-15
+        );
+        assert!(
+            figure > 10.0 * mbs_runtime::REPARTITION_THRESHOLD,
+            "{spec}: {figure:e}"
+        );
+    }
+}
