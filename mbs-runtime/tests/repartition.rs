@@ -283,3 +283,73 @@ fn without_re_partitioning_the_rocker_partition_cannot_pass_its_dead_centre() {
         }
     }
 }
+
+#[test]
+fn with_nothing_to_re_partition_the_driver_is_the_plain_integration() {
+    // The crank partition of the Grashof crank-rocker never degenerates (its pivot ratio
+    // stays near 1): integrate_repartitioned must sample the same run as integrate_sampled.
+    let model = four_bar();
+    let (yb, ydb) = start(&model);
+    let closure = || {
+        let mut c = Partitioning::with_minimal(&model, &[0], Default::default()).unwrap();
+        c.set_warm_start(&yb).unwrap();
+        c
+    };
+    let mut plain = Vec::new();
+    let mut system =
+        PartitionedSystem::with_closure(&model, ConstantInputs(Vec::new()), closure()).unwrap();
+    let mut x = system.initial_state(&[yb[0]], &[ydb[0]]).unwrap();
+    integrate_sampled(
+        Method::Auto,
+        &mut system,
+        0.0,
+        &mut x,
+        T_END,
+        INTERVAL,
+        1e-10,
+        ATOL,
+        |t, x: &[f64]| {
+            plain.push((t, x[0], x[1]));
+            Ok(())
+        },
+    )
+    .unwrap();
+    let mut driven = Vec::new();
+    let mut system =
+        PartitionedSystem::with_closure(&model, ConstantInputs(Vec::new()), closure()).unwrap();
+    let mut x = system.initial_state(&[yb[0]], &[ydb[0]]).unwrap();
+    let run = integrate_repartitioned(
+        Method::Auto,
+        &mut system,
+        0.0,
+        &mut x,
+        T_END,
+        INTERVAL,
+        1e-10,
+        ATOL,
+        RepartitionOptions::default(),
+        |_, t, x| {
+            driven.push((t, x[0], x[1]));
+            Ok(())
+        },
+    )
+    .unwrap();
+    assert!(run.repartitions.is_empty(), "{:?}", run.repartitions);
+    assert_eq!(plain.len(), driven.len());
+    // Same steps. The driver also closes the loops at the samples and at the start, on the
+    // integrating system; with the checkpoint-anchored closure that changes no later
+    // evaluation (measured: bit for bit equal); 1e-12 rad (and 1e-10 rad/s) allows for a
+    // Newton correction of rounding where it would.
+    let mut worst = 0.0_f64;
+    for (a, b) in plain.iter().zip(&driven) {
+        assert_eq!(a.0, b.0);
+        worst = worst.max((a.1 - b.1).abs()).max((a.2 - b.2).abs() * 1e-2);
+    }
+    eprintln!("plain vs driven: {worst:e}");
+    assert!(worst <= 1e-12, "{worst:e}");
+    assert_eq!(
+        run.accepted_steps,
+        run.last_integration.total().accepted,
+        "one stretch: the hook saw every accepted step"
+    );
+}
