@@ -4,7 +4,7 @@
 //! [`FixedPartitioning`] (generated models).
 
 use crate::closed_loop::Partitioning;
-use crate::error::RuntimeError;
+use crate::error::{ClosureKind, RuntimeError};
 use crate::fixed::{FixedMultibody, FixedPartitioning};
 use crate::model::Multibody;
 
@@ -13,6 +13,12 @@ use crate::model::Multibody;
 pub trait LoopClosure<M: ?Sized> {
     /// `f`: minimal coordinates.
     fn minimal_coordinates(&self) -> usize;
+
+    /// Indices into `y^b` of the minimal coordinates, in the order of `y`. Default: empty,
+    /// meaning the model's own flags ([`Multibody::is_minimal`]).
+    fn minimal_indices(&self) -> &[usize] {
+        &[]
+    }
 
     /// Solve `c(y^b) = 0` for the dependent coordinates at minimal coordinates `y`.
     ///
@@ -64,11 +70,22 @@ pub trait LoopClosure<M: ?Sized> {
     /// of an integrator cannot switch assemblies; evaluations at unrelated states (tests,
     /// sweeps) are not held to one branch. Default: no guard.
     fn hold_branch(&mut self) {}
+
+    /// Which kind of closure this is and the LU pivot ratio of its dependent block at the
+    /// last closure ([`Partitioning::dependent_pivot_ratio`]), for the diagnosis of a run that
+    /// stalled. Default: `None` (not known).
+    fn partition_figure(&self) -> Option<(ClosureKind, f64)> {
+        None
+    }
 }
 
 impl<M: Multibody + ?Sized> LoopClosure<M> for Partitioning {
     fn minimal_coordinates(&self) -> usize {
         self.dimensions().minimal_coordinates
+    }
+
+    fn minimal_indices(&self) -> &[usize] {
+        Partitioning::minimal_indices(self)
     }
 
     fn close_positions(&mut self, model: &M, t: f64, y: &[f64]) -> Result<(), RuntimeError> {
@@ -113,6 +130,10 @@ impl<M: Multibody + ?Sized> LoopClosure<M> for Partitioning {
     fn hold_branch(&mut self) {
         Partitioning::hold_branch(self);
     }
+
+    fn partition_figure(&self) -> Option<(ClosureKind, f64)> {
+        Some((ClosureKind::RunTimeSized, self.dependent_pivot_ratio()))
+    }
 }
 
 impl<M, const N: usize, const F: usize, const Q: usize, const U: usize> LoopClosure<M>
@@ -122,6 +143,10 @@ where
 {
     fn minimal_coordinates(&self) -> usize {
         F
+    }
+
+    fn minimal_indices(&self) -> &[usize] {
+        FixedPartitioning::minimal_indices(self)
     }
 
     fn close_positions(&mut self, model: &M, t: f64, y: &[f64]) -> Result<(), RuntimeError> {
@@ -172,5 +197,9 @@ where
 
     fn hold_branch(&mut self) {
         FixedPartitioning::hold_branch(self);
+    }
+
+    fn partition_figure(&self) -> Option<(ClosureKind, f64)> {
+        Some((ClosureKind::FixedSize, self.dependent_pivot_ratio()))
     }
 }

@@ -43,6 +43,14 @@ pub trait OdeSystem {
     /// the solution). Default: nothing to restore.
     fn restore_checkpoint(&mut self) {}
 
+    /// The error `error` that ended an integration, with what the system knows about its cause
+    /// added (a loop closure's partition that degenerated on the way,
+    /// [`RuntimeError::StalledAtDegeneratePartition`]). The adaptive integrators' driver
+    /// ([`crate::integrate_sampled`]) calls it on every error it returns. Default: unchanged.
+    fn explain_failure(&mut self, error: RuntimeError) -> RuntimeError {
+        error
+    }
+
     /// What state component `i` is, for error messages ("velocity of `beta_1`"). Default:
     /// "state component i".
     fn state_name(&self, i: usize) -> String {
@@ -155,6 +163,33 @@ impl<'a, M: Multibody + ?Sized, E: Excitation, C: LoopClosure<M>> PartitionedSys
     /// Mutable closure workspace (e.g. to set the warm start).
     pub fn closure_mut(&mut self) -> &mut C {
         &mut self.closure
+    }
+
+    /// Put `closure` in place of the current one (a new partition, [`crate::repartition`]) and
+    /// return the old one. The checkpoint is dropped: it belongs to the old closure's warm
+    /// start, and the state `x` changes meaning with the minimal coordinates. An error if the
+    /// new closure has another number of minimal coordinates.
+    pub fn replace_closure(&mut self, closure: C) -> Result<C, RuntimeError> {
+        if closure.minimal_coordinates() != self.closure.minimal_coordinates() {
+            return Err(RuntimeError::InvalidArgument {
+                message: format!(
+                    "the new loop closure has {} minimal coordinates, the old one {}",
+                    closure.minimal_coordinates(),
+                    self.closure.minimal_coordinates()
+                ),
+            });
+        }
+        self.checkpoint.clear();
+        self.checkpoint_velocities.clear();
+        self.previous_checkpoint_time = None;
+        Ok(std::mem::replace(&mut self.closure, closure))
+    }
+
+    /// Close the loops at state `x` and time `t` and evaluate the inputs and the reduced
+    /// equations there (no accelerations solved): afterwards [`PartitionedSystem::closure`]
+    /// holds `y^b`, `ẏ^b` of that state. Errors by spec name.
+    pub fn close_state(&mut self, t: f64, x: &[f64]) -> Result<(), RuntimeError> {
+        self.close_and_evaluate(t, x)
     }
 
     /// The inputs `u` of the last evaluation.
@@ -278,11 +313,17 @@ impl<M: Multibody + ?Sized, E: Excitation, C: LoopClosure<M>> OdeSystem
     /// `[y, ẏ, extra]`: "coordinate `x_c`", "velocity of `x_c`", "excitation state k".
     fn state_name(&self, i: usize) -> String {
         let f = self.minimal();
+        // The closure's minimal coordinates (after a re-partition not the model's flags).
         let name = |k: usize| {
-            (0..self.model.dimensions().open_coordinates)
-                .filter(|&j| self.model.is_minimal(j))
-                .nth(k)
-                .map_or("?", |j| self.model.coordinate_name(j))
+            let own = self.closure.minimal_indices();
+            let index = if own.is_empty() {
+                (0..self.model.dimensions().open_coordinates)
+                    .filter(|&j| self.model.is_minimal(j))
+                    .nth(k)
+            } else {
+                own.get(k).copied()
+            };
+            index.map_or("?", |j| self.model.coordinate_name(j))
         };
         if i < f {
             format!("coordinate `{}`", name(i))
@@ -306,6 +347,46 @@ impl<M: Multibody + ?Sized, E: Excitation, C: LoopClosure<M>> OdeSystem
         self.checkpoint_velocities
             .extend_from_slice(self.closure.open_velocities());
         self.checkpoint_time = self.closed_time;
+    }
+
+    /// A step size that collapsed (or a step budget spent, an implicit stage that did not
+    /// converge) while the dependent block of the closure was ill-conditioned at the last
+    /// closure (LU pivot ratio below [`crate::REPARTITION_THRESHOLD`]) is blamed on the
+    /// partition, by name: near a dead centre of the chosen partition the reduced
+    /// accelerations grow without bound, which is what forces the steps down.
+    fn explain_failure(&mut self, error: RuntimeError) -> RuntimeError {
+        let stalled = matches!(
+            error,
+            RuntimeError::StepSizeCollapsed { .. }
+                | RuntimeError::ImplicitStepCollapsed { .. }
+                | RuntimeError::StepSizeTooSmall { .. }
+                | RuntimeError::TooManySteps { .. }
+                | RuntimeError::ImplicitNotConverged { .. }
+        );
+        match self.closure.partition_figure() {
+            Some((closure, ratio)) if stalled && !(ratio >= crate::REPARTITION_THRESHOLD) => {
+                let model = self.model;
+                let own = self.closure.minimal_indices();
+                let minimal: Vec<usize> = if own.is_empty() {
+                    (0..model.dimensions().open_coordinates)
+                        .filter(|&j| model.is_minimal(j))
+                        .collect()
+                } else {
+                    own.to_vec()
+                };
+                RuntimeError::StalledAtDegeneratePartition {
+                    error: Box::new(error),
+                    partition: crate::DegeneratePartition {
+                        closure,
+                        dependent: crate::names::ErrorNames::of(model)
+                            .with_minimal(&minimal)
+                            .dependent_coordinates(),
+                        pivot_ratio: ratio,
+                    },
+                }
+            }
+            _ => error,
+        }
     }
 
     fn restore_checkpoint(&mut self) {

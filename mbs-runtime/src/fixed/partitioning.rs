@@ -2,9 +2,10 @@
 //! on compile-time sizes `N = f^b`, `F = f`, `Q = q` and `U` inputs.
 
 use crate::closed_loop::{
-    ClosureOptions, all_finite, condition_scales, ensure_finite, max_abs, newton_converged,
+    ClosureOptions, all_finite, block_pivot_ratio, condition_scales, ensure_finite, max_abs,
+    newton_converged,
 };
-use crate::error::{RuntimeError, check_finite, conditioning, mass_matrix_error};
+use crate::error::{ClosureKind, RuntimeError, check_finite, conditioning, mass_matrix_error};
 use crate::model::check_len;
 
 use super::dense::{Ldlt, Lu};
@@ -161,6 +162,12 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
         &self.dependent
     }
 
+    /// As [`crate::Partitioning::dependent_pivot_ratio`]: `min |u_kk| / max |u_kk|` of the
+    /// LU factorization of `C_d` at the last closure.
+    pub fn dependent_pivot_ratio(&self) -> f64 {
+        crate::closed_loop::pivot_ratio((0..Q).map(|k| self.cd.pivot(k)))
+    }
+
     /// Replace the warm start of the dependent coordinates by those of `yb`. The next closure
     /// starts from them as given; a held assembly branch stays held.
     pub fn set_warm_start(&mut self, yb: &[f64; N]) {
@@ -310,10 +317,13 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
             model.closing_conditions_fixed_at(&self.yb, t, &mut self.c);
             let converged = newton_converged(&self.c, &self.scales, &self.options, iterations, t)
                 .map_err(|e| {
+                let mut cj = [[0.0; N]; Q];
+                model.closing_jacobian_fixed_at(&self.yb, t, &mut cj);
                 e.with_conditioning(|| {
-                    let mut cj = [[0.0; N]; Q];
-                    model.closing_jacobian_fixed_at(&self.yb, t, &mut cj);
                     conditioning(nalgebra::DMatrix::from_fn(Q, Q, |r, k| cj[r][dependent[k]]))
+                })
+                .with_partition(ClosureKind::FixedSize, || {
+                    block_pivot_ratio(Q, |r, k| cj[r][dependent[k]])
                 })
             })?;
             if converged {
@@ -357,6 +367,12 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
                 at: String::new(),
                 pivot: s.pivot,
                 residual: max_abs(&self.c).1,
+                partition: None,
+            })
+            .map_err(|e| {
+                e.with_partition(ClosureKind::FixedSize, || {
+                    block_pivot_ratio(Q, |r, k| cd[r][k])
+                })
             })
     }
 
