@@ -83,9 +83,7 @@ pub use consistent_start::{ConsistentStart, START_TOLERANCE, check_open_start, c
 #[cfg(feature = "std")]
 pub use csv::{csv_header, write_csv};
 #[cfg(feature = "std")]
-pub use error::{
-    ClosureKind, CollapseCause, DegeneratePartition, MatrixProblem, RuntimeError,
-};
+pub use error::{ClosureKind, CollapseCause, DegeneratePartition, MatrixProblem, RuntimeError};
 #[cfg(feature = "std")]
 pub use excitation::{ConstantInputs, Excitation, Feedback, LinearFilter, Scenario, Signal};
 pub use fixed::{FixedDynamics, FixedEvaluation};
