@@ -3,14 +3,18 @@
 //! chapter-5 targets on the nonlinear planar model, the robustness corners and the actuator
 //! bandwidth. Each target is asserted at its stated value, so a design that misses one fails.
 
+use mbs_runtime::Multibody;
 use nalgebra::DMatrix;
 use pts_model::control::actuator::ActuatorParameters;
 use pts_model::control::analysis::{bandwidth_stability_limit, closed_loop_poles, margins};
+use pts_model::control::cancellation::cancellation_amplitudes_n;
 use pts_model::control::design::DesignModel;
 use pts_model::control::eigen::eigenvalues;
 use pts_model::control::lqg::{Lqg, LqgWeights, design_lqg, regulator_problem};
-use pts_model::control::robustness::{Grid, grid_factors, run_points};
+use pts_model::control::robustness::{CABIN_MASS, Grid, STIFFNESSES, grid_factors, run_points};
 use pts_model::control::simulation::{ControlOptions, simulate_controlled};
+use pts_model::scenario::{eq4_inputs, input_index};
+use pts_model::solver::apply_settings;
 use pts_model::solver::generated_model;
 
 /// The paper's passive RMS over 5–10 s (mg, README) and the 5× target.
@@ -165,4 +169,104 @@ fn mass_and_stiffness_corners_stay_below_10_mg() {
             "{p:?}"
         );
     }
+}
+
+#[test]
+fn the_cancellation_amplitudes_are_those_of_the_nonlinear_run() {
+    // The linear prediction of `cancellation` against the forces the LQG (whose internal
+    // model cancels the 1 Hz acceleration) really settles at on the nonlinear nominal model,
+    // half the peak-to-peak over 8–10 s (11 slowest-pole time constants after the start). The
+    // run cancels all but 0.22 mg of ≈ 17 mg (1.3 %), and the actuators are 20 Hz lags at
+    // 1 kHz: 2 % tolerance.
+    let (_, l) = design();
+    let model = generated_model();
+    let predicted = cancellation_amplitudes_n(&model).unwrap();
+    let run = simulate_controlled(&model, Some(l.controller), &ControlOptions::default()).unwrap();
+    for (i, &expected) in predicted.iter().enumerate() {
+        let (lo, hi) = run
+            .samples
+            .iter()
+            .filter(|s| s.t >= 8.0)
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), s| {
+                (lo.min(s.forces[i]), hi.max(s.forces[i]))
+            });
+        let measured = 0.5 * (hi - lo);
+        assert!(
+            (measured / expected - 1.0).abs() < 0.02,
+            "F_A{}: {measured} N in the run, {expected} N predicted",
+            i + 1
+        );
+    }
+    // Issue 18's estimate: about 4.0 kN and 1.0 kN.
+    assert!((3500.0..4500.0).contains(&predicted[0]), "{predicted:?}");
+    assert!((700.0..1500.0).contains(&predicted[1]), "{predicted:?}");
+}
+
+#[test]
+fn corners_that_need_more_force_than_the_actuators_have_stay_below_10_mg() {
+    // The corners whose complete 1 Hz cancellation needs a larger amplitude than the room
+    // between the static share and 0 N, from each corner's own linearization. Without the
+    // headroom governor they ended in a force clipped every cycle (8 corners, 17.6…19.9 mg);
+    // with it they must stay below 10 mg inside the force limits. The four largest demands
+    // run here (≈ 4 s each in the dev profile); all 64 corners run in
+    // `pts control robustness --corners` (README).
+    let (_, l) = design();
+    let nominal = generated_model();
+    let room = eq4_inputs(&nominal).unwrap()[input_index(&nominal, "F_A1").unwrap()]
+        - ActuatorParameters::default().force_min_n;
+    let value = |n: &str| nominal.parameter(n).unwrap();
+    let mut over: Vec<(f64, (f64, [f64; 5]))> = Vec::new();
+    for (mf, kf) in grid_factors(Grid::Corners) {
+        let mut model = generated_model();
+        let mut settings = vec![(CABIN_MASS.to_owned(), value(CABIN_MASS) * mf)];
+        for (i, n) in STIFFNESSES.iter().enumerate() {
+            settings.push(((*n).to_owned(), value(n) * kf[i]));
+        }
+        apply_settings(&mut model, &settings).unwrap();
+        let need = cancellation_amplitudes_n(&model).unwrap();
+        let worst = need[0].max(need[1]);
+        if worst > room {
+            over.push((worst, (mf, kf)));
+        }
+    }
+    // The corners the issue names: k_xB, k_βB × 0.8 and k_A × 1.2, and only those.
+    assert_eq!(over.len(), 8, "{over:?}");
+    assert!(
+        over.iter()
+            .all(|(_, (_, k))| k[0] == 0.8 && k[2] == 0.8 && k[3] == 1.2),
+        "{over:?}"
+    );
+    over.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let worst: Vec<(f64, [f64; 5])> = over.iter().take(4).map(|(_, c)| *c).collect();
+    let build = || -> Result<Box<dyn mbs_runtime::Multibody>, pts_model::error::PtsError> {
+        Ok(Box::new(generated_model()))
+    };
+    let points = run_points(&build, &l.controller, &worst, &ControlOptions::default())
+        .unwrap_or_else(|e| panic!("{e}"));
+    for p in &points {
+        assert!(p.cancellation_amplitude_n[0] > room, "{p:?}");
+        assert!(p.peak_mg < COMFORT_LIMIT_MG, "{p:?}");
+        assert!(
+            p.force_range_n[0] >= 0.0 && p.force_range_n[1] <= 12_000.0,
+            "{p:?}"
+        );
+    }
+}
+
+#[test]
+fn within_the_headroom_the_governor_leaves_the_law_alone() {
+    // The nominal run never comes near the force limits (≥ 948 N of 0…12 kN), so the law
+    // with the governor and the same law without it give the same run, bit for bit.
+    let (_, l) = design();
+    assert!(l.controller.headroom.is_some());
+    let mut plain = l.controller.clone();
+    plain.headroom = None;
+    let model = generated_model();
+    let options = ControlOptions {
+        t_end: 6.0,
+        ..ControlOptions::default()
+    };
+    let with = simulate_controlled(&model, Some(l.controller), &options).unwrap();
+    let without = simulate_controlled(&model, Some(plain), &options).unwrap();
+    assert_eq!(with.samples, without.samples);
 }

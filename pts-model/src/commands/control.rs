@@ -276,6 +276,27 @@ fn rust_constants(r: &DesignReport) -> String {
             e,
         );
     }
+    if let Some(h) = &r.law.headroom {
+        s += &format!(
+            "/// Headroom governor (`pts_model::control::headroom`): per command `i`, the utilisation\n\
+             /// `r_i = u_i/upper_i` (`u_i ≥ 0`) or `u_i/lower_i` of the limits about the feedforward, its\n\
+             /// peak `ρ_i` over the last `HEADROOM_WINDOW` samples, the leak\n\
+             /// `ε_i ← clamp(ε_i + HEADROOM_GAIN (ρ_i − HEADROOM_ONSET), 0, HEADROOM_MAX_LEAK)`, and the\n\
+             /// states `GOVERNED_STATES` of `ξ_(k+1)` less `C_ξ⁺ diag(ε) C_ξ ξ_(k+1)`, with `C_ξ` the\n\
+             /// columns `GOVERNED_STATES` of `C`.\n\
+             pub const GOVERNED_STATES: core::ops::Range<usize> = {}..{};\n\
+             /// Peak window (samples): one excitation period.\npub const HEADROOM_WINDOW: usize = {};\n\
+             /// Utilisation the governor holds the peak command at.\npub const HEADROOM_ONSET: f64 = {:e};\n\
+             /// Integral gain (per sample per unit of utilisation).\npub const HEADROOM_GAIN: f64 = {:e};\n\
+             /// Largest leak per sample.\npub const HEADROOM_MAX_LEAK: f64 = {:e};\n",
+            h.states.start,
+            h.states.end,
+            h.window,
+            h.settings.onset,
+            h.settings.integral_gain,
+            h.settings.max_leak_per_sample
+        );
+    }
     s
 }
 
@@ -538,17 +559,24 @@ fn run_robustness(args: &ControlRobustnessArgs) -> Result<(), PtsError> {
     );
     for p in &report.points {
         t += &format!(
-            "  m×{:.1} k×{:?}: peak {:7.3} mg, RMS {:7.3} mg, forces {:.0}…{:.0} N, linear |z|max {:.6}\n",
+            "  m×{:.1} k×{:?}: peak {:7.3} mg, RMS {:7.3} mg, forces {:.0}…{:.0} N, linear |z|max {:.6}, cancellation needs {:.0} / {:.0} N\n",
             p.mass_factor,
             p.stiffness_factors,
             p.peak_mg,
             p.rms_mg,
             p.force_range_n[0],
             p.force_range_n[1],
-            p.linear_spectral_radius
+            p.linear_spectral_radius,
+            p.cancellation_amplitude_n[0],
+            p.cancellation_amplitude_n[1]
         );
     }
-    t += &format!("worst peak over the grid: {:.3} mg\n", report.worst_peak_mg);
+    t += &format!(
+        "worst peak over the grid: {:.3} mg; {} of {} points below 10 mg\n",
+        report.worst_peak_mg,
+        report.points.iter().filter(|p| p.peak_mg < 10.0).count(),
+        report.points.len()
+    );
     t += &format!(
         "10 Hz actuators (half the design's): peak {:.3} mg, RMS {:.3} mg\n",
         report.half_bandwidth_peak_rms_mg[0], report.half_bandwidth_peak_rms_mg[1]

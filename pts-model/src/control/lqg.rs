@@ -32,16 +32,22 @@
 //! `A_c = [[Φ − Γ K_x − L C, −Γ K_ξ], [0, R]]`, `B_c = [L; B_r]`, `C_c = [−K_x, −K_ξ]`,
 //! `D_c = 0` (the command of sample `k` uses `y` up to `k − 1`: one sample of computation time).
 //!
-//! **Anti-windup.** The actuators cannot pull (0 N) nor push beyond 12 kN. On the robustness
-//! corners with `k_xB` × 0.8 and `k_A` × 1.2 (linearly stable, spectral radius 0.99886) the
-//! start transient clamps at 0 N, and without anti-windup the loop ends in a saturated
-//! oscillation of 55.7 mg (m × 0.8, k_xB, k_betaB, k_betaA × 0.8, k_zB, k_A × 1.2); without
-//! force limits the same corner reaches 0.33 mg. So the law carries the saturation gain
-//! `E = [Γ; −K_ξ⁺]` (`state_space` module docs): the observer propagates the clamped command
-//! (`x̂_{k+1} = Φ x̂_k + Γ sat(u_k) + L (y_k − C x̂_k)`), and the resonators are pulled back
-//! by what the clamp took away (back-calculation: `−K_ξ ΔΞ = sat(u) − u`, `K_ξ` of full row
-//! rank). With it that corner reaches 19.1 mg (observer part alone: 55.7 mg). Inside the
-//! limits the law is unchanged.
+//! **Anti-windup.** The actuators cannot pull (0 N) nor push beyond 12 kN. The law carries
+//! the saturation gain `E = [Γ; −K_ξ⁺]` (`state_space` module docs): the observer propagates
+//! the clamped command (`x̂_{k+1} = Φ x̂_k + Γ sat(u_k) + L (y_k − C x̂_k)`), and the
+//! resonators are pulled back by what the clamp took away (back-calculation:
+//! `−K_ξ ΔΞ = sat(u) − u`, `K_ξ` of full row rank). Inside the limits the law is unchanged.
+//!
+//! **Headroom.** Where the plant's complete 1 Hz cancellation needs more force than the room
+//! between the static share and a limit ([`super::cancellation`]: on 8 of the 64 robustness
+//! corners, ≈ 6.1 kN of rear actuator amplitude against 5003 N down to 0 N), the clamp acts
+//! every cycle; with the anti-windup above the 1 Hz residual stays small, but the clipped
+//! force rings the structure (peak 19.1 mg on the worst corner). The law therefore carries a
+//! [`HeadroomGovernor`] on the resonator states ([`super::headroom`]): when a command's peak
+//! over the last excitation period exceeds 0.9 of its room, the resonators' share of that
+//! command leaks until the peak settles there, trading part of the cancellation for a force
+//! that stays inside the limits (worst corner 6.2 mg). Below 0.9 of the room — the nominal
+//! planar and spatial runs — it does nothing.
 
 use std::f64::consts::PI;
 
@@ -49,6 +55,7 @@ use nalgebra::DMatrix;
 use serde::Serialize;
 
 use super::design::DesignModel;
+use super::headroom::{HeadroomGovernor, HeadroomSettings};
 use super::riccati::{DareSolution, solve_dare};
 use super::state_space::DiscreteLti;
 use crate::error::PtsError;
@@ -148,6 +155,11 @@ pub fn resonators(hz: f64, period_s: f64, outputs: usize) -> (DMatrix<f64>, DMat
     (a, b)
 }
 
+/// One period of the excitation `1/hz` (s) in samples of `period_s` (s), at least 1.
+pub fn excitation_period_samples(hz: f64, period_s: f64) -> usize {
+    ((1.0 / (hz * period_s)).round() as usize).max(1)
+}
+
 /// The regulator's Riccati problem on `z = [x; ξ]`.
 pub fn regulator_problem(design: &DesignModel, w: &LqgWeights) -> Result<RiccatiProblem, PtsError> {
     w.check()?;
@@ -232,12 +244,21 @@ pub fn design_lqg(design: &DesignModel, weights: &LqgWeights) -> Result<Lqg, Pts
     let d = DMatrix::zeros(m, p);
     // Anti-windup (module docs): the observer propagates the clamped command, the resonators
     // are pulled back by the clamp's excess; `K_ξ` (2 × 4) has full row rank, so `K_ξ K_ξ⁺ = I`.
+    // The headroom governor leaks the resonators' share of a command that runs out of room.
     let mut e = DMatrix::zeros(nc, m);
     e.view_mut((0, 0), (n, m)).copy_from(&design.gamma);
     if let Ok(back) = kxi.clone().pseudo_inverse(1e-12) {
         e.view_mut((n, 0), (2 * p, m)).copy_from(&(-back));
     }
-    let controller = DiscreteLti::new(a, b, c, d, design.period_s).with_saturation_gain(e);
+    let governed = c.columns(n, 2 * p).into_owned();
+    let controller = DiscreteLti::new(a, b, c, d, design.period_s)
+        .with_saturation_gain(e)
+        .with_headroom(HeadroomGovernor::new(
+            n..n + 2 * p,
+            governed,
+            excitation_period_samples(weights.excitation_hz, design.period_s),
+            HeadroomSettings::default(),
+        )?);
     Ok(Lqg {
         weights: *weights,
         regulator,

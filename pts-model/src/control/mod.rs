@@ -8,9 +8,11 @@
 //! - [`state_space`]: discrete-time linear systems (the controllers' form),
 //! - [`plant`]: an excitation plus the actuator states as one [`mbs_runtime::Excitation`], and
 //!   where the planar actuators sit in a model (a pair each on the spatial model),
+//! - [`cancellation`]: the 1 Hz force amplitudes the complete cancellation needs,
 //! - [`design`]: the linearized design model (plant + actuators, ZOH) and the skyhook design,
 //! - [`eigen`]: eigenvalues of badly scaled matrices (balancing, real Schur form),
 //! - [`riccati`]: the discrete algebraic Riccati equation (structured doubling) and the LQR gain,
+//! - [`headroom`]: the leak of the internal model near the actuator limits,
 //! - [`lqg`]: the LQG controller with an internal model of the 1 Hz excitation,
 //! - [`analysis`]: closed-loop poles and the loop-at-a-time margins at each actuator input,
 //! - [`robustness`]: the run on a grid of masses and stiffnesses off their nominal values,
@@ -20,9 +22,11 @@
 
 pub mod actuator;
 pub mod analysis;
+pub mod cancellation;
 pub mod design;
 pub mod eigen;
 pub mod figure;
+pub mod headroom;
 pub mod lqg;
 pub mod plant;
 pub mod riccati;

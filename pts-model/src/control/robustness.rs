@@ -6,7 +6,8 @@
 //! [`crate::solver::apply_settings`] path as `pts simulate --set`), one closed-loop run per
 //! point, plus the spectral radius of the law's sampled closed loop on that point's own
 //! linearization (which tells a loop the linear model already loses from one that only the
-//! nonlinear run, through actuator saturation, loses). The five stiffnesses of Table 2 are `k_xB`, `k_zB` (frame bushing, N/m), `k_betaB`
+//! nonlinear run, through actuator saturation, loses), and the 1 Hz force amplitudes the
+//! complete cancellation needs there ([`super::cancellation`]). The five stiffnesses of Table 2 are `k_xB`, `k_zB` (frame bushing, N/m), `k_betaB`
 //! (frame bushing, N m/rad), `k_A` (actuator stroke, N/m) and `k_betaA` (actuator pivots,
 //! N m/rad); each damping constant is defined as √(its stiffness) in the spec, so it follows.
 //! Two grids:
@@ -19,6 +20,7 @@ use mbs_runtime::Multibody;
 use serde::Serialize;
 
 use super::analysis::closed_loop_poles;
+use super::cancellation::cancellation_amplitudes_n;
 use super::design::DesignModel;
 use super::simulation::{ControlOptions, simulate_controlled};
 use super::state_space::DiscreteLti;
@@ -59,6 +61,10 @@ pub struct GridPoint {
     /// model (the point's model linearized about its Eq. 4, nominal actuators): below 1 when
     /// the linear loop is stable, whatever the nonlinear run does (actuator saturation).
     pub linear_spectral_radius: f64,
+    /// The steady 1 Hz force amplitudes `[F_A1, F_A2]` (N) that cancel the excitation on this
+    /// point's linearization ([`super::cancellation`]): above the room between the static
+    /// share and a force limit, the actuators cannot cancel it completely.
+    pub cancellation_amplitude_n: [f64; 2],
 }
 
 /// The factor sets `(mass, [stiffnesses])` of `grid`.
@@ -124,6 +130,7 @@ pub fn run_points(
             .iter()
             .map(|p| p.magnitude)
             .fold(0.0, f64::max);
+        let cancellation_amplitude_n = cancellation_amplitudes_n(model.as_ref())?;
         let run = simulate_controlled(model.as_ref(), Some(controller), options)?;
         let comfort = run.comfort();
         let window = |v: Option<f64>| {
@@ -137,6 +144,7 @@ pub fn run_points(
             rms_mg: window(comfort.rms_abs_acc_mg_5_10)?,
             force_range_n: run.force_range_n(),
             linear_spectral_radius,
+            cancellation_amplitude_n,
         });
     }
     Ok(points)

@@ -9,9 +9,16 @@
 //! observer-based law with `E = [Γ; 0]` this makes the observer propagate the command the
 //! actuators really follow instead of the one it asked for; inside the limits it is the
 //! linear law exactly (the closed-loop poles and the margins are those of `A, B, C, D`).
+//!
+//! # Headroom governor
+//! A law with a [`HeadroomGovernor`] also leaks some of its states when its commands come near
+//! the limits over a window ([`super::headroom`]); away from the limits it is `A, B, C, D`
+//! exactly.
 
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
+
+use super::headroom::HeadroomGovernor;
 
 /// A discrete-time linear system with its state, sample period `period_s` (s).
 #[derive(Clone, Debug, PartialEq)]
@@ -28,6 +35,8 @@ pub struct DiscreteLti {
     pub period_s: f64,
     /// Saturation gain `E` (state units per N of clamped command), if the law has one.
     pub saturation_gain: Option<DMatrix<f64>>,
+    /// Leak of some states near the command limits, if any ([`super::headroom`]).
+    pub headroom: Option<HeadroomGovernor>,
     state: DVector<f64>,
 }
 
@@ -47,6 +56,9 @@ pub struct LtiJson {
     /// Saturation gain `E` by rows, if any (module docs).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub e: Option<Vec<Vec<f64>>>,
+    /// The headroom governor's settings, if any ([`super::headroom`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub headroom: Option<HeadroomGovernor>,
 }
 
 /// Rows of `m`.
@@ -73,6 +85,7 @@ impl DiscreteLti {
             d,
             period_s,
             saturation_gain: None,
+            headroom: None,
             state: DVector::zeros(n),
         }
     }
@@ -83,9 +96,23 @@ impl DiscreteLti {
         self
     }
 
+    /// The same law with a headroom governor ([`super::headroom`]).
+    pub fn with_headroom(mut self, governor: HeadroomGovernor) -> Self {
+        self.headroom = Some(governor);
+        self
+    }
+
+    /// The current state `ξ_k` (the law's own units).
+    pub fn state(&self) -> &[f64] {
+        self.state.as_slice()
+    }
+
     /// Set the state to zero.
     pub fn reset(&mut self) {
         self.state.fill(0.0);
+        if let Some(g) = &mut self.headroom {
+            g.reset();
+        }
     }
 
     /// One sample: output `u_k` for input `y_k`, then advance the state.
@@ -106,6 +133,12 @@ impl DiscreteLti {
         if let Some(e) = &self.saturation_gain {
             next += e * (&limited - &u);
         }
+        if let Some(g) = &mut self.headroom {
+            let states = g.states.clone();
+            if states.end <= next.len() {
+                g.govern(u.as_slice(), lower, upper, &mut next.as_mut_slice()[states]);
+            }
+        }
         self.state = next;
         limited.iter().copied().collect()
     }
@@ -119,6 +152,7 @@ impl DiscreteLti {
             d: rows(&self.d),
             period_s: self.period_s,
             e: self.saturation_gain.as_ref().map(rows),
+            headroom: self.headroom.clone(),
         }
     }
 }
