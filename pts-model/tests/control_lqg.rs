@@ -206,8 +206,8 @@ fn the_cancellation_amplitudes_are_those_of_the_nonlinear_run() {
 fn corners_that_need_more_force_than_the_actuators_have_stay_below_10_mg() {
     // The corners whose complete 1 Hz cancellation needs a larger amplitude than the room
     // between the static share and 0 N, from each corner's own linearization. Without the
-    // headroom governor they ended in a force clipped every cycle (8 corners, 17.6…19.9 mg);
-    // with it they must stay below 10 mg inside the force limits. The four largest demands
+    // headroom governor the eight largest demands ended in a force clipped every cycle
+    // (17.6…19.9 mg); with it they must stay below 10 mg inside the force limits. The four largest demands
     // run here (≈ 4 s each in the dev profile); all 64 corners run in
     // `pts control robustness --corners` (README).
     let (_, l) = design();
@@ -229,13 +229,17 @@ fn corners_that_need_more_force_than_the_actuators_have_stay_below_10_mg() {
             over.push((worst, (mf, kf)));
         }
     }
-    // The corners the issue names: k_xB, k_βB × 0.8 and k_A × 1.2, and only those.
-    assert_eq!(over.len(), 8, "{over:?}");
+    // 16 corners: all with k_xB × 0.8 and k_A × 1.2. The eight that also have k_βB × 0.8 need
+    // ≈ 6.05 kN (the ones that missed); with k_βB × 1.2, ≈ 5.19 kN (they passed before, with a
+    // short clamp).
+    assert_eq!(over.len(), 16, "{over:?}");
     assert!(
-        over.iter()
-            .all(|(_, (_, k))| k[0] == 0.8 && k[2] == 0.8 && k[3] == 1.2),
+        over.iter().all(|(_, (_, k))| k[0] == 0.8 && k[3] == 1.2),
         "{over:?}"
     );
+    let large = over.iter().filter(|(need, _)| *need > 6000.0);
+    assert!(large.clone().count() == 8, "{over:?}");
+    assert!(large.clone().all(|(_, (_, k))| k[2] == 0.8), "{over:?}");
     over.sort_by(|a, b| b.0.total_cmp(&a.0));
     let worst: Vec<(f64, [f64; 5])> = over.iter().take(4).map(|(_, c)| *c).collect();
     let build = || -> Result<Box<dyn mbs_runtime::Multibody>, pts_model::error::PtsError> {
