@@ -28,9 +28,10 @@
 //! The integral makes the leak settle at the value that holds the peak command at `ρ_*` of
 //! the room (a proportional leak either left the clamp in place or, strong enough to remove
 //! it, set the resonators oscillating at half the excitation frequency). While no command
-//! reaches `ρ_*` the leak stays 0 and the law is its linear self: the nominal chapter-5 runs
-//! use at most 0.81 (planar) and 0.84 (spatial) of the room, below `ρ_* = 0.9`, and the
-//! closed-loop poles and margins are those of the linear law.
+//! reaches `ρ_*` the leak stays 0 and the law is its linear self, and the closed-loop poles
+//! and margins are those of the linear law. The nominal planar run is bit for bit the run
+//! without the governor (`tests/control_lqg.rs`); its forces come down to 948 N (0.81 of the
+//! room), the spatial run's to 801 N (0.84).
 
 use std::ops::Range;
 
@@ -54,7 +55,8 @@ impl Default for HeadroomSettings {
     /// `ρ_* = 0.9`, `ε_max = 5e-3` per sample (a 0.2 s time constant at 1 kHz), `κ = 3e-6`:
     /// measured on the worst corner (m_c, k_xB, k_βB, k_βA × 0.8, k_zB, k_A × 1.2), peak
     /// 5–10 s: κ = 1e-6: 9.4 mg, 3e-6: 6.2 mg, 1e-5: 7.5 mg (ρ_* = 0.9); ρ_* = 0.85 with
-    /// κ = 3e-6: 7.2 mg. 0.9 also keeps the spatial run (0.84 of the room) clear of it.
+    /// κ = 3e-6: 7.2 mg. 0.9 also leaves room above the spatial run's forces (down to 801 N,
+    /// 0.84 of the room).
     fn default() -> Self {
         HeadroomSettings {
             onset: 0.9,
