@@ -116,7 +116,7 @@ pub fn scenario_of(
     };
     if matches!(
         scenario.integrator,
-        Integrator::Radau5 | Integrator::Rk4 | Integrator::Sdirk3
+        Integrator::Dop853 | Integrator::Radau5 | Integrator::Rk4 | Integrator::Sdirk3
     ) {
         return Err(format!(
             "scenario `{}`: the FMU's co-simulation integrates with Dormand–Prince (integrator \

@@ -91,9 +91,9 @@ pub use fixed::{FixedMultibody, FixedPartitioning};
 pub use generic::{GenericError, GenericModel};
 #[cfg(feature = "std")]
 pub use integrate::{
-    DormandPrince, DormandPrinceOptions, IntegrationReport, IntegratorRun, Method, Observer,
-    Radau5, Radau5Options, Rk4, Sdirk3, SdirkOptions, Statistics, StepHook, integrate_sampled,
-    integrate_sampled_with_steps,
+    Dop853, Dop853Options, DormandPrince, DormandPrinceOptions, IntegrationReport, IntegratorRun,
+    Method, Observer, Radau5, Radau5Options, Rk4, Sdirk3, SdirkOptions, Statistics, StepHook,
+    integrate_sampled, integrate_sampled_with_steps,
 };
 #[cfg(feature = "std")]
 pub use linearize::{LinearModel, linearize};

@@ -278,7 +278,7 @@ pub struct Sample<'a> {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Integration {
     /// Which adaptive integrators ran over which interval, and why (`auto`, `dopri5`,
-    /// `radau5`); `None` for the fixed-step ones (`rk4`, `sdirk3`).
+    /// `dop853`, `radau5`); `None` for the fixed-step ones (`rk4`, `sdirk3`).
     pub report: Option<IntegrationReport>,
     /// The work of the adaptive integrators added up (steps, right-hand sides, Jacobians).
     pub statistics: Option<Statistics>,
@@ -318,6 +318,7 @@ pub fn integrator_name(integrator: Integrator) -> &'static str {
     match integrator {
         Integrator::Auto => "auto",
         Integrator::DormandPrince => "dopri5",
+        Integrator::Dop853 => "dop853",
         Integrator::Radau5 => "radau5",
         Integrator::Rk4 => "rk4",
         Integrator::Sdirk3 => "sdirk3",
@@ -530,6 +531,7 @@ fn integrate<M: Multibody + ?Sized, S: Recorded>(
     let method = match scenario.integrator {
         Integrator::Auto => Some(Method::Auto),
         Integrator::DormandPrince => Some(Method::DormandPrince),
+        Integrator::Dop853 => Some(Method::Dop853),
         Integrator::Radau5 => Some(Method::Radau5),
         Integrator::Rk4 | Integrator::Sdirk3 => None,
     };

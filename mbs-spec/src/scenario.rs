@@ -14,7 +14,7 @@
 //! t_end = 2.0                   # s, required
 //! rate = 1000.0                 # output samples per second (Hz), default 100
 //! integrator = "auto"           # "auto" (default: dopri5, radau5 once the stiffness test
-//!                               # fires) | "dopri5" | "radau5" | "rk4" | "sdirk3"
+//!                               # fires) | "dopri5" | "dop853" | "radau5" | "rk4" | "sdirk3"
 //! step = 1e-4                   # s, the fixed step of "rk4", "sdirk3" (default: 1/(10 rate))
 //! rtol = 1e-10                  # relative tolerance (default 1e-8)
 //! atol = 1e-12                  # absolute tolerance, state units (default 1e-10)
@@ -77,6 +77,9 @@ pub enum Integrator {
     Auto,
     /// Dormand–Prince 5(4), adaptive, with dense output at the sample times.
     DormandPrince,
+    /// Dormand–Prince 8(5,3) (DOP853), adaptive, seventh-order dense output at the sample
+    /// times: fewer steps than Dormand–Prince 5(4) at tight tolerances.
+    Dop853,
     /// Radau IIA 5, adaptive, implicit (stiff couplings), dense output at the sample times.
     Radau5,
     /// Classical Runge–Kutta 4 with a fixed step.
@@ -559,6 +562,7 @@ impl Reader<'_> {
             &[
                 ("auto", Integrator::Auto),
                 ("dopri5", Integrator::DormandPrince),
+                ("dop853", Integrator::Dop853),
                 ("radau5", Integrator::Radau5),
                 ("rk4", Integrator::Rk4),
                 ("sdirk3", Integrator::Sdirk3),
@@ -1227,6 +1231,7 @@ components = [0, "F"]
         for (name, integrator) in [
             ("auto", Integrator::Auto),
             ("dopri5", Integrator::DormandPrince),
+            ("dop853", Integrator::Dop853),
             ("radau5", Integrator::Radau5),
             ("rk4", Integrator::Rk4),
             ("sdirk3", Integrator::Sdirk3),

@@ -322,6 +322,8 @@ pub enum IntegratorArg {
     Auto,
     /// Dormand–Prince 5(4) (explicit) throughout.
     Dopri5,
+    /// Dormand–Prince 8(5,3) (explicit, eighth order, for tight tolerances) throughout.
+    Dop853,
     /// Radau IIA 5 (implicit, L-stable) throughout.
     Radau5,
 }
@@ -331,6 +333,7 @@ impl From<IntegratorArg> for mbs_runtime::Method {
         match value {
             IntegratorArg::Auto => mbs_runtime::Method::Auto,
             IntegratorArg::Dopri5 => mbs_runtime::Method::DormandPrince,
+            IntegratorArg::Dop853 => mbs_runtime::Method::Dop853,
             IntegratorArg::Radau5 => mbs_runtime::Method::Radau5,
         }
     }

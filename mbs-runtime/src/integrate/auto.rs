@@ -16,7 +16,9 @@
 use nalgebra::DMatrix;
 
 use super::forward_differences::ForwardDifferences;
-use super::{DormandPrince, DormandPrinceOptions, Observer, Radau5, Radau5Options, Statistics};
+use super::{
+    Dop853, DormandPrince, DormandPrinceOptions, Observer, Radau5, Radau5Options, Statistics,
+};
 use crate::error::RuntimeError;
 use crate::system::OdeSystem;
 
@@ -27,16 +29,19 @@ pub enum Method {
     Auto,
     /// Dormand–Prince 5(4) throughout.
     DormandPrince,
+    /// Dormand–Prince 8(5,3) (DOP853) throughout.
+    Dop853,
     /// Radau IIA 5 throughout.
     Radau5,
 }
 
 impl Method {
-    /// The name used on command lines and in reports (`auto`, `dopri5`, `radau5`).
+    /// The name used on command lines and in reports (`auto`, `dopri5`, `dop853`, `radau5`).
     pub fn name(self) -> &'static str {
         match self {
             Method::Auto => "auto",
             Method::DormandPrince => "dopri5",
+            Method::Dop853 => "dop853",
             Method::Radau5 => "radau5",
         }
     }
@@ -180,8 +185,9 @@ pub fn integrate_sampled_with_steps<S: OdeSystem + ?Sized>(
             runs: vec![radau(system, t0, true, x, &mut observer, step_hook)?],
             reason: "radau5 asked for".into(),
         }),
-        Method::DormandPrince | Method::Auto => {
+        Method::DormandPrince | Method::Dop853 | Method::Auto => {
             let auto = method == Method::Auto;
+            let explicit_method = if auto { auto_explicit(rtol) } else { method };
             let (rho, probe) = if auto {
                 spectral_radius(system, t0, x)?
             } else {
@@ -192,12 +198,15 @@ pub fn integrate_sampled_with_steps<S: OdeSystem + ?Sized>(
                 spectral_radius: rho,
                 ..DormandPrinceOptions::with_tolerances(rtol, atol)
             };
-            let mut dopri = DormandPrince::new(n, options);
+            let mut dopri = Explicit::new(explicit_method, n, options);
+            let name = explicit_method.name();
             // The last sample written, to continue from if Dormand–Prince fails.
             let mut last_sample = (t0, x.to_vec());
             // After every accepted step the system's warm start (a loop closure's dependent
             // coordinates) is at the accepted state: remember it, so that a fallback does not
-            // start from where rejected or failed trial states left it.
+            // start from where rejected or failed trial states left it. DOP853 checkpoints
+            // itself at the accepted state, before its dense-output stages (evaluated after
+            // it, inside the step): a checkpoint after them would be at the last of those.
             let mut checkpointing_hook =
                 |system: &mut S, t: f64, dense: &dyn Fn(f64, &mut [f64])| {
                     system.checkpoint();
@@ -217,7 +226,7 @@ pub fn integrate_sampled_with_steps<S: OdeSystem + ?Sized>(
                     last_sample.1.copy_from_slice(state);
                     observer(t, state)
                 },
-                if auto {
+                if auto && explicit_method == Method::DormandPrince {
                     &mut checkpointing_hook
                 } else {
                     step_hook
@@ -227,7 +236,7 @@ pub fn integrate_sampled_with_steps<S: OdeSystem + ?Sized>(
             statistics.evaluations += probe;
             statistics.jacobians += usize::from(auto);
             let mut runs = vec![IntegratorRun {
-                method: Method::DormandPrince,
+                method: dopri.method(),
                 from: t0,
                 to: dopri.time(),
                 statistics,
@@ -247,7 +256,7 @@ pub fn integrate_sampled_with_steps<S: OdeSystem + ?Sized>(
                 return Ok(IntegrationReport {
                     runs,
                     reason: format!(
-                        "auto: dopri5 failed after t = {failed_at:.6} s ({e}); radau5 from the \
+                        "auto: {name} failed after t = {failed_at:.6} s ({e}); radau5 from the \
                          last sample before, t = {t:.6} s (spectral radius at the start \
                          {rho:.3e} 1/s)"
                     ),
@@ -259,18 +268,104 @@ pub fn integrate_sampled_with_steps<S: OdeSystem + ?Sized>(
                     let t = dopri.time();
                     runs.push(radau(system, t, false, x, &mut observer, step_hook)?);
                     format!(
-                        "auto: dopri5's stiffness test fired at t = {t:.6} s (h·|λ| ≈ {ratio:.2} \
+                        "auto: {name}'s stiffness test fired at t = {t:.6} s (h·|λ| ≈ {ratio:.2} \
                          on 15 steps, with |λ| up to the spectral radius {rho:.3e} 1/s: the step \
                          is limited by stability, not accuracy); radau5 from there"
                     )
                 }
                 _ if auto => format!(
-                    "auto: dopri5 throughout (the stiffness test did not fire; spectral radius \
-                     at the start {rho:.3e} 1/s)"
+                    "auto: {name} throughout (the stiffness test did not fire; spectral radius \
+                     at the start {rho:.3e} 1/s){}",
+                    auto_reason(rtol)
                 ),
-                _ => "dopri5 asked for".into(),
+                _ => format!("{name} asked for"),
             };
             Ok(IntegrationReport { runs, reason })
+        }
+    }
+}
+
+/// Relative tolerances at or below which [`Method::Auto`] starts with DOP853 rather than
+/// Dormand–Prince 5(4).
+pub const AUTO_DOP853_AT_OR_BELOW: f64 = 0.0;
+
+/// The explicit integrator [`Method::Auto`] starts with at `rtol`.
+pub fn auto_explicit(rtol: f64) -> Method {
+    if rtol <= AUTO_DOP853_AT_OR_BELOW {
+        Method::Dop853
+    } else {
+        Method::DormandPrince
+    }
+}
+
+/// Why auto chose its explicit integrator (appended to the report's reason).
+fn auto_reason(rtol: f64) -> String {
+    match auto_explicit(rtol) {
+        Method::Dop853 => format!("; dop853 because rtol = {rtol:e} ≤ {AUTO_DOP853_AT_OR_BELOW:e}"),
+        _ => String::new(),
+    }
+}
+
+/// The explicit integrator of a run: Dormand–Prince 5(4) or 8(5,3), behind one interface.
+enum Explicit {
+    Dopri5(DormandPrince),
+    Dop853(Dop853),
+}
+
+impl Explicit {
+    fn new(method: Method, n: usize, options: DormandPrinceOptions) -> Self {
+        match method {
+            Method::Dop853 => Explicit::Dop853(Dop853::new(n, options)),
+            _ => Explicit::Dopri5(DormandPrince::new(n, options)),
+        }
+    }
+
+    fn method(&self) -> Method {
+        match self {
+            Explicit::Dopri5(_) => Method::DormandPrince,
+            Explicit::Dop853(_) => Method::Dop853,
+        }
+    }
+
+    fn time(&self) -> f64 {
+        match self {
+            Explicit::Dopri5(d) => d.time(),
+            Explicit::Dop853(d) => d.time(),
+        }
+    }
+
+    fn statistics(&self) -> Statistics {
+        match self {
+            Explicit::Dopri5(d) => d.statistics(),
+            Explicit::Dop853(d) => d.statistics(),
+        }
+    }
+
+    fn stiffness_detected(&self) -> Option<(f64, f64)> {
+        match self {
+            Explicit::Dopri5(d) => d.stiffness_detected(),
+            Explicit::Dop853(d) => d.stiffness_detected(),
+        }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn integrate_with_steps<S: OdeSystem + ?Sized>(
+        &mut self,
+        system: &mut S,
+        t0: f64,
+        x: &mut [f64],
+        t_end: f64,
+        sample_interval: f64,
+        observer: impl Observer,
+        step_hook: &mut super::StepHook<'_, S>,
+    ) -> Result<Statistics, RuntimeError> {
+        match self {
+            Explicit::Dopri5(d) => {
+                d.integrate_with_steps(system, t0, x, t_end, sample_interval, observer, step_hook)
+            }
+            Explicit::Dop853(d) => {
+                d.integrate_with_steps(system, t0, x, t_end, sample_interval, observer, step_hook)
+            }
         }
     }
 }

@@ -1,5 +1,6 @@
 //! Time integrators over preallocated buffers: adaptive Dormand–Prince 5(4) with dense output
-//! ([`DormandPrince`]), adaptive Radau IIA of order 5 with dense output ([`Radau5`]) for stiff
+//! ([`DormandPrince`]), adaptive Dormand–Prince 8(5,3) with seventh-order dense output
+//! ([`Dop853`]) for tight tolerances, adaptive Radau IIA of order 5 with dense output ([`Radau5`]) for stiff
 //! couplings, fixed-step classical Runge–Kutta ([`Rk4`]) for real-time loops, and a fixed-step
 //! L-stable implicit SDIRK method ([`Sdirk3`]).
 //!
@@ -10,7 +11,7 @@
 //! and one step must allocate nothing, including the closure and the reduced solve that the
 //! crate's `ODE::diff` would call. `ode_solvers` pins nalgebra 0.34. The methods here are the
 //! textbook ones (Hairer, Nørsett & Wanner, *Solving ODEs I*, II.4–II.6 for DOPRI5 and its
-//! dense output; Alexander 1977 for SDIRK3) over buffers the integrator owns.
+//! dense output; II.10 and `dop853.f` for DOP853; Alexander 1977 for SDIRK3) over buffers the integrator owns.
 //!
 //! # Observers
 //! `integrate` calls `observer(t, x)` at the start and at every sample (adaptive) or step
@@ -18,6 +19,7 @@
 //! observer returns `Err` to stop the run with that error.
 
 mod auto;
+mod dop853;
 mod dopri5;
 mod forward_differences;
 mod radau5;
@@ -27,6 +29,7 @@ mod sdirk;
 pub use auto::{
     IntegrationReport, IntegratorRun, Method, integrate_sampled, integrate_sampled_with_steps,
 };
+pub use dop853::{Dop853, Dop853Options};
 pub use dopri5::{DormandPrince, DormandPrinceOptions, Statistics};
 pub use radau5::{Radau5, Radau5Options};
 pub use rk4::Rk4;

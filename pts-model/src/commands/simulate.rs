@@ -38,7 +38,7 @@ pub struct SimulateRecord<'a> {
     pub t_end_s: f64,
     /// Output sample rate (Hz).
     pub rate_hz: f64,
-    /// The `--integrator` asked for (`auto`, `dopri5`, `radau5`).
+    /// The `--integrator` asked for (`auto`, `dopri5`, `dop853`, `radau5`).
     pub integrator: String,
     /// Which integrators ran and why.
     pub integration: &'a str,
