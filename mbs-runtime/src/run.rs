@@ -625,13 +625,14 @@ mod tests {
         let (z, zd) = closed_form(1.3, 5.0);
         // Bounds on the error of z (m); ż's is 20 times (ω = 20 rad/s). Measured: the
         // adaptive methods at rtol 1e-10, atol 1e-12 (|z| ≈ 0.02 m over 4 periods) 2.5e-12 m
-        // (DOPRI5) and 9.7e-13 m (Radau5), ż 8.1e-11 m/s; RK4 at h = 1 ms (fourth order, error
+        // (DOPRI5), DOP853 within the same bound, and 9.7e-13 m (Radau5), ż 8.1e-11 m/s; RK4 at h = 1 ms (fourth order, error
         // ∝ (ωh)⁴) 1.5e-10 m, 1.7e-9 m/s; SDIRK3 (third order, L-stable, damps more) 1.5e-8 m,
         // 4.6e-7 m/s. Each bound is a few times the measured error, below what the next
         // lower order would give.
         for (integrator, tolerance, adaptive) in [
             (Integrator::Auto, 1e-10, true),
             (Integrator::DormandPrince, 1e-10, true),
+            (Integrator::Dop853, 1e-10, true),
             (Integrator::Radau5, 1e-10, true),
             (Integrator::Rk4, 1e-9, false),
             (Integrator::Sdirk3, 1e-7, false),

@@ -1,4 +1,4 @@
-//! One integration step allocates nothing: RK4, Dormand–Prince and SDIRK3 steps on the
+//! One integration step allocates nothing: RK4, Dormand–Prince 5(4), DOP853 and SDIRK3 steps on the
 //! closed-loop partitioned system and on the multiplier system, counted by a global allocator.
 #![allow(clippy::needless_range_loop)]
 
@@ -6,8 +6,8 @@ mod common;
 
 use common::*;
 use mbs_runtime::{
-    DormandPrince, DormandPrinceOptions, LinearFilter, MultiplierSystem, OdeSystem,
-    PartitionedSystem, Rk4, Scenario, Sdirk3, SdirkOptions,
+    Dop853, Dop853Options, DormandPrince, DormandPrinceOptions, LinearFilter, MultiplierSystem,
+    OdeSystem, PartitionedSystem, Rk4, Scenario, Sdirk3, SdirkOptions,
 };
 
 // dhat's allocator counts every block; the workspace forbids `unsafe`, so no hand-written
@@ -54,6 +54,15 @@ fn integration_steps_do_not_allocate() {
     );
     assert!(dp.time() > 0.0);
 
+    let mut dop = Dop853::new(n, Dop853Options::with_tolerances(1e-10, 1e-12));
+    dop.start(&mut sys, 0.0, &x).unwrap();
+    let count = allocations(|| {
+        let t = dop.step(&mut sys, 1.0).unwrap();
+        dop.dense_output(0.5 * t, &mut dense);
+    });
+    assert_eq!(count, 0, "DOP853 step on the partitioned system allocated");
+    assert!(dop.time() > 0.0);
+
     let mut sdirk = Sdirk3::new(n, SdirkOptions::default());
     let count = allocations(|| sdirk.step(&mut sys, 0.0, &mut x, 1e-3).unwrap());
     assert_eq!(count, 0, "SDIRK3 step allocated");
@@ -75,6 +84,13 @@ fn integration_steps_do_not_allocate() {
         count, 0,
         "Dormand–Prince step on the multiplier system allocated"
     );
+    // DOP853 with the projection of the multiplier formulation after the step.
+    let mut dopm = Dop853::new(xm.len(), Dop853Options::default());
+    dopm.start(&mut mult, 0.0, &xm).unwrap();
+    let count = allocations(|| {
+        dopm.step(&mut mult, 1.0).unwrap();
+    });
+    assert_eq!(count, 0, "DOP853 step on the multiplier system allocated");
 
     // The counter works: an allocation is seen.
     assert!(allocations(|| drop(std::hint::black_box(vec![1.0_f64; 8]))) >= 1);

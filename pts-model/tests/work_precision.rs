@@ -15,7 +15,7 @@ fn errors_fall_with_the_tolerance_on_every_curve() {
     let model = generated_model();
     // 0.2 s covers the start-up transient of the rail disturbance (the largest accelerations).
     let wp = measure(&model, 0.2, &[1e-5, 1e-9], |_| {}).unwrap();
-    assert_eq!(wp.points.len(), 8);
+    assert_eq!(wp.points.len(), 12);
     // The references (dopri5 and radau5 at rtol 1e-13) on millimetre coordinates: their
     // difference is a few 1e-15 m; 1e-12 bounds it with margin and stays far below the
     // errors at rtol 1e-9 (measured ~1e-12 … 1e-10 m).
@@ -41,5 +41,5 @@ fn errors_fall_with_the_tolerance_on_every_curve() {
         // rtol 1e-9 on millimetre coordinates: measured 5e-15 … 3e-13 against the reference.
         assert!(e_tight < 1e-11, "{}", wp.table());
     }
-    assert_eq!(wp.curves().len(), 4);
+    assert_eq!(wp.curves().len(), 6);
 }

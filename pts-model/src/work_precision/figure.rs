@@ -12,7 +12,14 @@ use crate::plot::PlotError;
 use crate::results::ResultDir;
 
 /// The colours of the curves, in order.
-const COLOURS: [RGBColor; 4] = [BLUE, RED, RGBColor(0, 140, 0), RGBColor(200, 120, 0)];
+const COLOURS: [RGBColor; 6] = [
+    BLUE,
+    RED,
+    RGBColor(0, 140, 0),
+    RGBColor(200, 120, 0),
+    RGBColor(120, 0, 160),
+    RGBColor(0, 150, 160),
+];
 
 /// Write `<stem>.png` and `<stem>.svg` with `curves` (`(label, [(wall s, error)])`).
 ///

@@ -33,7 +33,7 @@ const ATOL_PER_RTOL: f64 = 1e-2;
 /// One run of the ladder.
 #[derive(Clone, Debug, Serialize)]
 pub struct WorkPrecisionPoint {
-    /// `dopri5` or `radau5`.
+    /// `dopri5`, `dop853` or `radau5`.
     pub integrator: &'static str,
     /// `partitioned` or `multipliers`.
     pub formulation: &'static str,
@@ -96,7 +96,7 @@ fn max_difference(a: &[f64], b: &[f64]) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// Run the ladder `tolerances` (relative) for {dopri5, radau5} × {partitioned, multipliers}
+/// Run the ladder `tolerances` (relative) for {dopri5, dop853, radau5} × {partitioned, multipliers}
 /// on `model` to `t_end`, calling `progress(label)` before each run.
 ///
 /// # Errors
@@ -133,7 +133,7 @@ pub fn measure(
     let reference_spread = max_difference(y_ref, final_coordinates(&check)?);
     let mut points = Vec::new();
     for formulation in [Formulation::Partitioned, Formulation::Multipliers] {
-        for integrator in [Method::DormandPrince, Method::Radau5] {
+        for integrator in [Method::DormandPrince, Method::Dop853, Method::Radau5] {
             for &rtol in tolerances {
                 let formulation_name = match formulation {
                     Formulation::Partitioned => "partitioned",
