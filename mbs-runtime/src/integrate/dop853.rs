@@ -542,8 +542,9 @@ impl Dop853 {
             match self.trial(system, t, h) {
                 Ok(()) => {}
                 // As in Dormand–Prince 5(4): a trial state that cannot be closed (or is not
-                // finite) rejects the step and retries a quarter of it.
-                Err(e) if recoverable_in_a_trial(&e) => {
+                // finite) rejects the step and retries a quarter of it; here also one where a
+                // matrix of the model is singular (see `recoverable_in_a_dop853_trial`).
+                Err(e) if recoverable_in_a_dop853_trial(&e) => {
                     system.restore_checkpoint();
                     self.stats.rejected += 1;
                     self.last_rejected = true;
@@ -787,6 +788,19 @@ impl Dop853 {
         x.copy_from_slice(&self.y);
         Ok(self.stats)
     }
+}
+
+/// Errors of a trial stage that a smaller step can avoid: those of Dormand–Prince 5(4)
+/// ([`recoverable_in_a_trial`]) and a mass matrix that cannot be factored (the augmented system
+/// of the multiplier formulation, the reduced mass matrix) at the stage state. DOP853's stage
+/// coefficients reach 43 (`a_98`) against Dormand–Prince 5(4)'s 12, so an oversized trial puts
+/// its inner stages much farther from the solution: on the chapter-5 scenario with the
+/// multiplier formulation at rtol 1e-9 a trial's stage reached an augmented matrix with entries
+/// of 3e15 at t = 0.059 s and the run ended there; with the rejection it finishes. A model that
+/// is singular on the solution itself still fails: the step shrinks to nothing and that error,
+/// not a bare "step too small", is reported.
+fn recoverable_in_a_dop853_trial(e: &RuntimeError) -> bool {
+    recoverable_in_a_trial(e) || matches!(e, RuntimeError::MassMatrix { .. })
 }
 
 impl super::Stepper for Dop853 {
