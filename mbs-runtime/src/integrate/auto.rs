@@ -12,6 +12,14 @@
 //! is stiff once (a stiff coupling) stays stiff; switching back, as LSODA does, would pay off
 //! only for transients that are stiff for a while, which the models here do not have.
 //! The [`IntegrationReport`] says which integrator ran over which interval, why, and its work.
+//!
+//! Auto starts with Dormand–Prince 5(4) at every tolerance, not with DOP853
+//! ([`Method::Dop853`], chosen explicitly): on the chapter-5 scenario at the default
+//! rtol 1e-10 DOP853 takes 11 005 steps against 29 667 but 165 548 right-hand sides against
+//! 178 334 (−7 %), and the right-hand side (the loop closure and the reduced solve) is what
+//! costs, so it can save at most about those 7 % of the time; at looser tolerances its eighth
+//! order gains less. (DOP853 has its own stiffness test for `stop_when_stiff`; auto's switch to
+//! Radau5 was tuned on Dormand–Prince 5(4)'s, `pts-model/tests/stiff_simulation.rs`.)
 
 use nalgebra::DMatrix;
 
@@ -187,7 +195,8 @@ pub fn integrate_sampled_with_steps<S: OdeSystem + ?Sized>(
         }),
         Method::DormandPrince | Method::Dop853 | Method::Auto => {
             let auto = method == Method::Auto;
-            let explicit_method = if auto { auto_explicit(rtol) } else { method };
+            // Auto starts with Dormand–Prince 5(4) at every tolerance (see the module docs).
+            let explicit_method = if auto { Method::DormandPrince } else { method };
             let (rho, probe) = if auto {
                 spectral_radius(system, t0, x)?
             } else {
@@ -275,8 +284,7 @@ pub fn integrate_sampled_with_steps<S: OdeSystem + ?Sized>(
                 }
                 _ if auto => format!(
                     "auto: {name} throughout (the stiffness test did not fire; spectral radius \
-                     at the start {rho:.3e} 1/s){}",
-                    auto_reason(rtol)
+                     at the start {rho:.3e} 1/s)"
                 ),
                 _ => format!("{name} asked for"),
             };
@@ -285,28 +293,9 @@ pub fn integrate_sampled_with_steps<S: OdeSystem + ?Sized>(
     }
 }
 
-/// Relative tolerances at or below which [`Method::Auto`] starts with DOP853 rather than
-/// Dormand–Prince 5(4).
-pub const AUTO_DOP853_AT_OR_BELOW: f64 = 0.0;
-
-/// The explicit integrator [`Method::Auto`] starts with at `rtol`.
-pub fn auto_explicit(rtol: f64) -> Method {
-    if rtol <= AUTO_DOP853_AT_OR_BELOW {
-        Method::Dop853
-    } else {
-        Method::DormandPrince
-    }
-}
-
-/// Why auto chose its explicit integrator (appended to the report's reason).
-fn auto_reason(rtol: f64) -> String {
-    match auto_explicit(rtol) {
-        Method::Dop853 => format!("; dop853 because rtol = {rtol:e} ≤ {AUTO_DOP853_AT_OR_BELOW:e}"),
-        _ => String::new(),
-    }
-}
-
 /// The explicit integrator of a run: Dormand–Prince 5(4) or 8(5,3), behind one interface.
+// One value per run, on the stack: the size difference (1 kB against 0.7 kB) costs nothing.
+#[allow(clippy::large_enum_variant)]
 enum Explicit {
     Dopri5(DormandPrince),
     Dop853(Dop853),
