@@ -12,11 +12,21 @@
 //! is stiff once (a stiff coupling) stays stiff; switching back, as LSODA does, would pay off
 //! only for transients that are stiff for a while, which the models here do not have.
 //! The [`IntegrationReport`] says which integrator ran over which interval, why, and its work.
+//!
+//! Auto starts with Dormand–Prince 5(4) at every tolerance, not with DOP853
+//! ([`Method::Dop853`], chosen explicitly): on the chapter-5 scenario at the default
+//! rtol 1e-10 DOP853 takes 11 005 steps against 29 667 but 165 548 right-hand sides against
+//! 178 334 (−7 %), and the right-hand side (the loop closure and the reduced solve) is what
+//! costs, so it can save at most about those 7 % of the time; at looser tolerances its eighth
+//! order gains less. (DOP853 has its own stiffness test for `stop_when_stiff`; auto's switch to
+//! Radau5 was tuned on Dormand–Prince 5(4)'s, `pts-model/tests/stiff_simulation.rs`.)
 
 use nalgebra::DMatrix;
 
 use super::forward_differences::ForwardDifferences;
-use super::{DormandPrince, DormandPrinceOptions, Observer, Radau5, Radau5Options, Statistics};
+use super::{
+    Dop853, DormandPrince, DormandPrinceOptions, Observer, Radau5, Radau5Options, Statistics,
+};
 use crate::error::RuntimeError;
 use crate::system::OdeSystem;
 
@@ -27,16 +37,19 @@ pub enum Method {
     Auto,
     /// Dormand–Prince 5(4) throughout.
     DormandPrince,
+    /// Dormand–Prince 8(5,3) (DOP853) throughout.
+    Dop853,
     /// Radau IIA 5 throughout.
     Radau5,
 }
 
 impl Method {
-    /// The name used on command lines and in reports (`auto`, `dopri5`, `radau5`).
+    /// The name used on command lines and in reports (`auto`, `dopri5`, `dop853`, `radau5`).
     pub fn name(self) -> &'static str {
         match self {
             Method::Auto => "auto",
             Method::DormandPrince => "dopri5",
+            Method::Dop853 => "dop853",
             Method::Radau5 => "radau5",
         }
     }
@@ -209,8 +222,10 @@ fn run_sampled<S: OdeSystem + ?Sized>(
             runs: vec![radau(system, t0, true, x, &mut observer, step_hook)?],
             reason: "radau5 asked for".into(),
         }),
-        Method::DormandPrince | Method::Auto => {
+        Method::DormandPrince | Method::Dop853 | Method::Auto => {
             let auto = method == Method::Auto;
+            // Auto starts with Dormand–Prince 5(4) at every tolerance (see the module docs).
+            let explicit_method = if auto { Method::DormandPrince } else { method };
             let (rho, probe) = if auto {
                 spectral_radius(system, t0, x)?
             } else {
@@ -221,7 +236,8 @@ fn run_sampled<S: OdeSystem + ?Sized>(
                 spectral_radius: rho,
                 ..DormandPrinceOptions::with_tolerances(rtol, atol)
             };
-            let mut dopri = DormandPrince::new(n, options);
+            let mut dopri = Explicit::new(explicit_method, n, options);
+            let name = explicit_method.name();
             // The last sample written, to continue from if Dormand–Prince fails.
             let mut last_sample = (t0, x.to_vec());
             // Whether the observer or the step hook stopped the run: their error is the
@@ -230,7 +246,9 @@ fn run_sampled<S: OdeSystem + ?Sized>(
             let stopped_by_caller = std::cell::Cell::new(false);
             // After every accepted step the system's warm start (a loop closure's dependent
             // coordinates) is at the accepted state: remember it, so that a fallback does not
-            // start from where rejected or failed trial states left it.
+            // start from where rejected or failed trial states left it. DOP853 checkpoints
+            // itself at the accepted state, before its dense-output stages (evaluated after
+            // it, inside the step): a checkpoint after them would be at the last of those.
             let mut checkpointing_hook =
                 |system: &mut S, t: f64, dense: &dyn Fn(f64, &mut [f64])| {
                     system.checkpoint();
@@ -250,7 +268,7 @@ fn run_sampled<S: OdeSystem + ?Sized>(
                     last_sample.1.copy_from_slice(state);
                     observer(t, state).inspect_err(|_| stopped_by_caller.set(true))
                 },
-                if auto {
+                if auto && explicit_method == Method::DormandPrince {
                     &mut checkpointing_hook
                 } else {
                     step_hook
@@ -260,7 +278,7 @@ fn run_sampled<S: OdeSystem + ?Sized>(
             statistics.evaluations += probe;
             statistics.jacobians += usize::from(auto);
             let mut runs = vec![IntegratorRun {
-                method: Method::DormandPrince,
+                method: dopri.method(),
                 from: t0,
                 to: dopri.time(),
                 statistics,
@@ -283,7 +301,7 @@ fn run_sampled<S: OdeSystem + ?Sized>(
                 return Ok(IntegrationReport {
                     runs,
                     reason: format!(
-                        "auto: dopri5 failed after t = {failed_at:.6} s ({e}); radau5 from the \
+                        "auto: {name} failed after t = {failed_at:.6} s ({e}); radau5 from the \
                          last sample before, t = {t:.6} s (spectral radius at the start \
                          {rho:.3e} 1/s)"
                     ),
@@ -295,18 +313,84 @@ fn run_sampled<S: OdeSystem + ?Sized>(
                     let t = dopri.time();
                     runs.push(radau(system, t, false, x, &mut observer, step_hook)?);
                     format!(
-                        "auto: dopri5's stiffness test fired at t = {t:.6} s (h·|λ| ≈ {ratio:.2} \
+                        "auto: {name}'s stiffness test fired at t = {t:.6} s (h·|λ| ≈ {ratio:.2} \
                          on 15 steps, with |λ| up to the spectral radius {rho:.3e} 1/s: the step \
                          is limited by stability, not accuracy); radau5 from there"
                     )
                 }
                 _ if auto => format!(
-                    "auto: dopri5 throughout (the stiffness test did not fire; spectral radius \
+                    "auto: {name} throughout (the stiffness test did not fire; spectral radius \
                      at the start {rho:.3e} 1/s)"
                 ),
-                _ => "dopri5 asked for".into(),
+                _ => format!("{name} asked for"),
             };
             Ok(IntegrationReport { runs, reason })
+        }
+    }
+}
+
+/// The explicit integrator of a run: Dormand–Prince 5(4) or 8(5,3), behind one interface.
+// One value per run, on the stack: the size difference (1 kB against 0.7 kB) costs nothing.
+#[allow(clippy::large_enum_variant)]
+enum Explicit {
+    Dopri5(DormandPrince),
+    Dop853(Dop853),
+}
+
+impl Explicit {
+    fn new(method: Method, n: usize, options: DormandPrinceOptions) -> Self {
+        match method {
+            Method::Dop853 => Explicit::Dop853(Dop853::new(n, options)),
+            _ => Explicit::Dopri5(DormandPrince::new(n, options)),
+        }
+    }
+
+    fn method(&self) -> Method {
+        match self {
+            Explicit::Dopri5(_) => Method::DormandPrince,
+            Explicit::Dop853(_) => Method::Dop853,
+        }
+    }
+
+    fn time(&self) -> f64 {
+        match self {
+            Explicit::Dopri5(d) => d.time(),
+            Explicit::Dop853(d) => d.time(),
+        }
+    }
+
+    fn statistics(&self) -> Statistics {
+        match self {
+            Explicit::Dopri5(d) => d.statistics(),
+            Explicit::Dop853(d) => d.statistics(),
+        }
+    }
+
+    fn stiffness_detected(&self) -> Option<(f64, f64)> {
+        match self {
+            Explicit::Dopri5(d) => d.stiffness_detected(),
+            Explicit::Dop853(d) => d.stiffness_detected(),
+        }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn integrate_with_steps<S: OdeSystem + ?Sized>(
+        &mut self,
+        system: &mut S,
+        t0: f64,
+        x: &mut [f64],
+        t_end: f64,
+        sample_interval: f64,
+        observer: impl Observer,
+        step_hook: &mut super::StepHook<'_, S>,
+    ) -> Result<Statistics, RuntimeError> {
+        match self {
+            Explicit::Dopri5(d) => {
+                d.integrate_with_steps(system, t0, x, t_end, sample_interval, observer, step_hook)
+            }
+            Explicit::Dop853(d) => {
+                d.integrate_with_steps(system, t0, x, t_end, sample_interval, observer, step_hook)
+            }
         }
     }
 }
