@@ -67,7 +67,7 @@ pub struct RunSummary {
 /// One integrator's share of a run.
 #[derive(Debug, Clone, Serialize)]
 pub struct IntegratorSpan {
-    /// `dopri5`, `radau5`, `rk4` or `sdirk3`.
+    /// `dopri5`, `dop853`, `radau5`, `rk4` or `sdirk3`.
     pub method: String,
     /// Start of the interval it covered (s).
     pub from: f64,

@@ -396,9 +396,13 @@ impl Explicit {
 }
 
 /// Failures of Dormand–Prince that an L-stable implicit method can get past: the step
-/// shrinking to nothing, a loop not closable (or a model not finite) at a trial state.
+/// shrinking to nothing (with or without the component named: Dormand–Prince names it once
+/// it has an error estimate), a loop not closable (or a model not finite) at a trial state.
 fn recoverable(e: &RuntimeError) -> bool {
-    matches!(e, RuntimeError::StepSizeTooSmall { .. }) || super::dopri5::recoverable_in_a_trial(e)
+    matches!(
+        e,
+        RuntimeError::StepSizeTooSmall { .. } | RuntimeError::StepSizeCollapsed { .. }
+    ) || super::dopri5::recoverable_in_a_trial(e)
 }
 
 /// `ρ(∂f/∂x)` at `(t, x)` (1/s) by forward differences (steps `√(ε max(1e-5, |x_j|))`) and
