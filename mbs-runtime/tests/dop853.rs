@@ -298,6 +298,7 @@ impl OdeSystem for Bounded {
                 at: String::new(),
                 residual: x[0] - 1.0,
                 iterations: 50,
+                partition: None,
             });
         }
         dx[0] = 1.0 - x[0];
