@@ -26,7 +26,7 @@
 //! step, against 6 for Dormand–Prince 5(4); it pays off when the eighth order lets the step
 //! grow by more than that ratio's eighth/fifth-order balance, i.e. at tight tolerances.
 
-use super::dopri5::recoverable_in_a_trial;
+use super::dopri5::{first_step, first_step_probe, recoverable_in_a_trial, weight};
 use super::{DormandPrinceOptions, Observer, Statistics, check_state};
 use crate::error::RuntimeError;
 use crate::system::OdeSystem;
@@ -355,7 +355,7 @@ impl Dop853 {
     }
 
     fn error_weight(&self, a: f64, b: f64) -> f64 {
-        self.options.absolute_tolerance + self.options.relative_tolerance * a.abs().max(b.abs())
+        weight(&self.options, a, b)
     }
 
     /// Begin at `(t0, x0)`: project, evaluate the first slope, choose the first step.
@@ -399,22 +399,10 @@ impl Dop853 {
         Ok(())
     }
 
-    /// Hairer's starting-step heuristic (HNW I, II.4; `dop853.f`'s `HINIT` with order 8).
+    /// Hairer's starting-step heuristic (HNW I, II.4; `dop853.f`'s `HINIT` with order 8),
+    /// shared with Dormand–Prince 5(4): [`first_step_probe`], one evaluation, [`first_step`].
     fn initial_step<S: OdeSystem + ?Sized>(&mut self, system: &mut S) -> Result<f64, RuntimeError> {
-        let n = self.y.len().max(1) as f64;
-        let (mut d0, mut d1) = (0.0, 0.0);
-        for i in 0..self.y.len() {
-            let sk = self.error_weight(self.y[i], self.y[i]);
-            d0 += (self.y[i] / sk).powi(2);
-            d1 += (self.k[0][i] / sk).powi(2);
-        }
-        let (d0, d1) = ((d0 / n).sqrt(), (d1 / n).sqrt());
-        let h0 = if d0 < 1e-10 || d1 < 1e-10 {
-            1e-6
-        } else {
-            0.01 * d0 / d1
-        }
-        .min(self.options.max_step);
+        let (h0, d1) = first_step_probe(&self.options, &self.y, &self.k[0]);
         for i in 0..self.y.len() {
             self.stage[i] = self.y[i] + h0 * self.k[0][i];
         }
@@ -422,19 +410,15 @@ impl Dop853 {
         // The probe moved the warm start: back to the start's.
         system.restore_checkpoint();
         self.stats.evaluations += 1;
-        let mut d2 = 0.0;
-        for i in 0..self.y.len() {
-            let sk = self.error_weight(self.y[i], self.y[i]);
-            d2 += ((self.k[1][i] - self.k[0][i]) / sk).powi(2);
-        }
-        let d2 = (d2 / n).sqrt() / h0;
-        let dm = d1.max(d2);
-        let h1 = if dm <= 1e-15 {
-            (h0 * 1e-3).max(1e-6)
-        } else {
-            (0.01 / dm).powf(1.0 / 8.0)
-        };
-        Ok((100.0 * h0).min(h1).min(self.options.max_step))
+        Ok(first_step(
+            &self.options,
+            &self.y,
+            &self.k[0],
+            &self.k[1],
+            h0,
+            d1,
+            8,
+        ))
     }
 
     /// Stage `into` at `t + C[into] h`: `y + h Σ A[into] k`, its slope into `k[into]`.

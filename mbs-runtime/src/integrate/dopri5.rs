@@ -199,7 +199,7 @@ impl DormandPrince {
     }
 
     fn error_weight(&self, a: f64, b: f64) -> f64 {
-        self.options.absolute_tolerance + self.options.relative_tolerance * a.abs().max(b.abs())
+        weight(&self.options, a, b)
     }
 
     /// Begin at `(t0, x0)`: project, evaluate the first slope, choose the first step.
@@ -239,40 +239,24 @@ impl DormandPrince {
         Ok(())
     }
 
-    /// Hairer's starting-step heuristic (HNW I, II.4).
+    /// Hairer's starting-step heuristic (HNW I, II.4): [`first_step_probe`], one evaluation,
+    /// [`first_step`].
     fn initial_step<S: OdeSystem + ?Sized>(&mut self, system: &mut S) -> Result<f64, RuntimeError> {
-        let n = self.y.len().max(1) as f64;
-        let (mut d0, mut d1) = (0.0, 0.0);
-        for i in 0..self.y.len() {
-            let sk = self.error_weight(self.y[i], self.y[i]);
-            d0 += (self.y[i] / sk).powi(2);
-            d1 += (self.k[0][i] / sk).powi(2);
-        }
-        let (d0, d1) = ((d0 / n).sqrt(), (d1 / n).sqrt());
-        let h0 = if d0 < 1e-10 || d1 < 1e-10 {
-            1e-6
-        } else {
-            0.01 * d0 / d1
-        }
-        .min(self.options.max_step);
+        let (h0, d1) = first_step_probe(&self.options, &self.y, &self.k[0]);
         for i in 0..self.y.len() {
             self.stage[i] = self.y[i] + h0 * self.k[0][i];
         }
         system.derivative(self.t + h0, &self.stage, &mut self.k[1])?;
         self.stats.evaluations += 1;
-        let mut d2 = 0.0;
-        for i in 0..self.y.len() {
-            let sk = self.error_weight(self.y[i], self.y[i]);
-            d2 += ((self.k[1][i] - self.k[0][i]) / sk).powi(2);
-        }
-        let d2 = (d2 / n).sqrt() / h0;
-        let dm = d1.max(d2);
-        let h1 = if dm <= 1e-15 {
-            (h0 * 1e-3).max(1e-6)
-        } else {
-            (0.01 / dm).powf(0.2)
-        };
-        Ok((100.0 * h0).min(h1).min(self.options.max_step))
+        Ok(first_step(
+            &self.options,
+            &self.y,
+            &self.k[0],
+            &self.k[1],
+            h0,
+            d1,
+            5,
+        ))
     }
 
     fn stage<S: OdeSystem + ?Sized>(
@@ -558,6 +542,64 @@ impl DormandPrince {
         x.copy_from_slice(&self.y);
         Ok(self.stats)
     }
+}
+
+/// The error weight `atol + rtol · max(|a|, |b|)` of Dormand–Prince 5(4) and DOP853.
+pub(super) fn weight(options: &DormandPrinceOptions, a: f64, b: f64) -> f64 {
+    options.absolute_tolerance + options.relative_tolerance * a.abs().max(b.abs())
+}
+
+/// The first half of Hairer's starting-step heuristic (HNW I, II.4; `HINIT` of `dopri5.f` and
+/// `dop853.f`), shared by both explicit pairs: from the state `y` and its slope `f0`, the probe
+/// step `h0` (s) and the weighted norm `‖f0‖`. The caller evaluates the slope at
+/// `y + h0 f0` (and, for a system with a warm start, decides where that leaves it).
+pub(super) fn first_step_probe(
+    options: &DormandPrinceOptions,
+    y: &[f64],
+    f0: &[f64],
+) -> (f64, f64) {
+    let n = y.len().max(1) as f64;
+    let (mut d0, mut d1) = (0.0, 0.0);
+    for (yi, fi) in y.iter().zip(f0) {
+        let sk = weight(options, *yi, *yi);
+        d0 += (yi / sk).powi(2);
+        d1 += (fi / sk).powi(2);
+    }
+    let (d0, d1) = ((d0 / n).sqrt(), (d1 / n).sqrt());
+    let h0 = if d0 < 1e-10 || d1 < 1e-10 {
+        1e-6
+    } else {
+        0.01 * d0 / d1
+    }
+    .min(options.max_step);
+    (h0, d1)
+}
+
+/// The second half of the heuristic: with the probe's slope `f1 = f(t + h0, y + h0 f0)`, the
+/// first step (s) of a method of `order` (5 for Dormand–Prince 5(4), 8 for DOP853).
+pub(super) fn first_step(
+    options: &DormandPrinceOptions,
+    y: &[f64],
+    f0: &[f64],
+    f1: &[f64],
+    h0: f64,
+    d1: f64,
+    order: i32,
+) -> f64 {
+    let n = y.len().max(1) as f64;
+    let mut d2 = 0.0;
+    for ((yi, f0i), f1i) in y.iter().zip(f0).zip(f1) {
+        let sk = weight(options, *yi, *yi);
+        d2 += ((f1i - f0i) / sk).powi(2);
+    }
+    let d2 = (d2 / n).sqrt() / h0;
+    let dm = d1.max(d2);
+    let h1 = if dm <= 1e-15 {
+        (h0 * 1e-3).max(1e-6)
+    } else {
+        (0.01 / dm).powf(1.0 / f64::from(order))
+    };
+    (100.0 * h0).min(h1).min(options.max_step)
 }
 
 impl super::Stepper for DormandPrince {
