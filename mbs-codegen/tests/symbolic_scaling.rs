@@ -172,3 +172,61 @@ fn random_dag_construction_terminates() {
     assert!(a.len() - before <= 20 * a.dag_size(&[last]));
     assert!(a.depends_on(last, syms[0]) && !a.is_zero(d));
 }
+
+/// The free symbols of every node are exactly those reachable from it: checked by a walk
+/// down the DAG (independent of the interning's set merging) on sums of many operands with
+/// overlapping, nested, repeated and disjoint symbol sets, the cases
+/// [`Arena`]'s many-operand merge takes different paths for.
+#[test]
+fn free_symbols_of_long_sums_are_the_symbols_reachable_from_them() {
+    fn reachable_symbols(a: &Arena, e: ExprId) -> Vec<SymbolId> {
+        let mut found: Vec<SymbolId> = a
+            .reachable(&[e])
+            .into_iter()
+            .filter_map(|n| a.as_symbol(n))
+            .collect();
+        found.sort_unstable();
+        found.dedup();
+        found
+    }
+    let mut a = Arena::new();
+    let symbols: Vec<SymbolId> = (0..40).map(|k| a.symbol(&format!("s{k}"))).collect();
+    let vars: Vec<ExprId> = symbols.iter().map(|&s| a.var(s)).collect();
+    // Partial products: term k depends on s_0 … s_k (nested sets, as along a chain).
+    let mut nested = Vec::new();
+    let mut product = a.one();
+    for &v in &vars {
+        let c = a.cos(v);
+        product = a.mul(product, c);
+        nested.push(product);
+    }
+    // Terms on strided, overlapping subsets; one repeated many times; a constant.
+    let strided: Vec<ExprId> = (0..30)
+        .map(|k| {
+            let x = vars[k % 40];
+            let y = vars[(7 * k + 3) % 40];
+            let p = a.mul(x, y);
+            a.sin(p)
+        })
+        .collect();
+    let repeated: Vec<ExprId> = (0..12)
+        .map(|k| a.powi(vars[5], (k % 3) as i32 + 2))
+        .collect();
+    let constant = a.num(2.5);
+    let cases: Vec<Vec<ExprId>> = vec![
+        nested.clone(),
+        nested.iter().rev().copied().collect(),
+        strided.clone(),
+        repeated.clone(),
+        [&nested[..3], &strided[..], &[constant]].concat(),
+        [&repeated[..], &vars[30..]].concat(),
+        vec![constant; 10],
+    ];
+    for terms in &cases {
+        let s = a.sum(terms);
+        assert_eq!(a.free_symbols(s), reachable_symbols(&a, s).as_slice());
+        // The same terms in a product (another many-operand node).
+        let p = a.product(terms);
+        assert_eq!(a.free_symbols(p), reachable_symbols(&a, p).as_slice());
+    }
+}

@@ -60,6 +60,11 @@ pub struct Arena {
     /// all survived unchanged (see [`Arena::sum_part`]). Recorded when the sum is first
     /// built; never changes the node or its value.
     pub(crate) sum_parts: FxHashMap<ExprId, ExprId>,
+    /// Scratch for merging many operands' symbol sets ([`Arena::merge_sets`]): per symbol,
+    /// the merge in which it was last taken. Grows with the symbol table; never shrinks.
+    merge_marks: Vec<u32>,
+    /// The current merge's mark (0 is never a mark, so a fresh entry is unmarked).
+    merge_generation: u32,
     pub(crate) zero: ExprId,
     pub(crate) one: ExprId,
 }
@@ -89,6 +94,8 @@ impl Arena {
             union_memo: FxHashMap::default(),
             diff_memo: FxHashMap::default(),
             sum_parts: FxHashMap::default(),
+            merge_marks: Vec::new(),
+            merge_generation: 0,
             zero: ExprId(0),
             one: ExprId(0),
         };
@@ -368,30 +375,13 @@ impl Arena {
             // with distinct symbols (the potential energy of 10 000 bodies). Few operands
             // keep the memoised pairwise unions (cheap when the same pair recurs).
             _ if node.children().len() > MERGED_OPERANDS => {
-                let mut merged: Vec<SymbolId> = Vec::new();
-                let mut distinct: Option<SetId> = None;
-                let mut several = false;
-                for c in node.children() {
-                    let cs = self.node_sets[c.index()];
-                    if cs == 0 {
-                        continue;
-                    }
-                    match distinct {
-                        None => distinct = Some(cs),
-                        Some(d) if d == cs => {}
-                        Some(_) => several = true,
-                    }
-                    merged.extend_from_slice(&self.sets[cs as usize]);
-                }
-                match distinct {
-                    None => 0,
-                    Some(d) if !several => d,
-                    Some(_) => {
-                        merged.sort_unstable();
-                        merged.dedup();
-                        self.intern_set(merged.into_boxed_slice())
-                    }
-                }
+                let mut operand_sets: Vec<SetId> = node
+                    .children()
+                    .iter()
+                    .map(|c| self.node_sets[c.index()])
+                    .filter(|&cs| cs != 0)
+                    .collect();
+                self.merge_sets(&mut operand_sets)
             }
             _ => {
                 let mut set = 0;
@@ -408,6 +398,57 @@ impl Arena {
         self.domains.push(domain);
         self.memo.insert_unique(hash, (hash, id), |&(h, _)| h);
         id
+    }
+
+    /// The union of many symbol sets in one pass: each distinct set once, each symbol taken the
+    /// first time it is seen (a mark per symbol instead of a search), then one sort of the
+    /// distinct symbols. Concatenating the operands' sets and sorting them all was
+    /// `O(k s log(k s))` for `k` operands sharing `s` symbols, most of the time of a 200-link
+    /// chain's derivation (the tangents' long sums, each operand depending on most
+    /// coordinates); this is `O(k log k + k s + d log d)` for `d` distinct symbols.
+    fn merge_sets(&mut self, operand_sets: &mut Vec<SetId>) -> SetId {
+        operand_sets.sort_unstable();
+        operand_sets.dedup();
+        match operand_sets.as_slice() {
+            [] => return 0,
+            [only] => return *only,
+            _ => {}
+        }
+        self.merge_generation = match self.merge_generation.checked_add(1) {
+            Some(g) => g,
+            None => {
+                // After 2^32 − 1 merges: forget every mark and start again at 1.
+                self.merge_marks.iter_mut().for_each(|m| *m = 0);
+                1
+            }
+        };
+        let generation = self.merge_generation;
+        if self.merge_marks.len() < self.symbols.len() {
+            self.merge_marks.resize(self.symbols.len(), 0);
+        }
+        // The largest set first: when the union adds nothing to it (nested sets, as along a
+        // chain), it is the result, found without hashing the merged set again.
+        let largest = operand_sets
+            .iter()
+            .copied()
+            .max_by_key(|&cs| (self.sets[cs as usize].len(), std::cmp::Reverse(cs)))
+            .unwrap_or(0);
+        let mut merged: Vec<SymbolId> = Vec::new();
+        for &cs in std::iter::once(&largest).chain(operand_sets.iter().filter(|&&cs| cs != largest))
+        {
+            for &symbol in self.sets[cs as usize].iter() {
+                let mark = &mut self.merge_marks[symbol.0 as usize];
+                if *mark != generation {
+                    *mark = generation;
+                    merged.push(symbol);
+                }
+            }
+        }
+        if merged.len() == self.sets[largest as usize].len() {
+            return largest;
+        }
+        merged.sort_unstable();
+        self.intern_set(merged.into_boxed_slice())
     }
 
     fn intern_set(&mut self, set: Box<[SymbolId]>) -> SetId {
