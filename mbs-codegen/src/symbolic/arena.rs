@@ -56,6 +56,9 @@ pub struct Arena {
     set_ids: FxHashMap<Box<[SymbolId]>, SetId>,
     union_memo: FxHashMap<(SetId, SetId), SetId>,
     pub(crate) diff_memo: FxHashMap<(ExprId, SymbolId), ExprId>,
+    /// `−S` of each long sum `S` negated so far ([`Arena::neg`] distributes over its terms,
+    /// `O(terms)` interning; the same sum is negated again and again in vector algebra).
+    pub(crate) neg_memo: FxHashMap<ExprId, ExprId>,
     /// For a sum built by flattening smaller sums into it: the largest of them whose terms
     /// all survived unchanged (see [`Arena::sum_part`]). Recorded when the sum is first
     /// built; never changes the node or its value.
@@ -93,6 +96,7 @@ impl Arena {
             set_ids,
             union_memo: FxHashMap::default(),
             diff_memo: FxHashMap::default(),
+            neg_memo: FxHashMap::default(),
             sum_parts: FxHashMap::default(),
             merge_marks: Vec::new(),
             merge_generation: 0,

@@ -115,6 +115,7 @@ impl Arena {
                 let v = -*v;
                 self.num(v)
             }
+            Node::Add(_) if let Some(&negated) = self.neg_memo.get(&a) => negated,
             Node::Add(terms) if terms.len() <= FLATTEN_LIMIT => {
                 // -(a + b) = -a - b, term by term. Terms are never small sums, so this does
                 // not recurse into `neg` of a sum again, except for the part below.
@@ -136,6 +137,9 @@ impl Arena {
                 {
                     self.record_sum_part(result, &mut [part]);
                 }
+                // Every call builds the same nodes for the same `a` (hash-consing), so the
+                // memo only saves the work; the sum's part is recorded once either way.
+                self.neg_memo.insert(a, result);
                 result
             }
             _ => {
