@@ -224,9 +224,11 @@ fn free_symbols_of_long_sums_are_the_symbols_reachable_from_them() {
     ];
     for terms in &cases {
         let s = a.sum(terms);
-        assert_eq!(a.free_symbols(s), reachable_symbols(&a, s).as_slice());
+        let expected = reachable_symbols(&a, s);
+        assert_eq!(a.free_symbols(s), expected.as_slice());
         // The same terms in a product (another many-operand node).
         let p = a.product(terms);
-        assert_eq!(a.free_symbols(p), reachable_symbols(&a, p).as_slice());
+        let expected = reachable_symbols(&a, p);
+        assert_eq!(a.free_symbols(p), expected.as_slice());
     }
 }

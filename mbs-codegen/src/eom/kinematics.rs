@@ -195,9 +195,11 @@ fn partials(arena: &mut Arena, symbols: &Symbols, v: &Vec3) -> Columns {
 }
 
 /// The indices of the coordinates among the free symbols of `exprs`, sorted.
-fn coordinates_in(arena: &Arena, symbols: &Symbols, exprs: &[ExprId]) -> Vec<usize> {
+fn coordinates_in(arena: &mut Arena, symbols: &Symbols, exprs: &[ExprId]) -> Vec<usize> {
+    arena.ensure_free_symbols(exprs);
+    let arena = &*arena;
     let mut free: Vec<usize> = (exprs.iter())
-        .flat_map(|&c| arena.free_symbols(c).iter().copied())
+        .flat_map(|&c| arena.known_free_symbols(c).iter().copied())
         .filter_map(|s| match symbols.role(s) {
             Some(super::symbols::Role::Coordinate(i)) => Some(i),
             _ => None,

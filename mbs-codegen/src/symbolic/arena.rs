@@ -14,6 +14,13 @@ use super::node::{ExprId, Func, Node, SymbolId};
 /// Index of an interned, sorted set of symbols (the free symbols of a node).
 type SetId = u32;
 
+/// The free-symbol set of a node not computed yet ([`Arena::ensure_free_symbols`]). Sets are
+/// computed on first use, not when a node is interned: most nodes of a large derivation (the
+/// residual tangent of a 200-link chain, millions of nodes) are never asked, and merging their
+/// operands' sets (hundreds of symbols each) was the largest single cost of building them.
+/// Invariant: a node whose set is known has every descendant's set known.
+const UNKNOWN_SET: SetId = SetId::MAX;
+
 /// Nodes with more operands than this get their free-symbol set by one merge of all the
 /// operands' sets, not by pairwise unions.
 const MERGED_OPERANDS: usize = 8;
@@ -202,18 +209,56 @@ impl Arena {
     }
 
     /// Whether `e` contains the symbol `s` (O(log n): a binary search in the node's
-    /// precomputed free-symbol set).
+    /// free-symbol set, computed on first use).
     #[must_use]
-    pub fn depends_on(&self, e: ExprId, s: SymbolId) -> bool {
-        self.sets[self.node_sets[e.index()] as usize]
-            .binary_search(&s)
-            .is_ok()
+    pub fn depends_on(&mut self, e: ExprId, s: SymbolId) -> bool {
+        self.free_symbols(e).binary_search(&s).is_ok()
     }
 
-    /// The free symbols of `e`, sorted by id.
+    /// The free symbols of `e`, sorted by id (computed on first use, with those of every node
+    /// below `e`, then kept).
     #[must_use]
-    pub fn free_symbols(&self, e: ExprId) -> &[SymbolId] {
-        &self.sets[self.node_sets[e.index()] as usize]
+    pub fn free_symbols(&mut self, e: ExprId) -> &[SymbolId] {
+        self.ensure_free_symbols(&[e]);
+        self.known_free_symbols(e)
+    }
+
+    /// Computes the free-symbol sets of every node reachable from `roots` that has none yet,
+    /// children first (iterative: any depth). Afterwards [`Arena::known_free_symbols`] may be
+    /// used on all of them from `&self`.
+    pub(crate) fn ensure_free_symbols(&mut self, roots: &[ExprId]) {
+        // Unknown nodes only: below a known node everything is known (the invariant).
+        let mut pending: Vec<ExprId> = Vec::new();
+        let mut stack: Vec<ExprId> = (roots.iter().copied())
+            .filter(|r| self.node_sets[r.index()] == UNKNOWN_SET)
+            .collect();
+        while let Some(n) = stack.pop() {
+            if self.node_sets[n.index()] != UNKNOWN_SET {
+                continue;
+            }
+            // Marked as being computed (0 is overwritten below, in id order).
+            self.node_sets[n.index()] = 0;
+            pending.push(n);
+            for &c in self.nodes[n.index()].children() {
+                if self.node_sets[c.index()] == UNKNOWN_SET {
+                    stack.push(c);
+                }
+            }
+        }
+        // Children have smaller ids than their parents: ascending order is children first.
+        pending.sort_unstable();
+        for n in pending {
+            let set = self.set_from_children(n);
+            self.node_sets[n.index()] = set;
+        }
+    }
+
+    /// The free symbols of `e`, which must have been computed
+    /// ([`Arena::ensure_free_symbols`] on an expression containing `e`).
+    pub(crate) fn known_free_symbols(&self, e: ExprId) -> &[SymbolId] {
+        let set = self.node_sets[e.index()];
+        debug_assert_ne!(set, UNKNOWN_SET, "free symbols of {e:?} not computed");
+        &self.sets[set as usize]
     }
 
     /// A sum whose terms are all terms of the sum `e`, if `e` was built by flattening it into
@@ -374,27 +419,8 @@ impl Arena {
         );
         let set = match &node {
             Node::Var(s) => self.intern_set(Box::new([*s])),
-            // Many operands (a sum over every body): one merge of all their sets. Pairwise
-            // unions would intern every intermediate set, `O(k²)` symbols for `k` operands
-            // with distinct symbols (the potential energy of 10 000 bodies). Few operands
-            // keep the memoised pairwise unions (cheap when the same pair recurs).
-            _ if node.children().len() > MERGED_OPERANDS => {
-                let mut operand_sets: Vec<SetId> = node
-                    .children()
-                    .iter()
-                    .map(|c| self.node_sets[c.index()])
-                    .filter(|&cs| cs != 0)
-                    .collect();
-                self.merge_sets(&mut operand_sets)
-            }
-            _ => {
-                let mut set = 0;
-                for c in node.children() {
-                    let cs = self.node_sets[c.index()];
-                    set = self.union(set, cs);
-                }
-                set
-            }
+            _ if node.children().is_empty() => 0,
+            _ => UNKNOWN_SET,
         };
         let domain = self.domain_of(&node);
         self.nodes.push(node);
@@ -402,6 +428,30 @@ impl Arena {
         self.domains.push(domain);
         self.memo.insert_unique(hash, (hash, id), |&(h, _)| h);
         id
+    }
+
+    /// The free-symbol set of `n` from its children's, which are known.
+    fn set_from_children(&mut self, n: ExprId) -> SetId {
+        let children = self.nodes[n.index()].children();
+        // Many operands (a sum over every body): one merge of all their sets. Pairwise unions
+        // would intern every intermediate set, `O(k²)` symbols for `k` operands with distinct
+        // symbols (the potential energy of 10 000 bodies). Few operands keep the memoised
+        // pairwise unions (cheap when the same pair recurs).
+        if children.len() > MERGED_OPERANDS {
+            let mut operand_sets: Vec<SetId> = (children.iter())
+                .map(|c| self.node_sets[c.index()])
+                .filter(|&cs| cs != 0)
+                .collect();
+            self.merge_sets(&mut operand_sets)
+        } else {
+            let operand_sets: Vec<SetId> =
+                children.iter().map(|c| self.node_sets[c.index()]).collect();
+            let mut set = 0;
+            for cs in operand_sets {
+                set = self.union(set, cs);
+            }
+            set
+        }
     }
 
     /// The union of many symbol sets in one pass: each distinct set once, each symbol taken the
@@ -624,8 +674,9 @@ impl Arena {
         // Whether `n` holds a substituted symbol: the smaller of its free symbols and the
         // map is the one walked, so that substituting all N coordinates of a model into each
         // of its N frame positions is not N² lookups.
+        self.ensure_free_symbols(&[e]);
         let touched = |arena: &Arena, n: ExprId| {
-            let set = arena.free_symbols(n);
+            let set = arena.known_free_symbols(n);
             if set.len() <= map.len() {
                 set.iter().any(|s| map.contains_key(s))
             } else {

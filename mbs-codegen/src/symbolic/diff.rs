@@ -211,9 +211,10 @@ impl Arena {
     /// times the number of pairs. Mathematically the two agree; the expressions may differ.
     pub fn tangents(&mut self, outputs: &[ExprId], seeds: &[(SymbolId, ExprId)]) -> Vec<ExprId> {
         let seed_of: FxHashMap<SymbolId, ExprId> = seeds.iter().copied().collect();
+        self.ensure_free_symbols(outputs);
         let touches = |arena: &Arena, e: ExprId| {
             arena
-                .free_symbols(e)
+                .known_free_symbols(e)
                 .iter()
                 .any(|s| seed_of.contains_key(s))
         };
