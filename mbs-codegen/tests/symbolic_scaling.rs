@@ -209,9 +209,7 @@ fn free_symbols_of_long_sums_are_the_symbols_reachable_from_them() {
             a.sin(p)
         })
         .collect();
-    let repeated: Vec<ExprId> = (0..12)
-        .map(|k| a.powi(vars[5], (k % 3) as i32 + 2))
-        .collect();
+    let repeated: Vec<ExprId> = (0..12).map(|k: i32| a.powi(vars[5], k % 3 + 2)).collect();
     let constant = a.num(2.5);
     let cases: Vec<Vec<ExprId>> = vec![
         nested.clone(),
