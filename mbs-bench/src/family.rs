@@ -375,14 +375,15 @@ fn fourbar_chain(n: usize) -> String {
 }
 
 /// The members whose generated code is compiled into this crate (by its build script): small
-/// ones always, the larger ones with `full`. The spatial chain stops at 5: its generated
-/// source is 6.8 MB at N = 10 and 74 MB at N = 20 (the residual Jacobians dominate), which no
-/// build should have to compile.
+/// ones always, the larger ones with `full` (the `full-scaling` feature) up to N = 20 in every
+/// family. N = 50 stays out: the spatial chain's source is 10.3 MB there (measured with
+/// `mbs-bench scaling --json --no-compile`), and the full release build with N = 20 in already
+/// takes about 9 minutes on the 2-core machine.
 pub fn compiled_sizes(family: Family, full: bool) -> &'static [usize] {
     match (family, full) {
         (_, false) => &[1, 2, 5],
-        (Family::SpatialChain, true) => &[1, 2, 5],
-        (Family::PlanarChain, true) => &[1, 2, 5, 10],
+        (Family::SpatialChain, true) => &[1, 2, 5, 10, 20],
+        (Family::PlanarChain, true) => &[1, 2, 5, 10, 20],
         (Family::FourBarChain, true) => &[1, 2, 5, 10, 20],
     }
 }
