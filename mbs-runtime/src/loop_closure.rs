@@ -71,6 +71,17 @@ pub trait LoopClosure<M: ?Sized> {
     /// sweeps) are not held to one branch. Default: no guard.
     fn hold_branch(&mut self) {}
 
+    /// Remember the last closure (at an accepted state) as the origin of the predictor of
+    /// later closures, for a closure that keeps one ([`FixedPartitioning::anchor`]).
+    /// [`crate::system::PartitionedSystem`] calls it at every checkpoint. Default: nothing.
+    fn anchor(&mut self) {}
+
+    /// Start the next closure from the origin [`LoopClosure::anchor`] remembered, returning
+    /// whether there is one; `false` (the default) lets the caller set a warm start instead.
+    fn start_from_anchor(&mut self) -> bool {
+        false
+    }
+
     /// Which kind of closure this is and the LU pivot ratio of its dependent block at the
     /// last closure ([`Partitioning::dependent_pivot_ratio`]), for the diagnosis of a run that
     /// stalled. Default: `None` (not known).
@@ -197,6 +208,14 @@ where
 
     fn hold_branch(&mut self) {
         FixedPartitioning::hold_branch(self);
+    }
+
+    fn anchor(&mut self) {
+        FixedPartitioning::anchor(self);
+    }
+
+    fn start_from_anchor(&mut self) -> bool {
+        FixedPartitioning::start_from_anchor(self)
     }
 
     fn partition_figure(&self) -> Option<(ClosureKind, f64)> {

@@ -103,6 +103,14 @@ pub struct PartitionedSystem<'a, M: Multibody + ?Sized, E: Excitation, C = Parti
     closed_time: f64,
     /// The warm start of the next closure: the checkpoint extrapolated to its time.
     anchored_start: Vec<f64>,
+    /// The last right-hand side `(t, x, ẋ)`, while the closure still holds its state:
+    /// evaluated again at the same `(t, x)` bit for bit (the end of an accepted step, which
+    /// Dormand–Prince evaluated last, asked again by a step hook), it is returned as it is.
+    last_derivative: Option<f64>,
+    /// Its `x`.
+    last_x: Vec<f64>,
+    /// Its `ẋ`.
+    last_dx: Vec<f64>,
 }
 
 impl<'a, M: Multibody + ?Sized, E: Excitation> PartitionedSystem<'a, M, E> {
@@ -142,6 +150,9 @@ impl<'a, M: Multibody + ?Sized, E: Excitation, C: LoopClosure<M>> PartitionedSys
             previous_checkpoint_time: None,
             closed_time: 0.0,
             anchored_start: vec![0.0; dims.open_coordinates],
+            last_derivative: None,
+            last_x: vec![0.0; n],
+            last_dx: vec![0.0; n],
         })
     }
 
@@ -162,6 +173,7 @@ impl<'a, M: Multibody + ?Sized, E: Excitation, C: LoopClosure<M>> PartitionedSys
 
     /// Mutable closure workspace (e.g. to set the warm start).
     pub fn closure_mut(&mut self) -> &mut C {
+        self.last_derivative = None;
         &mut self.closure
     }
 
@@ -182,6 +194,7 @@ impl<'a, M: Multibody + ?Sized, E: Excitation, C: LoopClosure<M>> PartitionedSys
         self.checkpoint.clear();
         self.checkpoint_velocities.clear();
         self.previous_checkpoint_time = None;
+        self.last_derivative = None;
         Ok(std::mem::replace(&mut self.closure, closure))
     }
 
@@ -222,8 +235,11 @@ impl<'a, M: Multibody + ?Sized, E: Excitation, C: LoopClosure<M>> PartitionedSys
 
     fn close_and_evaluate_by_index(&mut self, t: f64, x: &[f64]) -> Result<(), RuntimeError> {
         check_len("x", x, self.dimension())?;
+        self.last_derivative = None;
         let f = self.minimal();
-        if self.anchored(t) {
+        // A closure that keeps its own origin at the checkpoint (the fixed-size one: a
+        // predictor along X and the checkpoint's factors, `fixed::partitioning`) starts from it.
+        if self.anchored(t) && !self.closure.start_from_anchor() {
             // Newton from the accepted state, moved along its velocity to t (a first-order
             // predictor that depends on t and the checkpoint only). Starting from the last
             // evaluation instead made the result depend on the evaluation order to the
@@ -337,6 +353,7 @@ impl<M: Multibody + ?Sized, E: Excitation, C: LoopClosure<M>> OdeSystem
     fn checkpoint(&mut self) {
         // An accepted state: its assembly branch is the one the trials must stay on.
         self.closure.hold_branch();
+        self.closure.anchor();
         if !self.checkpoint.is_empty() && self.closed_time > self.checkpoint_time {
             self.previous_checkpoint_time = Some(self.checkpoint_time);
         }
@@ -391,6 +408,8 @@ impl<M: Multibody + ?Sized, E: Excitation, C: LoopClosure<M>> OdeSystem
 
     fn restore_checkpoint(&mut self) {
         if !self.checkpoint.is_empty() {
+            // The closure's dependent coordinates move to the checkpoint's.
+            self.last_derivative = None;
             // Same length by construction (the closure's own open coordinates).
             let _ = self.closure.set_warm_start(&self.checkpoint);
         }
@@ -411,6 +430,13 @@ impl<M: Multibody + ?Sized, E: Excitation, C: LoopClosure<M>> PartitionedSystem<
         dx: &mut [f64],
     ) -> Result<(), RuntimeError> {
         check_len("dx", dx, self.dimension())?;
+        let same = |a: &[f64], b: &[f64]| {
+            a.len() == b.len() && a.iter().zip(b).all(|(p, q)| p.to_bits() == q.to_bits())
+        };
+        if self.last_derivative.map(f64::to_bits) == Some(t.to_bits()) && same(x, &self.last_x) {
+            dx.copy_from_slice(&self.last_dx);
+            return Ok(());
+        }
         self.close_and_evaluate(t, x)?;
         let f = self.minimal();
         dx[..f].copy_from_slice(&x[f..2 * f]);
@@ -423,6 +449,10 @@ impl<M: Multibody + ?Sized, E: Excitation, C: LoopClosure<M>> PartitionedSystem<
             &self.u,
             &mut dx[2 * f..],
         );
-        ensure_finite("state derivative", dx, t)
+        ensure_finite("state derivative", dx, t)?;
+        self.last_x.copy_from_slice(x);
+        self.last_dx.copy_from_slice(dx);
+        self.last_derivative = Some(t);
+        Ok(())
     }
 }

@@ -1,5 +1,25 @@
 //! [`FixedPartitioning`]: coordinate partitioning (see [`crate::closed_loop`] for the formulas)
 //! on compile-time sizes `N = f^b`, `F = f`, `Q = q` and `U` inputs.
+//!
+//! # Newton policy of one closure
+//! A closure of the positions starts from a first-order predictor `y_d ≈ y_d⁰ + X⁰ (y − y⁰) +
+//! x_t⁰ (t − t⁰)` about an origin `⁰` that holds `X⁰ = −C_d⁻¹ C_i` and the LU factors of
+//! `C_d` there: the accepted state of the integrator ([`FixedPartitioning::anchor`], taken at
+//! every checkpoint of [`crate::PartitionedSystem`]; then the closure is a function of
+//! `(t, y)` and the anchor only, whatever was evaluated before), or else the last successful
+//! closure. From the predictor it runs a *simplified* Newton iteration with the origin's
+//! factors (no `C` and no LU per iteration): at most [`SIMPLIFIED_ITERATIONS`] steps, each of
+//! which must shrink the largest scaled residual `max |c_i| / s_i` by at least
+//! [`SIMPLIFIED_CONTRACTION`]; if it does not, the iteration continues with full Newton (a
+//! fresh `C_d` and LU per step) from where it is, and if that fails too, from the warm start
+//! (the rule of [`crate::Partitioning`]). It has converged at the same tolerance as full Newton
+//! (`|c_i| ≤ tolerance · s_i`, [`crate::ClosureOptions`]). At the converged configuration `C`
+//! is evaluated and `C_d` factored once: those factors give one last exact Newton correction
+//! (the dependent coordinates to rounding), `X` and `x_t`. A predictor that already satisfies
+//! the tolerance costs one `c`, one `C` and one LU; one simplified step adds one `c` and one
+//! triangular solve. The closing residual after the closure is that of the final exact
+//! correction from a point within the tolerance: quadratically below it (the chapter-5 run of
+//! pts2d keeps `|c| ≤ 1e-10` m at every sample, `pts-model/tests/closure_policy.rs`).
 
 use crate::closed_loop::{
     ClosureOptions, all_finite, block_pivot_ratio, condition_scales, ensure_finite, max_abs,
@@ -10,6 +30,41 @@ use crate::model::check_len;
 
 use super::dense::{Ldlt, Lu};
 use super::model::{FixedEvaluation, FixedMultibody};
+
+/// Simplified Newton steps (with the predictor origin's LU of `C_d`) before full Newton takes
+/// over.
+pub const SIMPLIFIED_ITERATIONS: usize = 4;
+
+/// The factor by which each simplified Newton step must shrink the largest scaled closing
+/// residual; a slower step hands over to full Newton. Near the origin the contraction factor
+/// is `‖C_d⁰⁻¹ (C_d − C_d⁰)‖`, of the order of the relative change of `C_d` since the origin
+/// (~1e-6 between the steps of the chapter-5 run).
+pub const SIMPLIFIED_CONTRACTION: f64 = 0.25;
+
+/// The predictor origin of a closure: an accepted, successful closure (see the module docs).
+#[derive(Clone, Copy, Debug)]
+struct Anchor<const N: usize, const F: usize, const Q: usize> {
+    /// `y^b` there (m, rad).
+    yb: [f64; N],
+    /// Its minimal coordinates.
+    minimal: [f64; F],
+    /// `X` there.
+    x: [[f64; F]; Q],
+    /// `x_t` there.
+    velocity_offset: [f64; Q],
+    /// Its time (s).
+    time: f64,
+    /// The LU factors of `C_d` there.
+    cd: Lu<Q>,
+}
+
+/// The largest scaled residual `max |c_i| / s_i` (NaN if any is NaN).
+fn scaled_residual<const Q: usize>(c: &[f64; Q], scales: &[f64; Q]) -> f64 {
+    c.iter().zip(scales).fold(0.0, |m: f64, (v, s)| {
+        let r = v.abs() / s;
+        if r.is_nan() || r > m { r } else { m }
+    })
+}
 
 /// The minimal and the dependent indices of `minimal` (flags of `N` coordinates), computed at
 /// compile time in the closure steps that know the model type, so that after unrolling every
@@ -77,6 +132,12 @@ pub struct FixedPartitioning<const N: usize, const F: usize, const Q: usize, con
     last_branch: Option<u64>,
     /// The branch to follow ([`FixedPartitioning::hold_branch`]; `None`: no guard).
     branch: Option<u64>,
+    /// The accepted closure the next closures start from ([`FixedPartitioning::anchor`]).
+    anchor: Option<Anchor<N, F, Q>>,
+    /// Whether the next closure starts from `anchor` ([`FixedPartitioning::start_from_anchor`]).
+    from_anchor: bool,
+    /// Whether `y^b`, `X`, the factors and `x_t` are those of a successful closure.
+    closed: bool,
 }
 
 impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartitioning<N, F, Q, U> {
@@ -149,6 +210,9 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
             blocks,
             last_branch: None,
             branch: None,
+            anchor: None,
+            from_anchor: false,
+            closed: false,
         })
     }
 
@@ -175,6 +239,29 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
             self.yb[d] = yb[d];
         }
         self.predict = false;
+        self.from_anchor = false;
+        self.closed = false;
+    }
+
+    /// Take the last closure, if it succeeded, as the origin of the predictor and of the
+    /// simplified Newton iteration of later closures ([`FixedPartitioning::start_from_anchor`];
+    /// the module docs). [`crate::PartitionedSystem`] calls it at every accepted state.
+    pub fn anchor(&mut self) {
+        self.anchor = self.closed.then_some(Anchor {
+            yb: self.yb,
+            minimal: self.minimal_saved,
+            x: self.x,
+            velocity_offset: self.velocity_offset,
+            time: self.time_saved,
+            cd: self.cd,
+        });
+    }
+
+    /// Start the next closure from the anchor ([`FixedPartitioning::anchor`]) instead of the
+    /// last closure; `false` (and nothing changes) if there is none.
+    pub fn start_from_anchor(&mut self) -> bool {
+        self.from_anchor = self.anchor.is_some();
+        self.from_anchor
     }
 
     /// As [`crate::Partitioning::hold_branch`]: follow the assembly branch of the last
@@ -203,27 +290,57 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
         for (&i, &v) in minimal.iter().zip(y) {
             self.yb[i] = v;
         }
+        // The predictor's origin: the anchor (an accepted closure), else the last closure.
+        let origin = if self.from_anchor {
+            self.anchor
+        } else if self.predict {
+            Some(Anchor {
+                yb: self.yb,
+                minimal: self.minimal_saved,
+                x: self.x,
+                velocity_offset: self.velocity_offset,
+                time: self.time_saved,
+                cd: self.cd,
+            })
+        } else {
+            None
+        };
+        self.from_anchor = false;
+        self.closed = false;
         // The warm start to restore if Newton fails (a trial state out of reach must not spoil
-        // the next start).
-        let saved = self.yb;
-        // The first-order predictor and the branch guard of `Partitioning::close_positions`.
+        // the next start): the origin's dependent coordinates, else the current ones.
+        let mut saved = self.yb;
+        if let Some(origin) = &origin {
+            for &d in &self.dependent {
+                saved[d] = origin.yb[d];
+            }
+        }
+        // The first-order predictor and the branch guard of `Partitioning::close_positions`,
+        // then simplified Newton with the origin's factors (module docs).
         let mut predicted_closure = false;
-        if self.predict {
-            let dt = t - self.time_saved;
-            for ((row, &d), &xt) in self
+        if let Some(origin) = &origin {
+            let dt = t - origin.time;
+            for ((row, &d), &xt) in origin
                 .x
                 .iter()
                 .zip(&self.dependent)
-                .zip(&self.velocity_offset)
+                .zip(&origin.velocity_offset)
             {
                 let mut shift = xt * dt;
-                for ((&xrk, &yk), &yk_last) in row.iter().zip(y).zip(&self.minimal_saved) {
+                for ((&xrk, &yk), &yk_last) in row.iter().zip(y).zip(&origin.minimal) {
                     shift += xrk * (yk - yk_last);
                 }
-                self.yb[d] += shift;
+                self.yb[d] = origin.yb[d] + shift;
             }
             predicted_closure = self
-                .newton(model, t)
+                .simplified_newton(model, t, &origin.cd)
+                .and_then(|converged| {
+                    if converged {
+                        Ok(())
+                    } else {
+                        self.newton(model, t)
+                    }
+                })
                 .and_then(|()| self.factor_dependent_jacobian(model, t))
                 .is_ok();
             if !predicted_closure {
@@ -280,6 +397,7 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
             self.minimal_saved.copy_from_slice(y);
             self.time_saved = t;
             self.predict = true;
+            self.closed = true;
             Ok(())
         } else {
             check_finite(
@@ -304,6 +422,41 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
             }
         }
         jac
+    }
+
+    /// Simplified Newton from the current `y^b` with the factors `stale` of an earlier `C_d`
+    /// (module docs): `Ok(true)` when `c` is within the tolerance, `Ok(false)` when a step
+    /// does not contract by [`SIMPLIFIED_CONTRACTION`] within [`SIMPLIFIED_ITERATIONS`] steps
+    /// (full Newton continues from the current point), `Err` on a non-finite residual.
+    fn simplified_newton<M: FixedMultibody<N, Q, U>>(
+        &mut self,
+        model: &M,
+        t: f64,
+        stale: &Lu<Q>,
+    ) -> Result<bool, RuntimeError> {
+        let dependent = const { partition::<N, F, Q>(M::MINIMAL).1 };
+        let mut previous = f64::INFINITY;
+        for iteration in 0..=SIMPLIFIED_ITERATIONS {
+            model.closing_conditions_fixed_at(&self.yb, t, &mut self.c);
+            let residual = scaled_residual(&self.c, &self.scales);
+            if !residual.is_finite() {
+                ensure_finite("closing conditions", &self.c, t)?;
+            }
+            if residual <= self.options.tolerance {
+                return Ok(true);
+            }
+            if iteration == SIMPLIFIED_ITERATIONS || !(residual <= SIMPLIFIED_CONTRACTION * previous)
+            {
+                return Ok(false);
+            }
+            previous = residual;
+            let mut step = self.c.map(|c| -c);
+            stale.solve(&mut step);
+            for (&d, s) in dependent.iter().zip(step) {
+                self.yb[d] += s;
+            }
+        }
+        Ok(false)
     }
 
     fn newton<M: FixedMultibody<N, Q, U>>(
