@@ -70,7 +70,10 @@ fn the_chapter_5_run_closes_the_loops_at_every_sample_and_matches_full_newton() 
         let rel = (x - y).abs() / y.abs();
         // The figures' accuracy asked of the integrators (dop853_simulation.rs) is 1e-8
         // relative; the two closures must agree far inside it.
-        assert!(rel <= 1e-10, "{what}: fixed {x} mg, run-time {y} mg ({rel:e})");
+        assert!(
+            rel <= 1e-10,
+            "{what}: fixed {x} mg, run-time {y} mg ({rel:e})"
+        );
     };
     close(a.peak_abs_acc_mg, b.peak_abs_acc_mg, "peak");
     close(
@@ -125,13 +128,20 @@ fn a_closure_from_the_anchor_does_not_depend_on_what_was_closed_before() {
         after_others.open_coordinates(),
         "the closure at y2 depends on the closures before it"
     );
-    assert_eq!(direct.dependent_jacobian(), after_others.dependent_jacobian());
+    assert_eq!(
+        direct.dependent_jacobian(),
+        after_others.dependent_jacobian()
+    );
     // And it is the closure: against the run-time-sized one (full Newton from its own start).
     let mut reference = mbs_runtime::Partitioning::new(&model).expect("partitioning");
     reference
         .close_positions(&model, 1e-3, &y2)
         .expect("reference closure");
-    for (a, b) in direct.open_coordinates().iter().zip(reference.open_coordinates()) {
+    for (a, b) in direct
+        .open_coordinates()
+        .iter()
+        .zip(reference.open_coordinates())
+    {
         // Both end with an exact Newton correction from within 1e-12 m: rounding (~1e-16 on
         // coordinates of order 1).
         assert!((a - b).abs() <= 1e-14, "{a} vs {b}");

@@ -58,6 +58,14 @@ struct Anchor<const N: usize, const F: usize, const Q: usize> {
     cd: Lu<Q>,
 }
 
+/// The dependent entries of `yb`, in the order of `dependent`.
+fn saved_dependent<const N: usize, const Q: usize>(
+    yb: &[f64; N],
+    dependent: &[usize; Q],
+) -> [f64; Q] {
+    dependent.map(|d| yb[d])
+}
+
 /// The largest scaled residual `max |c_i| / s_i` (NaN if any is NaN).
 fn scaled_residual<const Q: usize>(c: &[f64; Q], scales: &[f64; Q]) -> f64 {
     c.iter().zip(scales).fold(0.0, |m: f64, (v, s)| {
@@ -290,50 +298,48 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
         for (&i, &v) in minimal.iter().zip(y) {
             self.yb[i] = v;
         }
-        // The predictor's origin: the anchor (an accepted closure), else the last closure.
-        let origin = if self.from_anchor {
-            self.anchor
-        } else if self.predict {
-            Some(Anchor {
-                yb: self.yb,
-                minimal: self.minimal_saved,
-                x: self.x,
-                velocity_offset: self.velocity_offset,
-                time: self.time_saved,
-                cd: self.cd,
-            })
-        } else {
-            None
-        };
+        // The predictor's origin: the anchor (an accepted closure), else the last closure
+        // (its `X`, factors and configuration are still in place).
+        let use_anchor = self.from_anchor && self.anchor.is_some();
+        let has_origin = use_anchor || self.predict;
         self.from_anchor = false;
         self.closed = false;
         // The warm start to restore if Newton fails (a trial state out of reach must not spoil
-        // the next start): the origin's dependent coordinates, else the current ones.
+        // the next start): the anchor's dependent coordinates, else the current ones.
         let mut saved = self.yb;
-        if let Some(origin) = &origin {
+        if let (true, Some(anchor)) = (use_anchor, &self.anchor) {
             for &d in &self.dependent {
-                saved[d] = origin.yb[d];
+                saved[d] = anchor.yb[d];
             }
         }
         // The first-order predictor and the branch guard of `Partitioning::close_positions`,
         // then simplified Newton with the origin's factors (module docs).
         let mut predicted_closure = false;
-        if let Some(origin) = &origin {
-            let dt = t - origin.time;
-            for ((row, &d), &xt) in origin
-                .x
+        if has_origin {
+            let (x, minimal_origin, offset, time) = match (use_anchor, &self.anchor) {
+                (true, Some(a)) => (&a.x, &a.minimal, &a.velocity_offset, a.time),
+                _ => (
+                    &self.x,
+                    &self.minimal_saved,
+                    &self.velocity_offset,
+                    self.time_saved,
+                ),
+            };
+            let dt = t - time;
+            for (((row, &d), &xt), &origin) in x
                 .iter()
                 .zip(&self.dependent)
-                .zip(&origin.velocity_offset)
+                .zip(offset)
+                .zip(&saved_dependent(&saved, &self.dependent))
             {
                 let mut shift = xt * dt;
-                for ((&xrk, &yk), &yk_last) in row.iter().zip(y).zip(&origin.minimal) {
+                for ((&xrk, &yk), &yk_last) in row.iter().zip(y).zip(minimal_origin) {
                     shift += xrk * (yk - yk_last);
                 }
-                self.yb[d] = origin.yb[d] + shift;
+                self.yb[d] = origin + shift;
             }
             predicted_closure = self
-                .simplified_newton(model, t, &origin.cd)
+                .simplified_newton(model, t, use_anchor)
                 .and_then(|converged| {
                     if converged {
                         Ok(())
@@ -424,17 +430,22 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
         jac
     }
 
-    /// Simplified Newton from the current `y^b` with the factors `stale` of an earlier `C_d`
-    /// (module docs): `Ok(true)` when `c` is within the tolerance, `Ok(false)` when a step
-    /// does not contract by [`SIMPLIFIED_CONTRACTION`] within [`SIMPLIFIED_ITERATIONS`] steps
-    /// (full Newton continues from the current point), `Err` on a non-finite residual.
+    /// Simplified Newton from the current `y^b` with the factors of an earlier `C_d` (the
+    /// anchor's if `use_anchor`, else the last closure's; module docs): `Ok(true)` when `c` is
+    /// within the tolerance, `Ok(false)` when a step does not contract by
+    /// [`SIMPLIFIED_CONTRACTION`] within [`SIMPLIFIED_ITERATIONS`] steps (full Newton continues
+    /// from the current point), `Err` on a non-finite residual.
     fn simplified_newton<M: FixedMultibody<N, Q, U>>(
         &mut self,
         model: &M,
         t: f64,
-        stale: &Lu<Q>,
+        use_anchor: bool,
     ) -> Result<bool, RuntimeError> {
         let dependent = const { partition::<N, F, Q>(M::MINIMAL).1 };
+        let stale = match (use_anchor, &self.anchor) {
+            (true, Some(anchor)) => &anchor.cd,
+            _ => &self.cd,
+        };
         let mut previous = f64::INFINITY;
         for iteration in 0..=SIMPLIFIED_ITERATIONS {
             model.closing_conditions_fixed_at(&self.yb, t, &mut self.c);
@@ -445,7 +456,8 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
             if residual <= self.options.tolerance {
                 return Ok(true);
             }
-            if iteration == SIMPLIFIED_ITERATIONS || !(residual <= SIMPLIFIED_CONTRACTION * previous)
+            if iteration == SIMPLIFIED_ITERATIONS
+                || !(residual <= SIMPLIFIED_CONTRACTION * previous)
             {
                 return Ok(false);
             }
