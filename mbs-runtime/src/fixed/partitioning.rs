@@ -10,9 +10,9 @@
 //! closure. From the predictor it runs a *simplified* Newton iteration with the origin's
 //! factors (no `C` and no LU per iteration): at most [`SIMPLIFIED_ITERATIONS`] steps, each of
 //! which must shrink the largest scaled residual `max |c_i| / s_i` by at least
-//! [`SIMPLIFIED_CONTRACTION`]; if it does not, the iteration continues with full Newton (a
-//! fresh `C_d` and LU per step) from where it is, and if that fails too, from the warm start
-//! (the rule of [`crate::Partitioning`]). It has converged at the same tolerance as full Newton
+//! [`SIMPLIFIED_CONTRACTION`]; if one does not, it is undone and the iteration continues with
+//! full Newton (a fresh `C_d` and LU per step) from before it, and if that fails too, from the
+//! warm start (the rule of [`crate::Partitioning`]). It has converged at the same tolerance as full Newton
 //! (`|c_i| ≤ tolerance · s_i`, [`crate::ClosureOptions`]). At the converged configuration `C`
 //! is evaluated and `C_d` factored once: those factors give one last exact Newton correction
 //! (the dependent coordinates to rounding), `X` and `x_t`. A predictor that already satisfies
@@ -447,6 +447,7 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
             _ => &self.cd,
         };
         let mut previous = f64::INFINITY;
+        let mut last_step = [0.0; Q];
         for iteration in 0..=SIMPLIFIED_ITERATIONS {
             model.closing_conditions_fixed_at(&self.yb, t, &mut self.c);
             let residual = scaled_residual(&self.c, &self.scales);
@@ -456,15 +457,21 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
             if residual <= self.options.tolerance {
                 return Ok(true);
             }
-            if iteration == SIMPLIFIED_ITERATIONS
-                || !(residual <= SIMPLIFIED_CONTRACTION * previous)
-            {
+            if !(residual <= SIMPLIFIED_CONTRACTION * previous) {
+                // The last step did not contract: full Newton continues from before it (and
+                // evaluates `c` there first).
+                for (&d, s) in dependent.iter().zip(last_step) {
+                    self.yb[d] -= s;
+                }
+                return Ok(false);
+            }
+            if iteration == SIMPLIFIED_ITERATIONS {
                 return Ok(false);
             }
             previous = residual;
-            let mut step = self.c.map(|c| -c);
-            stale.solve(&mut step);
-            for (&d, s) in dependent.iter().zip(step) {
+            last_step = self.c.map(|c| -c);
+            stale.solve(&mut last_step);
+            for (&d, s) in dependent.iter().zip(last_step) {
                 self.yb[d] += s;
             }
         }
