@@ -4,6 +4,13 @@
 //! inputs, outputs), `<scenario>_<output>.{png,svg}` (one figure per spec output) and
 //! `<scenario>_summary.json` (per output component and output magnitude: peak, time of peak,
 //! RMS over the run and the window). Every file is written under a temporary name and renamed.
+//!
+//! A closed-loop model run partitioned with an adaptive integrator switches its minimal
+//! coordinates where the dependent block of the closing Jacobian degenerates (scenario key
+//! `repartition`, default `true`; `mbs_runtime::run`): the summary then prints one line per
+//! switch (time, old → new minimal coordinates, the pivot figure before and after) and their
+//! count, and the JSON has `"repartitions"`. The CSV columns stay the spec's minimal
+//! coordinates throughout. Without a switch nothing of it is printed or written.
 
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
@@ -56,6 +63,9 @@ pub struct RunSummary {
     pub integrators: Vec<IntegratorSpan>,
     /// Why these integrators ran (the choice asked for, or where the stiffness test fired).
     pub integration: String,
+    /// Every switch of the minimal coordinates during the run (absent from the JSON if none).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub repartitions: Vec<RepartitionSummary>,
     /// Wall-clock time of the run (s).
     pub wall_s: f64,
     /// Per output component, then per output magnitude.
@@ -77,19 +87,57 @@ pub struct IntegratorSpan {
     pub accepted_steps: Option<usize>,
 }
 
-/// The integrators of a run and why they ran.
+/// One switch of the minimal coordinates (`mbs_runtime::Repartition`).
+#[derive(Debug, Clone, Serialize)]
+pub struct RepartitionSummary {
+    /// When (s).
+    pub time: f64,
+    /// The minimal coordinates before, by spec name.
+    pub from: Vec<String>,
+    /// The minimal coordinates after, by spec name.
+    pub to: Vec<String>,
+    /// The pivot figure of the old dependent block there (below the threshold).
+    pub pivot_figure_before: f64,
+    /// The pivot figure of the new dependent block there.
+    pub pivot_figure_after: f64,
+    /// The line the summary prints.
+    pub text: String,
+}
+
+/// The re-partitions of a run, for the summary.
+pub fn repartitions(run: &Run) -> Vec<RepartitionSummary> {
+    run.repartitions
+        .iter()
+        .map(|r| RepartitionSummary {
+            time: r.time,
+            from: r.old_names.clone(),
+            to: r.new_names.clone(),
+            pivot_figure_before: r.pivot_ratio_before,
+            pivot_figure_after: r.pivot_ratio_after,
+            text: r.to_string(),
+        })
+        .collect()
+}
+
+/// The integrators of a run and why they ran: the stretches before the last re-partition
+/// (named by the method asked for), then the integrators of the last stretch.
 pub fn integrators(run: &Run, scenario: &Scenario) -> (Vec<IntegratorSpan>, String) {
     match &run.integration {
         Some(report) => (
-            report
-                .runs
+            run.stretches
                 .iter()
-                .map(|r| IntegratorSpan {
+                .map(|s| IntegratorSpan {
+                    method: s.method.name().to_owned(),
+                    from: s.from,
+                    to: s.to,
+                    accepted_steps: Some(s.accepted_steps),
+                })
+                .chain(report.runs.iter().map(|r| IntegratorSpan {
                     method: r.method.name().to_owned(),
                     from: r.from,
                     to: r.to,
                     accepted_steps: Some(r.statistics.accepted),
-                })
+                }))
                 .collect(),
             report.reason.clone(),
         ),
@@ -257,6 +305,7 @@ pub fn simulate(options: &SimulateOptions) -> Result<(), CliError> {
             accepted_steps: run.statistics.map(|s| s.accepted),
             integrators,
             integration,
+            repartitions: repartitions(&run),
             wall_s,
             outputs: summarise(&spec, &model, &run, scenario),
             files,
@@ -307,6 +356,16 @@ fn report(summaries: &[RunSummary]) -> String {
             spans.join(", then "),
             s.integration
         );
+        if !s.repartitions.is_empty() {
+            let _ = writeln!(
+                text,
+                "re-partitions: {} (the dependent block of the closing Jacobian degenerated)",
+                s.repartitions.len()
+            );
+            for r in &s.repartitions {
+                let _ = writeln!(text, "  re-partitioned at {}", r.text);
+            }
+        }
         let _ = writeln!(
             text,
             "{:<32} {:>14} {:>10} {:>14}{}",

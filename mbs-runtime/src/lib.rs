@@ -123,7 +123,7 @@ pub use parameter_problem::{ParameterError, ParameterProblem};
 pub use partition_choice::{PartitionChoice, choose_partition};
 #[cfg(feature = "std")]
 pub use repartition::{
-    REPARTITION_THRESHOLD, Repartition, RepartitionOptions, RepartitionedRun,
+    REPARTITION_THRESHOLD, Repartition, RepartitionOptions, RepartitionedRun, Stretch,
     integrate_repartitioned,
 };
 #[cfg(feature = "std")]

@@ -145,7 +145,23 @@ pub struct RepartitionedRun {
     /// The integrators of the last stretch (from the last re-partition, or the start, to the
     /// end).
     pub last_integration: IntegrationReport,
+    /// Every stretch before the last, in time order (empty without a re-partition): stretch
+    /// `k` ends at `repartitions[k].time`.
+    pub earlier_stretches: Vec<Stretch>,
     /// Accepted steps over the whole run, every stretch counted.
+    pub accepted_steps: usize,
+}
+
+/// One stretch of a re-partitioned run integrated in one partition, up to a re-partition.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Stretch {
+    /// The method asked for ([`Method::Auto`] may have switched to Radau5 inside it).
+    pub method: Method,
+    /// Start of the stretch (s).
+    pub from: f64,
+    /// End of the stretch (s), the time of the re-partition that ended it.
+    pub to: f64,
+    /// Accepted steps in it.
     pub accepted_steps: usize,
 }
 
@@ -208,9 +224,11 @@ where
     let mut next = 1_usize;
     let mut from = t0;
     let mut repartitions = Vec::new();
+    let mut earlier_stretches = Vec::new();
     let mut accepted_steps = 0;
     let mut sample = vec![0.0; n];
     loop {
+        let accepted_before = accepted_steps;
         let mut threshold = options.threshold;
         let mut pending: Option<Pending> = None;
         let mut hook = |sys: &mut PartitionedSystem<'a, M, E, Partitioning>,
@@ -294,9 +312,18 @@ where
             return Ok(RepartitionedRun {
                 repartitions,
                 last_integration: outcome?,
+                earlier_stretches,
                 accepted_steps,
             });
         };
+        // The integrator was stopped at the re-partition (the hook's error), so it returned no
+        // report: the stretch is what the hook saw.
+        earlier_stretches.push(Stretch {
+            method,
+            from,
+            to: p.time,
+            accepted_steps: accepted_steps - accepted_before,
+        });
         if repartitions.len() >= options.max_repartitions {
             return Err(RuntimeError::InvalidArgument {
                 message: format!(

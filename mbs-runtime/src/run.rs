@@ -5,6 +5,18 @@
 //! velocities, inputs and outputs. This is the library code behind `mbs simulate`, usable on a
 //! generated model as well as on the generic solver.
 //!
+//! # Re-partitioning
+//! A partitioned run of a model with closed loops and an adaptive integrator (`auto`,
+//! `dopri5`, `dop853`, `radau5`) goes through [`crate::integrate_repartitioned`] unless the
+//! scenario says `repartition = false`: when the dependent block of the closing Jacobian
+//! degenerates (a four-bar whose minimal rocker angle reaches its extreme), the minimal
+//! coordinates are switched and the integration restarts there ([`Run::repartitions`] lists
+//! every switch). The recorded columns keep their meaning across a switch: `coordinates` and
+//! `velocities` are always the run's *starting* minimal coordinates (the spec's `minimal`
+//! ones), read from the closed `y^b`, `ẏ^b`; only [`Sample::state`], the integrator's own
+//! state, is in the partition in use. With nothing to re-partition the run is the one without
+//! it, sample for sample (`mbs-cli/tests/repartition.rs` compares the files byte for byte).
+//!
 //! ```
 //! # fn demo(model: &mut dyn mbs_runtime::Multibody, scenario: &mbs_spec::scenario::Scenario)
 //! # -> Result<(), mbs_runtime::RuntimeError> {
@@ -26,6 +38,7 @@ use crate::loop_closure::LoopClosure;
 use crate::model::Multibody;
 use crate::multipliers::MultiplierSystem;
 use crate::names::{minimal_index, reference_minimal};
+use crate::repartition::{Repartition, RepartitionOptions, Stretch, integrate_repartitioned};
 use crate::signals::SignalExcitation;
 use crate::statics::{StaticsOptions, equilibrium};
 use crate::system::{OdeSystem, PartitionedSystem};
@@ -49,11 +62,19 @@ pub struct Run {
     pub input_count: usize,
     /// Output components per sample.
     pub output_count: usize,
-    /// Accepted and rejected steps, right-hand sides (the adaptive integrators only).
+    /// Accepted and rejected steps, right-hand sides (the adaptive integrators only). After a
+    /// re-partition, `accepted` counts every stretch, the other counts the last one only
+    /// (the integrator stopped at a re-partition reports nothing).
     pub statistics: Option<Statistics>,
     /// Which adaptive integrators ran over which interval, and why (`None` for `rk4`,
-    /// `sdirk3`).
+    /// `sdirk3`); after a re-partition, over the stretch from the last one to the end.
     pub integration: Option<IntegrationReport>,
+    /// Every switch of the minimal coordinates during the run, in time order (empty if none,
+    /// or with `repartition = false`).
+    pub repartitions: Vec<Repartition>,
+    /// The stretches before the last re-partition (empty if none): stretch `k` ends at
+    /// `repartitions[k].time`.
+    pub stretches: Vec<Stretch>,
 }
 
 impl Run {
@@ -262,11 +283,14 @@ pub struct Sample<'a> {
     /// Time (s).
     pub t: f64,
     /// The integrator's state at `t` (the formulation's: minimal or open-loop coordinates and
-    /// velocities, then the filters' states).
+    /// velocities, then the filters' states). After a re-partition its first `2 f` entries
+    /// are the *new* minimal coordinates and velocities (see the module docs); `coordinates`
+    /// and `velocities` keep their meaning.
     pub state: &'a [f64],
-    /// Minimal coordinates `y` (m, rad).
+    /// The run's starting minimal coordinates `y` (m, rad): the spec's `minimal` ones, the
+    /// same ones before and after any re-partition.
     pub coordinates: &'a [f64],
-    /// Minimal velocities `ẏ` (m/s, rad/s).
+    /// Their velocities `ẏ` (m/s, rad/s).
     pub velocities: &'a [f64],
     /// Inputs `u` (N, N m).
     pub inputs: &'a [f64],
@@ -280,8 +304,13 @@ pub struct Integration {
     /// Which adaptive integrators ran over which interval, and why (`auto`, `dopri5`,
     /// `dop853`, `radau5`); `None` for the fixed-step ones (`rk4`, `sdirk3`).
     pub report: Option<IntegrationReport>,
-    /// The work of the adaptive integrators added up (steps, right-hand sides, Jacobians).
+    /// The work of the adaptive integrators added up (steps, right-hand sides, Jacobians);
+    /// after a re-partition as [`Run::statistics`].
     pub statistics: Option<Statistics>,
+    /// Every re-partition, in time order ([`Run::repartitions`]).
+    pub repartitions: Vec<Repartition>,
+    /// The stretches before the last re-partition ([`Run::stretches`]).
+    pub stretches: Vec<Stretch>,
 }
 
 impl Integration {
@@ -302,7 +331,26 @@ impl Integration {
                         )
                     })
                     .collect();
-                format!("{}; {}", runs.join(", then "), report.reason)
+                let earlier: Vec<String> = self
+                    .stretches
+                    .iter()
+                    .zip(&self.repartitions)
+                    .map(|(s, r)| {
+                        format!(
+                            "{} {}–{} s ({} steps), re-partitioned at {r}, then ",
+                            s.method.name(),
+                            s.from,
+                            s.to,
+                            s.accepted_steps
+                        )
+                    })
+                    .collect();
+                format!(
+                    "{}{}; {}",
+                    earlier.concat(),
+                    runs.join(", then "),
+                    report.reason
+                )
             }
             None => format!(
                 "{} with fixed steps of at most {} s",
@@ -362,6 +410,8 @@ pub fn simulate_scenario<M: Multibody + ?Sized>(
         output_count: dims.outputs,
         statistics: None,
         integration: None,
+        repartitions: Vec::new(),
+        stretches: Vec::new(),
     };
     let integration = observe_scenario(model, scenario, |sample| {
         run.times.push(sample.t);
@@ -374,6 +424,8 @@ pub fn simulate_scenario<M: Multibody + ?Sized>(
     })?;
     run.statistics = integration.statistics;
     run.integration = integration.report;
+    run.repartitions = integration.repartitions;
+    run.stretches = integration.stretches;
     Ok(run)
 }
 
@@ -435,6 +487,8 @@ pub fn simulate_scenario_to_end<M: Multibody + ?Sized>(
             integration: Integration {
                 report: None,
                 statistics: None,
+                repartitions: Vec::new(),
+                stretches: Vec::new(),
             },
         });
         Ok(())
@@ -468,6 +522,21 @@ fn drive<M: Multibody + ?Sized>(
             let mut recorder = PartitionedSystem::new(model, excitation.clone())?;
             let mut system = PartitionedSystem::new(model, excitation)?;
             let x0 = system.initial_state(&y0, &yd0)?;
+            if let Some(method) = adaptive_method(scenario.integrator)
+                && scenario.repartition
+                && model.dimensions().constraints > 0
+            {
+                return integrate_repartitioning(
+                    model,
+                    method,
+                    &mut system,
+                    &mut recorder,
+                    x0,
+                    scenario,
+                    interval,
+                    observer,
+                );
+            }
             integrate(
                 model,
                 &mut system,
@@ -528,14 +597,7 @@ fn integrate<M: Multibody + ?Sized, S: Recorded>(
             outputs: &out,
         })
     };
-    let method = match scenario.integrator {
-        Integrator::Auto => Some(Method::Auto),
-        Integrator::DormandPrince => Some(Method::DormandPrince),
-        Integrator::Dop853 => Some(Method::Dop853),
-        Integrator::Radau5 => Some(Method::Radau5),
-        Integrator::Rk4 | Integrator::Sdirk3 => None,
-    };
-    if let Some(method) = method {
+    if let Some(method) = adaptive_method(scenario.integrator) {
         let report = integrate_sampled(
             method,
             system,
@@ -550,6 +612,8 @@ fn integrate<M: Multibody + ?Sized, S: Recorded>(
         return Ok(Integration {
             statistics: Some(report.total()),
             report: Some(report),
+            repartitions: Vec::new(),
+            stretches: Vec::new(),
         });
     }
     // Fixed steps of at most `step`, from sample to sample, so that every sample falls on a
@@ -573,6 +637,87 @@ fn integrate<M: Multibody + ?Sized, S: Recorded>(
     Ok(Integration {
         report: None,
         statistics: None,
+        repartitions: Vec::new(),
+        stretches: Vec::new(),
+    })
+}
+
+/// The adaptive method of a scenario integrator (`None` for the fixed-step `rk4`, `sdirk3`).
+fn adaptive_method(integrator: Integrator) -> Option<Method> {
+    match integrator {
+        Integrator::Auto => Some(Method::Auto),
+        Integrator::DormandPrince => Some(Method::DormandPrince),
+        Integrator::Dop853 => Some(Method::Dop853),
+        Integrator::Radau5 => Some(Method::Radau5),
+        Integrator::Rk4 | Integrator::Sdirk3 => None,
+    }
+}
+
+/// The partitioned run through [`integrate_repartitioned`]. The recorder follows the
+/// integrating system's partition (a fresh closure warm-started at the closed `y^b` the first
+/// time it sees a new one), and the recorded coordinates and velocities are read from the
+/// closed `y^b`, `ẏ^b` at the run's starting minimal indices, so they keep their meaning across
+/// a switch (and equal `x[..2f]` bit for bit before any: the closure copies them into `y^b`).
+#[allow(clippy::too_many_arguments)]
+fn integrate_repartitioning<'a, M: Multibody + ?Sized>(
+    model: &'a M,
+    method: Method,
+    system: &mut PartitionedSystem<'a, M, SignalExcitation, Partitioning>,
+    recorder: &mut PartitionedSystem<'a, M, SignalExcitation, Partitioning>,
+    mut x: Vec<f64>,
+    scenario: &Scenario,
+    interval: f64,
+    mut observer: impl FnMut(&Sample<'_>) -> Result<(), RuntimeError>,
+) -> Result<Integration, RuntimeError> {
+    let dims = model.dimensions();
+    let f = dims.minimal_coordinates;
+    let recorded = system.closure().minimal_indices().to_vec();
+    // The sample's buffers, allocated once.
+    let (mut y, mut yd) = (vec![0.0; f], vec![0.0; f]);
+    let (mut u, mut out) = (vec![0.0; dims.inputs], vec![0.0; dims.outputs]);
+    let options = RepartitionOptions::default();
+    let run = integrate_repartitioned(
+        method,
+        system,
+        0.0,
+        &mut x,
+        scenario.t_end,
+        interval,
+        scenario.relative_tolerance,
+        scenario.absolute_tolerance,
+        options,
+        |sys, t, state| {
+            let minimal = sys.closure().minimal_indices();
+            if recorder.closure().minimal_indices() != minimal {
+                let mut closure = Partitioning::with_minimal(model, minimal, options.closure)?;
+                closure.set_warm_start(sys.closure().open_coordinates())?;
+                recorder.replace_closure(closure)?;
+            }
+            recorder.outputs(t, state, &mut out)?;
+            let closure = recorder.closure();
+            let (yb, ydb) = (closure.open_coordinates(), closure.open_velocities());
+            for (k, &i) in recorded.iter().enumerate() {
+                y[k] = yb[i];
+                yd[k] = ydb[i];
+            }
+            u.copy_from_slice(recorder.inputs());
+            observer(&Sample {
+                t,
+                state,
+                coordinates: &y,
+                velocities: &yd,
+                inputs: &u,
+                outputs: &out,
+            })
+        },
+    )?;
+    let mut statistics = run.last_integration.total();
+    statistics.accepted = run.accepted_steps;
+    Ok(Integration {
+        statistics: Some(statistics),
+        report: Some(run.last_integration),
+        repartitions: run.repartitions,
+        stretches: run.earlier_stretches,
     })
 }
 

@@ -19,6 +19,10 @@
 //! rtol = 1e-10                  # relative tolerance (default 1e-8)
 //! atol = 1e-12                  # absolute tolerance, state units (default 1e-10)
 //! formulation = "partitioned"   # "partitioned" (default) | "multipliers"
+//! repartition = true            # partitioned, closed loops, adaptive integrators: switch the
+//!                               # minimal coordinates when the dependent block of the closing
+//!                               # Jacobian degenerates (default true); false keeps the
+//!                               # partition the run starts with (the spec's `minimal` flags)
 //! start = "equilibrium"         # "reference" (default) | "equilibrium" (static, under u(0))
 //! window = [1.0, 2.0]           # s, a second interval for the summary (optional)
 //! parameters = { d_s = 1500.0 } # parameter overrides (spec units)
@@ -206,6 +210,12 @@ pub struct Scenario {
     pub absolute_tolerance: f64,
     /// Loop-closure formulation.
     pub formulation: Formulation,
+    /// Whether a partitioned run with closed loops and an adaptive integrator may switch its
+    /// minimal coordinates during the run when the dependent block of the closing Jacobian
+    /// degenerates (`mbs_runtime::repartition`); `false` keeps the partition the run starts
+    /// with. Default `true`. The fixed-step integrators (`rk4`, `sdirk3`) and the multiplier
+    /// formulation never re-partition.
+    pub repartition: bool,
     /// The starting configuration.
     pub start: Start,
     /// Coordinates set by name (m, rad), in file order: minimal ones, and dependent ones that
@@ -235,6 +245,7 @@ impl Scenario {
             relative_tolerance: 1e-8,
             absolute_tolerance: 1e-10,
             formulation: Formulation::Partitioned,
+            repartition: true,
             start: Start::Reference,
             initial_coordinates: Vec::new(),
             initial_velocities: Vec::new(),
@@ -313,6 +324,7 @@ const SCENARIO_FIELDS: &[&str] = &[
     "rtol",
     "atol",
     "formulation",
+    "repartition",
     "start",
     "window",
     "parameters",
@@ -578,6 +590,23 @@ impl Reader<'_> {
             ],
             Formulation::Partitioned,
         );
+        let repartition = match table.get("repartition") {
+            None => Some(true),
+            Some(v) => match v.get_ref().as_bool() {
+                Some(b) => Some(b),
+                None => {
+                    self.error(
+                        v.span(),
+                        format!(
+                            "`repartition` must be true or false, found a {}",
+                            v.get_ref().type_str()
+                        ),
+                        None,
+                    );
+                    None
+                }
+            },
+        };
         let start = self.choice(
             table,
             "start",
@@ -655,6 +684,7 @@ impl Reader<'_> {
             relative_tolerance: rtol.unwrap_or(defaults.relative_tolerance),
             absolute_tolerance: atol.unwrap_or(defaults.absolute_tolerance),
             formulation: formulation?,
+            repartition: repartition?,
             start: start?,
             initial_coordinates,
             initial_velocities,
@@ -1239,6 +1269,19 @@ components = [0, "F"]
             let line = format!("integrator = \"{name}\"\n");
             assert_eq!(parse(&text(&line)).unwrap()[0].integrator, integrator);
         }
+    }
+
+    #[test]
+    fn repartition_defaults_to_true_and_takes_a_boolean() {
+        let text = |line: &str| format!("[[scenarios]]\nname = \"a\"\nt_end = 1\n{line}");
+        assert!(parse(&text("")).unwrap()[0].repartition);
+        assert!(parse(&text("repartition = true\n")).unwrap()[0].repartition);
+        assert!(!parse(&text("repartition = false\n")).unwrap()[0].repartition);
+        let error = errors(&text("repartition = \"no\"\n"));
+        assert!(
+            error.contains("sc.toml:4:15") && error.contains("`repartition` must be true or false"),
+            "{error}"
+        );
     }
 
     #[test]
