@@ -203,19 +203,50 @@ pub(crate) fn all_finite(values: &[f64]) -> bool {
     bits & EXPONENT == 0
 }
 
-/// `min |p_k| / max |p_k|` over LU pivots `p_k` (1 for none, 0 if the largest is 0 or any is
-/// not finite): the condition figure of a dependent block ([`Partitioning::dependent_pivot_ratio`]).
-pub(crate) fn pivot_ratio(pivots: impl Iterator<Item = f64>) -> f64 {
-    let (mut lo, mut hi, mut any) = (f64::INFINITY, 0.0_f64, false);
-    for p in pivots {
-        if !p.is_finite() {
+/// The LU pivot ratio `min |u_kk| / max |u_kk|` (1 for `q = 0`; 0 if the largest pivot is 0
+/// or any is not finite) of the `q × q` matrix `entry(row, column)`, factored
+/// with partial pivoting and no singularity threshold (a singular block gives 0). Allocates:
+/// for error messages and re-partitioning decisions, not for every step.
+pub(crate) fn block_pivot_ratio(q: usize, entry: impl Fn(usize, usize) -> f64) -> f64 {
+    let mut a: Vec<f64> = (0..q * q).map(|i| entry(i / q, i % q)).collect();
+    pivot_ratio_in_place(&mut a, q)
+}
+
+/// The LU pivot ratio of the row-major `q × q` matrix `a` (overwritten by the elimination),
+/// partial pivoting, no singularity threshold. No allocation (the fixed-size closure's figure).
+pub(crate) fn pivot_ratio_in_place(a: &mut [f64], q: usize) -> f64 {
+    let (mut lo, mut hi) = (f64::INFINITY, 0.0_f64);
+    for k in 0..q {
+        let (p, _) = (k..q).fold((k, -1.0), |(bi, bv), i| {
+            let v = a[i * q + k].abs();
+            if v > bv || v.is_nan() {
+                (i, v)
+            } else {
+                (bi, bv)
+            }
+        });
+        if p != k {
+            for j in 0..q {
+                a.swap(k * q + j, p * q + j);
+            }
+        }
+        let pivot = a[k * q + k];
+        if !pivot.is_finite() {
             return 0.0;
         }
-        any = true;
-        lo = lo.min(p.abs());
-        hi = hi.max(p.abs());
+        lo = lo.min(pivot.abs());
+        hi = hi.max(pivot.abs());
+        if pivot == 0.0 {
+            continue;
+        }
+        for i in k + 1..q {
+            let l = a[i * q + k] / pivot;
+            for j in k + 1..q {
+                a[i * q + j] -= l * a[k * q + j];
+            }
+        }
     }
-    if !any {
+    if q == 0 {
         1.0
     } else if hi > 0.0 {
         lo / hi
@@ -224,35 +255,60 @@ pub(crate) fn pivot_ratio(pivots: impl Iterator<Item = f64>) -> f64 {
     }
 }
 
-/// The LU pivot ratio ([`pivot_ratio`]) of the `q × q` matrix `entry(row, column)`, factored
-/// with partial pivoting and no singularity threshold (a singular block gives 0). Allocates:
-/// for error messages and re-partitioning decisions, not for every step.
-pub(crate) fn block_pivot_ratio(q: usize, entry: impl Fn(usize, usize) -> f64) -> f64 {
-    let mut a = DMatrix::from_fn(q, q, entry);
-    let mut pivots = Vec::with_capacity(q);
-    for k in 0..q {
-        let (p, _) = (k..q).fold((k, -1.0), |(bi, bv), i| {
-            let v = a[(i, k)].abs();
-            if v > bv || v.is_nan() {
-                (i, v)
+/// The length `ℓ_f` (m) of the pivot figure ([`figure_scales`]): the model's
+/// [`Multibody::characteristic_length`], 1 m where it reports no positive finite length. Not
+/// capped at 1 m as the Newton tolerance's `ℓ` ([`length_scale`]) is: the figure of a
+/// mechanism must not change when it is written in millimetres.
+pub fn figure_length<M: Multibody + ?Sized>(model: &M) -> f64 {
+    let l = model.characteristic_length();
+    if l.is_finite() && l > 0.0 { l } else { 1.0 }
+}
+
+/// The scales of the pivot figure of the loop closures: `(rows, columns)`, per closing
+/// condition (`q`) `ℓ_f` (m) for a length condition and 1 rad for an angle (a component named
+/// `rotation about …`), per open-loop coordinate (`f^b`) `ℓ_f` for a translational one
+/// ([`crate::ModelNames::coordinate_unit`] `"m"`) and 1 rad otherwise; `ℓ_f` is
+/// [`figure_length`].
+///
+/// The figure is the LU pivot ratio `min |u_kk| / max |u_kk|` of the scaled dependent block
+/// `D_r⁻¹ C_d D_c`: each entry `∂c_i/∂y_j · s_j / s_i` is dimensionless (how far condition
+/// `i` moves, in its scale, when `y_j` moves by its scale), so the figure is the same in any
+/// units and for a geometrically similar mechanism of any size, and a threshold on it means
+/// the same for every model. Unscaled, a block mixing metres and radians gives a figure that
+/// changes with the units (a slider-crank's differ by the rod length, m/rad, between its two
+/// partitions).
+pub fn figure_scales<M: Multibody + ?Sized>(model: &M) -> (Vec<f64>, Vec<f64>) {
+    let l = figure_length(model);
+    let dims = model.dimensions();
+    let rows = (0..dims.constraints)
+        .map(|i| {
+            if model.constraint_component(i).starts_with("rotation") {
+                1.0
             } else {
-                (bi, bv)
+                l
             }
-        });
-        a.swap_rows(k, p);
-        let pivot = a[(k, k)];
-        pivots.push(pivot);
-        if pivot == 0.0 || !pivot.is_finite() {
-            continue;
-        }
-        for i in k + 1..q {
-            let l = a[(i, k)] / pivot;
-            for j in k + 1..q {
-                a[(i, j)] -= l * a[(k, j)];
+        })
+        .collect();
+    let columns = (0..dims.open_coordinates)
+        .map(|j| {
+            if model.coordinate_unit(j) == "m" {
+                l
+            } else {
+                1.0
             }
-        }
-    }
-    pivot_ratio(pivots.into_iter())
+        })
+        .collect();
+    (rows, columns)
+}
+
+/// The pivot figure of the `q × q` block `entry(row, column)` scaled by `rows` (`q`) and the
+/// block's `columns` (`q`, [`figure_scales`]): `entry · columns[k] / rows[r]`. Allocates.
+pub(crate) fn scaled_block_pivot_ratio(
+    rows: &[f64],
+    columns: &[f64],
+    entry: impl Fn(usize, usize) -> f64,
+) -> f64 {
+    block_pivot_ratio(rows.len(), |r, k| entry(r, k) * columns[k] / rows[r])
 }
 
 /// `Σ a_k b_k` over the common length.
@@ -323,6 +379,10 @@ pub struct Partitioning {
     branch: Option<u64>,
     /// The model's spec names, for errors.
     names: ErrorNames,
+    /// The pivot figure's row scales (`q`, [`figure_scales`]).
+    figure_rows: Vec<f64>,
+    /// The pivot figure's scales of the dependent columns (`q`, in dependent order).
+    figure_columns: Vec<f64>,
 }
 
 impl Partitioning {
@@ -354,7 +414,7 @@ impl Partitioning {
         model.reference_coordinates(&mut yb)?;
         let mut cj = DMatrix::zeros(dims.constraints, dims.open_coordinates);
         model.closing_jacobian_at(&yb, 0.0, &mut cj)?;
-        let choice = crate::partition_choice::choose_partition(&cj)?;
+        let choice = crate::partition_choice::choose_partition_for(model, &cj)?;
         Self::with_partition(model, choice.minimal, choice.dependent, options)
     }
 
@@ -422,6 +482,8 @@ impl Partitioning {
         if model.closing_jacobian_at(&generic, 0.0, &mut cj).is_ok() {
             crate::assembly_branch::column_blocks(q, |r, k| cj[(r, dependent[k])], &mut blocks);
         }
+        let (figure_rows, columns) = figure_scales(model);
+        let figure_columns = dependent.iter().map(|&d| columns[d]).collect();
         Ok(Partitioning {
             dims,
             minimal,
@@ -456,6 +518,8 @@ impl Partitioning {
             last_branch: None,
             branch: None,
             names,
+            figure_rows,
+            figure_columns,
         })
     }
 
@@ -474,14 +538,20 @@ impl Partitioning {
         &self.dependent
     }
 
-    /// The condition figure of the dependent block `C_d` at the last closure: the smallest
-    /// pivot of its LU factorization (partial pivoting) relative to the largest,
-    /// `min |u_kk| / max |u_kk|` (1 for a well-scaled orthogonal block, 0 singular; 1 with no
-    /// closing conditions). It costs nothing beyond the factorization the closure needs anyway,
-    /// and like `σ_min/σ_max` it goes to zero like the distance to a configuration where the
-    /// minimal coordinates stop determining the dependent ones.
+    /// The condition figure of the dependent block `C_d` at the last closure (its Jacobian at
+    /// the last factorization): the smallest pivot of the LU factorization (partial pivoting)
+    /// of the scaled block `D_r⁻¹ C_d D_c` relative to the largest, `min |u_kk| / max |u_kk|`
+    /// (1 for a well-scaled orthogonal block, 0 singular; 1 with no closing conditions; the
+    /// scales and why: [`figure_scales`]). It is independent of the units and the model's
+    /// size, and like `σ_min/σ_max` it goes to zero like the distance to a configuration
+    /// where the minimal coordinates stop determining the dependent ones. Costs one `q × q`
+    /// LU (and its allocation): for a check per accepted step, not per evaluation.
     pub fn dependent_pivot_ratio(&self) -> f64 {
-        pivot_ratio((0..self.dims.constraints).map(|k| self.cd.pivot(k)))
+        let q = self.dims.constraints;
+        let (cj, dependent) = (self.cj.as_slice(), &self.dependent);
+        scaled_block_pivot_ratio(&self.figure_rows, &self.figure_columns, |r, k| {
+            cj[dependent[k] * q + r]
+        })
     }
 
     /// Replace the warm start of the dependent coordinates by those of `yb` (all `f^b` given).
@@ -668,7 +738,9 @@ impl Partitioning {
                 };
                 e.with_conditioning(|| conditioning(block.clone()))
                     .with_partition(ClosureKind::RunTimeSized, || {
-                        block_pivot_ratio(q, |r, k| block[(r, k)])
+                        scaled_block_pivot_ratio(&self.figure_rows, &self.figure_columns, |r, k| {
+                            block[(r, k)]
+                        })
                     })
             })?;
             if converged {
@@ -712,7 +784,9 @@ impl Partitioning {
             .map_err(|e| {
                 let dependent = &self.dependent;
                 e.with_partition(ClosureKind::RunTimeSized, || {
-                    block_pivot_ratio(q, |r, k| cj[dependent[k] * q + r])
+                    scaled_block_pivot_ratio(&self.figure_rows, &self.figure_columns, |r, k| {
+                        cj[dependent[k] * q + r]
+                    })
                 })
             })
     }

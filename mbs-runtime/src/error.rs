@@ -386,7 +386,8 @@ pub struct DegeneratePartition {
     /// The dependent coordinates by spec name (`` `t1`, `t2` ``); empty until named
     /// ([`ErrorNames::name`]).
     pub dependent: String,
-    /// `min |u_kk| / max |u_kk|` of the LU factorization of `C_d` (partial pivoting) there.
+    /// `min |u_kk| / max |u_kk|` of the LU factorization (partial pivoting) of `C_d` scaled
+    /// to be dimensionless ([`crate::closed_loop::figure_scales`]) there.
     pub pivot_ratio: f64,
 }
 
@@ -414,8 +415,8 @@ fn partition_note(partition: &Option<DegeneratePartition>) -> String {
     };
     format!(
         "; the partition degenerated: the dependent block of the closing Jacobian{dependent} is \
-         (nearly) singular, LU pivot ratio min|u_kk|/max|u_kk| = {:.2e}, so the minimal \
-         coordinates no longer determine the dependent ones; {advice}",
+         (nearly) singular, scaled LU pivot ratio min|u_kk|/max|u_kk| = {:.2e} (lengths in \
+         units of the model's length, angles in rad), so the minimal coordinates no longer determine the dependent ones; {advice}",
         p.pivot_ratio
     )
 }

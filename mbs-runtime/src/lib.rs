@@ -77,7 +77,7 @@ pub mod statics;
 pub mod system;
 
 #[cfg(feature = "std")]
-pub use closed_loop::{ClosureOptions, Partitioning, length_scale};
+pub use closed_loop::{ClosureOptions, Partitioning, figure_length, figure_scales, length_scale};
 #[cfg(feature = "std")]
 pub use consistent_start::{ConsistentStart, START_TOLERANCE, check_open_start, consistent_start};
 #[cfg(feature = "std")]
@@ -120,7 +120,7 @@ pub use names::{
 };
 pub use parameter_problem::{ParameterError, ParameterProblem};
 #[cfg(feature = "std")]
-pub use partition_choice::{PartitionChoice, choose_partition};
+pub use partition_choice::{PartitionChoice, choose_partition, choose_partition_for};
 #[cfg(feature = "std")]
 pub use repartition::{
     REPARTITION_THRESHOLD, Repartition, RepartitionOptions, RepartitionedRun, Stretch,

@@ -154,6 +154,13 @@ pub trait ModelNames {
     fn constraint_component(&self, _i: usize) -> &str {
         ""
     }
+    /// The unit of open-loop coordinate `i`: `"m"` (translational) or `"rad"` (rotational).
+    /// The loop closures' pivot figure scales a translational column by the model's length
+    /// and leaves a rotational one ([`crate::closed_loop::figure_scales`]). Default: `""`
+    /// (unknown; the column is left unscaled, as a rotational one).
+    fn coordinate_unit(&self, _i: usize) -> &str {
+        ""
+    }
 }
 
 /// An open-loop multibody model with closing conditions.

@@ -11,7 +11,9 @@
 
 use nalgebra::DMatrix;
 
+use crate::closed_loop::figure_scales;
 use crate::error::RuntimeError;
+use crate::model::Multibody;
 
 /// A partition of `y^b` into minimal and dependent coordinates.
 #[derive(Clone, Debug, PartialEq)]
@@ -22,6 +24,34 @@ pub struct PartitionChoice {
     pub dependent: Vec<usize>,
     /// `σ_min / σ_max` of the dependent block `C_d` (1 is perfect, 0 singular).
     pub conditioning: f64,
+}
+
+/// [`choose_partition`] on the closing Jacobian `cj` of `model` scaled as the pivot figure
+/// scales it ([`crate::closed_loop::figure_scales`]: rows by the closing conditions' scales,
+/// columns by the coordinates'): what the closures use, at the start
+/// ([`crate::Partitioning::automatic`]) and at a re-partition. Column-pivoted QR compares
+/// column norms, which in the raw `C` mix m/m with m/rad; scaled, the choice is the same in
+/// any units. The `conditioning` is that of the scaled block.
+pub fn choose_partition_for<M: Multibody + ?Sized>(
+    model: &M,
+    cj: &DMatrix<f64>,
+) -> Result<PartitionChoice, RuntimeError> {
+    let (rows, columns) = figure_scales(model);
+    if rows.len() != cj.nrows() || columns.len() != cj.ncols() {
+        return Err(RuntimeError::InvalidArgument {
+            message: format!(
+                "closing Jacobian of {} × {} for a model with q = {}, f^b = {}",
+                cj.nrows(),
+                cj.ncols(),
+                rows.len(),
+                columns.len()
+            ),
+        });
+    }
+    let scaled = DMatrix::from_fn(cj.nrows(), cj.ncols(), |r, j| {
+        cj[(r, j)] * columns[j] / rows[r]
+    });
+    choose_partition(&scaled)
 }
 
 /// Choose the dependent coordinates as the pivot columns of a column-pivoted QR of `cj`

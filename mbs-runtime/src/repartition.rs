@@ -8,12 +8,16 @@
 //! The integrator's state is `x = [y, ẏ, extra]` in the *current* minimal coordinates, so a
 //! new partition is a new state: [`integrate_repartitioned`] restarts the integration there.
 //! 1. **Detect**, after every accepted step, through the integrators' step hook: the condition
-//!    figure of `C_d` is the LU pivot ratio `min |u_kk| / max |u_kk|` of the factorization the
-//!    closure has anyway ([`Partitioning::dependent_pivot_ratio`], free). Below
+//!    figure of `C_d` is the LU pivot ratio `min |u_kk| / max |u_kk|` of `C_d` at the last
+//!    closure, scaled to be dimensionless (rows by the closing conditions' scales, columns by
+//!    the coordinates': the model's length for lengths, 1 rad for angles;
+//!    [`crate::closed_loop::figure_scales`], [`Partitioning::dependent_pivot_ratio`]; one
+//!    `q × q` LU per step). Below
 //!    [`RepartitionOptions::threshold`] (default [`REPARTITION_THRESHOLD`]) the closure is
 //!    evaluated again at the step's end state and the figure confirmed there.
 //! 2. **Choose** the new dependent coordinates as the pivot columns of a column-pivoted QR of
-//!    the full `C` at that configuration ([`crate::choose_partition`], as at the start). If the
+//!    the full `C` at that configuration, scaled the same way ([`crate::choose_partition_for`],
+//!    as at the start). If the
 //!    choice is the current partition (nothing better exists), the run continues and the
 //!    threshold is halved for it, so the test does not fire on every step.
 //! 3. **Map** the state: `y^b`, `ẏ^b` of the old closure at the step's end are exact (closed to
@@ -32,9 +36,10 @@
 //! time, old and new minimal coordinates, the figure before and after.
 //!
 //! The restart costs the integrator's start (one or two right-hand sides, the initial step
-//! size; with [`Method::Auto`] its stiffness probe), once per re-partition. The figure depends
-//! on the units of the dependent columns (m against rad), as any condition number of `C_d`
-//! does; the threshold is a relative pivot size, not a physical tolerance.
+//! size; with [`Method::Auto`] its stiffness probe), once per re-partition. Scaled, the figure
+//! and the choice are the same whatever the units and the mechanism's size (a slider-crank in
+//! mm and in m agree to 1e-12, `tests/pivot_figure.rs`), so one threshold means the same for
+//! every model.
 //!
 //! ```
 //! # use mbs_runtime::{ConstantInputs, GenericModel, Method, Multibody, PartitionedSystem};
@@ -51,18 +56,18 @@
 //!     },
 //! )?;
 //! for event in &run.repartitions {
-//!     // "t = 0.064612 s: minimal `t3` → `t1` (pivot ratio of C_d 9.94e-3 → 9.74e-1)"
+//!     // "t = 0.064612 s: minimal `t3` → `t1` (pivot figure of C_d 9.94e-3 → 9.74e-1)"
 //!     println!("{event}");
 //! }
 //! # Ok(()) }
 //! ```
 
-use crate::closed_loop::{ClosureOptions, Partitioning, block_pivot_ratio};
+use crate::closed_loop::{ClosureOptions, Partitioning, figure_scales, scaled_block_pivot_ratio};
 use crate::error::RuntimeError;
 use crate::excitation::Excitation;
 use crate::integrate::{IntegrationReport, Method, integrate_sampled_with_steps};
 use crate::model::Multibody;
-use crate::partition_choice::choose_partition;
+use crate::partition_choice::choose_partition_for;
 use crate::system::{OdeSystem, PartitionedSystem};
 
 /// The default [`RepartitionOptions::threshold`]: re-partition when the LU pivot ratio of
@@ -110,9 +115,10 @@ pub struct Repartition {
     pub old_names: Vec<String>,
     /// Their spec names after.
     pub new_names: Vec<String>,
-    /// The LU pivot ratio of the old `C_d` there.
+    /// The pivot figure (scaled LU pivot ratio, [`Partitioning::dependent_pivot_ratio`]) of
+    /// the old `C_d` there.
     pub pivot_ratio_before: f64,
-    /// The LU pivot ratio of the new `C_d` there.
+    /// The pivot figure of the new `C_d` there.
     pub pivot_ratio_after: f64,
 }
 
@@ -127,7 +133,7 @@ impl std::fmt::Display for Repartition {
         };
         write!(
             f,
-            "t = {:.6} s: minimal {} → {} (pivot ratio of C_d {:.2e} → {:.2e})",
+            "t = {:.6} s: minimal {} → {} (pivot figure of C_d {:.2e} → {:.2e})",
             self.time,
             quoted(&self.old_names),
             quoted(&self.new_names),
@@ -264,7 +270,7 @@ where
             let mut cj = nalgebra::DMatrix::zeros(dims.constraints, dims.open_coordinates);
             sys.model()
                 .closing_jacobian_at(sys.closure().open_coordinates(), t_new, &mut cj)?;
-            let choice = choose_partition(&cj).map_err(|e| match e {
+            let choice = choose_partition_for(sys.model(), &cj).map_err(|e| match e {
                 RuntimeError::SingularClosingJacobian {
                     constraint,
                     at,
@@ -367,8 +373,16 @@ where
     }
 }
 
-/// The LU pivot ratio of the dependent block of `cj` (`q × f^b`) for the dependent columns
-/// `dependent`: the figure [`integrate_repartitioned`] watches, for a partition not in use.
-pub fn dependent_pivot_ratio(cj: &nalgebra::DMatrix<f64>, dependent: &[usize]) -> f64 {
-    block_pivot_ratio(cj.nrows(), |r, k| cj[(r, dependent[k])])
+/// The pivot figure of the dependent block of `model`'s closing Jacobian `cj` (`q × f^b`) for
+/// the dependent columns `dependent`: the scaled LU pivot ratio
+/// ([`crate::closed_loop::figure_scales`]) [`integrate_repartitioned`] watches, for a
+/// partition not in use.
+pub fn dependent_pivot_ratio<M: Multibody + ?Sized>(
+    model: &M,
+    cj: &nalgebra::DMatrix<f64>,
+    dependent: &[usize],
+) -> f64 {
+    let (rows, columns) = figure_scales(model);
+    let block_columns: Vec<f64> = dependent.iter().map(|&d| columns[d]).collect();
+    scaled_block_pivot_ratio(&rows, &block_columns, |r, k| cj[(r, dependent[k])])
 }

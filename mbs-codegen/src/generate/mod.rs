@@ -320,6 +320,10 @@ fn constants(context: &Context<'_>) -> Result<TokenStream, CodegenError> {
     let (n, nc, nu, no) = (&context.n, &context.nc, &context.nu, &context.no);
     let f = index(model.minimal_dofs());
     let coordinate_names = model.coordinates.iter().map(|c| c.name.as_str());
+    let coordinate_units = model.coordinates.iter().map(|c| match c.kind {
+        mbs_spec::CoordinateKind::Translational => "m",
+        mbs_spec::CoordinateKind::Rotational => "rad",
+    });
     let input_names = model.inputs.iter().map(|u| u.name.as_str());
     let equations_names = crate::eom::output_component_names(model);
     let (constraint_names, constraint_components): (Vec<&str>, Vec<&str>) =
@@ -346,6 +350,8 @@ fn constants(context: &Context<'_>) -> Result<TokenStream, CodegenError> {
         pub const OUTPUTS: usize = #no;
         /// Names of the open-loop coordinates, in `y^b` order.
         pub const COORDINATE_NAMES: [&'static str; #n] = [#(#coordinate_names),*];
+        /// Units of the open-loop coordinates, in `y^b` order: `m` (translational), `rad`.
+        pub const COORDINATE_UNITS: [&'static str; #n] = [#(#coordinate_units),*];
         /// Names of the inputs, in `u` order.
         pub const INPUT_NAMES: [&'static str; #nu] = [#(#input_names),*];
         /// Names of the output components, e.g. `a_cabin_x`.

@@ -477,6 +477,10 @@ pub fn model_impl(context: &Context<'_>) -> (TokenStream, TokenStream) {
             fn constraint_component(&self, i: usize) -> &str {
                 #ty::CONSTRAINT_COMPONENTS.get(i).copied().unwrap_or("")
             }
+
+            fn coordinate_unit(&self, i: usize) -> &str {
+                #ty::COORDINATE_UNITS.get(i).copied().unwrap_or("")
+            }
         }
 
         impl ::mbs_runtime::Multibody for #model_ty {

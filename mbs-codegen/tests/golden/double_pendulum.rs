@@ -202,6 +202,8 @@ impl DoublePendulum {
     pub const OUTPUTS: usize = 2;
     /// Names of the open-loop coordinates, in `y^b` order.
     pub const COORDINATE_NAMES: [&'static str; 2] = ["phi1", "phi2"];
+    /// Units of the open-loop coordinates, in `y^b` order: `m` (translational), `rad`.
+    pub const COORDINATE_UNITS: [&'static str; 2] = ["rad", "rad"];
     /// Names of the inputs, in `u` order.
     pub const INPUT_NAMES: [&'static str; 0] = [];
     /// Names of the output components, e.g. `a_cabin_x`.
@@ -710,6 +712,9 @@ impl ::mbs_runtime::FixedDynamics<2, 0, 0, 2> for DoublePendulumModel {
         }
         fn constraint_component(&self, i: usize) -> &str {
             DoublePendulum::CONSTRAINT_COMPONENTS.get(i).copied().unwrap_or("")
+        }
+        fn coordinate_unit(&self, i: usize) -> &str {
+            DoublePendulum::COORDINATE_UNITS.get(i).copied().unwrap_or("")
         }
     }
     impl ::mbs_runtime::Multibody for DoublePendulumModel {

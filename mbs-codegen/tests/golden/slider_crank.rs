@@ -324,6 +324,8 @@ impl SliderCrank {
     pub const OUTPUTS: usize = 4;
     /// Names of the open-loop coordinates, in `y^b` order.
     pub const COORDINATE_NAMES: [&'static str; 3] = ["phi", "psi", "x_s"];
+    /// Units of the open-loop coordinates, in `y^b` order: `m` (translational), `rad`.
+    pub const COORDINATE_UNITS: [&'static str; 3] = ["rad", "rad", "m"];
     /// Names of the inputs, in `u` order.
     pub const INPUT_NAMES: [&'static str; 1] = ["T_drive"];
     /// Names of the output components, e.g. `a_cabin_x`.
@@ -935,6 +937,9 @@ impl ::mbs_runtime::FixedDynamics<3, 2, 1, 4> for SliderCrankModel {
         }
         fn constraint_component(&self, i: usize) -> &str {
             SliderCrank::CONSTRAINT_COMPONENTS.get(i).copied().unwrap_or("")
+        }
+        fn coordinate_unit(&self, i: usize) -> &str {
+            SliderCrank::COORDINATE_UNITS.get(i).copied().unwrap_or("")
         }
     }
     impl ::mbs_runtime::Multibody for SliderCrankModel {

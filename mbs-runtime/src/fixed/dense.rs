@@ -51,11 +51,6 @@ impl<const K: usize> Lu<K> {
         self.inverse_diagonal[k] < 0.0
     }
 
-    /// `u_kk`, the pivot of elimination step `k` (after a successful [`Lu::factor`]).
-    pub fn pivot(&self, k: usize) -> f64 {
-        1.0 / self.inverse_diagonal[k]
-    }
-
     /// The row of `A` that each elimination step chose: `(P A)_k = A_{rows[k]}`.
     pub fn pivot_rows(&self) -> &[usize; K] {
         &self.permutation

@@ -2,8 +2,8 @@
 //! on compile-time sizes `N = f^b`, `F = f`, `Q = q` and `U` inputs.
 
 use crate::closed_loop::{
-    ClosureOptions, all_finite, block_pivot_ratio, condition_scales, ensure_finite, max_abs,
-    newton_converged,
+    ClosureOptions, all_finite, condition_scales, ensure_finite, figure_scales, max_abs,
+    newton_converged, pivot_ratio_in_place, scaled_block_pivot_ratio,
 };
 use crate::error::{ClosureKind, RuntimeError, check_finite, conditioning, mass_matrix_error};
 use crate::model::check_len;
@@ -77,6 +77,10 @@ pub struct FixedPartitioning<const N: usize, const F: usize, const Q: usize, con
     last_branch: Option<u64>,
     /// The branch to follow ([`FixedPartitioning::hold_branch`]; `None`: no guard).
     branch: Option<u64>,
+    /// The pivot figure's row scales ([`crate::closed_loop::figure_scales`]).
+    figure_rows: [f64; Q],
+    /// The pivot figure's scales of the dependent columns, in dependent order.
+    figure_columns: [f64; Q],
 }
 
 impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartitioning<N, F, Q, U> {
@@ -125,6 +129,14 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
         }
         let mut blocks = [0; Q];
         crate::assembly_branch::column_blocks(Q, |r, k| cj[r][dependent[k]], &mut blocks);
+        let (rows, columns) = figure_scales(model);
+        let (mut figure_rows, mut figure_columns) = ([1.0; Q], [1.0; Q]);
+        for (s, v) in figure_rows.iter_mut().zip(rows) {
+            *s = v;
+        }
+        for (s, &d) in figure_columns.iter_mut().zip(&dependent) {
+            *s = columns[d];
+        }
         Ok(FixedPartitioning {
             minimal,
             dependent,
@@ -149,6 +161,8 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
             blocks,
             last_branch: None,
             branch: None,
+            figure_rows,
+            figure_columns,
         })
     }
 
@@ -163,9 +177,20 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
     }
 
     /// As [`crate::Partitioning::dependent_pivot_ratio`]: `min |u_kk| / max |u_kk|` of the
-    /// LU factorization of `C_d` at the last closure.
+    /// LU factorization of the scaled `D_r⁻¹ C_d D_c` ([`crate::closed_loop::figure_scales`])
+    /// at the last closure's Jacobian. On the stack: no allocation.
     pub fn dependent_pivot_ratio(&self) -> f64 {
-        crate::closed_loop::pivot_ratio((0..Q).map(|k| self.cd.pivot(k)))
+        let mut block = [[0.0; Q]; Q];
+        for ((row, cj), &s) in block.iter_mut().zip(&self.cj).zip(&self.figure_rows) {
+            for ((v, &d), &c) in row
+                .iter_mut()
+                .zip(&self.dependent)
+                .zip(&self.figure_columns)
+            {
+                *v = cj[d] * c / s;
+            }
+        }
+        pivot_ratio_in_place(block.as_flattened_mut(), Q)
     }
 
     /// Replace the warm start of the dependent coordinates by those of `yb`. The next closure
@@ -323,7 +348,9 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
                     conditioning(nalgebra::DMatrix::from_fn(Q, Q, |r, k| cj[r][dependent[k]]))
                 })
                 .with_partition(ClosureKind::FixedSize, || {
-                    block_pivot_ratio(Q, |r, k| cj[r][dependent[k]])
+                    scaled_block_pivot_ratio(&self.figure_rows, &self.figure_columns, |r, k| {
+                        cj[r][dependent[k]]
+                    })
                 })
             })?;
             if converged {
@@ -371,7 +398,9 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
             })
             .map_err(|e| {
                 e.with_partition(ClosureKind::FixedSize, || {
-                    block_pivot_ratio(Q, |r, k| cd[r][k])
+                    scaled_block_pivot_ratio(&self.figure_rows, &self.figure_columns, |r, k| {
+                        cd[r][k]
+                    })
                 })
             })
     }

@@ -113,6 +113,8 @@ pub struct GenericModel {
     minimal: Vec<bool>,
     reference: Vec<f64>,
     coordinate_names: Vec<String>,
+    /// Per open-loop coordinate, `"m"` or `"rad"` (its kind in the spec).
+    coordinate_units: Vec<&'static str>,
     input_names: Vec<String>,
     output_names: Vec<String>,
     parameter_names: Vec<String>,
@@ -150,6 +152,7 @@ impl Clone for GenericModel {
             minimal: self.minimal.clone(),
             reference: self.reference.clone(),
             coordinate_names: self.coordinate_names.clone(),
+            coordinate_units: self.coordinate_units.clone(),
             input_names: self.input_names.clone(),
             output_names: self.output_names.clone(),
             parameter_names: self.parameter_names.clone(),
@@ -232,6 +235,14 @@ impl GenericModel {
             minimal: model.coordinates.iter().map(|c| c.minimal).collect(),
             reference: model.coordinates.iter().map(|c| c.reference).collect(),
             coordinate_names: model.coordinates.iter().map(|c| c.name.clone()).collect(),
+            coordinate_units: model
+                .coordinates
+                .iter()
+                .map(|c| match c.kind {
+                    mbs_spec::CoordinateKind::Translational => "m",
+                    mbs_spec::CoordinateKind::Rotational => "rad",
+                })
+                .collect(),
             input_names: model.inputs.iter().map(|i| i.name.clone()).collect(),
             output_names,
             parameter_names: model.parameters.iter().map(|p| p.name.clone()).collect(),
@@ -385,6 +396,10 @@ impl ModelNames for GenericModel {
 
     fn constraint_component(&self, i: usize) -> &str {
         self.constraint_names.get(i).map_or("", |&(_, c)| c)
+    }
+
+    fn coordinate_unit(&self, i: usize) -> &str {
+        self.coordinate_units.get(i).copied().unwrap_or("")
     }
 }
 
