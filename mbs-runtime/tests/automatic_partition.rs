@@ -5,14 +5,49 @@
 //! regular and not much worse conditioned than the hand-chosen one.
 
 use mbs_runtime::nalgebra::DMatrix;
-use mbs_runtime::{ClosureOptions, GenericModel, Multibody, Partitioning, choose_partition};
+use mbs_runtime::{
+    ClosureOptions, GenericModel, ModelNames, Multibody, Partitioning, choose_partition,
+};
 
-fn generic(relative: &str) -> GenericModel {
+fn spec(relative: &str) -> mbs_spec::Model {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("..")
         .join(relative);
-    let model = mbs_spec::load(&path).unwrap_or_else(|e| panic!("{relative}: {e}"));
-    GenericModel::new(&model).unwrap()
+    mbs_spec::load(&path).unwrap_or_else(|e| panic!("{relative}: {e}"))
+}
+
+fn generic(relative: &str) -> GenericModel {
+    GenericModel::new(&spec(relative)).unwrap()
+}
+
+/// `C` made dimensionless as the pivot figure makes it, from the spec itself: rows of length
+/// conditions divided by the model's length ℓ (a rotation condition's component is named
+/// `rotation about …`), columns of translational coordinates multiplied by ℓ.
+fn scaled(relative: &str, model: &GenericModel, cj: &DMatrix<f64>) -> DMatrix<f64> {
+    let l = model.characteristic_length();
+    let kinds: Vec<_> = spec(relative).coordinates.iter().map(|c| c.kind).collect();
+    DMatrix::from_fn(cj.nrows(), cj.ncols(), |r, j| {
+        let row = if model.constraint_component(r).starts_with("rotation") {
+            1.0
+        } else {
+            l
+        };
+        let column = match kinds[j] {
+            mbs_spec::CoordinateKind::Translational => l,
+            mbs_spec::CoordinateKind::Rotational => 1.0,
+        };
+        cj[(r, j)] * column / row
+    })
+}
+
+/// `min |u_kk| / max |u_kk|` of nalgebra's LU (partial pivoting) of the dependent block.
+fn lu_ratio(cj: &DMatrix<f64>, dependent: &[usize]) -> f64 {
+    let q = cj.nrows();
+    let u = DMatrix::from_fn(q, q, |r, k| cj[(r, dependent[k])])
+        .lu()
+        .u();
+    let d: Vec<f64> = (0..q).map(|k| u[(k, k)].abs()).collect();
+    d.iter().copied().fold(f64::INFINITY, f64::min) / d.iter().copied().fold(0.0, f64::max)
 }
 
 fn conditioning(cj: &DMatrix<f64>, dependent: &[usize]) -> f64 {
@@ -71,6 +106,8 @@ fn same_accelerations(spec: &str, minimal_values: &[f64], velocities: &[f64]) {
     model.reference_coordinates(&mut reference).unwrap();
     let mut cj = DMatrix::zeros(dims.constraints, n);
     model.closing_jacobian(&reference, &mut cj).unwrap();
+    // The choice is made on the dimensionless C (`figure_scales`).
+    let cj = scaled(spec, &model, &cj);
     let choice = choose_partition(&cj).unwrap();
     assert_eq!(choice.minimal, auto.minimal_indices());
     assert!(
@@ -106,9 +143,10 @@ fn pts2d_automatic_partition_gives_the_same_accelerations() {
 }
 
 /// The re-partitioning threshold against the shipped closed-loop specs: at their reference
-/// configurations the spec's partition has an LU pivot ratio of `C_d` well above
-/// `REPARTITION_THRESHOLD`, so `integrate_repartitioned` keeps it there (the ratio is
-/// computed independently here, from `C` and the spec's flags).
+/// configurations the spec's partition has a pivot figure (the LU pivot ratio of the
+/// dimensionless `C_d`) well above `REPARTITION_THRESHOLD`, so `integrate_repartitioned` keeps
+/// it there (the figure is computed independently here, from `C`, the spec's coordinate kinds
+/// and flags, with nalgebra's LU).
 #[test]
 fn the_shipped_partitions_are_far_from_the_re_partitioning_threshold() {
     for spec in [
@@ -124,7 +162,13 @@ fn the_shipped_partitions_are_far_from_the_re_partitioning_threshold() {
         let mut cj = DMatrix::zeros(dims.constraints, n);
         model.closing_jacobian(&reference, &mut cj).unwrap();
         let dependent: Vec<usize> = (0..n).filter(|&i| !model.is_minimal(i)).collect();
-        let figure = mbs_runtime::repartition::dependent_pivot_ratio(&cj, &dependent);
+        let figure = lu_ratio(&scaled(spec, &model, &cj), &dependent);
+        let raw = lu_ratio(&cj, &dependent);
+        let library = mbs_runtime::repartition::dependent_pivot_ratio(&model, &cj, &dependent);
+        assert!(
+            (library - figure).abs() <= 1e-12 * figure,
+            "{library} vs {figure}"
+        );
         // The closure's own figure at the reference is the same LU.
         let mut closure = Partitioning::new(&model).unwrap();
         let y: Vec<f64> = (0..n)
@@ -133,7 +177,7 @@ fn the_shipped_partitions_are_far_from_the_re_partitioning_threshold() {
             .collect();
         closure.close_positions(&model, 0.0, &y).unwrap();
         eprintln!(
-            "{spec}: pivot ratio {figure:.3e} (closure {:.3e})",
+            "{spec}: pivot figure {figure:.3e} (closure {:.3e}; unscaled {raw:.3e})",
             closure.dependent_pivot_ratio()
         );
         assert!(
