@@ -101,3 +101,42 @@ fn a_run_of_the_fixed_size_closure_into_the_dead_centre_says_why_it_stops() {
     }
     assert_names_the_degenerated_partition(&text);
 }
+
+#[test]
+fn the_fixed_size_closure_figure_is_the_dimensionless_one() {
+    // The spec's slider-crank (r = 0.1 m, L = 0.3 m, ℓ = r + L = 0.4 m at the reference). With
+    // the crank minimal, C_d = ∂c/∂(psi, x_s) = [[−L s, −1], [−L k, 0]] (s, k = sin, cos of
+    // phi + psi); scaled (rows / ℓ, the x_s column · ℓ) its LU pivots are L k/ℓ and 1, with
+    // k = √(1 − (r/L)² sin² phi) on the reference branch: the figure is L k / ℓ (< 1 here).
+    // Unscaled it would be L k (m/rad against 1): the generated model's coordinate units
+    // (`coordinate_unit`) must reach the fixed-size closure.
+    let model = AgreeSliderCrankModel::new();
+    let generic = mbs_runtime::GenericModel::new(
+        &mbs_spec::load(
+            &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/slider_crank.toml"),
+        )
+        .unwrap(),
+    )
+    .unwrap();
+    let (r, l, scale) = (0.1_f64, 0.3_f64, 0.4_f64);
+    assert!((model.characteristic_length() - scale).abs() < 1e-15);
+    for phi in [0.0_f64, 0.7, 2.0] {
+        let mut fixed = FixedPartitioning::<3, 1, 2, 1>::new(&model).unwrap();
+        fixed.close_positions(&model, 0.0, &[phi]).unwrap();
+        let mut runtime = mbs_runtime::Partitioning::new(&generic).unwrap();
+        runtime.close_positions(&generic, 0.0, &[phi]).unwrap();
+        let k = (1.0 - (r / l * phi.sin()).powi(2)).sqrt();
+        let hand = l * k / scale;
+        // A few roundings in the entries and one division: 1e-14.
+        assert!(
+            (fixed.dependent_pivot_ratio() - hand).abs() < 1e-14,
+            "phi = {phi}: fixed {} vs {hand}",
+            fixed.dependent_pivot_ratio()
+        );
+        assert!(
+            (runtime.dependent_pivot_ratio() - hand).abs() < 1e-14,
+            "phi = {phi}: run-time-sized {} vs {hand}",
+            runtime.dependent_pivot_ratio()
+        );
+    }
+}
