@@ -70,19 +70,20 @@ use crate::model::Multibody;
 use crate::partition_choice::choose_partition_for;
 use crate::system::{OdeSystem, PartitionedSystem};
 
-/// The default [`RepartitionOptions::threshold`]: re-partition when the LU pivot ratio of
-/// `C_d` falls below 1e-2. A Newton step or a solve with `C_d` then amplifies rounding and
-/// the coordinates' sensitivities by about 100 more than at a ratio near 1, and the closure
-/// still converges well, so the switch happens while the old partition is still usable; far
-/// enough from 1 that a well-chosen partition does not fire it (measured at the reference
-/// configurations: 0.30 for pts2d and the slider-crank, 1.0 for the distance pendulum,
-/// `tests/automatic_partition.rs`).
+/// The default [`RepartitionOptions::threshold`]: re-partition when the pivot figure of
+/// `C_d` (its LU pivot ratio, dimensionless: [`crate::closed_loop::figure_scales`]) falls
+/// below 1e-2. A Newton step or a solve with `C_d` then amplifies rounding and the
+/// coordinates' sensitivities, in units of the model's length and radians, by about 100 more
+/// than at a figure near 1, and the closure still converges well, so the switch happens while
+/// the old partition is still usable; far enough from 1 that a well-chosen partition does not
+/// fire it (measured at the reference configurations: 0.18 for pts2d, 0.75 for the
+/// slider-crank, 1.0 for the distance pendulum, `tests/automatic_partition.rs`).
 pub const REPARTITION_THRESHOLD: f64 = 1e-2;
 
 /// Settings of [`integrate_repartitioned`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RepartitionOptions {
-    /// Re-partition when `min |u_kk| / max |u_kk|` of `C_d` falls below this (default
+    /// Re-partition when `min |u_kk| / max |u_kk|` of the scaled `C_d` falls below this (default
     /// [`REPARTITION_THRESHOLD`]).
     pub threshold: f64,
     /// The Newton settings of the new closures (default [`ClosureOptions::default`]).
