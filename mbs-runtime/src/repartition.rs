@@ -8,12 +8,16 @@
 //! The integrator's state is `x = [y, ẏ, extra]` in the *current* minimal coordinates, so a
 //! new partition is a new state: [`integrate_repartitioned`] restarts the integration there.
 //! 1. **Detect**, after every accepted step, through the integrators' step hook: the condition
-//!    figure of `C_d` is the LU pivot ratio `min |u_kk| / max |u_kk|` of the factorization the
-//!    closure has anyway ([`Partitioning::dependent_pivot_ratio`], free). Below
+//!    figure of `C_d` is the LU pivot ratio `min |u_kk| / max |u_kk|` of `C_d` at the last
+//!    closure, scaled to be dimensionless (rows by the closing conditions' scales, columns by
+//!    the coordinates': the model's length for lengths, 1 rad for angles;
+//!    [`crate::closed_loop::figure_scales`], [`Partitioning::dependent_pivot_ratio`]; one
+//!    `q × q` LU per step). Below
 //!    [`RepartitionOptions::threshold`] (default [`REPARTITION_THRESHOLD`]) the closure is
 //!    evaluated again at the step's end state and the figure confirmed there.
 //! 2. **Choose** the new dependent coordinates as the pivot columns of a column-pivoted QR of
-//!    the full `C` at that configuration ([`crate::choose_partition`], as at the start). If the
+//!    the full `C` at that configuration, scaled the same way ([`crate::choose_partition_for`],
+//!    as at the start). If the
 //!    choice is the current partition (nothing better exists), the run continues and the
 //!    threshold is halved for it, so the test does not fire on every step.
 //! 3. **Map** the state: `y^b`, `ẏ^b` of the old closure at the step's end are exact (closed to
@@ -32,9 +36,10 @@
 //! time, old and new minimal coordinates, the figure before and after.
 //!
 //! The restart costs the integrator's start (one or two right-hand sides, the initial step
-//! size; with [`Method::Auto`] its stiffness probe), once per re-partition. The figure depends
-//! on the units of the dependent columns (m against rad), as any condition number of `C_d`
-//! does; the threshold is a relative pivot size, not a physical tolerance.
+//! size; with [`Method::Auto`] its stiffness probe), once per re-partition. Scaled, the figure
+//! and the choice are the same whatever the units and the mechanism's size (a slider-crank in
+//! mm and in m agree to 1e-12, `tests/pivot_figure.rs`), so one threshold means the same for
+//! every model.
 //!
 //! ```
 //! # use mbs_runtime::{ConstantInputs, GenericModel, Method, Multibody, PartitionedSystem};
@@ -51,33 +56,34 @@
 //!     },
 //! )?;
 //! for event in &run.repartitions {
-//!     // "t = 0.064612 s: minimal `t3` → `t1` (pivot ratio of C_d 9.94e-3 → 9.74e-1)"
+//!     // "t = 0.064612 s: minimal `t3` → `t1` (pivot figure of C_d 9.94e-3 → 9.74e-1)"
 //!     println!("{event}");
 //! }
 //! # Ok(()) }
 //! ```
 
-use crate::closed_loop::{ClosureOptions, Partitioning, block_pivot_ratio};
+use crate::closed_loop::{ClosureOptions, Partitioning, figure_scales, scaled_block_pivot_ratio};
 use crate::error::RuntimeError;
 use crate::excitation::Excitation;
 use crate::integrate::{IntegrationReport, Method, integrate_sampled_with_steps};
 use crate::model::Multibody;
-use crate::partition_choice::choose_partition;
+use crate::partition_choice::choose_partition_for;
 use crate::system::{OdeSystem, PartitionedSystem};
 
-/// The default [`RepartitionOptions::threshold`]: re-partition when the LU pivot ratio of
-/// `C_d` falls below 1e-2. A Newton step or a solve with `C_d` then amplifies rounding and
-/// the coordinates' sensitivities by about 100 more than at a ratio near 1, and the closure
-/// still converges well, so the switch happens while the old partition is still usable; far
-/// enough from 1 that a well-chosen partition does not fire it (measured at the reference
-/// configurations: 0.30 for pts2d and the slider-crank, 1.0 for the distance pendulum,
-/// `tests/automatic_partition.rs`).
+/// The default [`RepartitionOptions::threshold`]: re-partition when the pivot figure of
+/// `C_d` (its LU pivot ratio, dimensionless: [`crate::closed_loop::figure_scales`]) falls
+/// below 1e-2. A Newton step or a solve with `C_d` then amplifies rounding and the
+/// coordinates' sensitivities, in units of the model's length and radians, by about 100 more
+/// than at a figure near 1, and the closure still converges well, so the switch happens while
+/// the old partition is still usable; far enough from 1 that a well-chosen partition does not
+/// fire it (measured at the reference configurations: 0.18 for pts2d, 0.75 for the
+/// slider-crank, 1.0 for the distance pendulum, `tests/automatic_partition.rs`).
 pub const REPARTITION_THRESHOLD: f64 = 1e-2;
 
 /// Settings of [`integrate_repartitioned`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RepartitionOptions {
-    /// Re-partition when `min |u_kk| / max |u_kk|` of `C_d` falls below this (default
+    /// Re-partition when `min |u_kk| / max |u_kk|` of the scaled `C_d` falls below this (default
     /// [`REPARTITION_THRESHOLD`]).
     pub threshold: f64,
     /// The Newton settings of the new closures (default [`ClosureOptions::default`]).
@@ -110,9 +116,10 @@ pub struct Repartition {
     pub old_names: Vec<String>,
     /// Their spec names after.
     pub new_names: Vec<String>,
-    /// The LU pivot ratio of the old `C_d` there.
+    /// The pivot figure (scaled LU pivot ratio, [`Partitioning::dependent_pivot_ratio`]) of
+    /// the old `C_d` there.
     pub pivot_ratio_before: f64,
-    /// The LU pivot ratio of the new `C_d` there.
+    /// The pivot figure of the new `C_d` there.
     pub pivot_ratio_after: f64,
 }
 
@@ -127,7 +134,7 @@ impl std::fmt::Display for Repartition {
         };
         write!(
             f,
-            "t = {:.6} s: minimal {} → {} (pivot ratio of C_d {:.2e} → {:.2e})",
+            "t = {:.6} s: minimal {} → {} (pivot figure of C_d {:.2e} → {:.2e})",
             self.time,
             quoted(&self.old_names),
             quoted(&self.new_names),
@@ -145,7 +152,23 @@ pub struct RepartitionedRun {
     /// The integrators of the last stretch (from the last re-partition, or the start, to the
     /// end).
     pub last_integration: IntegrationReport,
+    /// Every stretch before the last, in time order (empty without a re-partition): stretch
+    /// `k` ends at `repartitions[k].time`.
+    pub earlier_stretches: Vec<Stretch>,
     /// Accepted steps over the whole run, every stretch counted.
+    pub accepted_steps: usize,
+}
+
+/// One stretch of a re-partitioned run integrated in one partition, up to a re-partition.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Stretch {
+    /// The method asked for ([`Method::Auto`] may have switched to Radau5 inside it).
+    pub method: Method,
+    /// Start of the stretch (s).
+    pub from: f64,
+    /// End of the stretch (s), the time of the re-partition that ended it.
+    pub to: f64,
+    /// Accepted steps in it.
     pub accepted_steps: usize,
 }
 
@@ -208,9 +231,11 @@ where
     let mut next = 1_usize;
     let mut from = t0;
     let mut repartitions = Vec::new();
+    let mut earlier_stretches = Vec::new();
     let mut accepted_steps = 0;
     let mut sample = vec![0.0; n];
     loop {
+        let accepted_before = accepted_steps;
         let mut threshold = options.threshold;
         let mut pending: Option<Pending> = None;
         let mut hook = |sys: &mut PartitionedSystem<'a, M, E, Partitioning>,
@@ -246,7 +271,7 @@ where
             let mut cj = nalgebra::DMatrix::zeros(dims.constraints, dims.open_coordinates);
             sys.model()
                 .closing_jacobian_at(sys.closure().open_coordinates(), t_new, &mut cj)?;
-            let choice = choose_partition(&cj).map_err(|e| match e {
+            let choice = choose_partition_for(sys.model(), &cj).map_err(|e| match e {
                 RuntimeError::SingularClosingJacobian {
                     constraint,
                     at,
@@ -294,9 +319,18 @@ where
             return Ok(RepartitionedRun {
                 repartitions,
                 last_integration: outcome?,
+                earlier_stretches,
                 accepted_steps,
             });
         };
+        // The integrator was stopped at the re-partition (the hook's error), so it returned no
+        // report: the stretch is what the hook saw.
+        earlier_stretches.push(Stretch {
+            method,
+            from,
+            to: p.time,
+            accepted_steps: accepted_steps - accepted_before,
+        });
         if repartitions.len() >= options.max_repartitions {
             return Err(RuntimeError::InvalidArgument {
                 message: format!(
@@ -340,8 +374,16 @@ where
     }
 }
 
-/// The LU pivot ratio of the dependent block of `cj` (`q × f^b`) for the dependent columns
-/// `dependent`: the figure [`integrate_repartitioned`] watches, for a partition not in use.
-pub fn dependent_pivot_ratio(cj: &nalgebra::DMatrix<f64>, dependent: &[usize]) -> f64 {
-    block_pivot_ratio(cj.nrows(), |r, k| cj[(r, dependent[k])])
+/// The pivot figure of the dependent block of `model`'s closing Jacobian `cj` (`q × f^b`) for
+/// the dependent columns `dependent`: the scaled LU pivot ratio
+/// ([`crate::closed_loop::figure_scales`]) [`integrate_repartitioned`] watches, for a
+/// partition not in use.
+pub fn dependent_pivot_ratio<M: Multibody + ?Sized>(
+    model: &M,
+    cj: &nalgebra::DMatrix<f64>,
+    dependent: &[usize],
+) -> f64 {
+    let (rows, columns) = figure_scales(model);
+    let block_columns: Vec<f64> = dependent.iter().map(|&d| columns[d]).collect();
+    scaled_block_pivot_ratio(&rows, &block_columns, |r, k| cj[(r, dependent[k])])
 }
