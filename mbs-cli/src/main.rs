@@ -238,6 +238,12 @@ fn summary(model: &Model) -> String {
             names(moving_closures(model))
         ),
         format!(
+            "by inputs    {} of {} closures depend on u: {}",
+            input_driven_closures(model).len(),
+            model.closures.len(),
+            names(input_driven_closures(model))
+        ),
+        format!(
             "minimal      f = {}: {}",
             model.minimal_dofs(),
             names(
@@ -419,6 +425,15 @@ fn moving_closures(model: &Model) -> Vec<&str> {
         .collect()
 }
 
+/// The closures on frames that a motion given by inputs moves (`c(y^b, u, t)`), a subset of
+/// [`moving_closures`].
+fn input_driven_closures(model: &Model) -> Vec<&str> {
+    (model.closures.iter().zip(model.closures_driven_by_inputs()))
+        .filter(|(_, driven)| *driven)
+        .map(|(c, _)| c.name())
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -477,6 +492,18 @@ mod tests {
         let text = summary(&mbs_spec::load(&path).unwrap());
         assert!(
             text.contains("rheonomic    1 of 1 closures depend on t: slider_joint\n"),
+            "{text}"
+        );
+        assert!(
+            text.contains("by inputs    0 of 1 closures depend on u: -\n"),
+            "{text}"
+        );
+        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../tests/specs/input_driven_slider_crank.toml");
+        let text = summary(&mbs_spec::load(&path).unwrap());
+        assert!(
+            text.contains("rheonomic    1 of 1 closures depend on t: slider_joint\n")
+                && text.contains("by inputs    1 of 1 closures depend on u: slider_joint\n"),
             "{text}"
         );
         let xy = "[model]\nname = \"m\"\ndimension = \"planar\"\nplane = \"xy\"\n\

@@ -160,9 +160,9 @@ pub struct Coordinate {
 /// computed, e.g. the height of a road under a tyre or the angle of a driven crank. It is not
 /// a state and not an entry of `y^b`: `M^b`, `k^b`, `q^b` are over the free coordinates only,
 /// and the terms of its motion (`M_fp ÿ_p` and the velocity products with `ẏ_p`) are part of
-/// `k^b`. Only frame placements (`translation`, rotation angles) may use it; a closure or an
-/// output on a frame it moves is rejected by validation (the closing conditions and outputs of
-/// the runtime trait take no `t` or `u`).
+/// `k^b`. Only frame placements (`translation`, rotation angles) may use it. Closures on a
+/// frame it moves depend on `t` ([`Model::closures_depend_on_time`]) and, for a motion given
+/// by inputs, on `u` ([`Model::closures_depend_on_inputs`]); outputs on such a frame on both.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PrescribedCoordinate {
     /// A validated Rust identifier.
@@ -635,6 +635,37 @@ impl Model {
     pub fn closures_depend_on_time(&self) -> bool {
         self.closures_on(&self.frames_moved_by_prescribed())
             .contains(&true)
+    }
+
+    /// Per prescribed coordinate (in [`Model::prescribed`] order), whether its motion is given
+    /// by inputs: its `position` or its given derivatives mention one.
+    pub fn prescribed_by_inputs(&self) -> Vec<bool> {
+        let uses_input = |e: &Expr| {
+            let mut found = false;
+            e.for_each_symbol(&mut |s| found |= matches!(s, crate::Symbol::Input(_)));
+            found
+        };
+        (self.prescribed.iter())
+            .map(|p| {
+                uses_input(&p.position)
+                    || p.derivatives.as_ref().is_some_and(|[v, a]| uses_input(v) || uses_input(a))
+            })
+            .collect()
+    }
+
+    /// Per closure (in [`Model::closures`] order), whether it is on a frame that a motion
+    /// given by inputs moves: its closing conditions are `c(y^b, u, t)`, `c_t` holds the given
+    /// `prescribed_velocity` and `γ` the given `prescribed_acceleration`.
+    pub fn closures_driven_by_inputs(&self) -> Vec<bool> {
+        let by_inputs = self.prescribed_by_inputs();
+        self.closures_on(&self.frames_moved_by(|p| by_inputs[p]))
+    }
+
+    /// Whether the closing conditions depend on the inputs `u` (a closure on a frame that a
+    /// motion given by inputs moves, [`Model::closures_driven_by_inputs`]); such closures
+    /// depend on time as well ([`Model::closures_depend_on_time`]).
+    pub fn closures_depend_on_inputs(&self) -> bool {
+        self.closures_driven_by_inputs().contains(&true)
     }
 
     /// Whether an output measures a point a prescribed coordinate moves (its value then

@@ -23,12 +23,13 @@
 //! an input is not known otherwise). It may not be `minimal` (it is not an unknown) nor have a
 //! `reference` (its value is its expression), and only frame placements may mention it. A
 //! closure on a frame it moves makes the closing conditions depend on time (`c(y^b, t)`, a
-//! crank driven at a given angle); such a motion may not use inputs (the loop closure's Newton
-//! iteration has none). Outputs on frames it moves depend on `t` and `u`.
+//! crank driven at a given angle), and on the inputs for a motion given by inputs
+//! (`c(y^b, u, t)`: a crank turned by a motor's commanded angle; the loop closures solve it at
+//! the step's inputs). Outputs on frames it moves depend on `t` and `u`.
 
 use crate::check::{Allowed, Checker, Namespace, SymbolRef};
 use crate::model::{CoordinateKind, Model, PrescribedCoordinate};
-use crate::raw::{RawClosure, RawSpec};
+use crate::raw::RawSpec;
 use crate::{Expr, Symbol};
 
 /// Move the `[[coordinates]]` entries that set any `prescribed…` field into
@@ -159,8 +160,8 @@ fn uses_input(e: &Expr) -> bool {
     found
 }
 
-/// Checks that need the whole model: every prescribed coordinate moves a frame, no bushing
-/// sits on a frame one moves, and no closure on a frame a motion given by inputs moves.
+/// Checks that need the whole model: every prescribed coordinate moves a frame, and no
+/// bushing sits on a frame one moves.
 pub(crate) fn check_use(c: &mut Checker<'_>, raw: &RawSpec, model: &Model) {
     if model.prescribed.is_empty() {
         return;
@@ -215,39 +216,6 @@ pub(crate) fn check_use(c: &mut Checker<'_>, raw: &RawSpec, model: &Model) {
             );
         }
     }
-    // Closures may move with a motion of `t` and parameters (a driven crank): `c(y^b, t)`.
-    // A motion given by inputs may not: the loop closure's Newton iteration has no inputs.
-    let by_inputs = model.frames_moved_by(|p| {
-        let q = &model.prescribed[p];
-        let mut found = uses_input(&q.position);
-        if let Some([v, a]) = &q.derivatives {
-            found |= uses_input(v) || uses_input(a);
-        }
-        found
-    });
-    for (closure, on_moved) in model.closures.iter().zip(model.closures_on(&by_inputs)) {
-        if !on_moved {
-            continue;
-        }
-        let span = raw.closures.iter().find_map(|r| {
-            let name = match r {
-                RawClosure::Point(p) => &p.name,
-                RawClosure::Rotation(p) => &p.name,
-                RawClosure::Distance(p) => &p.name,
-            };
-            (name.get_ref() == closure.name()).then(|| name.span())
-        });
-        c.error(
-            span.unwrap_or(0..0),
-            format!(
-                "closure `{}` is on a frame that a prescribed coordinate given by inputs moves",
-                closure.name()
-            ),
-            Some(
-                "closing conditions may depend on `t` (a motion of `t` and parameters, e.g. \
-                 `prescribed = \"omega*t\"`), not on inputs"
-                    .into(),
-            ),
-        );
-    }
+    // Closures may move with a motion of `t`, parameters and inputs (a driven crank, a crank
+    // turned by a motor's commanded angle): `c(y^b, u, t)`, closed at the step's inputs.
 }

@@ -163,17 +163,6 @@ const CASES: &[Case] = &[
         )],
         "shaker.toml:9:8: error: prescribed coordinate `z_b` does not move any frame",
     ),
-    (
-        "closure on a frame a motion of inputs moves",
-        &[
-            Edit::Replace(
-                "prescribed = \"A*sin(2*pi*f*t)\"",
-                "prescribed = \"F\"\nprescribed_velocity = \"0\"\nprescribed_acceleration = \"0\"",
-            ),
-            Edit::Append(CLOSURE_ON_BASE),
-        ],
-        "shaker.toml:63:8: error: closure `rod` is on a frame that a prescribed coordinate given by inputs moves",
-    ),
 ];
 
 /// A distance closure from the base-moved anchor to a point on the bob, and an output on the
@@ -202,6 +191,41 @@ fn closures_and_outputs_may_move_with_time() {
         .unwrap_or_else(|e| panic!("rejected: {}", e.one_line()));
     assert!(model.closures_depend_on_time());
     assert!(model.outputs_depend_on_time());
+}
+
+/// A closure on a frame that a motion given by inputs moves is accepted (it was an error
+/// before closures took inputs): the model says that its closures depend on the inputs and on
+/// time, and names the closure; a motion of `t` on the same closure depends on time only.
+#[test]
+fn closures_may_move_with_inputs() {
+    let by_time = apply(
+        "closure on a moving frame",
+        BASE,
+        [Edit::Append(CLOSURE_ON_BASE)].iter(),
+    );
+    let model = mbs_spec::parse_str(&by_time, "shaker.toml")
+        .unwrap_or_else(|e| panic!("rejected: {}", e.one_line()));
+    assert!(model.closures_depend_on_time());
+    assert!(!model.closures_depend_on_inputs());
+    assert_eq!(model.closures_driven_by_inputs(), [false]);
+    let by_inputs = apply(
+        "closure on a frame a motion of inputs moves",
+        BASE,
+        [
+            Edit::Replace(
+                "prescribed = \"A*sin(2*pi*f*t)\"",
+                "prescribed = \"F\"\nprescribed_velocity = \"0\"\nprescribed_acceleration = \"0\"",
+            ),
+            Edit::Append(CLOSURE_ON_BASE),
+        ]
+        .iter(),
+    );
+    let model = mbs_spec::parse_str(&by_inputs, "shaker.toml")
+        .unwrap_or_else(|e| panic!("rejected: {}", e.one_line()));
+    assert!(model.closures_depend_on_time());
+    assert!(model.closures_depend_on_inputs());
+    assert_eq!(model.closures_driven_by_inputs(), [true]);
+    assert_eq!(model.prescribed_by_inputs(), [true]);
 }
 
 #[test]
