@@ -256,6 +256,18 @@ pub(crate) fn block_pivot_ratio(q: usize, entry: impl Fn(usize, usize) -> f64) -
 }
 
 /// `Σ a_k b_k` over the common length.
+/// The error of a closure method without inputs on a model whose closures read them (a
+/// prescribed coordinate given by inputs moves a closure): a value at some fixed `u` would be
+/// silently wrong.
+pub(crate) fn inputs_needed(function: &str, instead: &str) -> RuntimeError {
+    RuntimeError::InvalidArgument {
+        message: format!(
+            "`{function}`: the closures move with a prescribed coordinate given by inputs (they \
+             depend on u): call `{instead}` with the inputs"
+        ),
+    }
+}
+
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
@@ -303,6 +315,11 @@ pub struct Partitioning {
     predict: bool,
     /// Whether the closures depend on time ([`Multibody::closures_depend_on_time`]).
     time_dependent: bool,
+    /// Whether the closures depend on the inputs ([`Multibody::closures_depend_on_inputs`]).
+    input_dependent: bool,
+    /// The inputs `u` the last closure solved at (zeros until the first; not read by
+    /// closures that do not depend on them).
+    inputs: Vec<f64>,
     /// Per closing condition, the scale of its Newton tolerance ([`ClosureOptions`]).
     scales: Vec<f64>,
     /// `c_t = ∂c/∂t` at the last closure (zero, and never evaluated, for closures that do not
@@ -353,7 +370,9 @@ impl Partitioning {
         let mut yb = vec![0.0; dims.open_coordinates];
         model.reference_coordinates(&mut yb)?;
         let mut cj = DMatrix::zeros(dims.constraints, dims.open_coordinates);
-        model.closing_jacobian_at(&yb, 0.0, &mut cj)?;
+        // The reference configuration is that of t = 0 and u = 0.
+        let u = vec![0.0; dims.inputs];
+        model.closing_jacobian_with_inputs(&yb, &u, 0.0, &mut cj)?;
         let choice = crate::partition_choice::choose_partition(&cj)?;
         Self::with_partition(model, choice.minimal, choice.dependent, options)
     }
@@ -419,7 +438,8 @@ impl Partitioning {
         let mut generic = vec![0.0; n];
         crate::assembly_branch::generic_configuration(yb.as_slice(), &mut generic);
         let mut cj = DMatrix::zeros(q, n);
-        if model.closing_jacobian_at(&generic, 0.0, &mut cj).is_ok() {
+        let u = vec![0.0; dims.inputs];
+        if (model.closing_jacobian_with_inputs(&generic, &u, 0.0, &mut cj)).is_ok() {
             crate::assembly_branch::column_blocks(q, |r, k| cj[(r, dependent[k])], &mut blocks);
         }
         Ok(Partitioning {
@@ -447,6 +467,8 @@ impl Partitioning {
             minimal_saved: vec![0.0; f],
             predict: false,
             time_dependent: model.closures_depend_on_time(),
+            input_dependent: model.closures_depend_on_inputs(),
+            inputs: vec![0.0; dims.inputs],
             scales: condition_scales(model, &options),
             closing_rate: vec![0.0; q],
             velocity_offset: vec![0.0; q],
@@ -508,14 +530,36 @@ impl Partitioning {
     }
 
     /// Solve `c(y^b) = 0` for the dependent coordinates at minimal coordinates `y`, and form `J`.
-    /// Errors name the closing condition, coordinate or entry by its spec name.
+    /// Errors name the closing condition, coordinate or entry by its spec name. A model whose
+    /// closures depend on the inputs ([`Multibody::closures_depend_on_inputs`]) is refused
+    /// with an error naming [`Partitioning::close_positions_with_inputs`].
     pub fn close_positions<M: Multibody + ?Sized>(
         &mut self,
         model: &M,
         t: f64,
         y: &[f64],
     ) -> Result<(), RuntimeError> {
-        self.close_positions_by_index(model, t, y)
+        if self.input_dependent {
+            return Err(inputs_needed("close_positions", "close_positions_with_inputs"));
+        }
+        let u = std::mem::take(&mut self.inputs);
+        let result = self.close_positions_with_inputs(model, t, &u, y);
+        self.inputs = u;
+        result
+    }
+
+    /// [`Partitioning::close_positions`] at inputs `u` (N, N m, …; the model's `u`): the
+    /// closures are solved as `c(y^b, u, t) = 0` and `x_t = −C_d⁻¹ c_t(y^b, u, t)`, with the
+    /// prescribed coordinates that inputs give at these inputs. For closures that do not read
+    /// the inputs it is [`Partitioning::close_positions`].
+    pub fn close_positions_with_inputs<M: Multibody + ?Sized>(
+        &mut self,
+        model: &M,
+        t: f64,
+        u: &[f64],
+        y: &[f64],
+    ) -> Result<(), RuntimeError> {
+        self.close_positions_by_index(model, t, u, y)
             .map_err(|e| self.names.name(e))
     }
 
@@ -523,10 +567,14 @@ impl Partitioning {
         &mut self,
         model: &M,
         t: f64,
+        u: &[f64],
         y: &[f64],
     ) -> Result<(), RuntimeError> {
         check_len("y", y, self.dims.minimal_coordinates)?;
         check_finite("minimal coordinates", y, t)?;
+        check_len("u", u, self.dims.inputs)?;
+        check_finite("inputs", u, t)?;
+        self.inputs.copy_from_slice(u);
         for (k, &i) in self.minimal.iter().enumerate() {
             self.yb[i] = y[k];
         }
@@ -627,7 +675,12 @@ impl Partitioning {
         }
         // x_t = −C_d⁻¹ c_t, at the corrected configuration.
         if self.time_dependent {
-            model.closing_rate(self.yb.as_slice(), t, &mut self.closing_rate)?;
+            model.closing_rate_with_inputs(
+                self.yb.as_slice(),
+                &self.inputs,
+                t,
+                &mut self.closing_rate,
+            )?;
             ensure_finite("closing rate c_t", &self.closing_rate, t)?;
             for (w, c) in self.velocity_offset.iter_mut().zip(&self.closing_rate) {
                 *w = -c;
@@ -651,7 +704,12 @@ impl Partitioning {
     fn newton<M: Multibody + ?Sized>(&mut self, model: &M, t: f64) -> Result<(), RuntimeError> {
         let mut iterations = 0;
         loop {
-            model.closing_conditions_at(self.yb.as_slice(), t, self.c.as_mut_slice())?;
+            model.closing_conditions_with_inputs(
+                self.yb.as_slice(),
+                &self.inputs,
+                t,
+                self.c.as_mut_slice(),
+            )?;
             let converged = newton_converged(
                 self.c.as_slice(),
                 &self.scales,
@@ -662,7 +720,12 @@ impl Partitioning {
             .map_err(|e| {
                 let q = self.dims.constraints;
                 let mut cj = DMatrix::zeros(q, self.dims.open_coordinates);
-                let block = match model.closing_jacobian_at(self.yb.as_slice(), t, &mut cj) {
+                let block = match model.closing_jacobian_with_inputs(
+                    self.yb.as_slice(),
+                    &self.inputs,
+                    t,
+                    &mut cj,
+                ) {
                     Ok(()) => cj.select_columns(&self.dependent),
                     Err(_) => DMatrix::from_element(q, q, f64::NAN),
                 };
@@ -691,7 +754,7 @@ impl Partitioning {
         model: &M,
         t: f64,
     ) -> Result<(), RuntimeError> {
-        model.closing_jacobian_at(self.yb.as_slice(), t, &mut self.cj)?;
+        model.closing_jacobian_with_inputs(self.yb.as_slice(), &self.inputs, t, &mut self.cj)?;
         ensure_finite("closing Jacobian", self.cj.as_slice(), t)?;
         let q = self.dims.constraints;
         let cj = self.cj.as_slice();
@@ -871,7 +934,7 @@ impl Partitioning {
     }
 
     /// Everything in one call: close positions and velocities at `(y, ẏ)`, evaluate at inputs
-    /// `u` and time `t`, and write `ÿ`.
+    /// `u` and time `t`, and write `ÿ` (closures that read the inputs are closed at `u`).
     pub fn accelerations<M: Multibody + ?Sized>(
         &mut self,
         model: &M,
@@ -881,7 +944,7 @@ impl Partitioning {
         u: &[f64],
         ydd: &mut [f64],
     ) -> Result<(), RuntimeError> {
-        self.close_positions(model, t, y)?;
+        self.close_positions_with_inputs(model, t, u, y)?;
         self.close_velocities(yd)?;
         self.evaluate_reduced(model, t, u)?;
         self.solve_accelerations(t, ydd)

@@ -76,7 +76,9 @@ pub struct ConsistentStart {
 /// The consistent start from the given open-loop values (`None`: not given). Positions not
 /// given start from `reference` (the Newton guess for dependent ones, the value for minimal
 /// ones), velocities not given from zero (minimal) or the velocity constraint (dependent).
-/// Errors: a given dependent value off the consistent one by more than `tolerance`.
+/// Errors: a given dependent value off the consistent one by more than `tolerance`. The start
+/// is at `t = 0`; a model whose closures depend on the inputs is refused here (use
+/// [`consistent_start_with_inputs`] with the inputs at the start).
 pub fn consistent_start<M: Multibody + ?Sized>(
     model: &M,
     reference: &[f64],
@@ -84,7 +86,30 @@ pub fn consistent_start<M: Multibody + ?Sized>(
     velocities: &[Option<f64>],
     tolerance: f64,
 ) -> Result<ConsistentStart, RuntimeError> {
+    if model.closures_depend_on_inputs() {
+        return Err(crate::closed_loop::inputs_needed(
+            "consistent_start",
+            "consistent_start_with_inputs",
+        ));
+    }
+    let u = vec![0.0; model.dimensions().inputs];
+    consistent_start_with_inputs(model, reference, coordinates, velocities, &u, tolerance)
+}
+
+/// [`consistent_start`] at inputs `u` (the model's inputs at `t = 0`): where a prescribed
+/// coordinate given by inputs moves a closure, the dependent coordinates solve
+/// `c(y^b, u, 0) = 0` and the dependent velocities `C ẏ^b + c_t(y^b, u, 0) = 0` (a crank
+/// commanded to `u_phi` at the start, turning at `u_phid`). For other models `u` is not read.
+pub fn consistent_start_with_inputs<M: Multibody + ?Sized>(
+    model: &M,
+    reference: &[f64],
+    coordinates: &[Option<f64>],
+    velocities: &[Option<f64>],
+    u: &[f64],
+    tolerance: f64,
+) -> Result<ConsistentStart, RuntimeError> {
     let n = model.dimensions().open_coordinates;
+    crate::model::check_len("u", u, model.dimensions().inputs)?;
     for (what, len) in [
         ("reference", reference.len()),
         ("coordinates", coordinates.len()),
@@ -109,7 +134,7 @@ pub fn consistent_start<M: Multibody + ?Sized>(
     let minimal_velocities: Vec<f64> = (closure.minimal_indices().iter())
         .map(|&i| velocities[i].unwrap_or(0.0))
         .collect();
-    closure.close_positions(model, 0.0, &minimal)?;
+    closure.close_positions_with_inputs(model, 0.0, u, &minimal)?;
     closure.close_velocities(&minimal_velocities)?;
     let open = closure.open_coordinates().to_vec();
     let open_velocities = closure.open_velocities().to_vec();
@@ -122,11 +147,11 @@ pub fn consistent_start<M: Multibody + ?Sized>(
         given_ydb[d] = velocities[d].unwrap_or(open_velocities[d]);
     }
     let mut c = vec![0.0; m];
-    model.closing_conditions_at(&given_yb, 0.0, &mut c)?;
+    model.closing_conditions_with_inputs(&given_yb, u, 0.0, &mut c)?;
     // C ẏ^b + c_t at the consistent configuration, where C ẏ_consistent + c_t = 0: the rate
     // the given velocities' difference alone leaves.
     let mut cj = nalgebra::DMatrix::zeros(m, n);
-    model.closing_jacobian_at(&open, 0.0, &mut cj)?;
+    model.closing_jacobian_with_inputs(&open, u, 0.0, &mut cj)?;
     let difference: Vec<f64> = given_ydb
         .iter()
         .zip(&open_velocities)
@@ -180,23 +205,44 @@ pub fn consistent_start<M: Multibody + ?Sized>(
 /// Check a complete open-loop start `(y^b, ẏ^b)` at `t = 0` (where a scenario starts): every
 /// `|c_i(y^b, 0)|` and `|(C ẏ^b + c_t)_i|` within `tolerance` times the condition's scale (ℓ
 /// for lengths, 1 for angles; see [`START_TOLERANCE`]), else an error naming the worst closing
-/// condition.
+/// condition. A model whose closures depend on the inputs is refused here (use
+/// [`check_open_start_with_inputs`]).
 pub fn check_open_start<M: Multibody + ?Sized>(
     model: &M,
     yb: &[f64],
     ydb: &[f64],
     tolerance: f64,
 ) -> Result<(), RuntimeError> {
+    if model.closures_depend_on_inputs() {
+        return Err(crate::closed_loop::inputs_needed(
+            "check_open_start",
+            "check_open_start_with_inputs",
+        ));
+    }
+    let u = vec![0.0; model.dimensions().inputs];
+    check_open_start_with_inputs(model, yb, ydb, &u, tolerance)
+}
+
+/// [`check_open_start`] at inputs `u` (the model's inputs at `t = 0`): `c(y^b, u, 0)` and
+/// `C ẏ^b + c_t(y^b, u, 0)` where the closures depend on the inputs.
+pub fn check_open_start_with_inputs<M: Multibody + ?Sized>(
+    model: &M,
+    yb: &[f64],
+    ydb: &[f64],
+    u: &[f64],
+    tolerance: f64,
+) -> Result<(), RuntimeError> {
     let dims = model.dimensions();
+    crate::model::check_len("u", u, dims.inputs)?;
     let (n, m) = (dims.open_coordinates, dims.constraints);
     crate::model::check_len("yb", yb, n)?;
     crate::model::check_len("ydb", ydb, n)?;
     let mut c = vec![0.0; m];
-    model.closing_conditions_at(yb, 0.0, &mut c)?;
+    model.closing_conditions_with_inputs(yb, u, 0.0, &mut c)?;
     let mut cj = nalgebra::DMatrix::zeros(m, n);
-    model.closing_jacobian_at(yb, 0.0, &mut cj)?;
+    model.closing_jacobian_with_inputs(yb, u, 0.0, &mut cj)?;
     let mut c_t = nalgebra::DVector::zeros(m);
-    model.closing_rate(yb, 0.0, c_t.as_mut_slice())?;
+    model.closing_rate_with_inputs(yb, u, 0.0, c_t.as_mut_slice())?;
     let rate = &cj * nalgebra::DVector::from_column_slice(ydb) + c_t;
     let scales = condition_scales(model, &ClosureOptions::default());
     for (what, values) in [("position", c.as_slice()), ("velocity", rate.as_slice())] {

@@ -79,7 +79,10 @@ pub mod system;
 #[cfg(feature = "std")]
 pub use closed_loop::{ClosureOptions, Partitioning, length_scale};
 #[cfg(feature = "std")]
-pub use consistent_start::{ConsistentStart, START_TOLERANCE, check_open_start, consistent_start};
+pub use consistent_start::{
+    ConsistentStart, START_TOLERANCE, check_open_start, check_open_start_with_inputs,
+    consistent_start, consistent_start_with_inputs,
+};
 #[cfg(feature = "std")]
 pub use csv::{csv_header, write_csv};
 #[cfg(feature = "std")]
@@ -136,7 +139,9 @@ pub use signals::{SignalExcitation, signal_value};
 #[cfg(feature = "std")]
 pub use statics::{Equilibrium, HoldingInputs, StaticsOptions, equilibrium, holding_inputs};
 #[cfg(feature = "std")]
-pub use system::{OdeSystem, PartitionedSystem};
+pub use system::{
+    INPUT_FIXED_POINT_ITERATIONS, INPUT_FIXED_POINT_TOLERANCE, OdeSystem, PartitionedSystem,
+};
 
 /// `#[derive(Multibody)] #[mbs(spec = "specs/model.toml")]`: generate a model's equations of
 /// motion at compile time (from `mbs-derive`; the trait and the derive share the name, as in

@@ -20,11 +20,20 @@ pub trait LoopClosure<M: ?Sized> {
         &[]
     }
 
-    /// Solve `c(y^b) = 0` for the dependent coordinates at minimal coordinates `y`.
+    /// Solve `c(y^b) = 0` for the dependent coordinates at minimal coordinates `y`, time `t`
+    /// (s) and inputs `u` (closures that a prescribed coordinate given by inputs moves are
+    /// `c(y^b, u, t)`; the others do not read `u`), with the dependent velocities' part
+    /// `x_t = −C_d⁻¹ c_t` of the closures' own motion.
     ///
     /// # Errors
-    /// Newton failure, singular `C_d`, non-finite values.
-    fn close_positions(&mut self, model: &M, t: f64, y: &[f64]) -> Result<(), RuntimeError>;
+    /// Newton failure, singular `C_d`, non-finite values, a wrong length of `u`.
+    fn close_positions(
+        &mut self,
+        model: &M,
+        t: f64,
+        u: &[f64],
+        y: &[f64],
+    ) -> Result<(), RuntimeError>;
 
     /// Dependent velocities from `C ẏ^b = 0`.
     ///
@@ -88,8 +97,14 @@ impl<M: Multibody + ?Sized> LoopClosure<M> for Partitioning {
         Partitioning::minimal_indices(self)
     }
 
-    fn close_positions(&mut self, model: &M, t: f64, y: &[f64]) -> Result<(), RuntimeError> {
-        Partitioning::close_positions(self, model, t, y)
+    fn close_positions(
+        &mut self,
+        model: &M,
+        t: f64,
+        u: &[f64],
+        y: &[f64],
+    ) -> Result<(), RuntimeError> {
+        Partitioning::close_positions_with_inputs(self, model, t, u, y)
     }
 
     fn close_velocities(&mut self, yd: &[f64]) -> Result<(), RuntimeError> {
@@ -149,8 +164,14 @@ where
         FixedPartitioning::minimal_indices(self)
     }
 
-    fn close_positions(&mut self, model: &M, t: f64, y: &[f64]) -> Result<(), RuntimeError> {
-        FixedPartitioning::close_positions(self, model, t, y)
+    fn close_positions(
+        &mut self,
+        model: &M,
+        t: f64,
+        u: &[f64],
+        y: &[f64],
+    ) -> Result<(), RuntimeError> {
+        FixedPartitioning::close_positions_with_inputs(self, model, t, u, y)
     }
 
     fn close_velocities(&mut self, yd: &[f64]) -> Result<(), RuntimeError> {

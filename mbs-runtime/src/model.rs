@@ -6,7 +6,10 @@
 //! `M^b(y^b) ÿ^b + k^b(y^b, ẏ^b) = q^b(y^b, ẏ^b, u, t)` and `q` closing conditions
 //! `c(y^b) = 0`, with `C = ∂c/∂y^b` and `γ` such that `C ÿ^b + γ = 0` on the constraint
 //! manifold. Closures on a frame that a prescribed coordinate moves depend on time as well:
-//! `c(y^b, t) = 0`, `C ẏ^b + c_t = 0` ([`Multibody::closures_depend_on_time`]). Reducing it to the minimal coordinates is the runtime's job (`crate::closed_loop`).
+//! `c(y^b, t) = 0`, `C ẏ^b + c_t = 0` ([`Multibody::closures_depend_on_time`]), and on the
+//! inputs where that coordinate is given by inputs: `c(y^b, u, t) = 0`
+//! ([`Multibody::closures_depend_on_inputs`]). Reducing it to the minimal coordinates is the
+//! runtime's job (`crate::closed_loop`).
 //!
 //! # Layout
 //! Matrices are written column-major into [`nalgebra::DMatrix`] buffers that the caller allocates
@@ -229,6 +232,59 @@ pub trait Multibody: ModelNames {
         false
     }
 
+    /// Whether the closing conditions depend on the inputs `u`: a closure on a frame that a
+    /// prescribed coordinate given by inputs moves (a crank turned by a motor's commanded
+    /// angle, `prescribed = "u_phi"` with `prescribed_velocity`/`prescribed_acceleration`).
+    /// Then `c(y^b, u, t)`, `c_t` holds the given velocity and `γ` the given acceleration, and
+    /// only the input-taking methods ([`Multibody::closing_conditions_with_inputs`],
+    /// [`Multibody::closing_jacobian_with_inputs`], [`Multibody::closing_rate_with_inputs`])
+    /// evaluate them; the time-only ones answer [`ModelError::NotGenerated`] naming them. Such
+    /// closures depend on time as well ([`Multibody::closures_depend_on_time`]). Default
+    /// `false`.
+    fn closures_depend_on_inputs(&self) -> bool {
+        false
+    }
+
+    /// Closing conditions `c(y^b, u, t)` (m, rad) at inputs `u` and time `t` (s). Default:
+    /// [`Multibody::closing_conditions_at`] (closures that do not depend on the inputs; `u` is
+    /// not read).
+    fn closing_conditions_with_inputs(
+        &self,
+        y: &[f64],
+        u: &[f64],
+        t: f64,
+        c: &mut [f64],
+    ) -> Result<(), ModelError> {
+        let _ = u;
+        self.closing_conditions_at(y, t, c)
+    }
+
+    /// Closing Jacobian `C = ∂c/∂y^b` at `(y^b, u, t)`, column-major into `cj` (q × f^b).
+    /// Default: [`Multibody::closing_jacobian_at`].
+    fn closing_jacobian_with_inputs(
+        &self,
+        y: &[f64],
+        u: &[f64],
+        t: f64,
+        cj: &mut DMatrix<f64>,
+    ) -> Result<(), ModelError> {
+        let _ = u;
+        self.closing_jacobian_at(y, t, cj)
+    }
+
+    /// `c_t = ∂c/∂t` (m/s, rad/s) at `(y^b, u, t)` into `c_t` (q), with the prescribed
+    /// velocities the inputs give: `C ẏ^b + c_t = 0`. Default: [`Multibody::closing_rate`].
+    fn closing_rate_with_inputs(
+        &self,
+        y: &[f64],
+        u: &[f64],
+        t: f64,
+        c_t: &mut [f64],
+    ) -> Result<(), ModelError> {
+        let _ = u;
+        self.closing_rate(y, t, c_t)
+    }
+
     /// Whether the outputs depend on `t` or the inputs `u` (a point a prescribed coordinate
     /// moves). Default `false`.
     fn outputs_depend_on_time(&self) -> bool {
@@ -236,14 +292,17 @@ pub trait Multibody: ModelNames {
     }
 
     /// Closing conditions `c(y^b, t)` (m, rad) at time `t` (s). Default:
-    /// [`Multibody::closing_conditions`] (closures that do not depend on time).
+    /// [`Multibody::closing_conditions`] (closures that do not depend on time). A model whose
+    /// closures depend on the inputs ([`Multibody::closures_depend_on_inputs`]) answers
+    /// [`ModelError::NotGenerated`] here: call [`Multibody::closing_conditions_with_inputs`].
     fn closing_conditions_at(&self, y: &[f64], t: f64, c: &mut [f64]) -> Result<(), ModelError> {
         let _ = t;
         self.closing_conditions(y, c)
     }
 
     /// Closing Jacobian `C = ∂c/∂y^b` at `(y^b, t)`, column-major into `cj` (q × f^b).
-    /// Default: [`Multibody::closing_jacobian`].
+    /// Default: [`Multibody::closing_jacobian`]. Refused where the closures depend on the
+    /// inputs: call [`Multibody::closing_jacobian_with_inputs`].
     fn closing_jacobian_at(
         &self,
         y: &[f64],
@@ -255,7 +314,8 @@ pub trait Multibody: ModelNames {
     }
 
     /// `c_t = ∂c/∂t` (m/s, rad/s) at `(y^b, t)` into `c_t` (q): the velocity constraint is
-    /// `C ẏ^b + c_t = 0`. Default: zeros (closures that do not depend on time).
+    /// `C ẏ^b + c_t = 0`. Default: zeros (closures that do not depend on time). Refused where
+    /// the closures depend on the inputs: call [`Multibody::closing_rate_with_inputs`].
     fn closing_rate(&self, y: &[f64], t: f64, c_t: &mut [f64]) -> Result<(), ModelError> {
         let _ = t;
         check_len("y", y, self.dimensions().open_coordinates)?;

@@ -33,6 +33,11 @@ pub struct MultiplierSystem<'a, M: Multibody + ?Sized, E: Excitation> {
     n: usize,
     m: usize,
     u: Vec<f64>,
+    /// Whether the closures depend on the inputs ([`Multibody::closures_depend_on_inputs`]).
+    input_driven: bool,
+    /// The inputs the projection and the constraint checks evaluate the closures at: the
+    /// excitation's at the state being projected (zeros, and not read, unless `input_driven`).
+    u_closure: Vec<f64>,
     eval: Evaluation,
     augmented: Lu,
     rhs: DVector<f64>,
@@ -66,6 +71,8 @@ impl<'a, M: Multibody + ?Sized, E: Excitation> MultiplierSystem<'a, M, E> {
             n,
             m,
             u: vec![0.0; dims.inputs],
+            input_driven: model.closures_depend_on_inputs(),
+            u_closure: vec![0.0; dims.inputs],
             eval: Evaluation::new(dims),
             augmented: Lu::new(n + m),
             rhs: DVector::zeros(n + m),
@@ -119,9 +126,15 @@ impl<'a, M: Multibody + ?Sized, E: Excitation> MultiplierSystem<'a, M, E> {
         ydb: &[f64],
         tolerance: f64,
     ) -> Result<Vec<f64>, RuntimeError> {
-        crate::consistent_start::check_open_start(self.model, yb, ydb, tolerance)
+        let x = self.initial_state(yb, ydb)?;
+        // The inputs at the start (t = 0), which closures driven by inputs are checked at.
+        let mut u = vec![0.0; self.u.len()];
+        let n = self.n;
+        (self.excitation).inputs(0.0, yb, ydb, &x[2 * n..], &mut u);
+        check_finite("inputs", &u, 0.0)?;
+        crate::consistent_start::check_open_start_with_inputs(self.model, yb, ydb, &u, tolerance)
             .map_err(|e| e.named(self.model))?;
-        self.initial_state(yb, ydb)
+        Ok(x)
     }
 
     /// `(max |c(y^b)|, max |C ẏ^b|)` at state `x`: the constraint violation in position (m or
@@ -137,18 +150,21 @@ impl<'a, M: Multibody + ?Sized, E: Excitation> MultiplierSystem<'a, M, E> {
         self.constraint_violation_at(0.0, x)
     }
 
-    /// `(max |c(y^b, t)|, max |C ẏ^b + c_t|)` at state `x` and time `t` (s).
+    /// `(max |c(y^b, t)|, max |C ẏ^b + c_t|)` at state `x` and time `t` (s); closures driven by
+    /// inputs at the excitation's inputs of `x`.
     pub fn constraint_violation_at(
         &mut self,
         t: f64,
         x: &[f64],
     ) -> Result<(f64, f64), RuntimeError> {
         check_len("x", x, self.dimension())?;
+        self.closure_inputs(t, x)?;
         let (yb, ydb) = (&x[..self.n], &x[self.n..2 * self.n]);
+        let u = &self.u_closure;
         self.model
-            .closing_conditions_at(yb, t, self.c.as_mut_slice())?;
-        self.model.closing_jacobian_at(yb, t, &mut self.cj)?;
-        self.model.closing_rate(yb, t, self.work_q.as_mut_slice())?;
+            .closing_conditions_with_inputs(yb, u, t, self.c.as_mut_slice())?;
+        (self.model).closing_jacobian_with_inputs(yb, u, t, &mut self.cj)?;
+        (self.model).closing_rate_with_inputs(yb, u, t, self.work_q.as_mut_slice())?;
         let ydb = nalgebra::DVectorView::from_slice(ydb, self.n);
         self.work_q.gemv(1.0, &self.cj, &ydb, 1.0);
         Ok((
@@ -234,9 +250,20 @@ impl<'a, M: Multibody + ?Sized, E: Excitation> MultiplierSystem<'a, M, E> {
             .map_err(|e| e.named(self.model))
     }
 
+    /// The inputs closures driven by inputs are evaluated at, into `u_closure`: the
+    /// excitation's at state `x` (nothing to do for other closures).
+    fn closure_inputs(&mut self, t: f64, x: &[f64]) -> Result<(), RuntimeError> {
+        if self.input_driven {
+            let n = self.n;
+            (self.excitation).inputs(t, &x[..n], &x[n..2 * n], &x[2 * n..], &mut self.u_closure);
+            check_finite("inputs", &self.u_closure, t)?;
+        }
+        Ok(())
+    }
+
     /// Factor `C Cᵀ` at `y^b`; errors name the time and the closing condition.
     fn factor_gram(&mut self, t: f64, yb: &[f64]) -> Result<(), RuntimeError> {
-        self.model.closing_jacobian_at(yb, t, &mut self.cj)?;
+        (self.model).closing_jacobian_with_inputs(yb, &self.u_closure, t, &mut self.cj)?;
         check_finite("closing Jacobian", self.cj.as_slice(), t).map_err(|e| e.named(self.model))?;
         let g = self.gram.matrix_mut();
         let (m, n) = self.cj.shape();
@@ -301,10 +328,17 @@ impl<M: Multibody + ?Sized, E: Excitation> OdeSystem for MultiplierSystem<'_, M,
             return Ok(false);
         }
         let n = self.n;
+        // Closures driven by inputs are projected onto at the inputs of the state as given
+        // (held through the projection, which moves the coordinates by the Newton tolerance).
+        self.closure_inputs(t, x)?;
         let mut iterations = 0;
         loop {
-            self.model
-                .closing_conditions_at(&x[..n], t, self.c.as_mut_slice())?;
+            self.model.closing_conditions_with_inputs(
+                &x[..n],
+                &self.u_closure,
+                t,
+                self.c.as_mut_slice(),
+            )?;
             let converged = newton_converged(
                 self.c.as_slice(),
                 &self.scales,
@@ -315,7 +349,12 @@ impl<M: Multibody + ?Sized, E: Excitation> OdeSystem for MultiplierSystem<'_, M,
             .map_err(|e| {
                 e.with_conditioning(|| {
                     let mut cj = self.cj.clone();
-                    match self.model.closing_jacobian_at(&x[..n], t, &mut cj) {
+                    match (self.model).closing_jacobian_with_inputs(
+                        &x[..n],
+                        &self.u_closure,
+                        t,
+                        &mut cj,
+                    ) {
                         Ok(()) => conditioning(cj),
                         Err(_) => f64::NAN,
                     }
@@ -338,8 +377,12 @@ impl<M: Multibody + ?Sized, E: Excitation> OdeSystem for MultiplierSystem<'_, M,
         // Velocity projection ẏ ← ẏ − Cᵀ (C Cᵀ)⁻¹ (C ẏ + c_t) (C at the projected position;
         // `c_t = 0` unless the closures depend on time).
         self.factor_gram(t, &x[..n])?;
-        self.model
-            .closing_rate(&x[..n], t, self.work_q.as_mut_slice())?;
+        self.model.closing_rate_with_inputs(
+            &x[..n],
+            &self.u_closure,
+            t,
+            self.work_q.as_mut_slice(),
+        )?;
         let ydb = &mut x[n..2 * n];
         {
             let v = nalgebra::DVectorView::from_slice(ydb, n);

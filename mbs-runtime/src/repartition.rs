@@ -244,8 +244,13 @@ where
             }
             let dims = sys.model().dimensions();
             let mut cj = nalgebra::DMatrix::zeros(dims.constraints, dims.open_coordinates);
-            sys.model()
-                .closing_jacobian_at(sys.closure().open_coordinates(), t_new, &mut cj)?;
+            // At the inputs of that closure (read by closures that inputs drive).
+            sys.model().closing_jacobian_with_inputs(
+                sys.closure().open_coordinates(),
+                sys.inputs(),
+                t_new,
+                &mut cj,
+            )?;
             let choice = choose_partition(&cj).map_err(|e| match e {
                 RuntimeError::SingularClosingJacobian {
                     constraint,
@@ -316,7 +321,7 @@ where
             x[f + k] = ydb[i];
         }
         x[2 * f..].copy_from_slice(&p.state[2 * f..]);
-        closure.close_positions(model, p.time, &x[..f])?;
+        closure.close_positions_with_inputs(model, p.time, system.inputs(), &x[..f])?;
         closure.close_velocities(&x[f..2 * f])?;
         let ratio_after = closure.dependent_pivot_ratio();
         let new_minimal = closure.minimal_indices().to_vec();

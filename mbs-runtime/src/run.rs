@@ -104,8 +104,7 @@ pub fn start_state<M: Multibody + ?Sized>(
 ) -> Result<(Vec<f64>, Vec<f64>), RuntimeError> {
     let mut y = reference_minimal(model)?;
     if scenario.start == Start::Equilibrium {
-        let mut u = vec![0.0; model.dimensions().inputs];
-        excitation.inputs_at(0.0, &vec![0.0; excitation_extra(excitation)], &mut u);
+        let u = inputs_at_start(model, excitation);
         y = equilibrium(model, &u, &y, StaticsOptions::default())?.minimal;
     }
     let names = scenario
@@ -117,7 +116,7 @@ pub fn start_state<M: Multibody + ?Sized>(
         dependent_given |= minimal_index(model, name).is_err();
     }
     if dependent_given {
-        return consistent_scenario_start(model, scenario, &y);
+        return consistent_scenario_start(model, scenario, &y, &inputs_at_start(model, excitation));
     }
     for (name, value) in &scenario.initial_coordinates {
         y[minimal_index(model, name)?] = *value;
@@ -136,6 +135,7 @@ fn consistent_scenario_start<M: Multibody + ?Sized>(
     model: &M,
     scenario: &Scenario,
     start: &[f64],
+    u: &[f64],
 ) -> Result<(Vec<f64>, Vec<f64>), RuntimeError> {
     let n = model.dimensions().open_coordinates;
     let mut reference = vec![0.0; n];
@@ -151,11 +151,12 @@ fn consistent_scenario_start<M: Multibody + ?Sized>(
     for (name, value) in &scenario.initial_velocities {
         velocities[crate::names::coordinate_index(model, name)?] = Some(*value);
     }
-    let start = crate::consistent_start::consistent_start(
+    let start = crate::consistent_start::consistent_start_with_inputs(
         model,
         &reference,
         &coordinates,
         &velocities,
+        u,
         crate::consistent_start::START_TOLERANCE,
     )
     .map_err(|e| match e {
@@ -165,6 +166,14 @@ fn consistent_scenario_start<M: Multibody + ?Sized>(
         other => other,
     })?;
     Ok((start.minimal, start.minimal_velocities))
+}
+
+/// The scenario's inputs at t = 0 (filter states zero): where the equilibrium start is taken
+/// and where closures driven by inputs are closed at the start.
+fn inputs_at_start<M: Multibody + ?Sized>(model: &M, excitation: &SignalExcitation) -> Vec<f64> {
+    let mut u = vec![0.0; model.dimensions().inputs];
+    excitation.inputs_at(0.0, &vec![0.0; excitation_extra(excitation)], &mut u);
+    u
 }
 
 fn excitation_extra(excitation: &SignalExcitation) -> usize {
@@ -480,7 +489,8 @@ fn drive<M: Multibody + ?Sized>(
         }
         Formulation::Multipliers => {
             let mut closure = Partitioning::new(model)?;
-            closure.close_positions(model, 0.0, &y0)?;
+            let u0 = inputs_at_start(model, &excitation);
+            closure.close_positions_with_inputs(model, 0.0, &u0, &y0)?;
             closure.close_velocities(&yd0)?;
             let (open, open_velocity) = (
                 closure.open_coordinates().to_vec(),

@@ -14,6 +14,15 @@ use crate::excitation::Excitation;
 use crate::loop_closure::LoopClosure;
 use crate::model::{Multibody, check_len};
 
+/// The relative tolerance to which the inputs the loops were closed at must equal those at the
+/// closed state, where the closures depend on the inputs ([`PartitionedSystem::close_state`]):
+/// `|u_i − u_i'| ≤ tol · max(|u_i|, |u_i'|, 1)`. Commanded signals agree exactly; a fixed point
+/// of inputs that feed dependent coordinates back settles to rounding.
+pub const INPUT_FIXED_POINT_TOLERANCE: f64 = 1e-13;
+
+/// The most closures per evaluation while the inputs settle ([`INPUT_FIXED_POINT_TOLERANCE`]).
+pub const INPUT_FIXED_POINT_ITERATIONS: usize = 20;
+
 /// A first-order ODE system with preallocated internals.
 pub trait OdeSystem {
     /// Length of the state `x`.
@@ -89,6 +98,12 @@ pub struct PartitionedSystem<'a, M: Multibody + ?Sized, E: Excitation, C = Parti
     excitation: E,
     closure: C,
     u: Vec<f64>,
+    /// Whether the closures depend on the inputs ([`Multibody::closures_depend_on_inputs`]):
+    /// then the inputs are evaluated before the loops are closed (see
+    /// [`PartitionedSystem::close_state`]).
+    input_driven: bool,
+    /// The inputs at the closed state, to compare with those the loops were closed at.
+    u_closed: Vec<f64>,
     scratch: Vec<f64>,
     /// The open coordinates at the last [`OdeSystem::checkpoint`] (empty before the first).
     checkpoint: Vec<f64>,
@@ -134,6 +149,8 @@ impl<'a, M: Multibody + ?Sized, E: Excitation, C: LoopClosure<M>> PartitionedSys
             excitation,
             closure,
             u: vec![0.0; dims.inputs],
+            input_driven: model.closures_depend_on_inputs(),
+            u_closed: vec![0.0; dims.inputs],
             scratch: vec![0.0; n],
             // Capacity for the open coordinates: a checkpoint allocates nothing in a step.
             checkpoint: Vec::with_capacity(dims.open_coordinates),
@@ -188,6 +205,15 @@ impl<'a, M: Multibody + ?Sized, E: Excitation, C: LoopClosure<M>> PartitionedSys
     /// Close the loops at state `x` and time `t` and evaluate the inputs and the reduced
     /// equations there (no accelerations solved): afterwards [`PartitionedSystem::closure`]
     /// holds `y^b`, `ẏ^b` of that state. Errors by spec name.
+    ///
+    /// Where the closures depend on the inputs (a prescribed coordinate given by inputs moves
+    /// a closure), the loops are closed at the inputs of the state: the excitation is asked
+    /// first at the closure's warm start (the minimal coordinates of `x` after closing), the
+    /// loops closed there, and the excitation asked again at the closed state; inputs that do
+    /// not read the dependent coordinates (commanded signals, filters) agree at once, inputs
+    /// that feed a dependent coordinate back are iterated to a fixed point (within
+    /// [`INPUT_FIXED_POINT_TOLERANCE`] relative, at most [`INPUT_FIXED_POINT_ITERATIONS`]
+    /// closures, else an error).
     pub fn close_state(&mut self, t: f64, x: &[f64]) -> Result<(), RuntimeError> {
         self.close_and_evaluate(t, x)
     }
@@ -242,17 +268,51 @@ impl<'a, M: Multibody + ?Sized, E: Excitation, C: LoopClosure<M>> PartitionedSys
             // Same length by construction (the closure's own open coordinates).
             let _ = self.closure.set_warm_start(&self.anchored_start);
         }
-        self.closure.close_positions(self.model, t, &x[..f])?;
-        self.closure.close_velocities(&x[f..2 * f])?;
+        if self.input_driven {
+            // The inputs the loops close at: asked at the warm start first.
+            self.excitation.inputs(
+                t,
+                self.closure.open_coordinates(),
+                self.closure.open_velocities(),
+                &x[2 * f..],
+                &mut self.u,
+            );
+            ensure_finite("inputs", &self.u, t)?;
+        }
+        let mut closures = 0;
+        loop {
+            self.closure
+                .close_positions(self.model, t, &self.u, &x[..f])?;
+            self.closure.close_velocities(&x[f..2 * f])?;
+            closures += 1;
+            self.excitation.inputs(
+                t,
+                self.closure.open_coordinates(),
+                self.closure.open_velocities(),
+                &x[2 * f..],
+                &mut self.u_closed,
+            );
+            ensure_finite("inputs", &self.u_closed, t)?;
+            let settled = !self.input_driven
+                || self.u.iter().zip(&self.u_closed).all(|(a, b)| {
+                    (a - b).abs() <= INPUT_FIXED_POINT_TOLERANCE * a.abs().max(b.abs()).max(1.0)
+                });
+            std::mem::swap(&mut self.u, &mut self.u_closed);
+            if settled {
+                break;
+            }
+            if closures >= INPUT_FIXED_POINT_ITERATIONS {
+                return Err(RuntimeError::InvalidArgument {
+                    message: format!(
+                        "at t = {t} s the inputs that drive the closed loops did not settle in \
+                         {closures} closures: they depend on the dependent coordinates the \
+                         closure computes from them (an algebraic loop); drive the prescribed \
+                         motion by commanded signals or the minimal coordinates"
+                    ),
+                });
+            }
+        }
         self.closed_time = t;
-        self.excitation.inputs(
-            t,
-            self.closure.open_coordinates(),
-            self.closure.open_velocities(),
-            &x[2 * f..],
-            &mut self.u,
-        );
-        ensure_finite("inputs", &self.u, t)?;
         self.closure.evaluate_reduced(self.model, t, &self.u)
     }
 

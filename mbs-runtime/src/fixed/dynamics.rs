@@ -26,7 +26,8 @@ pub trait FixedDynamics<const N: usize, const Q: usize, const U: usize, const O:
     );
 
     /// `c(y^b)` (m, rad) into `c`. Where the closures depend on time (a closure a prescribed
-    /// coordinate moves), at `t = 0`: use [`FixedDynamics::constraints_at`].
+    /// coordinate moves), at `t = 0` (and `u = 0`): use [`FixedDynamics::constraints_at`]
+    /// (or [`FixedDynamics::constraints_with_inputs`]).
     fn constraints(&self, y: &[f64; N], c: &mut [f64; Q]);
 
     /// `C = ∂c/∂y^b` (row-major) into `cj`. Where the closures depend on time, at `t = 0`:
@@ -56,6 +57,40 @@ pub trait FixedDynamics<const N: usize, const Q: usize, const U: usize, const O:
     fn constraint_rate(&self, y: &[f64; N], t: f64, c_t: &mut [f64; Q]) {
         let _ = (y, t);
         *c_t = [0.0; Q];
+    }
+
+    /// `c(y^b, u, t)` (m, rad) at inputs `u` and time `t` (s) into `c`: where a prescribed
+    /// coordinate given by inputs moves a closure, [`FixedDynamics::constraints_at`] takes
+    /// `u = 0` and this is the one to call. Default: [`FixedDynamics::constraints_at`].
+    fn constraints_with_inputs(&self, y: &[f64; N], u: &[f64; U], t: f64, c: &mut [f64; Q]) {
+        let _ = u;
+        self.constraints_at(y, t, c);
+    }
+
+    /// `C = ∂c/∂y^b` at `(y^b, u, t)` (row-major) into `cj`. Default:
+    /// [`FixedDynamics::constraint_jacobian_at`].
+    fn constraint_jacobian_with_inputs(
+        &self,
+        y: &[f64; N],
+        u: &[f64; U],
+        t: f64,
+        cj: &mut [[f64; N]; Q],
+    ) {
+        let _ = u;
+        self.constraint_jacobian_at(y, t, cj);
+    }
+
+    /// `c_t` (m/s, rad/s) at `(y^b, u, t)` into `c_t`, with the prescribed velocities the
+    /// inputs give. Default: [`FixedDynamics::constraint_rate`].
+    fn constraint_rate_with_inputs(
+        &self,
+        y: &[f64; N],
+        u: &[f64; U],
+        t: f64,
+        c_t: &mut [f64; Q],
+    ) {
+        let _ = u;
+        self.constraint_rate(y, t, c_t);
     }
 
     /// The outputs at inputs `u` and time `t` (s). Default: [`FixedDynamics::output_values`].

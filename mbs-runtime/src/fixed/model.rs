@@ -82,6 +82,51 @@ pub trait FixedMultibody<const N: usize, const Q: usize, const U: usize>: Multib
         *c_t = [0.0; Q];
     }
 
+    /// Whether the closing conditions depend on the inputs (a closure on a frame that a
+    /// prescribed coordinate given by inputs moves; see
+    /// [`Multibody::closures_depend_on_inputs`]). Then the `…_at` methods above evaluate them
+    /// at `u = 0`: use the `…_with_inputs` ones. Default `false`.
+    const CLOSURES_DEPEND_ON_INPUTS: bool = false;
+
+    /// `c(y^b, u, t)` (m, rad) at inputs `u` and time `t` (s) into `c`. Default:
+    /// [`FixedMultibody::closing_conditions_fixed_at`] (`u` not read).
+    fn closing_conditions_fixed_with_inputs(
+        &self,
+        y: &[f64; N],
+        u: &[f64; U],
+        t: f64,
+        c: &mut [f64; Q],
+    ) {
+        let _ = u;
+        self.closing_conditions_fixed_at(y, t, c);
+    }
+
+    /// `C = ∂c/∂y^b` at `(y^b, u, t)` (row-major) into `cj`. Default:
+    /// [`FixedMultibody::closing_jacobian_fixed_at`].
+    fn closing_jacobian_fixed_with_inputs(
+        &self,
+        y: &[f64; N],
+        u: &[f64; U],
+        t: f64,
+        cj: &mut [[f64; N]; Q],
+    ) {
+        let _ = u;
+        self.closing_jacobian_fixed_at(y, t, cj);
+    }
+
+    /// `c_t` (m/s, rad/s) at `(y^b, u, t)` into `c_t`, with the prescribed velocities the
+    /// inputs give. Default: [`FixedMultibody::closing_rate_fixed`].
+    fn closing_rate_fixed_with_inputs(
+        &self,
+        y: &[f64; N],
+        u: &[f64; U],
+        t: f64,
+        c_t: &mut [f64; Q],
+    ) {
+        let _ = u;
+        self.closing_rate_fixed(y, t, c_t);
+    }
+
     /// `M^b`, `k^b`, `q^b`, `c`, `C`, `γ` at `(y^b, ẏ^b)`, inputs `u` (N, N m) and time `t`
     /// (s), into `out`.
     fn evaluate_fixed(

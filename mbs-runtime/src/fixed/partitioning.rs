@@ -69,6 +69,9 @@ pub struct FixedPartitioning<const N: usize, const F: usize, const Q: usize, con
     velocity_offset: [f64; Q],
     /// The time of the last successful closure (s), the predictor's origin in `t`.
     time_saved: f64,
+    /// The inputs the last closure solved at (read only where
+    /// [`FixedMultibody::CLOSURES_DEPEND_ON_INPUTS`]).
+    inputs: [f64; U],
     /// Per closing condition, the scale of its Newton tolerance ([`ClosureOptions`]).
     scales: [f64; Q],
     /// The loop block of each dependent column ([`crate::assembly_branch`]).
@@ -118,7 +121,7 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
         let mut generic = [0.0; N];
         crate::assembly_branch::generic_configuration(&yb, &mut generic);
         let mut cj = [[0.0; N]; Q];
-        model.closing_jacobian_fixed_at(&generic, 0.0, &mut cj);
+        model.closing_jacobian_fixed_with_inputs(&generic, &[0.0; U], 0.0, &mut cj);
         let mut scales = [1.0; Q];
         for (s, v) in scales.iter_mut().zip(condition_scales(model, &options)) {
             *s = v;
@@ -145,6 +148,7 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
             predict: false,
             velocity_offset: [0.0; Q],
             time_saved: 0.0,
+            inputs: [0.0; U],
             scales,
             blocks,
             last_branch: None,
@@ -191,15 +195,44 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
     /// # Errors
     /// As [`crate::Partitioning::close_positions`]: wrong length, non-finite input or
     /// Jacobian, [`RuntimeError::ClosureNotConverged`], [`RuntimeError::SingularClosingJacobian`].
+    /// A model whose closures depend on the inputs
+    /// ([`FixedMultibody::CLOSURES_DEPEND_ON_INPUTS`]) is refused with an error naming
+    /// [`FixedPartitioning::close_positions_with_inputs`].
     pub fn close_positions<M: FixedMultibody<N, Q, U>>(
         &mut self,
         model: &M,
         t: f64,
         y: &[f64],
     ) -> Result<(), RuntimeError> {
+        if M::CLOSURES_DEPEND_ON_INPUTS {
+            return Err(crate::closed_loop::inputs_needed(
+                "close_positions",
+                "close_positions_with_inputs",
+            ));
+        }
+        let u = self.inputs;
+        self.close_positions_with_inputs(model, t, &u, y)
+    }
+
+    /// [`FixedPartitioning::close_positions`] at inputs `u`: `c(y^b, u, t) = 0` and
+    /// `x_t = −C_d⁻¹ c_t(y^b, u, t)` where a prescribed coordinate given by inputs moves a
+    /// closure (as [`crate::Partitioning::close_positions_with_inputs`]).
+    ///
+    /// # Errors
+    /// As [`FixedPartitioning::close_positions`], and a wrong length or non-finite `u`.
+    pub fn close_positions_with_inputs<M: FixedMultibody<N, Q, U>>(
+        &mut self,
+        model: &M,
+        t: f64,
+        u: &[f64],
+        y: &[f64],
+    ) -> Result<(), RuntimeError> {
         let minimal = const { partition::<N, F, Q>(M::MINIMAL).0 };
         check_len("y", y, F)?;
         check_finite("minimal coordinates", y, t)?;
+        check_len("u", u, U)?;
+        check_finite("inputs", u, t)?;
+        self.inputs.copy_from_slice(u);
         for (&i, &v) in minimal.iter().zip(y) {
             self.yb[i] = v;
         }
@@ -271,7 +304,7 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
         if M::CLOSURES_DEPEND_ON_TIME {
             // x_t = −C_d⁻¹ c_t at the corrected configuration.
             let mut c_t = [0.0; Q];
-            model.closing_rate_fixed(&self.yb, t, &mut c_t);
+            model.closing_rate_fixed_with_inputs(&self.yb, &self.inputs, t, &mut c_t);
             ensure_finite("closing rate c_t", &c_t, t)?;
             self.velocity_offset = c_t.map(|c| -c);
             self.cd.solve(&mut self.velocity_offset);
@@ -314,11 +347,11 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
         let dependent = const { partition::<N, F, Q>(M::MINIMAL).1 };
         let mut iterations = 0;
         loop {
-            model.closing_conditions_fixed_at(&self.yb, t, &mut self.c);
+            model.closing_conditions_fixed_with_inputs(&self.yb, &self.inputs, t, &mut self.c);
             let converged = newton_converged(&self.c, &self.scales, &self.options, iterations, t)
                 .map_err(|e| {
                 let mut cj = [[0.0; N]; Q];
-                model.closing_jacobian_fixed_at(&self.yb, t, &mut cj);
+                model.closing_jacobian_fixed_with_inputs(&self.yb, &self.inputs, t, &mut cj);
                 e.with_conditioning(|| {
                     conditioning(nalgebra::DMatrix::from_fn(Q, Q, |r, k| cj[r][dependent[k]]))
                 })
@@ -345,7 +378,7 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
         t: f64,
     ) -> Result<(), RuntimeError> {
         let dependent = const { partition::<N, F, Q>(M::MINIMAL).1 };
-        model.closing_jacobian_fixed_at(&self.yb, t, &mut self.cj);
+        model.closing_jacobian_fixed_with_inputs(&self.yb, &self.inputs, t, &mut self.cj);
         if !all_finite(self.cj.as_flattened()) {
             // Name the entry as the run-time-sized closure does (column-major index).
             let column_major: Vec<f64> = (0..N * Q).map(|k| self.cj[k % Q][k / Q]).collect();
@@ -521,7 +554,7 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
         u: &[f64],
         ydd: &mut [f64],
     ) -> Result<(), RuntimeError> {
-        self.close_positions(model, t, y)?;
+        self.close_positions_with_inputs(model, t, u, y)?;
         self.close_velocities(yd)?;
         self.evaluate_reduced(model, t, u)?;
         self.solve_accelerations(t, ydd)

@@ -130,6 +130,8 @@ pub struct GenericModel {
     sign_constraints: Vec<SignConstraint>,
     /// Whether a closure is on a frame a prescribed coordinate moves (`c(y^b, t)`).
     closures_move: bool,
+    /// Whether a motion given by inputs moves a closure (`c(y^b, u, t)`).
+    closures_by_inputs: bool,
     /// Whether an output measures a point a prescribed coordinate moves.
     outputs_move: bool,
     workspace: Mutex<Workspace<f64>>,
@@ -159,6 +161,7 @@ impl Clone for GenericModel {
             folded: self.folded.clone(),
             sign_constraints: self.sign_constraints.clone(),
             closures_move: self.closures_move,
+            closures_by_inputs: self.closures_by_inputs,
             outputs_move: self.outputs_move,
             // Fresh buffers: they hold nothing between calls (every call overwrites what it
             // reads), and copies made on several threads at once then never wait for the lock.
@@ -182,6 +185,25 @@ fn time_dependent(function: &'static str, instead: &'static str) -> ModelError {
         _ => {
             "an output's point moves with a prescribed coordinate (it depends on t and u): \
              call outputs_at"
+        }
+    };
+    ModelError::NotGenerated { function, reason }
+}
+
+/// The error of a time-only closure function on a model whose closures read the inputs.
+fn input_dependent(function: &'static str, instead: &'static str) -> ModelError {
+    let reason = match instead {
+        "closing_conditions_with_inputs" => {
+            "the closures move with a prescribed coordinate given by inputs (they depend on u \
+             and t): call closing_conditions_with_inputs"
+        }
+        "closing_jacobian_with_inputs" => {
+            "the closures move with a prescribed coordinate given by inputs (they depend on u \
+             and t): call closing_jacobian_with_inputs"
+        }
+        _ => {
+            "the closures move with a prescribed coordinate given by inputs (they depend on u \
+             and t): call closing_rate_with_inputs"
         }
     };
     ModelError::NotGenerated { function, reason }
@@ -248,6 +270,7 @@ impl GenericModel {
             literals,
             sign_constraints: model.sign_constraints(),
             closures_move: model.closures_depend_on_time(),
+            closures_by_inputs: model.closures_depend_on_inputs(),
             outputs_move: model.outputs_depend_on_time(),
             workspace,
             dual_workspace,
@@ -335,6 +358,44 @@ impl GenericModel {
     /// Lock the `f64` workspace, load `(y, ẏ)` and compute the kinematics with the prescribed
     /// motions at time `t` and inputs `u` (`None`: zero; the potential energy takes them at
     /// `t = 0`, `u = 0` and documents it).
+    /// The closing conditions into `c` (unless empty), `C` into `cj` or `c_t` into `c_t` at
+    /// `(y^b, u, t)`; `u = None` evaluates the motions at `u = 0` (closures that do not read
+    /// the inputs).
+    fn closures_impl(
+        &self,
+        y: &[f64],
+        u: Option<&[f64]>,
+        t: f64,
+        c: &mut [f64],
+        cj: Option<&mut DMatrix<f64>>,
+        c_t: Option<&mut [f64]>,
+    ) -> Result<(), ModelError> {
+        let (n, m) = (self.dims.open_coordinates, self.dims.constraints);
+        check_len("y", y, n)?;
+        if let Some(c_t) = c_t {
+            check_len("c_t", c_t, m)?;
+            if !self.closures_move {
+                c_t.fill(0.0);
+                return Ok(());
+            }
+            // At ẏ^b = 0 the velocities are those of the prescribed motions alone.
+            let ws = self.kinematics_at(y, None, t, u);
+            ws.constraint_rates(&self.plan, &self.folded, c_t);
+            return Ok(());
+        }
+        match &cj {
+            Some(cj) => check_matrix("cj", cj, m, n)?,
+            None => check_len("c", c, m)?,
+        }
+        let mut ws = self.kinematics_at(y, None, t, u);
+        ws.constraints(&self.plan, &self.folded);
+        match cj {
+            Some(cj) => cj.as_mut_slice().copy_from_slice(&ws.cj),
+            None => c.copy_from_slice(&ws.c),
+        }
+        Ok(())
+    }
+
     fn kinematics_at(
         &self,
         y: &[f64],
@@ -466,6 +527,12 @@ impl Multibody for GenericModel {
     }
 
     fn closing_conditions(&self, y: &[f64], c: &mut [f64]) -> Result<(), ModelError> {
+        if self.closures_by_inputs {
+            return Err(input_dependent(
+                "closing_conditions",
+                "closing_conditions_with_inputs",
+            ));
+        }
         if self.closures_move {
             return Err(time_dependent(
                 "closing_conditions",
@@ -476,6 +543,12 @@ impl Multibody for GenericModel {
     }
 
     fn closing_jacobian(&self, y: &[f64], cj: &mut DMatrix<f64>) -> Result<(), ModelError> {
+        if self.closures_by_inputs {
+            return Err(input_dependent(
+                "closing_jacobian",
+                "closing_jacobian_with_inputs",
+            ));
+        }
         if self.closures_move {
             return Err(time_dependent("closing_jacobian", "closing_jacobian_at"));
         }
@@ -515,12 +588,13 @@ impl Multibody for GenericModel {
     }
 
     fn closing_conditions_at(&self, y: &[f64], t: f64, c: &mut [f64]) -> Result<(), ModelError> {
-        check_len("y", y, self.dims.open_coordinates)?;
-        check_len("c", c, self.dims.constraints)?;
-        let mut ws = self.kinematics_at(y, None, t, None);
-        ws.constraints(&self.plan, &self.folded);
-        c.copy_from_slice(&ws.c);
-        Ok(())
+        if self.closures_by_inputs {
+            return Err(input_dependent(
+                "closing_conditions_at",
+                "closing_conditions_with_inputs",
+            ));
+        }
+        self.closures_impl(y, None, t, c, None, None)
     }
 
     fn closing_jacobian_at(
@@ -529,26 +603,57 @@ impl Multibody for GenericModel {
         t: f64,
         cj: &mut DMatrix<f64>,
     ) -> Result<(), ModelError> {
-        check_len("y", y, self.dims.open_coordinates)?;
-        let (n, m) = (self.dims.open_coordinates, self.dims.constraints);
-        check_matrix("cj", cj, m, n)?;
-        let mut ws = self.kinematics_at(y, None, t, None);
-        ws.constraints(&self.plan, &self.folded);
-        cj.as_mut_slice().copy_from_slice(&ws.cj);
-        Ok(())
+        if self.closures_by_inputs {
+            return Err(input_dependent(
+                "closing_jacobian_at",
+                "closing_jacobian_with_inputs",
+            ));
+        }
+        self.closures_impl(y, None, t, &mut [], Some(cj), None)
     }
 
     fn closing_rate(&self, y: &[f64], t: f64, c_t: &mut [f64]) -> Result<(), ModelError> {
-        check_len("y", y, self.dims.open_coordinates)?;
-        check_len("c_t", c_t, self.dims.constraints)?;
-        if !self.closures_move {
-            c_t.fill(0.0);
-            return Ok(());
+        if self.closures_by_inputs {
+            return Err(input_dependent("closing_rate", "closing_rate_with_inputs"));
         }
-        // At ẏ^b = 0 the velocities are those of the prescribed motions alone.
-        let ws = self.kinematics_at(y, None, t, None);
-        ws.constraint_rates(&self.plan, &self.folded, c_t);
-        Ok(())
+        self.closures_impl(y, None, t, &mut [], None, Some(c_t))
+    }
+
+    fn closures_depend_on_inputs(&self) -> bool {
+        self.closures_by_inputs
+    }
+
+    fn closing_conditions_with_inputs(
+        &self,
+        y: &[f64],
+        u: &[f64],
+        t: f64,
+        c: &mut [f64],
+    ) -> Result<(), ModelError> {
+        check_len("u", u, self.dims.inputs)?;
+        self.closures_impl(y, Some(u), t, c, None, None)
+    }
+
+    fn closing_jacobian_with_inputs(
+        &self,
+        y: &[f64],
+        u: &[f64],
+        t: f64,
+        cj: &mut DMatrix<f64>,
+    ) -> Result<(), ModelError> {
+        check_len("u", u, self.dims.inputs)?;
+        self.closures_impl(y, Some(u), t, &mut [], Some(cj), None)
+    }
+
+    fn closing_rate_with_inputs(
+        &self,
+        y: &[f64],
+        u: &[f64],
+        t: f64,
+        c_t: &mut [f64],
+    ) -> Result<(), ModelError> {
+        check_len("u", u, self.dims.inputs)?;
+        self.closures_impl(y, Some(u), t, &mut [], None, Some(c_t))
     }
 
     fn outputs_at(
