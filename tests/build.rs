@@ -3,7 +3,7 @@
 
 /// Every spec file in the repository, generated for `tests/generated_vs_generic.rs` as
 /// `agree_<stem>.rs` with type `Agree<Stem>`.
-const AGREEMENT_SPECS: [(&str, &str); 14] = [
+const AGREEMENT_SPECS: [(&str, &str); 15] = [
     ("../pts-model/specs/pts2d.toml", "Pts2d"),
     ("specs/pts2d_frames.toml", "Pts2dFrames"),
     ("specs/double_pendulum.toml", "DoublePendulum"),
@@ -21,6 +21,10 @@ const AGREEMENT_SPECS: [(&str, &str); 14] = [
     ("specs/periodic_rail.toml", "PeriodicRail"),
     ("specs/driven_slider_crank.toml", "DrivenSliderCrank"),
     ("specs/driven_guides.toml", "DrivenGuides"),
+    (
+        "specs/input_driven_slider_crank.toml",
+        "InputDrivenSliderCrank",
+    ),
 ];
 
 fn main() {

@@ -189,8 +189,14 @@ impl<M: Multibody + ?Sized> LoopClosure<M> for Lent<'_> {
     fn minimal_coordinates(&self) -> usize {
         <Partitioning as LoopClosure<M>>::minimal_coordinates(self.0)
     }
-    fn close_positions(&mut self, model: &M, t: f64, y: &[f64]) -> Result<(), RuntimeError> {
-        self.0.close_positions(model, t, y)
+    fn close_positions(
+        &mut self,
+        model: &M,
+        t: f64,
+        u: &[f64],
+        y: &[f64],
+    ) -> Result<(), RuntimeError> {
+        self.0.close_positions_with_inputs(model, t, u, y)
     }
     fn close_velocities(&mut self, yd: &[f64]) -> Result<(), RuntimeError> {
         <Partitioning as LoopClosure<M>>::close_velocities(self.0, yd)

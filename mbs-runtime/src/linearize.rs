@@ -78,6 +78,16 @@ pub fn linearize<M: Multibody + ?Sized>(
     if let Some(&i) = outputs.iter().find(|&&i| i >= dims.outputs) {
         return Err(bad("output", i, dims.outputs));
     }
+    if model.closures_depend_on_inputs() {
+        // B = −M⁻¹ Jᵀ ∂r/∂u misses how the inputs move the loop's dependent coordinates.
+        return Err(RuntimeError::InvalidArgument {
+            message: "the closures move with a prescribed coordinate given by inputs (they \
+                      depend on u): the linearization's input matrix would miss how the \
+                      inputs move the loop, so it is not computed (the equilibrium is, with \
+                      the inputs held)"
+                .to_owned(),
+        });
+    }
     let (n, f) = (dims.open_coordinates, dims.minimal_coordinates);
     let mut closure = Partitioning::new(model)?;
     let at = reduced_at_rest(model, &mut closure, y, u, 0.0)?;

@@ -37,7 +37,8 @@ pub(crate) struct ReducedAtRest {
     pub force_scale: f64,
 }
 
-/// Close the loops at `y`, at rest with inputs `u`, and form [`ReducedAtRest`].
+/// Close the loops at `y`, at rest with inputs `u`, and form [`ReducedAtRest`]. Closures that
+/// inputs move are closed at `u` held constant, and must be at rest there.
 pub(crate) fn reduced_at_rest<M: Multibody + ?Sized>(
     model: &M,
     closure: &mut Partitioning,
@@ -45,7 +46,8 @@ pub(crate) fn reduced_at_rest<M: Multibody + ?Sized>(
     u: &[f64],
     t: f64,
 ) -> Result<ReducedAtRest, RuntimeError> {
-    if model.closures_depend_on_time() {
+    let by_inputs = model.closures_depend_on_inputs();
+    if model.closures_depend_on_time() && !by_inputs {
         // At rest in y, a driven loop still moves its dependent coordinates (ẏ_d = x_t).
         return Err(RuntimeError::InvalidArgument {
             message: "the closures move with a prescribed coordinate (they depend on t): a \
@@ -60,9 +62,34 @@ pub(crate) fn reduced_at_rest<M: Multibody + ?Sized>(
         dims.minimal_coordinates,
         dims.constraints,
     );
-    closure.close_positions(model, t, y)?;
+    // A loop that inputs move is closed at the inputs as held; it is at rest only where they
+    // hold it still: no closing rate (the given prescribed velocities zero) and no γ at rest
+    // (the given accelerations zero), checked below.
+    closure.close_positions_with_inputs(model, t, u, y)?;
     closure.close_velocities(&vec![0.0; f])?;
     closure.evaluate_reduced(model, t, u)?;
+    if by_inputs {
+        let mut c_t = vec![0.0; m];
+        model.closing_rate_with_inputs(closure.open_coordinates(), u, t, &mut c_t)?;
+        let (i, rate) = crate::closed_loop::max_abs(&c_t);
+        let (j, gamma) = crate::closed_loop::max_abs(closure.evaluation().gamma.as_slice());
+        if rate != 0.0 || gamma != 0.0 {
+            let (what, k, value) = if rate != 0.0 {
+                ("closing rate c_t", i, rate)
+            } else {
+                ("γ at rest", j, gamma)
+            };
+            return Err(RuntimeError::InvalidArgument {
+                message: format!(
+                    "the held inputs move the loop ({what} of closing condition {k} is \
+                     {value:e}): a prescribed coordinate given by inputs moves a closure, and \
+                     its given velocity or acceleration is not zero; hold it still (zero \
+                     `prescribed_velocity` and `prescribed_acceleration` inputs) for an \
+                     equilibrium"
+                ),
+            });
+        }
+    }
     let residual = -closure.reduced_forces();
     let mass = closure.reduced_mass_matrix().clone();
     let eval = closure.evaluation();

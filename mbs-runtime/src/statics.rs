@@ -95,7 +95,10 @@ fn min_norm_solve(a: &DMatrix<f64>, b: &DVector<f64>) -> Result<DVector<f64>, Ru
 }
 
 /// The equilibrium for inputs `u`, by Newton from the minimal coordinates `guess` (with
-/// step halving when the residual grows); converged as [`StaticsOptions`] describes.
+/// step halving when the residual grows); converged as [`StaticsOptions`] describes. The
+/// inputs are held constant; where they move a closed loop (a prescribed coordinate given by
+/// inputs, e.g. a crank held at a commanded angle) the loop is closed at them, and their
+/// given velocity and acceleration must be zero (else an error: the loop is not at rest).
 pub fn equilibrium<M: Multibody + ?Sized>(
     model: &M,
     u: &[f64],
@@ -133,10 +136,10 @@ pub fn equilibrium<M: Multibody + ?Sized>(
                     y = trial;
                     at = next;
                 } else {
-                    closure.close_positions(model, 0.0, y.as_slice())?;
+                    closure.close_positions_with_inputs(model, 0.0, u, y.as_slice())?;
                 }
             } else {
-                closure.close_positions(model, 0.0, y.as_slice())?;
+                closure.close_positions_with_inputs(model, 0.0, u, y.as_slice())?;
             }
             let residual = at.residual.amax();
             return Ok(Equilibrium {
@@ -195,6 +198,15 @@ pub fn holding_inputs<M: Multibody + ?Sized>(
     if let Some(&bad) = free.iter().find(|&&i| i >= dims.inputs) {
         return Err(RuntimeError::InvalidArgument {
             message: format!("free input {bad} out of range ({} inputs)", dims.inputs),
+        });
+    }
+    if model.closures_depend_on_inputs() {
+        // The Gauss–Newton step uses Jᵀ ∂r/∂u, which misses how the inputs move the loop.
+        return Err(RuntimeError::InvalidArgument {
+            message: "the closures move with a prescribed coordinate given by inputs (they \
+                      depend on u): holding inputs are not computed for such a model (the \
+                      equilibrium under given inputs is)"
+                .to_owned(),
         });
     }
     let mut closure = Partitioning::new(model)?;

@@ -3,8 +3,9 @@
 //! kinematics with forward jets, no shared derivation code) agree on `M^b`, `k^b`, `q^b`, `c`,
 //! `C`, `γ` and the outputs at 1000 seeded random states each, to 1e-10 relative in the
 //! max-norm of each quantity, and on the characteristic length; for closures that move with
-//! time also `c(y^b, t)`, `C(y^b, t)`
-//! and `c_t` on their own, and the outputs at `(u, t)`.
+//! time also `c(y^b, t)`, `C(y^b, t)` and `c_t` on their own (`c(y^b, u, t)` through the
+//! input-taking methods where a motion given by inputs moves them), and the outputs at
+//! `(u, t)`.
 
 use mbs_runtime::nalgebra::DMatrix;
 use mbs_runtime::{Evaluation, GenericModel, Multibody};
@@ -34,6 +35,10 @@ generated!(prescribed_motion, "agree_prescribed_motion.rs");
 generated!(periodic_rail, "agree_periodic_rail.rs");
 generated!(driven_slider_crank, "agree_driven_slider_crank.rs");
 generated!(driven_guides, "agree_driven_guides.rs");
+generated!(
+    input_driven_slider_crank,
+    "agree_input_driven_slider_crank.rs"
+);
 
 const STATES: usize = 1000;
 
@@ -124,14 +129,46 @@ fn agree(spec: &str, generated: &dyn Multibody, seed: u64) {
             generic.closures_depend_on_time(),
             "{spec}: closures_depend_on_time"
         );
+        assert_eq!(
+            generated.closures_depend_on_inputs(),
+            generic.closures_depend_on_inputs(),
+            "{spec}: closures_depend_on_inputs"
+        );
         if generated.closures_depend_on_time() {
+            // Closures that inputs move through the input-taking methods, the others through
+            // the time-only ones.
+            let by_inputs = generated.closures_depend_on_inputs();
+            let conditions = |model: &dyn Multibody, c: &mut [f64]| {
+                if by_inputs {
+                    model.closing_conditions_with_inputs(&y, &u, t, c)
+                } else {
+                    model.closing_conditions_at(&y, t, c)
+                }
+                .unwrap()
+            };
+            let jacobian = |model: &dyn Multibody, cj: &mut DMatrix<f64>| {
+                if by_inputs {
+                    model.closing_jacobian_with_inputs(&y, &u, t, cj)
+                } else {
+                    model.closing_jacobian_at(&y, t, cj)
+                }
+                .unwrap()
+            };
+            let rate = |model: &dyn Multibody, c_t: &mut [f64]| {
+                if by_inputs {
+                    model.closing_rate_with_inputs(&y, &u, t, c_t)
+                } else {
+                    model.closing_rate(&y, t, c_t)
+                }
+                .unwrap()
+            };
             let (mut c_a, mut c_b) = (vec![0.0; dims.constraints], vec![0.0; dims.constraints]);
-            generated.closing_conditions_at(&y, t, &mut c_a).unwrap();
-            generic.closing_conditions_at(&y, t, &mut c_b).unwrap();
+            conditions(generated, &mut c_a);
+            conditions(&generic, &mut c_b);
             assert_close(spec, "c(y, t)", state, &c_a, a.c.as_slice());
             assert_close(spec, "c(y, t) generic", state, &c_b, b.c.as_slice());
             let mut cj = DMatrix::zeros(dims.constraints, n);
-            generated.closing_jacobian_at(&y, t, &mut cj).unwrap();
+            jacobian(generated, &mut cj);
             assert_close(
                 spec,
                 "C(y, t)",
@@ -139,7 +176,7 @@ fn agree(spec: &str, generated: &dyn Multibody, seed: u64) {
                 matrix(&cj),
                 matrix(&a.closing_jacobian),
             );
-            generic.closing_jacobian_at(&y, t, &mut cj).unwrap();
+            jacobian(&generic, &mut cj);
             assert_close(
                 spec,
                 "C(y, t) generic",
@@ -147,8 +184,8 @@ fn agree(spec: &str, generated: &dyn Multibody, seed: u64) {
                 matrix(&cj),
                 matrix(&b.closing_jacobian),
             );
-            generated.closing_rate(&y, t, &mut c_a).unwrap();
-            generic.closing_rate(&y, t, &mut c_b).unwrap();
+            rate(generated, &mut c_a);
+            rate(&generic, &mut c_b);
             assert_close(spec, "c_t", state, &c_a, &c_b);
         }
     }
@@ -419,4 +456,17 @@ fn driven_guides_agree() {
     let generated = driven_guides::AgreeDrivenGuidesModel::new();
     assert!(generated.closures_depend_on_time());
     agree("specs/driven_guides.toml", &generated, 13);
+}
+
+/// The slider-crank whose crank angle is given by inputs (`prescribed = "u_phi"` with
+/// `prescribed_velocity = "u_phid"`, `prescribed_acceleration = "u_phidd"`): the closure
+/// depends on the inputs, so `c(y^b, u, t)`, `C`, `γ` (with the given acceleration) and `c_t`
+/// (with the given velocity) are compared at random states and inputs through the
+/// input-taking methods.
+#[test]
+fn input_driven_slider_crank_agrees() {
+    let generated = input_driven_slider_crank::AgreeInputDrivenSliderCrankModel::new();
+    assert!(generated.closures_depend_on_time());
+    assert!(generated.closures_depend_on_inputs());
+    agree("specs/input_driven_slider_crank.toml", &generated, 14);
 }

@@ -166,12 +166,19 @@ pub fn plans(equations: &Equations, context: &Context<'_>) -> Vec<Plan> {
         &[Inputs, Time]
     };
     let with_motion = |args: &[Arg]| -> Vec<Arg> { args.iter().chain(motion).copied().collect() };
-    // Closures on frames a prescribed coordinate moves take `t` (`c(y^b, t)`, validation
-    // admits no inputs there), outputs on such points `u` and `t`; the others keep theirs.
+    // Closures on frames a prescribed coordinate moves take `t` (`c(y^b, t)`), and `u` too
+    // where a motion given by inputs moves one (`c(y^b, u, t)`); outputs on such points `u`
+    // and `t`; the others keep theirs.
     let closures_move = model.closures_depend_on_time();
+    let closure_motion: &[Arg] = if model.closures_depend_on_inputs() {
+        &[Inputs, Time]
+    } else if closures_move {
+        &[Time]
+    } else {
+        &[]
+    };
     let closure_args = |args: &[Arg]| -> Vec<Arg> {
-        let time: &[Arg] = if closures_move { &[Time] } else { &[] };
-        args.iter().chain(time).copied().collect()
+        args.iter().chain(closure_motion).copied().collect()
     };
     let output_args = {
         let mut args = vec![Parameters, Coordinates, Velocities, Accelerations];
@@ -274,9 +281,9 @@ pub fn plans(equations: &Equations, context: &Context<'_>) -> Vec<Plan> {
                 " `c_t = ∂c/∂t` (m/s, rad/s): the closures' motion with the prescribed \
                  coordinates, so that `C ẏ^b + c_t = 0`."
                     .to_owned(),
-                args_doc(&[Parameters, Coordinates, Time], "`c_t` (q)"),
+                args_doc(&closure_args(&[Parameters, Coordinates]), "`c_t` (q)"),
             ],
-            args: vec![Parameters, Coordinates, Time],
+            args: closure_args(&[Parameters, Coordinates]),
             output: Output::Vector("c_t", nc),
             assignments: vector("c_t", &equations.closing_rate, &c_comment),
             epilogue: Vec::new(),

@@ -131,28 +131,55 @@ pub fn model_impl(context: &Context<'_>) -> (TokenStream, TokenStream) {
         }
     };
     let closures_move = context.model.closures_depend_on_time();
+    // A motion given by inputs moves a closure: the closure functions take `u` and `t`.
+    let closures_by_inputs = context.model.closures_depend_on_inputs();
     let outputs_move = context.model.outputs_depend_on_time();
     // Closures and outputs that prescribed coordinates move take `t` (and `u`): the t-less
     // methods of the traits evaluate them at `t = 0`, `u = 0` (the infallible core and fixed
     // ones, documented there) or refuse (`Multibody`), and the `…_at` methods are overridden.
     let (at_zero, motion_zero) = (quote!(0.0,), quote!(&[0.0; #nu], 0.0,));
-    let (closure_time, output_motion) = (
-        if closures_move { at_zero } else { quote!() },
-        if outputs_move { motion_zero } else { quote!() },
-    );
+    // The closure functions' motion arguments: at `t = 0` (and `u = 0`) for the t-less
+    // methods, at `t` (and `u = 0`) for the time-only ones, at `u`, `t` for the input-taking.
+    let (closure_time, closure_at_t, closure_with_inputs) = if closures_by_inputs {
+        (motion_zero.clone(), quote!(&[0.0; #nu], t,), quote!(u, t,))
+    } else if closures_move {
+        (at_zero, quote!(t,), quote!(t,))
+    } else {
+        (quote!(), quote!(), quote!())
+    };
+    let output_motion = if outputs_move { motion_zero } else { quote!() };
+    let core_closures_with_inputs = if closures_by_inputs {
+        quote! {
+            fn constraints_with_inputs(&self, y: &[f64; #n], u: &[f64; #nu], t: f64, c: &mut [f64; #nc]) {
+                #ty::closing_conditions(&self.parameters, y, #closure_with_inputs c);
+            }
+
+            fn constraint_jacobian_with_inputs(&self, y: &[f64; #n], u: &[f64; #nu], t: f64, cj: &mut [[f64; #n]; #nc]) {
+                #ty::closing_jacobian(&self.parameters, y, #closure_with_inputs cj);
+            }
+
+            fn constraint_rate_with_inputs(&self, y: &[f64; #n], u: &[f64; #nu], t: f64, c_t: &mut [f64; #nc]) {
+                #ty::closing_rate(&self.parameters, y, #closure_with_inputs c_t);
+            }
+        }
+    } else {
+        quote!()
+    };
     let core_closures_at = if closures_move {
         quote! {
             fn constraints_at(&self, y: &[f64; #n], t: f64, c: &mut [f64; #nc]) {
-                #ty::closing_conditions(&self.parameters, y, t, c);
+                #ty::closing_conditions(&self.parameters, y, #closure_at_t c);
             }
 
             fn constraint_jacobian_at(&self, y: &[f64; #n], t: f64, cj: &mut [[f64; #n]; #nc]) {
-                #ty::closing_jacobian(&self.parameters, y, t, cj);
+                #ty::closing_jacobian(&self.parameters, y, #closure_at_t cj);
             }
 
             fn constraint_rate(&self, y: &[f64; #n], t: f64, c_t: &mut [f64; #nc]) {
-                #ty::closing_rate(&self.parameters, y, t, c_t);
+                #ty::closing_rate(&self.parameters, y, #closure_at_t c_t);
             }
+
+            #core_closures_with_inputs
         }
     } else {
         quote!()
@@ -174,21 +201,42 @@ pub fn model_impl(context: &Context<'_>) -> (TokenStream, TokenStream) {
     } else {
         quote!()
     };
+    let fixed_closures_with_inputs = if closures_by_inputs {
+        quote! {
+            const CLOSURES_DEPEND_ON_INPUTS: bool = true;
+
+            fn closing_conditions_fixed_with_inputs(&self, y: &[f64; #n], u: &[f64; #nu], t: f64, c: &mut [f64; #nc]) {
+                #ty::closing_conditions(&self.parameters, y, #closure_with_inputs c);
+            }
+
+            fn closing_jacobian_fixed_with_inputs(&self, y: &[f64; #n], u: &[f64; #nu], t: f64, cj: &mut [[f64; #n]; #nc]) {
+                #ty::closing_jacobian(&self.parameters, y, #closure_with_inputs cj);
+            }
+
+            fn closing_rate_fixed_with_inputs(&self, y: &[f64; #n], u: &[f64; #nu], t: f64, c_t: &mut [f64; #nc]) {
+                #ty::closing_rate(&self.parameters, y, #closure_with_inputs c_t);
+            }
+        }
+    } else {
+        quote!()
+    };
     let fixed_closures_at = if closures_move {
         quote! {
             const CLOSURES_DEPEND_ON_TIME: bool = true;
 
             fn closing_conditions_fixed_at(&self, y: &[f64; #n], t: f64, c: &mut [f64; #nc]) {
-                #ty::closing_conditions(&self.parameters, y, t, c);
+                #ty::closing_conditions(&self.parameters, y, #closure_at_t c);
             }
 
             fn closing_jacobian_fixed_at(&self, y: &[f64; #n], t: f64, cj: &mut [[f64; #n]; #nc]) {
-                #ty::closing_jacobian(&self.parameters, y, t, cj);
+                #ty::closing_jacobian(&self.parameters, y, #closure_at_t cj);
             }
 
             fn closing_rate_fixed(&self, y: &[f64; #n], t: f64, c_t: &mut [f64; #nc]) {
-                #ty::closing_rate(&self.parameters, y, t, c_t);
+                #ty::closing_rate(&self.parameters, y, #closure_at_t c_t);
             }
+
+            #fixed_closures_with_inputs
         }
     } else {
         quote!()
@@ -196,8 +244,14 @@ pub fn model_impl(context: &Context<'_>) -> (TokenStream, TokenStream) {
     // The t-less `Multibody` methods of a model whose closures or outputs move with time:
     // an error naming the method to call instead (a value at t = 0 would be silently wrong).
     let refuse = |signature: TokenStream, function: &str, instead: &str| {
-        let reason =
-            format!("a prescribed coordinate moves them (they depend on t): call {instead}");
+        let reason = if instead.ends_with("_with_inputs") {
+            format!(
+                "a prescribed coordinate given by inputs moves them (they depend on u and t): \
+                 call {instead}"
+            )
+        } else {
+            format!("a prescribed coordinate moves them (they depend on t): call {instead}")
+        };
         quote! {
             #signature {
                 ::core::result::Result::Err(#error::NotGenerated {
@@ -211,7 +265,11 @@ pub fn model_impl(context: &Context<'_>) -> (TokenStream, TokenStream) {
         refuse(
             quote!(fn closing_conditions(&self, _y: &[f64], _c: &mut [f64]) -> ::core::result::Result<(), #error>),
             "closing_conditions",
-            "closing_conditions_at",
+            if closures_by_inputs {
+                "closing_conditions_with_inputs"
+            } else {
+                "closing_conditions_at"
+            },
         )
     } else {
         quote! {
@@ -231,7 +289,11 @@ pub fn model_impl(context: &Context<'_>) -> (TokenStream, TokenStream) {
         refuse(
             quote!(fn closing_jacobian(&self, _y: &[f64], _cj: &mut #matrix) -> ::core::result::Result<(), #error>),
             "closing_jacobian",
-            "closing_jacobian_at",
+            if closures_by_inputs {
+                "closing_jacobian_with_inputs"
+            } else {
+                "closing_jacobian_at"
+            },
         )
     } else {
         quote! {
@@ -273,7 +335,74 @@ pub fn model_impl(context: &Context<'_>) -> (TokenStream, TokenStream) {
                 }
         }
     };
-    let closures_at = if closures_move {
+    // The time-taking closure methods: implemented at `t`, or, where inputs move the
+    // closures, refusing in favour of the input-taking ones, which are implemented instead.
+    let closures_at = if closures_by_inputs {
+        let conditions = refuse(
+            quote!(fn closing_conditions_at(&self, _y: &[f64], _t: f64, _c: &mut [f64]) -> ::core::result::Result<(), #error>),
+            "closing_conditions_at",
+            "closing_conditions_with_inputs",
+        );
+        let jacobian = refuse(
+            quote!(fn closing_jacobian_at(&self, _y: &[f64], _t: f64, _cj: &mut #matrix) -> ::core::result::Result<(), #error>),
+            "closing_jacobian_at",
+            "closing_jacobian_with_inputs",
+        );
+        let rate = refuse(
+            quote!(fn closing_rate(&self, _y: &[f64], _t: f64, _c_t: &mut [f64]) -> ::core::result::Result<(), #error>),
+            "closing_rate",
+            "closing_rate_with_inputs",
+        );
+        quote! {
+            fn closures_depend_on_time(&self) -> bool {
+                true
+            }
+
+            fn closures_depend_on_inputs(&self) -> bool {
+                true
+            }
+
+            #conditions
+
+            #jacobian
+
+            #rate
+
+            fn closing_conditions_with_inputs(&self, y: &[f64], u: &[f64], t: f64, c: &mut [f64]) -> ::core::result::Result<(), #error> {
+                let y = Self::array::<#n>("y", y)?;
+                let u = Self::array::<#nu>("u", u)?;
+                ::mbs_runtime::check_len("c", c, #nc)?;
+                let mut result = [0.0; #nc];
+                #ty::closing_conditions(&self.parameters, y, u, t, &mut result);
+                for (target, source) in c.iter_mut().zip(result.iter()) {
+                    *target = *source;
+                }
+                ::core::result::Result::Ok(())
+            }
+
+            fn closing_jacobian_with_inputs(&self, y: &[f64], u: &[f64], t: f64, cj: &mut #matrix) -> ::core::result::Result<(), #error> {
+                let y = Self::array::<#n>("y", y)?;
+                let u = Self::array::<#nu>("u", u)?;
+                ::mbs_runtime::check_matrix("cj", cj, #nc, #n)?;
+                let mut result = [[0.0; #n]; #nc];
+                #ty::closing_jacobian(&self.parameters, y, u, t, &mut result);
+                Self::copy_matrix(&result, cj);
+                ::core::result::Result::Ok(())
+            }
+
+            fn closing_rate_with_inputs(&self, y: &[f64], u: &[f64], t: f64, c_t: &mut [f64]) -> ::core::result::Result<(), #error> {
+                let y = Self::array::<#n>("y", y)?;
+                let u = Self::array::<#nu>("u", u)?;
+                ::mbs_runtime::check_len("c_t", c_t, #nc)?;
+                let mut result = [0.0; #nc];
+                #ty::closing_rate(&self.parameters, y, u, t, &mut result);
+                for (target, source) in c_t.iter_mut().zip(result.iter()) {
+                    *target = *source;
+                }
+                ::core::result::Result::Ok(())
+            }
+        }
+    } else if closures_move {
         quote! {
             fn closures_depend_on_time(&self) -> bool {
                 true
