@@ -540,7 +540,10 @@ impl Partitioning {
         y: &[f64],
     ) -> Result<(), RuntimeError> {
         if self.input_dependent {
-            return Err(inputs_needed("close_positions", "close_positions_with_inputs"));
+            return Err(inputs_needed(
+                "close_positions",
+                "close_positions_with_inputs",
+            ));
         }
         let u = std::mem::take(&mut self.inputs);
         let result = self.close_positions_with_inputs(model, t, &u, y);

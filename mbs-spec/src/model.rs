@@ -648,7 +648,9 @@ impl Model {
         (self.prescribed.iter())
             .map(|p| {
                 uses_input(&p.position)
-                    || p.derivatives.as_ref().is_some_and(|[v, a]| uses_input(v) || uses_input(a))
+                    || p.derivatives
+                        .as_ref()
+                        .is_some_and(|[v, a]| uses_input(v) || uses_input(a))
             })
             .collect()
     }

@@ -27,7 +27,10 @@ use rand_chacha::ChaCha8Rng;
 
 #[allow(dead_code)]
 mod by_inputs {
-    include!(concat!(env!("OUT_DIR"), "/agree_input_driven_slider_crank.rs"));
+    include!(concat!(
+        env!("OUT_DIR"),
+        "/agree_input_driven_slider_crank.rs"
+    ));
 }
 #[allow(dead_code)]
 mod by_time {
@@ -136,7 +139,10 @@ fn deviations(
         }
         let (other, other_thetadd) = reference(t, theta, thetad);
         for (w, (a, b)) in against.iter_mut().zip(open.iter().zip(&other)) {
-            let d = a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+            let d = a
+                .iter()
+                .zip(b)
+                .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
             *w = w.max(d);
         }
         against[3] = against[3].max((thetadd - other_thetadd).abs());
@@ -275,11 +281,12 @@ fn fixed_partitioning_follows_the_closed_form_and_the_time_driven_model() {
 /// θ(1 s) of the time-driven model, partitioned, at rtol 1e-11.
 fn theta_time_driven(time: &dyn Multibody) -> f64 {
     let options = DormandPrinceOptions::with_tolerances(1e-11, 1e-13);
-    let mut system =
-        PartitionedSystem::new(time, mbs_runtime::ConstantInputs(vec![0.0])).unwrap();
+    let mut system = PartitionedSystem::new(time, mbs_runtime::ConstantInputs(vec![0.0])).unwrap();
     let mut x = system.initial_state(&[0.0], &[0.0]).unwrap();
     DormandPrince::new(system.dimension(), options)
-        .integrate(&mut system, 0.0, &mut x, 1.0, 1.0, |_: f64, _: &[f64]| Ok(()))
+        .integrate(&mut system, 0.0, &mut x, 1.0, 1.0, |_: f64, _: &[f64]| {
+            Ok(())
+        })
         .unwrap();
     x[0]
 }
@@ -452,7 +459,8 @@ fn generated_and_generic_closures_agree_at_seeded_states_and_inputs() {
 /// the slider at `x_s(φ)` with `ẋ_s = x_s′ φ̇` (from `c_t` with the given velocity).
 #[test]
 fn consistent_start_closes_at_the_given_inputs() {
-    let models: [Box<dyn Multibody>; 2] = [Box::new(ByInputs::new()), Box::new(generic_by_inputs())];
+    let models: [Box<dyn Multibody>; 2] =
+        [Box::new(ByInputs::new()), Box::new(generic_by_inputs())];
     for model in &models {
         let (phi, phid) = (0.7, 3.0);
         let reference = [0.0, R + L, 0.0];
@@ -483,7 +491,8 @@ fn consistent_start_closes_at_the_given_inputs() {
 /// both closures and the consistent start.
 #[test]
 fn time_only_methods_refuse_with_the_input_taking_name() {
-    let models: [Box<dyn Multibody>; 2] = [Box::new(ByInputs::new()), Box::new(generic_by_inputs())];
+    let models: [Box<dyn Multibody>; 2] =
+        [Box::new(ByInputs::new()), Box::new(generic_by_inputs())];
     for model in &models {
         let y = [0.0, R + L, 0.0];
         let mut c = [0.0; 2];
@@ -605,7 +614,8 @@ fn equilibrium_with_the_crank_held_by_its_inputs() {
     const M_P: f64 = 0.4;
     const G: f64 = 9.81;
     const L_P: f64 = 0.25;
-    let models: [Box<dyn Multibody>; 2] = [Box::new(ByInputs::new()), Box::new(generic_by_inputs())];
+    let models: [Box<dyn Multibody>; 2] =
+        [Box::new(ByInputs::new()), Box::new(generic_by_inputs())];
     for model in &models {
         let (torque, phi) = (0.5, 0.7);
         let u = [torque, phi, 0.0, 0.0];
@@ -637,8 +647,12 @@ fn equilibrium_with_the_crank_held_by_its_inputs() {
             mbs_runtime::StaticsOptions::default(),
         )
         .unwrap_err();
-        assert!(error.to_string().contains("held inputs move the loop"), "{error}");
-        let error = mbs_runtime::linearize(model.as_ref(), &eq.minimal, &u, &[0], &[0]).unwrap_err();
+        assert!(
+            error.to_string().contains("held inputs move the loop"),
+            "{error}"
+        );
+        let error =
+            mbs_runtime::linearize(model.as_ref(), &eq.minimal, &u, &[0], &[0]).unwrap_err();
         assert!(error.to_string().contains("depend on u"), "{error}");
     }
 }

@@ -177,9 +177,8 @@ pub fn plans(equations: &Equations, context: &Context<'_>) -> Vec<Plan> {
     } else {
         &[]
     };
-    let closure_args = |args: &[Arg]| -> Vec<Arg> {
-        args.iter().chain(closure_motion).copied().collect()
-    };
+    let closure_args =
+        |args: &[Arg]| -> Vec<Arg> { args.iter().chain(closure_motion).copied().collect() };
     let output_args = {
         let mut args = vec![Parameters, Coordinates, Velocities, Accelerations];
         if model.outputs_depend_on_time() {

@@ -82,13 +82,7 @@ pub trait FixedDynamics<const N: usize, const Q: usize, const U: usize, const O:
 
     /// `c_t` (m/s, rad/s) at `(y^b, u, t)` into `c_t`, with the prescribed velocities the
     /// inputs give. Default: [`FixedDynamics::constraint_rate`].
-    fn constraint_rate_with_inputs(
-        &self,
-        y: &[f64; N],
-        u: &[f64; U],
-        t: f64,
-        c_t: &mut [f64; Q],
-    ) {
+    fn constraint_rate_with_inputs(&self, y: &[f64; N], u: &[f64; U], t: f64, c_t: &mut [f64; Q]) {
         let _ = u;
         self.constraint_rate(y, t, c_t);
     }
