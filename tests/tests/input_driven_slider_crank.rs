@@ -160,12 +160,14 @@ const CLOSED_FORM: [f64; 3] = [1e-14, 5e-12, 2e-12];
 
 /// Tolerances against the time-driven model at the same states: the same equations with
 /// `sin(u_phi)` in place of `sin(ω t + B sin ν t)` and the given `φ̇`, `φ̈` in place of their
-/// symbolic derivatives, so only rounding differs: 1e-12 in units of the largest entries
-/// (y^b ≲ 7 rad as ψ winds, ẏ^b ≲ 30 rad/s, ÿ^b ≲ 600 rad/s², θ̈ ≲ 300 rad/s²), a hundred
-/// ulps and more.
-const AGAINST_TIME: [f64; 4] = [1e-12, 1e-12, 1e-11, 1e-11];
+/// symbolic derivatives (or jets), so only rounding differs. Measured (generated, generic):
+/// y^b 0 and 0, ẏ^b 1.8e-15 and 3.6e-15, ÿ^b and θ̈ 2.1e-14 and 4.3e-14 (entries up to
+/// 30 rad/s and 600 rad/s²); the bounds leave a factor of ten or more, and a commanded
+/// velocity or acceleration that entered wrongly would differ by the entries themselves.
+const AGAINST_TIME: [f64; 4] = [1e-14, 5e-14, 5e-13, 5e-13];
 
 fn assert_within(what: &str, (closed_form, against): ([f64; 3], [f64; 4])) {
+    eprintln!("{what}: closed form {closed_form:?}, against the time-driven model {against:?}");
     for ((name, w), tol) in ["position", "velocity", "acceleration"]
         .iter()
         .zip(closed_form)
@@ -308,12 +310,14 @@ fn formulations_agree(model: &dyn Multibody, time: &dyn Multibody) {
     let mut partitioned = PartitionedSystem::new(model, Command).unwrap();
     let mut x = partitioned.initial_state(&[0.0], &[0.0]).unwrap();
     run(&mut partitioned, &mut x);
-    // Both runs integrate the same equations (up to rounding, see AGAINST_TIME) at rtol
-    // 1e-11 over a swing of 0.27 rad; measured differences are at the rounding level, and
-    // 1e-10 rad leaves the integrator's error room as in driven_slider_crank.rs (an error in
-    // the commanded terms changes θ(1) by more than 1e-3 rad).
+    eprintln!("θ(1): partitioned − time-driven {:e}", x[0] - theta_time);
+    // Both runs integrate the same equations (up to rounding, see AGAINST_TIME) with the same
+    // integrator and tolerances, so they take the same steps: measured 3.3e-16 rad
+    // (generated) and 1.8e-15 rad (generic) on a swing of 0.27 rad. 1e-12 rad leaves room
+    // for a step decision that rounding flips; an error in the commanded terms changes θ(1)
+    // by more than 1e-3 rad.
     assert!(
-        (x[0] - theta_time).abs() <= 1e-10,
+        (x[0] - theta_time).abs() <= 1e-12,
         "θ(1): input-driven partitioned {} vs time-driven {theta_time}",
         x[0]
     );
@@ -331,6 +335,12 @@ fn formulations_agree(model: &dyn Multibody, time: &dyn Multibody) {
         .unwrap();
     run(&mut multipliers, &mut x);
     let (c, cv) = multipliers.constraint_violation_at(1.0, &x).unwrap();
+    eprintln!(
+        "θ(1): multipliers − time-driven {:e}; violation {c:e} m, {cv:e} m/s",
+        x[2] - theta_time
+    );
+    // The two formulations differ by the integration error at rtol 1e-11 (measured 2.2e-12
+    // rad, as for the time-driven model's own formulations in driven_slider_crank.rs).
     assert!(
         (x[2] - theta_time).abs() <= 1e-10,
         "θ(1): input-driven multipliers {} vs time-driven {theta_time}",
@@ -372,9 +382,14 @@ fn fixed_partitioning_in_a_run_agrees_with_the_time_driven_model() {
     let mut x = system.initial_state(&[0.0], &[0.0]).unwrap();
     run(&mut system, &mut x);
     let theta_time = theta_time_driven(&time);
-    // As in `formulations_agree`.
+    eprintln!(
+        "θ(1): FixedPartitioning − time-driven {:e}",
+        x[0] - theta_time
+    );
+    // As in `formulations_agree` (the fixed-size closure's rounding differs a little from the
+    // run-time-sized one's: different LU code).
     assert!(
-        (x[0] - theta_time).abs() <= 1e-10,
+        (x[0] - theta_time).abs() <= 1e-12,
         "θ(1): input-driven FixedPartitioning {} vs time-driven {theta_time}",
         x[0]
     );
@@ -580,13 +595,16 @@ fn inputs_fed_back_from_the_closure_settle_or_are_refused() {
     let model = ByInputs::new();
     // |∂x_s/∂φ| ≤ r (1 + r/L) ≈ 0.13 m/rad, so k = 1 rad/m contracts by 0.13 per closure.
     let mut system = PartitionedSystem::new(&model, Feedback(1.0)).unwrap();
-    let t = 0.3;
+    // Early in the first turn (φ ≈ 0.26 rad), where Newton from the reference stays on the
+    // assembly of the closed form (x_s > 0).
+    let t = 0.02;
     system.close_state(t, &[0.2, 0.0]).unwrap();
     let u_phi = system.inputs()[1];
     let x_s = system.closure().open_coordinates()[X_S];
     let (phi, _, _) = crank(t);
     // The feedback law at the closed state (to the fixed point's 1e-13 relative, of u_phi ≈
-    // 4 rad) and the closure at the inputs used (Newton's tolerance and rounding, 1e-14 m).
+    // 0.26 rad, and 1 rad/m times the closure's 1e-14 m) and the closure at the inputs used
+    // (Newton's tolerance and rounding, 1e-14 m).
     assert!(
         (u_phi - (phi + (x_s - (R + L)))).abs() <= 1e-12,
         "u_phi {u_phi} vs law {}",
@@ -597,8 +615,8 @@ fn inputs_fed_back_from_the_closure_settle_or_are_refused() {
         "x_s {x_s} vs closed form {}",
         slider(u_phi, 0.0, 0.0)[0]
     );
-    // k = 100 rad/m: each closure multiplies a difference by up to 13; no fixed point is
-    // reached.
+    // k = 100 rad/m: each closure multiplies a difference by about 3.4 there (k r sin φ
+    // (1 + r cos φ / w)); no fixed point is reached.
     let mut system = PartitionedSystem::new(&model, Feedback(100.0)).unwrap();
     let error = system.close_state(t, &[0.2, 0.0]).unwrap_err();
     assert!(error.to_string().contains("did not settle"), "{error}");
