@@ -255,7 +255,6 @@ pub(crate) fn block_pivot_ratio(q: usize, entry: impl Fn(usize, usize) -> f64) -
     pivot_ratio(pivots.into_iter())
 }
 
-/// `Σ a_k b_k` over the common length.
 /// The error of a closure method without inputs on a model whose closures read them (a
 /// prescribed coordinate given by inputs moves a closure): a value at some fixed `u` would be
 /// silently wrong.
@@ -268,6 +267,7 @@ pub(crate) fn inputs_needed(function: &str, instead: &str) -> RuntimeError {
     }
 }
 
+/// `Σ a_k b_k` over the common length.
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }

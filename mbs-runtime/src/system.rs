@@ -208,12 +208,13 @@ impl<'a, M: Multibody + ?Sized, E: Excitation, C: LoopClosure<M>> PartitionedSys
     ///
     /// Where the closures depend on the inputs (a prescribed coordinate given by inputs moves
     /// a closure), the loops are closed at the inputs of the state: the excitation is asked
-    /// first at the closure's warm start (the minimal coordinates of `x` after closing), the
-    /// loops closed there, and the excitation asked again at the closed state; inputs that do
-    /// not read the dependent coordinates (commanded signals, filters) agree at once, inputs
-    /// that feed a dependent coordinate back are iterated to a fixed point (within
-    /// [`INPUT_FIXED_POINT_TOLERANCE`] relative, at most [`INPUT_FIXED_POINT_ITERATIONS`]
-    /// closures, else an error).
+    /// first at the open coordinates of the last closure, the loops closed at its inputs, and
+    /// the excitation asked again at the closed state, until both agree. Commanded signals
+    /// (of `t` and filter states) agree at once, inputs of the minimal coordinates after one
+    /// more closure; inputs that feed a dependent coordinate back are iterated to a fixed
+    /// point (within [`INPUT_FIXED_POINT_TOLERANCE`] relative, at most
+    /// [`INPUT_FIXED_POINT_ITERATIONS`] closures, else an error naming the algebraic loop).
+    /// The state's inputs are then those at the closed state, as for other models.
     pub fn close_state(&mut self, t: f64, x: &[f64]) -> Result<(), RuntimeError> {
         self.close_and_evaluate(t, x)
     }
@@ -269,7 +270,7 @@ impl<'a, M: Multibody + ?Sized, E: Excitation, C: LoopClosure<M>> PartitionedSys
             let _ = self.closure.set_warm_start(&self.anchored_start);
         }
         if self.input_driven {
-            // The inputs the loops close at: asked at the warm start first.
+            // The inputs the loops close at: asked at the last closure's state first.
             self.excitation.inputs(
                 t,
                 self.closure.open_coordinates(),
