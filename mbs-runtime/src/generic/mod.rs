@@ -355,9 +355,6 @@ impl GenericModel {
         check_len("yd", yd, self.dims.open_coordinates)
     }
 
-    /// Lock the `f64` workspace, load `(y, ẏ)` and compute the kinematics with the prescribed
-    /// motions at time `t` and inputs `u` (`None`: zero; the potential energy takes them at
-    /// `t = 0`, `u = 0` and documents it).
     /// The closing conditions into `c` (unless empty), `C` into `cj` or `c_t` into `c_t` at
     /// `(y^b, u, t)`; `u = None` evaluates the motions at `u = 0` (closures that do not read
     /// the inputs).
@@ -396,6 +393,9 @@ impl GenericModel {
         Ok(())
     }
 
+    /// Lock the `f64` workspace, load `(y, ẏ)` and compute the kinematics with the prescribed
+    /// motions at time `t` and inputs `u` (`None`: zero; the potential energy takes them at
+    /// `t = 0`, `u = 0` and documents it).
     fn kinematics_at(
         &self,
         y: &[f64],
