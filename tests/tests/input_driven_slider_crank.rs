@@ -674,3 +674,59 @@ fn equilibrium_with_the_crank_held_by_its_inputs() {
         assert!(error.to_string().contains("depend on u"), "{error}");
     }
 }
+
+/// The same spec through `#[derive(Multibody)]`: it compiles, says its closures depend on the
+/// inputs, and its closure functions are the builder's bit for bit (the same emitted code), so
+/// the fixed-size closure on it closes at the commanded crank like the one above.
+#[derive(Debug, Multibody)]
+#[mbs(spec = "specs/input_driven_slider_crank.toml")]
+pub struct DerivedCrank;
+
+#[test]
+fn the_derived_model_closes_at_the_inputs_too() {
+    let (derived, built) = (DerivedCrankModel::new(), ByInputs::new());
+    assert!(derived.closures_depend_on_inputs());
+    let mut rng = ChaCha8Rng::seed_from_u64(14);
+    let (mut c_a, mut c_b) = ([0.0; 2], [0.0; 2]);
+    for _ in 0..100 {
+        let y = [rng.random_range(-3.0..3.0), rng.random_range(0.1..0.5), 0.0];
+        let u = [
+            0.0,
+            rng.random_range(-7.0..7.0),
+            rng.random_range(-30.0..30.0),
+            0.0,
+        ];
+        derived
+            .closing_conditions_with_inputs(&y, &u, 0.5, &mut c_a)
+            .unwrap();
+        built
+            .closing_conditions_with_inputs(&y, &u, 0.5, &mut c_b)
+            .unwrap();
+        assert_eq!(c_a, c_b);
+        derived
+            .closing_rate_with_inputs(&y, &u, 0.5, &mut c_a)
+            .unwrap();
+        built
+            .closing_rate_with_inputs(&y, &u, 0.5, &mut c_b)
+            .unwrap();
+        assert_eq!(c_a, c_b);
+    }
+    let mut closure = FixedPartitioning::<3, 1, 2, 4>::new(&derived).unwrap();
+    let mut ydd = [0.0];
+    let t = 0.4;
+    closure
+        .accelerations(&derived, t, &[0.1], &[0.0], &command(t), &mut ydd)
+        .unwrap();
+    let (phi, phid, phidd) = crank(t);
+    let exact = slider(phi, phid, phidd);
+    // CLOSED_FORM's bounds.
+    assert!(
+        (closure.open_coordinates()[X_S] - exact[0]).abs() <= CLOSED_FORM[0]
+            && (closure.open_velocities()[X_S] - exact[1]).abs() <= CLOSED_FORM[1]
+            && (closure.open_accelerations()[X_S] - exact[2]).abs() <= CLOSED_FORM[2],
+        "derived: {:?} {:?} {:?} vs {exact:?}",
+        closure.open_coordinates(),
+        closure.open_velocities(),
+        closure.open_accelerations()
+    );
+}
