@@ -545,10 +545,9 @@ impl Partitioning {
                 "close_positions_with_inputs",
             ));
         }
-        let u = std::mem::take(&mut self.inputs);
-        let result = self.close_positions_with_inputs(model, t, &u, y);
-        self.inputs = u;
-        result
+        // The closures do not read the inputs: the stored ones stand.
+        self.close_positions_by_index(model, t, None, y)
+            .map_err(|e| self.names.name(e))
     }
 
     /// [`Partitioning::close_positions`] at inputs `u` (N, N m, …; the model's `u`): the
@@ -562,22 +561,26 @@ impl Partitioning {
         u: &[f64],
         y: &[f64],
     ) -> Result<(), RuntimeError> {
-        self.close_positions_by_index(model, t, u, y)
+        self.close_positions_by_index(model, t, Some(u), y)
             .map_err(|e| self.names.name(e))
     }
 
+    /// The closure at inputs `u` (`None`: those of the last closure, for closures that do not
+    /// read them).
     fn close_positions_by_index<M: Multibody + ?Sized>(
         &mut self,
         model: &M,
         t: f64,
-        u: &[f64],
+        u: Option<&[f64]>,
         y: &[f64],
     ) -> Result<(), RuntimeError> {
         check_len("y", y, self.dims.minimal_coordinates)?;
         check_finite("minimal coordinates", y, t)?;
-        check_len("u", u, self.dims.inputs)?;
-        check_finite("inputs", u, t)?;
-        self.inputs.copy_from_slice(u);
+        if let Some(u) = u {
+            check_len("u", u, self.dims.inputs)?;
+            check_finite("inputs", u, t)?;
+            self.inputs.copy_from_slice(u);
+        }
         for (k, &i) in self.minimal.iter().enumerate() {
             self.yb[i] = y[k];
         }

@@ -730,3 +730,61 @@ fn the_derived_model_closes_at_the_inputs_too() {
         closure.open_accelerations()
     );
 }
+
+/// A scenario run (what `mbs simulate` does) of the input-driven crank with its inputs as
+/// scenario signals — `u_phi = 12 t + 0.2 sin(5 t)` (a ramp plus a sine), `u_phid = 12 + cos(5 t)`,
+/// `u_phidd = −5 sin(5 t)`, the same motion — ends where the time-driven model's run ends, in
+/// both formulations: the scenario start closes the loop at the signals' values at `t = 0`,
+/// the run closes it at every step's.
+#[test]
+fn a_scenario_with_commanded_signals_runs_like_the_time_driven_model() {
+    let load = |spec: &str| {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(spec);
+        mbs_spec::load(&path).unwrap_or_else(|d| panic!("{d}"))
+    };
+    let (commanded, timed) = (
+        load("specs/input_driven_slider_crank.toml"),
+        load("specs/driven_slider_crank.toml"),
+    );
+    // ν / 2π with ν = 5 rad/s.
+    let frequency = 5.0 / (2.0 * std::f64::consts::PI);
+    let half_pi = std::f64::consts::FRAC_PI_2;
+    for formulation in ["partitioned", "multipliers"] {
+        let settings = format!(
+            "[[scenarios]]\nname = \"s\"\nt_end = 1.0\nrate = 10.0\nintegrator = \"dopri5\"\n\
+             rtol = 1e-11\natol = 1e-13\nformulation = \"{formulation}\"\n"
+        );
+        let signals = format!(
+            "[scenarios.inputs]\n\
+             u_phi = {{ type = \"sum\", terms = [{{ type = \"ramp\", start = 0.0, end = 1.0, \
+             to = 12.0 }}, {{ type = \"sine\", amplitude = 0.2, frequency = {frequency:?} }}] }}\n\
+             u_phid = {{ type = \"sine\", amplitude = 1.0, frequency = {frequency:?}, \
+             phase = {half_pi:?}, offset = 12.0 }}\n\
+             u_phidd = {{ type = \"sine\", amplitude = -5.0, frequency = {frequency:?} }}\n"
+        );
+        let base = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        let scenario = |text: &str, model: &mbs_spec::Model| {
+            mbs_spec::scenario::parse_scenarios(text, "s.toml", base, model, true)
+                .unwrap_or_else(|d| panic!("{d}"))
+                .remove(0)
+        };
+        let by_inputs = mbs_runtime::simulate_scenario_to_end(
+            &GenericModel::new(&commanded).unwrap(),
+            &scenario(&(settings.clone() + &signals), &commanded),
+        )
+        .unwrap();
+        let by_time = mbs_runtime::simulate_scenario_to_end(
+            &GenericModel::new(&timed).unwrap(),
+            &scenario(&settings, &timed),
+        )
+        .unwrap();
+        let (a, b) = (by_inputs.coordinates[0], by_time.coordinates[0]);
+        eprintln!("{formulation}: θ(1) commanded − time-driven {:e}", a - b);
+        // The same equations up to the rounding of the signals (ν/2π and π/2 as literals):
+        // as in `formulations_agree`, 1e-12 rad.
+        assert!(
+            (a - b).abs() <= 1e-12,
+            "{formulation}: θ(1) commanded {a} vs time-driven {b}"
+        );
+    }
+}
