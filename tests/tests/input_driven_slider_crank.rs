@@ -713,7 +713,9 @@ fn the_derived_model_closes_at_the_inputs_too() {
     }
     let mut closure = FixedPartitioning::<3, 1, 2, 4>::new(&derived).unwrap();
     let mut ydd = [0.0];
-    let t = 0.4;
+    // Early in the first turn, where Newton from the reference stays on the closed form's
+    // assembly (x_s > 0).
+    let t = 0.02;
     closure
         .accelerations(&derived, t, &[0.1], &[0.0], &command(t), &mut ydd)
         .unwrap();
