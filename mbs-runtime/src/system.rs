@@ -120,7 +120,8 @@ pub struct PartitionedSystem<'a, M: Multibody + ?Sized, E: Excitation, C = Parti
     anchored_start: Vec<f64>,
     /// The last right-hand side `(t, x, ẋ)`, while the closure still holds its state:
     /// evaluated again at the same `(t, x)` bit for bit (the end of an accepted step, which
-    /// Dormand–Prince evaluated last, asked again by a step hook), it is returned as it is.
+    /// Dormand–Prince evaluated last, asked again by a step hook), its mechanical part is
+    /// returned as it is if the inputs there are still the same (see `derivative_by_index`).
     last_derivative: Option<f64>,
     /// Its `x`.
     last_x: Vec<f64>,
@@ -495,8 +496,33 @@ impl<M: Multibody + ?Sized, E: Excitation, C: LoopClosure<M>> PartitionedSystem<
             a.len() == b.len() && a.iter().zip(b).all(|(p, q)| p.to_bits() == q.to_bits())
         };
         if self.last_derivative.map(f64::to_bits) == Some(t.to_bits()) && same(x, &self.last_x) {
-            dx.copy_from_slice(&self.last_dx);
-            return Ok(());
+            // The same (t, x), but an excitation may have changed behind `&self` since (a
+            // sampled controller's commands in a `Cell`, set between two integrations): the
+            // inputs are asked again at the closed state, and the mechanical part is reused
+            // only if they are bit for bit the same; the excitation's own derivatives are
+            // always evaluated again (they may read such commands without passing them as u).
+            let f = self.minimal();
+            self.excitation.inputs(
+                t,
+                self.closure.open_coordinates(),
+                self.closure.open_velocities(),
+                &x[2 * f..],
+                &mut self.u_closed,
+            );
+            if same(&self.u_closed, &self.u) {
+                dx[..2 * f].copy_from_slice(&self.last_dx[..2 * f]);
+                self.excitation.extra_derivatives(
+                    t,
+                    self.closure.open_coordinates(),
+                    self.closure.open_velocities(),
+                    &x[2 * f..],
+                    &self.u,
+                    &mut dx[2 * f..],
+                );
+                ensure_finite("state derivative", dx, t)?;
+                self.last_dx.copy_from_slice(dx);
+                return Ok(());
+            }
         }
         self.close_and_evaluate(t, x)?;
         let f = self.minimal();

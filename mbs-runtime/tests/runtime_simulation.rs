@@ -376,3 +376,65 @@ fn impossible_loop_closure_is_an_error_naming_the_time() {
     let err = sys.derivative(0.5, &[f64::NAN, 0.0], &mut dx).unwrap_err();
     assert!(matches!(err, RuntimeError::NonFinite { .. }), "{err}");
 }
+
+/// Inputs from a `Cell` set between integrations, as a sampled controller's commands are.
+#[derive(Debug)]
+struct CommandedForce(std::rc::Rc<std::cell::Cell<f64>>);
+
+impl mbs_runtime::Excitation for CommandedForce {
+    /// One extra state, a lag `ė = F − e` that reads the command without passing it as u.
+    fn extra_states(&self) -> usize {
+        1
+    }
+    fn inputs(&self, _t: f64, _y: &[f64], _yd: &[f64], _extra: &[f64], u: &mut [f64]) {
+        u[0] = self.0.get();
+    }
+    fn extra_derivatives(
+        &self,
+        _t: f64,
+        _y: &[f64],
+        _yd: &[f64],
+        extra: &[f64],
+        _u: &[f64],
+        dx: &mut [f64],
+    ) {
+        dx[0] = self.0.get() - extra[0];
+    }
+}
+
+#[test]
+fn a_command_changed_between_two_evaluations_at_the_same_state_is_seen() {
+    // PartitionedSystem returns the last right-hand side again for the same (t, x) bits; an
+    // excitation that changed behind `&self` in between must not get the stale one.
+    let (m, k, d) = (2.0, 800.0, 4.0);
+    let model = SpringMass {
+        mass: m,
+        stiffness: k,
+        damping: d,
+    };
+    let command = std::rc::Rc::new(std::cell::Cell::new(0.0));
+    let mut sys = PartitionedSystem::new(&model, CommandedForce(command.clone())).unwrap();
+    let (z, v) = (0.01, 0.2);
+    let mut x = sys.initial_state(&[z], &[v]).unwrap();
+    assert_eq!(x.len(), 3);
+    x[2] = 5.0;
+    let mut dx = vec![0.0; 3];
+    sys.derivative(0.5, &x, &mut dx).unwrap();
+    // m z̈ = −k z − d ż − m g + F, by hand.
+    let by_hand = |f: f64| (-k * z - d * v - m * G + f) / m;
+    assert_eq!(dx[0], v);
+    assert!((dx[1] - by_hand(0.0)).abs() <= 1e-13 * by_hand(0.0).abs());
+    assert_eq!(dx[2], -5.0);
+    command.set(30.0);
+    sys.derivative(0.5, &x, &mut dx).unwrap();
+    assert!(
+        (dx[1] - by_hand(30.0)).abs() <= 1e-13 * by_hand(30.0).abs(),
+        "after the command changed: {} against {}",
+        dx[1],
+        by_hand(30.0)
+    );
+    assert_eq!(
+        dx[2], 25.0,
+        "the lag's derivative after the command changed"
+    );
+}
