@@ -429,7 +429,7 @@ impl<M: Multibody + ?Sized, E: Excitation, C: LoopClosure<M>> OdeSystem
     }
 
     /// A step size that collapsed (or a step budget spent, an implicit stage that did not
-    /// converge) while the dependent block of the closure was ill-conditioned at the last
+    /// converge, trials that kept jumping to another assembly branch) while the dependent block of the closure was ill-conditioned at the last
     /// closure (LU pivot ratio below [`crate::REPARTITION_THRESHOLD`]) is blamed on the
     /// partition, by name: near a dead centre of the chosen partition the reduced
     /// accelerations grow without bound, which is what forces the steps down.
@@ -441,6 +441,9 @@ impl<M: Multibody + ?Sized, E: Excitation, C: LoopClosure<M>> OdeSystem
                 | RuntimeError::StepSizeTooSmall { .. }
                 | RuntimeError::TooManySteps { .. }
                 | RuntimeError::ImplicitNotConverged { .. }
+                // The last trial's failure when the step shrank to nothing: every smaller trial
+                // closed the loops across the singular configuration ahead.
+                | RuntimeError::ClosureBranchChanged { .. }
         );
         match self.closure.partition_figure() {
             Some((closure, ratio)) if stalled && !(ratio >= crate::REPARTITION_THRESHOLD) => {

@@ -70,6 +70,10 @@ fn a_run_of_the_fixed_size_closure_into_the_dead_centre_says_why_it_stops() {
     // slider spring takes): the crank turns towards 90°. Measured: DOPRI5's step collapses at
     // t = 0.0194 s on the error of `phi`'s velocity (the reduced accelerations grow without
     // bound towards the vertical rod); the run's error says that the partition degenerated.
+    // Since the fixed-size closure starts from a predictor along X (issue 16), the trials
+    // that shrink towards the dead centre close the loops across it, on the mirrored branch,
+    // so the step collapses on that trial failure (also at t = 0.0194 s, measured), and the
+    // figure at the last closure (1.8e-8) is what blames the partition.
     let model = degenerate_slider_crank();
     let closure = FixedPartitioning::<3, 1, 2, 1>::new(&model).unwrap();
     let mut system =
@@ -91,10 +95,12 @@ fn a_run_of_the_fixed_size_closure_into_the_dead_centre_says_why_it_stops() {
     eprintln!("{text}");
     match &err {
         RuntimeError::StalledAtDegeneratePartition { error, partition } => {
-            assert!(
-                matches!(**error, RuntimeError::StepSizeCollapsed { .. }),
-                "{text}"
-            );
+            let time = match **error {
+                RuntimeError::StepSizeCollapsed { time, .. }
+                | RuntimeError::ClosureBranchChanged { time } => time,
+                ref other => panic!("{other}"),
+            };
+            assert!((0.019..0.020).contains(&time), "{text}");
             assert_eq!(partition.closure, ClosureKind::FixedSize);
         }
         other => panic!("{other}"),
