@@ -12,8 +12,11 @@
 //! which must shrink the largest scaled residual `max |c_i| / s_i` by at least
 //! [`SIMPLIFIED_CONTRACTION`]; if one does not, it is undone and the iteration continues with
 //! full Newton (a fresh `C_d` and LU per step) from before it, and if that fails too, from the
-//! warm start (the rule of [`crate::Partitioning`]). It has converged at the same tolerance as full Newton
-//! (`|c_i| ≤ tolerance · s_i`, [`crate::ClosureOptions`]). At the converged configuration `C`
+//! warm start (the rule of [`crate::Partitioning`]). It has converged at the same tolerance as
+//! full Newton (`|c_i| ≤ tolerance · s_i`, [`crate::ClosureOptions`]), and while its steps
+//! still contract it goes on to [`SIMPLIFIED_FLOOR`] times that (one more `c` and triangular
+//! solve per step), so that what is taken at the point reached is not off by the tolerance
+//! (full Newton's last, quadratic step lands far below it). At the converged configuration `C`
 //! is evaluated and `C_d` factored once: those factors give one last exact Newton correction
 //! (the dependent coordinates to rounding), `X` and `x_t`. A predictor that already satisfies
 //! the tolerance costs one `c`, one `C` and one LU; one simplified step adds one `c` and one
@@ -40,6 +43,13 @@ pub const SIMPLIFIED_ITERATIONS: usize = 4;
 /// is `‖C_d⁰⁻¹ (C_d − C_d⁰)‖`, of the order of the relative change of `C_d` since the origin
 /// (~1e-6 between the steps of the chapter-5 run).
 pub const SIMPLIFIED_CONTRACTION: f64 = 0.25;
+
+/// Simplified Newton goes on below the tolerance to `SIMPLIFIED_FLOOR` times it (rounding, for
+/// the 1e-12 default) while its steps contract: the closure's `X`, `x_t` and final correction
+/// are taken at the point it reached, and from a point just within the tolerance they would
+/// carry its error (measured 2.5e-12 relative in the pts2d velocities against full Newton,
+/// whose last quadratic step lands far below the tolerance).
+pub const SIMPLIFIED_FLOOR: f64 = 1e-3;
 
 /// The predictor origin of a closure: an accepted, successful closure (see the module docs).
 #[derive(Clone, Copy, Debug)]
@@ -505,28 +515,37 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
             _ => &self.cd,
         };
         let mut previous = f64::INFINITY;
+        let mut previous_c = self.c;
         let mut last_step = [0.0; Q];
         for iteration in 0..=SIMPLIFIED_ITERATIONS {
-            model.closing_conditions_fixed_at(&self.yb, t, &mut self.c);
+            // At the step's inputs: closures that inputs move read them (`_at` would take u = 0).
+            model.closing_conditions_fixed_with_inputs(&self.yb, &self.inputs, t, &mut self.c);
             let residual = scaled_residual(&self.c, &self.scales);
             if !residual.is_finite() {
                 ensure_finite("closing conditions", &self.c, t)?;
             }
-            if residual <= self.options.tolerance {
+            // Linear convergence stops just below the tolerance where quadratic (full Newton)
+            // lands far below it; `X` and `x_t` are taken at the point reached, so it goes on
+            // towards rounding (SIMPLIFIED_FLOOR) while the steps still contract.
+            if residual <= SIMPLIFIED_FLOOR * self.options.tolerance {
                 return Ok(true);
             }
+            let within = previous <= self.options.tolerance;
             if !(residual <= SIMPLIFIED_CONTRACTION * previous) {
-                // The last step did not contract: full Newton continues from before it (and
-                // evaluates `c` there first).
+                // The last step did not contract: undone. From a point within the tolerance
+                // that is the closure; else full Newton continues from there (and evaluates
+                // `c` there first).
                 for (&d, s) in dependent.iter().zip(last_step) {
                     self.yb[d] -= s;
                 }
-                return Ok(false);
+                self.c = previous_c;
+                return Ok(within);
             }
             if iteration == SIMPLIFIED_ITERATIONS {
-                return Ok(false);
+                return Ok(residual <= self.options.tolerance);
             }
             previous = residual;
+            previous_c = self.c;
             last_step = self.c.map(|c| -c);
             stale.solve(&mut last_step);
             for (&d, s) in dependent.iter().zip(last_step) {
