@@ -3,7 +3,7 @@
 
 /// Every spec file in the repository, generated for `tests/generated_vs_generic.rs` as
 /// `agree_<stem>.rs` with type `Agree<Stem>`.
-const AGREEMENT_SPECS: [(&str, &str); 15] = [
+const AGREEMENT_SPECS: [(&str, &str); 16] = [
     ("../pts-model/specs/pts2d.toml", "Pts2d"),
     ("specs/pts2d_frames.toml", "Pts2dFrames"),
     ("specs/double_pendulum.toml", "DoublePendulum"),
@@ -25,6 +25,7 @@ const AGREEMENT_SPECS: [(&str, &str); 15] = [
         "specs/input_driven_slider_crank.toml",
         "InputDrivenSliderCrank",
     ),
+    ("specs/combined_features.toml", "CombinedFeatures"),
 ];
 
 fn main() {

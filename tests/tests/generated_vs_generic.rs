@@ -39,6 +39,7 @@ generated!(
     input_driven_slider_crank,
     "agree_input_driven_slider_crank.rs"
 );
+generated!(combined_features, "agree_combined_features.rs");
 
 const STATES: usize = 1000;
 
@@ -469,4 +470,65 @@ fn input_driven_slider_crank_agrees() {
     assert!(generated.closures_depend_on_time());
     assert!(generated.closures_depend_on_inputs());
     agree("specs/input_driven_slider_crank.toml", &generated, 14);
+}
+
+/// Issue 14's additions in one model (`specs/combined_features.toml`): spherical, universal,
+/// cylindrical and translation joints, a distance closure and an axis-restricted point closure,
+/// on a table moved by a prescribed motion of `t` and by commanded inputs (so a closure
+/// depends on both), with force laws of the state (`max`, `abs`, `sign`, `smoothstep`, `min`,
+/// `der`). The equations, closures and outputs at 1000 states (`agree`), then the residual
+/// Jacobians (the laws' derivatives, and `∂r/∂u` through the commanded table) at 1000 more.
+#[test]
+fn combined_features_agree_with_their_jacobians() {
+    let spec = "specs/combined_features.toml";
+    let generated = combined_features::AgreeCombinedFeaturesModel::new();
+    assert!(generated.closures_depend_on_time());
+    assert!(generated.closures_depend_on_inputs());
+    agree(spec, &generated, 15);
+    let generic = generic(spec);
+    let dims = generated.dimensions();
+    let (n, nu) = (dims.open_coordinates, dims.inputs);
+    let mut reference = vec![0.0; n];
+    generated.reference_coordinates(&mut reference).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(16);
+    let mut a = mbs_runtime::ResidualJacobians::new(dims);
+    let mut b = mbs_runtime::ResidualJacobians::new(dims);
+    for state in 0..STATES {
+        let y: Vec<f64> = reference
+            .iter()
+            .map(|r| r + rng.random_range(-0.5..0.5))
+            .collect();
+        let yd: Vec<f64> = (0..n).map(|_| rng.random_range(-2.0..2.0)).collect();
+        let ydd: Vec<f64> = (0..n).map(|_| rng.random_range(-10.0..10.0)).collect();
+        // The table's commanded position, velocity and acceleration (m, m/s, m/s²).
+        let u: Vec<f64> = (0..nu).map(|_| rng.random_range(-0.5..0.5)).collect();
+        let t = rng.random_range(0.0..10.0);
+        generated
+            .residual_jacobians(&y, &yd, &ydd, &u, t, &mut a)
+            .unwrap();
+        generic
+            .residual_jacobians(&y, &yd, &ydd, &u, t, &mut b)
+            .unwrap();
+        assert_close(
+            spec,
+            "dr/dy",
+            state,
+            a.d_coordinates.as_slice(),
+            b.d_coordinates.as_slice(),
+        );
+        assert_close(
+            spec,
+            "dr/dyd",
+            state,
+            a.d_velocities.as_slice(),
+            b.d_velocities.as_slice(),
+        );
+        assert_close(
+            spec,
+            "dr/du",
+            state,
+            a.d_inputs.as_slice(),
+            b.d_inputs.as_slice(),
+        );
+    }
 }
