@@ -118,10 +118,10 @@ pub struct PartitionedSystem<'a, M: Multibody + ?Sized, E: Excitation, C = Parti
     closed_time: f64,
     /// The warm start of the next closure: the checkpoint extrapolated to its time.
     anchored_start: Vec<f64>,
-    /// The last right-hand side `(t, x, ẋ)`, while the closure still holds its state:
-    /// evaluated again at the same `(t, x)` bit for bit (the end of an accepted step, which
-    /// Dormand–Prince evaluated last, asked again by a step hook), its mechanical part is
-    /// returned as it is if the inputs there are still the same (see `derivative_by_index`).
+    /// The last right-hand side `(t, x, ẋ)`, while the closure still holds its state and no
+    /// checkpoint came in between: evaluated again at the same `(t, x)` bit for bit, its
+    /// mechanical part is returned as it is if the inputs there are still the same (see
+    /// `derivative_by_index`). A checkpoint forgets it (see `checkpoint`).
     last_derivative: Option<f64>,
     /// Its `x`.
     last_x: Vec<f64>,
@@ -413,6 +413,11 @@ impl<M: Multibody + ?Sized, E: Excitation, C: LoopClosure<M>> OdeSystem
     }
 
     fn checkpoint(&mut self) {
+        // The closures after a checkpoint start from it (its anchor), so a right-hand side
+        // evaluated before it is not the one the same `(t, x)` gives after it: reusing it
+        // would make `f(t, x)` two functions between checkpoints, which Radau's Newton and
+        // difference Jacobian cannot have (pts-model/tests/stiff_simulation.rs).
+        self.last_derivative = None;
         // An accepted state: its assembly branch is the one the trials must stay on.
         self.closure.hold_branch();
         self.closure.anchor();

@@ -42,12 +42,20 @@ fn assert_close(what: &str, a: &[f64], b: &[f64], tolerance: f64) {
     );
 }
 
-/// Both closures from the same warm start at `states` (minimal `y`, `ẏ`, inputs `u`). The
-/// formulas are the same but the summation orders differ, so results differ by rounding:
-/// measured 1.6e-15 relative on the pts2d accelerations (4e-12 on 2.6e3 rad/s²); Newton takes
-/// the same steps, so the closed coordinates agree to rounding too. Tolerances, 100× that:
-/// 1e-14 on coordinates (m, rad), 1e-13 relative on velocities, accelerations, `J` and the
-/// reduced equations (whose entries reach 1e4–1e6).
+/// Both closures at `states` (minimal `y`, `ẏ`, inputs `u`), one after the other. The
+/// formulas are the same but the summation orders differ (measured 1.6e-15 relative on the
+/// pts2d accelerations when both took the same Newton steps), and so do their starts: the
+/// fixed-size closure starts from its predictor along `X` and may finish with simplified
+/// Newton (`fixed::partitioning`, issue 16), the run-time-sized one from its warm start with
+/// full Newton. Each stops within its tolerance of the constraint manifold (`1e-12 · ℓ`) and
+/// takes `X` there (the fixed-size one again at its final correction when it stopped above
+/// 1e-3 of the tolerance), so the closed coordinates agree to rounding after the final exact
+/// correction, but what `X` carries (dependent velocities, `J`, accelerations, the reduced
+/// equations) agrees to the tolerance times the conditioning of `C_d`: measured up to 2.5e-12
+/// relative (pts2d's dependent velocities). Tolerances: 1e-14 on coordinates (m, rad), 1e-11
+/// relative on the rest, 4× the worst measured, still 10⁹ below a wrong formula.
+const CARRIED: f64 = 1e-11;
+
 fn compare<M, const N: usize, const F: usize, const Q: usize, const U: usize>(
     model: &M,
     states: &[([f64; F], [f64; F], [f64; U])],
@@ -75,14 +83,14 @@ fn compare<M, const N: usize, const F: usize, const Q: usize, const U: usize>(
             &format!("{state}: ẏ^b"),
             fixed.open_velocities(),
             dynamic.open_velocities(),
-            1e-13,
+            CARRIED,
         );
-        assert_close(&format!("{state}: ÿ"), &ydd_fixed, &ydd_dynamic, 1e-13);
+        assert_close(&format!("{state}: ÿ"), &ydd_fixed, &ydd_dynamic, CARRIED);
         assert_close(
             &format!("{state}: ÿ^b"),
             fixed.open_accelerations(),
             dynamic.open_accelerations(),
-            1e-13,
+            CARRIED,
         );
         let m_red: Vec<f64> = (0..F * F)
             .map(|k| fixed.reduced_mass_matrix()[k % F][k / F])
@@ -91,13 +99,13 @@ fn compare<M, const N: usize, const F: usize, const Q: usize, const U: usize>(
             &format!("{state}: Jᵀ M J"),
             &m_red,
             dynamic.reduced_mass_matrix().as_slice(),
-            1e-13,
+            CARRIED,
         );
         assert_close(
             &format!("{state}: reduced forces"),
             fixed.reduced_forces(),
             dynamic.reduced_forces().as_slice(),
-            1e-13,
+            CARRIED,
         );
         let x: Vec<f64> = (0..N * F)
             .map(|k| {
@@ -112,7 +120,7 @@ fn compare<M, const N: usize, const F: usize, const Q: usize, const U: usize>(
             &format!("{state}: J"),
             &x,
             dynamic.velocity_jacobian().as_slice(),
-            1e-13,
+            CARRIED,
         );
     }
 }
@@ -257,7 +265,7 @@ fn partitioned_system_runs_on_either_closure() {
         let (mut a, mut b) = (vec![0.0; 12], vec![0.0; 12]);
         fixed.derivative(0.25, &x, &mut a).unwrap();
         dynamic.derivative(0.25, &x, &mut b).unwrap();
-        assert_close(&format!("state {i}: ẋ"), &a, &b, 1e-13);
+        assert_close(&format!("state {i}: ẋ"), &a, &b, CARRIED);
         let (ea, eb) = (
             fixed.energy(0.25, &x).unwrap(),
             dynamic.energy(0.25, &x).unwrap(),

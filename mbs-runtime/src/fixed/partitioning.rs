@@ -51,6 +51,12 @@ pub const SIMPLIFIED_CONTRACTION: f64 = 0.25;
 /// whose last quadratic step lands far below the tolerance).
 pub const SIMPLIFIED_FLOOR: f64 = 1e-3;
 
+/// The largest move of a dependent coordinate the predictor may make, in the pivot figure's
+/// scales (the model's length for lengths, 1 rad for angles), for simplified Newton to run
+/// from it: beyond, full Newton does (an integrator's steps move the dependent coordinates by
+/// far less).
+pub const SIMPLIFIED_REACH: f64 = 0.1;
+
 /// The predictor origin of a closure: an accepted, successful closure (see the module docs).
 #[derive(Clone, Copy, Debug)]
 struct Anchor<const N: usize, const F: usize, const Q: usize> {
@@ -394,20 +400,35 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
                 ),
             };
             let dt = t - time;
-            for (((row, &d), &xt), &origin) in x
-                .iter()
-                .zip(&self.dependent)
-                .zip(offset)
-                .zip(&saved_dependent(&saved, &self.dependent))
-            {
-                let mut shift = xt * dt;
+            let mut shifts = [0.0; Q];
+            for ((shift, row), &xt) in shifts.iter_mut().zip(x).zip(offset) {
+                *shift = xt * dt;
                 for ((&xrk, &yk), &yk_last) in row.iter().zip(y).zip(minimal_origin) {
-                    shift += xrk * (yk - yk_last);
+                    *shift += xrk * (yk - yk_last);
                 }
+            }
+            // Simplified Newton with the origin's factors only near the origin: farther (a
+            // state far from the last closure, not an integrator's step) its stale factors may
+            // walk to another solution (an angle 2π away) that the branch guard cannot tell
+            // apart, so full Newton runs from the predictor there, as in the run-time-sized
+            // closure.
+            let near = (shifts.iter().zip(&self.figure_columns))
+                .fold(0.0_f64, |m, (s, scale)| m.max(s.abs() / scale))
+                <= SIMPLIFIED_REACH;
+            for ((&d, &origin), shift) in self
+                .dependent
+                .iter()
+                .zip(&saved_dependent(&saved, &self.dependent))
+                .zip(shifts)
+            {
                 self.yb[d] = origin + shift;
             }
-            predicted_closure = self
-                .simplified_newton(model, t, use_anchor)
+            let simplified = if near {
+                self.simplified_newton(model, t, use_anchor)
+            } else {
+                Ok(false)
+            };
+            predicted_closure = simplified
                 .and_then(|converged| {
                     if converged {
                         Ok(())
@@ -448,10 +469,23 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
         }
         // One more Newton correction with the factorization J needs anyway, as in
         // `Partitioning::close_positions`: the dependent coordinates down to rounding.
+        let refine =
+            !(scaled_residual(&self.c, &self.scales) <= SIMPLIFIED_FLOOR * self.options.tolerance);
         let mut step = self.c.map(|c| -c);
         self.cd.solve(&mut step);
         for (&d, s) in self.dependent.iter().zip(step) {
             self.yb[d] += s;
+        }
+        if refine {
+            // The point was only within the tolerance (simplified Newton stopped by its step
+            // cap, far from its origin): `C`, its LU, `X` and `x_t` at the corrected point, so
+            // that they are not off by the tolerance.
+            if let Err(e) = self.factor_dependent_jacobian(model, t) {
+                for &d in &self.dependent {
+                    self.yb[d] = saved[d];
+                }
+                return Err(e);
+            }
         }
         for (row, cj) in self.x.iter_mut().zip(&self.cj) {
             for (v, &i) in row.iter_mut().zip(&minimal) {
