@@ -5,7 +5,9 @@ use std::collections::BTreeMap;
 use std::ops::Range;
 
 use crate::diagnostic::Diagnostic;
-use crate::expr::{CoordinateId, Expr, Function, InputId, ParameterId, Symbol};
+use crate::expr::{
+    CoordinateId, CouplingId, Expr, Function, InputId, Kinematic, ParameterId, Symbol,
+};
 use crate::expr_parse::{self, Ast, AstKind};
 use crate::model::Dimension;
 use crate::names;
@@ -26,8 +28,8 @@ pub(crate) enum Allowed {
     Parameters,
     /// Parameters and coordinates: frame placements.
     Kinematic,
-    /// Parameters, inputs, time `t`, coordinates and their velocities `der(y)`: load
-    /// components (force laws of the state).
+    /// Parameters, inputs, time `t`, coordinates, their velocities `der(y)` and the named
+    /// kinematic quantities ([`Kinematic`]): load components (force laws of the state).
     Load,
     /// Parameters, inputs and time `t`: the motion of a prescribed coordinate.
     Motion,
@@ -38,7 +40,10 @@ impl Allowed {
         match self {
             Allowed::Parameters => "parameters",
             Allowed::Kinematic => "parameters and coordinates",
-            Allowed::Load => "parameters, inputs, `t`, coordinates and `der(coordinate)`",
+            Allowed::Load => {
+                "parameters, inputs, `t`, coordinates, `der(coordinate)` and the named \
+                 kinematic quantities (`deflection(coupling)`, `position_x(point)`, ...)"
+            }
             Allowed::Motion => "parameters, inputs and `t`",
         }
     }
@@ -115,6 +120,51 @@ pub(crate) struct Checker<'a> {
     /// Parameters whose value is not finite: `(span of the definition, name, value)`,
     /// reported by [`Checker::check_finite_values`] at the operation that causes it.
     pub non_finite_parameters: Vec<(Range<usize>, String, f64)>,
+    /// Whether the planar model is written in the x–y plane (its `y` is the model's `z`).
+    pub xy: bool,
+    /// The couplings and points the kinematic quantities of load components may name; filled
+    /// before the loads are read.
+    pub kinematic_names: KinematicNames,
+}
+
+/// What `deflection(name)` of a coupling is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Deflects {
+    /// One deflection, as the model stores it.
+    Scalar,
+    /// One deflection, the negative of the model's (a rotational coupling of an x–y model:
+    /// counter-clockwise in the spec, about the model's y).
+    Negated,
+    /// Several (a bushing, a spatial rotational coupling): the reason, for the message.
+    Several(&'static str),
+}
+
+/// Names of couplings and points, for the kinematic quantities.
+#[derive(Debug, Default)]
+pub(crate) struct KinematicNames {
+    /// Coupling name → (index in `Model::couplings`, what its deflection is).
+    pub couplings: BTreeMap<String, (usize, Deflects)>,
+    /// Point name → index in `Model::points`.
+    pub points: BTreeMap<String, usize>,
+    /// Names of couplings and points that could not be read: references stay quiet.
+    pub broken: Vec<String>,
+}
+
+/// The named kinematic quantities, as written: `(name, what it takes, axis letter)`.
+const KINEMATIC_CALLS: &[(&str, &str, Option<char>)] = &[
+    ("deflection", "coupling", None),
+    ("deflection_rate", "coupling", None),
+    ("position_x", "point", Some('x')),
+    ("position_y", "point", Some('y')),
+    ("position_z", "point", Some('z')),
+    ("velocity_x", "point", Some('x')),
+    ("velocity_y", "point", Some('y')),
+    ("velocity_z", "point", Some('z')),
+];
+
+/// Whether `name` is one of the named kinematic quantities.
+pub(crate) fn is_kinematic_call(name: &str) -> bool {
+    KINEMATIC_CALLS.iter().any(|(n, _, _)| *n == name)
 }
 
 /// An expression field as parsed, kept to evaluate its parameter-only parts once every
@@ -153,6 +203,8 @@ impl<'a> Checker<'a> {
             parsed: Vec::new(),
             warnings: Vec::new(),
             non_finite_parameters: Vec::new(),
+            xy: false,
+            kinematic_names: KinematicNames::default(),
         }
     }
 
@@ -435,6 +487,9 @@ impl<'a> Checker<'a> {
             AstKind::Call(name, _, args) if name == "der" => {
                 self.resolve_velocity(ast, args, field, allowed, at)
             }
+            AstKind::Call(name, _, args) if is_kinematic_call(name) => {
+                self.resolve_kinematic(ast, name, args, field, allowed, at)
+            }
             AstKind::Call(name, name_span, args) => {
                 let resolved: Vec<Option<Expr>> = args
                     .iter()
@@ -534,6 +589,140 @@ impl<'a> Checker<'a> {
         Some(Expr::Symbol(Symbol::Velocity(CoordinateId(i))))
     }
 
+    /// `deflection(s)`, `deflection_rate(s)`, `position_x(P)`, `velocity_z(P)`, ...: a named
+    /// kinematic quantity, allowed where loads are.
+    fn resolve_kinematic(
+        &mut self,
+        ast: &Ast,
+        function: &str,
+        args: &[Ast],
+        field: &str,
+        allowed: Allowed,
+        at: &dyn Fn(Range<usize>) -> Range<usize>,
+    ) -> Option<Expr> {
+        let Some(&(_, takes, axis)) = KINEMATIC_CALLS.iter().find(|(n, _, _)| *n == function)
+        else {
+            return None;
+        };
+        if allowed != Allowed::Load {
+            self.error(
+                at(ast.span.clone()),
+                format!(
+                    "`{function}(...)` is a kinematic quantity of the state, but {field} may \
+                     only depend on {}",
+                    allowed.describe()
+                ),
+                Some("only load components may use the named kinematic quantities".into()),
+            );
+            return None;
+        }
+        let (name, span) = match args {
+            [
+                Ast {
+                    kind: AstKind::Name(name),
+                    span,
+                    ..
+                },
+            ] => (name.clone(), span.clone()),
+            _ => {
+                self.error(
+                    at(ast.span.clone()),
+                    format!("`{function}` takes one argument, the name of a {takes}"),
+                    Some(format!(
+                        "write e.g. `{function}(name)` with the name of a {takes}"
+                    )),
+                );
+                return None;
+            }
+        };
+        if self.kinematic_names.broken.contains(&name) {
+            return None;
+        }
+        let Some(axis) = axis else {
+            let Some(&(index, deflects)) = self.kinematic_names.couplings.get(&name) else {
+                let names = self.kinematic_names.couplings.keys().map(String::as_str);
+                let hint = names::closest(&name, names).map(|c| format!("did you mean `{c}`?"));
+                self.error(
+                    at(span),
+                    format!("`{function}({name})`: unknown coupling `{name}`"),
+                    hint,
+                );
+                return None;
+            };
+            let id = CouplingId(index);
+            let quantity = if function == "deflection" {
+                Kinematic::Deflection(id)
+            } else {
+                Kinematic::DeflectionRate(id)
+            };
+            let symbol = Expr::Symbol(Symbol::Kinematic(quantity));
+            return match deflects {
+                Deflects::Scalar => Some(symbol),
+                Deflects::Negated => Some(Expr::Neg(Box::new(symbol))),
+                Deflects::Several(what) => {
+                    self.error(
+                        at(span),
+                        format!(
+                            "`{function}({name})`: coupling `{name}` is {what}, with a \
+                             deflection per axis, not one"
+                        ),
+                        Some(
+                            "`deflection` takes a point-to-point, coordinate or planar \
+                             rotational coupling; write the components from the points' \
+                             positions (`position_x(...)`) instead"
+                                .into(),
+                        ),
+                    );
+                    None
+                }
+            };
+        };
+        let Some(&point) = self.kinematic_names.points.get(&name) else {
+            let names = self.kinematic_names.points.keys().map(String::as_str);
+            let hint = names::closest(&name, names).map(|c| format!("did you mean `{c}`?"));
+            self.error(
+                at(span),
+                format!("`{function}({name})`: unknown point `{name}`"),
+                hint,
+            );
+            return None;
+        };
+        // The spec's axis in the model's (x–z form) components.
+        let component = match (self.dimension?, self.xy, axis) {
+            (_, _, 'x') => Some(0),
+            (Dimension::Spatial, _, 'y') => Some(1),
+            (Dimension::Spatial, _, _) => Some(2),
+            (Dimension::Planar, false, 'z') => Some(2),
+            (Dimension::Planar, true, 'y') => Some(2),
+            (Dimension::Planar, _, _) => None,
+        };
+        let Some(component) = component else {
+            let (plane, other) = if self.xy {
+                ("x–y", "y")
+            } else {
+                ("x–z", "z")
+            };
+            let kind = function.trim_end_matches(|c| c != '_');
+            self.error(
+                at(ast.span.clone()),
+                format!(
+                    "`{function}({name})`: a planar model in the {plane} plane has no `{axis}` \
+                     component"
+                ),
+                Some(format!("use `{kind}x({name})` or `{kind}{other}({name})`")),
+            );
+            return None;
+        };
+        let point = crate::model::PointId(point);
+        Some(Expr::Symbol(Symbol::Kinematic(
+            if function.starts_with("position") {
+                Kinematic::Position(point, component)
+            } else {
+                Kinematic::Velocity(point, component)
+            },
+        )))
+    }
+
     fn resolve_name(
         &mut self,
         name: &str,
@@ -588,7 +777,7 @@ impl<'a> Checker<'a> {
             ),
             (_, Some(SymbolRef::Coordinate(_))) => disallowed("a coordinate"),
             (_, Some(SymbolRef::Input(_))) => disallowed("an input"),
-            (_, None) if Function::from_name(name).is_some() => (
+            (_, None) if Function::from_name(name).is_some() || is_kinematic_call(name) => (
                 format!("`{name}` is a function and needs arguments"),
                 Some(format!("call it as `{name}(...)`")),
             ),
@@ -926,6 +1115,14 @@ const FUNCTIONS: &[&str] = &[
     "floor",
     "mod",
     "der",
+    "deflection",
+    "deflection_rate",
+    "position_x",
+    "position_y",
+    "position_z",
+    "velocity_x",
+    "velocity_y",
+    "velocity_z",
 ];
 
 fn describe_components(components: &[usize], axis_names: &[&str]) -> String {

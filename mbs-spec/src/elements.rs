@@ -4,7 +4,7 @@
 
 use std::ops::Range;
 
-use crate::check::{Allowed, Checker, Namespace, SymbolRef};
+use crate::check::{Allowed, Checker, Deflects, Namespace, SymbolRef};
 use crate::expr::{CoordinateId, Expr};
 use crate::model::*;
 use crate::raw::*;
@@ -79,6 +79,7 @@ pub(crate) fn elements(
             _ => points_ok = false,
         }
     }
+    kinematic_names(c, raw, broken_points);
     let bodies = collect(c, &lookup, &raw.bodies, body, |b| &b.name, "body");
     let couplings = collect(
         c,
@@ -99,6 +100,34 @@ pub(crate) fn elements(
         closures: closures?,
         outputs: outputs?,
     })
+}
+
+/// The couplings and points the kinematic quantities of load components may name
+/// (`deflection(s)`, `position_z(P)`); duplicates are reported where the elements are.
+fn kinematic_names(c: &mut Checker<'_>, raw: &RawSpec, broken_points: &[String]) {
+    let spatial = c.dimension == Some(Dimension::Spatial);
+    let xy = c.xy;
+    let names = &mut c.kinematic_names;
+    for (i, k) in raw.couplings.iter().enumerate() {
+        let deflects = match k {
+            RawCoupling::PointToPoint(_) | RawCoupling::OnCoordinate(_) => Deflects::Scalar,
+            RawCoupling::Bushing(_) => Deflects::Several("a bushing"),
+            RawCoupling::Rotational(_) if spatial => {
+                Deflects::Several("a spatial rotational coupling")
+            }
+            RawCoupling::Rotational(_) if xy => Deflects::Negated,
+            RawCoupling::Rotational(_) => Deflects::Scalar,
+        };
+        (names.couplings)
+            .entry(coupling_name(k).get_ref().clone())
+            .or_insert((i, deflects));
+    }
+    for (i, p) in raw.points.iter().enumerate() {
+        names.points.entry(p.name.get_ref().clone()).or_insert(i);
+    }
+    names.broken.extend(broken_points.iter().cloned());
+    let elements = raw.broken.iter().filter(|(n, _)| *n == "element");
+    names.broken.extend(elements.map(|(_, name)| name.clone()));
 }
 
 /// Check every element of a section and its name (valid, unique within the section).

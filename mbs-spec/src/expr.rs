@@ -26,6 +26,30 @@ pub struct InputId(pub usize);
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub struct PrescribedId(pub usize);
 
+/// Index of a coupling in [`crate::Model::couplings`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct CouplingId(pub usize);
+
+/// A named kinematic quantity of the state, written as a call in load components
+/// (`deflection(s)`, `deflection_rate(s)`, `position_z(P)`, `velocity_x(P)`): exactly the
+/// expression of the coordinates (and prescribed motions) it stands for, and its time
+/// derivative for the rates. Only load components may use them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Kinematic {
+    /// The deflection `δ` of a coupling with one (m or rad): a point-to-point coupling's
+    /// `|r_b − r_a| − free_length`, a coordinate coupling's `y_i − free_value`, a planar
+    /// rotational coupling's `φ_b − φ_a` (in the model's x–z form; an x–y spec's
+    /// counter-clockwise deflection is its negative, which validation writes out).
+    Deflection(CouplingId),
+    /// Its time derivative `δ̇` (m/s or rad/s), with the prescribed motions' part.
+    DeflectionRate(CouplingId),
+    /// World component `axis` (0 = x, 1 = y, 2 = z of the model's axes) of a point's position
+    /// (m).
+    Position(crate::model::PointId, usize),
+    /// World component `axis` of a point's velocity (m/s).
+    Velocity(crate::model::PointId, usize),
+}
+
 /// A resolved name inside an expression.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum Symbol {
@@ -43,6 +67,9 @@ pub enum Symbol {
     /// A prescribed coordinate `y_p(t)` (m or rad): not a state, its value (and its time
     /// derivatives) given by [`crate::PrescribedCoordinate`]; only frame placements may use it.
     Prescribed(PrescribedId),
+    /// A named kinematic quantity (a coupling's deflection or its rate, a point's position or
+    /// velocity component); only load components may use it.
+    Kinematic(Kinematic),
 }
 
 /// Binary operators, `^` is the power operator.

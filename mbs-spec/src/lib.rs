@@ -79,7 +79,8 @@ use std::path::Path;
 pub use check::MAGNITUDE_LIMIT;
 pub use diagnostic::{Diagnostic, Diagnostics, Severity};
 pub use expr::{
-    BinaryOp, CoordinateId, Expr, Function, InputId, ParameterId, PrescribedId, Symbol,
+    BinaryOp, CoordinateId, CouplingId, Expr, Function, InputId, Kinematic, ParameterId,
+    PrescribedId, Symbol,
 };
 pub use expr_parse::MAX_HEIGHT;
 pub use model::*;
@@ -144,6 +145,7 @@ pub fn check_str(source: &str, file_name: &str) -> Checked {
     let mut checker = check::Checker::new(source, file_name);
     let model = document::read(&mut checker).and_then(|mut raw| {
         let xy = plane::is_xy(&mut checker, &raw);
+        checker.xy = xy;
         joints::expand(&mut checker, &mut raw, xy);
         if xy {
             plane::to_xz(&mut checker, &mut raw);

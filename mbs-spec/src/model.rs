@@ -314,8 +314,10 @@ impl Coupling {
 }
 
 /// An applied force or torque. Components are expressions in parameters, inputs, time `t`,
-/// coordinates and velocities ([`crate::Symbol::Velocity`]): force laws of the state, which may
-/// use the piecewise functions of [`crate::piecewise`].
+/// coordinates, velocities ([`crate::Symbol::Velocity`]) and named kinematic quantities
+/// ([`crate::Symbol::Kinematic`]: deflections and their rates, point positions and
+/// velocities): force laws of the state, which may use the piecewise functions of
+/// [`crate::piecewise`].
 #[derive(Clone, Debug, PartialEq)]
 pub enum Load {
     /// Force (N) at a point, components in the axes of frame `axes` (so it turns with that frame).
@@ -568,8 +570,8 @@ impl Model {
         self.outputs.len() * self.dimension.components().len()
     }
 
-    /// The loads whose components read the state (coordinates or velocities): the force laws
-    /// of the state, in spec order.
+    /// The loads whose components read the state (coordinates, velocities or named kinematic
+    /// quantities): the force laws of the state, in spec order.
     pub fn state_dependent_loads(&self) -> Vec<&Load> {
         self.loads
             .iter()
@@ -578,8 +580,12 @@ impl Model {
                 let mut reads_state = false;
                 for c in components {
                     c.for_each_symbol(&mut |s| {
-                        reads_state |=
-                            matches!(s, crate::Symbol::Coordinate(_) | crate::Symbol::Velocity(_));
+                        reads_state |= matches!(
+                            s,
+                            crate::Symbol::Coordinate(_)
+                                | crate::Symbol::Velocity(_)
+                                | crate::Symbol::Kinematic(_)
+                        );
                     });
                 }
                 reads_state

@@ -94,7 +94,11 @@ fn unused_symbols(c: &mut Checker<'_>, raw: &RawSpec, model: &Model) {
         Symbol::Input(u) => {
             used_inputs.insert(u.0);
         }
-        Symbol::Coordinate(_) | Symbol::Velocity(_) | Symbol::Time | Symbol::Prescribed(_) => {}
+        Symbol::Coordinate(_)
+        | Symbol::Velocity(_)
+        | Symbol::Time
+        | Symbol::Prescribed(_)
+        | Symbol::Kinematic(_) => {}
     };
     for e in model_expressions(model) {
         e.for_each_symbol(&mut |s| note(s, &mut used_parameters));

@@ -153,7 +153,7 @@ const CASES: &[Case] = &[
             "components = [0, \"F\"]",
             "components = [0, \"F*z_b\"]",
         )],
-        "shaker.toml:47:21: error: `z_b` is a prescribed coordinate, but `components` may only depend on parameters, inputs, `t`, coordinates and `der(coordinate)`",
+        "shaker.toml:47:21: error: `z_b` is a prescribed coordinate, but `components` may only depend on parameters, inputs, `t`, coordinates, `der(coordinate)` and the named kinematic quantities (`deflection(coupling)`, `position_x(point)`, ...)",
     ),
     (
         "moves nothing",

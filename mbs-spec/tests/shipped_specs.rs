@@ -55,7 +55,7 @@ impl Evaluator<'_> {
             Symbol::Time => 0.0,
             // The shipped specs' loads do not read velocities, and this evaluator does not
             // follow prescribed motions; NaN would show if either were used here.
-            Symbol::Velocity(_) | Symbol::Prescribed(_) => f64::NAN,
+            Symbol::Velocity(_) | Symbol::Prescribed(_) | Symbol::Kinematic(_) => f64::NAN,
         })
     }
 

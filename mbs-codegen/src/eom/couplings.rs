@@ -2,7 +2,7 @@
 //! damping `d_j`, the generalized force `(∂δ_j/∂y^b)ᵀ (k_j δ_j + d_j δ̇_j)` to `k^b` and the
 //! energy `½ k_j δ_j²` (see [`mbs_spec::Coupling`] for the deflections of each kind).
 
-use mbs_spec::{Coupling, Dimension, Expr};
+use mbs_spec::{Coupling, CouplingId, Dimension, Expr, Kinematic};
 
 use super::Derivation;
 use super::vector::{self, Vec3};
@@ -19,7 +19,7 @@ impl Derivation<'_> {
     /// Add every coupling's forces and spring energy.
     pub(super) fn add_couplings(&mut self) -> Result<(), CodegenError> {
         let model = self.model;
-        for coupling in &model.couplings {
+        for (index, coupling) in model.couplings.iter().enumerate() {
             match coupling {
                 Coupling::PointToPoint {
                     name,
@@ -37,7 +37,7 @@ impl Derivation<'_> {
                     let free = self.symbols.convert(arena, free_length);
                     let delta = arena.sub(length, free);
                     // ∂|r|/∂y_i = r·(J_b − J_a)[:,i] / |r|
-                    let gradient = (0..model.coordinates.len())
+                    let gradient: Vec<Option<ExprId>> = (0..model.coordinates.len())
                         .map(|i| {
                             let column =
                                 relative_column(arena, &pb.translational[i], &pa.translational[i])?;
@@ -45,6 +45,7 @@ impl Derivation<'_> {
                             Some(arena.div(projected, length))
                         })
                         .collect();
+                    self.record_deflection(index, delta, &gradient);
                     let source = format!("coupling `{name}`");
                     self.add_deflection(&source, delta, gradient, stiffness, damping);
                 }
@@ -114,9 +115,17 @@ impl Derivation<'_> {
                         }
                     };
                     for (c, delta) in rotational {
-                        if rotational_stiffness[c].is_zero() && rotational_damping[c].is_zero() {
+                        // A planar rotational coupling's one deflection, which loads may read
+                        // (`deflection(r)`) whatever its constants.
+                        let read =
+                            model.dimension == Dimension::Planar && self.deflection_read(index);
+                        if !read
+                            && rotational_stiffness[c].is_zero()
+                            && rotational_damping[c].is_zero()
+                        {
                             continue;
                         }
+                        let arena = &mut self.arena;
                         let gradient = self.symbols.coordinates.iter().map(|&y| {
                             if arena.depends_on(delta, y) {
                                 let g = arena.diff(delta, y);
@@ -125,7 +134,13 @@ impl Derivation<'_> {
                                 None
                             }
                         });
-                        let gradient = gradient.collect();
+                        let gradient: Vec<Option<ExprId>> = gradient.collect();
+                        if read {
+                            self.record_deflection(index, delta, &gradient);
+                        }
+                        if rotational_stiffness[c].is_zero() && rotational_damping[c].is_zero() {
+                            continue;
+                        }
                         deflections.push((format!("r{}", AXIS_NAMES[c]), delta, gradient, c, true));
                     }
                     for (axis, delta, gradient, c, is_rotational) in deflections {
@@ -151,12 +166,44 @@ impl Derivation<'_> {
                     let delta = arena.sub(y, free);
                     let mut gradient = vec![None; model.coordinates.len()];
                     gradient[coordinate.0] = Some(arena.one());
+                    self.record_deflection(index, delta, &gradient);
                     let source = format!("coupling `{name}`");
                     self.add_deflection(&source, delta, gradient, stiffness, damping);
                 }
             }
         }
         Ok(())
+    }
+
+    /// Whether a load reads the deflection (or its rate) of coupling `index`.
+    fn deflection_read(&self, index: usize) -> bool {
+        let id = CouplingId(index);
+        (self.symbols.kinematic.keys()).any(
+            |k| matches!(k, Kinematic::Deflection(c) | Kinematic::DeflectionRate(c) if *c == id),
+        )
+    }
+
+    /// Keep `δ` and `δ̇` of coupling `index` where a load reads them (`deflection(s)`,
+    /// `deflection_rate(s)`): the same expressions its spring-damper uses.
+    fn record_deflection(&mut self, index: usize, delta: ExprId, gradient: &[Option<ExprId>]) {
+        if self.deflection_read(index) {
+            let rate = self.deflection_rate(delta, gradient);
+            self.deflections.insert(index, (delta, rate));
+        }
+    }
+
+    /// `δ̇ = (∂δ/∂y^b) ẏ^b + Σ_p ∂δ/∂y_p ẏ_p`.
+    fn deflection_rate(&mut self, delta: ExprId, gradient: &[Option<ExprId>]) -> ExprId {
+        let arena = &mut self.arena;
+        let rates: Vec<ExprId> = (gradient.iter().enumerate())
+            .filter_map(|(i, g)| {
+                let g = (*g)?;
+                let yd = arena.var(self.symbols.velocities[i]);
+                Some(vector::mul(arena, g, yd))
+            })
+            .collect();
+        let rate = vector::sum(arena, &rates);
+        self.with_prescribed_rate(rate, delta)
     }
 
     /// `(∂δ/∂y)ᵀ (k δ + d δ̇)` into `k^b`, `½ k δ²` into the energy.
@@ -171,15 +218,7 @@ impl Derivation<'_> {
         let arena = &mut self.arena;
         let k = self.symbols.convert(arena, stiffness);
         let d = self.symbols.convert(arena, damping);
-        let rates: Vec<ExprId> = (gradient.iter().enumerate())
-            .filter_map(|(i, g)| {
-                let g = (*g)?;
-                let yd = arena.var(self.symbols.velocities[i]);
-                Some(vector::mul(arena, g, yd))
-            })
-            .collect();
-        let rate = vector::sum(arena, &rates);
-        let rate = self.with_prescribed_rate(rate, delta);
+        let rate = self.deflection_rate(delta, &gradient);
         let arena = &mut self.arena;
         let elastic = vector::mul(arena, k, delta);
         let viscous = vector::mul(arena, d, rate);

@@ -360,6 +360,9 @@ pub(crate) struct Derivation<'m> {
     pub(crate) outputs: Vec<ExprId>,
     pub(crate) output_names: Vec<String>,
     pub(crate) characteristic_length: ExprId,
+    /// `(δ, δ̇)` of every coupling whose deflection a load reads, by index in
+    /// `Model::couplings` (see [`loads`]).
+    pub(crate) deflections: std::collections::BTreeMap<usize, (ExprId, ExprId)>,
 }
 
 impl Derivation<'_> {
@@ -431,6 +434,7 @@ impl<'m> Derivation<'m> {
             outputs: Vec::new(),
             output_names: output_component_names(model),
             characteristic_length: zero,
+            deflections: std::collections::BTreeMap::new(),
         };
         match formulation {
             Formulation::Projection => {
@@ -443,6 +447,7 @@ impl<'m> Derivation<'m> {
                 derivation.add_couplings()?;
             }
         }
+        derivation.substitute_kinematic()?;
         derivation.add_closures()?;
         derivation.add_outputs();
         derivation.add_closing_rates();

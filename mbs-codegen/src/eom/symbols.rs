@@ -3,7 +3,7 @@
 
 use std::collections::BTreeMap;
 
-use mbs_spec::{BinaryOp, Expr, Function, Model, Symbol};
+use mbs_spec::{BinaryOp, Expr, Function, Kinematic, Load, Model, Symbol};
 
 use crate::symbolic::{Arena, ExprId, SymbolId};
 
@@ -54,6 +54,9 @@ pub struct Symbols {
     /// `[y_p, ẏ_p, ÿ_p]` of each prescribed coordinate (no role: substituted by the motion
     /// before emission, see [`super::prescribed`]).
     pub prescribed: Vec<[SymbolId; 3]>,
+    /// A placeholder per named kinematic quantity the loads read (no role: replaced by the
+    /// quantity's expression of the derivation, see [`super::loads`]).
+    pub kinematic: BTreeMap<Kinematic, SymbolId>,
     roles: BTreeMap<SymbolId, Role>,
 }
 
@@ -87,8 +90,23 @@ impl Symbols {
             .collect();
         let time = intern(arena, "t".to_owned(), Role::Time);
         let prescribed = super::prescribed::intern(arena, model);
+        let mut kinematic = BTreeMap::new();
+        for load in &model.loads {
+            let (Load::Force { components, .. } | Load::Torque { components, .. }) = load;
+            for e in components {
+                e.for_each_symbol(&mut |s| {
+                    if let Symbol::Kinematic(k) = s {
+                        let next = kinematic.len();
+                        kinematic
+                            .entry(k)
+                            .or_insert_with(|| arena.symbol(&format!("kin.{next}")));
+                    }
+                });
+            }
+        }
         Symbols {
             prescribed,
+            kinematic,
             parameters,
             coordinates,
             velocities,
@@ -129,6 +147,11 @@ impl Symbols {
                     Symbol::Input(u) => self.inputs[u.0],
                     Symbol::Time => self.time,
                     Symbol::Prescribed(j) => self.prescribed[j.0][0],
+                    // Interned for every one the loads read; elsewhere validation rejects it.
+                    Symbol::Kinematic(k) => match self.kinematic.get(k) {
+                        Some(&placeholder) => placeholder,
+                        None => return arena.num(f64::NAN),
+                    },
                 };
                 arena.var(id)
             }

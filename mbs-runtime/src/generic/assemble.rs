@@ -6,7 +6,11 @@
 //! - Couplings: for every deflection `δ` with stiffness `k` and damping `d`,
 //!   `k^b += (∂δ/∂y)ᵀ (k δ + d δ̇)` with `δ̇ = (∂δ/∂y) ẏ`; potential `½ k δ²`.
 //! - Loads: `q^b += J_T,Pᵀ F` (force at P), `J_R,Kᵀ T` (torque on K), minus the same at the
-//!   reaction point or frame.
+//!   reaction point or frame. The named kinematic quantities the load tape reads are computed
+//!   first ([`Workspace::kinematic_quantities`]): a point's position and velocity from the
+//!   kinematics; a deflection as the coupling defines it (`|d| − L` with rate `e·Δv`,
+//!   `y_i − y_0` with rate `ẏ_i`, planar `φ_b − φ_a` with rate `ω_b,y − ω_a,y`), the velocities
+//!   holding the prescribed motions' part.
 //! - Closures: point `c = r_b − r_a`, `C = J_T,b − J_T,a`, `γ = J̇_T,b ẏ − J̇_T,a ẏ`; rotation in the
 //!   plane `c = φ_b − φ_a` with the y-rows of `J_R` and `J̇_R ẏ`; in space
 //!   `c = ½ vee(E − Eᵀ)`, `E = R_aᵀ R_b`, with `Ė = R_aᵀ w̃ R_b` (`w = ω_b − ω_a`) and, at `ÿ = 0`,
@@ -20,7 +24,7 @@
 use mbs_spec::{Dimension, Quantity};
 
 use super::kinematics::Kinematics;
-use super::plan::{ClosurePlan, CouplingPlan, LoadPlan, Plan};
+use super::plan::{ClosurePlan, CouplingPlan, KinematicPlan, LoadPlan, Plan};
 use super::real::Real;
 use super::spatial::{
     Vec3, add, cross, dot, half_vee_antisymmetric, mat_add, mat_mul, mat_sub, mat_t_vec, mat_vec,
@@ -46,6 +50,8 @@ pub(crate) struct Workspace<S> {
     pub kin: Kinematics<S>,
     /// Load-tape values.
     pub loads: Vec<S>,
+    /// The named kinematic quantities the load tape reads (`Plan::kinematic`).
+    pub kinematic: Vec<S>,
     /// `M^b`, column-major.
     pub mass: Vec<S>,
     /// `k^b`.
@@ -81,6 +87,7 @@ impl<S: Real> Workspace<S> {
             t: zero,
             kin: Kinematics::new(plan, n),
             loads: vec![zero; plan.tapes.loads.len()],
+            kinematic: vec![zero; plan.kinematic.len()],
             mass: vec![zero; n * n],
             k: vec![zero; n],
             q: vec![zero; n],
@@ -143,9 +150,15 @@ impl<S: Real> Workspace<S> {
             }
         }
         self.couplings(plan, folded, true);
-        plan.tapes
-            .loads
-            .evaluate_values(folded, (&self.y, &self.yd), &self.u, t, &mut self.loads);
+        self.kinematic_quantities(plan, folded);
+        plan.tapes.loads.evaluate_values(
+            folded,
+            (&self.y, &self.yd),
+            &self.kinematic,
+            &self.u,
+            t,
+            &mut self.loads,
+        );
         for load in &plan.loads {
             match *load {
                 LoadPlan::Force {
@@ -179,6 +192,53 @@ impl<S: Real> Workspace<S> {
                     }
                 }
             }
+        }
+    }
+
+    /// The named kinematic quantities the loads read, into `self.kinematic`; needs
+    /// [`Self::kinematics`] first. Each is the coupling's deflection as [`Self::couplings`]
+    /// computes it, or a point's position or velocity; with dual numbers their derivative
+    /// parts come along.
+    fn kinematic_quantities(&mut self, plan: &Plan, folded: &[f64]) {
+        let kin = &self.kin;
+        for (value, quantity) in self.kinematic.iter_mut().zip(&plan.kinematic) {
+            *value = match *quantity {
+                KinematicPlan::Position { point, axis } => kin.points[point].position[axis],
+                KinematicPlan::Velocity { point, axis } => kin.points[point].velocity[axis],
+                KinematicPlan::Deflection { coupling, rate } => match plan.couplings[coupling] {
+                    CouplingPlan::PointToPoint {
+                        a, b, free_length, ..
+                    } => {
+                        let d = sub(kin.points[b].position, kin.points[a].position);
+                        let length = dot(d, d).sqrt();
+                        if rate {
+                            let relative = sub(kin.points[b].velocity, kin.points[a].velocity);
+                            dot(d, relative) / length
+                        } else {
+                            length - S::constant(folded[free_length])
+                        }
+                    }
+                    CouplingPlan::OnCoordinate {
+                        coordinate,
+                        free_value,
+                        ..
+                    } => {
+                        if rate {
+                            self.yd[coordinate]
+                        } else {
+                            self.y[coordinate] - S::constant(folded[free_value])
+                        }
+                    }
+                    // Planar only (the plan rejects a spatial bushing's deflection).
+                    CouplingPlan::Bushing { a, b, .. } => {
+                        if rate {
+                            kin.angular_velocity[b][1] - kin.angular_velocity[a][1]
+                        } else {
+                            kin.angle[b] - kin.angle[a]
+                        }
+                    }
+                },
+            };
         }
     }
 

@@ -256,7 +256,8 @@ impl Tape {
                 | Op::Number(_)
                 | Op::Derived(..)
                 | Op::Input(_)
-                | Op::Velocity(_) => jets.constant(k, S::constant(f64::NAN)),
+                | Op::Velocity(_)
+                | Op::Kinematic(_) => jets.constant(k, S::constant(f64::NAN)),
             }
         }
     }

@@ -113,7 +113,7 @@ impl<S: Real> Kinematics<S> {
         self.motion_jets.time = t;
         tape.evaluate_jets(folded, &[], &[], &mut self.motion_jets);
         let no_state: (&[S], &[S]) = (&[], &[]);
-        tape.evaluate_values(folded, no_state, u, t, &mut self.motion_values);
+        tape.evaluate_values(folded, no_state, &[], u, t, &mut self.motion_values);
         for (motion, p) in self.jets.motion.iter_mut().zip(&plan.prescribed) {
             *motion = match *p {
                 MotionPlan::Derived(k) => {

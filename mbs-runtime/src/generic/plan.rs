@@ -2,7 +2,9 @@
 //! lowered into a tape (see [`super::tape`]), every reference resolved to an index and checked,
 //! so that evaluation never parses, looks anything up by name, or allocates.
 
-use mbs_spec::{Axis, Closure, Coupling, Dimension, Load, Model, ParameterDefinition, Quantity};
+use mbs_spec::{
+    Axis, Closure, Coupling, Dimension, Kinematic, Load, Model, ParameterDefinition, Quantity,
+};
 
 use super::GenericError;
 use super::tape::{Op, Tapes, Target};
@@ -150,6 +152,33 @@ pub(crate) enum ClosurePlan {
     },
 }
 
+/// A named kinematic quantity a load reads ([`mbs_spec::Kinematic`]), one per entry of
+/// `Tapes::kinematic`, as the assembly computes it from the kinematics.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum KinematicPlan {
+    /// The deflection of coupling `coupling` (index in [`Plan::couplings`]), or its rate.
+    Deflection {
+        /// The coupling: point-to-point, on a coordinate, or a planar bushing (its rotation).
+        coupling: usize,
+        /// `δ̇` instead of `δ`.
+        rate: bool,
+    },
+    /// World component `axis` of a point's position (m).
+    Position {
+        /// Point index.
+        point: usize,
+        /// 0, 1, 2: x, y, z.
+        axis: usize,
+    },
+    /// World component `axis` of a point's velocity (m/s).
+    Velocity {
+        /// Point index.
+        point: usize,
+        /// 0, 1, 2: x, y, z.
+        axis: usize,
+    },
+}
+
 /// An output: a point and what is measured.
 #[derive(Clone, Debug)]
 pub(crate) struct OutputPlan {
@@ -184,6 +213,8 @@ pub(crate) struct Plan {
     pub outputs: Vec<OutputPlan>,
     /// The prescribed coordinates' motions, in model order.
     pub prescribed: Vec<MotionPlan>,
+    /// The named kinematic quantities the loads read, in the order of `Tapes::kinematic`.
+    pub kinematic: Vec<KinematicPlan>,
 }
 
 /// Where a prescribed coordinate's motion lives on the motion tape.
@@ -449,6 +480,39 @@ impl Plan {
             });
         }
 
+        let mut kinematic = Vec::with_capacity(tapes.kinematic.len());
+        for &quantity in &tapes.kinematic {
+            let axis = |a: usize| index("a load", "axis", a, 3);
+            kinematic.push(match quantity {
+                Kinematic::Deflection(c) | Kinematic::DeflectionRate(c) => {
+                    let coupling = index("a load", "coupling", c.0, couplings.len())?;
+                    let several = match couplings[coupling] {
+                        CouplingPlan::Bushing { .. } => model.dimension == Dimension::Spatial,
+                        _ => false,
+                    };
+                    if several {
+                        return Err(GenericError::UnexpectedSymbol {
+                            element: model.couplings[coupling].name().to_string(),
+                            symbol: "the deflection of a spatial bushing (one per axis)"
+                                .to_string(),
+                        });
+                    }
+                    KinematicPlan::Deflection {
+                        coupling,
+                        rate: matches!(quantity, Kinematic::DeflectionRate(_)),
+                    }
+                }
+                Kinematic::Position(p, a) => KinematicPlan::Position {
+                    point: index("a load", "point", p.0, n_points)?,
+                    axis: axis(a)?,
+                },
+                Kinematic::Velocity(p, a) => KinematicPlan::Velocity {
+                    point: index("a load", "point", p.0, n_points)?,
+                    axis: axis(a)?,
+                },
+            });
+        }
+
         let mut outputs = Vec::with_capacity(model.outputs.len());
         for output in &model.outputs {
             outputs.push(OutputPlan {
@@ -469,6 +533,7 @@ impl Plan {
         Ok(Plan {
             dimension: model.dimension,
             prescribed,
+            kinematic,
             tapes,
             gravity,
             frames,

@@ -9,8 +9,11 @@
 //!   angles). It is evaluated with second-order forward jets along the velocity: per slot the
 //!   value `v`, the gradient `∂v/∂y^b`, the first directional derivative `d1 = ∇v·ẏ` and the
 //!   second `d2 = ẏᵀ ∇²v ẏ` (so `d2` is the velocity-product part of `v̈`).
-//! - The *load tape* holds the load components (expressions in inputs, time, coordinates and
-//!   velocities: force laws of the state), evaluated as plain values (duals for Jacobians).
+//! - The *load tape* holds the load components (expressions in inputs, time, coordinates,
+//!   velocities and the named kinematic quantities: force laws of the state), evaluated as
+//!   plain values (duals for Jacobians). A kinematic quantity (`deflection(s)`,
+//!   `position_z(P)`, ...) is a leaf [`Op::Kinematic`] that reads its value from the
+//!   assembly, computed from the kinematics before the tape runs (`assemble.rs`).
 //!
 //! - The *motion tape* holds the motions of the prescribed coordinates (expressions in
 //!   parameters, `t` and inputs), evaluated with jets along `t` (value, `d/dt`, `d²/dt²`)
@@ -19,7 +22,7 @@
 //! Parameter subtrees inside the other tapes appear as [`Op::Folded`] leaves that read a folded
 //! constant, so a parameter change never touches the other tapes.
 
-use mbs_spec::{BinaryOp, Expr, Function, Symbol};
+use mbs_spec::{BinaryOp, Expr, Function, Kinematic, Symbol};
 
 use super::GenericError;
 use super::real::Real;
@@ -42,6 +45,9 @@ pub(crate) enum Op {
     Velocity(usize),
     /// (load tape) input `u_i`.
     Input(usize),
+    /// (load tape) named kinematic quantity `k` of [`Tapes::kinematic`], its value computed
+    /// from the kinematics (with the duals' derivative parts).
+    Kinematic(usize),
     /// (load and motion tapes) time `t`.
     Time,
     /// (kinematic tape) prescribed coordinate `y_p,j`: its value, velocity and acceleration
@@ -147,6 +153,8 @@ pub(crate) struct Tapes {
     pub coordinates: usize,
     /// Number of inputs, for checking input ids.
     pub inputs: usize,
+    /// The named kinematic quantities the load tape reads, each once, in order of first use.
+    pub kinematic: Vec<Kinematic>,
 }
 
 impl Tapes {
@@ -230,6 +238,19 @@ impl Tapes {
                     return Err(unexpected("time `t`".to_string()));
                 }
                 Operand::Main(self.tape(target).push(Op::Time))
+            }
+            Expr::Symbol(Symbol::Kinematic(quantity)) => {
+                if target != Target::Loads {
+                    return Err(unexpected(format!("kinematic quantity {quantity:?}")));
+                }
+                let k = match self.kinematic.iter().position(|q| q == quantity) {
+                    Some(k) => k,
+                    None => {
+                        self.kinematic.push(*quantity);
+                        self.kinematic.len() - 1
+                    }
+                };
+                Operand::Main(self.loads.push(Op::Kinematic(k)))
             }
             Expr::Symbol(Symbol::Prescribed(id)) => {
                 if target != Target::Kinematics || id.0 >= self.prescribed {
@@ -403,11 +424,12 @@ impl Tape {
     }
 
     /// Evaluate the load tape at the state `(y, ẏ)`, inputs `u` and time `t` into `out` (one
-    /// entry per slot).
+    /// entry per slot); `kinematic` holds the values of [`Tapes::kinematic`] at that state.
     pub fn evaluate_values<S: Real>(
         &self,
         folded: &[f64],
         state: (&[S], &[S]),
+        kinematic: &[S],
         u: &[S],
         t: S,
         out: &mut [S],
@@ -419,6 +441,7 @@ impl Tape {
                 Op::Folded(p) => S::constant(folded[p]),
                 Op::Coordinate(i) => y[i],
                 Op::Velocity(i) => yd[i],
+                Op::Kinematic(k) => kinematic[k],
                 Op::Input(i) => u[i],
                 Op::Time => t,
                 Op::PowFolded(a, p) => done[a].powc(folded[p]),
