@@ -3,7 +3,7 @@
 
 /// Every spec file in the repository, generated for `tests/generated_vs_generic.rs` as
 /// `agree_<stem>.rs` with type `Agree<Stem>`.
-const AGREEMENT_SPECS: [(&str, &str); 15] = [
+const AGREEMENT_SPECS: [(&str, &str); 17] = [
     ("../pts-model/specs/pts2d.toml", "Pts2d"),
     ("specs/pts2d_frames.toml", "Pts2dFrames"),
     ("specs/double_pendulum.toml", "DoublePendulum"),
@@ -24,6 +24,11 @@ const AGREEMENT_SPECS: [(&str, &str); 15] = [
     (
         "specs/input_driven_slider_crank.toml",
         "InputDrivenSliderCrank",
+    ),
+    ("specs/kinematic_force_laws.toml", "KinematicForceLaws"),
+    (
+        "specs/kinematic_force_laws_by_hand.toml",
+        "KinematicForceLawsByHand",
     ),
 ];
 

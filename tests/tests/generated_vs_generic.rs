@@ -39,6 +39,11 @@ generated!(
     input_driven_slider_crank,
     "agree_input_driven_slider_crank.rs"
 );
+generated!(kinematic_force_laws, "agree_kinematic_force_laws.rs");
+generated!(
+    kinematic_force_laws_by_hand,
+    "agree_kinematic_force_laws_by_hand.rs"
+);
 
 const STATES: usize = 1000;
 
@@ -469,4 +474,58 @@ fn input_driven_slider_crank_agrees() {
     assert!(generated.closures_depend_on_time());
     assert!(generated.closures_depend_on_inputs());
     agree("specs/input_driven_slider_crank.toml", &generated, 14);
+}
+
+/// The residual Jacobians of both models at `STATES` seeded states (coordinates ±0.5 of the
+/// reference, velocities ±2, accelerations ±10, inputs ±1e3, t in [0, 10)).
+fn jacobians_agree(spec: &str, generated: &dyn Multibody, seed: u64) {
+    let generic = generic(spec);
+    let dims = generated.dimensions();
+    let (n, nu) = (dims.open_coordinates, dims.inputs);
+    let mut reference = vec![0.0; n];
+    generated.reference_coordinates(&mut reference).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut a = mbs_runtime::ResidualJacobians::new(dims);
+    let mut b = mbs_runtime::ResidualJacobians::new(dims);
+    for state in 0..STATES {
+        let y: Vec<f64> = reference
+            .iter()
+            .map(|r| r + rng.random_range(-0.5..0.5))
+            .collect();
+        let yd: Vec<f64> = (0..n).map(|_| rng.random_range(-2.0..2.0)).collect();
+        let ydd: Vec<f64> = (0..n).map(|_| rng.random_range(-10.0..10.0)).collect();
+        let u: Vec<f64> = (0..nu).map(|_| rng.random_range(-1e3..1e3)).collect();
+        let t = rng.random_range(0.0..10.0);
+        generated
+            .residual_jacobians(&y, &yd, &ydd, &u, t, &mut a)
+            .unwrap();
+        generic
+            .residual_jacobians(&y, &yd, &ydd, &u, t, &mut b)
+            .unwrap();
+        for (what, ja, jb) in [
+            ("dr/dy", &a.d_coordinates, &b.d_coordinates),
+            ("dr/dyd", &a.d_velocities, &b.d_velocities),
+            ("dr/du", &a.d_inputs, &b.d_inputs),
+        ] {
+            assert_close(spec, what, state, ja.as_slice(), jb.as_slice());
+        }
+    }
+}
+
+/// Force laws on named kinematic quantities (`deflection(s)`, `deflection_rate(s)` of a
+/// point-to-point, a coordinate and a rotational coupling, `position_x/z` and `velocity_x/z`
+/// of points, one on a base the prescribed `A sin(w t)` moves): the generated code substitutes
+/// the derivation's own `δ`, `δ̇` and point kinematics, the generic solver reads them from its
+/// numeric kinematics on the load tape; equations and residual Jacobians agree. So does the
+/// twin with every quantity written out by hand.
+#[test]
+fn kinematic_force_laws_agree_with_their_jacobians() {
+    let spec = "specs/kinematic_force_laws.toml";
+    let generated = kinematic_force_laws::AgreeKinematicForceLawsModel::new();
+    agree(spec, &generated, 12);
+    jacobians_agree(spec, &generated, 13);
+    let spec = "specs/kinematic_force_laws_by_hand.toml";
+    let generated = kinematic_force_laws_by_hand::AgreeKinematicForceLawsByHandModel::new();
+    agree(spec, &generated, 12);
+    jacobians_agree(spec, &generated, 13);
 }

@@ -1,0 +1,165 @@
+//! Named kinematic quantities in force laws, against the same laws written by hand:
+//! `specs/kinematic_force_laws.toml` reads `deflection(s)`, `deflection_rate(s)` (with the
+//! prescribed base motion in the rate), `position_x/z(P)`, `velocity_x/z(P)` and the
+//! deflections of a coordinate and a rotational coupling; its twin
+//! `specs/kinematic_force_laws_by_hand.toml` writes each of them out in the coordinates,
+//! `der(q)` and `A sin(w t)`. The two give the same `M^b`, `k^b`, `q^b`, outputs and residual
+//! Jacobians at 1000 seeded states, in the generated code (its default tangent Jacobians and
+//! symbolic ones) and in the generic solver.
+
+use mbs_runtime::{Evaluation, GenericModel, Multibody, ResidualJacobians};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+#[allow(dead_code)]
+mod named {
+    include!(concat!(env!("OUT_DIR"), "/agree_kinematic_force_laws.rs"));
+}
+
+#[allow(dead_code)]
+mod by_hand {
+    include!(concat!(
+        env!("OUT_DIR"),
+        "/agree_kinematic_force_laws_by_hand.rs"
+    ));
+}
+
+#[allow(dead_code)]
+mod symbolic {
+    use mbs_runtime::Multibody;
+
+    /// The named-quantity model with its residual Jacobians as symbolic matrices.
+    #[derive(Debug, Multibody)]
+    #[mbs(spec = "specs/kinematic_force_laws.toml", jacobians = "symbolic")]
+    pub struct NamedSymbolic;
+}
+
+const STATES: usize = 1000;
+
+fn generic(spec: &str) -> GenericModel {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(spec);
+    let model = mbs_spec::load(&path).unwrap_or_else(|d| panic!("{spec}: {d}"));
+    GenericModel::new(&model).unwrap()
+}
+
+/// `max |a − b| ≤ 1e-10 · max |a|, |b|` (relative in the max-norm of the quantity).
+fn assert_close(what: &str, state: usize, a: &[f64], b: &[f64]) {
+    assert_eq!(a.len(), b.len(), "{what} lengths");
+    let scale = a.iter().chain(b).fold(0.0f64, |m, v| m.max(v.abs()));
+    let error = (a.iter().zip(b)).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+    assert!(
+        error <= 1e-10 * scale.max(1e-300),
+        "state {state}: {what} differs by {error:e} (scale {scale:e})\n {a:?}\n {b:?}"
+    );
+}
+
+/// Everything `a` and `b` evaluate at seeded states, compared; returns how many states had
+/// the bump stop in contact (so that both branches of its `max` were seen).
+fn same_equations(what: &str, a: &dyn Multibody, b: &dyn Multibody, seed: u64) -> usize {
+    let dims = a.dimensions();
+    assert_eq!(dims, b.dimensions(), "{what}: dimensions");
+    let n = dims.open_coordinates;
+    let mut reference = vec![0.0; n];
+    a.reference_coordinates(&mut reference).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let (mut ea, mut eb) = (Evaluation::new(dims), Evaluation::new(dims));
+    let (mut ja, mut jb) = (ResidualJacobians::new(dims), ResidualJacobians::new(dims));
+    let (mut oa, mut ob) = (vec![0.0; dims.outputs], vec![0.0; dims.outputs]);
+    let mut contact = 0;
+    for state in 0..STATES {
+        let y: Vec<f64> = (reference.iter())
+            .map(|r| r + rng.random_range(-0.5..0.5))
+            .collect();
+        let yd: Vec<f64> = (0..n).map(|_| rng.random_range(-2.0..2.0)).collect();
+        let ydd: Vec<f64> = (0..n).map(|_| rng.random_range(-10.0..10.0)).collect();
+        let t = rng.random_range(0.0..10.0);
+        a.evaluate(&y, &yd, &[], t, &mut ea).unwrap();
+        b.evaluate(&y, &yd, &[], t, &mut eb).unwrap();
+        let tag = |q: &str| format!("{what}: {q}");
+        assert_close(
+            &tag("M"),
+            state,
+            ea.mass_matrix.as_slice(),
+            eb.mass_matrix.as_slice(),
+        );
+        assert_close(&tag("k"), state, ea.k.as_slice(), eb.k.as_slice());
+        assert_close(&tag("q"), state, ea.q.as_slice(), eb.q.as_slice());
+        a.outputs_at(&y, &yd, &ydd, &[], t, &mut oa).unwrap();
+        b.outputs_at(&y, &yd, &ydd, &[], t, &mut ob).unwrap();
+        assert_close(&tag("outputs"), state, &oa, &ob);
+        a.residual_jacobians(&y, &yd, &ydd, &[], t, &mut ja)
+            .unwrap();
+        b.residual_jacobians(&y, &yd, &ydd, &[], t, &mut jb)
+            .unwrap();
+        assert_close(
+            &tag("dr/dy"),
+            state,
+            ja.d_coordinates.as_slice(),
+            jb.d_coordinates.as_slice(),
+        );
+        assert_close(
+            &tag("dr/dyd"),
+            state,
+            ja.d_velocities.as_slice(),
+            jb.d_velocities.as_slice(),
+        );
+        // The bump stop: the tip more than `gap` = 0.55 m below the anchor at h + A sin(w t).
+        let penetration = 0.1 + 0.05 * (4.0 * t).sin() - 0.55 + 0.5 * y[1].cos();
+        contact += usize::from(penetration > 0.0);
+    }
+    contact
+}
+
+#[test]
+fn generated_named_quantities_equal_the_hand_written_laws() {
+    let contact = same_equations(
+        "generated",
+        &named::AgreeKinematicForceLawsModel::new(),
+        &by_hand::AgreeKinematicForceLawsByHandModel::new(),
+        21,
+    );
+    // Both sides of the bump stop's kink are held.
+    assert!(contact > 100 && contact < STATES - 100, "{contact}");
+}
+
+#[test]
+fn generic_named_quantities_equal_the_hand_written_laws() {
+    same_equations(
+        "generic",
+        &generic("specs/kinematic_force_laws.toml"),
+        &generic("specs/kinematic_force_laws_by_hand.toml"),
+        22,
+    );
+}
+
+#[test]
+fn symbolic_jacobians_of_named_quantities_equal_the_hand_written_laws() {
+    same_equations(
+        "symbolic Jacobians",
+        &symbolic::NamedSymbolicModel::new(),
+        &generic("specs/kinematic_force_laws_by_hand.toml"),
+        23,
+    );
+}
+
+/// The laws really act: without them (every law's constant zero) `q^b` is gravity alone, and
+/// it differs from the model's at a state where the spring is stretched and the stop touches.
+#[test]
+fn the_laws_contribute() {
+    let mut model = generic("specs/kinematic_force_laws.toml");
+    let dims = model.dimensions();
+    let (y, yd, t) = ([0.05, 0.1], [0.3, -0.4], 0.2);
+    let mut with = Evaluation::new(dims);
+    model.evaluate(&y, &yd, &[], t, &mut with).unwrap();
+    for p in [
+        "k1", "k3", "d", "k_b", "d_b", "c_x", "k_c3", "d_c", "k_r3", "d_r",
+    ] {
+        model.set_parameter(p, 0.0).unwrap();
+    }
+    let mut without = Evaluation::new(dims);
+    model.evaluate(&y, &yd, &[], t, &mut without).unwrap();
+    let difference = (with.q.iter().zip(without.q.iter()))
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(difference > 1.0, "{difference}");
+}
