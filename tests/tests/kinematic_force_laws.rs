@@ -5,7 +5,9 @@
 //! `specs/kinematic_force_laws_by_hand.toml` writes each of them out in the coordinates,
 //! `der(q)` and `A sin(w t)`. The two give the same `M^b`, `k^b`, `q^b`, outputs and residual
 //! Jacobians at 1000 seeded states, in the generated code (its default tangent Jacobians and
-//! symbolic ones) and in the generic solver.
+//! symbolic ones) and in the generic solver. Two small twins written inline hold an x–y model
+//! (its `position_y`, counter-clockwise rotational deflection) and a spatial one (all three
+//! components) in the generic solver and the in-process symbolic derivation.
 
 use mbs_runtime::{Evaluation, GenericModel, Multibody, ResidualJacobians};
 use rand::{Rng, SeedableRng};
@@ -162,4 +164,231 @@ fn the_laws_contribute() {
         .map(|(a, b)| (a - b).abs())
         .fold(0.0, f64::max);
     assert!(difference > 1.0, "{difference}");
+}
+
+/// A named-quantity spec and its hand-written twin (both as text) give the same `M^b`, `k^b`,
+/// `q^b` and residual Jacobians in the generic solver, and the same `k^b`, `q^b` in the
+/// symbolic derivation (evaluated in process) at seeded states.
+fn twins_agree(named: &str, by_hand: &str, seed: u64) {
+    let parse =
+        |text: &str| mbs_spec::parse_str(text, "twin.toml").unwrap_or_else(|d| panic!("{d}"));
+    let (named, by_hand) = (parse(named), parse(by_hand));
+    let (ga, gb) = (
+        GenericModel::new(&named).unwrap(),
+        GenericModel::new(&by_hand).unwrap(),
+    );
+    let derive = |m: &mbs_spec::Model| mbs_codegen::eom::Equations::derive(m).unwrap();
+    let (sa, sb) = (derive(&named), derive(&by_hand));
+    let literal = |m: &mbs_spec::Model| {
+        mbs_codegen::eom::parameter_values(m, &|i| match &m.parameters[i].definition {
+            mbs_spec::ParameterDefinition::Literal(v) => *v,
+            mbs_spec::ParameterDefinition::Derived(_) => f64::NAN,
+        })
+    };
+    let dims = ga.dimensions();
+    let n = dims.open_coordinates;
+    let mut reference = vec![0.0; n];
+    ga.reference_coordinates(&mut reference).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let (mut ea, mut eb) = (Evaluation::new(dims), Evaluation::new(dims));
+    let (mut ja, mut jb) = (ResidualJacobians::new(dims), ResidualJacobians::new(dims));
+    for state in 0..200 {
+        let y: Vec<f64> = (reference.iter())
+            .map(|r| r + rng.random_range(-0.5..0.5))
+            .collect();
+        let yd: Vec<f64> = (0..n).map(|_| rng.random_range(-2.0..2.0)).collect();
+        let ydd: Vec<f64> = (0..n).map(|_| rng.random_range(-10.0..10.0)).collect();
+        ga.evaluate(&y, &yd, &[], 0.0, &mut ea).unwrap();
+        gb.evaluate(&y, &yd, &[], 0.0, &mut eb).unwrap();
+        assert_close(
+            "generic M",
+            state,
+            ea.mass_matrix.as_slice(),
+            eb.mass_matrix.as_slice(),
+        );
+        assert_close("generic k", state, ea.k.as_slice(), eb.k.as_slice());
+        assert_close("generic q", state, ea.q.as_slice(), eb.q.as_slice());
+        ga.residual_jacobians(&y, &yd, &ydd, &[], 0.0, &mut ja)
+            .unwrap();
+        gb.residual_jacobians(&y, &yd, &ydd, &[], 0.0, &mut jb)
+            .unwrap();
+        assert_close(
+            "generic dr/dy",
+            state,
+            ja.d_coordinates.as_slice(),
+            jb.d_coordinates.as_slice(),
+        );
+        assert_close(
+            "generic dr/dyd",
+            state,
+            ja.d_velocities.as_slice(),
+            jb.d_velocities.as_slice(),
+        );
+        for (equations, model) in [(&sa, &named), (&sb, &by_hand)] {
+            let at = mbs_codegen::eom::State {
+                parameters: literal(model),
+                y: y.clone(),
+                yd: yd.clone(),
+                ydd: ydd.clone(),
+                u: Vec::new(),
+                t: 0.0,
+            };
+            let q = equations.evaluate(&equations.q, &at);
+            let k = equations.evaluate(&equations.k, &at);
+            assert_close("symbolic q", state, &q, eb.q.as_slice());
+            assert_close("symbolic k", state, &k, eb.k.as_slice());
+        }
+    }
+}
+
+/// An x–y model: `position_y`/`velocity_y` are the spec's (up) axis, a rotational coupling's
+/// deflection is the counter-clockwise angle, a point-to-point one the stretch.
+#[test]
+fn an_xy_model_reads_its_own_axes_and_angles() {
+    let base = r#"
+[model]
+name = "xy_laws"
+dimension = "planar"
+plane = "xy"
+gravity = [0, -9.81]
+[parameters]
+k3 = 20.0
+d = 0.5
+kb = 100.0
+[[coordinates]]
+name = "s"
+kind = "translational"
+[[coordinates]]
+name = "theta"
+kind = "rotational"
+reference = 0.2
+[[frames]]
+name = "carrier"
+translation = [0, "s"]
+[[frames]]
+name = "arm"
+parent = "carrier"
+rotations = [{ axis = "z", angle = "theta" }]
+[[bodies]]
+name = "carrier"
+frame = "carrier"
+mass = 1
+inertia = 0
+[[bodies]]
+name = "arm"
+frame = "arm"
+mass = 1
+inertia = 0.1
+cog = [0.25, 0]
+[[points]]
+name = "origin"
+frame = "world"
+[[points]]
+name = "tip"
+frame = "arm"
+position = [0.5, 0]
+[[couplings]]
+type = "rotational"
+name = "r"
+a = "carrier"
+b = "arm"
+stiffness = 1
+[[couplings]]
+type = "point_to_point"
+name = "sp"
+a = "origin"
+b = "tip"
+stiffness = 0
+free_length = 0.2
+[[loads]]
+type = "torque"
+name = "hinge"
+frame = "arm"
+reaction = "carrier"
+components = "TORQUE"
+[[loads]]
+type = "force"
+name = "stop"
+at = "tip"
+components = ["STRETCH", "STOP"]
+"#;
+    let twin = |torque: &str, stretch: &str, stop: &str| {
+        base.replace("TORQUE", torque)
+            .replace("STRETCH", stretch)
+            .replace("STOP", stop)
+    };
+    let named = twin(
+        "-k3 * deflection(r)^3 - d * deflection_rate(r)",
+        "-k3 * deflection(sp) * position_x(tip)",
+        "kb * max(0, 0.1 - position_y(tip)) - d * velocity_y(tip)",
+    );
+    let by_hand = twin(
+        "-k3 * theta^3 - d * der(theta)",
+        "-k3 * (sqrt((0.5 * cos(theta))^2 + (s + 0.5 * sin(theta))^2) - 0.2) * 0.5 * cos(theta)",
+        "kb * max(0, 0.1 - (s + 0.5 * sin(theta))) - d * (der(s) + 0.5 * cos(theta) * der(theta))",
+    );
+    twins_agree(&named, &by_hand, 31);
+}
+
+/// A spatial model: all three components, through two turns of one frame.
+#[test]
+fn a_spatial_model_reads_all_three_components() {
+    let base = r#"
+[model]
+name = "spatial_laws"
+dimension = "spatial"
+gravity = [0, 0, -9.81]
+[parameters]
+k = 30.0
+d = 0.7
+kb = 200.0
+[[coordinates]]
+name = "al"
+kind = "rotational"
+reference = 0.2
+[[coordinates]]
+name = "ga"
+kind = "rotational"
+reference = 0.3
+[[frames]]
+name = "arm"
+rotations = [{ axis = "x", angle = "al" }, { axis = "z", angle = "ga" }]
+[[bodies]]
+name = "arm"
+frame = "arm"
+mass = 1
+inertia = [0.01, 0.02, 0.025, 0, 0, 0]
+cog = [0.25, 0, 0]
+[[points]]
+name = "tip"
+frame = "arm"
+position = [0.5, 0, 0]
+[[couplings]]
+type = "coordinate"
+name = "c"
+coordinate = "al"
+stiffness = 1
+free_value = 0.1
+[[loads]]
+type = "force"
+name = "law"
+at = "tip"
+components = ["FX", "FY", "FZ"]
+"#;
+    let twin =
+        |fx: &str, fy: &str, fz: &str| base.replace("FX", fx).replace("FY", fy).replace("FZ", fz);
+    let named = twin(
+        "-k * position_x(tip) * deflection(c)^2",
+        "-d * velocity_y(tip) - k * deflection_rate(c)",
+        "kb * max(0, position_z(tip) - 0.05) - d * velocity_z(tip) * velocity_x(tip)",
+    );
+    // tip = R_x(al) R_z(ga) [0.5, 0, 0] = 0.5 [cos ga, sin ga cos al, sin ga sin al].
+    let by_hand = twin(
+        "-k * 0.5 * cos(ga) * (al - 0.1)^2",
+        "-d * 0.5 * (cos(ga) * der(ga) * cos(al) - sin(ga) * sin(al) * der(al)) - k * der(al)",
+        "kb * max(0, 0.5 * sin(ga) * sin(al) - 0.05) \
+         - d * 0.5 * (cos(ga) * der(ga) * sin(al) + sin(ga) * cos(al) * der(al)) \
+         * (-0.5 * sin(ga) * der(ga))",
+    );
+    twins_agree(&named, &by_hand, 32);
 }
