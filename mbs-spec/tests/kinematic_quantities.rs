@@ -289,3 +289,82 @@ fn a_spatial_model_has_three_components_and_no_scalar_rotational_deflection() {
         "{found:?}"
     );
 }
+
+/// The example of SPEC.md's "Named kinematic quantities" section is valid in a model that has
+/// its elements.
+#[test]
+fn the_spec_format_example_is_valid() {
+    let doc = include_str!("../SPEC.md");
+    let section = &doc[doc
+        .find("### Named kinematic quantities")
+        .expect("the section")..];
+    let start = section.find("```toml\n").expect("an example") + "```toml\n".len();
+    let end = start + section[start..].find("```").unwrap();
+    let example = &section[start..end];
+    let model = format!(
+        r#"[model]
+name = "example"
+dimension = "planar"
+gravity = [0, -9.81]
+[parameters]
+k1 = 1.0
+k3 = 1.0
+d = 1.0
+L0 = 0.3
+c_x = 1.0
+k_b = 1.0
+z_stop = 0.0
+k_r3 = 1.0
+d_r = 1.0
+[[coordinates]]
+name = "x"
+kind = "translational"
+[[coordinates]]
+name = "phi"
+kind = "rotational"
+[[frames]]
+name = "cart"
+translation = ["x", 0]
+[[frames]]
+name = "arm"
+parent = "cart"
+rotations = [{{ axis = "y", angle = "phi" }}]
+[[bodies]]
+name = "arm"
+frame = "arm"
+mass = 1
+inertia = 0.1
+[[bodies]]
+name = "cart"
+frame = "cart"
+mass = 1
+inertia = 0
+[[points]]
+name = "body_mount"
+frame = "world"
+[[points]]
+name = "wheel_mount"
+frame = "arm"
+position = [0, -0.5]
+[[points]]
+name = "tip"
+frame = "arm"
+position = [0, -0.6]
+[[couplings]]
+type = "point_to_point"
+name = "strut"
+a = "body_mount"
+b = "wheel_mount"
+stiffness = 0
+free_length = "L0"
+[[couplings]]
+type = "rotational"
+name = "hinge"
+a = "cart"
+b = "arm"
+stiffness = 0
+{example}"#
+    );
+    let model = mbs_spec::parse_str(&model, "example.toml").unwrap_or_else(|d| panic!("{d}"));
+    assert_eq!(model.state_dependent_loads().len(), 3);
+}

@@ -33,15 +33,17 @@ const TIME_LIMIT: Duration = Duration::from_secs(60);
 
 /// The seed corpus: every spec in the repository but the spatial PTS (`pts3d.toml`, whose
 /// derivation alone takes longer than a case may). Each feature of the format (force laws of
-/// the state, prescribed and driven coordinates, distance closures, periodic rails, spatial
-/// joints) is in at least one of them, so the mutations reach its checks.
-const CORPUS: [&str; 14] = [
+/// the state, named kinematic quantities, prescribed and driven coordinates, distance
+/// closures, periodic rails, spatial joints) is in at least one of them, so the mutations
+/// reach its checks.
+const CORPUS: [&str; 15] = [
     include_str!("../../pts-model/specs/pts2d.toml"),
     include_str!("../specs/distance_pendulum.toml"),
     include_str!("../specs/double_pendulum.toml"),
     include_str!("../specs/driven_guides.toml"),
     include_str!("../specs/driven_slider_crank.toml"),
     include_str!("../specs/force_laws.toml"),
+    include_str!("../specs/kinematic_force_laws.toml"),
     include_str!("../specs/periodic_rail.toml"),
     include_str!("../specs/prescribed_motion.toml"),
     include_str!("../specs/pts2d_frames.toml"),
