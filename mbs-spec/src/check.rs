@@ -600,10 +600,7 @@ impl<'a> Checker<'a> {
         allowed: Allowed,
         at: &dyn Fn(Range<usize>) -> Range<usize>,
     ) -> Option<Expr> {
-        let Some(&(_, takes, axis)) = KINEMATIC_CALLS.iter().find(|(n, _, _)| *n == function)
-        else {
-            return None;
-        };
+        let &(_, takes, axis) = KINEMATIC_CALLS.iter().find(|(n, _, _)| *n == function)?;
         if allowed != Allowed::Load {
             self.error(
                 at(ast.span.clone()),
