@@ -13,8 +13,21 @@ static ALLOCATOR: dhat::Alloc = dhat::Alloc;
 
 fn main() {
     let _profiler = dhat::Profiler::builder().testing().build();
-    for builder in [planar_kitchen_sink(), spatial_kitchen_sink()] {
-        let mut model = builder.build();
+    // The kitchen sinks, and a model whose loads read named kinematic quantities (deflections
+    // and their rates, point positions and velocities; a prescribed base).
+    let spec = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../tests/specs/kinematic_force_laws.toml"
+    );
+    let kinematic =
+        mbs_runtime::GenericModel::new(&mbs_spec::load(std::path::Path::new(spec)).unwrap())
+            .unwrap();
+    let models = [
+        planar_kitchen_sink().build(),
+        spatial_kitchen_sink().build(),
+        kinematic,
+    ];
+    for mut model in models {
         let d = model.dimensions();
         let n = d.open_coordinates;
         let mut rng = Rng(41);
