@@ -392,3 +392,54 @@ components = ["FX", "FY", "FZ"]
     );
     twins_agree(&named, &by_hand, 32);
 }
+
+/// A model built in code (not through validation) whose load reads the deflection of a
+/// spatial bushing, which has one per axis: both models refuse it with an error naming the
+/// coupling, neither panics.
+#[test]
+fn a_spatial_bushings_deflection_is_an_error_not_a_panic() {
+    let text = r#"
+[model]
+name = "bushed"
+dimension = "spatial"
+gravity = [0, 0, -9.81]
+[[coordinates]]
+name = "z"
+kind = "translational"
+[[frames]]
+name = "f"
+translation = [0, 0, "z"]
+[[bodies]]
+name = "b"
+frame = "f"
+mass = 1
+inertia = [0.1, 0.1, 0.1, 0, 0, 0]
+[[points]]
+name = "c"
+frame = "f"
+[[couplings]]
+type = "bushing"
+name = "mount"
+a = "world"
+b = "f"
+translational_stiffness = [1, 1, 1]
+[[loads]]
+type = "force"
+name = "law"
+at = "c"
+components = [0, 0, "-z"]
+"#;
+    let mut model = mbs_spec::parse_str(text, "bushed.toml").unwrap();
+    let mbs_spec::Load::Force { components, .. } = &mut model.loads[0] else {
+        panic!("a force")
+    };
+    components[2] = mbs_spec::Expr::Symbol(mbs_spec::Symbol::Kinematic(
+        mbs_spec::Kinematic::Deflection(mbs_spec::CouplingId(0)),
+    ));
+    let generic = GenericModel::new(&model).unwrap_err().to_string();
+    assert!(generic.contains("mount"), "{generic}");
+    let derived = mbs_codegen::eom::Equations::derive(&model)
+        .unwrap_err()
+        .to_string();
+    assert!(derived.contains("mount"), "{derived}");
+}
