@@ -1,9 +1,10 @@
 //! Named kinematic quantities in force laws, against the same laws written by hand:
 //! `specs/kinematic_force_laws.toml` reads `deflection(s)`, `deflection_rate(s)` (with the
 //! prescribed base motion in the rate), `position_x/z(P)`, `velocity_x/z(P)` and the
-//! deflections of a coordinate and a rotational coupling; its twin
+//! deflections of a coordinate and a rotational coupling, and a ground contact on a point
+//! that inputs move (so `∂r/∂u` passes through them); its twin
 //! `specs/kinematic_force_laws_by_hand.toml` writes each of them out in the coordinates,
-//! `der(q)` and `A sin(w t)`. The two give the same `M^b`, `k^b`, `q^b`, outputs and residual
+//! `der(q)`, `A sin(w t)` and the inputs. The two give the same `M^b`, `k^b`, `q^b`, outputs and residual
 //! Jacobians at 1000 seeded states, in the generated code (its default tangent Jacobians and
 //! symbolic ones) and in the generic solver. Two small twins written inline hold an x–y model
 //! (its `position_y`, counter-clockwise rotational deflection) and a spatial one (all three
@@ -56,8 +57,8 @@ fn assert_close(what: &str, state: usize, a: &[f64], b: &[f64]) {
 }
 
 /// Everything `a` and `b` evaluate at seeded states, compared; returns how many states had
-/// the bump stop in contact (so that both branches of its `max` were seen).
-fn same_equations(what: &str, a: &dyn Multibody, b: &dyn Multibody, seed: u64) -> usize {
+/// the bump stop and the ground in contact (so that both branches of their `max` were seen).
+fn same_equations(what: &str, a: &dyn Multibody, b: &dyn Multibody, seed: u64) -> (usize, usize) {
     let dims = a.dimensions();
     assert_eq!(dims, b.dimensions(), "{what}: dimensions");
     let n = dims.open_coordinates;
@@ -67,7 +68,7 @@ fn same_equations(what: &str, a: &dyn Multibody, b: &dyn Multibody, seed: u64) -
     let (mut ea, mut eb) = (Evaluation::new(dims), Evaluation::new(dims));
     let (mut ja, mut jb) = (ResidualJacobians::new(dims), ResidualJacobians::new(dims));
     let (mut oa, mut ob) = (vec![0.0; dims.outputs], vec![0.0; dims.outputs]);
-    let mut contact = 0;
+    let (mut contact, mut ground) = (0, 0);
     for state in 0..STATES {
         let y: Vec<f64> = (reference.iter())
             .map(|r| r + rng.random_range(-0.5..0.5))
@@ -75,8 +76,14 @@ fn same_equations(what: &str, a: &dyn Multibody, b: &dyn Multibody, seed: u64) -
         let yd: Vec<f64> = (0..n).map(|_| rng.random_range(-2.0..2.0)).collect();
         let ydd: Vec<f64> = (0..n).map(|_| rng.random_range(-10.0..10.0)).collect();
         let t = rng.random_range(0.0..10.0);
-        a.evaluate(&y, &yd, &[], t, &mut ea).unwrap();
-        b.evaluate(&y, &yd, &[], t, &mut eb).unwrap();
+        // Ground height, rate, acceleration: the tip touches it part of the time.
+        let u = [
+            rng.random_range(-0.5..0.5),
+            rng.random_range(-2.0..2.0),
+            rng.random_range(-10.0..10.0),
+        ];
+        a.evaluate(&y, &yd, &u, t, &mut ea).unwrap();
+        b.evaluate(&y, &yd, &u, t, &mut eb).unwrap();
         let tag = |q: &str| format!("{what}: {q}");
         assert_close(
             &tag("M"),
@@ -86,13 +93,11 @@ fn same_equations(what: &str, a: &dyn Multibody, b: &dyn Multibody, seed: u64) -
         );
         assert_close(&tag("k"), state, ea.k.as_slice(), eb.k.as_slice());
         assert_close(&tag("q"), state, ea.q.as_slice(), eb.q.as_slice());
-        a.outputs_at(&y, &yd, &ydd, &[], t, &mut oa).unwrap();
-        b.outputs_at(&y, &yd, &ydd, &[], t, &mut ob).unwrap();
+        a.outputs_at(&y, &yd, &ydd, &u, t, &mut oa).unwrap();
+        b.outputs_at(&y, &yd, &ydd, &u, t, &mut ob).unwrap();
         assert_close(&tag("outputs"), state, &oa, &ob);
-        a.residual_jacobians(&y, &yd, &ydd, &[], t, &mut ja)
-            .unwrap();
-        b.residual_jacobians(&y, &yd, &ydd, &[], t, &mut jb)
-            .unwrap();
+        a.residual_jacobians(&y, &yd, &ydd, &u, t, &mut ja).unwrap();
+        b.residual_jacobians(&y, &yd, &ydd, &u, t, &mut jb).unwrap();
         assert_close(
             &tag("dr/dy"),
             state,
@@ -105,16 +110,24 @@ fn same_equations(what: &str, a: &dyn Multibody, b: &dyn Multibody, seed: u64) -
             ja.d_velocities.as_slice(),
             jb.d_velocities.as_slice(),
         );
+        assert_close(
+            &tag("dr/du"),
+            state,
+            ja.d_inputs.as_slice(),
+            jb.d_inputs.as_slice(),
+        );
+        // The ground 0.8 m below u_g.
+        ground += usize::from(u[0] - 0.8 + 0.5 * y[1].cos() > 0.0);
         // The bump stop: the tip more than `gap` = 0.55 m below the anchor at h + A sin(w t).
         let penetration = 0.1 + 0.05 * (4.0 * t).sin() - 0.55 + 0.5 * y[1].cos();
         contact += usize::from(penetration > 0.0);
     }
-    contact
+    (contact, ground)
 }
 
 #[test]
 fn generated_named_quantities_equal_the_hand_written_laws() {
-    let contact = same_equations(
+    let (contact, ground) = same_equations(
         "generated",
         &named::AgreeKinematicForceLawsModel::new(),
         &by_hand::AgreeKinematicForceLawsByHandModel::new(),
@@ -122,6 +135,7 @@ fn generated_named_quantities_equal_the_hand_written_laws() {
     );
     // Both sides of the bump stop's kink are held.
     assert!(contact > 100 && contact < STATES - 100, "{contact}");
+    assert!(ground > 100 && ground < STATES - 100, "{ground}");
 }
 
 #[test]
@@ -150,16 +164,16 @@ fn symbolic_jacobians_of_named_quantities_equal_the_hand_written_laws() {
 fn the_laws_contribute() {
     let mut model = generic("specs/kinematic_force_laws.toml");
     let dims = model.dimensions();
-    let (y, yd, t) = ([0.05, 0.1], [0.3, -0.4], 0.2);
+    let (y, yd, u, t) = ([0.05, 0.1], [0.3, -0.4], [0.4, 0.1, 0.0], 0.2);
     let mut with = Evaluation::new(dims);
-    model.evaluate(&y, &yd, &[], t, &mut with).unwrap();
+    model.evaluate(&y, &yd, &u, t, &mut with).unwrap();
     for p in [
-        "k1", "k3", "d", "k_b", "d_b", "c_x", "k_c3", "d_c", "k_r3", "d_r",
+        "k1", "k3", "d", "k_b", "d_b", "c_x", "k_c3", "d_c", "k_r3", "d_r", "k_g", "d_g",
     ] {
         model.set_parameter(p, 0.0).unwrap();
     }
     let mut without = Evaluation::new(dims);
-    model.evaluate(&y, &yd, &[], t, &mut without).unwrap();
+    model.evaluate(&y, &yd, &u, t, &mut without).unwrap();
     let difference = (with.q.iter().zip(without.q.iter()))
         .map(|(a, b)| (a - b).abs())
         .fold(0.0, f64::max);
