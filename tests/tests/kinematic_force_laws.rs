@@ -4,9 +4,9 @@
 //! deflections of a coordinate and a rotational coupling, and a ground contact on a point
 //! that inputs move (so `∂r/∂u` passes through them); its twin
 //! `specs/kinematic_force_laws_by_hand.toml` writes each of them out in the coordinates,
-//! `der(q)`, `A sin(w t)` and the inputs. The two give the same `M^b`, `k^b`, `q^b`, outputs and residual
-//! Jacobians at 1000 seeded states, in the generated code (its default tangent Jacobians and
-//! symbolic ones) and in the generic solver. Two small twins written inline hold an x–y model
+//! `der(q)`, `A sin(w t)` and the inputs. The two give the same `M^b`, `k^b`, `q^b`, outputs
+//! and residual Jacobians at 1000 seeded states, in the generated code (its default tangent
+//! Jacobians and symbolic ones) and in the generic solver. Two small twins written inline hold an x–y model
 //! (its `position_y`, counter-clockwise rotational deflection) and a spatial one (all three
 //! components) in the generic solver and the in-process symbolic derivation.
 
