@@ -457,3 +457,52 @@ components = [0, 0, "-z"]
         .to_string();
     assert!(derived.contains("mount"), "{derived}");
 }
+
+/// Both formulations of the derivation substitute the quantities (the projection's loads and
+/// the recursive one's subtree wrenches): `k^b`, `q^b` of each, evaluated in process, equal the
+/// generic solver's.
+#[test]
+fn both_formulations_substitute_the_quantities() {
+    use mbs_codegen::eom::{Equations, Formulation, State, parameter_values};
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/kinematic_force_laws.toml");
+    let model = mbs_spec::load(&path).unwrap();
+    let generic = GenericModel::new(&model).unwrap();
+    let parameters = parameter_values(&model, &|i| match &model.parameters[i].definition {
+        mbs_spec::ParameterDefinition::Literal(v) => *v,
+        mbs_spec::ParameterDefinition::Derived(_) => f64::NAN,
+    });
+    let mut evaluation = Evaluation::new(generic.dimensions());
+    for formulation in [Formulation::Projection, Formulation::Recursive] {
+        let equations = Equations::derive_in(&model, None, Some(formulation)).unwrap();
+        assert_eq!(equations.formulation, formulation);
+        let mut rng = ChaCha8Rng::seed_from_u64(41);
+        for state in 0..200 {
+            let y = vec![
+                rng.random_range(-0.5..0.5),
+                0.3 + rng.random_range(-0.5..0.5),
+            ];
+            let yd = vec![rng.random_range(-2.0..2.0), rng.random_range(-2.0..2.0)];
+            let u = vec![
+                rng.random_range(-0.5..0.5),
+                rng.random_range(-2.0..2.0),
+                rng.random_range(-10.0..10.0),
+            ];
+            let t = rng.random_range(0.0..10.0);
+            generic.evaluate(&y, &yd, &u, t, &mut evaluation).unwrap();
+            let at = State {
+                parameters: parameters.clone(),
+                y,
+                yd,
+                ydd: vec![0.0; 2],
+                u,
+                t,
+            };
+            let name = formulation.name();
+            let q = equations.evaluate(&equations.q, &at);
+            let k = equations.evaluate(&equations.k, &at);
+            assert_close(&format!("{name} q"), state, &q, evaluation.q.as_slice());
+            assert_close(&format!("{name} k"), state, &k, evaluation.k.as_slice());
+        }
+    }
+}
