@@ -3,7 +3,7 @@
 
 /// Every spec file in the repository, generated for `tests/generated_vs_generic.rs` as
 /// `agree_<stem>.rs` with type `Agree<Stem>`.
-const AGREEMENT_SPECS: [(&str, &str); 16] = [
+const AGREEMENT_SPECS: [(&str, &str); 18] = [
     ("../pts-model/specs/pts2d.toml", "Pts2d"),
     ("specs/pts2d_frames.toml", "Pts2dFrames"),
     ("specs/double_pendulum.toml", "DoublePendulum"),
@@ -26,6 +26,11 @@ const AGREEMENT_SPECS: [(&str, &str); 16] = [
         "InputDrivenSliderCrank",
     ),
     ("specs/combined_features.toml", "CombinedFeatures"),
+    ("specs/kinematic_force_laws.toml", "KinematicForceLaws"),
+    (
+        "specs/kinematic_force_laws_by_hand.toml",
+        "KinematicForceLawsByHand",
+    ),
 ];
 
 fn main() {
