@@ -3,7 +3,7 @@
 //! `N` and `2N`, counting what the generator stores (expression nodes, Jacobian columns,
 //! `M^b` sources, plan entries), not seconds. The dense `N × N` tables before (Jacobian
 //! columns of every frame for every coordinate, a plan entry and a source list for every
-//! zero of `M^b`) quadruple when `N` doubles.
+//! zero of `M^b`, the derivation's `M^b` itself) quadruple when `N` doubles.
 
 use mbs_codegen::eom::Equations;
 use mbs_codegen::eom::kinematics::{Kinematics, VelocityForm};
@@ -32,8 +32,8 @@ fn independent_bodies(n: usize) -> Model {
 }
 
 /// What the generator stores for `n` bodies: expression nodes, stored Jacobian columns of
-/// all frames, `M^b` entries with sources, entries of all plans.
-fn stored(n: usize) -> [usize; 4] {
+/// all frames, `M^b` entries with sources, entries of all plans, stored `M^b` entries.
+fn stored(n: usize) -> [usize; 5] {
     let model = independent_bodies(n);
     let equations = Equations::derive(&model).unwrap_or_else(|e| panic!("{e}"));
     let mut arena = Arena::new();
@@ -49,6 +49,7 @@ fn stored(n: usize) -> [usize; 4] {
         columns,
         equations.mass_matrix_sources.len(),
         planned,
+        equations.mass_matrix.upper().count(),
     ]
 }
 
@@ -62,6 +63,7 @@ fn the_tables_of_independent_bodies_grow_linearly() {
         "Jacobian columns",
         "M sources",
         "plan entries",
+        "M entries",
     ]
     .iter()
     .zip(small.iter().zip(&large))
@@ -75,9 +77,11 @@ fn the_tables_of_independent_bodies_grow_linearly() {
             2 * n
         );
     }
-    // One column per body (its slider), one source per diagonal entry.
+    // One column per body (its slider), one source per diagonal entry, one stored entry of
+    // M^b per body (the dense table before held n²).
     assert_eq!(small[1], n);
     assert_eq!(small[2], n);
+    assert_eq!(small[4], n);
 }
 
 #[test]

@@ -81,7 +81,7 @@ fn spatial_double_pendulum_against_numeric_mechanics() {
             let w = [rt_rdot[2][1], rt_rdot[0][2], rt_rdot[1][0]];
             kinetic += 0.5 * (it * w[0] * w[0] + it * w[1] * w[1] + ia * w[2] * w[2]);
         }
-        let mass = eq.evaluate_matrix(&eq.mass_matrix, &s);
+        let mass = eq.evaluate_matrix(&eq.mass_matrix.to_rows(), &s);
         let quadratic: f64 = (0..4)
             .map(|i| (0..4).map(|j| s.yd[i] * mass[i][j] * s.yd[j]).sum::<f64>())
             .sum();
@@ -118,7 +118,7 @@ fn spatial_double_pendulum_against_numeric_mechanics() {
         let at = |y: Vec<f64>| {
             let mut t = s.clone();
             t.y = y;
-            eq.evaluate_matrix(&eq.mass_matrix, &t)
+            eq.evaluate_matrix(&eq.mass_matrix.to_rows(), &t)
         };
         let (mp, mm) = (at(shifted(1.0)), at(shifted(-1.0)));
         let mdot_quadratic: f64 = (0..4)

@@ -38,7 +38,7 @@ fn double_pendulum_matches_the_lagrange_equations() {
 
         assert_close(
             "M",
-            &flat(&eq.evaluate_matrix(&eq.mass_matrix, &s)),
+            &flat(&eq.evaluate_matrix(&eq.mass_matrix.to_rows(), &s)),
             &[m11, m12, m12, m22],
         );
         assert_close("k", &eq.evaluate(&eq.k, &s), &k);
@@ -95,7 +95,11 @@ fn slider_crank_matches_the_hand_derivation() {
             -mc * g * r / 2.0 * sp - mr * g * (r * sp + l / 2.0 * st) + 0.5 * ks * (x - x0).powi(2);
         let outputs = [x, 0.0, vx, 0.0];
 
-        assert_close("M", &flat(&eq.evaluate_matrix(&eq.mass_matrix, &s)), &mass);
+        assert_close(
+            "M",
+            &flat(&eq.evaluate_matrix(&eq.mass_matrix.to_rows(), &s)),
+            &mass,
+        );
         assert_close("k", &eq.evaluate(&eq.k, &s), &k);
         assert_close("q", &eq.evaluate(&eq.q, &s), &q);
         assert_close("c", &eq.evaluate(&eq.c, &s), &c);
@@ -125,7 +129,11 @@ fn spring_mass_point_to_point_spring_and_force() {
         let length = (z - h).abs();
         let grad = (z - h) / length;
         let delta = length - h;
-        assert_close("M", &flat(&eq.evaluate_matrix(&eq.mass_matrix, &s)), &[m]);
+        assert_close(
+            "M",
+            &flat(&eq.evaluate_matrix(&eq.mass_matrix.to_rows(), &s)),
+            &[m],
+        );
         assert_close(
             "k",
             &eq.evaluate(&eq.k, &s),

@@ -249,7 +249,7 @@ fn run(text: &str) -> Result<&'static str, String> {
         t: 0.0,
     };
     let mass: Vec<f64> = equations
-        .evaluate_matrix(&equations.mass_matrix, &state)
+        .evaluate_matrix(&equations.mass_matrix.to_rows(), &state)
         .into_iter()
         .flatten()
         .collect();

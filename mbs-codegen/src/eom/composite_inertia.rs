@@ -195,8 +195,7 @@ impl Derivation<'_> {
         }
         for ((i, j), entry_terms) in terms {
             let entry = vector::sum(arena, &entry_terms);
-            self.mass_matrix[i][j] = entry;
-            self.mass_matrix[j][i] = entry;
+            self.mass_matrix.set(i, j, entry);
         }
 
         // Sources: the bodies moving with both coordinates, in model order.
@@ -206,7 +205,7 @@ impl Derivation<'_> {
             let set = &moving[body.frame.0];
             for (a, &i) in set.iter().enumerate() {
                 for &j in &set[a..] {
-                    if !self.arena.is_zero(self.mass_matrix[i][j]) {
+                    if !self.arena.is_zero(self.mass_matrix.get(i, j)) {
                         self.mass_sources
                             .entry((i, j))
                             .or_default()

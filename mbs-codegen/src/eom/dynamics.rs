@@ -128,8 +128,7 @@ impl Derivation<'_> {
             for j in i..n {
                 let index = upper_index(n, i, j);
                 let entry = vector::sum(arena, &mass_terms[index]);
-                self.mass_matrix[i][j] = entry;
-                self.mass_matrix[j][i] = entry;
+                self.mass_matrix.set(i, j, entry);
                 let sources = std::mem::take(&mut mass_sources[index]);
                 if !sources.is_empty() {
                     self.mass_sources.insert((i, j), sources);

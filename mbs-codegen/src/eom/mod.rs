@@ -21,6 +21,7 @@ pub mod loads;
 pub mod newton_euler;
 pub mod prescribed;
 pub mod symbols;
+pub mod symmetric;
 pub mod vector;
 
 use mbs_spec::Model;
@@ -29,6 +30,7 @@ use crate::CodegenError;
 use crate::symbolic::{Arena, ExprId, Program};
 use kinematics::{Kinematics, VelocityForm};
 pub use symbols::{Role, State, Symbols, parameter_values};
+pub use symmetric::SymmetricEntries;
 
 /// How the bodies' and loads' contributions to `M^b`, `k^b`, `q^b` are derived.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -133,8 +135,9 @@ pub struct Equations {
     pub arena: Arena,
     /// The symbols and their roles.
     pub symbols: Symbols,
-    /// `M^b` (n × n), symmetric: `mass_matrix[i][j]` and `[j][i]` are the same expression.
-    pub mass_matrix: Vec<Vec<ExprId>>,
+    /// `M^b` (n × n), symmetric, stored by its entries that are not zero
+    /// ([`SymmetricEntries`]; `to_rows` for the dense table of a small model).
+    pub mass_matrix: SymmetricEntries,
     /// `k^b` (n): inertial (Coriolis, centrifugal, gyroscopic) and coupling forces.
     pub k: Vec<ExprId>,
     /// `q^b` (n): gravity and loads.
@@ -347,7 +350,7 @@ pub(crate) struct Derivation<'m> {
     pub(crate) symbols: Symbols,
     pub(crate) model: &'m Model,
     pub(crate) kinematics: Kinematics,
-    pub(crate) mass_matrix: Vec<Vec<ExprId>>,
+    pub(crate) mass_matrix: SymmetricEntries,
     pub(crate) mass_sources: MassSources,
     pub(crate) k: Accumulator,
     pub(crate) q: Accumulator,
@@ -418,7 +421,7 @@ impl<'m> Derivation<'m> {
             symbols,
             model,
             kinematics,
-            mass_matrix: vec![vec![zero; n]; n],
+            mass_matrix: SymmetricEntries::new(n, zero),
             mass_sources: MassSources::new(),
             k: Accumulator::new(n),
             q: Accumulator::new(n),
@@ -455,10 +458,7 @@ impl<'m> Derivation<'m> {
     /// compared by).
     fn operations(&mut self) -> u64 {
         let mut roots: Vec<ExprId> = Vec::new();
-        let n = self.model.coordinates.len();
-        for i in 0..n {
-            roots.extend_from_slice(&self.mass_matrix[i][i..]);
-        }
+        roots.extend(self.mass_matrix.upper().map(|(_, _, e)| e));
         roots.extend(self.k.sums(&mut self.arena));
         roots.extend(self.q.sums(&mut self.arena));
         roots.extend_from_slice(&self.c);
@@ -500,13 +500,11 @@ impl<'m> Derivation<'m> {
         // Residual r = M ÿ + k − q and its Jacobians.
         let residual: Vec<ExprId> = (0..n)
             .map(|i| {
-                // Structural zeros skipped: a diagonal M^b costs one term per row, not n.
-                let zero = arena.zero();
-                let mut terms: Vec<ExprId> = (0..n)
-                    .filter(|&j| mass_matrix[i][j] != zero)
-                    .map(|j| {
+                // Structural zeros are not stored: a diagonal M^b costs one term per row.
+                let mut terms: Vec<ExprId> = (mass_matrix.row(i))
+                    .map(|(j, entry)| {
                         let ydd = arena.var(symbols.accelerations[j]);
-                        vector::mul(&mut arena, mass_matrix[i][j], ydd)
+                        vector::mul(&mut arena, entry, ydd)
                     })
                     .collect();
                 terms.push(k[i]);

@@ -172,11 +172,9 @@ impl Derivation<'_> {
         let apply = |arena: &mut Arena, e: &mut ExprId, map: &BTreeMap<SymbolId, ExprId>| {
             *e = arena.substitute(*e, map);
         };
-        for row in &mut self.mass_matrix {
-            for e in row.iter_mut() {
-                apply(arena, e, &motion);
-            }
-        }
+        // The upper triangle row by row: the order in which the full rows first met each
+        // distinct entry, so the arena grows as it did with a dense table.
+        self.mass_matrix.update(|e| arena.substitute(e, &motion));
         for terms in self.k.terms.iter_mut().chain(self.q.terms.iter_mut()) {
             for e in terms.iter_mut() {
                 apply(arena, e, &motion);

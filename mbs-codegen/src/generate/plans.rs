@@ -63,9 +63,15 @@ fn zeros(equations: &Equations, exprs: impl IntoIterator<Item = ExprId>) -> usiz
         .count()
 }
 
-/// Structural zeros among the `n²` entries of `M^b`.
+/// Structural zeros among the `n²` entries of `M^b` (those not stored, and stored ones that
+/// are zero), counted from its stored entries.
 fn mass_matrix_zeros(equations: &Equations) -> usize {
-    zeros(equations, equations.mass_matrix.iter().flatten().copied())
+    let n = equations.mass_matrix.dimension();
+    let non_zero: usize = (equations.mass_matrix.upper())
+        .filter(|&(_, _, e)| !equations.arena.is_zero(e))
+        .map(|(i, j, _)| if i == j { 1 } else { 2 })
+        .sum();
+    n * n - non_zero
 }
 
 /// The assignments of `M^b`, the statements copying the non-zero upper entries into the
@@ -89,44 +95,52 @@ fn mass_matrix(
 ) -> MassMatrixPlan {
     let mut assignments = Vec::new();
     let mut mirror = Vec::new();
-    let mut implicit_zeros = 0;
     let n = equations.open_dofs();
-    for i in 0..n {
-        for j in i..n {
-            let expr = equations.mass_matrix[i][j];
-            let zero = equations.arena.is_zero(expr);
-            if zero && sparse {
-                implicit_zeros += if i == j { 1 } else { 2 };
-                continue;
-            }
-            assignments.push(Assignment {
-                expr,
-                target: format!("{prefix}[{i}][{j}]"),
-                comment: sources(
-                    format!("M[{}, {}]", names[i], names[j]),
-                    equations.mass_matrix_sources(i, j),
-                ),
-                heading: false,
-            });
-            if i != j {
-                if zero {
-                    // A structural zero like any other (written as `0.0` or by the bulk zeroing).
-                    assignments.push(Assignment {
-                        expr,
-                        target: format!("{prefix}[{j}][{i}]"),
-                        comment: None,
-                        heading: false,
-                    });
-                } else {
-                    mirror.push(format!("{prefix}[{j}][{i}] = {prefix}[{i}][{j}];"));
-                }
+    // Sparse: the stored entries of the upper triangle only (their cost, not n²); dense: every
+    // entry, as the function writes them all.
+    let entries: Vec<(usize, usize, ExprId)> = if sparse {
+        equations.mass_matrix.upper().collect()
+    } else {
+        (0..n)
+            .flat_map(|i| (i..n).map(move |j| (i, j)))
+            .map(|(i, j)| (i, j, equations.mass_matrix.get(i, j)))
+            .collect()
+    };
+    // Entries of the full matrix written non-zero (those left to the bulk zeroing: the rest).
+    let mut written = 0;
+    for (i, j, expr) in entries {
+        let zero = equations.arena.is_zero(expr);
+        if zero && sparse {
+            continue;
+        }
+        written += if i == j { 1 } else { 2 };
+        assignments.push(Assignment {
+            expr,
+            target: format!("{prefix}[{i}][{j}]"),
+            comment: sources(
+                format!("M[{}, {}]", names[i], names[j]),
+                equations.mass_matrix_sources(i, j),
+            ),
+            heading: false,
+        });
+        if i != j {
+            if zero {
+                // A structural zero like any other (written as `0.0` or by the bulk zeroing).
+                assignments.push(Assignment {
+                    expr,
+                    target: format!("{prefix}[{j}][{i}]"),
+                    comment: None,
+                    heading: false,
+                });
+            } else {
+                mirror.push(format!("{prefix}[{j}][{i}] = {prefix}[{i}][{j}];"));
             }
         }
     }
     MassMatrixPlan {
         assignments,
         mirror,
-        implicit_zeros,
+        implicit_zeros: if sparse { n * n - written } else { 0 },
     }
 }
 
