@@ -16,7 +16,12 @@ use rand_chacha::ChaCha8Rng;
 
 /// Everything `evaluate` returns, flattened in a fixed order, with the lengths of the parts.
 fn roots(equations: &Equations) -> Vec<ExprId> {
-    let mut roots: Vec<ExprId> = equations.mass_matrix.iter().flatten().copied().collect();
+    let mut roots: Vec<ExprId> = equations
+        .mass_matrix
+        .to_rows()
+        .into_iter()
+        .flatten()
+        .collect();
     roots.extend_from_slice(&equations.k);
     roots.extend_from_slice(&equations.q);
     roots.extend_from_slice(&equations.c);
