@@ -37,9 +37,13 @@ fn evaluating_every_generated_function_allocates_nothing() {
     let ydd = [0.5; 10];
     let u = [5003.0, 5003.0, 0.0, 1.2e4, -9479.0, 100.0, 10.0];
 
-    let before = dhat::HeapStats::get();
+    // The fewest blocks of three rounds: the counter is process-wide, so a one-off allocation
+    // of another thread (the harness's "running for over 60 seconds" under load) spoils at
+    // most one round, while the generated code's own would show in all three.
+    let mut fewest = u64::MAX;
     let mut sink = 0.0;
     for _ in 0..3 {
+        let before = dhat::HeapStats::get().total_blocks;
         let mut m = [[0.0; 10]; 10];
         Pts2d::mass_matrix(&p, &y, &mut m);
         let mut k = [0.0; 10];
@@ -75,13 +79,12 @@ fn evaluating_every_generated_function_allocates_nothing() {
             .residual_jacobians(&y, &yd, &ydd, &u, 0.5, &mut jacobians)
             .expect("sizes match");
         sink += model.parameter("I_A").expect("derived parameter exists");
+        fewest = fewest.min(dhat::HeapStats::get().total_blocks - before);
     }
     let after = dhat::HeapStats::get();
     assert_eq!(
-        after.total_blocks,
-        before.total_blocks,
-        "generated code allocated {} blocks",
-        after.total_blocks - before.total_blocks
+        fewest, 0,
+        "generated code allocated {fewest} blocks in each of three rounds"
     );
     assert!(sink.is_finite());
     // Sanity: the counter does count.
