@@ -478,8 +478,8 @@ fn input_driven_slider_crank_agrees() {
 }
 
 /// The residual Jacobians of both models at `STATES` seeded states (coordinates ±0.5 of the
-/// reference, velocities ±2, accelerations ±10, inputs ±1e3, t in [0, 10)).
-fn jacobians_agree(spec: &str, generated: &dyn Multibody, seed: u64) {
+/// reference, velocities ±2, accelerations ±10, inputs ±`inputs`, t in [0, 10)).
+fn jacobians_agree(spec: &str, generated: &dyn Multibody, seed: u64, inputs: f64) {
     let generic = generic(spec);
     let dims = generated.dimensions();
     let (n, nu) = (dims.open_coordinates, dims.inputs);
@@ -495,7 +495,7 @@ fn jacobians_agree(spec: &str, generated: &dyn Multibody, seed: u64) {
             .collect();
         let yd: Vec<f64> = (0..n).map(|_| rng.random_range(-2.0..2.0)).collect();
         let ydd: Vec<f64> = (0..n).map(|_| rng.random_range(-10.0..10.0)).collect();
-        let u: Vec<f64> = (0..nu).map(|_| rng.random_range(-1e3..1e3)).collect();
+        let u: Vec<f64> = (0..nu).map(|_| rng.random_range(-inputs..inputs)).collect();
         let t = rng.random_range(0.0..10.0);
         generated
             .residual_jacobians(&y, &yd, &ydd, &u, t, &mut a)
@@ -524,11 +524,11 @@ fn kinematic_force_laws_agree_with_their_jacobians() {
     let spec = "specs/kinematic_force_laws.toml";
     let generated = kinematic_force_laws::AgreeKinematicForceLawsModel::new();
     agree(spec, &generated, 12);
-    jacobians_agree(spec, &generated, 13);
+    jacobians_agree(spec, &generated, 13, 1e3);
     let spec = "specs/kinematic_force_laws_by_hand.toml";
     let generated = kinematic_force_laws_by_hand::AgreeKinematicForceLawsByHandModel::new();
     agree(spec, &generated, 12);
-    jacobians_agree(spec, &generated, 13);
+    jacobians_agree(spec, &generated, 13, 1e3);
 }
 
 /// Issue 14's additions in one model (`specs/combined_features.toml`): spherical, universal,
@@ -544,50 +544,6 @@ fn combined_features_agree_with_their_jacobians() {
     assert!(generated.closures_depend_on_time());
     assert!(generated.closures_depend_on_inputs());
     agree(spec, &generated, 15);
-    let generic = generic(spec);
-    let dims = generated.dimensions();
-    let (n, nu) = (dims.open_coordinates, dims.inputs);
-    let mut reference = vec![0.0; n];
-    generated.reference_coordinates(&mut reference).unwrap();
-    let mut rng = ChaCha8Rng::seed_from_u64(16);
-    let mut a = mbs_runtime::ResidualJacobians::new(dims);
-    let mut b = mbs_runtime::ResidualJacobians::new(dims);
-    for state in 0..STATES {
-        let y: Vec<f64> = reference
-            .iter()
-            .map(|r| r + rng.random_range(-0.5..0.5))
-            .collect();
-        let yd: Vec<f64> = (0..n).map(|_| rng.random_range(-2.0..2.0)).collect();
-        let ydd: Vec<f64> = (0..n).map(|_| rng.random_range(-10.0..10.0)).collect();
-        // The table's commanded position, velocity and acceleration (m, m/s, m/s²).
-        let u: Vec<f64> = (0..nu).map(|_| rng.random_range(-0.5..0.5)).collect();
-        let t = rng.random_range(0.0..10.0);
-        generated
-            .residual_jacobians(&y, &yd, &ydd, &u, t, &mut a)
-            .unwrap();
-        generic
-            .residual_jacobians(&y, &yd, &ydd, &u, t, &mut b)
-            .unwrap();
-        assert_close(
-            spec,
-            "dr/dy",
-            state,
-            a.d_coordinates.as_slice(),
-            b.d_coordinates.as_slice(),
-        );
-        assert_close(
-            spec,
-            "dr/dyd",
-            state,
-            a.d_velocities.as_slice(),
-            b.d_velocities.as_slice(),
-        );
-        assert_close(
-            spec,
-            "dr/du",
-            state,
-            a.d_inputs.as_slice(),
-            b.d_inputs.as_slice(),
-        );
-    }
+    // The table's commanded position, velocity and acceleration within ±0.5 (m, m/s, m/s²).
+    jacobians_agree(spec, &generated, 16, 0.5);
 }
