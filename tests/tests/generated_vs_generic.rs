@@ -354,37 +354,7 @@ fn prescribed_motion_agrees_with_its_jacobians() {
     let spec = "specs/prescribed_motion.toml";
     let generated = prescribed_motion::AgreePrescribedMotionModel::new();
     agree(spec, &generated, 10);
-    let generic = generic(spec);
-    let dims = generated.dimensions();
-    let (n, nu) = (dims.open_coordinates, dims.inputs);
-    let mut reference = vec![0.0; n];
-    generated.reference_coordinates(&mut reference).unwrap();
-    let mut rng = ChaCha8Rng::seed_from_u64(11);
-    let mut a = mbs_runtime::ResidualJacobians::new(dims);
-    let mut b = mbs_runtime::ResidualJacobians::new(dims);
-    for state in 0..STATES {
-        let y: Vec<f64> = reference
-            .iter()
-            .map(|r| r + rng.random_range(-0.5..0.5))
-            .collect();
-        let yd: Vec<f64> = (0..n).map(|_| rng.random_range(-2.0..2.0)).collect();
-        let ydd: Vec<f64> = (0..n).map(|_| rng.random_range(-10.0..10.0)).collect();
-        let u: Vec<f64> = (0..nu).map(|_| rng.random_range(-1.0..1.0)).collect();
-        let t = rng.random_range(0.0..10.0);
-        generated
-            .residual_jacobians(&y, &yd, &ydd, &u, t, &mut a)
-            .unwrap();
-        generic
-            .residual_jacobians(&y, &yd, &ydd, &u, t, &mut b)
-            .unwrap();
-        for (what, x, z) in [
-            ("dr/dy", &a.d_coordinates, &b.d_coordinates),
-            ("dr/dyd", &a.d_velocities, &b.d_velocities),
-            ("dr/du", &a.d_inputs, &b.d_inputs),
-        ] {
-            assert_close(spec, what, state, x.as_slice(), z.as_slice());
-        }
-    }
+    jacobians_agree(spec, &generated, 11, 1.0);
 }
 
 /// `floor` and `mod` (a jointed rail in the kinematics, a sawtooth spring and a time
