@@ -503,13 +503,14 @@ impl<M: Multibody + ?Sized, E: Excitation, C: LoopClosure<M>> PartitionedSystem<
         let same = |a: &[f64], b: &[f64]| {
             a.len() == b.len() && a.iter().zip(b).all(|(p, q)| p.to_bits() == q.to_bits())
         };
+        let f = self.minimal();
+        let mut reused = false;
         if self.last_derivative.map(f64::to_bits) == Some(t.to_bits()) && same(x, &self.last_x) {
             // The same (t, x), but an excitation may have changed behind `&self` since (a
             // sampled controller's commands in a `Cell`, set between two integrations): the
             // inputs are asked again at the closed state, and the mechanical part is reused
             // only if they are bit for bit the same; the excitation's own derivatives are
             // always evaluated again (they may read such commands without passing them as u).
-            let f = self.minimal();
             self.excitation.inputs(
                 t,
                 self.closure.open_coordinates(),
@@ -517,25 +518,15 @@ impl<M: Multibody + ?Sized, E: Excitation, C: LoopClosure<M>> PartitionedSystem<
                 &x[2 * f..],
                 &mut self.u_closed,
             );
-            if same(&self.u_closed, &self.u) {
-                dx[..2 * f].copy_from_slice(&self.last_dx[..2 * f]);
-                self.excitation.extra_derivatives(
-                    t,
-                    self.closure.open_coordinates(),
-                    self.closure.open_velocities(),
-                    &x[2 * f..],
-                    &self.u,
-                    &mut dx[2 * f..],
-                );
-                ensure_finite("state derivative", dx, t)?;
-                self.last_dx.copy_from_slice(dx);
-                return Ok(());
-            }
+            reused = same(&self.u_closed, &self.u);
         }
-        self.close_and_evaluate(t, x)?;
-        let f = self.minimal();
-        dx[..f].copy_from_slice(&x[f..2 * f]);
-        self.closure.solve_accelerations(t, &mut dx[f..2 * f])?;
+        if reused {
+            dx[..2 * f].copy_from_slice(&self.last_dx[..2 * f]);
+        } else {
+            self.close_and_evaluate(t, x)?;
+            dx[..f].copy_from_slice(&x[f..2 * f]);
+            self.closure.solve_accelerations(t, &mut dx[f..2 * f])?;
+        }
         self.excitation.extra_derivatives(
             t,
             self.closure.open_coordinates(),
