@@ -7,7 +7,9 @@
 //! `C_d` there: the accepted state of the integrator ([`FixedPartitioning::anchor`], taken at
 //! every checkpoint of [`crate::PartitionedSystem`]; then the closure is a function of
 //! `(t, y)` and the anchor only, whatever was evaluated before), or else the last successful
-//! closure. From the predictor it runs a *simplified* Newton iteration with the origin's
+//! closure. Where the predicted move is small (within [`SIMPLIFIED_REACH`] of the pivot
+//! figure's scales; farther, full Newton runs from the predictor, as in
+//! [`crate::Partitioning`]) it runs a *simplified* Newton iteration with the origin's
 //! factors (no `C` and no LU per iteration): at most [`SIMPLIFIED_ITERATIONS`] steps, each of
 //! which must shrink the largest scaled residual `max |c_i| / s_i` by at least
 //! [`SIMPLIFIED_CONTRACTION`]; if one does not, it is undone and the iteration continues with
@@ -18,7 +20,9 @@
 //! solve per step), so that what is taken at the point reached is not off by the tolerance
 //! (full Newton's last, quadratic step lands far below it). At the converged configuration `C`
 //! is evaluated and `C_d` factored once: those factors give one last exact Newton correction
-//! (the dependent coordinates to rounding), `X` and `x_t`. A predictor that already satisfies
+//! (the dependent coordinates to rounding), `X` and `x_t`, and where the iteration stopped
+//! above [`SIMPLIFIED_FLOOR`] times the tolerance, `C` and its LU once more at the corrected
+//! point for `X` and `x_t`. A predictor that already satisfies
 //! the tolerance costs one `c`, one `C` and one LU; one simplified step adds one `c` and one
 //! triangular solve. The closing residual after the closure is that of the final exact
 //! correction from a point within the tolerance: quadratically below it (the chapter-5 run of
