@@ -1,7 +1,7 @@
 //! Looking a model's coordinates, inputs and outputs up by name, the reference minimal
 //! coordinates, the units of every column a run records (from the spec), and the spec names
 //! runtime errors use ([`ErrorNames`]: "closure `joint_1` (x)", "generalized force of `l_1`",
-//! "coordinate `theta`", never "row 2" or "k[6]").
+//! "coordinate `theta`", never "row 2" or "`k[6]`").
 //!
 //! ```
 //! # fn demo(model: &dyn mbs_runtime::Multibody) -> Result<(), mbs_runtime::RuntimeError> {
