@@ -78,14 +78,6 @@ struct Anchor<const N: usize, const F: usize, const Q: usize> {
     cd: Lu<Q>,
 }
 
-/// The dependent entries of `yb`, in the order of `dependent`.
-fn saved_dependent<const N: usize, const Q: usize>(
-    yb: &[f64; N],
-    dependent: &[usize; Q],
-) -> [f64; Q] {
-    dependent.map(|d| yb[d])
-}
-
 /// The largest scaled residual `max |c_i| / s_i` (NaN if any is NaN).
 fn scaled_residual<const Q: usize>(c: &[f64; Q], scales: &[f64; Q]) -> f64 {
     c.iter().zip(scales).fold(0.0, |m: f64, (v, s)| {
@@ -419,13 +411,8 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
             let near = (shifts.iter().zip(&self.figure_columns))
                 .fold(0.0_f64, |m, (s, scale)| m.max(s.abs() / scale))
                 <= SIMPLIFIED_REACH;
-            for ((&d, &origin), shift) in self
-                .dependent
-                .iter()
-                .zip(&saved_dependent(&saved, &self.dependent))
-                .zip(shifts)
-            {
-                self.yb[d] = origin + shift;
+            for (&d, shift) in self.dependent.iter().zip(shifts) {
+                self.yb[d] = saved[d] + shift;
             }
             let simplified = if near {
                 self.simplified_newton(model, t, use_anchor)
