@@ -136,6 +136,22 @@ pub(crate) fn max_abs(values: &[f64]) -> (usize, f64) {
         })
 }
 
+/// The closing condition with the largest scaled residual `|c_i| / scales_i` and that
+/// residual (the first NaN one, if any is NaN; `(0, 0)` for none).
+pub(crate) fn worst_scaled_residual(c: &[f64], scales: &[f64]) -> (usize, f64) {
+    c.iter()
+        .zip(scales)
+        .enumerate()
+        .fold((0, 0.0), |(bi, bv), (i, (v, s))| {
+            let r = v.abs() / s;
+            if r > bv || r.is_nan() {
+                (i, r)
+            } else {
+                (bi, bv)
+            }
+        })
+}
+
 /// The Newton decision on closing residuals `c` after `iterations` steps: `Ok(true)` when
 /// every `|c_i| ≤ tolerance · scales_i` ([`condition_scales`]), `Ok(false)` to take another
 /// step, and [`RuntimeError::ClosureNotConverged`] (naming the worst condition relative to
@@ -148,18 +164,7 @@ pub(crate) fn newton_converged(
     iterations: usize,
     time: f64,
 ) -> Result<bool, RuntimeError> {
-    let (worst, relative) =
-        c.iter()
-            .zip(scales)
-            .enumerate()
-            .fold((0, 0.0), |(bi, bv), (i, (v, s))| {
-                let r = v.abs() / s;
-                if r > bv || r.is_nan() {
-                    (i, r)
-                } else {
-                    (bi, bv)
-                }
-            });
+    let (worst, relative) = worst_scaled_residual(c, scales);
     let residual = c.get(worst).map_or(0.0, |v| v.abs());
     if relative <= options.tolerance {
         return Ok(true);

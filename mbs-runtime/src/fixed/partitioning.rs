@@ -80,10 +80,7 @@ struct Anchor<const N: usize, const F: usize, const Q: usize> {
 
 /// The largest scaled residual `max |c_i| / s_i` (NaN if any is NaN).
 fn scaled_residual<const Q: usize>(c: &[f64; Q], scales: &[f64; Q]) -> f64 {
-    c.iter().zip(scales).fold(0.0, |m: f64, (v, s)| {
-        let r = v.abs() / s;
-        if r.is_nan() || r > m { r } else { m }
-    })
+    crate::closed_loop::worst_scaled_residual(c, scales).1
 }
 
 /// The minimal and the dependent indices of `minimal` (flags of `N` coordinates), computed at
