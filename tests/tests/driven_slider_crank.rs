@@ -22,37 +22,19 @@ use mbs_runtime::{
     Multibody, MultiplierSystem, OdeSystem, PartitionedSystem, Partitioning,
 };
 
+mod slider_crank_motion;
+use slider_crank_motion::{L, R, crank};
+
 #[allow(dead_code)]
 mod driven {
     include!(concat!(env!("OUT_DIR"), "/agree_driven_slider_crank.rs"));
 }
 use driven::AgreeDrivenSliderCrankModel as Driven;
 
-// The spec's parameters.
-const R: f64 = 0.1;
-const L: f64 = 0.3;
-const OMEGA: f64 = 12.0;
-const B: f64 = 0.2;
-const NU: f64 = 5.0;
-
-/// `(φ, φ̇, φ̈)` at `t`.
-fn crank(t: f64) -> (f64, f64, f64) {
-    (
-        OMEGA * t + B * (NU * t).sin(),
-        OMEGA + B * NU * (NU * t).cos(),
-        -B * NU * NU * (NU * t).sin(),
-    )
-}
-
 /// The closed-form slider position (m), velocity (m/s) and acceleration (m/s²) at `t`.
 fn slider(t: f64) -> [f64; 3] {
     let (phi, phid, phidd) = crank(t);
-    let (s, c) = phi.sin_cos();
-    let w = (L * L - R * R * s * s).sqrt();
-    let x = R * c + w;
-    let x1 = -R * s - R * R * s * c / w;
-    let x2 = -R * c - R * R * (c * c - s * s) / w - R.powi(4) * s * s * c * c / w.powi(3);
-    [x, x1 * phid, x2 * phid * phid + x1 * phidd]
+    slider_crank_motion::slider(phi, phid, phidd)
 }
 
 fn generic() -> GenericModel {

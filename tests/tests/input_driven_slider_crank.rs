@@ -25,6 +25,9 @@ use mbs_runtime::{
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+mod slider_crank_motion;
+use slider_crank_motion::{L, R, crank, slider};
+
 #[allow(dead_code)]
 mod by_inputs {
     include!(concat!(
@@ -39,38 +42,11 @@ mod by_time {
 use by_inputs::AgreeInputDrivenSliderCrankModel as ByInputs;
 use by_time::AgreeDrivenSliderCrankModel as ByTime;
 
-// The parameters of both specs (driven_slider_crank.toml's motion).
-const R: f64 = 0.1;
-const L: f64 = 0.3;
-const OMEGA: f64 = 12.0;
-const B: f64 = 0.2;
-const NU: f64 = 5.0;
-
-/// `(φ, φ̇, φ̈)` at `t` (rad, rad/s, rad/s²).
-fn crank(t: f64) -> (f64, f64, f64) {
-    (
-        OMEGA * t + B * (NU * t).sin(),
-        OMEGA + B * NU * (NU * t).cos(),
-        -B * NU * NU * (NU * t).sin(),
-    )
-}
-
 /// The inputs `[T_p, u_phi, u_phid, u_phidd]` that command the crank of `crank(t)`, with no
 /// pendulum torque.
 fn command(t: f64) -> [f64; 4] {
     let (phi, phid, phidd) = crank(t);
     [0.0, phi, phid, phidd]
-}
-
-/// The closed-form slider position (m), velocity (m/s) and acceleration (m/s²) for a crank at
-/// `(φ, φ̇, φ̈)`.
-fn slider(phi: f64, phid: f64, phidd: f64) -> [f64; 3] {
-    let (s, c) = phi.sin_cos();
-    let w = (L * L - R * R * s * s).sqrt();
-    let x = R * c + w;
-    let x1 = -R * s - R * R * s * c / w;
-    let x2 = -R * c - R * R * (c * c - s * s) / w - R.powi(4) * s * s * c * c / w.powi(3);
-    [x, x1 * phid, x2 * phid * phid + x1 * phidd]
 }
 
 fn generic(spec: &str) -> GenericModel {
