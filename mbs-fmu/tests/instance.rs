@@ -112,9 +112,14 @@ fn co_simulation_reproduces_the_scenario_run_sample_for_sample() {
         Interface::CoSimulation,
     );
     let spec = mbs_spec::load(&workspace(spec_path)).unwrap();
-    let scenario = mbs_spec::scenario::load_scenarios(&workspace(scenario_file), &spec)
+    let mut scenario = mbs_spec::scenario::load_scenarios(&workspace(scenario_file), &spec)
         .unwrap()
         .remove(0);
+    // The co-simulation integrates an `auto` scenario with Dormand–Prince 5(4) (it has no
+    // switch to Radau5), where `mbs simulate` would pick DOP853 at this rtol: the reference
+    // run is asked for Dormand–Prince explicitly.
+    assert_eq!(scenario.integrator, mbs_spec::scenario::Integrator::Auto);
+    scenario.integrator = mbs_spec::scenario::Integrator::DormandPrince;
     let generic = GenericModel::new(&spec).unwrap();
     let run = mbs_runtime::simulate_scenario(&generic, &scenario, |_| {}).unwrap();
     i.enter_initialization_mode(None, 0.0, Some(scenario.t_end))

@@ -96,8 +96,9 @@ pub use fixed::{FixedMultibody, FixedPartitioning};
 pub use generic::{GenericError, GenericModel};
 #[cfg(feature = "std")]
 pub use integrate::{
-    Dop853, Dop853Options, DormandPrince, DormandPrinceOptions, IntegrationReport, IntegratorRun,
-    Method, Observer, Radau5, Radau5Options, Rk4, Sdirk3, SdirkOptions, Statistics, StepHook,
+    AUTO_DOP853_STABILITY, AUTO_DOP853_UP_TO_RTOL, Dop853, Dop853Options, DormandPrince,
+    DormandPrinceOptions, IntegrationReport, IntegratorRun, Method, Observer, Radau5,
+    Radau5Options, Rk4, Sdirk3, SdirkOptions, Statistics, StepHook, auto_explicit_method,
     integrate_sampled, integrate_sampled_with_steps,
 };
 #[cfg(feature = "std")]

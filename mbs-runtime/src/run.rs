@@ -833,7 +833,8 @@ mod tests {
         );
         let report = integration.report.unwrap();
         assert_eq!(report.runs.len(), 1, "{}", report.reason);
-        assert_eq!(report.runs[0].method, Method::DormandPrince);
+        // rtol 1e-10 and ρ · 10 ms = 0.2 (ω = 20 rad/s): auto's explicit method is DOP853.
+        assert_eq!(report.runs[0].method, Method::Dop853);
         assert!(report.reason.contains("did not fire"), "{}", report.reason);
         // An observer's error stops the run.
         let stopped = observe_scenario(&model, &scenario, |sample| {

@@ -318,7 +318,8 @@ impl From<FormulationArg> for Formulation {
 /// `--integrator` values.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum IntegratorArg {
-    /// Dormand–Prince 5(4), switching to Radau IIA 5 when its stiffness test fires.
+    /// DOP853 (Dormand–Prince 5(4) at loose tolerances or on a model stiff on the sample
+    /// grid), switching to Radau IIA 5 when its stiffness test fires.
     Auto,
     /// Dormand–Prince 5(4) (explicit) throughout.
     Dopri5,
@@ -364,16 +365,18 @@ pub struct SimulateArgs {
     /// How the closed loops are handled.
     #[arg(long, value_enum, default_value_t = FormulationArg::Partitioned)]
     pub formulation: FormulationArg,
-    /// The integrator: `auto` runs Dormand–Prince 5(4) and switches to Radau IIA 5 when the
-    /// step size is limited by stability (a stiff coupling, e.g. `--set k_A=1e12`).
+    /// The integrator: `auto` runs DOP853 (Dormand–Prince 5(4) at rtol above 1e-7, or when
+    /// the model is stiff on the sample grid) and switches to Radau IIA 5 when the step size
+    /// is limited by stability (a stiff coupling, e.g. `--set k_A=1e12`).
     #[arg(long, value_enum, default_value_t = IntegratorArg::Auto)]
     pub integrator: IntegratorArg,
-    /// Relative tolerance of the integrator's error control, per state component.
-    #[arg(long, default_value_t = 1e-10, allow_negative_numbers = true)]
+    /// Relative tolerance of the integrator's error control, per state component (the
+    /// default gives the comfort figures to ~1e-9 mg, see the README).
+    #[arg(long, default_value_t = crate::simulation::DEFAULT_RTOL, allow_negative_numbers = true)]
     pub rtol: f64,
     /// Absolute tolerance of the integrator's error control (m, rad, m/s, rad/s, filter
     /// states).
-    #[arg(long, default_value_t = 1e-12, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = crate::simulation::DEFAULT_ATOL, allow_negative_numbers = true)]
     pub atol: f64,
     /// Print the summary as one JSON object.
     #[arg(long)]

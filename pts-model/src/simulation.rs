@@ -1,19 +1,24 @@
 //! The chapter-5 run: start from the static equilibrium of the Eq. 4 inputs, integrate the
 //! closed-loop model under the [`RailDisturbance`] with the chosen [`Method`] (by default
-//! `auto`: Dormand–Prince 5(4), switching to Radau IIA 5 if its stiffness test fires, as it
-//! does for practically rigid couplings such as `k_A = 1e12`) and dense output, and record at
+//! `auto`: DOP853 at the default tolerances, Dormand–Prince 5(4) where the model is stiff on
+//! the sample grid, switching to Radau IIA 5 if the stiffness test fires, as it does for
+//! practically rigid couplings such as `k_A = 1e12`; [`mbs_runtime::auto_explicit_method`])
+//! and dense output, and record at
 //! every output sample the open-loop state, the disturbances, the cabin acceleration and the
 //! closing residuals. The comfort summary ([`ComfortSummary`]) is taken over every accepted
 //! step of the integrator that ran, not from the samples, so it does not depend on `--rate`.
 //!
 //! # Tolerances
-//! The default `rtol = 1e-10`, `atol = 1e-12` (state units: m, rad, m/s, rad/s, filter
-//! states) resolve the smallest motions that matter: the frame's rotation is ~2e-3 rad and the
-//! cabin's displacement ~1e-3 m, so 1e-12 absolute is nine digits below them, and the cabin
-//! acceleration (~0.1 m/s², the second derivative of the motion) keeps ~8 significant digits.
-//! That is what lets the two formulations and the two solvers agree to 1e-8, far below the
-//! 0.1 mg the figures can show; looser tolerances move the peak of `|a|` visibly only above
-//! rtol ~ 1e-6.
+//! The default [`DEFAULT_RTOL`] `= 1e-8`, [`DEFAULT_ATOL`] `= 1e-10` (state units: m, rad, m/s,
+//! rad/s, filter states), with `auto` running DOP853 at them, give the comfort figures at the
+//! floor of their own accuracy: against DOP853 at rtol 1e-13 they are off by 7.0e-10 mg
+//! (3.4e-11 relative), as much as Dormand–Prince 5(4) at rtol 1e-10 (5.8e-10 mg), the default
+//! before, with 2.2× fewer right-hand sides and 5.6× fewer steps (README, "Chapter 5 at the
+//! accuracy of the default"). The frame's rotation is ~2e-3 rad and the cabin's displacement
+//! ~1e-3 m, so 1e-10 absolute is seven digits below them. That is what lets the two
+//! formulations and the two solvers agree to 1e-8 on the figures, far below the 0.1 mg they
+//! can show; looser tolerances move the peak of `|a|` visibly only above rtol ~ 1e-6. The
+//! loops are closed to the closure's own tolerance at every sample, whatever the integrator's.
 
 use std::time::Instant;
 
@@ -54,16 +59,22 @@ pub struct SimulationOptions {
     pub integrator: Method,
 }
 
+/// The default relative tolerance of [`SimulationOptions`] and `pts simulate` (module docs).
+pub const DEFAULT_RTOL: f64 = 1e-8;
+
+/// The default absolute tolerance (state units: m, rad, m/s, rad/s, filter states).
+pub const DEFAULT_ATOL: f64 = 1e-10;
+
 impl Default for SimulationOptions {
-    /// The paper's run: 0–10 s, 1 kHz, partitioned, `rtol = 1e-10`, `atol = 1e-12`, the
+    /// The paper's run: 0–10 s, 1 kHz, partitioned, [`DEFAULT_RTOL`], [`DEFAULT_ATOL`], the
     /// integrator chosen automatically.
     fn default() -> Self {
         SimulationOptions {
             t_end: crate::paper::SCENARIO_DURATION_S,
             rate_hz: 1000.0,
             formulation: Formulation::Partitioned,
-            relative_tolerance: 1e-10,
-            absolute_tolerance: 1e-12,
+            relative_tolerance: DEFAULT_RTOL,
+            absolute_tolerance: DEFAULT_ATOL,
             integrator: Method::Auto,
         }
     }

@@ -1,5 +1,5 @@
-//! The chapter-5 scenario with DOP853 against Dormand–Prince 5(4), both at the default
-//! tolerances (rtol 1e-10, atol 1e-12): the same comfort figures (peak, peak 5–10 s, RMS 5–10 s
+//! The chapter-5 scenario with DOP853 against Dormand–Prince 5(4), both at rtol 1e-10,
+//! atol 1e-12 (the default before it became 1e-8 / 1e-10 with DOP853): the same comfort figures (peak, peak 5–10 s, RMS 5–10 s
 //! within 1e-8 relative), the same samples, the loops closed at every sample, and fewer steps.
 
 use mbs_runtime::Method;
@@ -11,6 +11,8 @@ fn run(integrator: Method) -> Trajectory {
     let options = SimulationOptions {
         formulation: Formulation::Partitioned,
         integrator,
+        relative_tolerance: 1e-10,
+        absolute_tolerance: 1e-12,
         ..SimulationOptions::default()
     };
     simulate(&model, &options, |_| {})

@@ -72,12 +72,18 @@ fn both_formulations_keep_the_loops_closed_and_agree() {
 #[test]
 fn the_fixed_size_closure_gives_the_same_trajectory() {
     let model = generated_model();
+    // At rtol 1e-10, atol 1e-12, where the bounds below were measured: at the default
+    // 1e-8 / 1e-10 the two closures' rounding differences flip a step-size decision of the
+    // controller within the horizon, and from there the runs differ by the integration error
+    // (measured 2.1e-12 m, 3.5e-9 m/s²), which says nothing about the closures.
     let options = SimulationOptions {
         t_end: HORIZON_S,
+        relative_tolerance: 1e-10,
+        absolute_tolerance: 1e-12,
         ..SimulationOptions::default()
     };
     let fixed = pts_model::simulation::simulate_fixed(&model, &options, |_| {}).unwrap();
-    let dynamic = run(Formulation::Partitioned);
+    let dynamic = simulate(&model, &options, |_| {}).unwrap();
     assert_closed(&fixed, "fixed-size closure");
     assert_eq!(fixed.samples.len(), dynamic.samples.len());
     let (mut dy, mut da): (f64, f64) = (0.0, 0.0);

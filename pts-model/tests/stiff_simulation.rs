@@ -10,12 +10,20 @@ use pts_model::solver::generated_model;
 /// milliseconds); 0.05 s covers 50 output samples.
 const HORIZON_S: f64 = 0.05;
 
+/// The tolerances the agreements below were measured and bounded at (tighter than the
+/// default 1e-8 / 1e-10, so that the integrators' own errors stay below the stiff couplings'
+/// rounding noise they bound).
+const RTOL: f64 = 1e-10;
+const ATOL: f64 = 1e-12;
+
 fn run(setting: (&str, f64), integrator: Method) -> Trajectory {
     let mut model = generated_model();
     model.set_parameter(setting.0, setting.1).unwrap();
     let options = SimulationOptions {
         t_end: HORIZON_S,
         integrator,
+        relative_tolerance: RTOL,
+        absolute_tolerance: ATOL,
         ..SimulationOptions::default()
     };
     simulate_fixed(&model, &options, |_| {}).unwrap_or_else(|e| {
@@ -166,7 +174,8 @@ fn auto_switches_to_radau5_for_rigid_actuators_and_says_why() {
     let radau = run(("k_A", 1e12), Method::Radau5);
     let diff = max_difference_mg(&auto, &radau);
     assert!(diff < 1e-3, "auto vs radau5: {diff:e} mg");
-    // The default scenario stays explicit.
+    // The default scenario stays explicit, with DOP853 (ρ = 690 1/s at 1 kHz samples: within
+    // DOP853's stability bound on the sample grid).
     let nominal = run(("k_A", 1e6), Method::Auto);
     assert_eq!(
         nominal.integration.runs.len(),
@@ -174,7 +183,37 @@ fn auto_switches_to_radau5_for_rigid_actuators_and_says_why() {
         "{}",
         nominal.integration.reason
     );
-    assert_eq!(nominal.integration.runs[0].method, Method::DormandPrince);
+    assert_eq!(nominal.integration.runs[0].method, Method::Dop853);
+}
+
+#[test]
+fn at_the_default_tolerances_auto_takes_rigid_actuators_from_dopri5_to_radau5() {
+    // k_A = 1e12 (ρ = 3e5 1/s): stiff on the 1 kHz sample grid, so auto starts with
+    // Dormand–Prince 5(4), whose stiffness test hands over to Radau5 within the first steps
+    // (DOP853 ran into its step limit here, see `mbs_runtime::auto_explicit_method`).
+    let mut model = generated_model();
+    model.set_parameter("k_A", 1e12).unwrap();
+    let options = SimulationOptions {
+        t_end: HORIZON_S,
+        ..SimulationOptions::default()
+    };
+    let auto = simulate_fixed(&model, &options, |_| {}).unwrap();
+    let methods: Vec<Method> = auto.integration.runs.iter().map(|r| r.method).collect();
+    assert_eq!(
+        methods,
+        [Method::DormandPrince, Method::Radau5],
+        "{}",
+        auto.integration.reason
+    );
+    assert!(
+        auto.integration.runs[0].to < 1e-3,
+        "{}",
+        auto.integration.reason
+    );
+    assert_eq!(auto.samples.len(), 51);
+    for s in &auto.samples {
+        assert!(s.closing_residual <= 1e-10, "closing residual at {}", s.t);
+    }
 }
 
 #[test]

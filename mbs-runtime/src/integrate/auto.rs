@@ -1,25 +1,36 @@
-//! The integrator a user does not have to choose: explicit Dormand–Prince 5(4) while the step
-//! size is limited by accuracy, Radau IIA 5 from the moment it is limited by stability.
+//! The integrator a user does not have to choose: an explicit Dormand–Prince pair while the
+//! step size is limited by accuracy, Radau IIA 5 from the moment it is limited by stability.
 //!
 //! [`integrate_sampled`] runs the chosen [`Method`]; with [`Method::Auto`] it estimates the
-//! spectral radius `ρ` of the Jacobian at the start (forward differences, `n + 1` right-hand
-//! sides, eigenvalues by Schur), starts with [`DormandPrince`] and its stiffness test on
-//! (Hairer's `h |λ| > 3.25`, or `h ρ > 1`, on 15 accepted steps, see
-//! [`DormandPrinceOptions::stop_when_stiff`]) and, when the test fires, continues from that
-//! state and time with [`Radau5`] on the same sample grid. If Dormand–Prince fails before
-//! the test fires (its step shrinking to nothing, a loop it cannot close at a trial state), the
-//! run continues with Radau5 from the last accepted step, and the report says why. The switch is one way: a model that
-//! is stiff once (a stiff coupling) stays stiff; switching back, as LSODA does, would pay off
-//! only for transients that are stiff for a while, which the models here do not have.
+//! spectral radius `ρ` of the Jacobian at the start (the system's exact Jacobian if it has
+//! one, else forward differences, `n + 1` right-hand sides; eigenvalues by Schur), picks the
+//! explicit method ([`auto_explicit_method`]), runs it with its stiffness test on (Hairer's
+//! `h |λ| > 3.25` for Dormand–Prince 5(4), `> 6.1` for DOP853, or `h ρ` beyond the method's
+//! stability bound, on 15 accepted steps, see [`DormandPrinceOptions::stop_when_stiff`]) and,
+//! when the test fires, continues from that state and time with [`Radau5`] on the same sample
+//! grid. If the explicit method fails before the test fires (its step shrinking to nothing,
+//! a loop it cannot close at a trial state), the run continues with Radau5 from the last
+//! sample, and the report says why. The switch is one way: a model that is stiff once (a
+//! stiff coupling) stays stiff; switching back, as LSODA does, would pay off only for
+//! transients that are stiff for a while, which the models here do not have.
 //! The [`IntegrationReport`] says which integrator ran over which interval, why, and its work.
 //!
-//! Auto starts with Dormand–Prince 5(4) at every tolerance, not with DOP853
-//! ([`Method::Dop853`], chosen explicitly): on the chapter-5 scenario at the default
-//! rtol 1e-10 DOP853 takes 11 005 steps against 29 667 but 165 548 right-hand sides against
-//! 178 334 (−7 %), and the right-hand side (the loop closure and the reduced solve) is what
-//! costs, so it can save at most about those 7 % of the time; at looser tolerances its eighth
-//! order gains less. (DOP853 has its own stiffness test for `stop_when_stiff`; auto's switch to
-//! Radau5 was tuned on Dormand–Prince 5(4)'s, `pts-model/tests/stiff_simulation.rs`.)
+//! # The explicit method
+//! DOP853 at `rtol ≤ 1e-7` ([`AUTO_DOP853_UP_TO_RTOL`]), Dormand–Prince 5(4) above. On the
+//! chapter-5 scenario of pts2d (README, "Chapter 5 at the accuracy of the default") DOP853 at
+//! rtol 1e-8 gives the comfort figures as accurately as Dormand–Prince 5(4) at 1e-10 (7.0e-10
+//! against 5.8e-10 mg from a 1e-13 reference) with 79 553 right-hand sides against 178 350
+//! and 5 278 steps against 29 667; at rtol 1e-7 the two pairs cost about the same (55 655 and
+//! 46 364 right-hand sides) and above it the fifth-order pair is cheaper, as Hairer advises.
+//!
+//! Auto runs Dormand–Prince 5(4) also where `ρ` times the sample interval exceeds DOP853's
+//! stability bound ([`AUTO_DOP853_STABILITY`]): such a model is stiff on the scale the user
+//! samples, and there DOP853's steps can stay accuracy-limited far below its stability bound
+//! for long (the loop closure's rounding times a stiffness of 1e12 N/m is noise in the
+//! forces), so that its stiffness test does not fire: pts2d with `k_A = 1e12` (`ρ = 3e5 1/s`,
+//! 1 kHz samples) ran DOP853 into its step limit at t = 0.38 s with 24 % of the trials
+//! rejected, while Dormand–Prince 5(4)'s test fires after 14 steps and Radau5 finishes the
+//! 10 s in 0.35 s (`pts-model/tests/stiff_simulation.rs`).
 
 use nalgebra::DMatrix;
 
@@ -224,12 +235,17 @@ fn run_sampled<S: OdeSystem + ?Sized>(
         }),
         Method::DormandPrince | Method::Dop853 | Method::Auto => {
             let auto = method == Method::Auto;
-            // Auto starts with Dormand–Prince 5(4) at every tolerance (see the module docs).
-            let explicit_method = if auto { Method::DormandPrince } else { method };
             let (rho, probe) = if auto {
                 spectral_radius(system, t0, x)?
             } else {
                 (0.0, 0)
+            };
+            // Auto's explicit method: DOP853 at tight tolerances on a model that is not stiff
+            // on the sample grid, else Dormand–Prince 5(4) (see the module docs).
+            let explicit_method = if auto {
+                auto_explicit_method(rtol, rho, sample_interval)
+            } else {
+                method
             };
             let options = DormandPrinceOptions {
                 stop_when_stiff: auto,
@@ -326,6 +342,37 @@ fn run_sampled<S: OdeSystem + ?Sized>(
             };
             Ok(IntegrationReport { runs, reason })
         }
+    }
+}
+
+/// Auto runs DOP853 as its explicit method at relative tolerances up to this one (and
+/// Dormand–Prince 5(4) above it; see the module docs for the measurements behind it).
+pub const AUTO_DOP853_UP_TO_RTOL: f64 = 1e-7;
+
+/// DOP853's stability boundary on the negative real axis, `h |λ| ≈ 6.1` (Hairer's stiffness
+/// threshold in `dop853.f`): auto runs DOP853 only where `ρ · sample interval` is within it,
+/// i.e. where the explicit method could take steps as long as the samples.
+pub const AUTO_DOP853_STABILITY: f64 = 6.1;
+
+/// The explicit method [`Method::Auto`] starts with at relative tolerance `rtol`, for a model
+/// whose Jacobian has spectral radius `rho` (1/s) at the start, sampled every
+/// `sample_interval` (s): [`Method::Dop853`] when `rtol ≤` [`AUTO_DOP853_UP_TO_RTOL`] and
+/// `rho · sample_interval ≤` [`AUTO_DOP853_STABILITY`], else [`Method::DormandPrince`], whose
+/// stiffness test hands a stiff model over to Radau IIA 5 early.
+///
+/// ```
+/// use mbs_runtime::{Method, auto_explicit_method};
+/// // pts2d's chapter-5 run: ρ = 690 1/s sampled at 1 kHz, rtol 1e-8.
+/// assert_eq!(auto_explicit_method(1e-8, 690.0, 1e-3), Method::Dop853);
+/// // The same with practically rigid actuators (k_A = 1e12): ρ = 3e5 1/s.
+/// assert_eq!(auto_explicit_method(1e-8, 3e5, 1e-3), Method::DormandPrince);
+/// assert_eq!(auto_explicit_method(1e-5, 690.0, 1e-3), Method::DormandPrince);
+/// ```
+pub fn auto_explicit_method(rtol: f64, rho: f64, sample_interval: f64) -> Method {
+    if rtol <= AUTO_DOP853_UP_TO_RTOL && rho * sample_interval <= AUTO_DOP853_STABILITY {
+        Method::Dop853
+    } else {
+        Method::DormandPrince
     }
 }
 

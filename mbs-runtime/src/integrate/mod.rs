@@ -27,7 +27,8 @@ mod rk4;
 mod sdirk;
 
 pub use auto::{
-    IntegrationReport, IntegratorRun, Method, integrate_sampled, integrate_sampled_with_steps,
+    AUTO_DOP853_STABILITY, AUTO_DOP853_UP_TO_RTOL, IntegrationReport, IntegratorRun, Method,
+    auto_explicit_method, integrate_sampled, integrate_sampled_with_steps,
 };
 pub use dop853::{Dop853, Dop853Options};
 pub use dopri5::{DormandPrince, DormandPrinceOptions, Statistics};
