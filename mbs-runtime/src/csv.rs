@@ -73,15 +73,17 @@ pub fn write_csv<M: Multibody + ?Sized, W: Write>(
     Ok(())
 }
 
-/// `v` in the shortest form that reads back as the same `f64`: plain between 1e-4 and 1e15
-/// in magnitude (and for zero), with an exponent otherwise (`-2.27e-15`, not 0.000…).
+/// `v` in the shortest form that reads back as the same `f64` (`zmij`'s Schubfach, which
+/// the CSV writers use for its speed: ~50 ns a number against ~200 ns for `{:e}`, measured on
+/// 160 000 numbers): plain for moderate magnitudes (`0.125`, `70.22483945208023`), with an
+/// exponent otherwise (`-2.2737367544323206e-15`, `3e+20`); `NaN`, `inf`, `-inf` as Rust
+/// writes them.
 pub fn push_number(line: &mut String, v: f64) {
-    use std::fmt::Write as _;
-    let a = v.abs();
-    if v == 0.0 || (1e-4..1e15).contains(&a) || !v.is_finite() {
-        let _ = write!(line, "{v}");
+    if v.is_finite() {
+        line.push_str(zmij::Buffer::new().format_finite(v));
     } else {
-        let _ = write!(line, "{v:e}");
+        use std::fmt::Write as _;
+        let _ = write!(line, "{v}");
     }
 }
 
@@ -99,6 +101,10 @@ mod tests {
             123456.789,
             3e20,
             -7.5,
+            5e-324,
+            f64::MAX,
+            -0.0,
+            70.22483945208023,
         ] {
             let mut s = String::new();
             push_number(&mut s, v);
@@ -107,5 +113,13 @@ mod tests {
         let mut s = String::new();
         push_number(&mut s, -2.2737367544323206e-15);
         assert_eq!(s, "-2.2737367544323206e-15");
+        for (v, text) in [(0.125, "0.125"), (f64::NAN, "NaN"), (f64::NEG_INFINITY, "-inf")] {
+            let mut s = String::new();
+            push_number(&mut s, v);
+            assert_eq!(s, text);
+        }
+        let mut s = String::new();
+        push_number(&mut s, -0.0);
+        assert!(s.parse::<f64>().unwrap().is_sign_negative(), "{s}");
     }
 }

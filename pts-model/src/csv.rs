@@ -1,12 +1,14 @@
 //! The scenario's time series as CSV: one header line, one row per output sample, SI units.
 //!
 //! Written by hand rather than with the `csv` crate: every field is a number (no quoting or
-//! escaping can arise), and Rust's `{}` / `{:e}` formatting of `f64` is the shortest
-//! representation that parses back to the same value, so the file is exact and deterministic.
-//! Time is written plainly (`0.125`), everything else in scientific notation (`5.2e-8`): the
-//! columns span 1e-29 to 1e4.
+//! escaping can arise), each in the shortest representation that parses back to the same
+//! value ([`mbs_runtime::csv::push_number`], as `mbs simulate` writes its CSV), so the file is
+//! exact and deterministic: plain for moderate magnitudes (`0.125`), with an exponent for the
+//! small ones (`5.2e-8`; the columns span 1e-29 to 1e4).
 
 use std::io::Write;
+
+use mbs_runtime::csv::push_number;
 
 use crate::simulation::Sample;
 
@@ -41,20 +43,23 @@ pub fn write_samples<W: Write + ?Sized>(
         })
         .collect::<Result<_, _>>()?;
     writeln!(writer, "{HEADER}")?;
+    let mut line = String::new();
     for s in samples {
-        write!(writer, "{}", s.t)?;
-        for &i in &columns {
-            write!(writer, ",{:e}", s.coordinates[i])?;
-        }
-        writeln!(
-            writer,
-            ",{:e},{:e},{:e},{:e},{:e}",
+        line.clear();
+        push_number(&mut line, s.t);
+        let rest = columns.iter().map(|&i| s.coordinates[i]).chain([
             s.disturbance_torque,
             s.disturbance_force,
             s.cabin_acceleration[0],
             s.cabin_acceleration[1],
-            s.abs_acc_mg()
-        )?;
+            s.abs_acc_mg(),
+        ]);
+        for v in rest {
+            line.push(',');
+            push_number(&mut line, v);
+        }
+        line.push('\n');
+        writer.write_all(line.as_bytes())?;
     }
     Ok(())
 }
