@@ -726,13 +726,22 @@ impl<const N: usize, const F: usize, const Q: usize, const U: usize> FixedPartit
                 }
             }
         }
+        // The lower triangle (what the LDLᵀ of `solve_accelerations` reads), mirrored: half
+        // the products of the full matrix, and `Jᵀ M J` exactly symmetric.
         self.m_red = m_ii;
         for (a, m_red_a) in self.m_red.iter_mut().enumerate() {
             for r in 0..Q {
                 // (M_id X)_{a,·} = Σ_r M_di[r][a] X_{r,·} (M symmetric), (Xᵀ G)_{a,·} = Σ_r X_{r,a} G_{r,·}.
                 let (m_ra, x_ra) = (m_di[r][a], self.x[r][a]);
-                for ((v, &x), &gv) in m_red_a.iter_mut().zip(&self.x[r]).zip(&g[r]) {
+                for ((v, &x), &gv) in m_red_a[..=a].iter_mut().zip(&self.x[r]).zip(&g[r]) {
                     *v += m_ra * x + x_ra * gv;
+                }
+            }
+        }
+        for a in 0..F {
+            for b in 0..F {
+                if b > a {
+                    self.m_red[a][b] = self.m_red[b][a];
                 }
             }
         }

@@ -429,12 +429,16 @@ impl Dop853 {
         h: f64,
         into: usize,
     ) -> Result<(), RuntimeError> {
-        for i in 0..self.y.len() {
-            let mut s = 0.0;
-            for &(j, a) in A[into] {
-                s += a * self.k[j][i];
+        // Σ_j a_j k_j accumulated in `stage` one slope at a time (contiguous rows, no index
+        // checks inside), in the same order per component as a sum over j: the same numbers.
+        self.stage.fill(0.0);
+        for &(j, a) in A[into] {
+            for (s, &k) in self.stage.iter_mut().zip(&self.k[j]) {
+                *s += a * k;
             }
-            self.stage[i] = self.y[i] + h * s;
+        }
+        for (s, &y) in self.stage.iter_mut().zip(&self.y) {
+            *s = y + h * *s;
         }
         system.derivative(t + C[into] * h, &self.stage, &mut self.k[into])?;
         self.stats.evaluations += 1;
@@ -453,12 +457,14 @@ impl Dop853 {
             self.stage(system, t, h, into)?;
         }
         std::mem::swap(&mut self.stage, &mut self.stage12);
-        for i in 0..self.y.len() {
-            let mut s = 0.0;
-            for &(j, b) in &B {
-                s += b * self.k[j][i];
+        self.y_new.fill(0.0);
+        for &(j, b) in &B {
+            for (s, &k) in self.y_new.iter_mut().zip(&self.k[j]) {
+                *s += b * k;
             }
-            self.y_new[i] = self.y[i] + h * s;
+        }
+        for (s, &y) in self.y_new.iter_mut().zip(&self.y) {
+            *s = y + h * *s;
         }
         Ok(())
     }
