@@ -190,7 +190,16 @@ pub fn run_one(
             bar.inc(1);
         }
     })
-    .map_err(|e| CliError::Failed(format!("scenario `{}`: {e}", scenario.name)))?;
+    .map_err(|e| {
+        // The library's advice names its Rust API; a scenario's way out is its own key.
+        let hint = if e.degenerate_partition().is_some() && !scenario.repartition {
+            "; in this scenario: drop `repartition = false` (re-partitioning during the run is \
+             the default), or set `formulation = \"multipliers\"`"
+        } else {
+            ""
+        };
+        CliError::Failed(format!("scenario `{}`: {e}{hint}", scenario.name))
+    })?;
     if let Some(bar) = bar {
         bar.finish_and_clear();
     }

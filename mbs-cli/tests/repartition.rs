@@ -113,7 +113,8 @@ fn the_rocker_four_bar_is_re_partitioned_at_its_dead_centre_and_matches_the_mult
     assert!(
         stderr.contains("scenario `swing_kept`")
             && stderr.contains("another assembly branch")
-            && stderr.contains("the partition degenerated"),
+            && stderr.contains("the partition degenerated")
+            && stderr.contains("in this scenario: drop `repartition = false`"),
         "{stderr}"
     );
     // Complete or absent: no half-written CSV of the failed run.

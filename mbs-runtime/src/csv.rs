@@ -113,7 +113,11 @@ mod tests {
         let mut s = String::new();
         push_number(&mut s, -2.2737367544323206e-15);
         assert_eq!(s, "-2.2737367544323206e-15");
-        for (v, text) in [(0.125, "0.125"), (f64::NAN, "NaN"), (f64::NEG_INFINITY, "-inf")] {
+        for (v, text) in [
+            (0.125, "0.125"),
+            (f64::NAN, "NaN"),
+            (f64::NEG_INFINITY, "-inf"),
+        ] {
             let mut s = String::new();
             push_number(&mut s, v);
             assert_eq!(s, text);

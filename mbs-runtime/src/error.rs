@@ -459,6 +459,18 @@ pub(crate) fn conditioning(matrix: nalgebra::DMatrix<f64>) -> f64 {
 }
 
 impl RuntimeError {
+    /// The degenerated partition this error reports, if any (a coordinate-partitioning
+    /// closure's dependent block (nearly) singular): callers that know how the run was set up
+    /// can add their own way out (`mbs simulate`: the scenario's `repartition`).
+    pub fn degenerate_partition(&self) -> Option<&DegeneratePartition> {
+        match self {
+            RuntimeError::ClosureNotConverged { partition, .. }
+            | RuntimeError::SingularClosingJacobian { partition, .. } => partition.as_ref(),
+            RuntimeError::StalledAtDegeneratePartition { partition, .. } => Some(partition),
+            _ => None,
+        }
+    }
+
     /// Attach the conditioning `ratio()` of the closing Jacobian to a
     /// [`RuntimeError::ClosureNotConverged`]; other errors pass unchanged.
     pub(crate) fn with_conditioning(self, ratio: impl FnOnce() -> f64) -> Self {
