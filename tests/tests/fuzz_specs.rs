@@ -36,17 +36,21 @@ const TIME_LIMIT: Duration = Duration::from_secs(60);
 /// the state, named kinematic quantities, prescribed and driven coordinates, distance
 /// closures, periodic rails, spatial joints) is in at least one of them, so the mutations
 /// reach its checks.
-const CORPUS: [&str; 15] = [
+const CORPUS: [&str; 19] = [
     include_str!("../../pts-model/specs/pts2d.toml"),
+    include_str!("../specs/combined_features.toml"),
     include_str!("../specs/distance_pendulum.toml"),
     include_str!("../specs/double_pendulum.toml"),
     include_str!("../specs/driven_guides.toml"),
     include_str!("../specs/driven_slider_crank.toml"),
     include_str!("../specs/force_laws.toml"),
+    include_str!("../specs/input_driven_slider_crank.toml"),
     include_str!("../specs/kinematic_force_laws.toml"),
+    include_str!("../specs/kinematic_force_laws_by_hand.toml"),
     include_str!("../specs/periodic_rail.toml"),
     include_str!("../specs/prescribed_motion.toml"),
     include_str!("../specs/pts2d_frames.toml"),
+    include_str!("../specs/rocker_four_bar.toml"),
     include_str!("../specs/slider_crank.toml"),
     include_str!("../specs/spatial_bushings.toml"),
     include_str!("../specs/spatial_double_pendulum.toml"),
