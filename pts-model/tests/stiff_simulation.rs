@@ -152,16 +152,16 @@ fn between_checkpoints_the_right_hand_side_is_one_function_of_the_state() {
     }
 }
 
+/// The integrators `run` went through, in order, are `expected`.
+fn assert_integrators(run: &Trajectory, expected: &[Method]) {
+    let methods: Vec<Method> = run.integration.runs.iter().map(|r| r.method).collect();
+    assert_eq!(methods, expected, "{}", run.integration.reason);
+}
+
 #[test]
 fn auto_switches_to_radau5_for_rigid_actuators_and_says_why() {
     let auto = run(("k_A", 1e12), Method::Auto);
-    let methods: Vec<Method> = auto.integration.runs.iter().map(|r| r.method).collect();
-    assert_eq!(
-        methods,
-        [Method::DormandPrince, Method::Radau5],
-        "{}",
-        auto.integration.reason
-    );
+    assert_integrators(&auto, &[Method::DormandPrince, Method::Radau5]);
     assert!(
         auto.integration.reason.contains("stiffness test fired"),
         "{}",
@@ -198,13 +198,7 @@ fn at_the_default_tolerances_auto_takes_rigid_actuators_from_dopri5_to_radau5() 
         ..SimulationOptions::default()
     };
     let auto = simulate_fixed(&model, &options, |_| {}).unwrap();
-    let methods: Vec<Method> = auto.integration.runs.iter().map(|r| r.method).collect();
-    assert_eq!(
-        methods,
-        [Method::DormandPrince, Method::Radau5],
-        "{}",
-        auto.integration.reason
-    );
+    assert_integrators(&auto, &[Method::DormandPrince, Method::Radau5]);
     assert!(
         auto.integration.runs[0].to < 1e-3,
         "{}",
