@@ -365,7 +365,7 @@ pub struct SimulateArgs {
     /// How the closed loops are handled.
     #[arg(long, value_enum, default_value_t = FormulationArg::Partitioned)]
     pub formulation: FormulationArg,
-    /// The integrator: `auto` runs DOP853 (Dormand–Prince 5(4) at rtol above 1e-7, or when
+    /// The integrator: `auto` runs DOP853 (Dormand–Prince 5(4) at rtol above 1e-8, or when
     /// the model is stiff on the sample grid) and switches to Radau IIA 5 when the step size
     /// is limited by stability (a stiff coupling, e.g. `--set k_A=1e12`).
     #[arg(long, value_enum, default_value_t = IntegratorArg::Auto)]

@@ -16,12 +16,15 @@
 //! The [`IntegrationReport`] says which integrator ran over which interval, why, and its work.
 //!
 //! # The explicit method
-//! DOP853 at `rtol ≤ 1e-7` ([`AUTO_DOP853_UP_TO_RTOL`]), Dormand–Prince 5(4) above. On the
+//! DOP853 at `rtol ≤ 1e-8` ([`AUTO_DOP853_UP_TO_RTOL`]), Dormand–Prince 5(4) above. On the
 //! chapter-5 scenario of pts2d (README, "Chapter 5 at the accuracy of the default") DOP853 at
 //! rtol 1e-8 gives the comfort figures as accurately as Dormand–Prince 5(4) at 1e-10 (7.0e-10
 //! against 5.8e-10 mg from a 1e-13 reference) with 79 553 right-hand sides against 178 350
-//! and 5 278 steps against 29 667; at rtol 1e-7 the two pairs cost about the same (55 655 and
-//! 46 364 right-hand sides) and above it the fifth-order pair is cheaper, as Hairer advises.
+//! and 5 278 steps against 29 667. At rtol 1e-7 the fifth-order pair is cheaper (46 364
+//! right-hand sides against 55 655), and there DOP853's steps (~3 ms) also reach its
+//! conservative spectral bound `h ρ > 2` (`ρ = 690 1/s`), so that its stiffness test fired on
+//! pts2d's multiplier formulation at t = 0.079 s and handed a non-stiff run to Radau5; at
+//! 1e-8 and below its steps stay under it.
 //!
 //! Auto runs Dormand–Prince 5(4) also where `ρ` times the sample interval exceeds DOP853's
 //! stability bound ([`AUTO_DOP853_STABILITY`]): such a model is stiff on the scale the user
@@ -347,7 +350,7 @@ fn run_sampled<S: OdeSystem + ?Sized>(
 
 /// Auto runs DOP853 as its explicit method at relative tolerances up to this one (and
 /// Dormand–Prince 5(4) above it; see the module docs for the measurements behind it).
-pub const AUTO_DOP853_UP_TO_RTOL: f64 = 1e-7;
+pub const AUTO_DOP853_UP_TO_RTOL: f64 = 1e-8;
 
 /// DOP853's stability boundary on the negative real axis, `h |λ| ≈ 6.1` (Hairer's stiffness
 /// threshold in `dop853.f`): auto runs DOP853 only where `ρ · sample interval` is within it,
@@ -366,7 +369,7 @@ pub const AUTO_DOP853_STABILITY: f64 = 6.1;
 /// assert_eq!(auto_explicit_method(1e-8, 690.0, 1e-3), Method::Dop853);
 /// // The same with practically rigid actuators (k_A = 1e12): ρ = 3e5 1/s.
 /// assert_eq!(auto_explicit_method(1e-8, 3e5, 1e-3), Method::DormandPrince);
-/// assert_eq!(auto_explicit_method(1e-5, 690.0, 1e-3), Method::DormandPrince);
+/// assert_eq!(auto_explicit_method(1e-7, 690.0, 1e-3), Method::DormandPrince);
 /// ```
 pub fn auto_explicit_method(rtol: f64, rho: f64, sample_interval: f64) -> Method {
     if rtol <= AUTO_DOP853_UP_TO_RTOL && rho * sample_interval <= AUTO_DOP853_STABILITY {
