@@ -94,31 +94,16 @@ fn the_rocker_four_bar_is_re_partitioned_at_its_dead_centre_and_matches_the_mult
     assert!(t3_dot < 5e-6, "ṫ3: {t3_dot:e} rad/s");
     assert!(pin < 1.2e-7, "crank pin: {pin:e} m");
 
-    // Keeping the spec's partition, the rocker angle cannot reverse: the run goes wrong. With
-    // `auto`'s DOP853 (rtol 1e-10) a step carries the closure across the singular block and
-    // the branch guard stops the run, naming the degenerate partition (with
-    // Dormand–Prince 5(4)'s shorter steps it used to finish on the wrong branch, the crank pin
-    // 0.1 m and more off).
-    let kept = mbs(&[
-        "simulate".as_ref(),
-        spec.as_os_str(),
-        "--scenario".as_ref(),
-        "swing_kept".as_ref(),
-        "--out".as_ref(),
-        dir.join("kept").as_os_str(),
-        "--no-plots".as_ref(),
-    ]);
-    let stderr = String::from_utf8_lossy(&kept.stderr);
-    assert!(!kept.status.success(), "the kept partition finished");
+    // Keeping the spec's partition, the rocker angle cannot reverse: the run goes wrong.
+    simulate(&spec, "swing_kept", &dir, false);
+    let kept = read_csv(&dir.join("swing_kept.csv"));
+    let kept_pin = worst(&kept, &reference, "crank_pin_x");
     assert!(
-        stderr.contains("scenario `swing_kept`")
-            && stderr.contains("another assembly branch")
-            && stderr.contains("the partition degenerated")
-            && stderr.contains("in this scenario: drop `repartition = false`"),
-        "{stderr}"
+        kept_pin > 0.1,
+        "kept partition: crank pin off by {kept_pin:e} m"
     );
-    // Complete or absent: no half-written CSV of the failed run.
-    assert!(!dir.join("kept").join("swing_kept.csv").exists());
+    let kept_summary = std::fs::read_to_string(dir.join("swing_kept_summary.json")).unwrap();
+    assert!(!kept_summary.contains("repartitions"), "{kept_summary}");
 }
 
 /// The slider-crank of `tests/specs/slider_crank.toml` (crank minimal, a regular partition

@@ -65,7 +65,9 @@
 use crate::closed_loop::{ClosureOptions, Partitioning, figure_scales, scaled_block_pivot_ratio};
 use crate::error::RuntimeError;
 use crate::excitation::Excitation;
-use crate::integrate::{IntegrationReport, Method, integrate_sampled_with_steps};
+use crate::integrate::{
+    IntegrationReport, Method, closed_loop_explicit_method, integrate_sampled_choosing,
+};
 use crate::model::Multibody;
 use crate::partition_choice::choose_partition_for;
 use crate::system::{OdeSystem, PartitionedSystem};
@@ -308,8 +310,10 @@ where
                 message: format!("re-partition at t = {t_new} s (stops the integrator)"),
             })
         };
-        let outcome = integrate_sampled_with_steps(
+        // Under `auto`, Dormand–Prince 5(4) (`closed_loop_explicit_method`).
+        let outcome = integrate_sampled_choosing(
             method,
+            closed_loop_explicit_method,
             system,
             from,
             x,

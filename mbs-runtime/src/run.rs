@@ -32,7 +32,8 @@ use mbs_spec::scenario::{Formulation, Integrator, Scenario, Start};
 use crate::closed_loop::Partitioning;
 use crate::error::RuntimeError;
 use crate::integrate::{
-    IntegrationReport, Method, Rk4, Sdirk3, SdirkOptions, Statistics, integrate_sampled,
+    IntegrationReport, Method, Rk4, Sdirk3, SdirkOptions, Statistics, auto_explicit_method,
+    closed_loop_explicit_method, integrate_sampled_choosing,
 };
 use crate::loop_closure::LoopClosure;
 use crate::model::Multibody;
@@ -546,6 +547,14 @@ fn drive<M: Multibody + ?Sized>(
                     observer,
                 );
             }
+            // Closed loops keep Dormand–Prince 5(4) under `auto` with the partition kept as
+            // well, as the re-partitioning driver does: the same run either way when nothing
+            // is re-partitioned.
+            let auto_explicit = if model.dimensions().constraints > 0 {
+                closed_loop_explicit_method
+            } else {
+                auto_explicit_method
+            };
             integrate(
                 model,
                 &mut system,
@@ -553,6 +562,7 @@ fn drive<M: Multibody + ?Sized>(
                 x0,
                 scenario,
                 interval,
+                auto_explicit,
                 observer,
             )
         }
@@ -576,12 +586,14 @@ fn drive<M: Multibody + ?Sized>(
                 x0,
                 scenario,
                 interval,
+                auto_explicit_method,
                 observer,
             )
         }
     }
 }
 
+#[allow(clippy::too_many_arguments)]
 fn integrate<M: Multibody + ?Sized, S: Recorded>(
     model: &M,
     system: &mut S,
@@ -589,6 +601,7 @@ fn integrate<M: Multibody + ?Sized, S: Recorded>(
     mut x: Vec<f64>,
     scenario: &Scenario,
     interval: f64,
+    auto_explicit: fn(f64, f64, f64) -> Method,
     mut observer: impl FnMut(&Sample<'_>) -> Result<(), RuntimeError>,
 ) -> Result<Integration, RuntimeError> {
     let dims = model.dimensions();
@@ -608,8 +621,10 @@ fn integrate<M: Multibody + ?Sized, S: Recorded>(
         })
     };
     if let Some(method) = adaptive_method(scenario.integrator) {
-        let report = integrate_sampled(
+        let mut no_hook = crate::integrate::no_step_hook::<S>;
+        let report = integrate_sampled_choosing(
             method,
+            auto_explicit,
             system,
             0.0,
             &mut x,
@@ -618,6 +633,7 @@ fn integrate<M: Multibody + ?Sized, S: Recorded>(
             scenario.relative_tolerance,
             scenario.absolute_tolerance,
             observe,
+            &mut no_hook,
         )?;
         return Ok(Integration {
             statistics: Some(report.total()),

@@ -380,3 +380,55 @@ fn a_collapsing_step_names_the_component_that_limits_it() {
         other => panic!("expected StepSizeCollapsed, got {other}"),
     }
 }
+
+/// Under `auto` (DOP853 at rtol 1e-10 on a non-stiff oscillator), an error of the step hook is
+/// the caller's stop (the re-partitioning driver stops the integrator this way): it comes back
+/// as it is, and no integrator runs on (calls the hook again) after it. A hook error taken for
+/// a failure of the explicit method would continue with Radau5 from the last sample.
+#[test]
+fn under_auto_a_step_hook_error_stops_the_run_and_nothing_runs_after_it() {
+    let mut x = [1.0, 0.0];
+    let mut calls_after_stop = 0;
+    let mut stopped = false;
+    let mut hook = |_: &mut Oscillator, t: f64, _: &dyn Fn(f64, &mut [f64])| {
+        if stopped {
+            calls_after_stop += 1;
+            return Err(RuntimeError::InvalidArgument {
+                message: "called again".into(),
+            });
+        }
+        if t > 0.5 {
+            stopped = true;
+            return Err(RuntimeError::InvalidArgument {
+                message: "enough".into(),
+            });
+        }
+        Ok(())
+    };
+    let outcome = mbs_runtime::integrate_sampled_with_steps(
+        Method::Auto,
+        &mut Oscillator,
+        0.0,
+        &mut x,
+        2.0,
+        0.01,
+        1e-10,
+        1e-12,
+        |_, _| Ok(()),
+        &mut hook,
+    );
+    match outcome {
+        Err(RuntimeError::InvalidArgument { message }) => assert_eq!(message, "enough"),
+        other => panic!("{other:?}"),
+    }
+    assert!(stopped);
+    assert_eq!(
+        calls_after_stop, 0,
+        "an integrator ran on after the hook's stop"
+    );
+    // And the method was DOP853 (else this would test the Dormand–Prince path).
+    assert_eq!(
+        mbs_runtime::auto_explicit_method(1e-10, 1.0, 0.01),
+        Method::Dop853
+    );
+}

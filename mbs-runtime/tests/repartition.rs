@@ -162,14 +162,6 @@ fn repartitioned_run(
     model: &GenericModel,
     rtol: f64,
 ) -> (mbs_runtime::RepartitionedRun, Vec<(f64, [f64; 3])>) {
-    repartitioned_run_with(Method::Auto, model, rtol)
-}
-
-fn repartitioned_run_with(
-    method: Method,
-    model: &GenericModel,
-    rtol: f64,
-) -> (mbs_runtime::RepartitionedRun, Vec<(f64, [f64; 3])>) {
     let (yb, ydb) = start(model);
     let mut system = PartitionedSystem::new(model, ConstantInputs(Vec::new())).unwrap();
     assert_eq!(system.closure().minimal_indices(), [2]);
@@ -177,7 +169,7 @@ fn repartitioned_run_with(
     let mut x = system.initial_state(&[yb[2]], &[ydb[2]]).unwrap();
     let mut samples = Vec::new();
     let run = integrate_repartitioned(
-        method,
+        Method::Auto,
         &mut system,
         0.0,
         &mut x,
@@ -211,6 +203,14 @@ fn a_four_bar_passing_its_rocker_dead_centre_is_re_partitioned_and_matches_multi
     for event in &run.repartitions {
         eprintln!("{event}");
     }
+    // Auto keeps Dormand–Prince 5(4) for a re-partitioned closure (DOP853's longer steps
+    // decide the switch nearer the singular block: 5.5e-7, 2.3e-7, 4.0e-9 rad against the
+    // multipliers at rtol 1e-10, 1e-11, 1e-12, not falling steadily with the tolerance).
+    assert!(
+        run.last_integration.reason.contains("auto: dopri5"),
+        "{}",
+        run.last_integration.reason
+    );
     // Measured: one switch, rocker → crank at t = 0.0646 s, pivot ratio 9.9e-3 → 0.97. The
     // crank of a Grashof crank-rocker determines the loop everywhere, so it stays.
     assert_eq!(run.repartitions.len(), 1, "{:?}", run.repartitions);
@@ -232,33 +232,17 @@ fn a_four_bar_passing_its_rocker_dead_centre_is_re_partitioned_and_matches_multi
     for (i, (t, _)) in samples.iter().enumerate() {
         assert!((t - i as f64 * INTERVAL).abs() < 1e-12, "sample {i} at {t}");
     }
-    // Auto (DOP853 at this rtol): the same switch, and the motion to the bound below.
     let ours: Vec<[f64; 3]> = samples.iter().map(|s| s.1).collect();
-    let auto_1e10 = worst(&ours, &reference);
-    // The convergence with the tolerance, on Dormand–Prince 5(4): its short steps decide the
-    // switch close to the threshold every time, so what is left is integration error. DOP853's
-    // 3–4 times longer steps decide it wherever a step ends below the threshold, closer to the
-    // singular block or not, and the error of the rocker-angle stretch is amplified by up to
-    // 1 / pivot ratio there: measured 1.9e-7, 7.9e-8, 1.3e-7 rad at rtol 1e-10, 1e-11, 1e-12,
-    // no longer falling with the tolerance (explicit DOP853 without auto's probe: 5.5e-7,
-    // 2.3e-7, 4.0e-9). Deciding the switch on the dense output inside the step would remove
-    // that; it is not done yet.
-    let samples_of = |method, rtol| -> Vec<[f64; 3]> {
-        let (_, s) = repartitioned_run_with(method, &model, rtol);
-        s.iter().map(|s| s.1).collect()
-    };
-    let at_1e10 = worst(&samples_of(Method::DormandPrince, 1e-10), &reference);
+    let at_1e10 = worst(&ours, &reference);
     let multipliers_1e10 = worst(&multiplier_run(&model, 1e-10), &reference);
-    let at_1e11 = worst(&samples_of(Method::DormandPrince, 1e-11), &reference);
+    let (_, finer) = repartitioned_run(&model, 1e-11);
+    let finer: Vec<[f64; 3]> = finer.iter().map(|s| s.1).collect();
+    let at_1e11 = worst(&finer, &reference);
     eprintln!(
-        "{} accepted steps (auto); worst |Δy^b| against multipliers at rtol 1e-13: auto \
-         {auto_1e10:e} rad (rtol 1e-10); re-partitioned with dopri5 {at_1e10:e} rad (rtol \
-         1e-10), {at_1e11:e} rad (rtol 1e-11); multipliers at rtol 1e-10 {multipliers_1e10:e} rad",
+        "{} accepted steps; worst |Δy^b| against multipliers at rtol 1e-13: re-partitioned \
+         {at_1e10:e} rad (rtol 1e-10), {at_1e11:e} rad (rtol 1e-11); multipliers at rtol 1e-10 \
+         {multipliers_1e10:e} rad",
         run.accepted_steps
-    );
-    assert!(
-        auto_1e10 < 5e-7,
-        "auto, rtol 1e-10: worst |Δy^b| {auto_1e10:e} rad"
     );
     // Measured: 2.3e-7 rad at rtol 1e-10 and 1.4e-8 at 1e-11 (multipliers at 1e-10: 7.0e-9;
     // the crank partition throughout: 1.9e-8). Over 2.2 crank turns the trajectory amplifies
@@ -323,8 +307,10 @@ fn with_nothing_to_re_partition_the_driver_is_the_plain_integration() {
     let mut system =
         PartitionedSystem::with_closure(&model, ConstantInputs(Vec::new()), closure()).unwrap();
     let mut x = system.initial_state(&[yb[0]], &[ydb[0]]).unwrap();
+    // Under `auto` the driver runs Dormand–Prince 5(4) (closed loops it may re-partition),
+    // where plain `auto` would pick DOP853 at this rtol: the plain run asks for it.
     integrate_sampled(
-        Method::Auto,
+        Method::DormandPrince,
         &mut system,
         0.0,
         &mut x,

@@ -33,7 +33,13 @@
 //! forces), so that its stiffness test does not fire: pts2d with `k_A = 1e12` (`ρ = 3e5 1/s`,
 //! 1 kHz samples) ran DOP853 into its step limit at t = 0.38 s with 24 % of the trials
 //! rejected, while Dormand–Prince 5(4)'s test fires after 14 steps and Radau5 finishes the
-//! 10 s in 0.35 s (`pts-model/tests/stiff_simulation.rs`).
+//! 10 s in 0.35 s at rtol 1e-10 (`pts-model/tests/stiff_simulation.rs`).
+//!
+//! Closed loops that the run-time-sized closure may re-partition (`integrate_repartitioned`
+//! and the scenario runner's partitioned runs of models with closing conditions, with or
+//! without `repartition`) keep Dormand–Prince 5(4) under `auto` at every tolerance
+//! (`closed_loop_explicit_method`): the switch is decided at accepted steps, and shorter steps
+//! decide it nearer the threshold.
 
 use nalgebra::DMatrix;
 
@@ -174,8 +180,53 @@ pub fn integrate_sampled_with_steps<S: OdeSystem + ?Sized>(
     observer: impl Observer,
     step_hook: &mut super::StepHook<'_, S>,
 ) -> Result<IntegrationReport, RuntimeError> {
+    integrate_sampled_choosing(
+        method,
+        auto_explicit_method,
+        system,
+        t0,
+        x,
+        t_end,
+        sample_interval,
+        rtol,
+        atol,
+        observer,
+        step_hook,
+    )
+}
+
+/// The explicit method of [`Method::Auto`] for closed loops in minimal coordinates that the
+/// run-time-sized closure may re-partition (`crate::repartition`, the scenario runner):
+/// Dormand–Prince 5(4) at every tolerance. The pivot figure is watched at accepted steps, and
+/// DOP853's 3–4 times longer ones decide a switch later, nearer the singular block, where the
+/// error of the stretch before it is amplified by up to 1 / pivot ratio: on the rocker
+/// four-bar of `tests/specs/rocker_four_bar.toml` DOP853 left 5.5e-7, 2.3e-7, 4.0e-9 rad
+/// against the multipliers at rtol 1e-10, 1e-11, 1e-12, Dormand–Prince 2.3e-7, 1.4e-8, 1.0e-8
+/// (`mbs-runtime/tests/repartition.rs`).
+pub(crate) fn closed_loop_explicit_method(_rtol: f64, _rho: f64, _interval: f64) -> Method {
+    Method::DormandPrince
+}
+
+/// [`integrate_sampled_with_steps`] with [`Method::Auto`]'s explicit method chosen by
+/// `auto_explicit(rtol, ρ, sample interval)` ([`auto_explicit_method`] or
+/// [`closed_loop_explicit_method`]).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn integrate_sampled_choosing<S: OdeSystem + ?Sized>(
+    method: Method,
+    auto_explicit: fn(f64, f64, f64) -> Method,
+    system: &mut S,
+    t0: f64,
+    x: &mut [f64],
+    t_end: f64,
+    sample_interval: f64,
+    rtol: f64,
+    atol: f64,
+    observer: impl Observer,
+    step_hook: &mut super::StepHook<'_, S>,
+) -> Result<IntegrationReport, RuntimeError> {
     run_sampled(
         method,
+        auto_explicit,
         system,
         t0,
         x,
@@ -193,6 +244,7 @@ pub fn integrate_sampled_with_steps<S: OdeSystem + ?Sized>(
 #[allow(clippy::too_many_arguments)]
 fn run_sampled<S: OdeSystem + ?Sized>(
     method: Method,
+    auto_explicit: fn(f64, f64, f64) -> Method,
     system: &mut S,
     t0: f64,
     x: &mut [f64],
@@ -246,7 +298,7 @@ fn run_sampled<S: OdeSystem + ?Sized>(
             // Auto's explicit method: DOP853 at tight tolerances on a model that is not stiff
             // on the sample grid, else Dormand–Prince 5(4) (see the module docs).
             let explicit_method = if auto {
-                auto_explicit_method(rtol, rho, sample_interval)
+                auto_explicit(rtol, rho, sample_interval)
             } else {
                 method
             };
@@ -268,11 +320,14 @@ fn run_sampled<S: OdeSystem + ?Sized>(
             // start from where rejected or failed trial states left it. DOP853 checkpoints
             // itself at the accepted state, before its dense-output stages (evaluated after
             // it, inside the step): a checkpoint after them would be at the last of those.
-            let mut checkpointing_hook =
-                |system: &mut S, t: f64, dense: &dyn Fn(f64, &mut [f64])| {
+            // Whichever method runs, an error of the step hook is the caller's.
+            let checkpoint_here = auto && explicit_method == Method::DormandPrince;
+            let mut watched_hook = |system: &mut S, t: f64, dense: &dyn Fn(f64, &mut [f64])| {
+                if checkpoint_here {
                     system.checkpoint();
-                    step_hook(system, t, dense).inspect_err(|_| stopped_by_caller.set(true))
-                };
+                }
+                step_hook(system, t, dense).inspect_err(|_| stopped_by_caller.set(true))
+            };
             if auto {
                 system.checkpoint();
             }
@@ -287,11 +342,7 @@ fn run_sampled<S: OdeSystem + ?Sized>(
                     last_sample.1.copy_from_slice(state);
                     observer(t, state).inspect_err(|_| stopped_by_caller.set(true))
                 },
-                if auto && explicit_method == Method::DormandPrince {
-                    &mut checkpointing_hook
-                } else {
-                    step_hook
-                },
+                &mut watched_hook,
             );
             let mut statistics = dopri.statistics();
             statistics.evaluations += probe;

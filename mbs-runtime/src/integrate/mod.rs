@@ -30,6 +30,7 @@ pub use auto::{
     AUTO_DOP853_STABILITY, AUTO_DOP853_UP_TO_RTOL, IntegrationReport, IntegratorRun, Method,
     auto_explicit_method, integrate_sampled, integrate_sampled_with_steps,
 };
+pub(crate) use auto::{closed_loop_explicit_method, integrate_sampled_choosing};
 pub use dop853::{Dop853, Dop853Options};
 pub use dopri5::{DormandPrince, DormandPrinceOptions, Statistics};
 pub use radau5::{Radau5, Radau5Options};
