@@ -191,8 +191,11 @@ pub fn run_one(
         }
     })
     .map_err(|e| {
-        // The library's advice names its Rust API; a scenario's way out is its own key.
-        let hint = if e.degenerate_partition().is_some() && !scenario.repartition {
+        // The library's advice names its Rust API; a scenario's way out is its own key, for a
+        // degenerated partition and for loops closed across a singular configuration of it.
+        let partition_trouble = e.degenerate_partition().is_some()
+            || matches!(e, mbs_runtime::RuntimeError::ClosureBranchChanged { .. });
+        let hint = if partition_trouble && !scenario.repartition {
             "; in this scenario: drop `repartition = false` (re-partitioning during the run is \
              the default), or set `formulation = \"multipliers\"`"
         } else {

@@ -186,3 +186,47 @@ fn repartition_must_be_a_boolean_located_in_the_scenario() {
         "{stderr}"
     );
 }
+
+/// The slider-crank with the crank a hair longer than the rod (`r = 0.3 (1 + 1e-9)` m), driven
+/// by 2 kN m from rest: at phi = 90° the rod would have to stand vertical, where the dependent
+/// block `∂c/∂(psi, x_s)` is singular (`tests/tests/degenerate_partition.rs` for the library).
+const DEGENERATE_SLIDER_CRANK: &str = r#"
+[[scenarios]]
+name = "into_dead_centre"
+t_end = 0.1
+rate = 1000
+repartition = false
+parameters = { r = 0.3000000003 }
+[scenarios.inputs]
+T_drive = { type = "constant", value = 2000.0 }
+"#;
+
+/// Kept across it, the run-time-sized closure's branch guard stops the run; the message says
+/// what the scenario can change (the library's own advice names `integrate_repartitioned`).
+#[test]
+fn a_kept_partition_that_degenerates_says_what_the_scenario_can_change() {
+    let dir = fresh_dir("repartition_hint");
+    let spec = workspace("tests/specs/slider_crank.toml");
+    let scenario = dir.join("dead_centre.toml");
+    std::fs::write(&scenario, DEGENERATE_SLIDER_CRANK).unwrap();
+    let out = mbs(&[
+        "simulate".as_ref(),
+        spec.as_os_str(),
+        "--scenario".as_ref(),
+        scenario.as_os_str(),
+        "--out".as_ref(),
+        dir.join("out").as_os_str(),
+        "--no-plots".as_ref(),
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "the run passed the dead centre");
+    assert!(
+        stderr.contains("scenario `into_dead_centre`")
+            && stderr.contains("closed across a singular configuration")
+            && stderr.contains("in this scenario: drop `repartition = false`")
+            && stderr.contains("formulation = \"multipliers\""),
+        "{stderr}"
+    );
+    // Complete or absent: no CSV of the failed run.
+    assert!(!dir.join("out").join("into_dead_centre.csv").exists());
+}
