@@ -13,10 +13,11 @@
 
 use std::fmt::Write as _;
 
-/// The sizes whose generated code is compiled in: 3 always (for the identity test), 20 (the
-/// issue's benchmark size) with `full-scaling`.
+/// The sizes whose generated code is compiled in: 3 always (for the identity test); 10 (the
+/// largest PyDy derives here in under a minute) and 20 (the benchmark size) with
+/// `full-scaling`.
 pub fn compiled_sizes(full: bool) -> &'static [usize] {
-    if full { &[3, 20] } else { &[3] }
+    if full { &[3, 10, 20] } else { &[3] }
 }
 
 /// Gravitational acceleration (m/s²).

@@ -24,8 +24,8 @@ const USAGE: &str = "usage: mbs-bench scaling [--json] [--no-compile] [--no-peer
   --plot PATH          where the log–log PNG goes (default docs/scaling.png)";
 
 const PYDY_USAGE: &str = "usage: mbs-bench pydy [--links N] [--generator cython|lambdify] [--json]\n\
-  --links N      links of the pendulum on a cart (default 20; compiled sizes: 3, and 20 with\n\
-                 --features full-scaling)\n\
+  --links N      links of the pendulum on a cart (default 20; compiled sizes: 3, and 10 and 20\n\
+                 with --features full-scaling)\n\
   --generator G  PyDy's right-hand side generator (default cython)\n\
   --json         the report as JSON on stdout (the table goes to stderr)";
 

@@ -203,7 +203,7 @@ pub fn run_pydy_report(
 ) -> Result<PydyReport, String> {
     let generated = CartGenerated::find(n).ok_or_else(|| {
         format!(
-            "cart_pendulum_{n} is not compiled in (sizes {:?}; the `full-scaling` feature adds 20)",
+            "cart_pendulum_{n} is not compiled in (sizes {:?}; the `full-scaling` feature adds 10 and 20)",
             cart_pendulum::compiled_sizes(cfg!(feature = "full-scaling"))
         )
     })?;
