@@ -13,8 +13,10 @@
 //! name = "bump"                 # required, unique
 //! t_end = 2.0                   # s, required
 //! rate = 1000.0                 # output samples per second (Hz), default 100
-//! integrator = "auto"           # "auto" (default: dopri5, radau5 once the stiffness test
-//!                               # fires) | "dopri5" | "dop853" | "radau5" | "rk4" | "sdirk3"
+//! integrator = "auto"           # "auto" (default: dop853 at rtol ≤ 1e-8, dopri5 at looser
+//!                               # ones, for stiff models and for closed loops in minimal
+//!                               # coordinates; radau5 once the stiffness test fires)
+//!                               # | "dopri5" | "dop853" | "radau5" | "rk4" | "sdirk3"
 //! step = 1e-4                   # s, the fixed step of "rk4", "sdirk3" (default: 1/(10 rate))
 //! rtol = 1e-10                  # relative tolerance (default 1e-8)
 //! atol = 1e-12                  # absolute tolerance, state units (default 1e-10)

@@ -53,7 +53,8 @@ use crate::system::OdeSystem;
 /// Which integrator to run.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Method {
-    /// Dormand–Prince until the stiffness test fires, then Radau IIA 5.
+    /// An explicit pair ([`auto_explicit_method`]: DOP853 at tight tolerances, else
+    /// Dormand–Prince 5(4)) until its stiffness test fires, then Radau IIA 5.
     Auto,
     /// Dormand–Prince 5(4) throughout.
     DormandPrince,
