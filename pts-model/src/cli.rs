@@ -370,14 +370,15 @@ pub struct SimulateArgs {
     /// is limited by stability (a stiff coupling, e.g. `--set k_A=1e12`).
     #[arg(long, value_enum, default_value_t = IntegratorArg::Auto)]
     pub integrator: IntegratorArg,
-    /// Relative tolerance of the integrator's error control, per state component (the
-    /// default gives the comfort figures to ~1e-9 mg, see the README).
-    #[arg(long, default_value_t = crate::simulation::DEFAULT_RTOL, allow_negative_numbers = true)]
-    pub rtol: f64,
+    /// Relative tolerance of the integrator's error control, per state component [default:
+    /// 1e-8 for the planar model, which gives its comfort figures to ~1e-9 mg (see the
+    /// README); 1e-10 for the spatial one].
+    #[arg(long, value_name = "RTOL", allow_negative_numbers = true)]
+    pub rtol: Option<f64>,
     /// Absolute tolerance of the integrator's error control (m, rad, m/s, rad/s, filter
-    /// states).
-    #[arg(long, default_value_t = crate::simulation::DEFAULT_ATOL, allow_negative_numbers = true)]
-    pub atol: f64,
+    /// states) [default: 1e-10 planar, 1e-12 spatial].
+    #[arg(long, value_name = "ATOL", allow_negative_numbers = true)]
+    pub atol: Option<f64>,
     /// Print the summary as one JSON object.
     #[arg(long)]
     pub json: bool,
@@ -419,6 +420,9 @@ mod tests {
         assert_eq!(args.out, PathBuf::from("results"));
         assert_eq!(args.formulation, FormulationArg::Partitioned);
         assert!(args.model.set.is_empty() && !args.json);
+        // Unset tolerances: each model's library default (the commands fill them in).
+        assert_eq!((args.rtol, args.atol), (None, None));
+        assert_eq!(args.integrator, IntegratorArg::Auto);
     }
 
     #[test]

@@ -42,10 +42,21 @@ fn assert_svg(path: &Path, y_label: &str) {
 }
 
 #[test]
+fn simulate_defaults_to_auto_at_rtol_1e_8_on_the_planar_model() {
+    // 50 ms: enough for the summary to say what ran.
+    let dir = temp_dir("simulate_defaults");
+    let out = pts(&["simulate", "--t-end", "0.05", "--out", dir.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains("rtol 1e-8, atol 1e-10"), "{text}");
+    assert!(text.contains("auto: dop853 throughout"), "{text}");
+}
+
+#[test]
 fn simulate_writes_the_csv_the_figures_and_the_summary() {
     let dir = temp_dir("simulate");
     // The paper's 10 s at 1 kHz. The test loosens the error control (--rtol 1e-6) to stay fast
-    // in a debug build; the peak of |a| agrees with the default 1e-10 to 1e-3 mg (see the
+    // in a debug build; the peak of |a| agrees with the default 1e-8 to 1e-3 mg (see the
     // README), far inside the margin of the 10 mg check.
     let out = pts(&[
         "simulate",

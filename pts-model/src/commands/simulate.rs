@@ -72,8 +72,8 @@ pub fn run(args: &SimulateArgs) -> Result<(), PtsError> {
         rate_hz: args.rate,
         formulation: args.formulation.into(),
         integrator: args.integrator.into(),
-        relative_tolerance: args.rtol,
-        absolute_tolerance: args.atol,
+        relative_tolerance: args.rtol.unwrap_or(crate::simulation::DEFAULT_RTOL),
+        absolute_tolerance: args.atol.unwrap_or(crate::simulation::DEFAULT_ATOL),
     };
     check_options(&options)?;
     let model = build_model(&args.model)?;

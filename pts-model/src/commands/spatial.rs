@@ -95,8 +95,9 @@ pub fn simulate(args: &SimulateArgs) -> Result<(), PtsError> {
         t_end: args.t_end,
         rate_hz: args.rate,
         formulation: args.formulation.into(),
-        relative_tolerance: args.rtol,
-        absolute_tolerance: args.atol,
+        // The spatial model's own defaults (`RunOptions`: rtol 1e-10, atol 1e-12).
+        relative_tolerance: args.rtol.unwrap_or(RunOptions::default().tolerances.0),
+        absolute_tolerance: args.atol.unwrap_or(RunOptions::default().tolerances.1),
         integrator: args.integrator.into(),
     };
     check_options(&options)?;
