@@ -45,8 +45,18 @@ fn assert_svg(path: &Path, y_label: &str) {
 fn simulate_defaults_to_auto_at_rtol_1e_8_on_the_planar_model() {
     // 50 ms: enough for the summary to say what ran.
     let dir = temp_dir("simulate_defaults");
-    let out = pts(&["simulate", "--t-end", "0.05", "--out", dir.to_str().unwrap()]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = pts(&[
+        "simulate",
+        "--t-end",
+        "0.05",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let text = String::from_utf8(out.stdout).unwrap();
     assert!(text.contains("rtol 1e-8, atol 1e-10"), "{text}");
     assert!(text.contains("auto: dop853 throughout"), "{text}");
