@@ -161,14 +161,17 @@ fn an_out_path_that_is_a_file_is_rejected_before_simulating() {
 #[test]
 fn a_closed_pipe_ends_quietly() {
     for args in [&["modes"][..], &["equilibrium", "--json"]] {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_pts"))
+        // The reading end is closed before pts starts (`pts modes | true`), so its first
+        // write fails whatever the timing: dropping it after the spawn raced with a fast
+        // command, whose output could fit into the pipe's buffer first (exit 0, seen in CI).
+        let (reader, writer) = std::io::pipe().unwrap();
+        drop(reader);
+        let child = Command::new(env!("CARGO_BIN_EXE_pts"))
             .args(args)
-            .stdout(Stdio::piped())
+            .stdout(writer)
             .stderr(Stdio::piped())
             .spawn()
             .unwrap();
-        // Close the reading end before pts writes anything (`pts modes | true`).
-        drop(child.stdout.take());
         let out = child.wait_with_output().unwrap();
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert!(stderr.is_empty(), "{args:?}: {stderr}");
