@@ -8,16 +8,23 @@
 
 mod common;
 
+use std::ffi::OsStr;
 use std::path::Path;
 
 use common::{fresh_dir, mbs, mbs_ok, read_csv, workspace};
 
-fn simulate(spec: &Path, scenario: &str, out: &Path, json: bool) -> String {
+/// `mbs simulate SPEC --scenario SCENARIO --out OUT --no-plots [--json]`'s arguments.
+fn simulate_args<'a>(
+    spec: &'a Path,
+    scenario: &'a OsStr,
+    out: &'a Path,
+    json: bool,
+) -> Vec<&'a OsStr> {
     let mut args = vec![
         "simulate".as_ref(),
         spec.as_os_str(),
         "--scenario".as_ref(),
-        scenario.as_ref(),
+        scenario,
         "--out".as_ref(),
         out.as_os_str(),
         "--no-plots".as_ref(),
@@ -25,7 +32,11 @@ fn simulate(spec: &Path, scenario: &str, out: &Path, json: bool) -> String {
     if json {
         args.push("--json".as_ref());
     }
-    mbs_ok(&args)
+    args
+}
+
+fn simulate(spec: &Path, scenario: &str, out: &Path, json: bool) -> String {
+    mbs_ok(&simulate_args(spec, scenario.as_ref(), out, json))
 }
 
 /// The largest difference of column `name` between two CSV tables of the same grid.
@@ -209,15 +220,12 @@ fn a_kept_partition_that_degenerates_says_what_the_scenario_can_change() {
     let spec = workspace("tests/specs/slider_crank.toml");
     let scenario = dir.join("dead_centre.toml");
     std::fs::write(&scenario, DEGENERATE_SLIDER_CRANK).unwrap();
-    let out = mbs(&[
-        "simulate".as_ref(),
-        spec.as_os_str(),
-        "--scenario".as_ref(),
+    let out = mbs(&simulate_args(
+        &spec,
         scenario.as_os_str(),
-        "--out".as_ref(),
-        dir.join("out").as_os_str(),
-        "--no-plots".as_ref(),
-    ]);
+        &dir.join("out"),
+        false,
+    ));
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success(), "the run passed the dead centre");
     assert!(
