@@ -407,7 +407,7 @@ pub const AUTO_DOP853_UP_TO_RTOL: f64 = 1e-8;
 /// DOP853's stability boundary on the negative real axis, `h |λ| ≈ 6.1` (Hairer's stiffness
 /// threshold in `dop853.f`): auto runs DOP853 only where `ρ · sample interval` is within it,
 /// i.e. where the explicit method could take steps as long as the samples.
-pub const AUTO_DOP853_STABILITY: f64 = 6.1;
+pub const AUTO_DOP853_STABILITY: f64 = super::dop853::HAIRER_STIFF;
 
 /// The explicit method [`Method::Auto`] starts with at relative tolerance `rtol`, for a model
 /// whose Jacobian has spectral radius `rho` (1/s) at the start, sampled every

@@ -256,8 +256,9 @@ const D: [[(usize, f64); 12]; 4] = [
     ],
 ];
 
-/// Hairer's stiffness threshold for DOP853: `h |λ|` beyond it on the negative real axis.
-const HAIRER_STIFF: f64 = 6.1;
+/// Hairer's stiffness threshold for DOP853: `h |λ|` beyond it on the negative real axis (also
+/// `auto`'s bound on `ρ · sample interval` for choosing DOP853).
+pub(crate) const HAIRER_STIFF: f64 = 6.1;
 /// The spectral-radius bound `h ρ` beyond which a step counts as stability-limited.
 const SPECTRAL_STIFF: f64 = 2.0;
 

@@ -91,13 +91,14 @@ struct SimulateSummary3d {
 /// Run the chapter-5 disturbance on the spatial model, from the equilibrium of the holding
 /// inputs: CSV `t, a_x, a_y, a_z, residual` and the summary.
 pub fn simulate(args: &SimulateArgs) -> Result<(), PtsError> {
+    // The spatial model's own default tolerances (`RunOptions`: rtol 1e-10, atol 1e-12).
+    let (rtol, atol) = RunOptions::default().tolerances;
     let options = crate::simulation::SimulationOptions {
         t_end: args.t_end,
         rate_hz: args.rate,
         formulation: args.formulation.into(),
-        // The spatial model's own defaults (`RunOptions`: rtol 1e-10, atol 1e-12).
-        relative_tolerance: args.rtol.unwrap_or(RunOptions::default().tolerances.0),
-        absolute_tolerance: args.atol.unwrap_or(RunOptions::default().tolerances.1),
+        relative_tolerance: args.rtol.unwrap_or(rtol),
+        absolute_tolerance: args.atol.unwrap_or(atol),
         integrator: args.integrator.into(),
     };
     check_options(&options)?;
