@@ -101,12 +101,12 @@ macro_rules! generated_glue {
                         )
                     })
                     .collect();
-            let parameters = $params::default();
+            let model = $model::new();
             let inputs = [0.0; NU];
             let mut out = $evaluation::ZERO;
             Box::new(move |i| {
                 let (y, yd) = &states[i % states.len()];
-                $ty::evaluate(&parameters, y, yd, &inputs, 0.0, &mut out);
+                $ty::evaluate(model.prepared(), y, yd, &inputs, 0.0, &mut out);
                 out.mass_matrix[0][0] + out.k[0]
             })
         }

@@ -80,9 +80,18 @@ fn check(name: &str, model: &Model, formulation: Formulation, states: usize) {
             .unwrap_or_else(|e| panic!("{name}: {e}"));
         let expected = generic_values(&evaluation);
         let symbols = &equations.symbols;
+        let constant = |i: usize| {
+            equations.arena.eval(equations.parameter_constants[i], &|s| {
+                match symbols.role(s) {
+                    Some(Role::Parameter(i)) => parameters[i],
+                    _ => f64::NAN,
+                }
+            })
+        };
         program.eval(
             &|s| match symbols.role(s) {
                 Some(Role::Parameter(i)) => parameters[i],
+                Some(Role::ParameterConstant(i)) => constant(i),
                 Some(Role::Coordinate(i)) => state.y[i],
                 Some(Role::Velocity(i)) => state.yd[i],
                 Some(Role::Input(i)) => u[i],

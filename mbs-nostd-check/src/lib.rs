@@ -56,8 +56,8 @@ pub fn jacobians_and_energy(
     u: &[f64; 7],
 ) -> (Pts2dResidualJacobians, f64) {
     let mut jacobians = Pts2dResidualJacobians::ZERO;
-    Pts2d::residual_jacobians(&model.parameters, y, yd, ydd, u, 0.0, &mut jacobians);
-    (jacobians, Pts2d::potential_energy(&model.parameters, y))
+    Pts2d::residual_jacobians(model.prepared(), y, yd, ydd, u, 0.0, &mut jacobians);
+    (jacobians, Pts2d::potential_energy(model.prepared(), y))
 }
 
 /// Set a parameter with the core-only error (`try_set`; no `String`, no allocation).
@@ -71,5 +71,5 @@ pub fn set_parameter<'a>(
     name: &'a str,
     value: f64,
 ) -> Result<(), ParameterError<'a>> {
-    model.parameters.try_set(name, value)
+    model.update_parameters(|p| p.try_set(name, value))
 }

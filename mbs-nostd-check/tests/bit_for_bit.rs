@@ -53,7 +53,7 @@ fn the_no_std_model_computes_the_bits_of_the_std_model() {
         let t = 0.37;
         let core = core_build::open_loop(&core_model, &y, &yd, &u, t);
         let mut std = std_build::Pts2dEvaluation::ZERO;
-        std_build::Pts2d::evaluate(&std_model.parameters, &y, &yd, &u, t, &mut std);
+        std_build::Pts2d::evaluate(std_model.prepared(), &y, &yd, &u, t, &mut std);
         assert_eq!(
             bits(core.mass_matrix.as_flattened()),
             bits(std.mass_matrix.as_flattened()),
@@ -71,14 +71,14 @@ fn the_no_std_model_computes_the_bits_of_the_std_model() {
 
         let core_out = core_build::cabin_outputs(&core_model, &y, &yd, &ydd);
         let mut std_out = [0.0; 6];
-        std_build::Pts2d::outputs(&std_model.parameters, &y, &yd, &ydd, &mut std_out);
+        std_build::Pts2d::outputs(std_model.prepared(), &y, &yd, &ydd, &mut std_out);
         assert_eq!(bits(&core_out), bits(&std_out), "outputs");
 
         let (core_jac, core_energy) =
             core_build::jacobians_and_energy(&core_model, &y, &yd, &ydd, &u);
         let mut std_jac = std_build::Pts2dResidualJacobians::ZERO;
         std_build::Pts2d::residual_jacobians(
-            &std_model.parameters,
+            std_model.prepared(),
             &y,
             &yd,
             &ydd,
@@ -102,7 +102,7 @@ fn the_no_std_model_computes_the_bits_of_the_std_model() {
         ] {
             assert_eq!(bits(core_part), bits(std_part), "residual Jacobians");
         }
-        let std_energy = std_build::Pts2d::potential_energy(&std_model.parameters, &y);
+        let std_energy = std_build::Pts2d::potential_energy(std_model.prepared(), &y);
         assert_eq!(core_energy.to_bits(), std_energy.to_bits(), "V");
     }
 }
@@ -113,13 +113,13 @@ fn derived_parameters_follow_in_both_builds_and_errors_need_no_allocation() {
     let mut std_model = std_build::Pts2dModel::new();
     // d_A = sqrt(k_A): the derived value goes through `mbs_runtime::math::sqrt` in both.
     core_build::set_parameter(&mut core_model, "k_A", 2.0e6).unwrap();
-    std_model.parameters.set("k_A", 2.0e6).unwrap();
+    std_model.update_parameters(|p| p.set("k_A", 2.0e6)).unwrap();
     assert_eq!(
-        core_model.parameters.d_A.to_bits(),
-        std_model.parameters.d_A.to_bits()
+        core_model.parameters().d_A.to_bits(),
+        std_model.parameters().d_A.to_bits()
     );
     // Hand value: √(2·10⁶) = 1414.213562373095… (correctly rounded, Python's math.sqrt).
-    assert_eq!(core_model.parameters.d_A, 1_414.213_562_373_095);
+    assert_eq!(core_model.parameters().d_A, 1_414.213_562_373_095);
 
     let before = core_model;
     assert_eq!(
@@ -129,7 +129,7 @@ fn derived_parameters_follow_in_both_builds_and_errors_need_no_allocation() {
     let error = core_build::set_parameter(&mut core_model, "k_A", -1.0).unwrap_err();
     assert_eq!(core_model, before, "a rejected value changes nothing");
     // k_A < 0 makes d_A = sqrt(k_A) NaN: reported as derived from k_A, with the std texts.
-    let std_error = std_model.parameters.set("k_A", -1.0).unwrap_err();
+    let std_error = std_model.update_parameters(|p| p.set("k_A", -1.0)).unwrap_err();
     match std_error {
         mbs_runtime::ModelError::InvalidParameter { reason, .. } => {
             assert_eq!(error.to_string(), reason);

@@ -35,7 +35,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
 use crate::error::PtsError;
-use crate::model::{FixedClosure, Pts2d, Pts2dEvaluation, Pts2dModel, Pts2dParameters};
+use crate::model::{FixedClosure, Pts2d, Pts2dEvaluation, Pts2dModel, Pts2dPreparedParameters};
 use crate::scenario::{RailDisturbance, eq4_inputs};
 
 const SPEC: &str = include_str!("../specs/pts2d.toml");
@@ -305,7 +305,7 @@ pub fn quantity_candidates<'a>(
     states: &'a [([f64; N], [f64; N])],
     generic: &'a GenericModel,
 ) -> Result<Vec<(&'static str, &'static str, Candidate<'a>, Candidate<'a>)>, BenchError> {
-    let p = Pts2dParameters::default();
+    let p = Pts2dPreparedParameters::default();
     let u = held_inputs()?;
     let generic_all = move || -> Candidate<'a> {
         let mut out = Evaluation::new(generic.dimensions());

@@ -61,6 +61,7 @@ fn generated_functions_match_closed_forms() {
             l2: rng.random_range(0.5..2.0),
             ..DoublePendulumParameters::default()
         };
+        let p = DoublePendulumPreparedParameters::new(&p);
         let y = [rng.random_range(-3.0..3.0), rng.random_range(-3.0..3.0)];
         let yd = [rng.random_range(-3.0..3.0), rng.random_range(-3.0..3.0)];
         let (mass, k, q, v, tip) = closed_forms(&p, y, yd);
@@ -117,7 +118,7 @@ fn multibody_impl_matches_and_checks_lengths() {
     model
         .evaluate(&y, &yd, &[], 0.0, &mut out)
         .expect("sizes match");
-    let (mass, k, q, _, _) = closed_forms(&model.parameters, y, yd);
+    let (mass, k, q, _, _) = closed_forms(model.parameters(), y, yd);
     close("M", out.mass_matrix.as_slice(), &mass); // symmetric, so column-major is the same
     close("k", out.k.as_slice(), &k);
     close("q", out.q.as_slice(), &q);

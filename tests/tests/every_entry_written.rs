@@ -185,7 +185,7 @@ every_entry_written!(
     pts2d_writes_every_entry,
     pts2d,
     Pts2d,
-    Pts2dParameters,
+    Pts2dPreparedParameters,
     Pts2dEvaluation,
     Pts2dResidualJacobians
 );
@@ -193,7 +193,7 @@ every_entry_written!(
     pts2d_by_tangents_writes_every_entry,
     pts2d_by_tangents,
     Pts2dByTangents,
-    Pts2dByTangentsParameters,
+    Pts2dByTangentsPreparedParameters,
     Pts2dByTangentsEvaluation,
     Pts2dByTangentsResidualJacobians
 );
@@ -201,7 +201,7 @@ every_entry_written!(
     slider_crank_writes_every_entry,
     slider_crank,
     AgreeSliderCrank,
-    AgreeSliderCrankParameters,
+    AgreeSliderCrankPreparedParameters,
     AgreeSliderCrankEvaluation,
     AgreeSliderCrankResidualJacobians
 );

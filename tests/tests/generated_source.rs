@@ -17,14 +17,14 @@ mod double_pendulum {
 }
 
 use mbs_runtime::nalgebra::{DMatrix, DVector};
-use pts::{Pts2d, Pts2dEvaluation, Pts2dParameters};
+use pts::{Pts2d, Pts2dEvaluation, Pts2dPreparedParameters};
 
 /// At the reference configuration with the paper's Eq. 4 inputs (F_A1 = F_A2 = (m_c/2 + m_A) g,
 /// F_bz = (m_c + m_b + 2 m_A) g, T_b = −g (m_b·0.165 + (m_c + 2 m_A)·0.915)), the open-loop
 /// statics `q − k + Cᵀλ = 0` have an exact solution λ (the joint forces).
 #[test]
 fn pts_reference_is_in_equilibrium_with_the_papers_inputs() {
-    let p = Pts2dParameters::default();
+    let p = Pts2dPreparedParameters::default();
     let g = 9.81;
     let fa = (p.m_c / 2.0 + p.m_A) * g;
     let fbz = (p.m_c + p.m_b + 2.0 * p.m_A) * g;
@@ -60,8 +60,8 @@ fn pts_reference_is_in_equilibrium_with_the_papers_inputs() {
 
 #[test]
 fn golden_double_pendulum_compiles_and_runs() {
-    use double_pendulum::{DoublePendulum, DoublePendulumParameters};
-    let p = DoublePendulumParameters::default();
+    use double_pendulum::{DoublePendulum, DoublePendulumPreparedParameters};
+    let p = DoublePendulumPreparedParameters::default();
     let mut m = [[0.0; 2]; 2];
     DoublePendulum::mass_matrix(&p, &[0.0, 0.0], &mut m);
     // Straight down: M = [[(m1+m2) l1² + m2 l2² + 2 m2 l1 l2, m2 l2² + m2 l1 l2], [.., m2 l2²]].

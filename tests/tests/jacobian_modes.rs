@@ -35,7 +35,7 @@ mod by_tangents {
 use by_tangents::{Pts2dByTangents, Pts2dByTangentsResidualJacobians};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use symbolic::{Pts2d, Pts2dParameters, Pts2dResidualJacobians};
+use symbolic::{Pts2d, Pts2dPreparedParameters, Pts2dResidualJacobians};
 
 fn random<const N: usize>(rng: &mut ChaCha8Rng, scale: f64) -> [f64; N] {
     std::array::from_fn(|_| rng.random_range(-scale..scale))
@@ -63,8 +63,8 @@ fn assert_same<const R: usize, const C: usize>(what: &str, a: &[[f64; C]; R], b:
 
 #[test]
 fn symbolic_and_tangent_jacobians_agree() {
-    let p = Pts2dParameters::default();
-    let pt = by_tangents::Pts2dByTangentsParameters::default();
+    let p = Pts2dPreparedParameters::default();
+    let pt = by_tangents::Pts2dByTangentsPreparedParameters::default();
     let mut rng = ChaCha8Rng::seed_from_u64(7);
     for _ in 0..50 {
         let mut y = Pts2d::REFERENCE_COORDINATES;

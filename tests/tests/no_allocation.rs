@@ -14,7 +14,9 @@ mod pts {
     include!(concat!(env!("OUT_DIR"), "/pts2d.rs"));
 }
 
-use pts::{Pts2d, Pts2dEvaluation, Pts2dModel, Pts2dParameters, Pts2dResidualJacobians};
+use pts::{
+    Pts2d, Pts2dEvaluation, Pts2dModel, Pts2dPreparedParameters, Pts2dResidualJacobians,
+};
 
 #[test]
 fn evaluating_every_generated_function_allocates_nothing() {
@@ -29,7 +31,7 @@ fn evaluating_every_generated_function_allocates_nothing() {
         mbs_runtime::nalgebra::DMatrix::zeros(dims.constraints, dims.open_coordinates);
     let mut c = vec![0.0; dims.constraints];
     let mut out = vec![0.0; dims.outputs];
-    let p = Pts2dParameters::default();
+    let p = Pts2dPreparedParameters::default();
     let mut y = Pts2d::REFERENCE_COORDINATES;
     y[2] = 0.01;
     y[7] = -0.02;

@@ -27,7 +27,7 @@ pub mod vector;
 use mbs_spec::Model;
 
 use crate::CodegenError;
-use crate::symbolic::{Arena, ExprId, Program};
+use crate::symbolic::{Arena, ExprId, Program, SymbolId};
 use kinematics::{Kinematics, VelocityForm};
 pub use symbols::{Role, State, Symbols, parameter_values};
 pub use symmetric::SymmetricEntries;
@@ -191,6 +191,12 @@ pub struct Equations {
     pub c_sources: Vec<String>,
     /// The name of each output component, e.g. `a_cabin_x`.
     pub output_names: Vec<String>,
+    /// The parameter-only subexpressions hoisted out of everything above except the
+    /// characteristic length (a function of the parameters alone), by
+    /// [`crate::symbolic::hoist::hoist`]: the definition of each, in the parameter symbols;
+    /// the expressions above read them as the symbols of role [`Role::ParameterConstant`].
+    /// The emitted code computes them once per parameter set (the prepared parameters).
+    pub parameter_constants: Vec<ExprId>,
 }
 
 impl Equations {
@@ -277,8 +283,88 @@ impl Equations {
     pub fn evaluate(&self, exprs: &[ExprId], state: &State) -> Vec<f64> {
         let program = Program::new(&self.arena, exprs);
         let mut out = vec![0.0; exprs.len()];
-        program.eval(&|s| state.value(&self.symbols, s), &mut out);
+        let constants = self.parameter_constant_values(state);
+        program.eval(&|s| self.symbol_value(state, &constants, s), &mut out);
         out
+    }
+
+    /// The values of the [`Equations::parameter_constants`] at `state`'s parameters.
+    pub fn parameter_constant_values(&self, state: &State) -> Vec<f64> {
+        (self.parameter_constants.iter())
+            .map(|&d| self.arena.eval(d, &|s| state.value(&self.symbols, s)))
+            .collect()
+    }
+
+    /// The value of `symbol` at `state`, the parameter constants given as `constants`
+    /// ([`Equations::parameter_constant_values`]).
+    pub fn symbol_value(&self, state: &State, constants: &[f64], symbol: SymbolId) -> f64 {
+        match self.symbols.role(symbol) {
+            Some(Role::ParameterConstant(i)) => constants.get(i).copied().unwrap_or(f64::NAN),
+            _ => state.value(&self.symbols, symbol),
+        }
+    }
+
+    /// Hoist the parameter-only parts out of every expression the functions emit
+    /// ([`Equations::parameter_constants`]).
+    fn hoist_parameter_constants(&mut self) {
+        let mut roots: Vec<ExprId> = self.mass_matrix.upper().map(|(_, _, e)| e).collect();
+        let vectors = |e: &Equations| -> Vec<Vec<ExprId>> {
+            let mut v = vec![
+                e.k.clone(),
+                e.q.clone(),
+                e.c.clone(),
+                e.gamma.clone(),
+                e.closing_rate.clone(),
+                e.outputs.clone(),
+                vec![e.potential_energy],
+                e.residual.clone(),
+                e.residual_tangent.clone(),
+            ];
+            for matrix in [
+                &e.closing_jacobian,
+                &e.d_coordinates,
+                &e.d_velocities,
+                &e.d_inputs,
+            ] {
+                v.extend(matrix.iter().cloned());
+            }
+            v
+        };
+        for v in vectors(self) {
+            roots.extend(v);
+        }
+        let symbols = &self.symbols;
+        let is_parameter = |s: SymbolId| matches!(symbols.role(s), Some(Role::Parameter(_)));
+        let hoisting = crate::symbolic::hoist::hoist(&mut self.arena, &roots, &is_parameter, &|i| {
+            format!("p.__h[{i}]")
+        });
+        let mut new = hoisting.roots.into_iter();
+        let mut next = || new.next().unwrap_or_else(|| unreachable!("one root per expression"));
+        self.mass_matrix.update(|_| next());
+        for v in [
+            &mut self.k,
+            &mut self.q,
+            &mut self.c,
+            &mut self.gamma,
+            &mut self.closing_rate,
+            &mut self.outputs,
+        ] {
+            v.iter_mut().for_each(|e| *e = next());
+        }
+        self.potential_energy = next();
+        self.residual.iter_mut().for_each(|e| *e = next());
+        self.residual_tangent.iter_mut().for_each(|e| *e = next());
+        for matrix in [
+            &mut self.closing_jacobian,
+            &mut self.d_coordinates,
+            &mut self.d_velocities,
+            &mut self.d_inputs,
+        ] {
+            matrix.iter_mut().flatten().for_each(|e| *e = next());
+        }
+        self.symbols
+            .add_parameter_constants(hoisting.constants.iter().map(|&(s, _)| s));
+        self.parameter_constants = hoisting.constants.into_iter().map(|(_, d)| d).collect();
     }
 
     /// Evaluate a row-major matrix of expressions at `state`.
@@ -560,7 +646,7 @@ impl<'m> Derivation<'m> {
         let d_velocities = jacobian(&mut arena, &symbols.velocities);
         let d_inputs = jacobian(&mut arena, &symbols.inputs);
 
-        Equations {
+        let mut equations = Equations {
             arena,
             symbols,
             mass_matrix,
@@ -586,7 +672,10 @@ impl<'m> Derivation<'m> {
             q_sources,
             c_sources: c_names,
             output_names,
-        }
+            parameter_constants: Vec::new(),
+        };
+        equations.hoist_parameter_constants();
+        equations
     }
 }
 

@@ -28,6 +28,9 @@ pub enum Role {
     VelocityTangent(usize),
     /// Direction component `δu_i` of a residual tangent.
     InputTangent(usize),
+    /// The `i`-th parameter-only subexpression of the emitted functions, computed once per
+    /// parameter set (`Equations::parameter_constants`; emitted as `p.__h[i]`).
+    ParameterConstant(usize),
 }
 
 /// The interned symbols of one model.
@@ -117,6 +120,13 @@ impl Symbols {
             velocity_tangents,
             input_tangents,
             roles,
+        }
+    }
+
+    /// Give the hoisted parameter-only parts their roles, `ParameterConstant(i)` in order.
+    pub fn add_parameter_constants(&mut self, constants: impl IntoIterator<Item = SymbolId>) {
+        for (i, s) in constants.into_iter().enumerate() {
+            self.roles.insert(s, Role::ParameterConstant(i));
         }
     }
 
@@ -287,7 +297,14 @@ impl State {
             Some(Role::Time) => self.t,
             // Tangent directions are not part of a state; evaluate tangents with
             // `Arena::eval` and a closure that supplies them.
-            Some(Role::CoordinateTangent(_) | Role::VelocityTangent(_) | Role::InputTangent(_))
+            // Parameter constants are evaluated from their definitions
+            // (`Equations::evaluate`).
+            Some(
+                Role::CoordinateTangent(_)
+                | Role::VelocityTangent(_)
+                | Role::InputTangent(_)
+                | Role::ParameterConstant(_),
+            )
             | None => f64::NAN,
         }
     }

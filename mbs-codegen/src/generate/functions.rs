@@ -23,8 +23,10 @@ use crate::symbolic::{ExprId, OpCounts, Program};
 /// An argument of an emitted function, in the fixed order they appear.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Arg {
-    /// `p: &XParameters`
+    /// `p: &XPreparedParameters`: the parameters with their parameter-only subexpressions.
     Parameters,
+    /// `p: &XParameters`: the parameters alone (for computing those subexpressions).
+    ParameterValues,
     /// `y: &[f64; N]`, the open-loop coordinates (m, rad).
     Coordinates,
     /// `yd: &[f64; N]`, their velocities (m/s, rad/s).
@@ -46,7 +48,7 @@ pub enum Arg {
 impl Arg {
     fn name(self) -> &'static str {
         match self {
-            Arg::Parameters => "p",
+            Arg::Parameters | Arg::ParameterValues => "p",
             Arg::Coordinates => "y",
             Arg::Velocities => "yd",
             Arg::Accelerations => "ydd",
@@ -58,9 +60,11 @@ impl Arg {
         }
     }
 
-    fn of(role: Role) -> Arg {
+    /// The argument a symbol of `role` is read from in a function taking `args`.
+    fn of(role: Role, args: &[Arg]) -> Arg {
         match role {
-            Role::Parameter(_) => Arg::Parameters,
+            Role::Parameter(_) if args.contains(&Arg::ParameterValues) => Arg::ParameterValues,
+            Role::Parameter(_) | Role::ParameterConstant(_) => Arg::Parameters,
             Role::Coordinate(_) => Arg::Coordinates,
             Role::Velocity(_) => Arg::Velocities,
             Role::Acceleration(_) => Arg::Accelerations,
@@ -75,7 +79,8 @@ impl Arg {
     /// How the argument is documented.
     pub fn doc(self) -> &'static str {
         match self {
-            Arg::Parameters => "`p`: the parameters",
+            Arg::Parameters => "`p`: the prepared parameters",
+            Arg::ParameterValues => "`p`: the parameters",
             Arg::Coordinates => "`y`: open-loop coordinates `y^b` (m, rad)",
             Arg::Velocities => "`yd`: velocities `ẏ^b` (m/s, rad/s)",
             Arg::Accelerations => "`ydd`: accelerations `ÿ^b` (m/s², rad/s²)",
@@ -239,6 +244,7 @@ impl Compiled {
             used.insert(role);
             let _ = match role {
                 Role::Parameter(i) => write!(out, "p.{}", context.model.parameters[i].name),
+                Role::ParameterConstant(i) => write!(out, "p.__h[{i}]"),
                 Role::Coordinate(i) => write!(out, "y[{i}]"),
                 Role::Velocity(i) => write!(out, "yd[{i}]"),
                 Role::Acceleration(i) => write!(out, "ydd[{i}]"),
@@ -333,7 +339,9 @@ impl Compiled {
         }
         let (body, used) = self.body(equations, context, indent)?;
 
-        let used_args: BTreeSet<Arg> = used.iter().map(|r| Arg::of(*r)).collect();
+        let used_args: BTreeSet<Arg> = (used.iter())
+            .map(|r| Arg::of(*r, &self.plan.args))
+            .collect();
         if let Some(extra) = used_args.iter().find(|a| !self.plan.args.contains(a)) {
             return Err(CodegenError::Internal(format!(
                 "`{}` reads `{}`, which is not an argument",
@@ -344,6 +352,7 @@ impl Compiled {
         let n = &context.n;
         let nu = &context.nu;
         let params = &context.parameters_type;
+        let prepared = &context.prepared_type;
         let args = self.plan.args.iter().map(|&arg| {
             let name = if used_args.contains(&arg) {
                 ident(arg.name())
@@ -351,7 +360,8 @@ impl Compiled {
                 format_ident!("_{}", arg.name())
             };
             match arg {
-                Arg::Parameters => quote!(#name: &#params),
+                Arg::Parameters => quote!(#name: &#prepared),
+                Arg::ParameterValues => quote!(#name: &#params),
                 Arg::Coordinates
                 | Arg::Velocities
                 | Arg::Accelerations

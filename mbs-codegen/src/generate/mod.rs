@@ -80,6 +80,8 @@ pub struct Context<'m> {
     pub type_ident: Ident,
     /// `Pts2dParameters`
     pub parameters_type: Ident,
+    /// `Pts2dPreparedParameters`
+    pub prepared_type: Ident,
     /// `Pts2dEvaluation`
     pub evaluation_type: Ident,
     /// `Pts2dResidualJacobians`
@@ -125,6 +127,7 @@ pub fn generate_from(
     let context = Context {
         model,
         parameters_type: format_ident!("{type_ident}Parameters"),
+        prepared_type: format_ident!("{type_ident}PreparedParameters"),
         evaluation_type: format_ident!("{type_ident}Evaluation"),
         jacobians_type: format_ident!("{type_ident}ResidualJacobians"),
         model_type: format_ident!("{type_ident}Model"),
@@ -188,6 +191,7 @@ fn items(
     emitted: &[Emitted],
 ) -> Result<(TokenStream, TokenStream), CodegenError> {
     let parameters = parameters::parameters(context)?;
+    let prepared = parameters::prepared(context, equations.parameter_constants.len());
     let std_parameters = parameters::std_parameters(context);
     let results = runtime::result_structs(context);
     let (model_impl, std_model_impl) = runtime::model_impl(context);
@@ -201,6 +205,7 @@ fn items(
     Ok((
         quote! {
             #parameters
+            #prepared
             #results
             impl #ty {
                 #consts
@@ -249,7 +254,7 @@ fn std_only_into(
 /// residual itself; each column costs about one residual evaluation.
 fn jacobians_by_tangents(context: &Context<'_>) -> TokenStream {
     let (n, nu) = (&context.n, &context.nu);
-    let params = &context.parameters_type;
+    let params = &context.prepared_type;
     let jacobians = &context.jacobians_type;
     let doc = format!(
         " Jacobians of the residual `r = M^b ÿ^b + k^b − q^b` with respect to `y^b`, `ẏ^b` \
@@ -273,7 +278,7 @@ fn jacobians_by_tangents(context: &Context<'_>) -> TokenStream {
     };
     quote! {
         #[doc = #doc]
-        /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad),
+        /// Arguments, in order: `p`: the prepared parameters, `y`: open-loop coordinates `y^b` (m, rad),
         /// `yd`: velocities `ẏ^b` (m/s, rad/s), `ydd`: accelerations `ÿ^b` (m/s², rad/s²),
         /// `u`: inputs (N, N m), `t`: time (s), `out`.
         pub fn residual_jacobians(

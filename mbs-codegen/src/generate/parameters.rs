@@ -239,3 +239,75 @@ pub fn std_parameters(context: &Context<'_>) -> TokenStream {
         }
     }
 }
+
+/// The prepared parameters: a copy of the parameters and the values of their parameter-only
+/// subexpressions (`constants` of them, [`crate::eom::Equations::parameter_constants`]), which
+/// every emitted evaluation reads instead of computing them again. Its fields are private and
+/// it is made only from parameters, so the two cannot disagree: a changed parameter needs a
+/// new prepared value (the run-time model does it in its setters).
+pub fn prepared(context: &Context<'_>, constants: usize) -> TokenStream {
+    let params = &context.parameters_type;
+    let ty = &context.prepared_type;
+    let model_ty = &context.type_ident;
+    let h = index(constants);
+    let doc = format!(
+        " The parameters of model `{}` prepared for evaluation: a copy of a [`{params}`] and \
+         its {constants} parameter-only subexpressions, computed once by \
+         [`{model_ty}::parameter_constants`]. Made only from parameters ([`Self::new`], \
+         `From`), never changed in place: after changing a parameter, prepare again (the \
+         run-time model does it in its setters). Reads as the parameters (`Deref`).",
+        context.model.name
+    );
+    let h_doc = format!(
+        " `__h[i]`: the parameter-only subexpressions, in the order of \
+         [`{model_ty}::parameter_constants`]."
+    );
+    quote! {
+        #[doc = #doc]
+        #[derive(::core::clone::Clone, ::core::marker::Copy, ::core::fmt::Debug, ::core::cmp::PartialEq)]
+        pub struct #ty {
+            /// The parameters. (Both fields start with `__`, which spec names cannot: the
+            /// parameters' own fields, read through `Deref`, are never shadowed.)
+            __parameters: #params,
+            #[doc = #h_doc]
+            __h: [f64; #h],
+        }
+
+        impl #ty {
+            /// Prepare `parameters`: copy them and compute their parameter-only
+            /// subexpressions.
+            #[must_use]
+            pub fn new(parameters: &#params) -> Self {
+                let mut h = [0.0; #h];
+                #model_ty::parameter_constants(parameters, &mut h);
+                #ty { __parameters: *parameters, __h: h }
+            }
+
+            /// The parameters these were prepared from.
+            #[must_use]
+            pub fn parameters(&self) -> &#params {
+                &self.__parameters
+            }
+        }
+
+        impl ::core::default::Default for #ty {
+            /// The spec's parameter values, prepared.
+            fn default() -> Self {
+                Self::new(&#params::default())
+            }
+        }
+
+        impl ::core::convert::From<#params> for #ty {
+            fn from(parameters: #params) -> Self {
+                Self::new(&parameters)
+            }
+        }
+
+        impl ::core::ops::Deref for #ty {
+            type Target = #params;
+            fn deref(&self) -> &#params {
+                &self.__parameters
+            }
+        }
+    }
+}

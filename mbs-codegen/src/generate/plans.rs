@@ -200,7 +200,25 @@ pub fn plans(equations: &Equations, context: &Context<'_>) -> Vec<Plan> {
         }
         args
     };
+    let prepared = &context.prepared_type;
+    let h = equations.parameter_constants.len();
     let mut plans = vec![Plan {
+        name: "parameter_constants",
+        docs: vec![
+            format!(
+                " The {h} parameter-only subexpressions of the functions below (sums and \
+                 products of parameters), computed once per parameter set by \
+                 [`{prepared}::new`] and read there as `p.__h[i]`."
+            ),
+            args_doc(&[Arg::ParameterValues], "`h`"),
+        ],
+        args: vec![Arg::ParameterValues],
+        output: Output::Vector("h", h),
+        assignments: vector("h", &equations.parameter_constants, &|_| None),
+        epilogue: Vec::new(),
+        implicit_zeros: 0,
+    }];
+    plans.push(Plan {
         name: "mass_matrix",
         docs: vec![
             " Mass matrix `M^b(y^b)` of the open loop (kg, kg m, kg m²), symmetric, written \
@@ -213,7 +231,7 @@ pub fn plans(equations: &Equations, context: &Context<'_>) -> Vec<Plan> {
         assignments: mass.assignments,
         epilogue: mass.mirror,
         implicit_zeros: mass.implicit_zeros,
-    }];
+    });
     plans.push(Plan {
         name: "k",
         docs: vec![

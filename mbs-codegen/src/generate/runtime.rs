@@ -66,6 +66,7 @@ pub fn model_impl(context: &Context<'_>) -> (TokenStream, TokenStream) {
     let ty = &context.type_ident;
     let model_ty = &context.model_type;
     let params = &context.parameters_type;
+    let prepared = &context.prepared_type;
     let evaluation = &context.evaluation_type;
     let jacobians = &context.jacobians_type;
     let (n, nc, nu, no) = (
@@ -122,7 +123,7 @@ pub fn model_impl(context: &Context<'_>) -> (TokenStream, TokenStream) {
                 ::mbs_runtime::check_matrix("out.d_velocities", &out.d_velocities, #n, #n)?;
                 ::mbs_runtime::check_matrix("out.d_inputs", &out.d_inputs, #n, #nu)?;
                 let mut result = #jacobians::ZERO;
-                #ty::residual_jacobians(&self.parameters, y, yd, ydd, u, t, &mut result);
+                #ty::residual_jacobians(&self.prepared, y, yd, ydd, u, t, &mut result);
                 Self::copy_matrix(&result.d_coordinates, &mut out.d_coordinates);
                 Self::copy_matrix(&result.d_velocities, &mut out.d_velocities);
                 Self::copy_matrix(&result.d_inputs, &mut out.d_inputs);
@@ -151,15 +152,15 @@ pub fn model_impl(context: &Context<'_>) -> (TokenStream, TokenStream) {
     let core_closures_with_inputs = if closures_by_inputs {
         quote! {
             fn constraints_with_inputs(&self, y: &[f64; #n], u: &[f64; #nu], t: f64, c: &mut [f64; #nc]) {
-                #ty::closing_conditions(&self.parameters, y, #closure_with_inputs c);
+                #ty::closing_conditions(&self.prepared, y, #closure_with_inputs c);
             }
 
             fn constraint_jacobian_with_inputs(&self, y: &[f64; #n], u: &[f64; #nu], t: f64, cj: &mut [[f64; #n]; #nc]) {
-                #ty::closing_jacobian(&self.parameters, y, #closure_with_inputs cj);
+                #ty::closing_jacobian(&self.prepared, y, #closure_with_inputs cj);
             }
 
             fn constraint_rate_with_inputs(&self, y: &[f64; #n], u: &[f64; #nu], t: f64, c_t: &mut [f64; #nc]) {
-                #ty::closing_rate(&self.parameters, y, #closure_with_inputs c_t);
+                #ty::closing_rate(&self.prepared, y, #closure_with_inputs c_t);
             }
         }
     } else {
@@ -168,15 +169,15 @@ pub fn model_impl(context: &Context<'_>) -> (TokenStream, TokenStream) {
     let core_closures_at = if closures_move {
         quote! {
             fn constraints_at(&self, y: &[f64; #n], t: f64, c: &mut [f64; #nc]) {
-                #ty::closing_conditions(&self.parameters, y, #closure_at_t c);
+                #ty::closing_conditions(&self.prepared, y, #closure_at_t c);
             }
 
             fn constraint_jacobian_at(&self, y: &[f64; #n], t: f64, cj: &mut [[f64; #n]; #nc]) {
-                #ty::closing_jacobian(&self.parameters, y, #closure_at_t cj);
+                #ty::closing_jacobian(&self.prepared, y, #closure_at_t cj);
             }
 
             fn constraint_rate(&self, y: &[f64; #n], t: f64, c_t: &mut [f64; #nc]) {
-                #ty::closing_rate(&self.parameters, y, #closure_at_t c_t);
+                #ty::closing_rate(&self.prepared, y, #closure_at_t c_t);
             }
 
             #core_closures_with_inputs
@@ -195,7 +196,7 @@ pub fn model_impl(context: &Context<'_>) -> (TokenStream, TokenStream) {
                 t: f64,
                 out: &mut [f64; #no],
             ) {
-                #ty::outputs(&self.parameters, y, yd, ydd, u, t, out);
+                #ty::outputs(&self.prepared, y, yd, ydd, u, t, out);
             }
         }
     } else {
@@ -206,15 +207,15 @@ pub fn model_impl(context: &Context<'_>) -> (TokenStream, TokenStream) {
             const CLOSURES_DEPEND_ON_INPUTS: bool = true;
 
             fn closing_conditions_fixed_with_inputs(&self, y: &[f64; #n], u: &[f64; #nu], t: f64, c: &mut [f64; #nc]) {
-                #ty::closing_conditions(&self.parameters, y, #closure_with_inputs c);
+                #ty::closing_conditions(&self.prepared, y, #closure_with_inputs c);
             }
 
             fn closing_jacobian_fixed_with_inputs(&self, y: &[f64; #n], u: &[f64; #nu], t: f64, cj: &mut [[f64; #n]; #nc]) {
-                #ty::closing_jacobian(&self.parameters, y, #closure_with_inputs cj);
+                #ty::closing_jacobian(&self.prepared, y, #closure_with_inputs cj);
             }
 
             fn closing_rate_fixed_with_inputs(&self, y: &[f64; #n], u: &[f64; #nu], t: f64, c_t: &mut [f64; #nc]) {
-                #ty::closing_rate(&self.parameters, y, #closure_with_inputs c_t);
+                #ty::closing_rate(&self.prepared, y, #closure_with_inputs c_t);
             }
         }
     } else {
@@ -225,15 +226,15 @@ pub fn model_impl(context: &Context<'_>) -> (TokenStream, TokenStream) {
             const CLOSURES_DEPEND_ON_TIME: bool = true;
 
             fn closing_conditions_fixed_at(&self, y: &[f64; #n], t: f64, c: &mut [f64; #nc]) {
-                #ty::closing_conditions(&self.parameters, y, #closure_at_t c);
+                #ty::closing_conditions(&self.prepared, y, #closure_at_t c);
             }
 
             fn closing_jacobian_fixed_at(&self, y: &[f64; #n], t: f64, cj: &mut [[f64; #n]; #nc]) {
-                #ty::closing_jacobian(&self.parameters, y, #closure_at_t cj);
+                #ty::closing_jacobian(&self.prepared, y, #closure_at_t cj);
             }
 
             fn closing_rate_fixed(&self, y: &[f64; #n], t: f64, c_t: &mut [f64; #nc]) {
-                #ty::closing_rate(&self.parameters, y, #closure_at_t c_t);
+                #ty::closing_rate(&self.prepared, y, #closure_at_t c_t);
             }
 
             #fixed_closures_with_inputs
@@ -277,7 +278,7 @@ pub fn model_impl(context: &Context<'_>) -> (TokenStream, TokenStream) {
                     let y = Self::array::<#n>("y", y)?;
                     ::mbs_runtime::check_len("c", c, #nc)?;
                     let mut result = [0.0; #nc];
-                    #ty::closing_conditions(&self.parameters, y, &mut result);
+                    #ty::closing_conditions(&self.prepared, y, &mut result);
                     for (target, source) in c.iter_mut().zip(result.iter()) {
                         *target = *source;
                     }
@@ -301,7 +302,7 @@ pub fn model_impl(context: &Context<'_>) -> (TokenStream, TokenStream) {
                     let y = Self::array::<#n>("y", y)?;
                     ::mbs_runtime::check_matrix("cj", cj, #nc, #n)?;
                     let mut result = [[0.0; #n]; #nc];
-                    #ty::closing_jacobian(&self.parameters, y, &mut result);
+                    #ty::closing_jacobian(&self.prepared, y, &mut result);
                     Self::copy_matrix(&result, cj);
                     ::core::result::Result::Ok(())
                 }
@@ -327,7 +328,7 @@ pub fn model_impl(context: &Context<'_>) -> (TokenStream, TokenStream) {
                     let ydd = Self::array::<#n>("ydd", ydd)?;
                     ::mbs_runtime::check_len("out", out, #no)?;
                     let mut result = [0.0; #no];
-                    #ty::outputs(&self.parameters, y, yd, ydd, &mut result);
+                    #ty::outputs(&self.prepared, y, yd, ydd, &mut result);
                     for (target, source) in out.iter_mut().zip(result.iter()) {
                         *target = *source;
                     }
@@ -373,7 +374,7 @@ pub fn model_impl(context: &Context<'_>) -> (TokenStream, TokenStream) {
                 let u = Self::array::<#nu>("u", u)?;
                 ::mbs_runtime::check_len("c", c, #nc)?;
                 let mut result = [0.0; #nc];
-                #ty::closing_conditions(&self.parameters, y, u, t, &mut result);
+                #ty::closing_conditions(&self.prepared, y, u, t, &mut result);
                 for (target, source) in c.iter_mut().zip(result.iter()) {
                     *target = *source;
                 }
@@ -385,7 +386,7 @@ pub fn model_impl(context: &Context<'_>) -> (TokenStream, TokenStream) {
                 let u = Self::array::<#nu>("u", u)?;
                 ::mbs_runtime::check_matrix("cj", cj, #nc, #n)?;
                 let mut result = [[0.0; #n]; #nc];
-                #ty::closing_jacobian(&self.parameters, y, u, t, &mut result);
+                #ty::closing_jacobian(&self.prepared, y, u, t, &mut result);
                 Self::copy_matrix(&result, cj);
                 ::core::result::Result::Ok(())
             }
@@ -395,7 +396,7 @@ pub fn model_impl(context: &Context<'_>) -> (TokenStream, TokenStream) {
                 let u = Self::array::<#nu>("u", u)?;
                 ::mbs_runtime::check_len("c_t", c_t, #nc)?;
                 let mut result = [0.0; #nc];
-                #ty::closing_rate(&self.parameters, y, u, t, &mut result);
+                #ty::closing_rate(&self.prepared, y, u, t, &mut result);
                 for (target, source) in c_t.iter_mut().zip(result.iter()) {
                     *target = *source;
                 }
@@ -412,7 +413,7 @@ pub fn model_impl(context: &Context<'_>) -> (TokenStream, TokenStream) {
                 let y = Self::array::<#n>("y", y)?;
                 ::mbs_runtime::check_len("c", c, #nc)?;
                 let mut result = [0.0; #nc];
-                #ty::closing_conditions(&self.parameters, y, t, &mut result);
+                #ty::closing_conditions(&self.prepared, y, t, &mut result);
                 for (target, source) in c.iter_mut().zip(result.iter()) {
                     *target = *source;
                 }
@@ -423,7 +424,7 @@ pub fn model_impl(context: &Context<'_>) -> (TokenStream, TokenStream) {
                 let y = Self::array::<#n>("y", y)?;
                 ::mbs_runtime::check_matrix("cj", cj, #nc, #n)?;
                 let mut result = [[0.0; #n]; #nc];
-                #ty::closing_jacobian(&self.parameters, y, t, &mut result);
+                #ty::closing_jacobian(&self.prepared, y, t, &mut result);
                 Self::copy_matrix(&result, cj);
                 ::core::result::Result::Ok(())
             }
@@ -432,7 +433,7 @@ pub fn model_impl(context: &Context<'_>) -> (TokenStream, TokenStream) {
                 let y = Self::array::<#n>("y", y)?;
                 ::mbs_runtime::check_len("c_t", c_t, #nc)?;
                 let mut result = [0.0; #nc];
-                #ty::closing_rate(&self.parameters, y, t, &mut result);
+                #ty::closing_rate(&self.prepared, y, t, &mut result);
                 for (target, source) in c_t.iter_mut().zip(result.iter()) {
                     *target = *source;
                 }
@@ -463,7 +464,7 @@ pub fn model_impl(context: &Context<'_>) -> (TokenStream, TokenStream) {
                 let u = Self::array::<#nu>("u", u)?;
                 ::mbs_runtime::check_len("out", out, #no)?;
                 let mut result = [0.0; #no];
-                #ty::outputs(&self.parameters, y, yd, ydd, u, t, &mut result);
+                #ty::outputs(&self.prepared, y, yd, ydd, u, t, &mut result);
                 for (target, source) in out.iter_mut().zip(result.iter()) {
                     *target = *source;
                 }
@@ -477,8 +478,10 @@ pub fn model_impl(context: &Context<'_>) -> (TokenStream, TokenStream) {
         #[doc = #doc]
         #[derive(::core::clone::Clone, ::core::marker::Copy, ::core::fmt::Debug, ::core::default::Default, ::core::cmp::PartialEq)]
         pub struct #model_ty {
-            /// The parameters every evaluation uses.
-            pub parameters: #params,
+            /// The parameters every evaluation uses, prepared (private: changed only through
+            /// [`Self::set_parameters`] and [`Self::update_parameters`], which prepare them
+            /// again, so they never go stale).
+            prepared: #prepared,
         }
 
         impl #model_ty {
@@ -486,6 +489,41 @@ pub fn model_impl(context: &Context<'_>) -> (TokenStream, TokenStream) {
             #[must_use]
             pub fn new() -> Self {
                 Self::default()
+            }
+
+            /// The model with `parameters`.
+            #[must_use]
+            pub fn with_parameters(parameters: #params) -> Self {
+                #model_ty { prepared: #prepared::new(&parameters) }
+            }
+
+            /// The parameters every evaluation uses.
+            #[must_use]
+            pub fn parameters(&self) -> &#params {
+                self.prepared.parameters()
+            }
+
+            /// The prepared parameters the evaluations read (for calling the generated
+            /// functions of [`#ty`] directly).
+            #[must_use]
+            pub fn prepared(&self) -> &#prepared {
+                &self.prepared
+            }
+
+            /// Replace the parameters (and prepare them).
+            pub fn set_parameters(&mut self, parameters: #params) {
+                self.prepared = #prepared::new(&parameters);
+            }
+
+            /// Change the parameters in place through `change` (fields, `try_set`, …), then
+            /// prepare them again; returns what `change` returns. Call
+            /// `update_derived` in `change` after assigning fields of derived parameters'
+            /// sources directly (`try_set` does it).
+            pub fn update_parameters<R>(&mut self, change: impl ::core::ops::FnOnce(&mut #params) -> R) -> R {
+                let mut parameters = *self.prepared.parameters();
+                let result = change(&mut parameters);
+                self.prepared = #prepared::new(&parameters);
+                result
             }
         }
 
@@ -500,19 +538,19 @@ pub fn model_impl(context: &Context<'_>) -> (TokenStream, TokenStream) {
                 t: f64,
                 out: &mut #evaluation,
             ) {
-                #ty::evaluate(&self.parameters, y, yd, u, t, out);
+                #ty::evaluate(&self.prepared, y, yd, u, t, out);
             }
 
             fn constraints(&self, y: &[f64; #n], c: &mut [f64; #nc]) {
-                #ty::closing_conditions(&self.parameters, y, #closure_time c);
+                #ty::closing_conditions(&self.prepared, y, #closure_time c);
             }
 
             fn constraint_jacobian(&self, y: &[f64; #n], cj: &mut [[f64; #n]; #nc]) {
-                #ty::closing_jacobian(&self.parameters, y, #closure_time cj);
+                #ty::closing_jacobian(&self.prepared, y, #closure_time cj);
             }
 
             fn output_values(&self, y: &[f64; #n], yd: &[f64; #n], ydd: &[f64; #n], out: &mut [f64; #no]) {
-                #ty::outputs(&self.parameters, y, yd, ydd, #output_motion out);
+                #ty::outputs(&self.prepared, y, yd, ydd, #output_motion out);
             }
 
             #core_closures_at
@@ -557,11 +595,11 @@ pub fn model_impl(context: &Context<'_>) -> (TokenStream, TokenStream) {
             const MINIMAL: [bool; #n] = #ty::MINIMAL;
 
             fn closing_conditions_fixed(&self, y: &[f64; #n], c: &mut [f64; #nc]) {
-                #ty::closing_conditions(&self.parameters, y, #closure_time c);
+                #ty::closing_conditions(&self.prepared, y, #closure_time c);
             }
 
             fn closing_jacobian_fixed(&self, y: &[f64; #n], cj: &mut [[f64; #n]; #nc]) {
-                #ty::closing_jacobian(&self.parameters, y, #closure_time cj);
+                #ty::closing_jacobian(&self.prepared, y, #closure_time cj);
             }
 
             #fixed_closures_at
@@ -574,7 +612,7 @@ pub fn model_impl(context: &Context<'_>) -> (TokenStream, TokenStream) {
                 t: f64,
                 out: &mut #evaluation,
             ) {
-                #ty::evaluate(&self.parameters, y, yd, u, t, out);
+                #ty::evaluate(&self.prepared, y, yd, u, t, out);
             }
         }
 
@@ -636,11 +674,11 @@ pub fn model_impl(context: &Context<'_>) -> (TokenStream, TokenStream) {
             }
 
             fn parameter(&self, name: &str) -> ::core::option::Option<f64> {
-                self.parameters.get(name)
+                self.prepared.get(name)
             }
 
             fn set_parameter(&mut self, name: &str, value: f64) -> ::core::result::Result<(), #error> {
-                self.parameters.set(name, value)
+                self.update_parameters(|p| p.set(name, value))
             }
 
             fn evaluate(
@@ -661,7 +699,7 @@ pub fn model_impl(context: &Context<'_>) -> (TokenStream, TokenStream) {
                 ::mbs_runtime::check_matrix("out.closing_jacobian", &out.closing_jacobian, #nc, #n)?;
                 ::mbs_runtime::check_len("out.gamma", out.gamma.as_slice(), #nc)?;
                 let mut result = #evaluation::ZERO;
-                #ty::evaluate(&self.parameters, y, yd, u, t, &mut result);
+                #ty::evaluate(&self.prepared, y, yd, u, t, &mut result);
                 // M^b is exactly symmetric (the lower triangle is a copy), so its row-major
                 // array is also its column-major storage: a straight copy.
                 for (target, source) in out.mass_matrix.as_mut_slice().iter_mut().zip(result.mass_matrix.as_flattened()) {
@@ -685,12 +723,12 @@ pub fn model_impl(context: &Context<'_>) -> (TokenStream, TokenStream) {
             #outputs_fn
 
             fn characteristic_length(&self) -> f64 {
-                #ty::characteristic_length(&self.parameters)
+                #ty::characteristic_length(&self.prepared)
             }
 
             fn potential_energy(&self, y: &[f64]) -> ::core::result::Result<f64, #error> {
                 let y = Self::array::<#n>("y", y)?;
-                ::core::result::Result::Ok(#ty::potential_energy(&self.parameters, y))
+                ::core::result::Result::Ok(#ty::potential_energy(&self.prepared, y))
             }
 
             #residual_jacobians

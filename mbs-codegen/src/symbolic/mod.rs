@@ -103,6 +103,7 @@ mod diff;
 mod emit;
 mod node;
 mod program;
+pub mod hoist;
 pub mod simplify;
 
 pub use arena::{Arena, Display};

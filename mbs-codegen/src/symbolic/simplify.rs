@@ -275,7 +275,7 @@ impl Arena {
     /// deterministic). Only sums older than `id` qualify (`id` may be an existing node found
     /// again), so a part always precedes its sum in id order. A flattened sum whose terms were merged with like terms or folded
     /// into the constant is not a part.
-    fn record_sum_part(&mut self, id: ExprId, flattened: &mut [ExprId]) {
+    pub(crate) fn record_sum_part(&mut self, id: ExprId, flattened: &mut [ExprId]) {
         let Node::Add(terms) = self.node(id) else {
             return;
         };

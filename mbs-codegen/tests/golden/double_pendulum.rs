@@ -154,6 +154,56 @@ impl DoublePendulumParameters {
         ::core::result::Result::Ok(())
     }
 }
+/// The parameters of model `double_pendulum` prepared for evaluation: a copy of a [`DoublePendulumParameters`] and its 12 parameter-only subexpressions, computed once by [`DoublePendulum::parameter_constants`]. Made only from parameters ([`Self::new`], `From`), never changed in place: after changing a parameter, prepare again (the run-time model does it in its setters). Reads as the parameters (`Deref`).
+#[derive(
+    ::core::clone::Clone,
+    ::core::marker::Copy,
+    ::core::fmt::Debug,
+    ::core::cmp::PartialEq
+)]
+pub struct DoublePendulumPreparedParameters {
+    /// The parameters. (Both fields start with `__`, which spec names cannot: the
+    /// parameters' own fields, read through `Deref`, are never shadowed.)
+    __parameters: DoublePendulumParameters,
+    /// `__h[i]`: the parameter-only subexpressions, in the order of [`DoublePendulum::parameter_constants`].
+    __h: [f64; 12],
+}
+impl DoublePendulumPreparedParameters {
+    /// Prepare `parameters`: copy them and compute their parameter-only
+    /// subexpressions.
+    #[must_use]
+    pub fn new(parameters: &DoublePendulumParameters) -> Self {
+        let mut h = [0.0; 12];
+        DoublePendulum::parameter_constants(parameters, &mut h);
+        DoublePendulumPreparedParameters {
+            __parameters: *parameters,
+            __h: h,
+        }
+    }
+    /// The parameters these were prepared from.
+    #[must_use]
+    pub fn parameters(&self) -> &DoublePendulumParameters {
+        &self.__parameters
+    }
+}
+impl ::core::default::Default for DoublePendulumPreparedParameters {
+    /// The spec's parameter values, prepared.
+    fn default() -> Self {
+        Self::new(&DoublePendulumParameters::default())
+    }
+}
+impl ::core::convert::From<DoublePendulumParameters>
+for DoublePendulumPreparedParameters {
+    fn from(parameters: DoublePendulumParameters) -> Self {
+        Self::new(&parameters)
+    }
+}
+impl ::core::ops::Deref for DoublePendulumPreparedParameters {
+    type Target = DoublePendulumParameters;
+    fn deref(&self) -> &DoublePendulumParameters {
+        &self.__parameters
+    }
+}
 /// Everything the dynamics of model `double_pendulum` need at one state, from one shared evaluation (see `DoublePendulum::evaluate`).
 /// The fields (`mass_matrix`, `k`, `q`, `c`, `closing_jacobian`, `gamma`, all row-major
 /// arrays) and `ZERO` are those of [`::mbs_runtime::FixedEvaluation`], so the runtime's
@@ -217,8 +267,32 @@ impl DoublePendulum {
     /// The reference configuration `y^b` (m, rad).
     #[allow(clippy::approx_constant, clippy::excessive_precision)]
     pub const REFERENCE_COORDINATES: [f64; 2] = [0.0, 0.0];
+    /// The 12 parameter-only subexpressions of the functions below (sums and products of parameters), computed once per parameter set by [`DoublePendulumPreparedParameters::new`] and read there as `p.__h[i]`.
+    /// Arguments, in order: `p`: the parameters, `h`.
+    #[allow(
+        clippy::approx_constant,
+        clippy::excessive_precision,
+        clippy::too_many_arguments,
+        non_snake_case
+    )]
+    pub fn parameter_constants(p: &DoublePendulumParameters, h: &mut [f64; 12]) {
+        // common subexpressions, then every entry (structural zeros as `0.0`)
+        let t0 = ::mbs_runtime::math::powi(p.l2, 2);
+        h[0] = ::mbs_runtime::math::powi(p.l1, 2);
+        h[1] = p.l1 * p.g * p.m1;
+        h[2] = p.g * p.m2;
+        h[3] = t0;
+        h[4] = p.l2 * p.m2;
+        h[5] = p.l2 * p.g * p.m2;
+        h[6] = 2.0 * p.l1;
+        h[7] = 2.0 * p.l2;
+        h[8] = -2.0 * p.l1;
+        h[9] = -2.0 * p.l2;
+        h[10] = 2.0 * t0;
+        h[11] = -2.0 * t0;
+    }
     /// Mass matrix `M^b(y^b)` of the open loop (kg, kg m, kg m²), symmetric, written row-major into `m`.
-    /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `m` (f^b × f^b).
+    /// Arguments, in order: `p`: the prepared parameters, `y`: open-loop coordinates `y^b` (m, rad), `m` (f^b × f^b).
     #[allow(
         clippy::approx_constant,
         clippy::excessive_precision,
@@ -226,7 +300,7 @@ impl DoublePendulum {
         non_snake_case
     )]
     pub fn mass_matrix(
-        p: &DoublePendulumParameters,
+        p: &DoublePendulumPreparedParameters,
         y: &[f64; 2],
         m: &mut [[f64; 2]; 2],
     ) {
@@ -236,22 +310,22 @@ impl DoublePendulum {
         let t4 = t0 * t2 - t1 * t3;
         let t5 = t0 * t3 + t1 * t2;
         let t6 = t1 * p.l1 + t5 * p.l2;
-        let t7 = ::mbs_runtime::math::powi(p.l1, 2);
-        let t8 = t0 * p.l1 + t4 * p.l2;
-        let t9 = ::mbs_runtime::math::powi(p.l2, 2);
+        let t7 = t0 * p.l1 + t4 * p.l2;
         // M[phi1, phi1]: body `mass1`, body `mass2`
-        m[0][0] = p.m1
-                * (::mbs_runtime::math::powi(t0, 2) * t7 + ::mbs_runtime::math::powi(t1, 2) * t7)
-            + p.m2 * (::mbs_runtime::math::powi(t8, 2) + ::mbs_runtime::math::powi(t6, 2));
+        m[0][0] = p.m2 * (::mbs_runtime::math::powi(t7, 2) + ::mbs_runtime::math::powi(t6, 2))
+            + p.m1
+                * (::mbs_runtime::math::powi(t0, 2) * p.__h[0]
+                    + ::mbs_runtime::math::powi(t1, 2) * p.__h[0]);
         // M[phi1, phi2]: body `mass2`
-        m[0][1] = p.m2 * (t4 * p.l2 * t8 + t5 * p.l2 * t6);
+        m[0][1] = p.m2 * (t4 * p.l2 * t7 + t5 * p.l2 * t6);
         // M[phi2, phi2]: body `mass2`
         m[1][1] = p.m2
-            * (::mbs_runtime::math::powi(t4, 2) * t9 + ::mbs_runtime::math::powi(t5, 2) * t9);
+            * (::mbs_runtime::math::powi(t4, 2) * p.__h[3]
+                + ::mbs_runtime::math::powi(t5, 2) * p.__h[3]);
         m[1][0] = m[0][1];
     }
     /// `k^b(y^b, ẏ^b)`: Coriolis, centrifugal and gyroscopic forces plus the spring and damper forces of the couplings (N, N m), into `k`.
-    /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `yd`: velocities `ẏ^b` (m/s, rad/s), `k` (f^b).
+    /// Arguments, in order: `p`: the prepared parameters, `y`: open-loop coordinates `y^b` (m, rad), `yd`: velocities `ẏ^b` (m/s, rad/s), `k` (f^b).
     #[allow(
         clippy::approx_constant,
         clippy::excessive_precision,
@@ -259,7 +333,7 @@ impl DoublePendulum {
         non_snake_case
     )]
     pub fn k(
-        p: &DoublePendulumParameters,
+        p: &DoublePendulumPreparedParameters,
         y: &[f64; 2],
         yd: &[f64; 2],
         k: &mut [f64; 2],
@@ -276,10 +350,10 @@ impl DoublePendulum {
         // k[phi1]: body `mass2`
         k[0] = (t1 * p.l1 + t6 * p.l2) * t9 * p.m2 - t8 * p.m2 * (t0 * p.l1 + t5 * p.l2);
         // k[phi2]: body `mass2`
-        k[1] = t6 * p.l2 * t9 * p.m2 - t5 * p.l2 * t8 * p.m2;
+        k[1] = t6 * t9 * p.__h[4] - t5 * t8 * p.__h[4];
     }
     /// `q^b(y^b, ẏ^b, u, t)`: gravity and the applied forces and torques (N, N m), into `q`.
-    /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `yd`: velocities `ẏ^b` (m/s, rad/s), `u`: inputs (N, N m), `t`: time (s), `q` (f^b).
+    /// Arguments, in order: `p`: the prepared parameters, `y`: open-loop coordinates `y^b` (m, rad), `yd`: velocities `ẏ^b` (m/s, rad/s), `u`: inputs (N, N m), `t`: time (s), `q` (f^b).
     #[allow(
         clippy::approx_constant,
         clippy::excessive_precision,
@@ -287,7 +361,7 @@ impl DoublePendulum {
         non_snake_case
     )]
     pub fn q(
-        p: &DoublePendulumParameters,
+        p: &DoublePendulumPreparedParameters,
         y: &[f64; 2],
         _yd: &[f64; 2],
         _u: &[f64; 0],
@@ -299,12 +373,12 @@ impl DoublePendulum {
         let t1 = ::mbs_runtime::math::cos(y[0]) * ::mbs_runtime::math::sin(y[1])
             + t0 * ::mbs_runtime::math::cos(y[1]);
         // q[phi1]: gravity on body `mass1`, gravity on body `mass2`
-        q[0] = -t0 * p.l1 * p.g * p.m1 - (t0 * p.l1 + t1 * p.l2) * p.g * p.m2;
+        q[0] = -t0 * p.__h[1] - (t0 * p.l1 + t1 * p.l2) * p.__h[2];
         // q[phi2]: gravity on body `mass2`
-        q[1] = -t1 * p.l2 * p.g * p.m2;
+        q[1] = -t1 * p.__h[5];
     }
     /// Closing conditions `c(y^b)` (m, rad); zero on the constraint manifold.
-    /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `c` (q).
+    /// Arguments, in order: `p`: the prepared parameters, `y`: open-loop coordinates `y^b` (m, rad), `c` (q).
     #[allow(
         clippy::approx_constant,
         clippy::excessive_precision,
@@ -312,13 +386,13 @@ impl DoublePendulum {
         non_snake_case
     )]
     pub fn closing_conditions(
-        _p: &DoublePendulumParameters,
+        _p: &DoublePendulumPreparedParameters,
         _y: &[f64; 2],
         _c: &mut [f64; 0],
     ) {
     }
     /// Closing Jacobian `C = ∂c/∂y^b`, row-major into `cj`.
-    /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `cj` (q × f^b).
+    /// Arguments, in order: `p`: the prepared parameters, `y`: open-loop coordinates `y^b` (m, rad), `cj` (q × f^b).
     #[allow(
         clippy::approx_constant,
         clippy::excessive_precision,
@@ -326,13 +400,13 @@ impl DoublePendulum {
         non_snake_case
     )]
     pub fn closing_jacobian(
-        _p: &DoublePendulumParameters,
+        _p: &DoublePendulumPreparedParameters,
         _y: &[f64; 2],
         _cj: &mut [[f64; 2]; 0],
     ) {
     }
     /// `γ = ∂(C ẏ^b)/∂y^b · ẏ^b` (m/s², rad/s²), so that `C ÿ^b + γ = 0`.
-    /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `yd`: velocities `ẏ^b` (m/s, rad/s), `gamma` (q).
+    /// Arguments, in order: `p`: the prepared parameters, `y`: open-loop coordinates `y^b` (m, rad), `yd`: velocities `ẏ^b` (m/s, rad/s), `gamma` (q).
     #[allow(
         clippy::approx_constant,
         clippy::excessive_precision,
@@ -340,14 +414,14 @@ impl DoublePendulum {
         non_snake_case
     )]
     pub fn gamma(
-        _p: &DoublePendulumParameters,
+        _p: &DoublePendulumPreparedParameters,
         _y: &[f64; 2],
         _yd: &[f64; 2],
         _gamma: &mut [f64; 0],
     ) {
     }
     /// `M^b`, `k^b`, `q^b`, `c`, `C` and `γ` at one state, sharing their common subexpressions, into `out` (see [`DoublePendulumEvaluation`] for units).
-    /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `yd`: velocities `ẏ^b` (m/s, rad/s), `u`: inputs (N, N m), `t`: time (s), `out`.
+    /// Arguments, in order: `p`: the prepared parameters, `y`: open-loop coordinates `y^b` (m, rad), `yd`: velocities `ẏ^b` (m/s, rad/s), `u`: inputs (N, N m), `t`: time (s), `out`.
     #[allow(
         clippy::approx_constant,
         clippy::excessive_precision,
@@ -355,7 +429,7 @@ impl DoublePendulum {
         non_snake_case
     )]
     pub fn evaluate(
-        p: &DoublePendulumParameters,
+        p: &DoublePendulumPreparedParameters,
         y: &[f64; 2],
         yd: &[f64; 2],
         _u: &[f64; 0],
@@ -372,30 +446,31 @@ impl DoublePendulum {
         let t8 = ::mbs_runtime::math::powi(yd[0] + yd[1], 2);
         let t9 = t1 * t4 * p.l1 + t8 * t6 * p.l2;
         let t10 = t0 * t4 * p.l1 + t8 * t5 * p.l2;
-        let t11 = ::mbs_runtime::math::powi(p.l1, 2);
-        let t12 = t0 * p.l1 + t5 * p.l2;
-        let t13 = ::mbs_runtime::math::powi(p.l2, 2);
+        let t11 = t0 * p.l1 + t5 * p.l2;
         // M[phi1, phi1]: body `mass1`, body `mass2`
-        out.mass_matrix[0][0] = p.m1
-                * (::mbs_runtime::math::powi(t0, 2) * t11 + ::mbs_runtime::math::powi(t1, 2) * t11)
-            + p.m2 * (::mbs_runtime::math::powi(t12, 2) + ::mbs_runtime::math::powi(t7, 2));
+        out.mass_matrix[0][0] = p.m2
+                * (::mbs_runtime::math::powi(t11, 2) + ::mbs_runtime::math::powi(t7, 2))
+            + p.m1
+                * (::mbs_runtime::math::powi(t0, 2) * p.__h[0]
+                    + ::mbs_runtime::math::powi(t1, 2) * p.__h[0]);
         // M[phi1, phi2]: body `mass2`
-        out.mass_matrix[0][1] = p.m2 * (t5 * p.l2 * t12 + t6 * p.l2 * t7);
+        out.mass_matrix[0][1] = p.m2 * (t5 * p.l2 * t11 + t6 * p.l2 * t7);
         // M[phi2, phi2]: body `mass2`
         out.mass_matrix[1][1] = p.m2
-            * (::mbs_runtime::math::powi(t5, 2) * t13 + ::mbs_runtime::math::powi(t6, 2) * t13);
+            * (::mbs_runtime::math::powi(t5, 2) * p.__h[3]
+                + ::mbs_runtime::math::powi(t6, 2) * p.__h[3]);
         // k[phi1]: body `mass2`
-        out.k[0] = t7 * t10 * p.m2 - t9 * p.m2 * t12;
+        out.k[0] = t7 * t10 * p.m2 - t9 * p.m2 * t11;
         // k[phi2]: body `mass2`
-        out.k[1] = t6 * p.l2 * t10 * p.m2 - t5 * p.l2 * t9 * p.m2;
+        out.k[1] = t6 * t10 * p.__h[4] - t5 * t9 * p.__h[4];
         // q[phi1]: gravity on body `mass1`, gravity on body `mass2`
-        out.q[0] = -t1 * p.l1 * p.g * p.m1 - t7 * p.g * p.m2;
+        out.q[0] = -t1 * p.__h[1] - t7 * p.__h[2];
         // q[phi2]: gravity on body `mass2`
-        out.q[1] = -t6 * p.l2 * p.g * p.m2;
+        out.q[1] = -t6 * p.__h[5];
         out.mass_matrix[1][0] = out.mass_matrix[0][1];
     }
     /// Outputs: world components of point positions (m), velocities (m/s) and accelerations (m/s², given `ÿ^b`), in the order of `OUTPUT_NAMES`.
-    /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `yd`: velocities `ẏ^b` (m/s, rad/s), `ydd`: accelerations `ÿ^b` (m/s², rad/s²), `out` (outputs).
+    /// Arguments, in order: `p`: the prepared parameters, `y`: open-loop coordinates `y^b` (m, rad), `yd`: velocities `ẏ^b` (m/s, rad/s), `ydd`: accelerations `ÿ^b` (m/s², rad/s²), `out` (outputs).
     #[allow(
         clippy::approx_constant,
         clippy::excessive_precision,
@@ -403,7 +478,7 @@ impl DoublePendulum {
         non_snake_case
     )]
     pub fn outputs(
-        p: &DoublePendulumParameters,
+        p: &DoublePendulumPreparedParameters,
         y: &[f64; 2],
         _yd: &[f64; 2],
         _ydd: &[f64; 2],
@@ -418,7 +493,7 @@ impl DoublePendulum {
         out[1] = -t0 * p.l1 - (t0 * t2 - t1 * t3) * p.l2;
     }
     /// Potential energy (J) of gravity and of the coupling springs at `y^b`.
-    /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), nothing else. Returns the energy.
+    /// Arguments, in order: `p`: the prepared parameters, `y`: open-loop coordinates `y^b` (m, rad), nothing else. Returns the energy.
     #[allow(
         clippy::approx_constant,
         clippy::excessive_precision,
@@ -426,19 +501,19 @@ impl DoublePendulum {
         non_snake_case
     )]
     #[must_use]
-    pub fn potential_energy(p: &DoublePendulumParameters, y: &[f64; 2]) -> f64 {
+    pub fn potential_energy(p: &DoublePendulumPreparedParameters, y: &[f64; 2]) -> f64 {
         // common subexpressions, then every entry (structural zeros as `0.0`)
         let t0 = ::mbs_runtime::math::cos(y[0]);
         // gravity of every body and every coupling spring
-        -t0 * p.l1 * p.g * p.m1
-            - p.g * p.m2
-                * (t0 * p.l1
+        -t0 * p.__h[1]
+            - (t0 * p.l1
                     + (t0 * ::mbs_runtime::math::cos(y[1])
                             - ::mbs_runtime::math::sin(y[0]) * ::mbs_runtime::math::sin(y[1]))
                         * p.l2)
+                * p.__h[2]
     }
     /// The model's size `ℓ` (m): the largest distance of a point or a frame origin from the world origin at the reference configuration; the loop closures scale their Newton tolerance on length conditions by it.
-    /// Arguments, in order: `p`: the parameters, nothing else. Returns the length.
+    /// Arguments, in order: `p`: the prepared parameters, nothing else. Returns the length.
     #[allow(
         clippy::approx_constant,
         clippy::excessive_precision,
@@ -446,14 +521,14 @@ impl DoublePendulum {
         non_snake_case
     )]
     #[must_use]
-    pub fn characteristic_length(p: &DoublePendulumParameters) -> f64 {
+    pub fn characteristic_length(p: &DoublePendulumPreparedParameters) -> f64 {
         // common subexpressions, then every entry (structural zeros as `0.0`)
         // the largest distance from the world origin
         ::mbs_runtime::math::sqrt(::mbs_runtime::piecewise::max(::mbs_runtime::math::powi(p.l1, 2), ::mbs_runtime::math::powi(p.l1
             + p.l2, 2)))
     }
     /// Directional derivative of the residual `r = M^b ÿ^b + k^b − q^b`: `(∂r/∂y^b) dy + (∂r/∂ẏ^b) dyd + (∂r/∂u) du` (N, N m per unit of the direction), exact (forward mode), into `out`.
-    /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `yd`: velocities `ẏ^b` (m/s, rad/s), `ydd`: accelerations `ÿ^b` (m/s², rad/s²), `u`: inputs (N, N m), `t`: time (s), `dy`: direction in `y^b`, `dyd`: direction in `ẏ^b`, `du`: direction in `u`, `out` (f^b).
+    /// Arguments, in order: `p`: the prepared parameters, `y`: open-loop coordinates `y^b` (m, rad), `yd`: velocities `ẏ^b` (m/s, rad/s), `ydd`: accelerations `ÿ^b` (m/s², rad/s²), `u`: inputs (N, N m), `t`: time (s), `dy`: direction in `y^b`, `dyd`: direction in `ẏ^b`, `du`: direction in `u`, `out` (f^b).
     #[allow(
         clippy::approx_constant,
         clippy::excessive_precision,
@@ -461,7 +536,7 @@ impl DoublePendulum {
         non_snake_case
     )]
     pub fn residual_tangent(
-        p: &DoublePendulumParameters,
+        p: &DoublePendulumPreparedParameters,
         y: &[f64; 2],
         yd: &[f64; 2],
         ydd: &[f64; 2],
@@ -484,33 +559,31 @@ impl DoublePendulum {
         let t10 = t1 * t4 * p.l1 + t9 * t7 * p.l2;
         let t11 = t0 * t4 * p.l1 + t9 * t6 * p.l2;
         let t12 = t0 * p.l1 + t6 * p.l2;
-        let t13 = ::mbs_runtime::math::powi(p.l2, 2);
-        let t14 = dyd[0] + dyd[1];
-        let t15 = t0 * t2 * dy[1] - t1 * t3 * dy[0] + t0 * t2 * dy[0] - t1 * t3 * dy[1];
-        let t16 = t1 * t2 * dy[0] + t0 * t3 * dy[1] + t0 * t3 * dy[0] + t1 * t2 * dy[1];
-        let t17 = t0 * p.l1 * dy[0] + p.l2 * t15;
-        let t18 = t0 * t4 * p.l1 * dy[0] + 2.0 * t1 * yd[0] * p.l1 * dyd[0] + t9 * p.l2 * t15
-            + 2.0 * t5 * t7 * p.l2 * t14;
-        let t19 = t1 * p.l1 * dy[0] + p.l2 * t16;
-        let t20 = t1 * t4 * p.l1 * dy[0] - 2.0 * t0 * yd[0] * p.l1 * dyd[0]
-            - 2.0 * t5 * t6 * p.l2 * t14 + t9 * p.l2 * t16;
-        let t21 = p.l2 * t12 * t16 + t6 * p.l2 * t19 - p.l2 * t8 * t15 - t7 * p.l2 * t17;
+        let t13 = dyd[0] + dyd[1];
+        let t14 = t0 * t2 * dy[1] - t1 * t3 * dy[0] + t0 * t2 * dy[0] - t1 * t3 * dy[1];
+        let t15 = t1 * t2 * dy[0] + t0 * t3 * dy[1] + t0 * t3 * dy[0] + t1 * t2 * dy[1];
+        let t16 = t0 * p.l1 * dy[0] + p.l2 * t14;
+        let t17 = t1 * p.l1 * dy[0] + p.l2 * t15;
+        let t18 = p.l2 * t12 * t15 + t6 * p.l2 * t17 - p.l2 * t8 * t14 - t7 * p.l2 * t16;
+        let t19 = t0 * t4 * p.l1 * dy[0] + t1 * yd[0] * dyd[0] * p.__h[6] + t9 * p.l2 * t14
+            + t5 * t7 * t13 * p.__h[7];
+        let t20 = t1 * t4 * p.l1 * dy[0] + t0 * yd[0] * dyd[0] * p.__h[8] + t9 * p.l2 * t15
+            + t5 * t6 * t13 * p.__h[9];
         // δr[phi1]
-        out[0] = t10 * p.m2 * t19 - p.m2 * t12 * t18 + t11 * p.m2 * t17 - t8 * p.m2 * t20
-            + t0 * p.l1 * p.g * p.m1 * dy[0] + p.g * p.m2 * t17
-            - p.m2 * ydd[0] * (2.0 * t12 * t19 - 2.0 * t8 * t17) - p.m2 * ydd[1] * t21;
+        out[0] = t10 * p.m2 * t17 - p.m2 * t12 * t19 + t11 * p.m2 * t16
+            - p.m2 * ydd[0] * (2.0 * t12 * t17 - 2.0 * t8 * t16) - p.m2 * ydd[1] * t18
+            + t0 * dy[0] * p.__h[1] + t16 * p.__h[2] - t8 * p.m2 * t20;
         // δr[phi2]
-        out[1] = p.l2 * t10 * p.m2 * t16 - t6 * p.l2 * p.m2 * t18 + p.l2 * t11 * p.m2 * t15
-            - t7 * p.l2 * p.m2 * t20 - p.m2 * ydd[0] * t21
-            - p.m2 * ydd[1] * (2.0 * t6 * t13 * t16 - 2.0 * t7 * t13 * t15)
-            + p.l2 * p.g * p.m2 * t15;
+        out[1] = t10 * t15 * p.__h[4] - t6 * p.__h[4] * t19 - p.m2 * ydd[0] * t18
+            + t11 * t14 * p.__h[4] + t14 * p.__h[5] - t7 * p.__h[4] * t20
+            - p.m2 * ydd[1] * (t6 * t15 * p.__h[10] + t7 * t14 * p.__h[11]);
     }
     /// Jacobians of the residual `r = M^b ÿ^b + k^b − q^b` with respect to `y^b`, `ẏ^b` and `u`, into `out` (see [`DoublePendulumResidualJacobians`]), column by column from [`Self::residual_tangent`] with unit directions (exact forward-mode derivatives).
-    /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad),
+    /// Arguments, in order: `p`: the prepared parameters, `y`: open-loop coordinates `y^b` (m, rad),
     /// `yd`: velocities `ẏ^b` (m/s, rad/s), `ydd`: accelerations `ÿ^b` (m/s², rad/s²),
     /// `u`: inputs (N, N m), `t`: time (s), `out`.
     pub fn residual_jacobians(
-        p: &DoublePendulumParameters,
+        p: &DoublePendulumPreparedParameters,
         y: &[f64; 2],
         yd: &[f64; 2],
         ydd: &[f64; 2],
@@ -575,14 +648,51 @@ impl DoublePendulum {
     ::core::cmp::PartialEq
 )]
 pub struct DoublePendulumModel {
-    /// The parameters every evaluation uses.
-    pub parameters: DoublePendulumParameters,
+    /// The parameters every evaluation uses, prepared (private: changed only through
+    /// [`Self::set_parameters`] and [`Self::update_parameters`], which prepare them
+    /// again, so they never go stale).
+    prepared: DoublePendulumPreparedParameters,
 }
 impl DoublePendulumModel {
     /// The model with the spec's parameter values.
     #[must_use]
     pub fn new() -> Self {
         Self::default()
+    }
+    /// The model with `parameters`.
+    #[must_use]
+    pub fn with_parameters(parameters: DoublePendulumParameters) -> Self {
+        DoublePendulumModel {
+            prepared: DoublePendulumPreparedParameters::new(&parameters),
+        }
+    }
+    /// The parameters every evaluation uses.
+    #[must_use]
+    pub fn parameters(&self) -> &DoublePendulumParameters {
+        self.prepared.parameters()
+    }
+    /// The prepared parameters the evaluations read (for calling the generated
+    /// functions of [`#ty`] directly).
+    #[must_use]
+    pub fn prepared(&self) -> &DoublePendulumPreparedParameters {
+        &self.prepared
+    }
+    /// Replace the parameters (and prepare them).
+    pub fn set_parameters(&mut self, parameters: DoublePendulumParameters) {
+        self.prepared = DoublePendulumPreparedParameters::new(&parameters);
+    }
+    /// Change the parameters in place through `change` (fields, `try_set`, …), then
+    /// prepare them again; returns what `change` returns. Call
+    /// `update_derived` in `change` after assigning fields of derived parameters'
+    /// sources directly (`try_set` does it).
+    pub fn update_parameters<R>(
+        &mut self,
+        change: impl ::core::ops::FnOnce(&mut DoublePendulumParameters) -> R,
+    ) -> R {
+        let mut parameters = *self.prepared.parameters();
+        let result = change(&mut parameters);
+        self.prepared = DoublePendulumPreparedParameters::new(&parameters);
+        result
     }
 }
 impl ::mbs_runtime::FixedDynamics<2, 0, 0, 2> for DoublePendulumModel {
@@ -595,13 +705,13 @@ impl ::mbs_runtime::FixedDynamics<2, 0, 0, 2> for DoublePendulumModel {
         t: f64,
         out: &mut DoublePendulumEvaluation,
     ) {
-        DoublePendulum::evaluate(&self.parameters, y, yd, u, t, out);
+        DoublePendulum::evaluate(&self.prepared, y, yd, u, t, out);
     }
     fn constraints(&self, y: &[f64; 2], c: &mut [f64; 0]) {
-        DoublePendulum::closing_conditions(&self.parameters, y, c);
+        DoublePendulum::closing_conditions(&self.prepared, y, c);
     }
     fn constraint_jacobian(&self, y: &[f64; 2], cj: &mut [[f64; 2]; 0]) {
-        DoublePendulum::closing_jacobian(&self.parameters, y, cj);
+        DoublePendulum::closing_jacobian(&self.prepared, y, cj);
     }
     fn output_values(
         &self,
@@ -610,7 +720,7 @@ impl ::mbs_runtime::FixedDynamics<2, 0, 0, 2> for DoublePendulumModel {
         ydd: &[f64; 2],
         out: &mut [f64; 2],
     ) {
-        DoublePendulum::outputs(&self.parameters, y, yd, ydd, out);
+        DoublePendulum::outputs(&self.prepared, y, yd, ydd, out);
     }
 }
 // The items below need `std`: `::mbs_runtime::std_only!` keeps them when mbs-runtime
@@ -675,10 +785,10 @@ impl ::mbs_runtime::FixedDynamics<2, 0, 0, 2> for DoublePendulumModel {
     impl ::mbs_runtime::FixedMultibody<2, 0, 0> for DoublePendulumModel {
         const MINIMAL: [bool; 2] = DoublePendulum::MINIMAL;
         fn closing_conditions_fixed(&self, y: &[f64; 2], c: &mut [f64; 0]) {
-            DoublePendulum::closing_conditions(&self.parameters, y, c);
+            DoublePendulum::closing_conditions(&self.prepared, y, c);
         }
         fn closing_jacobian_fixed(&self, y: &[f64; 2], cj: &mut [[f64; 2]; 0]) {
-            DoublePendulum::closing_jacobian(&self.parameters, y, cj);
+            DoublePendulum::closing_jacobian(&self.prepared, y, cj);
         }
         fn evaluate_fixed(
             &self,
@@ -688,7 +798,7 @@ impl ::mbs_runtime::FixedDynamics<2, 0, 0, 2> for DoublePendulumModel {
             t: f64,
             out: &mut DoublePendulumEvaluation,
         ) {
-            DoublePendulum::evaluate(&self.parameters, y, yd, u, t, out);
+            DoublePendulum::evaluate(&self.prepared, y, yd, u, t, out);
         }
     }
     impl ::mbs_runtime::ModelNames for DoublePendulumModel {
@@ -744,14 +854,14 @@ impl ::mbs_runtime::FixedDynamics<2, 0, 0, 2> for DoublePendulumModel {
             ::core::result::Result::Ok(())
         }
         fn parameter(&self, name: &str) -> ::core::option::Option<f64> {
-            self.parameters.get(name)
+            self.prepared.get(name)
         }
         fn set_parameter(
             &mut self,
             name: &str,
             value: f64,
         ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
-            self.parameters.set(name, value)
+            self.update_parameters(|p| p.set(name, value))
         }
         fn evaluate(
             &self,
@@ -776,7 +886,7 @@ impl ::mbs_runtime::FixedDynamics<2, 0, 0, 2> for DoublePendulumModel {
             )?;
             ::mbs_runtime::check_len("out.gamma", out.gamma.as_slice(), 0)?;
             let mut result = DoublePendulumEvaluation::ZERO;
-            DoublePendulum::evaluate(&self.parameters, y, yd, u, t, &mut result);
+            DoublePendulum::evaluate(&self.prepared, y, yd, u, t, &mut result);
             for (target, source) in out
                 .mass_matrix
                 .as_mut_slice()
@@ -800,7 +910,7 @@ impl ::mbs_runtime::FixedDynamics<2, 0, 0, 2> for DoublePendulumModel {
             let y = Self::array::<2>("y", y)?;
             ::mbs_runtime::check_len("c", c, 0)?;
             let mut result = [0.0; 0];
-            DoublePendulum::closing_conditions(&self.parameters, y, &mut result);
+            DoublePendulum::closing_conditions(&self.prepared, y, &mut result);
             for (target, source) in c.iter_mut().zip(result.iter()) {
                 *target = *source;
             }
@@ -814,7 +924,7 @@ impl ::mbs_runtime::FixedDynamics<2, 0, 0, 2> for DoublePendulumModel {
             let y = Self::array::<2>("y", y)?;
             ::mbs_runtime::check_matrix("cj", cj, 0, 2)?;
             let mut result = [[0.0; 2]; 0];
-            DoublePendulum::closing_jacobian(&self.parameters, y, &mut result);
+            DoublePendulum::closing_jacobian(&self.prepared, y, &mut result);
             Self::copy_matrix(&result, cj);
             ::core::result::Result::Ok(())
         }
@@ -830,21 +940,21 @@ impl ::mbs_runtime::FixedDynamics<2, 0, 0, 2> for DoublePendulumModel {
             let ydd = Self::array::<2>("ydd", ydd)?;
             ::mbs_runtime::check_len("out", out, 2)?;
             let mut result = [0.0; 2];
-            DoublePendulum::outputs(&self.parameters, y, yd, ydd, &mut result);
+            DoublePendulum::outputs(&self.prepared, y, yd, ydd, &mut result);
             for (target, source) in out.iter_mut().zip(result.iter()) {
                 *target = *source;
             }
             ::core::result::Result::Ok(())
         }
         fn characteristic_length(&self) -> f64 {
-            DoublePendulum::characteristic_length(&self.parameters)
+            DoublePendulum::characteristic_length(&self.prepared)
         }
         fn potential_energy(
             &self,
             y: &[f64],
         ) -> ::core::result::Result<f64, ::mbs_runtime::ModelError> {
             let y = Self::array::<2>("y", y)?;
-            ::core::result::Result::Ok(DoublePendulum::potential_energy(&self.parameters, y))
+            ::core::result::Result::Ok(DoublePendulum::potential_energy(&self.prepared, y))
         }
         fn residual_jacobians(
             &self,
@@ -864,7 +974,7 @@ impl ::mbs_runtime::FixedDynamics<2, 0, 0, 2> for DoublePendulumModel {
             ::mbs_runtime::check_matrix("out.d_inputs", &out.d_inputs, 2, 0)?;
             let mut result = DoublePendulumResidualJacobians::ZERO;
             DoublePendulum::residual_jacobians(
-                &self.parameters,
+                &self.prepared,
                 y,
                 yd,
                 ydd,

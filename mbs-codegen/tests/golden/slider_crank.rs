@@ -276,6 +276,55 @@ impl SliderCrankParameters {
         ::core::result::Result::Ok(())
     }
 }
+/// The parameters of model `slider_crank` prepared for evaluation: a copy of a [`SliderCrankParameters`] and its 16 parameter-only subexpressions, computed once by [`SliderCrank::parameter_constants`]. Made only from parameters ([`Self::new`], `From`), never changed in place: after changing a parameter, prepare again (the run-time model does it in its setters). Reads as the parameters (`Deref`).
+#[derive(
+    ::core::clone::Clone,
+    ::core::marker::Copy,
+    ::core::fmt::Debug,
+    ::core::cmp::PartialEq
+)]
+pub struct SliderCrankPreparedParameters {
+    /// The parameters. (Both fields start with `__`, which spec names cannot: the
+    /// parameters' own fields, read through `Deref`, are never shadowed.)
+    __parameters: SliderCrankParameters,
+    /// `__h[i]`: the parameter-only subexpressions, in the order of [`SliderCrank::parameter_constants`].
+    __h: [f64; 16],
+}
+impl SliderCrankPreparedParameters {
+    /// Prepare `parameters`: copy them and compute their parameter-only
+    /// subexpressions.
+    #[must_use]
+    pub fn new(parameters: &SliderCrankParameters) -> Self {
+        let mut h = [0.0; 16];
+        SliderCrank::parameter_constants(parameters, &mut h);
+        SliderCrankPreparedParameters {
+            __parameters: *parameters,
+            __h: h,
+        }
+    }
+    /// The parameters these were prepared from.
+    #[must_use]
+    pub fn parameters(&self) -> &SliderCrankParameters {
+        &self.__parameters
+    }
+}
+impl ::core::default::Default for SliderCrankPreparedParameters {
+    /// The spec's parameter values, prepared.
+    fn default() -> Self {
+        Self::new(&SliderCrankParameters::default())
+    }
+}
+impl ::core::convert::From<SliderCrankParameters> for SliderCrankPreparedParameters {
+    fn from(parameters: SliderCrankParameters) -> Self {
+        Self::new(&parameters)
+    }
+}
+impl ::core::ops::Deref for SliderCrankPreparedParameters {
+    type Target = SliderCrankParameters;
+    fn deref(&self) -> &SliderCrankParameters {
+        &self.__parameters
+    }
+}
 /// Everything the dynamics of model `slider_crank` need at one state, from one shared evaluation (see `SliderCrank::evaluate`).
 /// The fields (`mass_matrix`, `k`, `q`, `c`, `closing_jacobian`, `gamma`, all row-major
 /// arrays) and `ZERO` are those of [`::mbs_runtime::FixedEvaluation`], so the runtime's
@@ -344,40 +393,70 @@ impl SliderCrank {
     /// The reference configuration `y^b` (m, rad).
     #[allow(clippy::approx_constant, clippy::excessive_precision)]
     pub const REFERENCE_COORDINATES: [f64; 3] = [0.0, 0.0, 0.4];
-    /// Mass matrix `M^b(y^b)` of the open loop (kg, kg m, kg m²), symmetric, written row-major into `m`.
-    /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `m` (f^b × f^b).
+    /// The 16 parameter-only subexpressions of the functions below (sums and products of parameters), computed once per parameter set by [`SliderCrankPreparedParameters::new`] and read there as `p.__h[i]`.
+    /// Arguments, in order: `p`: the parameters, `h`.
     #[allow(
         clippy::approx_constant,
         clippy::excessive_precision,
         clippy::too_many_arguments,
         non_snake_case
     )]
-    pub fn mass_matrix(p: &SliderCrankParameters, y: &[f64; 3], m: &mut [[f64; 3]; 3]) {
+    pub fn parameter_constants(p: &SliderCrankParameters, h: &mut [f64; 16]) {
+        // common subexpressions, then every entry (structural zeros as `0.0`)
+        let t0 = ::mbs_runtime::math::powi(p.L, 2);
+        h[0] = 0.25 * ::mbs_runtime::math::powi(p.r, 2);
+        h[1] = 0.5 * p.r * p.g * p.m_crank;
+        h[2] = -0.5 * p.r * p.g * p.m_crank;
+        h[3] = 0.5 * p.L;
+        h[4] = p.g * p.m_rod;
+        h[5] = 0.25 * t0;
+        h[6] = 0.5 * p.L * p.m_rod;
+        h[7] = -0.5 * p.L * p.m_rod;
+        h[8] = 0.5 * p.L * p.g * p.m_rod;
+        h[9] = 0.5 * p.k_s;
+        h[10] = -0.5 * p.L * p.g * p.m_rod;
+        h[11] = 2.0 * p.r;
+        h[12] = -0.5 * p.L;
+        h[13] = -2.0 * p.r;
+        h[14] = 0.5 * t0;
+        h[15] = -0.5 * t0;
+    }
+    /// Mass matrix `M^b(y^b)` of the open loop (kg, kg m, kg m²), symmetric, written row-major into `m`.
+    /// Arguments, in order: `p`: the prepared parameters, `y`: open-loop coordinates `y^b` (m, rad), `m` (f^b × f^b).
+    #[allow(
+        clippy::approx_constant,
+        clippy::excessive_precision,
+        clippy::too_many_arguments,
+        non_snake_case
+    )]
+    pub fn mass_matrix(
+        p: &SliderCrankPreparedParameters,
+        y: &[f64; 3],
+        m: &mut [[f64; 3]; 3],
+    ) {
         // common subexpressions, then every entry (structural zeros as `0.0`)
         let (t1, t0) = ::mbs_runtime::math::sin_cos(y[0]);
         let (t3, t2) = ::mbs_runtime::math::sin_cos(y[1]);
         let t4 = t0 * t2 - t1 * t3;
         let t5 = t0 * t3 + t1 * t2;
-        let t6 = ::mbs_runtime::math::powi(p.r, 2);
-        let t7 = t0 * p.r + 0.5 * t4 * p.L;
-        let t8 = t1 * p.r + 0.5 * t5 * p.L;
-        let t9 = ::mbs_runtime::math::powi(p.L, 2);
+        let t6 = t0 * p.r + t4 * p.__h[3];
+        let t7 = t1 * p.r + t5 * p.__h[3];
         // M[phi, phi]: body `crank_body`, body `rod_body`
         m[0][0] = p.I_crank
             + p.m_crank
-                * (0.25 * ::mbs_runtime::math::powi(t1, 2) * t6
-                    + 0.25 * ::mbs_runtime::math::powi(t0, 2) * t6)
+                * (::mbs_runtime::math::powi(t1, 2) * p.__h[0]
+                    + ::mbs_runtime::math::powi(t0, 2) * p.__h[0])
             + p.I_rod
-            + p.m_rod * (::mbs_runtime::math::powi(t8, 2) + ::mbs_runtime::math::powi(t7, 2));
+            + p.m_rod * (::mbs_runtime::math::powi(t7, 2) + ::mbs_runtime::math::powi(t6, 2));
         // M[phi, psi]: body `rod_body`
-        m[0][1] = p.I_rod + p.m_rod * (0.5 * t5 * p.L * t8 + 0.5 * t4 * p.L * t7);
+        m[0][1] = p.I_rod + p.m_rod * (t5 * p.__h[3] * t7 + t4 * p.__h[3] * t6);
         m[0][2] = 0.0;
         m[2][0] = 0.0;
         // M[psi, psi]: body `rod_body`
         m[1][1] = p.I_rod
             + p.m_rod
-                * (0.25 * ::mbs_runtime::math::powi(t5, 2) * t9
-                    + 0.25 * ::mbs_runtime::math::powi(t4, 2) * t9);
+                * (::mbs_runtime::math::powi(t5, 2) * p.__h[5]
+                    + ::mbs_runtime::math::powi(t4, 2) * p.__h[5]);
         m[1][2] = 0.0;
         m[2][1] = 0.0;
         // M[x_s, x_s]: body `slider_body`
@@ -385,14 +464,19 @@ impl SliderCrank {
         m[1][0] = m[0][1];
     }
     /// `k^b(y^b, ẏ^b)`: Coriolis, centrifugal and gyroscopic forces plus the spring and damper forces of the couplings (N, N m), into `k`.
-    /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `yd`: velocities `ẏ^b` (m/s, rad/s), `k` (f^b).
+    /// Arguments, in order: `p`: the prepared parameters, `y`: open-loop coordinates `y^b` (m, rad), `yd`: velocities `ẏ^b` (m/s, rad/s), `k` (f^b).
     #[allow(
         clippy::approx_constant,
         clippy::excessive_precision,
         clippy::too_many_arguments,
         non_snake_case
     )]
-    pub fn k(p: &SliderCrankParameters, y: &[f64; 3], yd: &[f64; 3], k: &mut [f64; 3]) {
+    pub fn k(
+        p: &SliderCrankPreparedParameters,
+        y: &[f64; 3],
+        yd: &[f64; 3],
+        k: &mut [f64; 3],
+    ) {
         // common subexpressions, then every entry (structural zeros as `0.0`)
         let (t1, t0) = ::mbs_runtime::math::sin_cos(y[0]);
         let (t3, t2) = ::mbs_runtime::math::sin_cos(y[1]);
@@ -400,18 +484,18 @@ impl SliderCrank {
         let t5 = t0 * t2 - t1 * t3;
         let t6 = t0 * t3 + t1 * t2;
         let t7 = ::mbs_runtime::math::powi(yd[0] + yd[1], 2);
-        let t8 = t1 * t4 * p.r + 0.5 * t7 * t6 * p.L;
-        let t9 = t0 * t4 * p.r + 0.5 * t7 * t5 * p.L;
+        let t8 = t1 * t4 * p.r + t7 * t6 * p.__h[3];
+        let t9 = t0 * t4 * p.r + t7 * t5 * p.__h[3];
         // k[phi]: body `rod_body`
-        k[0] = p.m_rod * t9 * (t1 * p.r + 0.5 * t6 * p.L)
-            - t8 * (t0 * p.r + 0.5 * t5 * p.L) * p.m_rod;
+        k[0] = p.m_rod * t9 * (t1 * p.r + t6 * p.__h[3])
+            - p.m_rod * t8 * (t0 * p.r + t5 * p.__h[3]);
         // k[psi]: body `rod_body`
-        k[1] = 0.5 * t6 * p.L * p.m_rod * t9 - 0.5 * t5 * p.L * t8 * p.m_rod;
+        k[1] = t6 * t9 * p.__h[6] + t5 * t8 * p.__h[7];
         // k[x_s]: coupling `slider_spring`
         k[2] = (y[2] - p.x_0) * p.k_s + yd[2] * p.d_s;
     }
     /// `q^b(y^b, ẏ^b, u, t)`: gravity and the applied forces and torques (N, N m), into `q`.
-    /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `yd`: velocities `ẏ^b` (m/s, rad/s), `u`: inputs (N, N m), `t`: time (s), `q` (f^b).
+    /// Arguments, in order: `p`: the prepared parameters, `y`: open-loop coordinates `y^b` (m, rad), `yd`: velocities `ẏ^b` (m/s, rad/s), `u`: inputs (N, N m), `t`: time (s), `q` (f^b).
     #[allow(
         clippy::approx_constant,
         clippy::excessive_precision,
@@ -419,7 +503,7 @@ impl SliderCrank {
         non_snake_case
     )]
     pub fn q(
-        p: &SliderCrankParameters,
+        p: &SliderCrankPreparedParameters,
         y: &[f64; 3],
         _yd: &[f64; 3],
         u: &[f64; 1],
@@ -431,14 +515,13 @@ impl SliderCrank {
         let t1 = t0 * ::mbs_runtime::math::cos(y[1])
             - ::mbs_runtime::math::sin(y[0]) * ::mbs_runtime::math::sin(y[1]);
         // q[phi]: gravity on body `crank_body`, gravity on body `rod_body`, load `drive`
-        q[0] = p.g * (t0 * p.r + 0.5 * t1 * p.L) * p.m_rod + u[0]
-            + 0.5 * t0 * p.r * p.g * p.m_crank;
+        q[0] = u[0] + t0 * p.__h[1] + (t0 * p.r + t1 * p.__h[3]) * p.__h[4];
         // q[psi]: gravity on body `rod_body`
-        q[1] = 0.5 * t1 * p.L * p.g * p.m_rod;
+        q[1] = t1 * p.__h[8];
         q[2] = 0.0;
     }
     /// Closing conditions `c(y^b)` (m, rad); zero on the constraint manifold.
-    /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `c` (q).
+    /// Arguments, in order: `p`: the prepared parameters, `y`: open-loop coordinates `y^b` (m, rad), `c` (q).
     #[allow(
         clippy::approx_constant,
         clippy::excessive_precision,
@@ -446,7 +529,7 @@ impl SliderCrank {
         non_snake_case
     )]
     pub fn closing_conditions(
-        p: &SliderCrankParameters,
+        p: &SliderCrankPreparedParameters,
         y: &[f64; 3],
         c: &mut [f64; 2],
     ) {
@@ -459,7 +542,7 @@ impl SliderCrank {
         c[1] = t1 * p.r + (t0 * t3 + t1 * t2) * p.L;
     }
     /// Closing Jacobian `C = ∂c/∂y^b`, row-major into `cj`.
-    /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `cj` (q × f^b).
+    /// Arguments, in order: `p`: the prepared parameters, `y`: open-loop coordinates `y^b` (m, rad), `cj` (q × f^b).
     #[allow(
         clippy::approx_constant,
         clippy::excessive_precision,
@@ -467,7 +550,7 @@ impl SliderCrank {
         non_snake_case
     )]
     pub fn closing_jacobian(
-        p: &SliderCrankParameters,
+        p: &SliderCrankPreparedParameters,
         y: &[f64; 3],
         cj: &mut [[f64; 3]; 2],
     ) {
@@ -486,7 +569,7 @@ impl SliderCrank {
         cj[1][2] = 0.0;
     }
     /// `γ = ∂(C ẏ^b)/∂y^b · ẏ^b` (m/s², rad/s²), so that `C ÿ^b + γ = 0`.
-    /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `yd`: velocities `ẏ^b` (m/s, rad/s), `gamma` (q).
+    /// Arguments, in order: `p`: the prepared parameters, `y`: open-loop coordinates `y^b` (m, rad), `yd`: velocities `ẏ^b` (m/s, rad/s), `gamma` (q).
     #[allow(
         clippy::approx_constant,
         clippy::excessive_precision,
@@ -494,7 +577,7 @@ impl SliderCrank {
         non_snake_case
     )]
     pub fn gamma(
-        p: &SliderCrankParameters,
+        p: &SliderCrankPreparedParameters,
         y: &[f64; 3],
         yd: &[f64; 3],
         gamma: &mut [f64; 2],
@@ -510,7 +593,7 @@ impl SliderCrank {
         gamma[1] = -t1 * t4 * p.r - t5 * (t0 * t3 + t1 * t2) * p.L;
     }
     /// `M^b`, `k^b`, `q^b`, `c`, `C` and `γ` at one state, sharing their common subexpressions, into `out` (see [`SliderCrankEvaluation`] for units).
-    /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `yd`: velocities `ẏ^b` (m/s, rad/s), `u`: inputs (N, N m), `t`: time (s), `out`.
+    /// Arguments, in order: `p`: the prepared parameters, `y`: open-loop coordinates `y^b` (m, rad), `yd`: velocities `ẏ^b` (m/s, rad/s), `u`: inputs (N, N m), `t`: time (s), `out`.
     #[allow(
         clippy::approx_constant,
         clippy::excessive_precision,
@@ -518,7 +601,7 @@ impl SliderCrank {
         non_snake_case
     )]
     pub fn evaluate(
-        p: &SliderCrankParameters,
+        p: &SliderCrankPreparedParameters,
         y: &[f64; 3],
         yd: &[f64; 3],
         u: &[f64; 1],
@@ -537,50 +620,48 @@ impl SliderCrank {
         let t10 = t7 * p.L;
         let t11 = ::mbs_runtime::math::powi(yd[0] + yd[1], 2);
         let t12 = t0 * t5 * p.r;
-        let t13 = ::mbs_runtime::math::powi(p.r, 2);
-        let t14 = t1 * t5 * p.r + 0.5 * t11 * t7 * p.L;
-        let t15 = t2 + 0.5 * t6 * p.L;
-        let t16 = t12 + 0.5 * t11 * t6 * p.L;
-        let t17 = t9 + 0.5 * t7 * p.L;
-        let t18 = ::mbs_runtime::math::powi(p.L, 2);
-        let t19 = t9 + t10;
+        let t13 = t9 + t10;
+        let t14 = t1 * t5 * p.r + t11 * t7 * p.__h[3];
+        let t15 = t2 + t6 * p.__h[3];
+        let t16 = t12 + t11 * t6 * p.__h[3];
+        let t17 = t9 + t7 * p.__h[3];
         // M[phi, phi]: body `crank_body`, body `rod_body`
         out.mass_matrix[0][0] = p.I_crank
             + p.m_crank
-                * (0.25 * ::mbs_runtime::math::powi(t1, 2) * t13
-                    + 0.25 * ::mbs_runtime::math::powi(t0, 2) * t13)
+                * (::mbs_runtime::math::powi(t1, 2) * p.__h[0]
+                    + ::mbs_runtime::math::powi(t0, 2) * p.__h[0])
             + p.I_rod
             + p.m_rod * (::mbs_runtime::math::powi(t17, 2) + ::mbs_runtime::math::powi(t15, 2));
         // M[phi, psi]: body `rod_body`
-        out.mass_matrix[0][1] = p.I_rod + p.m_rod * (0.5 * t7 * p.L * t17 + 0.5 * t6 * p.L * t15);
+        out.mass_matrix[0][1] = p.I_rod + p.m_rod * (t7 * p.__h[3] * t17 + t6 * p.__h[3] * t15);
         out.mass_matrix[0][2] = 0.0;
         out.mass_matrix[2][0] = 0.0;
         // M[psi, psi]: body `rod_body`
         out.mass_matrix[1][1] = p.I_rod
             + p.m_rod
-                * (0.25 * ::mbs_runtime::math::powi(t7, 2) * t18
-                    + 0.25 * ::mbs_runtime::math::powi(t6, 2) * t18);
+                * (::mbs_runtime::math::powi(t7, 2) * p.__h[5]
+                    + ::mbs_runtime::math::powi(t6, 2) * p.__h[5]);
         out.mass_matrix[1][2] = 0.0;
         out.mass_matrix[2][1] = 0.0;
         // M[x_s, x_s]: body `slider_body`
         out.mass_matrix[2][2] = p.m_slider;
         // k[phi]: body `rod_body`
-        out.k[0] = p.m_rod * t16 * t17 - t14 * t15 * p.m_rod;
+        out.k[0] = p.m_rod * t16 * t17 - p.m_rod * t14 * t15;
         // k[psi]: body `rod_body`
-        out.k[1] = 0.5 * t7 * p.L * p.m_rod * t16 - 0.5 * t6 * p.L * t14 * p.m_rod;
+        out.k[1] = t7 * t16 * p.__h[6] + t6 * t14 * p.__h[7];
         // k[x_s]: coupling `slider_spring`
         out.k[2] = (y[2] - p.x_0) * p.k_s + yd[2] * p.d_s;
         // q[phi]: gravity on body `crank_body`, gravity on body `rod_body`, load `drive`
-        out.q[0] = p.g * t15 * p.m_rod + u[0] + 0.5 * t0 * p.r * p.g * p.m_crank;
+        out.q[0] = u[0] + t0 * p.__h[1] + t15 * p.__h[4];
         // q[psi]: gravity on body `rod_body`
-        out.q[1] = 0.5 * t6 * p.L * p.g * p.m_rod;
+        out.q[1] = t6 * p.__h[8];
         out.q[2] = 0.0;
         // closure `slider_joint` (x)
         out.c[0] = y[2] - t0 * p.r - t6 * p.L;
         // closure `slider_joint` (z)
-        out.c[1] = t19;
+        out.c[1] = t13;
         // C row 0
-        out.closing_jacobian[0][0] = t19;
+        out.closing_jacobian[0][0] = t13;
         out.closing_jacobian[0][1] = t10;
         out.closing_jacobian[0][2] = 1.0;
         // C row 1
@@ -594,7 +675,7 @@ impl SliderCrank {
         out.mass_matrix[1][0] = out.mass_matrix[0][1];
     }
     /// Outputs: world components of point positions (m), velocities (m/s) and accelerations (m/s², given `ÿ^b`), in the order of `OUTPUT_NAMES`.
-    /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `yd`: velocities `ẏ^b` (m/s, rad/s), `ydd`: accelerations `ÿ^b` (m/s², rad/s²), `out` (outputs).
+    /// Arguments, in order: `p`: the prepared parameters, `y`: open-loop coordinates `y^b` (m, rad), `yd`: velocities `ẏ^b` (m/s, rad/s), `ydd`: accelerations `ÿ^b` (m/s², rad/s²), `out` (outputs).
     #[allow(
         clippy::approx_constant,
         clippy::excessive_precision,
@@ -602,7 +683,7 @@ impl SliderCrank {
         non_snake_case
     )]
     pub fn outputs(
-        _p: &SliderCrankParameters,
+        _p: &SliderCrankPreparedParameters,
         y: &[f64; 3],
         yd: &[f64; 3],
         _ydd: &[f64; 3],
@@ -617,7 +698,7 @@ impl SliderCrank {
         out[3] = 0.0;
     }
     /// Potential energy (J) of gravity and of the coupling springs at `y^b`.
-    /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), nothing else. Returns the energy.
+    /// Arguments, in order: `p`: the prepared parameters, `y`: open-loop coordinates `y^b` (m, rad), nothing else. Returns the energy.
     #[allow(
         clippy::approx_constant,
         clippy::excessive_precision,
@@ -625,21 +706,19 @@ impl SliderCrank {
         non_snake_case
     )]
     #[must_use]
-    pub fn potential_energy(p: &SliderCrankParameters, y: &[f64; 3]) -> f64 {
+    pub fn potential_energy(p: &SliderCrankPreparedParameters, y: &[f64; 3]) -> f64 {
         // common subexpressions, then every entry (structural zeros as `0.0`)
         let t0 = ::mbs_runtime::math::sin(y[0]);
         // gravity of every body and every coupling spring
-        0.5 * ::mbs_runtime::math::powi(y[2] - p.x_0, 2) * p.k_s
-            - p.g * p.m_rod
-                * (t0 * p.r
-                    + 0.5
-                        * (::mbs_runtime::math::cos(y[0]) * ::mbs_runtime::math::sin(y[1])
+        t0 * p.__h[2] + ::mbs_runtime::math::powi(y[2] - p.x_0, 2) * p.__h[9]
+            - (t0 * p.r
+                    + (::mbs_runtime::math::cos(y[0]) * ::mbs_runtime::math::sin(y[1])
                             + t0 * ::mbs_runtime::math::cos(y[1]))
-                        * p.L)
-            - 0.5 * t0 * p.r * p.g * p.m_crank
+                        * p.__h[3])
+                * p.__h[4]
     }
     /// The model's size `ℓ` (m): the largest distance of a point or a frame origin from the world origin at the reference configuration; the loop closures scale their Newton tolerance on length conditions by it.
-    /// Arguments, in order: `p`: the parameters, nothing else. Returns the length.
+    /// Arguments, in order: `p`: the prepared parameters, nothing else. Returns the length.
     #[allow(
         clippy::approx_constant,
         clippy::excessive_precision,
@@ -647,14 +726,14 @@ impl SliderCrank {
         non_snake_case
     )]
     #[must_use]
-    pub fn characteristic_length(p: &SliderCrankParameters) -> f64 {
+    pub fn characteristic_length(p: &SliderCrankPreparedParameters) -> f64 {
         // common subexpressions, then every entry (structural zeros as `0.0`)
         // the largest distance from the world origin
         ::mbs_runtime::math::sqrt(::mbs_runtime::piecewise::max(0.16000000000000003, ::mbs_runtime::piecewise::max(::mbs_runtime::piecewise::max(::mbs_runtime::math::powi(p.r, 2), 0.16000000000000003), ::mbs_runtime::math::powi(p.r
             + p.L, 2))))
     }
     /// Directional derivative of the residual `r = M^b ÿ^b + k^b − q^b`: `(∂r/∂y^b) dy + (∂r/∂ẏ^b) dyd + (∂r/∂u) du` (N, N m per unit of the direction), exact (forward mode), into `out`.
-    /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad), `yd`: velocities `ẏ^b` (m/s, rad/s), `ydd`: accelerations `ÿ^b` (m/s², rad/s²), `u`: inputs (N, N m), `t`: time (s), `dy`: direction in `y^b`, `dyd`: direction in `ẏ^b`, `du`: direction in `u`, `out` (f^b).
+    /// Arguments, in order: `p`: the prepared parameters, `y`: open-loop coordinates `y^b` (m, rad), `yd`: velocities `ẏ^b` (m/s, rad/s), `ydd`: accelerations `ÿ^b` (m/s², rad/s²), `u`: inputs (N, N m), `t`: time (s), `dy`: direction in `y^b`, `dyd`: direction in `ẏ^b`, `du`: direction in `u`, `out` (f^b).
     #[allow(
         clippy::approx_constant,
         clippy::excessive_precision,
@@ -662,7 +741,7 @@ impl SliderCrank {
         non_snake_case
     )]
     pub fn residual_tangent(
-        p: &SliderCrankParameters,
+        p: &SliderCrankPreparedParameters,
         y: &[f64; 3],
         yd: &[f64; 3],
         ydd: &[f64; 3],
@@ -681,42 +760,38 @@ impl SliderCrank {
         let t6 = t0 * t2 - t1 * t3;
         let t7 = t0 * t3 + t1 * t2;
         let t8 = ::mbs_runtime::math::powi(t5, 2);
-        let t9 = t1 * t4 * p.r + 0.5 * t8 * t7 * p.L;
-        let t10 = t0 * p.r + 0.5 * t6 * p.L;
-        let t11 = t0 * t4 * p.r + 0.5 * t8 * t6 * p.L;
-        let t12 = t1 * p.r + 0.5 * t7 * p.L;
-        let t13 = ::mbs_runtime::math::powi(p.L, 2);
-        let t14 = dyd[0] + dyd[1];
-        let t15 = t0 * t2 * dy[1] - t1 * t3 * dy[0] + t0 * t2 * dy[0] - t1 * t3 * dy[1];
-        let t16 = t1 * t2 * dy[0] + t0 * t3 * dy[1] + t0 * t3 * dy[0] + t1 * t2 * dy[1];
-        let t17 = t0 * t4 * p.r * dy[0] + 2.0 * t1 * yd[0] * p.r * dyd[0] + t5 * t7 * p.L * t14
-            + 0.5 * t8 * p.L * t15;
-        let t18 = t0 * p.r * dy[0] + 0.5 * p.L * t15;
-        let t19 = t1 * p.r * dy[0] + 0.5 * p.L * t16;
-        let t20 = 0.5 * p.L * t12 * t15 + 0.5 * t7 * p.L * t18 - 0.5 * p.L * t10 * t16
-            - 0.5 * t6 * p.L * t19;
-        let t21 = t1 * t4 * p.r * dy[0] - 2.0 * t0 * yd[0] * p.r * dyd[0] - t5 * t6 * p.L * t14
-            + 0.5 * t8 * p.L * t16;
+        let t9 = dyd[0] + dyd[1];
+        let t10 = t0 * t2 * dy[1] - t1 * t3 * dy[0] + t0 * t2 * dy[0] - t1 * t3 * dy[1];
+        let t11 = t1 * t2 * dy[0] + t0 * t3 * dy[1] + t0 * t3 * dy[0] + t1 * t2 * dy[1];
+        let t12 = t1 * t4 * p.r + t8 * t7 * p.__h[3];
+        let t13 = t0 * p.r + t6 * p.__h[3];
+        let t14 = t0 * t4 * p.r + t8 * t6 * p.__h[3];
+        let t15 = t1 * p.r + t7 * p.__h[3];
+        let t16 = t0 * t4 * p.r * dy[0] + t1 * yd[0] * dyd[0] * p.__h[11] + t5 * t7 * p.L * t9
+            + t8 * t10 * p.__h[3];
+        let t17 = t0 * p.r * dy[0] + t10 * p.__h[3];
+        let t18 = t1 * p.r * dy[0] + t11 * p.__h[3];
+        let t19 = t10 * p.__h[3] * t15 + t7 * p.__h[3] * t17 + t11 * t13 * p.__h[12]
+            + t6 * t18 * p.__h[12];
+        let t20 = t1 * t4 * p.r * dy[0] + t0 * yd[0] * dyd[0] * p.__h[13] - t5 * t6 * p.L * t9
+            + t8 * t11 * p.__h[3];
         // δr[phi]
-        out[0] = p.m_rod * t11 * t18 - p.m_rod * t12 * t21 - du[0] + t9 * p.m_rod * t19
-            - t10 * p.m_rod * t17 + p.m_rod * ydd[0] * (2.0 * t12 * t18 - 2.0 * t10 * t19)
-            + p.m_rod * ydd[1] * t20 + p.g * p.m_rod * t19
-            + 0.5 * t1 * p.r * p.g * p.m_crank * dy[0];
+        out[0] = p.m_rod * t14 * t17 - p.m_rod * t15 * t20 - du[0] + p.m_rod * t12 * t18
+            + p.m_rod * ydd[0] * (2.0 * t15 * t17 - 2.0 * t13 * t18) + p.m_rod * ydd[1] * t19
+            + p.__h[4] * t18 + t1 * dy[0] * p.__h[1] - p.m_rod * t13 * t16;
         // δr[psi]
-        out[1] = 0.5 * p.L * p.m_rod * t11 * t15 - 0.5 * t7 * p.L * p.m_rod * t21
-            + 0.5 * p.L * t9 * p.m_rod * t16 - 0.5 * t6 * p.L * p.m_rod * t17
-            + p.m_rod * ydd[0] * t20
-            + p.m_rod * ydd[1] * (0.5 * t7 * t13 * t15 - 0.5 * t6 * t13 * t16)
-            + 0.5 * p.L * p.g * p.m_rod * t16;
+        out[1] = t10 * t14 * p.__h[6] + t7 * p.__h[7] * t20 + t11 * t12 * p.__h[6]
+            + t6 * p.__h[7] * t16 + p.m_rod * ydd[0] * t19
+            + p.m_rod * ydd[1] * (t7 * t10 * p.__h[14] + t6 * t11 * p.__h[15]) + t11 * p.__h[8];
         // δr[x_s]
         out[2] = p.k_s * dy[2] + p.d_s * dyd[2];
     }
     /// Jacobians of the residual `r = M^b ÿ^b + k^b − q^b` with respect to `y^b`, `ẏ^b` and `u`, into `out` (see [`SliderCrankResidualJacobians`]), column by column from [`Self::residual_tangent`] with unit directions (exact forward-mode derivatives).
-    /// Arguments, in order: `p`: the parameters, `y`: open-loop coordinates `y^b` (m, rad),
+    /// Arguments, in order: `p`: the prepared parameters, `y`: open-loop coordinates `y^b` (m, rad),
     /// `yd`: velocities `ẏ^b` (m/s, rad/s), `ydd`: accelerations `ÿ^b` (m/s², rad/s²),
     /// `u`: inputs (N, N m), `t`: time (s), `out`.
     pub fn residual_jacobians(
-        p: &SliderCrankParameters,
+        p: &SliderCrankPreparedParameters,
         y: &[f64; 3],
         yd: &[f64; 3],
         ydd: &[f64; 3],
@@ -800,14 +875,51 @@ impl SliderCrank {
     ::core::cmp::PartialEq
 )]
 pub struct SliderCrankModel {
-    /// The parameters every evaluation uses.
-    pub parameters: SliderCrankParameters,
+    /// The parameters every evaluation uses, prepared (private: changed only through
+    /// [`Self::set_parameters`] and [`Self::update_parameters`], which prepare them
+    /// again, so they never go stale).
+    prepared: SliderCrankPreparedParameters,
 }
 impl SliderCrankModel {
     /// The model with the spec's parameter values.
     #[must_use]
     pub fn new() -> Self {
         Self::default()
+    }
+    /// The model with `parameters`.
+    #[must_use]
+    pub fn with_parameters(parameters: SliderCrankParameters) -> Self {
+        SliderCrankModel {
+            prepared: SliderCrankPreparedParameters::new(&parameters),
+        }
+    }
+    /// The parameters every evaluation uses.
+    #[must_use]
+    pub fn parameters(&self) -> &SliderCrankParameters {
+        self.prepared.parameters()
+    }
+    /// The prepared parameters the evaluations read (for calling the generated
+    /// functions of [`#ty`] directly).
+    #[must_use]
+    pub fn prepared(&self) -> &SliderCrankPreparedParameters {
+        &self.prepared
+    }
+    /// Replace the parameters (and prepare them).
+    pub fn set_parameters(&mut self, parameters: SliderCrankParameters) {
+        self.prepared = SliderCrankPreparedParameters::new(&parameters);
+    }
+    /// Change the parameters in place through `change` (fields, `try_set`, …), then
+    /// prepare them again; returns what `change` returns. Call
+    /// `update_derived` in `change` after assigning fields of derived parameters'
+    /// sources directly (`try_set` does it).
+    pub fn update_parameters<R>(
+        &mut self,
+        change: impl ::core::ops::FnOnce(&mut SliderCrankParameters) -> R,
+    ) -> R {
+        let mut parameters = *self.prepared.parameters();
+        let result = change(&mut parameters);
+        self.prepared = SliderCrankPreparedParameters::new(&parameters);
+        result
     }
 }
 impl ::mbs_runtime::FixedDynamics<3, 2, 1, 4> for SliderCrankModel {
@@ -820,13 +932,13 @@ impl ::mbs_runtime::FixedDynamics<3, 2, 1, 4> for SliderCrankModel {
         t: f64,
         out: &mut SliderCrankEvaluation,
     ) {
-        SliderCrank::evaluate(&self.parameters, y, yd, u, t, out);
+        SliderCrank::evaluate(&self.prepared, y, yd, u, t, out);
     }
     fn constraints(&self, y: &[f64; 3], c: &mut [f64; 2]) {
-        SliderCrank::closing_conditions(&self.parameters, y, c);
+        SliderCrank::closing_conditions(&self.prepared, y, c);
     }
     fn constraint_jacobian(&self, y: &[f64; 3], cj: &mut [[f64; 3]; 2]) {
-        SliderCrank::closing_jacobian(&self.parameters, y, cj);
+        SliderCrank::closing_jacobian(&self.prepared, y, cj);
     }
     fn output_values(
         &self,
@@ -835,7 +947,7 @@ impl ::mbs_runtime::FixedDynamics<3, 2, 1, 4> for SliderCrankModel {
         ydd: &[f64; 3],
         out: &mut [f64; 4],
     ) {
-        SliderCrank::outputs(&self.parameters, y, yd, ydd, out);
+        SliderCrank::outputs(&self.prepared, y, yd, ydd, out);
     }
 }
 // The items below need `std`: `::mbs_runtime::std_only!` keeps them when mbs-runtime
@@ -900,10 +1012,10 @@ impl ::mbs_runtime::FixedDynamics<3, 2, 1, 4> for SliderCrankModel {
     impl ::mbs_runtime::FixedMultibody<3, 2, 1> for SliderCrankModel {
         const MINIMAL: [bool; 3] = SliderCrank::MINIMAL;
         fn closing_conditions_fixed(&self, y: &[f64; 3], c: &mut [f64; 2]) {
-            SliderCrank::closing_conditions(&self.parameters, y, c);
+            SliderCrank::closing_conditions(&self.prepared, y, c);
         }
         fn closing_jacobian_fixed(&self, y: &[f64; 3], cj: &mut [[f64; 3]; 2]) {
-            SliderCrank::closing_jacobian(&self.parameters, y, cj);
+            SliderCrank::closing_jacobian(&self.prepared, y, cj);
         }
         fn evaluate_fixed(
             &self,
@@ -913,7 +1025,7 @@ impl ::mbs_runtime::FixedDynamics<3, 2, 1, 4> for SliderCrankModel {
             t: f64,
             out: &mut SliderCrankEvaluation,
         ) {
-            SliderCrank::evaluate(&self.parameters, y, yd, u, t, out);
+            SliderCrank::evaluate(&self.prepared, y, yd, u, t, out);
         }
     }
     impl ::mbs_runtime::ModelNames for SliderCrankModel {
@@ -969,14 +1081,14 @@ impl ::mbs_runtime::FixedDynamics<3, 2, 1, 4> for SliderCrankModel {
             ::core::result::Result::Ok(())
         }
         fn parameter(&self, name: &str) -> ::core::option::Option<f64> {
-            self.parameters.get(name)
+            self.prepared.get(name)
         }
         fn set_parameter(
             &mut self,
             name: &str,
             value: f64,
         ) -> ::core::result::Result<(), ::mbs_runtime::ModelError> {
-            self.parameters.set(name, value)
+            self.update_parameters(|p| p.set(name, value))
         }
         fn evaluate(
             &self,
@@ -1001,7 +1113,7 @@ impl ::mbs_runtime::FixedDynamics<3, 2, 1, 4> for SliderCrankModel {
             )?;
             ::mbs_runtime::check_len("out.gamma", out.gamma.as_slice(), 2)?;
             let mut result = SliderCrankEvaluation::ZERO;
-            SliderCrank::evaluate(&self.parameters, y, yd, u, t, &mut result);
+            SliderCrank::evaluate(&self.prepared, y, yd, u, t, &mut result);
             for (target, source) in out
                 .mass_matrix
                 .as_mut_slice()
@@ -1025,7 +1137,7 @@ impl ::mbs_runtime::FixedDynamics<3, 2, 1, 4> for SliderCrankModel {
             let y = Self::array::<3>("y", y)?;
             ::mbs_runtime::check_len("c", c, 2)?;
             let mut result = [0.0; 2];
-            SliderCrank::closing_conditions(&self.parameters, y, &mut result);
+            SliderCrank::closing_conditions(&self.prepared, y, &mut result);
             for (target, source) in c.iter_mut().zip(result.iter()) {
                 *target = *source;
             }
@@ -1039,7 +1151,7 @@ impl ::mbs_runtime::FixedDynamics<3, 2, 1, 4> for SliderCrankModel {
             let y = Self::array::<3>("y", y)?;
             ::mbs_runtime::check_matrix("cj", cj, 2, 3)?;
             let mut result = [[0.0; 3]; 2];
-            SliderCrank::closing_jacobian(&self.parameters, y, &mut result);
+            SliderCrank::closing_jacobian(&self.prepared, y, &mut result);
             Self::copy_matrix(&result, cj);
             ::core::result::Result::Ok(())
         }
@@ -1055,21 +1167,21 @@ impl ::mbs_runtime::FixedDynamics<3, 2, 1, 4> for SliderCrankModel {
             let ydd = Self::array::<3>("ydd", ydd)?;
             ::mbs_runtime::check_len("out", out, 4)?;
             let mut result = [0.0; 4];
-            SliderCrank::outputs(&self.parameters, y, yd, ydd, &mut result);
+            SliderCrank::outputs(&self.prepared, y, yd, ydd, &mut result);
             for (target, source) in out.iter_mut().zip(result.iter()) {
                 *target = *source;
             }
             ::core::result::Result::Ok(())
         }
         fn characteristic_length(&self) -> f64 {
-            SliderCrank::characteristic_length(&self.parameters)
+            SliderCrank::characteristic_length(&self.prepared)
         }
         fn potential_energy(
             &self,
             y: &[f64],
         ) -> ::core::result::Result<f64, ::mbs_runtime::ModelError> {
             let y = Self::array::<3>("y", y)?;
-            ::core::result::Result::Ok(SliderCrank::potential_energy(&self.parameters, y))
+            ::core::result::Result::Ok(SliderCrank::potential_energy(&self.prepared, y))
         }
         fn residual_jacobians(
             &self,
@@ -1088,7 +1200,7 @@ impl ::mbs_runtime::FixedDynamics<3, 2, 1, 4> for SliderCrankModel {
             ::mbs_runtime::check_matrix("out.d_velocities", &out.d_velocities, 3, 3)?;
             ::mbs_runtime::check_matrix("out.d_inputs", &out.d_inputs, 3, 1)?;
             let mut result = SliderCrankResidualJacobians::ZERO;
-            SliderCrank::residual_jacobians(&self.parameters, y, yd, ydd, u, t, &mut result);
+            SliderCrank::residual_jacobians(&self.prepared, y, yd, ydd, u, t, &mut result);
             Self::copy_matrix(&result.d_coordinates, &mut out.d_coordinates);
             Self::copy_matrix(&result.d_velocities, &mut out.d_velocities);
             Self::copy_matrix(&result.d_inputs, &mut out.d_inputs);
