@@ -81,12 +81,13 @@ fn check(name: &str, model: &Model, formulation: Formulation, states: usize) {
         let expected = generic_values(&evaluation);
         let symbols = &equations.symbols;
         let constant = |i: usize| {
-            equations.arena.eval(equations.parameter_constants[i], &|s| {
-                match symbols.role(s) {
+            equations.arena.eval(
+                equations.parameter_constants[i],
+                &|s| match symbols.role(s) {
                     Some(Role::Parameter(i)) => parameters[i],
                     _ => f64::NAN,
-                }
-            })
+                },
+            )
         };
         program.eval(
             &|s| match symbols.role(s) {
@@ -166,15 +167,19 @@ fn k_and_q_operations(model: &Model) -> u64 {
 #[test]
 fn k_and_q_grow_linearly_on_both_chains() {
     // Linear from small N: the cost of each added link is the same whether the chain grows
-    // from N to 2N or from 2N to 4N (within 10 %), and doubling a long chain at most doubles
-    // `k` + `q` plus 5 %. Measured (ops after CSE of k and q together): planar N = 5 / 10 /
-    // 20 / 40: 220 / 490 / 1061 / 2141, i.e. 54.0 then 57.1 per added link, ×2.02 from 20
-    // to 40; spatial N = 5 / 10 / 20: 2058 / 4184 / 8435, 425 per added link both times,
-    // ×2.02. Flattening sums without computing them from their parts (`Arena::sum_part`),
-    // the form before, summed `ω_k = Σ θ̇` and the subtree forces again term by term up to
-    // 16 operands, and fails both checks: planar 281 / 774 / 2004 / 4160 (98.6 then 123 per
+    // from N to 2N or from 2N to 4N (within 10 % from N = 5, within 5 % from the longer
+    // chains). Measured (ops after CSE of k and q together, parameter-only parts hoisted into
+    // the prepared parameters): planar N = 10 / 20 / 40 / 80: 377 / 797 / 1637 / 3317, 42.0
+    // per added link each time; spatial N = 5 / 10 / 20 / 40: 1985 / 4042 / 8118 / 16320,
+    // 411, 408, 410 per added link. (Before the hoisting: planar 5 / 10 / 20 / 40: 220 / 490
+    // / 1061 / 2141, 54.0 then 57.1 per link; spatial 5 / 10 / 20: 2058 / 4184 / 8435.)
+    // Flattening sums without computing them from their parts (`Arena::sum_part`), the form
+    // before, summed `ω_k = Σ θ̇` and the subtree forces again term by term up to 16
+    // operands, and fails both checks: planar 281 / 774 / 2004 / 4160 (98.6 then 123 per
     // added link, ×2.08 from 20 to 40), spatial 2310 / 5005 / 10469 (×2.09 from 10 to 20).
-    // The projection form (quadratic: planar 20 → 40 ×3.9) fails too.
+    // The projection form (quadratic: planar 20 → 40 ×3.9) fails too. (A ratio of the
+    // totals would not do: with the constants hoisted, planar is 42 N − 43 ops, whose
+    // doubling from 20 to 40 is ×2.05 although every link costs the same.)
     for (family, n) in [(Family::PlanarChain, 5), (Family::SpatialChain, 5)] {
         let ops = [n, 2 * n, 4 * n].map(|m| k_and_q_operations(&member(family, m)) as f64);
         let first = (ops[1] - ops[0]) / n as f64;
@@ -188,14 +193,15 @@ fn k_and_q_grow_linearly_on_both_chains() {
         );
     }
     for (family, n) in [(Family::PlanarChain, 20), (Family::SpatialChain, 10)] {
-        let small = k_and_q_operations(&member(family, n));
-        let large = k_and_q_operations(&member(family, 2 * n));
-        let ratio = large as f64 / small as f64;
+        let ops = [n, 2 * n, 4 * n].map(|m| k_and_q_operations(&member(family, m)) as f64);
+        let first = (ops[1] - ops[0]) / n as f64;
+        let second = (ops[2] - ops[1]) / (2 * n) as f64;
         assert!(
-            ratio <= 2.05,
-            "{}: k + q {small} ops at N = {n}, {large} at N = {}: ×{ratio:.2}",
+            second <= 1.05 * first,
+            "{}: k + q {ops:?} ops at N = {n}, {}, {}: {first:.1} then {second:.1} per added link",
             family.name(),
-            2 * n
+            2 * n,
+            4 * n
         );
     }
 }

@@ -113,7 +113,9 @@ fn derived_parameters_follow_in_both_builds_and_errors_need_no_allocation() {
     let mut std_model = std_build::Pts2dModel::new();
     // d_A = sqrt(k_A): the derived value goes through `mbs_runtime::math::sqrt` in both.
     core_build::set_parameter(&mut core_model, "k_A", 2.0e6).unwrap();
-    std_model.update_parameters(|p| p.set("k_A", 2.0e6)).unwrap();
+    std_model
+        .update_parameters(|p| p.set("k_A", 2.0e6))
+        .unwrap();
     assert_eq!(
         core_model.parameters().d_A.to_bits(),
         std_model.parameters().d_A.to_bits()
@@ -129,7 +131,9 @@ fn derived_parameters_follow_in_both_builds_and_errors_need_no_allocation() {
     let error = core_build::set_parameter(&mut core_model, "k_A", -1.0).unwrap_err();
     assert_eq!(core_model, before, "a rejected value changes nothing");
     // k_A < 0 makes d_A = sqrt(k_A) NaN: reported as derived from k_A, with the std texts.
-    let std_error = std_model.update_parameters(|p| p.set("k_A", -1.0)).unwrap_err();
+    let std_error = std_model
+        .update_parameters(|p| p.set("k_A", -1.0))
+        .unwrap_err();
     match std_error {
         mbs_runtime::ModelError::InvalidParameter { reason, .. } => {
             assert_eq!(error.to_string(), reason);

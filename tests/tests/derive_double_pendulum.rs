@@ -180,3 +180,50 @@ fn multibody_impl_matches_and_checks_lengths() {
         .expect("sizes match");
     assert_eq!(reference, [0.0, 0.0]);
 }
+
+/// The model's prepared parameters follow every way of changing the parameters: the mass
+/// matrix reads `l₂²` and `m₂ l₂` as hoisted constants, so a setter that did not prepare again
+/// would leave the evaluation at the old values (and this test at 1e-12 would fail).
+#[test]
+fn parameter_changes_reach_the_hoisted_constants() {
+    let (y, yd) = ([0.4, -1.1], [0.3, 2.0]);
+    let evaluated = |model: &DoublePendulumModel| {
+        let mut out = Evaluation::new(model.dimensions());
+        model
+            .evaluate(&y, &yd, &[], 0.0, &mut out)
+            .expect("sizes match");
+        (
+            out.mass_matrix.as_slice().to_vec(),
+            out.k.as_slice().to_vec(),
+        )
+    };
+    let check = |model: &DoublePendulumModel, l2: f64| {
+        assert_eq!(model.parameters().l2, l2);
+        let (mass, k, _, _, _) = closed_forms(model.parameters(), y, yd);
+        let (m, kk) = evaluated(model);
+        close("M", &m, &mass);
+        close("k", &kk, &k);
+    };
+    let mut model = DoublePendulumModel::new();
+    check(&model, 1.0);
+    model.update_parameters(|p| p.l2 = 0.6);
+    check(&model, 0.6);
+    model
+        .update_parameters(|p| p.try_set("l2", 1.7))
+        .expect("l2 is a literal parameter");
+    check(&model, 1.7);
+    model
+        .set_parameter("l2", 0.3)
+        .expect("l2 is a literal parameter");
+    check(&model, 0.3);
+    let mut p = *model.parameters();
+    p.l2 = 2.5;
+    model.set_parameters(p);
+    check(&model, 2.5);
+    check(&DoublePendulumModel::with_parameters(p), 2.5);
+    // The prepared value is the parameters' own: equal parameters, equal prepared values.
+    assert_eq!(
+        *DoublePendulumModel::with_parameters(p).prepared(),
+        DoublePendulumPreparedParameters::new(&p)
+    );
+}

@@ -14,9 +14,7 @@ mod pts {
     include!(concat!(env!("OUT_DIR"), "/pts2d.rs"));
 }
 
-use pts::{
-    Pts2d, Pts2dEvaluation, Pts2dModel, Pts2dPreparedParameters, Pts2dResidualJacobians,
-};
+use pts::{Pts2d, Pts2dEvaluation, Pts2dModel, Pts2dPreparedParameters, Pts2dResidualJacobians};
 
 #[test]
 fn evaluating_every_generated_function_allocates_nothing() {

@@ -335,11 +335,15 @@ impl Equations {
         }
         let symbols = &self.symbols;
         let is_parameter = |s: SymbolId| matches!(symbols.role(s), Some(Role::Parameter(_)));
-        let hoisting = crate::symbolic::hoist::hoist(&mut self.arena, &roots, &is_parameter, &|i| {
-            format!("p.__h[{i}]")
-        });
+        let hoisting =
+            crate::symbolic::hoist::hoist(&mut self.arena, &roots, &is_parameter, &|i| {
+                format!("p.__h[{i}]")
+            });
         let mut new = hoisting.roots.into_iter();
-        let mut next = || new.next().unwrap_or_else(|| unreachable!("one root per expression"));
+        let mut next = || {
+            new.next()
+                .unwrap_or_else(|| unreachable!("one root per expression"))
+        };
         self.mass_matrix.update(|_| next());
         for v in [
             &mut self.k,

@@ -53,10 +53,11 @@ pub fn hoist(
         let nodes = arena.reachable(&seeds);
         let before = seeds.len();
         for &n in &nodes {
-            if let Some(part) = arena.sum_part(n) {
-                if nodes.binary_search(&part).is_err() && seeded.insert(part) {
-                    seeds.push(part);
-                }
+            if let Some(part) = arena.sum_part(n)
+                && nodes.binary_search(&part).is_err()
+                && seeded.insert(part)
+            {
+                seeds.push(part);
             }
         }
         if seeds.len() == before {
@@ -235,11 +236,19 @@ mod tests {
         let is_param = |s: SymbolId| s != sx;
         let h = hoist(&mut a, &[e], &is_param, &|i| format!("h{i}"));
         // 2 a b and a/b hoisted; x a has one constant factor and stays.
-        assert_eq!(h.constants.len(), 2, "{:?}", a.display(h.roots[0]).to_string());
+        assert_eq!(
+            h.constants.len(),
+            2,
+            "{:?}",
+            a.display(h.roots[0]).to_string()
+        );
         for point in [[0.3, -1.7, 0.9], [2.0, 5.0, -3.0], [1e-3, 7.0, 100.0]] {
             let want = a.eval(e, &|s| point[s.index()]);
             let got = value(&h, &a, h.roots[0], point);
-            assert!((got - want).abs() <= 4.0 * f64::EPSILON * want.abs(), "{got} vs {want}");
+            assert!(
+                (got - want).abs() <= 4.0 * f64::EPSILON * want.abs(),
+                "{got} vs {want}"
+            );
         }
         // Non-finite parameters reach the result as before: b = 0 makes a/b infinite.
         let want = a.eval(e, &|s| [1.0, 0.0, 0.5][s.index()]);

@@ -101,9 +101,9 @@
 mod arena;
 mod diff;
 mod emit;
+pub mod hoist;
 mod node;
 mod program;
-pub mod hoist;
 pub mod simplify;
 
 pub use arena::{Arena, Display};
