@@ -70,10 +70,13 @@ impl CompileBench {
         }
     }
 
+    /// The crate's manifest: `mbs-runtime` with `std` (what a user's crate gets by default,
+    /// so the generated `Multibody` impl is compiled and timed too), without the derive macro
+    /// (the generated source is included, not derived).
     fn manifest(&self, name: &str) -> String {
         format!(
             "[package]\nname = \"{name}\"\nversion = \"0.0.0\"\nedition = \"2024\"\npublish = false\n\n\
-             [dependencies]\nmbs-runtime = {{ path = {:?}, default-features = false }}\n\n\
+             [dependencies]\nmbs-runtime = {{ path = {:?}, default-features = false, features = [\"std\"] }}\n\n\
              [workspace]\n",
             self.runtime.display().to_string()
         )
@@ -124,14 +127,29 @@ impl CompileBench {
     /// Generate member `(family, n)` into its crate and time its release build (wall clock,
     /// including cargo's own start-up, about 0.1–0.3 s).
     pub fn compile_time(&self, family: Family, n: usize) -> Result<Duration, CompileError> {
-        let name = format!("mbs_compile_{}", family.model_name(n));
+        self.compile_time_of(
+            &family.model_name(n),
+            &family.spec(n),
+            &crate::family::type_name(family, n),
+        )
+    }
+
+    /// Generate the model of `spec` (TOML text) as type `type_name` into the crate
+    /// `mbs_compile_{model_name}` and time its release build, as [`Self::compile_time`].
+    pub fn compile_time_of(
+        &self,
+        model_name: &str,
+        spec_text: &str,
+        type_name: &str,
+    ) -> Result<Duration, CompileError> {
+        let name = format!("mbs_compile_{model_name}");
         let dir = self.root.join(&name);
         let spec = dir.join("spec.toml");
         write(&dir.join("Cargo.toml"), &self.manifest(&name))?;
-        write(&spec, &family.spec(n))?;
+        write(&spec, spec_text)?;
         mbs_codegen::Builder::new()
             .spec(&spec)
-            .type_name(&crate::family::type_name(family, n))
+            .type_name(type_name)
             .out_dir(dir.join("src"))
             .file_name("model.rs")
             .quiet(true)

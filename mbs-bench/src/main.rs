@@ -23,18 +23,24 @@ const USAGE: &str = "usage: mbs-bench scaling [--json] [--no-compile] [--no-peer
   --max-compile-bytes  largest generated source whose compile time is measured\n\
   --plot PATH          where the log–log PNG goes (default docs/scaling.png)";
 
-const PYDY_USAGE: &str = "usage: mbs-bench pydy [--links N] [--generator cython|lambdify] [--json]\n\
+const PYDY_USAGE: &str = "usage: mbs-bench pydy [--links N] [--generator cython|lambdify] [--ours-only [--compile]] [--json]\n\
   --links N      links of the pendulum on a cart (default 20; compiled sizes: 3, and 10 and 20\n\
                  with --features full-scaling)\n\
   --generator G  PyDy's right-hand side generator (default cython)\n\
+  --ours-only    our side only, PyDy not run (its derivation does not finish at n = 20):\n\
+                 the generated model against the generic solver, and their timings\n\
+  --compile      with --ours-only: also the release compile time of the generated crate\n\
   --json         the report as JSON on stdout (the table goes to stderr)";
 
 fn pydy(args: &[String]) -> ExitCode {
     let (mut links, mut generator, mut json) = (20usize, "cython".to_owned(), false);
+    let (mut ours_only, mut compile) = (false, false);
     let mut rest = args.iter();
     while let Some(arg) = rest.next() {
         match (arg.as_str(), rest.clone().next()) {
             ("--json", _) => json = true,
+            ("--ours-only", _) => ours_only = true,
+            ("--compile", _) => compile = true,
             ("--help" | "-h", _) => {
                 println!("{PYDY_USAGE}");
                 return ExitCode::SUCCESS;
@@ -53,6 +59,27 @@ fn pydy(args: &[String]) -> ExitCode {
             }
         }
     }
+    if compile && !ours_only {
+        eprintln!("--compile goes with --ours-only\n{PYDY_USAGE}");
+        return ExitCode::from(2);
+    }
+    if ours_only {
+        let root = std::env::temp_dir().join("mbs-bench-compile");
+        let report = match mbs_bench::pydy::run_ours_report(
+            links,
+            15,
+            std::time::Duration::from_millis(20),
+            compile.then_some(root.as_path()),
+            &mut |line| eprintln!("[pydy] {line}"),
+        ) {
+            Ok(report) => report,
+            Err(e) => {
+                eprintln!("error: {e}");
+                return ExitCode::FAILURE;
+            }
+        };
+        return print_report(&report, &report.table(), json);
+    }
     let dir = std::env::temp_dir().join("mbs-bench-pydy");
     let report = match mbs_bench::pydy::run_pydy_report(
         links,
@@ -68,17 +95,22 @@ fn pydy(args: &[String]) -> ExitCode {
             return ExitCode::FAILURE;
         }
     };
+    print_report(&report, &report.table(), json)
+}
+
+/// The report as JSON on stdout and its table on stderr (`json`), or the table on stdout.
+fn print_report(report: &impl serde::Serialize, table: &str, json: bool) -> ExitCode {
     if json {
-        match serde_json::to_string_pretty(&report) {
+        match serde_json::to_string_pretty(report) {
             Ok(text) => println!("{text}"),
             Err(e) => {
                 eprintln!("error: {e}");
                 return ExitCode::FAILURE;
             }
         }
-        eprint!("{}", report.table());
+        eprint!("{table}");
     } else {
-        print!("{}", report.table());
+        print!("{table}");
     }
     ExitCode::SUCCESS
 }

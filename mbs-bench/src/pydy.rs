@@ -300,3 +300,154 @@ impl PydyReport {
         )
     }
 }
+
+/// The `mbs-bench pydy --ours-only` report: our side of [`PydyReport`] without running PyDy
+/// (whose Kane derivation does not finish at n = 20 here, README), the generated model checked
+/// against the generic solver instead, and optionally the release compile time of the
+/// generated crate.
+#[derive(Clone, Debug, Serialize)]
+pub struct OursReport {
+    /// n.
+    pub links: usize,
+    /// Our codegen (parse, derivation, CSE, emission; s).
+    pub ours_codegen_s: f64,
+    /// Our generated right-hand side: `evaluate` + LDLᵀ of `M` (ns, median).
+    pub rhs_ns_generated: f64,
+    /// Our generated `evaluate` alone (ns, median).
+    pub eval_ns_generated: f64,
+    /// The generic solver's `evaluate` of all quantities (ns, median).
+    pub eval_ns_generic: f64,
+    /// Largest relative differences of the generic solver's `M` and `q − k` from the
+    /// generated model's at the timed states.
+    pub max_relative_difference: (f64, f64),
+    /// Release build of the generated crate alone, dependencies prebuilt (s), if measured.
+    pub compile_s: Option<f64>,
+}
+
+/// Our side of [`run_pydy_report`] at `n` links: the generated model against the generic
+/// solver (1e-10 relative, else an error), the interleaved timing of the generated right-hand
+/// side, the generated `evaluate` and the generic `evaluate`; with `compile_root`, the release
+/// compile time of the generated crate built there ([`crate::compile::CompileBench`]).
+pub fn run_ours_report(
+    n: usize,
+    rounds: usize,
+    batch: Duration,
+    compile_root: Option<&Path>,
+    progress: &mut dyn FnMut(&str),
+) -> Result<OursReport, String> {
+    let generated = CartGenerated::find(n).ok_or_else(|| {
+        format!(
+            "cart_pendulum_{n} is not compiled in (sizes {:?}; the `full-scaling` feature adds 10 and 20)",
+            cart_pendulum::compiled_sizes(cfg!(feature = "full-scaling"))
+        )
+    })?;
+    let started = std::time::Instant::now();
+    let spec_text = cart_pendulum::spec(n);
+    let spec = mbs_spec::parse_str(&spec_text, "cart.toml").map_err(|d| d.one_line())?;
+    mbs_codegen::generate(&spec, &cart_pendulum::type_name(n)).map_err(|e| e.to_string())?;
+    let ours_codegen_s = started.elapsed().as_secs_f64();
+    let count = 64;
+    let states = seeded_states(n + 1, count, DEFAULT_SEED);
+    let generic = GenericModel::new(&spec).map_err(|e| e.to_string())?;
+    // The generic solver's values in PyDy's form (`M`, forcing `q − k`).
+    let mut out = Evaluation::new(generic.dimensions());
+    let mut values = Vec::with_capacity(states.len());
+    for (index, s) in states.iter().enumerate() {
+        generic
+            .evaluate(&s.y, &s.yd, &[], 0.0, &mut out)
+            .map_err(|e| e.to_string())?;
+        let f = n + 1;
+        values.push(PydyValues {
+            state: index,
+            mass_matrix: (0..f * f)
+                .map(|k| out.mass_matrix[(k / f, k % f)])
+                .collect(),
+            forcing: (0..f).map(|i| out.q[i] - out.k[i]).collect(),
+        });
+    }
+    let model = (generated.model)();
+    let (dm, df) = differences(model.as_ref(), &states, &values)?;
+    if dm > 1e-10 || df > 1e-10 {
+        return Err(format!(
+            "the generated model differs from the generic solver: M {dm:.1e}, forcing {df:.1e} (relative)"
+        ));
+    }
+    progress("ours: generated rhs, generated evaluate, generic evaluate (interleaved)");
+    let generic_states = states.clone();
+    let mut generic_out = Evaluation::new(generic.dimensions());
+    let generic_candidate: Candidate<'_> = Box::new(move |i| {
+        let s = &generic_states[i % generic_states.len()];
+        match generic.evaluate(&s.y, &s.yd, &[], 0.0, &mut generic_out) {
+            Ok(()) => generic_out.mass_matrix[(0, 0)],
+            Err(_) => f64::NAN,
+        }
+    });
+    let mut candidates: Vec<(&str, Candidate<'_>)> = vec![
+        ("generated rhs", (generated.rhs)(DEFAULT_SEED, count)),
+        (
+            "generated evaluate",
+            (generated.evaluator)(DEFAULT_SEED, count),
+        ),
+        ("generic evaluate", generic_candidate),
+    ];
+    let medians = interleaved(&mut candidates, rounds, batch).map_err(|e| e.to_string())?;
+    let compile_s = match compile_root {
+        Some(root) => {
+            progress("release build of the generated crate (dependencies first, untimed)");
+            let bench = crate::compile::CompileBench::new(root);
+            bench.warm_up().map_err(|e| e.to_string())?;
+            let time = bench
+                .compile_time_of(
+                    &cart_pendulum::model_name(n),
+                    &spec_text,
+                    &cart_pendulum::type_name(n),
+                )
+                .map_err(|e| e.to_string())?;
+            Some(time.as_secs_f64())
+        }
+        None => None,
+    };
+    Ok(OursReport {
+        links: n,
+        ours_codegen_s,
+        rhs_ns_generated: medians[0],
+        eval_ns_generated: medians[1],
+        eval_ns_generic: medians[2],
+        max_relative_difference: (dm, df),
+        compile_s,
+    })
+}
+
+impl OursReport {
+    /// The report as a small table.
+    pub fn table(&self) -> String {
+        let compile = self
+            .compile_s
+            .map_or_else(|| "not measured".to_owned(), |s| format!("{s:.2}"));
+        format!(
+            "n-link pendulum on a cart, relative angles, n = {} (f = {}); PyDy not run\n\
+             {:<44} {:>12}\n\
+             {:<44} {:>12.0}\n{:<44} {:>12.0}\n{:<44} {:>12.0}\n\
+             {:<44} {:>12.3}\n{:<44} {:>12}\n\
+             {:<44} {:>12.1e}\n{:<44} {:>12.1e}\n",
+            self.links,
+            self.links + 1,
+            "",
+            "ns per call",
+            "generated rhs (evaluate + LDLᵀ)",
+            self.rhs_ns_generated,
+            "generated evaluate (M, k, q, …)",
+            self.eval_ns_generated,
+            "generic solver evaluate",
+            self.eval_ns_generic,
+            "ours: codegen (s)",
+            self.ours_codegen_s,
+            "ours: release compile of the crate (s)",
+            compile,
+            "generic vs generated: max relative diff. of M",
+            self.max_relative_difference.0,
+            "generic vs generated: max relative diff. of forcing",
+            self.max_relative_difference.1,
+        )
+    }
+}

@@ -40,3 +40,28 @@ fn pydy_mass_matrix_and_forcing_equal_ours_at_three_links() {
         );
     }
 }
+
+/// `mbs-bench pydy --ours-only`: the generated model against the generic solver at the timed
+/// states (the report refuses anything above 1e-10), and a timing for each candidate.
+#[test]
+fn ours_only_report_checks_the_generated_model_and_times_it() {
+    let report = mbs_bench::pydy::run_ours_report(
+        3,
+        1,
+        std::time::Duration::from_millis(2),
+        None,
+        &mut |_| {},
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let (dm, df) = report.max_relative_difference;
+    assert!(dm <= TOLERANCE && df <= TOLERANCE, "{dm:e} {df:e}");
+    for ns in [
+        report.rhs_ns_generated,
+        report.eval_ns_generated,
+        report.eval_ns_generic,
+    ] {
+        assert!(ns.is_finite() && ns > 0.0, "{report:?}");
+    }
+    assert_eq!(report.compile_s, None);
+    assert!(report.table().contains("PyDy not run"));
+}

@@ -7,16 +7,17 @@
 //! - a **whole constant node** with at least one operation, used by a node that is not
 //!   constant or itself one of the roots (`1/m`, `m₁ + m₂`, `sqrt(k)`, `l₁ l₂ m₂`);
 //! - the **constant factors of a mixed product**, two or more of them, as one product:
-//!   `2 · m · l · cos q` becomes `h · cos q` with `h = 2 m l`. Products are n-ary and
-//!   flattened, so the constant sub-product is not a node of its own before this pass.
+//!   `2 · m · l · cos q` becomes `h · cos q` with `h = 2 m l`; likewise the **constant terms of
+//!   a mixed sum** as one sum (`I_x − I_y + m l² + x` becomes `h + x`). Sums and products are
+//!   n-ary and flattened, so these constant parts are not nodes of their own before this pass.
 //!
-//! Sums keep their terms one to one (a constant term is hoisted whole), so a sum's
-//! [`Arena::sum_part`] (the structure the CSE computes a long sum from) carries over to the
-//! rewritten sum.
+//! A sum computed from a part ([`Arena::sum_part`], the structure the CSE adds a long sum up
+//! from) keeps it: the rewritten part's terms, then the sum's other terms with their constants
+//! grouped, so the part carries over to the rewritten sum.
 //!
 //! # Values
-//! The rewrite re-associates products (`(2 m l) · cos q` instead of `2 · m · l · cos q` in
-//! the order of the factors): results agree to rounding, nothing else. No operand is dropped
+//! The rewrite re-associates sums and products (`(2 m l) · cos q` instead of `2 · m · l · cos
+//! q` in the order of the factors): results agree to rounding, nothing else. No operand is dropped
 //! and no rule of the simplifier applies that did not apply before (each hoisted part becomes
 //! a fresh symbol, which meets no like term or like factor), so a NaN or an infinity in a
 //! parameter reaches every result it reached before.
@@ -137,11 +138,41 @@ pub fn hoist(
                 arena.product(&out)
             }
             Node::Add(terms) => {
-                let new_terms: Vec<ExprId> = terms.iter().map(|&t| operand(arena, t)).collect();
-                let sum = arena.sum(&new_terms);
-                // The rewritten part (its terms map one to one into the sum's) stays its part.
-                if let Some(part) = arena.sum_part(n).filter(|p| !constant[p.index()]) {
-                    arena.record_sum_part(sum, &mut [rewritten[&part]]);
+                // A sum computed from its part (`Arena::sum_part`) keeps it: the rewritten
+                // part's terms, then the other terms with their constants as one sum.
+                let part = (arena.sum_part(n))
+                    .filter(|p| !constant[p.index()])
+                    .map(|p| (p, rewritten[&p]))
+                    .filter(|&(_, new)| matches!(arena.node(new), Node::Add(_)));
+                let mut out: Vec<ExprId> = Vec::new();
+                let mut own: Vec<ExprId> = terms.to_vec();
+                if let Some((old, new)) = part {
+                    let mut in_part: Vec<ExprId> = arena.node(old).children().to_vec();
+                    in_part.sort_unstable();
+                    own.retain(|t| in_part.binary_search(t).is_err());
+                    out.extend_from_slice(arena.node(new).children());
+                }
+                let grouped: Vec<ExprId> = own
+                    .iter()
+                    .copied()
+                    .filter(|t| constant[t.index()])
+                    .collect();
+                if grouped.len() >= 2 {
+                    let constants = arena.sum(&grouped);
+                    out.push(hoister.symbol(arena, constants));
+                    out.extend(
+                        (own.iter())
+                            .filter(|t| !constant[t.index()])
+                            .map(|t| rewritten[t]),
+                    );
+                } else {
+                    for &t in &own {
+                        out.push(operand(arena, t));
+                    }
+                }
+                let sum = arena.sum(&out);
+                if let Some((_, new)) = part {
+                    arena.record_sum_part(sum, &mut [new]);
                 }
                 sum
             }
@@ -289,5 +320,31 @@ mod tests {
         let h = hoist(&mut a, &[whole, part], &is_param, &|i| format!("h{i}"));
         assert_eq!(h.constants.len(), 1, "a b once");
         assert_eq!(a.sum_part(h.roots[0]), Some(h.roots[1]));
+    }
+
+    #[test]
+    fn constant_terms_of_a_sum_become_one_symbol_also_beside_a_part() {
+        let (mut a, [sa, sb, sx]) = setup();
+        let (va, vb, vx) = (a.var(sa), a.var(sb), a.var(sx));
+        let ab = a.mul(va, vb);
+        let sin_x = a.sin(vx);
+        let a_sin = a.mul(va, sin_x);
+        // part = a + b + a sin x; whole = part + a b + x + 3 (flattened from the part)
+        let part = a.sum(&[va, vb, a_sin]);
+        let three = a.num(3.0);
+        let whole = a.sum(&[part, ab, vx, three]);
+        assert_eq!(a.sum_part(whole), Some(part));
+        let is_param = |s: SymbolId| s != sx;
+        let h = hoist(&mut a, &[whole, part], &is_param, &|i| format!("h{i}"));
+        // a + b in the part, a b + 3 beside it.
+        assert_eq!(h.constants.len(), 2);
+        assert_eq!(a.sum_part(h.roots[0]), Some(h.roots[1]));
+        for point in [[0.3, -1.7, 0.9], [2.0, 5.0, -3.0]] {
+            for (old, new) in [(whole, h.roots[0]), (part, h.roots[1])] {
+                let want = a.eval(old, &|s| point[s.index()]);
+                let got = value(&h, &a, new, point);
+                assert!((got - want).abs() <= 8.0 * f64::EPSILON * want.abs().max(1.0));
+            }
+        }
     }
 }
