@@ -162,6 +162,46 @@ pub fn differences(
     Ok((worst_m, worst_f))
 }
 
+/// The compiled pendulum on a cart of `n` links, or why there is none.
+fn compiled(n: usize) -> Result<&'static CartGenerated, String> {
+    CartGenerated::find(n).ok_or_else(|| {
+        format!(
+            "cart_pendulum_{n} is not compiled in (sizes {:?}; the `full-scaling` feature adds 10 and 20)",
+            cart_pendulum::compiled_sizes(cfg!(feature = "full-scaling"))
+        )
+    })
+}
+
+/// Medians (ns) of the generated right-hand side, the generated `evaluate` and the generic
+/// `evaluate` at `states`, interleaved (`rounds` batches of `batch`).
+fn time_ours(
+    generated: &CartGenerated,
+    generic: GenericModel,
+    states: &[State],
+    rounds: usize,
+    batch: Duration,
+) -> Result<Vec<f64>, String> {
+    let count = states.len();
+    let generic_states = states.to_vec();
+    let mut generic_out = Evaluation::new(generic.dimensions());
+    let generic_candidate: Candidate<'_> = Box::new(move |i| {
+        let s = &generic_states[i % generic_states.len()];
+        match generic.evaluate(&s.y, &s.yd, &[], 0.0, &mut generic_out) {
+            Ok(()) => generic_out.mass_matrix[(0, 0)],
+            Err(_) => f64::NAN,
+        }
+    });
+    let mut candidates: Vec<(&str, Candidate<'_>)> = vec![
+        ("generated rhs", (generated.rhs)(DEFAULT_SEED, count)),
+        (
+            "generated evaluate",
+            (generated.evaluator)(DEFAULT_SEED, count),
+        ),
+        ("generic evaluate", generic_candidate),
+    ];
+    interleaved(&mut candidates, rounds, batch).map_err(|e| e.to_string())
+}
+
 /// The `mbs-bench pydy` report.
 #[derive(Clone, Debug, Serialize)]
 pub struct PydyReport {
@@ -201,12 +241,7 @@ pub fn run_pydy_report(
     dir: &Path,
     progress: &mut dyn FnMut(&str),
 ) -> Result<PydyReport, String> {
-    let generated = CartGenerated::find(n).ok_or_else(|| {
-        format!(
-            "cart_pendulum_{n} is not compiled in (sizes {:?}; the `full-scaling` feature adds 10 and 20)",
-            cart_pendulum::compiled_sizes(cfg!(feature = "full-scaling"))
-        )
-    })?;
+    let generated = compiled(n)?;
     let started = std::time::Instant::now();
     let spec =
         mbs_spec::parse_str(&cart_pendulum::spec(n), "cart.toml").map_err(|d| d.one_line())?;
@@ -230,24 +265,7 @@ pub fn run_pydy_report(
     let (rhs_ns_pydy, pydy_codegen_s) = run.rhs.ok_or("PyDy reported no timing")?;
     progress("ours: generated rhs, generated evaluate, generic evaluate (interleaved)");
     let generic = GenericModel::new(&spec).map_err(|e| e.to_string())?;
-    let generic_states = states.clone();
-    let mut generic_out = Evaluation::new(generic.dimensions());
-    let generic_candidate: Candidate<'_> = Box::new(move |i| {
-        let s = &generic_states[i % generic_states.len()];
-        match generic.evaluate(&s.y, &s.yd, &[], 0.0, &mut generic_out) {
-            Ok(()) => generic_out.mass_matrix[(0, 0)],
-            Err(_) => f64::NAN,
-        }
-    });
-    let mut candidates: Vec<(&str, Candidate<'_>)> = vec![
-        ("generated rhs", (generated.rhs)(DEFAULT_SEED, count)),
-        (
-            "generated evaluate",
-            (generated.evaluator)(DEFAULT_SEED, count),
-        ),
-        ("generic evaluate", generic_candidate),
-    ];
-    let medians = interleaved(&mut candidates, rounds, batch).map_err(|e| e.to_string())?;
+    let medians = time_ours(generated, generic, &states, rounds, batch)?;
     Ok(PydyReport {
         links: n,
         generator: generator.to_owned(),
@@ -335,12 +353,7 @@ pub fn run_ours_report(
     compile_root: Option<&Path>,
     progress: &mut dyn FnMut(&str),
 ) -> Result<OursReport, String> {
-    let generated = CartGenerated::find(n).ok_or_else(|| {
-        format!(
-            "cart_pendulum_{n} is not compiled in (sizes {:?}; the `full-scaling` feature adds 10 and 20)",
-            cart_pendulum::compiled_sizes(cfg!(feature = "full-scaling"))
-        )
-    })?;
+    let generated = compiled(n)?;
     let started = std::time::Instant::now();
     let spec_text = cart_pendulum::spec(n);
     let spec = mbs_spec::parse_str(&spec_text, "cart.toml").map_err(|d| d.one_line())?;
@@ -373,24 +386,7 @@ pub fn run_ours_report(
         ));
     }
     progress("ours: generated rhs, generated evaluate, generic evaluate (interleaved)");
-    let generic_states = states.clone();
-    let mut generic_out = Evaluation::new(generic.dimensions());
-    let generic_candidate: Candidate<'_> = Box::new(move |i| {
-        let s = &generic_states[i % generic_states.len()];
-        match generic.evaluate(&s.y, &s.yd, &[], 0.0, &mut generic_out) {
-            Ok(()) => generic_out.mass_matrix[(0, 0)],
-            Err(_) => f64::NAN,
-        }
-    });
-    let mut candidates: Vec<(&str, Candidate<'_>)> = vec![
-        ("generated rhs", (generated.rhs)(DEFAULT_SEED, count)),
-        (
-            "generated evaluate",
-            (generated.evaluator)(DEFAULT_SEED, count),
-        ),
-        ("generic evaluate", generic_candidate),
-    ];
-    let medians = interleaved(&mut candidates, rounds, batch).map_err(|e| e.to_string())?;
+    let medians = time_ours(generated, generic, &states, rounds, batch)?;
     let compile_s = match compile_root {
         Some(root) => {
             progress("release build of the generated crate (dependencies first, untimed)");
