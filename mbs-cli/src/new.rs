@@ -161,8 +161,9 @@ pub fn files(
     );
     let lib_rs = format!(
         "//! The model of `specs/{spec_file}`, derived at compile time: `{type_name}` (fixed-size\n\
-         //! functions), `{type_name}Parameters` (the spec's values as `Default`) and `{model}`,\n\
-         //! which implements `mbs_runtime::Multibody`.\n\n\
+         //! functions, taking `{type_name}PreparedParameters`), `{type_name}Parameters` (the\n\
+         //! spec's values as `Default`) and `{model}`, which implements `mbs_runtime::Multibody`\n\
+         //! (parameters: `parameters()`, `set_parameters`, `update_parameters`).\n\n\
          use mbs_runtime::Multibody;\n\n\
          /// The model of `specs/{spec_file}`.\n\
          #[derive(Clone, Copy, Debug, Default, Multibody)]\n\

@@ -7,7 +7,9 @@
 //! #[derive(Multibody)]
 //! #[mbs(spec = "specs/pts2d.toml")]
 //! pub struct Pts2d;
-//! // Now: Pts2d::mass_matrix(..), Pts2dParameters, Pts2dEvaluation, Pts2dModel: Multibody, …
+//! // Now: Pts2d::mass_matrix(..), Pts2dParameters, Pts2dPreparedParameters (the parameters
+//! // with their parameter-only subexpressions, what the functions take), Pts2dEvaluation,
+//! // Pts2dModel: Multibody, …
 //! ```
 //!
 //! `jacobians = "symbolic" | "tangents" | "none"` selects how the residual Jacobians (the
