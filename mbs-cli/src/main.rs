@@ -366,10 +366,9 @@ fn stats(path: &Path, jacobians: Option<mbs_codegen::JacobianMode>) -> ExitCode 
     };
     let elapsed = started.elapsed();
     let counts = |c: &mbs_codegen::symbolic::OpCounts| {
-        format!(
-            "{} {} {} {} {} {}",
-            c.add, c.mul, c.div, c.sqrt, c.trig, c.other
-        )
+        [c.add, c.mul, c.div, c.sqrt, c.trig, c.other]
+            .map(operation_count)
+            .join(" ")
     };
     let mut text = String::new();
     let _ = writeln!(text, "operation counts as `add mul div sqrt trig other`");
@@ -409,6 +408,17 @@ fn stats(path: &Path, jacobians: Option<mbs_codegen::JacobianMode>) -> ExitCode 
     finish(output::stdout(&text))
 }
 
+/// An operation count as `mbs stats` prints it: the number, or `>1.8e19` where the count of
+/// the expressions as trees (no sharing) saturated at `u64::MAX` (a 50-link spatial chain's
+/// `evaluate` before CSE).
+fn operation_count(n: u64) -> String {
+    if n == u64::MAX {
+        ">1.8e19".to_owned()
+    } else {
+        n.to_string()
+    }
+}
+
 /// Leave `value` to the operating system at exit instead of freeing it: for large models the
 /// expression arena and the source are millions of small allocations, and freeing them one by
 /// one took longer than the emission (1.6 s for the 50-link spatial chain).
@@ -441,6 +451,13 @@ mod tests {
     fn pts2d() -> Model {
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../pts-model/specs/pts2d.toml");
         mbs_spec::load(&path).unwrap()
+    }
+
+    #[test]
+    fn a_saturated_operation_count_is_not_printed_as_a_number() {
+        assert_eq!(operation_count(376), "376");
+        assert_eq!(operation_count(u64::MAX - 1), "18446744073709551614");
+        assert_eq!(operation_count(u64::MAX), ">1.8e19");
     }
 
     #[test]
