@@ -6,6 +6,32 @@
 
 use crate::dense::Singular;
 
+/// Up to this size [`Ldlt`] loops over full constant ranges with the triangle as a condition,
+/// which the compiler unrolls completely (the 4 × 4 and 6 × 6 systems of a closed-loop
+/// right-hand side, whose results stay as they were); above it, over the triangle itself with
+/// four partial sums per dot product ([`Ldlt::factor_large`], [`Ldlt::solve_large`]).
+const UNROLLED: usize = 8;
+
+/// `Σ a_k b_k` in four partial sums (then `(s₀ + s₁) + (s₂ + s₃)` and the remainder): four
+/// independent chains of multiply–adds instead of one, which is what bounds a long dot product.
+#[inline(always)]
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut s = [0.0; 4];
+    let (a4, a_rest) = a.split_at(a.len() - a.len() % 4);
+    let (b4, b_rest) = b.split_at(a4.len().min(b.len()));
+    for (x, y) in a4.chunks_exact(4).zip(b4.chunks_exact(4)) {
+        s[0] += x[0] * y[0];
+        s[1] += x[1] * y[1];
+        s[2] += x[2] * y[2];
+        s[3] += x[3] * y[3];
+    }
+    let mut rest = 0.0;
+    for (x, y) in a_rest.iter().zip(b_rest) {
+        rest += x * y;
+    }
+    (s[0] + s[1]) + (s[2] + s[3]) + rest
+}
+
 /// `max |a_ij|`, one running maximum per row (independent chains, which the compiler
 /// interleaves) instead of one chain through all `K²` entries; NaN entries are ignored here
 /// (as by `f64::max`) and caught by the pivot test or the callers' finiteness checks.
@@ -200,6 +226,9 @@ impl<const K: usize> Ldlt<K> {
             });
         }
         let tiny = 1e-13 * scale.max(f64::MIN_POSITIVE);
+        if K > UNROLLED {
+            return self.factor_large(a, tiny, scale);
+        }
         // Left-looking by columns on a local copy: v_i = a_ij − Σ_{k<j} l_ik d_k l_jk for
         // i ≥ j. Full constant ranges with the triangle as a condition let the compiler unroll
         // for small `K`.
@@ -244,9 +273,65 @@ impl<const K: usize> Ldlt<K> {
         Ok(())
     }
 
+    /// [`Ldlt::factor`] above [`UNROLLED`]: the same left-looking columns over the triangle
+    /// itself, in place, each sum as four partial sums ([`dot`]). At `K = 21` (the 20-link
+    /// pendulum on a cart) the factorization and solve are chains of dependent multiply–adds,
+    /// which their latency bounds, not their count. After an error the factors are partly
+    /// overwritten (the callers factor again before the next solve).
+    fn factor_large(&mut self, a: &[[f64; K]; K], tiny: f64, scale: f64) -> Result<(), Singular> {
+        let mut d = [0.0; K];
+        let mut weighted = [0.0; K];
+        for j in 0..K {
+            let (_, rest) = self.l.split_at_mut(j);
+            let (row_j, below) = rest.split_at_mut(1);
+            let row_j = &row_j[0];
+            for ((w, &ljk), &dk) in weighted[..j].iter_mut().zip(&row_j[..j]).zip(&d[..j]) {
+                *w = ljk * dk;
+            }
+            let pivot = a[j][j] - dot(&row_j[..j], &weighted[..j]);
+            if !(pivot > tiny) {
+                return Err(Singular {
+                    row: j,
+                    pivot,
+                    scale,
+                });
+            }
+            d[j] = pivot;
+            let inverse = 1.0 / pivot;
+            self.inverse_diagonal[j] = inverse;
+            for (row_i, a_i) in below.iter_mut().zip(&a[j + 1..]) {
+                row_i[j] = (a_i[j] - dot(&row_i[..j], &weighted[..j])) * inverse;
+            }
+        }
+        Ok(())
+    }
+
+    /// [`Ldlt::solve`] above [`UNROLLED`]: forward substitution by rows with [`dot`], the back
+    /// substitution by rows of `L` as updates of the entries above (no chain through them).
+    fn solve_large(&self, b: &mut [f64; K]) {
+        for i in 0..K {
+            let (done, rest) = b.split_at_mut(i);
+            rest[0] -= dot(&self.l[i][..i], done);
+        }
+        for (v, inverse) in b.iter_mut().zip(self.inverse_diagonal) {
+            *v *= inverse;
+        }
+        for i in (0..K).rev() {
+            let (above, rest) = b.split_at_mut(i);
+            let x = rest[0];
+            for (v, &l) in above.iter_mut().zip(&self.l[i][..i]) {
+                *v -= l * x;
+            }
+        }
+    }
+
     /// Solve `A x = b` in place.
     #[inline(always)]
     pub fn solve(&self, b: &mut [f64; K]) {
+        if K > UNROLLED {
+            self.solve_large(b);
+            return;
+        }
         for i in 0..K {
             let mut s = b[i];
             for k in 0..i {
@@ -349,5 +434,49 @@ mod tests {
         }
         let indefinite = [[1.0, 2.0, 0.0], [2.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
         assert_eq!(ldlt.factor(&indefinite).map_err(|s| s.row), Err(1));
+    }
+
+    /// Above `UNROLLED` (partial sums, in place): a 12 × 12 SPD system solved to rounding,
+    /// three times over the earlier factors, and the first non-positive pivot reported.
+    #[test]
+    fn ldlt_above_the_unrolled_size_solves_and_reports_the_failing_pivot() {
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let mut ldlt = Ldlt::<12>::new();
+        for _ in 0..3 {
+            // B Bᵀ + I: symmetric positive definite.
+            let b: [[f64; 12]; 12] = core::array::from_fn(|_| core::array::from_fn(|_| next()));
+            let a: [[f64; 12]; 12] = core::array::from_fn(|i| {
+                core::array::from_fn(|j| {
+                    (0..12).map(|k| b[i][k] * b[j][k]).sum::<f64>() + f64::from(u8::from(i == j))
+                })
+            });
+            let rhs: [f64; 12] = core::array::from_fn(|_| next());
+            ldlt.factor(&a).expect("positive definite");
+            let mut x = rhs;
+            ldlt.solve(&mut x);
+            for i in 0..12 {
+                let ax: f64 = (0..12).map(|j| a[i][j] * x[j]).sum();
+                assert!((ax - rhs[i]).abs() < 1e-12, "row {i}: {ax} vs {}", rhs[i]);
+            }
+            let mut indefinite = a;
+            indefinite[7][7] = -1.0;
+            assert_eq!(ldlt.factor(&indefinite).map_err(|s| s.row), Err(7));
+        }
+    }
+
+    #[test]
+    fn dot_in_partial_sums_is_the_dot_product() {
+        for n in 0..11 {
+            let a: Vec<f64> = (0..n).map(|i| f64::from(i) + 0.5).collect();
+            let b: Vec<f64> = (0..n).map(|i| 2.0 - f64::from(i)).collect();
+            let want: f64 = a.iter().zip(&b).map(|(x, y)| x * y).sum();
+            assert_eq!(dot(&a, &b), want, "n = {n}");
+        }
     }
 }
