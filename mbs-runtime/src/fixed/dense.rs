@@ -196,6 +196,30 @@ impl<const K: usize> Lu<K> {
     }
 }
 
+/// Pivot `d_j` of either LDLᵀ path: singular unless above `tiny` (`NaN` too); else kept in
+/// `d` and as `1/d_j` in `inverse_diagonal`, which is returned.
+#[inline(always)]
+fn keep_pivot<const K: usize>(
+    j: usize,
+    pivot: f64,
+    tiny: f64,
+    scale: f64,
+    d: &mut [f64; K],
+    inverse_diagonal: &mut [f64; K],
+) -> Result<f64, Singular> {
+    if !(pivot > tiny) {
+        return Err(Singular {
+            row: j,
+            pivot,
+            scale,
+        });
+    }
+    d[j] = pivot;
+    let inverse = 1.0 / pivot;
+    inverse_diagonal[j] = inverse;
+    Ok(inverse)
+}
+
 /// `A = L D Lᵀ` of a symmetric positive definite `K × K` matrix (unit lower `L`, stored below
 /// the diagonal; `1/d_j` kept for the solves).
 #[derive(Clone, Copy, Debug)]
@@ -247,16 +271,7 @@ impl<const K: usize> Ldlt<K> {
                     pivot -= l[j][k] * weighted[k];
                 }
             }
-            if !(pivot > tiny) {
-                return Err(Singular {
-                    row: j,
-                    pivot,
-                    scale,
-                });
-            }
-            d[j] = pivot;
-            let inverse = 1.0 / pivot;
-            self.inverse_diagonal[j] = inverse;
+            let inverse = keep_pivot(j, pivot, tiny, scale, &mut d, &mut self.inverse_diagonal)?;
             for i in 0..K {
                 if i > j {
                     let mut v = a[i][j];
@@ -289,16 +304,7 @@ impl<const K: usize> Ldlt<K> {
                 *w = ljk * dk;
             }
             let pivot = a[j][j] - dot(&row_j[..j], &weighted[..j]);
-            if !(pivot > tiny) {
-                return Err(Singular {
-                    row: j,
-                    pivot,
-                    scale,
-                });
-            }
-            d[j] = pivot;
-            let inverse = 1.0 / pivot;
-            self.inverse_diagonal[j] = inverse;
+            let inverse = keep_pivot(j, pivot, tiny, scale, &mut d, &mut self.inverse_diagonal)?;
             for (row_i, a_i) in below.iter_mut().zip(&a[j + 1..]) {
                 row_i[j] = (a_i[j] - dot(&row_i[..j], &weighted[..j])) * inverse;
             }
@@ -357,15 +363,20 @@ mod tests {
     use super::*;
     use nalgebra::{Matrix4, Vector4};
 
-    #[test]
-    fn pivot_signs_and_rows_give_the_sign_of_nalgebras_determinant() {
-        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
-        let mut next = || {
+    /// Seeded uniform numbers in `[−1, 1)` (xorshift64).
+    fn uniform(seed: u64) -> impl FnMut() -> f64 {
+        let mut state = seed;
+        move || {
             state ^= state << 13;
             state ^= state >> 7;
             state ^= state << 17;
             (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        }
+    }
+
+    #[test]
+    fn pivot_signs_and_rows_give_the_sign_of_nalgebras_determinant() {
+        let mut next = uniform(0x9e37_79b9_7f4a_7c15);
         for _ in 0..50 {
             let a: [[f64; 4]; 4] = core::array::from_fn(|_| core::array::from_fn(|_| next()));
             let mut lu = Lu::<4>::new();
@@ -440,13 +451,7 @@ mod tests {
     /// three times over the earlier factors, and the first non-positive pivot reported.
     #[test]
     fn ldlt_above_the_unrolled_size_solves_and_reports_the_failing_pivot() {
-        let mut state = 0x2545_f491_4f6c_dd1d_u64;
-        let mut next = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        let mut next = uniform(0x2545_f491_4f6c_dd1d);
         let mut ldlt = Ldlt::<12>::new();
         for _ in 0..3 {
             // B Bᵀ + I: symmetric positive definite.
