@@ -7,7 +7,7 @@
 
 use mbs_bench::family::Family;
 use mbs_bench::states::{DEFAULT_SEED, seeded_states};
-use mbs_codegen::eom::{Equations, Formulation, Role, parameter_values};
+use mbs_codegen::eom::{Equations, Formulation, State, parameter_values};
 use mbs_codegen::symbolic::{ExprId, Program};
 use mbs_runtime::{Evaluation, GenericModel, Multibody};
 use mbs_spec::{Model, ParameterDefinition};
@@ -62,6 +62,10 @@ fn check(name: &str, model: &Model, formulation: Formulation, states: usize) {
         ParameterDefinition::Literal(v) => v,
         ParameterDefinition::Derived(_) => f64::NAN,
     });
+    let constants = equations.parameter_constant_values(&State {
+        parameters: parameters.clone(),
+        ..State::default()
+    });
     let roots = roots(&equations);
     let program = Program::new(&equations.arena, &roots);
     let mut rng = ChaCha8Rng::seed_from_u64(DEFAULT_SEED);
@@ -79,28 +83,15 @@ fn check(name: &str, model: &Model, formulation: Formulation, states: usize) {
             .evaluate(&state.y, &state.yd, &u, t, &mut evaluation)
             .unwrap_or_else(|e| panic!("{name}: {e}"));
         let expected = generic_values(&evaluation);
-        let symbols = &equations.symbols;
-        let constant = |i: usize| {
-            equations.arena.eval(
-                equations.parameter_constants[i],
-                &|s| match symbols.role(s) {
-                    Some(Role::Parameter(i)) => parameters[i],
-                    _ => f64::NAN,
-                },
-            )
+        let at = State {
+            parameters: parameters.clone(),
+            y: state.y.clone(),
+            yd: state.yd.clone(),
+            ydd: Vec::new(),
+            u,
+            t,
         };
-        program.eval(
-            &|s| match symbols.role(s) {
-                Some(Role::Parameter(i)) => parameters[i],
-                Some(Role::ParameterConstant(i)) => constant(i),
-                Some(Role::Coordinate(i)) => state.y[i],
-                Some(Role::Velocity(i)) => state.yd[i],
-                Some(Role::Input(i)) => u[i],
-                Some(Role::Time) => t,
-                _ => f64::NAN,
-            },
-            &mut values,
-        );
+        program.eval(&|s| equations.symbol_value(&at, &constants, s), &mut values);
         let scale = expected.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let error = (values.iter().zip(&expected)).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
         assert!(

@@ -307,32 +307,11 @@ impl Equations {
     /// Hoist the parameter-only parts out of every expression the functions emit
     /// ([`Equations::parameter_constants`]).
     fn hoist_parameter_constants(&mut self) {
-        let mut roots: Vec<ExprId> = self.mass_matrix.upper().map(|(_, _, e)| e).collect();
-        let vectors = |e: &Equations| -> Vec<Vec<ExprId>> {
-            let mut v = vec![
-                e.k.clone(),
-                e.q.clone(),
-                e.c.clone(),
-                e.gamma.clone(),
-                e.closing_rate.clone(),
-                e.outputs.clone(),
-                vec![e.potential_energy],
-                e.residual.clone(),
-                e.residual_tangent.clone(),
-            ];
-            for matrix in [
-                &e.closing_jacobian,
-                &e.d_coordinates,
-                &e.d_velocities,
-                &e.d_inputs,
-            ] {
-                v.extend(matrix.iter().cloned());
-            }
-            v
-        };
-        for v in vectors(self) {
-            roots.extend(v);
-        }
+        let mut roots: Vec<ExprId> = Vec::new();
+        self.update_emitted(|e| {
+            roots.push(e);
+            e
+        });
         let symbols = &self.symbols;
         let is_parameter = |s: SymbolId| matches!(symbols.role(s), Some(Role::Parameter(_)));
         let hoisting =
@@ -340,11 +319,16 @@ impl Equations {
                 format!("p.__h[{i}]")
             });
         let mut new = hoisting.roots.into_iter();
-        let mut next = || {
-            new.next()
-                .unwrap_or_else(|| unreachable!("one root per expression"))
-        };
-        self.mass_matrix.update(|_| next());
+        self.update_emitted(|e| new.next().unwrap_or(e));
+        self.symbols
+            .add_parameter_constants(hoisting.constants.iter().map(|&(s, _)| s));
+        self.parameter_constants = hoisting.constants.into_iter().map(|(_, d)| d).collect();
+    }
+
+    /// Replace every expression the functions emit (all but the characteristic length, a
+    /// function of the parameters alone) by `f` of it, always in the same order.
+    fn update_emitted(&mut self, mut f: impl FnMut(ExprId) -> ExprId) {
+        self.mass_matrix.update(&mut f);
         for v in [
             &mut self.k,
             &mut self.q,
@@ -352,23 +336,20 @@ impl Equations {
             &mut self.gamma,
             &mut self.closing_rate,
             &mut self.outputs,
+            &mut self.residual,
+            &mut self.residual_tangent,
         ] {
-            v.iter_mut().for_each(|e| *e = next());
+            v.iter_mut().for_each(|e| *e = f(*e));
         }
-        self.potential_energy = next();
-        self.residual.iter_mut().for_each(|e| *e = next());
-        self.residual_tangent.iter_mut().for_each(|e| *e = next());
+        self.potential_energy = f(self.potential_energy);
         for matrix in [
             &mut self.closing_jacobian,
             &mut self.d_coordinates,
             &mut self.d_velocities,
             &mut self.d_inputs,
         ] {
-            matrix.iter_mut().flatten().for_each(|e| *e = next());
+            matrix.iter_mut().flatten().for_each(|e| *e = f(*e));
         }
-        self.symbols
-            .add_parameter_constants(hoisting.constants.iter().map(|&(s, _)| s));
-        self.parameter_constants = hoisting.constants.into_iter().map(|(_, d)| d).collect();
     }
 
     /// Evaluate a row-major matrix of expressions at `state`.

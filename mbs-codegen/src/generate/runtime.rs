@@ -474,13 +474,17 @@ pub fn model_impl(context: &Context<'_>) -> (TokenStream, TokenStream) {
     } else {
         quote!()
     };
+    let prepared_doc = format!(
+        " The prepared parameters the evaluations read (for calling the generated functions of \
+         [`{ty}`] directly)."
+    );
     let core = quote! {
         #[doc = #doc]
         #[derive(::core::clone::Clone, ::core::marker::Copy, ::core::fmt::Debug, ::core::default::Default, ::core::cmp::PartialEq)]
         pub struct #model_ty {
             /// The parameters every evaluation uses, prepared (private: changed only through
-            /// [`Self::set_parameters`] and [`Self::update_parameters`], which prepare them
-            /// again, so they never go stale).
+            /// [`Self::set_parameters`], [`Self::update_parameters`] and `set_parameter`, which
+            /// prepare them again, so they never go stale).
             prepared: #prepared,
         }
 
@@ -503,8 +507,7 @@ pub fn model_impl(context: &Context<'_>) -> (TokenStream, TokenStream) {
                 self.prepared.parameters()
             }
 
-            /// The prepared parameters the evaluations read (for calling the generated
-            /// functions of [`#ty`] directly).
+            #[doc = #prepared_doc]
             #[must_use]
             pub fn prepared(&self) -> &#prepared {
                 &self.prepared

@@ -85,30 +85,23 @@ pub fn hoist(
             _ => true,
         };
     }
-    let mut hoister = Hoister {
-        symbol_of: FxHashMap::default(),
-        constants: Vec::new(),
-        name,
+    let mut rewrite = Rewrite {
+        constant,
+        has_op,
+        rewritten: FxHashMap::default(),
+        hoister: Hoister {
+            symbol_of: FxHashMap::default(),
+            constants: Vec::new(),
+            name,
+        },
     };
-    let mut rewritten: FxHashMap<ExprId, ExprId> = FxHashMap::default();
     for &n in &nodes {
-        if constant[n.index()] {
+        if rewrite.constant[n.index()] {
             continue;
         }
         // A non-constant node: its constant operands with an operation become symbols, the
         // others their rewritten selves.
         let node = arena.node(n).clone();
-        let mut operand = |arena: &mut Arena, c: ExprId| -> ExprId {
-            if constant[c.index()] {
-                if has_op[c.index()] {
-                    hoister.symbol(arena, c)
-                } else {
-                    c
-                }
-            } else {
-                rewritten[&c]
-            }
-        };
         let r = match &node {
             Node::Mul(factors) => {
                 // The constant factors (a sign alone is free and stays), as one product.
@@ -118,31 +111,15 @@ pub fn hoist(
                 } else {
                     (0, Vec::new())
                 };
-                let grouped: Vec<ExprId> = (factors[start..].iter())
-                    .copied()
-                    .filter(|f| constant[f.index()])
-                    .collect();
-                if grouped.len() >= 2 {
-                    let part = arena.product(&grouped);
-                    out.push(hoister.symbol(arena, part));
-                    for &f in &factors[start..] {
-                        if !constant[f.index()] {
-                            out.push(rewritten[&f]);
-                        }
-                    }
-                } else {
-                    for &f in &factors[start..] {
-                        out.push(operand(arena, f));
-                    }
-                }
+                rewrite.grouped(arena, &factors[start..], Arena::product, &mut out);
                 arena.product(&out)
             }
             Node::Add(terms) => {
                 // A sum computed from its part (`Arena::sum_part`) keeps it: the rewritten
                 // part's terms, then the other terms with their constants as one sum.
                 let part = (arena.sum_part(n))
-                    .filter(|p| !constant[p.index()])
-                    .map(|p| (p, rewritten[&p]))
+                    .filter(|p| !rewrite.constant[p.index()])
+                    .map(|p| (p, rewrite.rewritten[&p]))
                     .filter(|&(_, new)| matches!(arena.node(new), Node::Add(_)));
                 let mut out: Vec<ExprId> = Vec::new();
                 let mut own: Vec<ExprId> = terms.to_vec();
@@ -152,24 +129,7 @@ pub fn hoist(
                     own.retain(|t| in_part.binary_search(t).is_err());
                     out.extend_from_slice(arena.node(new).children());
                 }
-                let grouped: Vec<ExprId> = own
-                    .iter()
-                    .copied()
-                    .filter(|t| constant[t.index()])
-                    .collect();
-                if grouped.len() >= 2 {
-                    let constants = arena.sum(&grouped);
-                    out.push(hoister.symbol(arena, constants));
-                    out.extend(
-                        (own.iter())
-                            .filter(|t| !constant[t.index()])
-                            .map(|t| rewritten[t]),
-                    );
-                } else {
-                    for &t in &own {
-                        out.push(operand(arena, t));
-                    }
-                }
+                rewrite.grouped(arena, &own, Arena::sum, &mut out);
                 let sum = arena.sum(&out);
                 if let Some((_, new)) = part {
                     arena.record_sum_part(sum, &mut [new]);
@@ -178,7 +138,7 @@ pub fn hoist(
             }
             other => {
                 let children: Vec<(ExprId, ExprId)> = (other.children().iter())
-                    .map(|&c| (c, operand(arena, c)))
+                    .map(|&c| (c, rewrite.operand(arena, c)))
                     .collect();
                 let child = |c: ExprId| {
                     (children.iter())
@@ -188,22 +148,65 @@ pub fn hoist(
                 arena.rebuild(other, &child)
             }
         };
-        rewritten.insert(n, r);
+        rewrite.rewritten.insert(n, r);
     }
-    let roots = (roots.iter())
-        .map(|&r| {
-            if !constant[r.index()] {
-                rewritten[&r]
-            } else if has_op[r.index()] {
-                hoister.symbol(arena, r)
-            } else {
-                r
-            }
-        })
-        .collect();
+    let roots = (roots.iter()).map(|&r| rewrite.operand(arena, r)).collect();
     Hoisting {
         roots,
-        constants: hoister.constants,
+        constants: rewrite.hoister.constants,
+    }
+}
+
+/// The rewrite in progress: per reachable node (dense by id) whether it is constant and
+/// whether it computes anything, the rewritten non-constant nodes, the hoisted parts.
+struct Rewrite<'n> {
+    constant: Vec<bool>,
+    has_op: Vec<bool>,
+    rewritten: FxHashMap<ExprId, ExprId>,
+    hoister: Hoister<'n>,
+}
+
+impl Rewrite<'_> {
+    /// What stands for `c` in a non-constant parent (or as a root): a constant with an
+    /// operation becomes its symbol, a free constant (a parameter, a number) stays, a
+    /// non-constant node is its rewritten self.
+    fn operand(&mut self, arena: &mut Arena, c: ExprId) -> ExprId {
+        if !self.constant[c.index()] {
+            self.rewritten[&c]
+        } else if self.has_op[c.index()] {
+            self.hoister.symbol(arena, c)
+        } else {
+            c
+        }
+    }
+
+    /// The operands `items` of an n-ary sum or product into `out`: two or more constants
+    /// among them as one symbol for their `combine` (sum or product), the rest as
+    /// [`Rewrite::operand`]s.
+    fn grouped(
+        &mut self,
+        arena: &mut Arena,
+        items: &[ExprId],
+        combine: fn(&mut Arena, &[ExprId]) -> ExprId,
+        out: &mut Vec<ExprId>,
+    ) {
+        let constants: Vec<ExprId> = (items.iter())
+            .copied()
+            .filter(|i| self.constant[i.index()])
+            .collect();
+        if constants.len() >= 2 {
+            let part = combine(arena, &constants);
+            out.push(self.hoister.symbol(arena, part));
+            out.extend(
+                (items.iter())
+                    .filter(|i| !self.constant[i.index()])
+                    .map(|i| self.rewritten[i]),
+            );
+        } else {
+            for &i in items {
+                out.push(self.operand(arena, i));
+            }
+        }
     }
 }
 

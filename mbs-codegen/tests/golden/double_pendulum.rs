@@ -649,8 +649,8 @@ impl DoublePendulum {
 )]
 pub struct DoublePendulumModel {
     /// The parameters every evaluation uses, prepared (private: changed only through
-    /// [`Self::set_parameters`] and [`Self::update_parameters`], which prepare them
-    /// again, so they never go stale).
+    /// [`Self::set_parameters`], [`Self::update_parameters`] and `set_parameter`, which
+    /// prepare them again, so they never go stale).
     prepared: DoublePendulumPreparedParameters,
 }
 impl DoublePendulumModel {
@@ -671,8 +671,7 @@ impl DoublePendulumModel {
     pub fn parameters(&self) -> &DoublePendulumParameters {
         self.prepared.parameters()
     }
-    /// The prepared parameters the evaluations read (for calling the generated
-    /// functions of [`#ty`] directly).
+    /// The prepared parameters the evaluations read (for calling the generated functions of [`DoublePendulum`] directly).
     #[must_use]
     pub fn prepared(&self) -> &DoublePendulumPreparedParameters {
         &self.prepared

@@ -876,8 +876,8 @@ impl SliderCrank {
 )]
 pub struct SliderCrankModel {
     /// The parameters every evaluation uses, prepared (private: changed only through
-    /// [`Self::set_parameters`] and [`Self::update_parameters`], which prepare them
-    /// again, so they never go stale).
+    /// [`Self::set_parameters`], [`Self::update_parameters`] and `set_parameter`, which
+    /// prepare them again, so they never go stale).
     prepared: SliderCrankPreparedParameters,
 }
 impl SliderCrankModel {
@@ -898,8 +898,7 @@ impl SliderCrankModel {
     pub fn parameters(&self) -> &SliderCrankParameters {
         self.prepared.parameters()
     }
-    /// The prepared parameters the evaluations read (for calling the generated
-    /// functions of [`#ty`] directly).
+    /// The prepared parameters the evaluations read (for calling the generated functions of [`SliderCrank`] directly).
     #[must_use]
     pub fn prepared(&self) -> &SliderCrankPreparedParameters {
         &self.prepared
