@@ -5,7 +5,9 @@
 //! deciding which shared nodes become named temporaries (every non-leaf node used more than
 //! once, or whose inline expression would nest deeper than [`MAX_INLINE_DEPTH`]), and
 //! inlining the rest into their single user. Temporaries appear in increasing node id, i.e.
-//! children first, so the program order is deterministic.
+//! children first, so the program order is deterministic. A last pass (`share.rs`) gives
+//! products that differ only by their sign one temporary, placed before its first use, and
+//! folds negated and copied temporaries into their users, bit for bit.
 
 use std::fmt;
 
@@ -184,7 +186,7 @@ impl PExpr {
         }
     }
 
-    fn count(&self, c: &mut OpCounts) {
+    pub(super) fn count(&self, c: &mut OpCounts) {
         match self {
             PExpr::Num(_) | PExpr::Sym(_) | PExpr::Temp(_) => {}
             PExpr::Sum(items) => {
@@ -362,10 +364,11 @@ impl Program {
                 inline[i] = Some(e);
             }
         }
-        let outputs = outputs
+        let mut outputs: Vec<PExpr> = outputs
             .iter()
             .map(|o| take(arena, *o, pos, &temp_of, &mut inline))
             .collect();
+        super::share::share_signed_products(&mut temps, &mut outputs);
         Program {
             temps,
             outputs,
