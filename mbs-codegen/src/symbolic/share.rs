@@ -432,7 +432,7 @@ mod tests {
         let mut outputs = Vec::new();
         for i in 0..40 {
             let leaf = |k: u64, defined: usize| -> PExpr {
-                if defined > 0 && k % 2 == 0 {
+                if defined > 0 && k.is_multiple_of(2) {
                     PExpr::Temp((k / 2 % defined as u64) as u32)
                 } else {
                     PExpr::Sym(SymbolId((k % 4) as u32))
