@@ -1,7 +1,6 @@
 //! The symbolic expression engine: a hash-consed expression DAG with value-preserving
 //! simplification, differentiation, substitution, evaluation, common-subexpression
-//! elimination (with products that differ only by a sign or a power of two shared, `share.rs`)
-//! and emission as Rust source text. No external CAS: the derivation of the
+//! elimination and emission as Rust source text. No external CAS: the derivation of the
 //! equations of motion runs entirely on this.
 //!
 //! # Representation
@@ -54,8 +53,7 @@
 //! assert!((a.eval(dz, &value) - 1.5 * 2.0 * 0.3_f64.sin()).abs() < 1e-15);
 //!
 //! // A straight-line program for three outputs: cos q is used twice, so it becomes a
-//! // temporary. z = (-1)·l·cos q is one flat product, so l·cos q is not a shared node of
-//! // the arena; the program still computes it once, as a temporary negated in z.
+//! // temporary (z = (-1)·l·cos q is one flat product, so l·cos q is not a shared node).
 //! let sin_q = a.sin(vq);
 //! let x = a.mul(vl, sin_q);
 //! let cz = a.mul(vl, cos_q);
@@ -67,9 +65,9 @@
 //! ).unwrap();
 //! assert_eq!(
 //!     code.to_string(),
-//!     "let t0 = :: mbs_runtime :: math :: cos (q) ; let t1 = l * t0 ; \
+//!     "let t0 = :: mbs_runtime :: math :: cos (q) ; \
 //!      out [0usize] = l * :: mbs_runtime :: math :: sin (q) ; \
-//!      out [1usize] = - t1 ; out [2usize] = t1 ;"
+//!      out [1usize] = - l * t0 ; out [2usize] = l * t0 ;"
 //! );
 //! // `eval` computes with the functions the emitted code calls (libm), bit for bit.
 //! let mut out = [0.0; 3];
@@ -78,7 +76,7 @@
 //! assert_eq!(out, [1.5 * sin, -(1.5 * cos), 1.5 * cos]);
 //! // Counted on the trees, cos q is computed twice; the program computes it once.
 //! assert_eq!((program.op_counts_before().trig, program.op_counts_after().trig), (3, 2));
-//! assert_eq!(program.op_counts_after().mul, 2);
+//! assert_eq!(program.op_counts_after().mul, 3);
 //! ```
 //!
 //! # Arithmetic
@@ -106,7 +104,6 @@ mod emit;
 pub mod hoist;
 mod node;
 mod program;
-mod share;
 pub mod simplify;
 
 pub use arena::{Arena, Display};

@@ -5,9 +5,7 @@
 //! deciding which shared nodes become named temporaries (every non-leaf node used more than
 //! once, or whose inline expression would nest deeper than [`MAX_INLINE_DEPTH`]), and
 //! inlining the rest into their single user. Temporaries appear in increasing node id, i.e.
-//! children first, so the program order is deterministic. A last pass (`share.rs`) gives
-//! products that differ only by their sign one temporary, placed before its first use, and
-//! folds negated and copied temporaries into their users, bit for bit.
+//! children first, so the program order is deterministic.
 
 use std::fmt;
 
@@ -186,7 +184,7 @@ impl PExpr {
         }
     }
 
-    pub(super) fn count(&self, c: &mut OpCounts) {
+    fn count(&self, c: &mut OpCounts) {
         match self {
             PExpr::Num(_) | PExpr::Sym(_) | PExpr::Temp(_) => {}
             PExpr::Sum(items) => {
@@ -364,11 +362,10 @@ impl Program {
                 inline[i] = Some(e);
             }
         }
-        let mut outputs: Vec<PExpr> = outputs
+        let outputs = outputs
             .iter()
             .map(|o| take(arena, *o, pos, &temp_of, &mut inline))
             .collect();
-        super::share::share_signed_products(&mut temps, &mut outputs);
         Program {
             temps,
             outputs,

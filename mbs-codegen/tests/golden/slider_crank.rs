@@ -621,20 +621,19 @@ impl SliderCrank {
         let t11 = ::mbs_runtime::math::powi(yd[0] + yd[1], 2);
         let t12 = t0 * t5 * p.r;
         let t13 = t9 + t10;
-        let t14 = t1 * t5 * p.r;
-        let t15 = t14 + t11 * t7 * p.__h[3];
-        let t16 = t2 + t6 * p.__h[3];
-        let t17 = t12 + t11 * t6 * p.__h[3];
-        let t18 = t9 + t7 * p.__h[3];
+        let t14 = t1 * t5 * p.r + t11 * t7 * p.__h[3];
+        let t15 = t2 + t6 * p.__h[3];
+        let t16 = t12 + t11 * t6 * p.__h[3];
+        let t17 = t9 + t7 * p.__h[3];
         // M[phi, phi]: body `crank_body`, body `rod_body`
         out.mass_matrix[0][0] = p.I_crank
             + p.m_crank
                 * (::mbs_runtime::math::powi(t1, 2) * p.__h[0]
                     + ::mbs_runtime::math::powi(t0, 2) * p.__h[0])
             + p.I_rod
-            + p.m_rod * (::mbs_runtime::math::powi(t18, 2) + ::mbs_runtime::math::powi(t16, 2));
+            + p.m_rod * (::mbs_runtime::math::powi(t17, 2) + ::mbs_runtime::math::powi(t15, 2));
         // M[phi, psi]: body `rod_body`
-        out.mass_matrix[0][1] = p.I_rod + p.m_rod * (t7 * p.__h[3] * t18 + t6 * p.__h[3] * t16);
+        out.mass_matrix[0][1] = p.I_rod + p.m_rod * (t7 * p.__h[3] * t17 + t6 * p.__h[3] * t15);
         out.mass_matrix[0][2] = 0.0;
         out.mass_matrix[2][0] = 0.0;
         // M[psi, psi]: body `rod_body`
@@ -647,18 +646,18 @@ impl SliderCrank {
         // M[x_s, x_s]: body `slider_body`
         out.mass_matrix[2][2] = p.m_slider;
         // k[phi]: body `rod_body`
-        out.k[0] = p.m_rod * t17 * t18 - p.m_rod * t15 * t16;
+        out.k[0] = p.m_rod * t16 * t17 - p.m_rod * t14 * t15;
         // k[psi]: body `rod_body`
-        out.k[1] = t7 * t17 * p.__h[6] + t6 * t15 * p.__h[7];
+        out.k[1] = t7 * t16 * p.__h[6] + t6 * t14 * p.__h[7];
         // k[x_s]: coupling `slider_spring`
         out.k[2] = (y[2] - p.x_0) * p.k_s + yd[2] * p.d_s;
         // q[phi]: gravity on body `crank_body`, gravity on body `rod_body`, load `drive`
-        out.q[0] = u[0] + t0 * p.__h[1] + t16 * p.__h[4];
+        out.q[0] = u[0] + t0 * p.__h[1] + t15 * p.__h[4];
         // q[psi]: gravity on body `rod_body`
         out.q[1] = t6 * p.__h[8];
         out.q[2] = 0.0;
         // closure `slider_joint` (x)
-        out.c[0] = y[2] - t2 - t8;
+        out.c[0] = y[2] - t0 * p.r - t6 * p.L;
         // closure `slider_joint` (z)
         out.c[1] = t13;
         // C row 0
@@ -672,7 +671,7 @@ impl SliderCrank {
         // closure `slider_joint` (x)
         out.gamma[0] = t12 + t11 * t6 * p.L;
         // closure `slider_joint` (z)
-        out.gamma[1] = -t14 - t11 * t7 * p.L;
+        out.gamma[1] = -t1 * t5 * p.r - t11 * t7 * p.L;
         out.mass_matrix[1][0] = out.mass_matrix[0][1];
     }
     /// Outputs: world components of point positions (m), velocities (m/s) and accelerations (m/s², given `ÿ^b`), in the order of `OUTPUT_NAMES`.
