@@ -376,16 +376,25 @@ fn fourbar_chain(n: usize) -> String {
 
 /// The members whose generated code is compiled into this crate (by its build script): small
 /// ones always, the larger ones with `full` (the `full-scaling` feature) up to N = 20 in every
-/// family. N = 50 stays out: the spatial chain's source is 10.3 MB there (measured with
-/// `mbs-bench scaling --json --no-compile`), and the full release build with N = 20 in already
-/// takes about 9 minutes on the 2-core machine.
-pub fn compiled_sizes(family: Family, full: bool) -> &'static [usize] {
-    match (family, full) {
-        (_, false) => &[1, 2, 5],
-        (Family::SpatialChain, true) => &[1, 2, 5, 10, 20],
-        (Family::PlanarChain, true) => &[1, 2, 5, 10, 20],
-        (Family::FourBarChain, true) => &[1, 2, 5, 10, 20],
+/// family, and N = 50 as well with `fifty` (the `scaling-50` feature, which implies
+/// `full-scaling`). N = 50 is a feature of its own because of its build time: the spatial
+/// chain's `evaluate` alone is 4.6 MB of source there, and the full release build with N = 20
+/// in already takes about 9 minutes on the 2-core machine.
+/// The sizes are the same in every family.
+pub fn compiled_sizes(full: bool, fifty: bool) -> &'static [usize] {
+    match (full || fifty, fifty) {
+        (false, _) => &[1, 2, 5],
+        (true, false) => &[1, 2, 5, 10, 20],
+        (true, true) => &[1, 2, 5, 10, 20, 50],
     }
+}
+
+/// Whether the build script emits the residual Jacobians of member `n` (as the default
+/// `tangents`) or omits them (`none`). The benchmarks time `M`, `k` and `q` only; from N = 50
+/// the residual tangent would more than double the source (spatial chain: 10.3 MB with it,
+/// 4.6 MB without), so the largest members omit it.
+pub fn emits_residual_jacobians(n: usize) -> bool {
+    n < 50
 }
 
 /// The Rust type name of a member, e.g. `PlanarChain5`.
