@@ -29,15 +29,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let spec = out.join(format!("{name}.toml"));
             std::fs::write(&spec, family.spec(n))?;
             let type_name = family::type_name(family, n);
-            let jacobians = if family::emits_residual_jacobians(n) {
-                "tangents"
-            } else {
-                "none"
-            };
             mbs_codegen::Builder::new()
                 .spec(&spec)
                 .type_name(&type_name)
-                .jacobians(jacobians)?
+                .jacobians(family::jacobians_name(n))?
                 .out_dir(&out)
                 .quiet(true)
                 .generate()?;

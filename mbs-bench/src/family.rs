@@ -389,12 +389,23 @@ pub fn compiled_sizes(full: bool, fifty: bool) -> &'static [usize] {
     }
 }
 
-/// Whether the build script emits the residual Jacobians of member `n` (as the default
-/// `tangents`) or omits them (`none`). The benchmarks time `M`, `k` and `q` only; from N = 50
-/// the residual tangent would more than double the source (spatial chain: 10.3 MB with it,
-/// 4.6 MB without), so the largest members omit it.
+/// Whether member `n` is generated with its residual Jacobians (the default `tangents`) or
+/// without (`none`), by the build script, the scaling report's code-size columns and its
+/// compile times alike. The benchmarks time `M`, `k` and `q` only; from N = 50 the residual
+/// tangent would more than double the source (spatial chain: 10.3 MB with it, 4.6 MB
+/// without), so the largest members omit it.
 pub fn emits_residual_jacobians(n: usize) -> bool {
     n < 50
+}
+
+/// The name of member `n`'s Jacobian mode for `mbs_codegen::Builder::jacobians`
+/// ([`emits_residual_jacobians`]).
+pub fn jacobians_name(n: usize) -> &'static str {
+    if emits_residual_jacobians(n) {
+        "tangents"
+    } else {
+        "none"
+    }
 }
 
 /// The Rust type name of a member, e.g. `PlanarChain5`.

@@ -194,8 +194,18 @@ fn codegen(family: Family, n: usize) -> Result<(f64, mbs_codegen::GeneratedCode)
     let started = Instant::now();
     let model = mbs_spec::parse_str(&spec, &format!("{}.toml", family.model_name(n)))
         .map_err(|d| d.one_line())?;
-    let code = mbs_codegen::generate(&model, &crate::family::type_name(family, n))
-        .map_err(|e| e.to_string())?;
+    // As the benchmark compiles the member (`family::emits_residual_jacobians`).
+    let mode = if crate::family::emits_residual_jacobians(n) {
+        mbs_codegen::JacobianMode::ByTangents
+    } else {
+        mbs_codegen::JacobianMode::Omitted
+    };
+    let code = mbs_codegen::generate::generate_with(
+        &model,
+        &crate::family::type_name(family, n),
+        Some(mode),
+    )
+    .map_err(|e| e.to_string())?;
     Ok((started.elapsed().as_secs_f64(), code))
 }
 
