@@ -32,7 +32,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             mbs_codegen::Builder::new()
                 .spec(&spec)
                 .type_name(&type_name)
-                .jacobians(family::jacobians_name(n))?
+                .jacobian_mode(family::jacobian_mode(n))
                 .out_dir(&out)
                 .quiet(true)
                 .generate()?;

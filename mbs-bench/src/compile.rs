@@ -125,26 +125,26 @@ impl CompileBench {
     }
 
     /// Generate member `(family, n)` into its crate (with the Jacobian mode the benchmark
-    /// compiles it with, `family::jacobians_name`) and time its release build (wall clock,
+    /// compiles it with, `family::jacobian_mode`) and time its release build (wall clock,
     /// including cargo's own start-up, about 0.1–0.3 s).
     pub fn compile_time(&self, family: Family, n: usize) -> Result<Duration, CompileError> {
         self.compile_time_of(
             &family.model_name(n),
             &family.spec(n),
             &crate::family::type_name(family, n),
-            crate::family::jacobians_name(n),
+            crate::family::jacobian_mode(n),
         )
     }
 
     /// Generate the model of `spec` (TOML text) as type `type_name`, residual Jacobians as
-    /// `jacobians` names them (`mbs_codegen::Builder::jacobians`), into the crate
+    /// `jacobians` says, into the crate
     /// `mbs_compile_{model_name}` and time its release build, as [`Self::compile_time`].
     pub fn compile_time_of(
         &self,
         model_name: &str,
         spec_text: &str,
         type_name: &str,
-        jacobians: &str,
+        jacobians: mbs_codegen::JacobianMode,
     ) -> Result<Duration, CompileError> {
         let name = format!("mbs_compile_{model_name}");
         let dir = self.root.join(&name);
@@ -154,11 +154,7 @@ impl CompileBench {
         mbs_codegen::Builder::new()
             .spec(&spec)
             .type_name(type_name)
-            .jacobians(jacobians)
-            .map_err(|e| CompileError::Generate {
-                name: name.clone(),
-                message: e.to_string(),
-            })?
+            .jacobian_mode(jacobians)
             .out_dir(dir.join("src"))
             .file_name("model.rs")
             .quiet(true)

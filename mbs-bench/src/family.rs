@@ -12,10 +12,12 @@
 //!   spring-damper from rocker i to crank i+1. `f^b = 3N`, `q = 2N`, `f = N` (the cranks are
 //!   minimal). The reference configuration satisfies the closures exactly.
 //!
-//! This file uses only `std`: the build script includes it (`#[path]`) to write the specs it
-//! generates code for.
+//! This file uses only `std` and `mbs-codegen` (a build-dependency too): the build script
+//! includes it (`#[path]`) to write the specs it generates code for.
 
 use std::fmt::Write as _;
+
+use mbs_codegen::JacobianMode;
 
 /// The sizes of the scaling study: N links (or loops).
 pub const SIZES: [usize; 6] = [1, 2, 5, 10, 20, 50];
@@ -389,22 +391,16 @@ pub fn compiled_sizes(full: bool, fifty: bool) -> &'static [usize] {
     }
 }
 
-/// Whether member `n` is generated with its residual Jacobians (the default `tangents`) or
-/// without (`none`), by the build script, the scaling report's code-size columns and its
-/// compile times alike. The benchmarks time `M`, `k` and `q` only; from N = 50 the residual
+/// How member `n`'s residual Jacobians are generated, by the build script, the scaling
+/// report's code-size columns and its compile times alike: the default (by tangents), or not
+/// at all from N = 50. The benchmarks time `M`, `k` and `q` only; from N = 50 the residual
 /// tangent would more than double the source (spatial chain: 10.3 MB with it, 4.6 MB
-/// without), so the largest members omit it.
-pub fn emits_residual_jacobians(n: usize) -> bool {
-    n < 50
-}
-
-/// The name of member `n`'s Jacobian mode for `mbs_codegen::Builder::jacobians`
-/// ([`emits_residual_jacobians`]).
-pub fn jacobians_name(n: usize) -> &'static str {
-    if emits_residual_jacobians(n) {
-        "tangents"
+/// without).
+pub fn jacobian_mode(n: usize) -> JacobianMode {
+    if n < 50 {
+        JacobianMode::ByTangents
     } else {
-        "none"
+        JacobianMode::Omitted
     }
 }
 

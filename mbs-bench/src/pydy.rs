@@ -397,7 +397,7 @@ pub fn run_ours_report(
                     &cart_pendulum::model_name(n),
                     &spec_text,
                     &cart_pendulum::type_name(n),
-                    "tangents",
+                    mbs_codegen::JacobianMode::ByTangents,
                 )
                 .map_err(|e| e.to_string())?;
             Some(time.as_secs_f64())

@@ -194,12 +194,8 @@ fn codegen(family: Family, n: usize) -> Result<(f64, mbs_codegen::GeneratedCode)
     let started = Instant::now();
     let model = mbs_spec::parse_str(&spec, &format!("{}.toml", family.model_name(n)))
         .map_err(|d| d.one_line())?;
-    // As the benchmark compiles the member (`family::emits_residual_jacobians`).
-    let mode = if crate::family::emits_residual_jacobians(n) {
-        mbs_codegen::JacobianMode::ByTangents
-    } else {
-        mbs_codegen::JacobianMode::Omitted
-    };
+    // As the benchmark compiles the member.
+    let mode = crate::family::jacobian_mode(n);
     let code = mbs_codegen::generate::generate_with(
         &model,
         &crate::family::type_name(family, n),
