@@ -284,39 +284,60 @@ pub fn run_pydy_report(
 impl PydyReport {
     /// The report as a small table.
     pub fn table(&self) -> String {
-        format!(
-            "n-link pendulum on a cart, relative angles, n = {} (f = {})\n\
-             {:<44} {:>12}\n\
-             {:<44} {:>12.0}\n{:<44} {:>12.0}\n{:<44} {:>12.0}\n{:<44} {:>12.0}\n\
-             {:<44} {:>11.1}x\n\
-             {:<44} {:>12.2}\n{:<44} {:>12.2}\n{:<44} {:>12.3}\n\
-             {:<44} {:>12.1e}\n{:<44} {:>12.1e}\n",
-            self.links,
-            self.links + 1,
-            "",
-            "ns per call",
-            format!("PyDy rhs ({}, called from Python)", self.generator),
-            self.rhs_ns_pydy,
-            "generated rhs (evaluate + LDLᵀ)",
-            self.rhs_ns_generated,
-            "generated evaluate (M, k, q, …)",
-            self.eval_ns_generated,
-            "generic solver evaluate",
-            self.eval_ns_generic,
-            "PyDy rhs / generated rhs",
-            self.rhs_ratio,
-            "PyDy: Kane's method (s)",
-            self.pydy_derivation_s,
-            format!("PyDy: {} code generation (s)", self.generator),
-            self.pydy_codegen_s,
-            "ours: codegen (s)",
-            self.ours_codegen_s,
-            "max relative difference of M",
-            self.max_relative_difference.0,
-            "max relative difference of forcing",
-            self.max_relative_difference.1,
+        let pydy_rhs = format!("PyDy rhs ({}, called from Python)", self.generator);
+        let pydy_codegen = format!("PyDy: {} code generation (s)", self.generator);
+        table(
+            &format!(
+                "n-link pendulum on a cart, relative angles, n = {} (f = {})",
+                self.links,
+                self.links + 1
+            ),
+            &[
+                ("", "ns per call".to_owned()),
+                (&pydy_rhs, format!("{:.0}", self.rhs_ns_pydy)),
+                (
+                    "generated rhs (evaluate + LDLᵀ)",
+                    format!("{:.0}", self.rhs_ns_generated),
+                ),
+                (
+                    "generated evaluate (M, k, q, …)",
+                    format!("{:.0}", self.eval_ns_generated),
+                ),
+                (
+                    "generic solver evaluate",
+                    format!("{:.0}", self.eval_ns_generic),
+                ),
+                (
+                    "PyDy rhs / generated rhs",
+                    format!("{:.1}x", self.rhs_ratio),
+                ),
+                (
+                    "PyDy: Kane's method (s)",
+                    format!("{:.2}", self.pydy_derivation_s),
+                ),
+                (&pydy_codegen, format!("{:.2}", self.pydy_codegen_s)),
+                ("ours: codegen (s)", format!("{:.3}", self.ours_codegen_s)),
+                (
+                    "max relative difference of M",
+                    format!("{:.1e}", self.max_relative_difference.0),
+                ),
+                (
+                    "max relative difference of forcing",
+                    format!("{:.1e}", self.max_relative_difference.1),
+                ),
+            ],
         )
     }
+}
+
+/// A title line, then one line per row: the label left-aligned in 44 columns, the value
+/// right-aligned in 12 (the tables of [`PydyReport`] and [`OursReport`]).
+fn table(title: &str, rows: &[(&str, String)]) -> String {
+    let mut out = format!("{title}\n");
+    for (label, value) in rows {
+        out.push_str(&format!("{label:<44} {value:>12}\n"));
+    }
+    out
 }
 
 /// The `mbs-bench pydy --ours-only` report: our side of [`PydyReport`] without running PyDy
@@ -421,30 +442,37 @@ impl OursReport {
         let compile = self
             .compile_s
             .map_or_else(|| "not measured".to_owned(), |s| format!("{s:.2}"));
-        format!(
-            "n-link pendulum on a cart, relative angles, n = {} (f = {}); PyDy not run\n\
-             {:<44} {:>12}\n\
-             {:<44} {:>12.0}\n{:<44} {:>12.0}\n{:<44} {:>12.0}\n\
-             {:<44} {:>12.3}\n{:<44} {:>12}\n\
-             {:<44} {:>12.1e}\n{:<44} {:>12.1e}\n",
-            self.links,
-            self.links + 1,
-            "",
-            "ns per call",
-            "generated rhs (evaluate + LDLᵀ)",
-            self.rhs_ns_generated,
-            "generated evaluate (M, k, q, …)",
-            self.eval_ns_generated,
-            "generic solver evaluate",
-            self.eval_ns_generic,
-            "ours: codegen (s)",
-            self.ours_codegen_s,
-            "ours: release compile of the crate (s)",
-            compile,
-            "generic vs generated: max relative diff. of M",
-            self.max_relative_difference.0,
-            "generic vs generated: max relative diff. of forcing",
-            self.max_relative_difference.1,
+        table(
+            &format!(
+                "n-link pendulum on a cart, relative angles, n = {} (f = {}); PyDy not run",
+                self.links,
+                self.links + 1
+            ),
+            &[
+                ("", "ns per call".to_owned()),
+                (
+                    "generated rhs (evaluate + LDLᵀ)",
+                    format!("{:.0}", self.rhs_ns_generated),
+                ),
+                (
+                    "generated evaluate (M, k, q, …)",
+                    format!("{:.0}", self.eval_ns_generated),
+                ),
+                (
+                    "generic solver evaluate",
+                    format!("{:.0}", self.eval_ns_generic),
+                ),
+                ("ours: codegen (s)", format!("{:.3}", self.ours_codegen_s)),
+                ("ours: release compile of the crate (s)", compile),
+                (
+                    "generic vs generated: max relative diff. of M",
+                    format!("{:.1e}", self.max_relative_difference.0),
+                ),
+                (
+                    "generic vs generated: max relative diff. of forcing",
+                    format!("{:.1e}", self.max_relative_difference.1),
+                ),
+            ],
         )
     }
 }
